@@ -1,0 +1,15 @@
+//! pitchroll: the pitch–roll spring-pendulum ship model, integrated, diagnosed, streamed to
+//! Rerun and recorded.
+//!
+//! The modules follow the data's path: [`model`] (the equations) → [`integrator`] (time
+//! steppers) → [`simulation`] (one run and its observers) → [`analysis`] (amplitudes, regime,
+//! Lyapunov exponents, spectra) → [`pipeline`] (the simulation thread streaming to the logger)
+//! → [`recording`] (Rerun layout, sinks, blueprint, reading back) → [`cli`].
+
+pub mod analysis;
+pub mod cli;
+pub mod integrator;
+pub mod model;
+pub mod pipeline;
+pub mod recording;
+pub mod simulation;

@@ -1,0 +1,5 @@
+//! `pitchroll`: see `pitchroll --help`.
+
+fn main() -> std::process::ExitCode {
+    pitchroll::cli::main()
+}

@@ -1,0 +1,306 @@
+//! The viewer layout sent with every run: opening a recording shows the time series, both
+//! phase portraits with a recent-trail window, the Poincaré points, the diagnostics and the 3D
+//! scene, without any clicking.
+//!
+//! The layout is written as blueprint archetypes by hand rather than through
+//! `rerun::blueprint::Blueprint`, because the recent-trail window of the phase portraits is a
+//! per-view `VisibleTimeRanges` property, which that builder does not expose in 0.36.
+
+use super::{paths, scene, APPLICATION_ID};
+use rerun::blueprint::components::{
+    ColumnShare, ContainerKind, IncludedContent, PanelState, PlayState, QueryExpression,
+    RootContainer, RowShare, TimelineName, ViewClass,
+};
+use rerun::datatypes::VisibleTimeRange;
+use rerun::components::Name;
+use rerun::datatypes::{Float32, TimeInt, TimeRange, TimeRangeBoundary};
+use rerun::external::re_log_types::{BlueprintActivationCommand, LogMsg, StoreId};
+use rerun::external::re_sdk_types::blueprint::archetypes::{
+    ContainerBlueprint, EyeControls3D, PanelBlueprint, TimePanelBlueprint, ViewBlueprint,
+    ViewContents, ViewportBlueprint, VisibleTimeRanges,
+};
+use rerun::{RecordingStream, RecordingStreamResult};
+
+/// Entity path of the diagnostics (running exponent, regime, section distance).
+pub const DIAGNOSTICS: &str = "diagnostics";
+/// Entity path of the text log of events (roll switches on, motion settles, capsize).
+pub const EVENTS: &str = "events";
+
+/// What a view shows of time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Window {
+    /// The viewer's default (latest value at the time cursor, or the whole plot for series).
+    Default,
+    /// The last `trail` time units before the cursor.
+    Trail(f64),
+    /// Everything up to the cursor.
+    UpToCursor,
+}
+
+/// A node of the layout: a view or a container of nodes.
+#[derive(Debug, Clone)]
+enum Node {
+    View {
+        class: &'static str,
+        name: String,
+        origin: String,
+        contents: Vec<String>,
+        window: Window,
+        /// For 3D views: the camera's position and the point it looks at.
+        eye: Option<([f32; 3], [f32; 3])>,
+    },
+    Container {
+        kind: ContainerKind,
+        children: Vec<Node>,
+        shares: Vec<f32>,
+    },
+}
+
+fn view(class: &'static str, name: &str, origin: &str, window: Window) -> Node {
+    Node::View {
+        class,
+        name: name.to_owned(),
+        origin: origin.to_owned(),
+        contents: vec!["+ $origin/**".to_owned()],
+        window,
+        eye: None,
+    }
+}
+
+fn series(name: &str, entities: &[&str]) -> Node {
+    Node::View {
+        class: "TimeSeries",
+        name: name.to_owned(),
+        origin: "/".to_owned(),
+        contents: entities.iter().map(|e| format!("+ /{e}")).collect(),
+        window: Window::Default,
+        eye: None,
+    }
+}
+
+fn container(kind: ContainerKind, children: Vec<Node>, shares: &[f32]) -> Node {
+    Node::Container {
+        kind,
+        children,
+        shares: shares.to_vec(),
+    }
+}
+
+/// The layout of a `pitchroll run` recording. `trail` is the length, in model time units, of
+/// the recent history the phase portraits show behind the time cursor.
+fn run_layout(trail: f64) -> Node {
+    use ContainerKind::{Horizontal, Tabs, Vertical};
+    let left = container(
+        Vertical,
+        vec![
+            series("Pitch x(t), ẋ(t)", &[paths::SERIES_X, paths::SERIES_X_DOT]),
+            series("Roll φ(t), φ̇(t) [rad]", &[paths::SERIES_PHI, paths::SERIES_PHI_DOT]),
+            container(
+                Tabs,
+                vec![
+                    view("TimeSeries", "Diagnostics", DIAGNOSTICS, Window::Default),
+                    view("TimeSeries", "Spectra", "spectrum", Window::Default),
+                ],
+                &[],
+            ),
+        ],
+        &[1.0, 1.0, 0.8],
+    );
+    let phase = container(
+        Horizontal,
+        vec![
+            view(
+                "2D",
+                "Pitch phase portrait (x, ẋ)",
+                paths::PHASE_PITCH,
+                Window::Trail(trail),
+            ),
+            view(
+                "2D",
+                "Roll phase portrait (φ, φ̇)",
+                paths::PHASE_ROLL,
+                Window::Trail(trail),
+            ),
+        ],
+        &[],
+    );
+    let poincare = container(
+        Horizontal,
+        vec![
+            view(
+                "2D",
+                "Poincaré section, pitch (x, ẋ) at t = k·2π/Ω",
+                paths::POINCARE_PITCH,
+                Window::UpToCursor,
+            ),
+            view(
+                "2D",
+                "Poincaré section, roll (φ, φ̇) at t = k·2π/Ω",
+                paths::POINCARE_ROLL,
+                Window::UpToCursor,
+            ),
+        ],
+        &[],
+    );
+    let bottom = container(
+        Horizontal,
+        vec![
+            Node::View {
+                class: "3D",
+                name: "Ship and pendulum".to_owned(),
+                origin: scene::paths::WORLD.to_owned(),
+                contents: vec!["+ $origin/**".to_owned()],
+                window: Window::Default,
+                eye: Some(([2.4, -4.6, 2.0], [0.0, -0.9, 0.5])),
+            },
+            container(
+                Tabs,
+                vec![
+                    view("TextLog", "Events", EVENTS, Window::UpToCursor),
+                    view("TextDocument", "Summary", paths::SUMMARY, Window::Default),
+                ],
+                &[],
+            ),
+        ],
+        &[1.6, 1.0],
+    );
+    let right = container(Vertical, vec![phase, poincare, bottom], &[1.0, 1.0, 1.2]);
+    container(Horizontal, vec![left, right], &[1.0, 1.6])
+}
+
+/// Deterministic ids for the layout's views and containers.
+struct Ids(u128);
+
+impl Ids {
+    fn next(&mut self) -> uuid::Uuid {
+        self.0 += 1;
+        uuid::Uuid::from_u128(0x7069_7463_6872_6f6c_0000_0000_0000_0000 | self.0)
+    }
+}
+
+fn time_range(window: Window) -> Option<TimeRange> {
+    let at_cursor = TimeRangeBoundary::CursorRelative(TimeInt(0));
+    match window {
+        Window::Default => None,
+        Window::Trail(trail) => Some(TimeRange {
+            start: TimeRangeBoundary::CursorRelative(TimeInt(-(trail * 1e9).round() as i64)),
+            end: at_cursor,
+        }),
+        Window::UpToCursor => Some(TimeRange {
+            start: TimeRangeBoundary::Infinite,
+            end: at_cursor,
+        }),
+    }
+}
+
+/// Logs `node` into the blueprint stream; returns its blueprint entity path.
+fn log_node(bp: &RecordingStream, node: &Node, ids: &mut Ids) -> RecordingStreamResult<String> {
+    match node {
+        Node::View {
+            class,
+            name,
+            origin,
+            contents,
+            window,
+            eye,
+        } => {
+            let path = format!("view/{}", ids.next());
+            if let Some((position, target)) = eye {
+                bp.log(
+                    format!("{path}/EyeControls3D"),
+                    &EyeControls3D::new()
+                        .with_position(*position)
+                        .with_look_target(*target)
+                        .with_eye_up([0.0, 0.0, 1.0]),
+                )?;
+            }
+            bp.log(
+                format!("{path}/ViewContents"),
+                &ViewContents::new(contents.iter().map(|q| QueryExpression(q.clone().into()))),
+            )?;
+            bp.log(
+                path.as_str(),
+                &ViewBlueprint::new(ViewClass((*class).into()))
+                    .with_display_name(Name(name.clone().into()))
+                    .with_space_origin(origin.as_str()),
+            )?;
+            if let Some(range) = time_range(*window) {
+                let ranges = [rerun::blueprint::components::VisibleTimeRange(VisibleTimeRange {
+                    timeline: super::logger::TIME.into(),
+                    range,
+                })];
+                bp.log(format!("{path}/VisibleTimeRanges"), &VisibleTimeRanges::new(ranges))?;
+            }
+            Ok(path)
+        }
+        Node::Container {
+            kind,
+            children,
+            shares,
+        } => {
+            let path = format!("container/{}", ids.next());
+            let mut child_paths = Vec::with_capacity(children.len());
+            for child in children {
+                child_paths.push(IncludedContent(log_node(bp, child, ids)?.into()));
+            }
+            let mut arch = ContainerBlueprint::new(*kind).with_contents(child_paths);
+            if !shares.is_empty() {
+                arch = match kind {
+                    ContainerKind::Vertical => {
+                        arch.with_row_shares(shares.iter().map(|&s| RowShare(Float32(s))))
+                    }
+                    _ => arch.with_col_shares(shares.iter().map(|&s| ColumnShare(Float32(s)))),
+                };
+            }
+            bp.log(path.as_str(), &arch)?;
+            Ok(path)
+        }
+    }
+}
+
+/// Sends the layout of a `pitchroll run` recording to `rec`, made active and default.
+pub fn send_run_layout(rec: &RecordingStream, trail: f64) -> RecordingStreamResult<()> {
+    let (bp, storage) = rerun::RecordingStreamBuilder::new(APPLICATION_ID)
+        .recording_id(rerun::external::re_log_types::RecordingId::random())
+        .blueprint()
+        .memory()?;
+    bp.set_time_sequence("blueprint", 0);
+    let mut ids = Ids(0);
+    let root_path = log_node(&bp, &run_layout(trail), &mut ids)?;
+    let root_id: uuid::Uuid = root_path
+        .trim_start_matches("container/")
+        .parse()
+        .expect("the layout's root is a container with a uuid path");
+    bp.log(
+        "viewport",
+        &ViewportBlueprint::new()
+            .with_root_container(RootContainer(root_id.into()))
+            .with_auto_layout(false)
+            .with_auto_views(false),
+    )?;
+    // Follow the newest data: live, the view keeps up with the run; replayed, it opens at
+    // the end of the run, where the steady state is.
+    bp.log(
+        "time_panel",
+        &TimePanelBlueprint::new()
+            .with_timeline(TimelineName(super::logger::TIME.into()))
+            .with_play_state(PlayState::Following),
+    )?;
+    for panel in ["blueprint_panel", "selection_panel"] {
+        bp.log(panel, &PanelBlueprint::new().with_state(PanelState::Collapsed))?;
+    }
+    bp.flush_blocking().ok();
+    let msgs: Vec<LogMsg> = storage.take();
+    let blueprint_id: Option<StoreId> = msgs.first().map(|m| m.store_id().clone());
+    if let Some(blueprint_id) = blueprint_id {
+        rec.send_blueprint(
+            msgs,
+            BlueprintActivationCommand {
+                blueprint_id,
+                make_active: true,
+                make_default: true,
+            },
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,276 @@
+//! Turns blocks of simulated samples into Rerun columns.
+//!
+//! Every block becomes one `send_columns` call per entity (logging in columns is about 40×
+//! faster than row by row, and gives smaller files). The layout the logger writes is the
+//! recording's contract, documented in README.md and in [`crate::recording::paths`].
+
+use super::paths;
+use super::scene::{self, SceneScale};
+use crate::model::{State, PHI, PHI_DOT, X, X_DOT};
+use crate::simulation::Section;
+use rerun::{RecordingStream, RecordingStreamResult, TimeColumn};
+
+/// Name of the timeline carrying the model's time (one time unit = one second).
+pub const TIME: &str = "t";
+/// Name of the timeline carrying the integration step number.
+pub const STEP: &str = "step";
+
+/// Converts model time to the nanoseconds of the `t` timeline.
+pub fn time_to_nanos(t: f64) -> i64 {
+    (t * 1e9).round() as i64
+}
+
+/// Samples of one stretch of a run, in time order, as the simulation thread sends them.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SampleBlock {
+    /// Step numbers of the samples.
+    pub steps: Vec<u64>,
+    /// Model times of the samples.
+    pub times: Vec<f64>,
+    /// States of the samples.
+    pub states: Vec<State>,
+    /// Stroboscopic sections passed in this stretch.
+    pub sections: Vec<Section>,
+}
+
+impl SampleBlock {
+    /// An empty block with room for `capacity` samples.
+    pub fn with_capacity(capacity: usize) -> Self {
+        Self {
+            steps: Vec::with_capacity(capacity),
+            times: Vec::with_capacity(capacity),
+            states: Vec::with_capacity(capacity),
+            sections: Vec::new(),
+        }
+    }
+
+    /// Appends a sample.
+    pub fn push(&mut self, step: u64, t: f64, y: &State) {
+        self.steps.push(step);
+        self.times.push(t);
+        self.states.push(*y);
+    }
+
+    /// `true` when the block holds neither samples nor sections.
+    pub fn is_empty(&self) -> bool {
+        self.steps.is_empty() && self.sections.is_empty()
+    }
+}
+
+/// Logs the pitch–roll data model into a [`RecordingStream`].
+pub struct Logger {
+    rec: RecordingStream,
+    scale: SceneScale,
+}
+
+impl Logger {
+    /// A logger writing to `rec`, drawing the 3D scene with `scale`.
+    pub fn new(rec: RecordingStream, scale: SceneScale) -> Self {
+        Self { rec, scale }
+    }
+
+    /// The stream logged into.
+    pub fn stream(&self) -> &RecordingStream {
+        &self.rec
+    }
+
+    /// Logs the static part of the recording: the 3D scene's geometry and the series' styles.
+    pub fn log_static_scene(&self) -> RecordingStreamResult<()> {
+        let rec = &self.rec;
+        rec.log_static(scene::paths::WORLD, &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
+        let hull = scene::hull_mesh();
+        rec.log_static(
+            scene::paths::HULL,
+            &rerun::Mesh3D::new(hull.positions)
+                .with_triangle_indices(hull.triangles.iter().map(|t| (t[0], t[1], t[2])))
+                .with_vertex_colors(hull.colors.iter().map(|c| rerun::Color::from_unmultiplied_rgba(c[0], c[1], c[2], c[3]))),
+        )?;
+        let water = scene::water_mesh(3.0);
+        rec.log_static(
+            scene::paths::WATER,
+            &rerun::Mesh3D::new(water.positions)
+                .with_triangle_indices(water.triangles.iter().map(|t| (t[0], t[1], t[2])))
+                .with_vertex_colors(water.colors.iter().map(|c| rerun::Color::from_unmultiplied_rgba(c[0], c[1], c[2], c[3]))),
+        )?;
+        rec.log_static(
+            scene::paths::PENDULUM,
+            &rerun::Transform3D::from_translation(scene::PIVOT),
+        )?;
+        rec.log_static(
+            format!("{}/support", scene::paths::PENDULUM),
+            &rerun::LineStrips3D::new(scene::support_lines())
+                .with_radii([0.015])
+                .with_colors([rerun::Color::from_rgb(90, 90, 90)]),
+        )?;
+        rec.log_static(
+            scene::paths::SPRING,
+            &rerun::LineStrips3D::new([scene::coil(14, 0.06)])
+                .with_radii([0.008])
+                .with_colors([rerun::Color::from_rgb(200, 160, 40)]),
+        )?;
+        rec.log_static(
+            scene::paths::BOB,
+            &rerun::Ellipsoids3D::from_radii([0.12])
+                .with_colors([rerun::Color::from_rgb(30, 90, 200)])
+                .with_fill_mode(rerun::FillMode::Solid),
+        )?;
+        let styles: [(&str, &str, [u8; 3]); 4] = [
+            (paths::SERIES_X, "x (pitch)", [31, 119, 180]),
+            (paths::SERIES_X_DOT, "ẋ", [120, 170, 220]),
+            (paths::SERIES_PHI, "φ (roll, rad)", [214, 39, 40]),
+            (paths::SERIES_PHI_DOT, "φ̇", [240, 140, 130]),
+        ];
+        for (path, name, [r, g, b]) in styles {
+            rec.log_static(
+                path,
+                &rerun::SeriesLines::new()
+                    .with_names([name])
+                    .with_colors([rerun::Color::from_rgb(r, g, b)]),
+            )?;
+        }
+        rec.log_static(
+            paths::PHASE_PITCH,
+            &rerun::Points2D::update_fields()
+                .with_radii([rerun::Radius::new_ui_points(1.5)])
+                .with_colors([rerun::Color::from_rgb(31, 119, 180)]),
+        )?;
+        rec.log_static(
+            paths::PHASE_ROLL,
+            &rerun::Points2D::update_fields()
+                .with_radii([rerun::Radius::new_ui_points(1.5)])
+                .with_colors([rerun::Color::from_rgb(214, 39, 40)]),
+        )?;
+        for path in [paths::POINCARE_PITCH, paths::POINCARE_ROLL] {
+            rec.log_static(
+                path,
+                &rerun::Points2D::update_fields()
+                    .with_radii([rerun::Radius::new_ui_points(2.5)])
+                    .with_colors([rerun::Color::from_rgb(255, 210, 60)]),
+            )?;
+        }
+        Ok(())
+    }
+
+    /// Logs one block: the four series, both phase portraits, the 3D pose and the sections.
+    pub fn log_block(&self, block: &SampleBlock) -> RecordingStreamResult<()> {
+        if !block.steps.is_empty() {
+            self.log_samples(block)?;
+        }
+        if !block.sections.is_empty() {
+            self.log_sections(&block.sections)?;
+        }
+        Ok(())
+    }
+
+    fn timelines(steps: &[u64], times: &[f64]) -> [TimeColumn; 2] {
+        [
+            TimeColumn::new_duration_nanos(TIME, times.iter().map(|&t| time_to_nanos(t))),
+            TimeColumn::new_sequence(STEP, steps.iter().map(|&s| s as i64)),
+        ]
+    }
+
+    fn log_samples(&self, block: &SampleBlock) -> RecordingStreamResult<()> {
+        let rec = &self.rec;
+        let states = &block.states;
+        let timelines = Self::timelines(&block.steps, &block.times);
+        let component = |i: usize| states.iter().map(move |y| y[i]);
+        for (path, index) in [
+            (paths::SERIES_X, X),
+            (paths::SERIES_X_DOT, X_DOT),
+            (paths::SERIES_PHI, PHI),
+            (paths::SERIES_PHI_DOT, PHI_DOT),
+        ] {
+            rec.send_columns(
+                path,
+                timelines.clone(),
+                rerun::Scalars::new(component(index)).columns_of_unit_batches()?,
+            )?;
+        }
+        let plane = |a: usize, b: usize| {
+            states
+                .iter()
+                .map(move |y| rerun::Position2D::new(y[a] as f32, y[b] as f32))
+        };
+        rec.send_columns(
+            paths::PHASE_PITCH,
+            timelines.clone(),
+            rerun::Points2D::update_fields()
+                .with_positions(plane(X, X_DOT))
+                .columns_of_unit_batches()?,
+        )?;
+        rec.send_columns(
+            paths::PHASE_ROLL,
+            timelines.clone(),
+            rerun::Points2D::update_fields()
+                .with_positions(plane(PHI, PHI_DOT))
+                .columns_of_unit_batches()?,
+        )?;
+        let poses: Vec<scene::Pose> = states.iter().map(|y| self.scale.pose(y)).collect();
+        rec.send_columns(
+            scene::paths::SHIP,
+            timelines.clone(),
+            rerun::Transform3D::update_fields()
+                .with_many_quaternion(poses.iter().map(|p| rerun::Quaternion::from_xyzw(p.ship)))
+                .columns_of_unit_batches()?,
+        )?;
+        rec.send_columns(
+            scene::paths::ARM,
+            timelines.clone(),
+            rerun::Transform3D::update_fields()
+                .with_many_rotation_axis_angle(poses.iter().map(|p| {
+                    rerun::RotationAxisAngle::new([1.0, 0.0, 0.0], rerun::Angle::from_radians(p.arm_angle))
+                }))
+                .columns_of_unit_batches()?,
+        )?;
+        rec.send_columns(
+            scene::paths::SPRING,
+            timelines.clone(),
+            rerun::Transform3D::update_fields()
+                .with_many_scale(poses.iter().map(|p| rerun::Scale3D::from([1.0, 1.0, p.spring_length])))
+                .columns_of_unit_batches()?,
+        )?;
+        rec.send_columns(
+            scene::paths::BOB,
+            timelines,
+            rerun::Transform3D::update_fields()
+                .with_many_translation(poses.iter().map(|p| rerun::Vec3D::new(0.0, 0.0, -p.spring_length)))
+                .columns_of_unit_batches()?,
+        )?;
+        Ok(())
+    }
+
+    fn log_sections(&self, sections: &[Section]) -> RecordingStreamResult<()> {
+        let rec = &self.rec;
+        let steps: Vec<u64> = sections.iter().map(|s| s.k).collect();
+        let times: Vec<f64> = sections.iter().map(|s| s.t).collect();
+        let timelines = [
+            TimeColumn::new_duration_nanos(TIME, times.iter().map(|&t| time_to_nanos(t))),
+            TimeColumn::new_sequence(paths::PERIOD_TIMELINE, steps.iter().map(|&k| k as i64)),
+        ];
+        for (path, a, b) in [
+            (paths::POINCARE_PITCH, X, X_DOT),
+            (paths::POINCARE_ROLL, PHI, PHI_DOT),
+        ] {
+            rec.send_columns(
+                path,
+                timelines.clone(),
+                rerun::Points2D::update_fields()
+                    .with_positions(
+                        sections
+                            .iter()
+                            .map(|s| rerun::Position2D::new(s.state[a] as f32, s.state[b] as f32)),
+                    )
+                    .columns_of_unit_batches()?,
+            )?;
+        }
+        Ok(())
+    }
+
+    /// Logs the run's summary as a markdown document at [`paths::SUMMARY`].
+    pub fn log_summary(&self, markdown: &str) -> RecordingStreamResult<()> {
+        self.rec.log_static(
+            paths::SUMMARY,
+            &rerun::TextDocument::new(markdown).with_media_type(rerun::MediaType::markdown()),
+        )
+    }
+}

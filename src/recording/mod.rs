@@ -1,0 +1,230 @@
+//! Recording and streaming to Rerun: where a run's data goes, how it is laid out, and how a
+//! recording is read back.
+//!
+//! A run opens a [`RecordingStream`] on the sinks the user named ([`Sinks`]): an `.rrd` file,
+//! a running viewer or server (`--connect`), a viewer started for the purpose (`--spawn`), or a
+//! gRPC server hosted by the process itself (`--serve`). The [`logger::Logger`] writes the
+//! layout of [`paths`]; [`blueprint`] arranges the viewer; [`inspect`] reads a file back.
+
+pub mod blueprint;
+pub mod inspect;
+pub mod logger;
+pub mod scene;
+
+use rerun::sink::{FileSink, GrpcSink};
+use rerun::sink::LogSink;
+use rerun::RecordingStream;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+/// Entity paths of a recording: the contract that users query (see README.md).
+pub mod paths {
+    /// Pitch displacement x (scalar, every logged step).
+    pub const SERIES_X: &str = "series/x";
+    /// Pitch velocity ẋ (scalar, every logged step).
+    pub const SERIES_X_DOT: &str = "series/x_dot";
+    /// Roll angle φ in radians (scalar, every logged step).
+    pub const SERIES_PHI: &str = "series/phi";
+    /// Roll rate φ̇ (scalar, every logged step).
+    pub const SERIES_PHI_DOT: &str = "series/phi_dot";
+    /// Pitch phase portrait: the point (x, ẋ) at every logged step.
+    pub const PHASE_PITCH: &str = "phase/pitch";
+    /// Roll phase portrait: the point (φ, φ̇) at every logged step.
+    pub const PHASE_ROLL: &str = "phase/roll";
+    /// Stroboscopic (Poincaré) points (x, ẋ) at t = k·2π/Ω.
+    pub const POINCARE_PITCH: &str = "poincare/pitch";
+    /// Stroboscopic (Poincaré) points (φ, φ̇) at t = k·2π/Ω.
+    pub const POINCARE_ROLL: &str = "poincare/roll";
+    /// The run's parameters and results, as a markdown document.
+    pub const SUMMARY: &str = "summary";
+    /// Timeline counting forcing periods k on the stroboscopic entities.
+    pub const PERIOD_TIMELINE: &str = "period";
+    /// The four series, in state order (x, ẋ, φ, φ̇).
+    pub const SERIES: [&str; 4] = [SERIES_X, SERIES_X_DOT, SERIES_PHI, SERIES_PHI_DOT];
+}
+
+/// The application id under which pitchroll's recordings appear in the viewer.
+pub const APPLICATION_ID: &str = "pitchroll";
+
+/// The address of a viewer or server that `--connect` streams to when no URL is given.
+pub const DEFAULT_CONNECT_URL: &str = "rerun+http://127.0.0.1:9876/proxy";
+
+/// Where a run's recording goes. Several sinks can be combined.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Sinks {
+    /// Write an `.rrd` file here.
+    pub rrd: Option<PathBuf>,
+    /// Stream to a running viewer or server at this `rerun+http://…/proxy` URL.
+    pub connect: Option<String>,
+    /// Start a local `rerun` viewer and stream to it.
+    pub spawn: bool,
+    /// Host a gRPC server on 127.0.0.1 at this port, for viewers to connect to.
+    pub serve: Option<u16>,
+}
+
+/// Something that stops a recording from being opened or finished.
+#[derive(Debug, thiserror::Error)]
+pub enum RecordingError {
+    /// The output file cannot be created.
+    #[error("cannot write the recording {path}: {source}")]
+    Unwritable {
+        /// The path asked for.
+        path: PathBuf,
+        /// Why not.
+        source: std::io::Error,
+    },
+    /// The `--connect` URL is not a Rerun proxy URL.
+    #[error("invalid --connect URL {url:?}: {why} (expected e.g. {DEFAULT_CONNECT_URL})")]
+    BadUrl {
+        /// The URL given.
+        url: String,
+        /// Why it was refused.
+        why: String,
+    },
+    /// No `rerun` viewer could be started.
+    #[error("--spawn could not start the Rerun viewer: {0}\nInstall it with: pip install rerun-sdk==0.36.3 (it provides the `rerun` command), or use --rrd and open the file elsewhere")]
+    Spawn(String),
+    /// The `--serve` port cannot be bound.
+    #[error("--serve cannot listen on 127.0.0.1:{port}: {source}; choose another with --serve-port")]
+    Serve {
+        /// The port asked for.
+        port: u16,
+        /// Why not.
+        source: std::io::Error,
+    },
+    /// The Rerun SDK refused an operation.
+    #[error("rerun: {0}")]
+    Rerun(#[from] rerun::RecordingStreamError),
+    /// Data did not reach every sink.
+    #[error("the recording could not be completed: {0}")]
+    Flush(String),
+}
+
+/// An open recording: the stream, and what must be done to finish it.
+pub struct Recording {
+    /// The stream to log into.
+    pub stream: RecordingStream,
+    /// The `.rrd` file being written, as (temporary path, final path).
+    file: Option<(PathBuf, PathBuf)>,
+    /// The URL viewers connect to, when the process hosts a server.
+    pub served_url: Option<String>,
+    /// `true` when data also goes over the network (so a flush may wait on a peer).
+    networked: bool,
+}
+
+/// The temporary name an `.rrd` file has while it is being written: `NAME.rrd.partial`.
+pub fn partial_path(path: &Path) -> PathBuf {
+    let mut name = path.as_os_str().to_owned();
+    name.push(".partial");
+    PathBuf::from(name)
+}
+
+impl Recording {
+    /// Opens the sinks. A file is written under a temporary name and renamed by
+    /// [`Recording::finish`], so that a half-written file is never passed off as whole.
+    pub fn open(sinks: &Sinks, recording_name: &str) -> Result<Self, RecordingError> {
+        let mut parts: Vec<Box<dyn LogSink>> = Vec::new();
+        let mut file = None;
+        if let Some(path) = &sinks.rrd {
+            if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+                std::fs::create_dir_all(dir).map_err(|source| RecordingError::Unwritable {
+                    path: path.clone(),
+                    source,
+                })?;
+            }
+            let partial = partial_path(path);
+            // Try the file first: FileSink would report a failure only from its own thread.
+            std::fs::File::create(&partial).map_err(|source| RecordingError::Unwritable {
+                path: path.clone(),
+                source,
+            })?;
+            let sink = FileSink::new(&partial).map_err(|e| RecordingError::Unwritable {
+                path: path.clone(),
+                source: std::io::Error::other(e.to_string()),
+            })?;
+            parts.push(Box::new(sink));
+            file = Some((partial, path.clone()));
+        }
+        if let Some(url) = &sinks.connect {
+            parts.push(Box::new(GrpcSink::new(parse_proxy_url(url)?)));
+        }
+        if sinks.spawn {
+            let opts = rerun::SpawnOptions::default();
+            rerun::spawn(&opts).map_err(|e| RecordingError::Spawn(e.to_string()))?;
+            let url = format!("rerun+http://127.0.0.1:{}/proxy", opts.port);
+            parts.push(Box::new(GrpcSink::new(parse_proxy_url(&url)?)));
+        }
+        let mut served_url = None;
+        if let Some(port) = sinks.serve {
+            // Bind once ourselves: the server thread would only log a failure.
+            std::net::TcpListener::bind(("127.0.0.1", port))
+                .map_err(|source| RecordingError::Serve { port, source })?;
+            let sink = rerun::grpc_server::GrpcServerSink::new(
+                "127.0.0.1",
+                port,
+                rerun::ServerOptions::default(),
+            )
+            .map_err(|e| RecordingError::Serve {
+                port,
+                source: std::io::Error::other(e.to_string()),
+            })?;
+            parts.push(Box::new(sink));
+            served_url = Some(format!("rerun+http://127.0.0.1:{port}/proxy"));
+        }
+        let networked = sinks.connect.is_some() || sinks.spawn;
+        let stream = rerun::RecordingStreamBuilder::new(APPLICATION_ID)
+            .recording_name(recording_name)
+            .set_sinks(parts)?;
+        Ok(Self {
+            stream,
+            file,
+            served_url,
+            networked,
+        })
+    }
+
+    /// The final path of the `.rrd` file, if one is written.
+    pub fn file_path(&self) -> Option<&Path> {
+        self.file.as_ref().map(|(_, path)| path.as_path())
+    }
+
+    /// Flushes everything to every sink and gives the file its final name.
+    ///
+    /// A viewer that went away does not cost the file anything: the file sink is flushed
+    /// regardless, and the flush towards a network peer is bounded in time.
+    pub fn finish(self) -> Result<(), RecordingError> {
+        let result = if self.networked {
+            self.stream.flush_with_timeout(Duration::from_secs(20))
+        } else {
+            self.stream.flush_blocking()
+        };
+        let flush_error = result.err().map(|e| e.to_string());
+        // Dropping the last handle of the stream closes the file sink, which writes the
+        // end-of-stream footer; loggers must have dropped their clones before this.
+        let Self {
+            stream,
+            file,
+            networked,
+            ..
+        } = self;
+        drop(stream);
+        if let Some((partial, path)) = file {
+            std::fs::rename(&partial, &path).map_err(|source| RecordingError::Unwritable {
+                path: path.clone(),
+                source,
+            })?;
+        }
+        match flush_error {
+            Some(e) if !networked => Err(RecordingError::Flush(e)),
+            _ => Ok(()),
+        }
+    }
+}
+
+/// Parses a `rerun+http://HOST:PORT/proxy` URL.
+pub fn parse_proxy_url(url: &str) -> Result<rerun::external::re_uri::ProxyUri, RecordingError> {
+    url.parse().map_err(|e: rerun::external::re_uri::Error| RecordingError::BadUrl {
+        url: url.to_owned(),
+        why: e.to_string(),
+    })
+}
