@@ -2,10 +2,10 @@
 
 use crate::analysis::DiagnosticsOptions;
 use crate::model::{Params, State};
-use crate::pipeline::{record_run, RunOptions, RunSummary};
+use crate::pipeline::{record_run, recording_name, RunOptions, RunSummary};
 use crate::recording::inspect::inspect;
 use crate::recording::scene::SceneScale;
-use crate::recording::{Sinks, DEFAULT_CONNECT_URL};
+use crate::recording::{Recording, Sinks, DEFAULT_CONNECT_URL};
 use crate::simulation::{Ending, RunSpec};
 use clap::{Args, Parser, Subcommand};
 use std::io::Write;
@@ -286,12 +286,12 @@ fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
     if let Some(path) = json_file {
         check_writable(path, "json")?;
     }
-    if let Some(port) = sinks.serve {
-        eprintln!("serving on rerun+http://127.0.0.1:{port}/proxy — connect a viewer with: rerun --connect rerun+http://127.0.0.1:{port}/proxy");
+    let recording = Recording::open(&sinks, &recording_name(&opts.spec))?;
+    if let Some(url) = &recording.served_url {
+        eprintln!("serving on {url} — watch with: rerun --connect {url}");
     }
-    let (summary, recording) = record_run(&opts, &sinks, &STOP)?;
-    let served = recording.served_url.clone();
-    if let Some(url) = &served {
+    let summary = record_run(&opts, &recording, &STOP)?;
+    if let Some(url) = &recording.served_url {
         if !STOP.load(Ordering::SeqCst) {
             eprintln!("run finished; still serving on {url} — press Ctrl-C to stop");
             while !STOP.load(Ordering::SeqCst) {
@@ -324,11 +324,27 @@ fn report(summary: &RunSummary, json: Option<&Path>) -> Result<(), Failure> {
     writeln!(
         out,
         "ω1={} ω2={} c1={} c2={} f1={} f2={} Ω={}  ic=({}, {}, {}, {})",
-        p.omega1, p.omega2, p.c1, p.c2, p.f1, p.f2, p.omega, summary.ic[0], summary.ic[1], summary.ic[2], summary.ic[3]
+        p.omega1,
+        p.omega2,
+        p.c1,
+        p.c2,
+        p.f1,
+        p.f2,
+        p.omega,
+        summary.ic[0],
+        summary.ic[1],
+        summary.ic[2],
+        summary.ic[3]
     )?;
     writeln!(out, "a1 = {:.6}   a2 = {:.6} rad", summary.a1, summary.a2)?;
-    let period = summary.period.map_or(String::new(), |k| format!(" (period {k})"));
-    writeln!(out, "regime: {}{period}, roll excited: {}", summary.regime, summary.roll_excited)?;
+    let period = summary
+        .period
+        .map_or(String::new(), |k| format!(" (period {k})"));
+    writeln!(
+        out,
+        "regime: {}{period}, roll excited: {}",
+        summary.regime, summary.roll_excited
+    )?;
     if let Some(l) = summary.lyapunov {
         writeln!(out, "largest Lyapunov exponent: {l:.6}")?;
     }
@@ -341,7 +357,11 @@ fn report(summary: &RunSummary, json: Option<&Path>) -> Result<(), Failure> {
         Ending::Diverged { t, why } => format!("diverged at t = {t:.3}: {why}"),
         Ending::Interrupted { t } => format!("interrupted at t = {t:.3}"),
     };
-    writeln!(out, "{ending}: {} steps, {} samples logged", summary.steps, summary.samples_logged)?;
+    writeln!(
+        out,
+        "{ending}: {} steps, {} samples logged",
+        summary.steps, summary.samples_logged
+    )?;
     if let Some(path) = &summary.recording {
         writeln!(out, "recording: {}", path.display())?;
     }
@@ -363,17 +383,30 @@ fn run_inspect(args: &InspectArgs) -> Result<ExitCode, Failure> {
         return Ok(ExitCode::SUCCESS);
     }
     writeln!(out, "{}", report.file.display())?;
-    writeln!(out, "{:<30} {:>9} {:>7}  t range", "entity", "rows", "static")?;
+    writeln!(
+        out,
+        "{:<30} {:>9} {:>7}  t range",
+        "entity", "rows", "static"
+    )?;
     for e in &report.entities {
         let range = e
             .t_range
             .map_or("–".to_owned(), |[a, b]| format!("{a:.3} … {b:.3}"));
-        writeln!(out, "{:<30} {:>9} {:>7}  {range}", e.path, e.rows, e.static_rows)?;
+        writeln!(
+            out,
+            "{:<30} {:>9} {:>7}  {range}",
+            e.path, e.rows, e.static_rows
+        )?;
     }
     writeln!(
         out,
         "{} samples over t = {:.3} … {:.3}; over the last {} of it: a1 = {:.6}, a2 = {:.6}",
-        report.samples, report.t_range[0], report.t_range[1], report.steady_fraction, report.a1, report.a2
+        report.samples,
+        report.t_range[0],
+        report.t_range[1],
+        report.steady_fraction,
+        report.a1,
+        report.a2
     )?;
     Ok(ExitCode::SUCCESS)
 }

@@ -207,8 +207,8 @@ impl PitchRoll {
         let w2sq = p.omega2 * p.omega2;
         let xdd = p.f1 * forcing - p.c1 * xd - p.omega1 * p.omega1 * x + r * phid * phid
             - w2sq * (1.0 - cos_phi);
-        let phidd = (p.f2 * forcing - p.c2 * phid - 2.0 * r * xd * phid - w2sq * r * sin_phi)
-            / (r * r);
+        let phidd =
+            (p.f2 * forcing - p.c2 * phid - 2.0 * r * xd * phid - w2sq * r * sin_phi) / (r * r);
         State::new(xd, xdd, phid, phidd)
     }
 

@@ -9,7 +9,7 @@ use crate::analysis::{diagnose, Diagnosis, DiagnosticsOptions};
 use crate::model::{Params, State};
 use crate::recording::logger::{Logger, SampleBlock};
 use crate::recording::scene::SceneScale;
-use crate::recording::{blueprint, Recording, RecordingError, Sinks};
+use crate::recording::{blueprint, Recording, RecordingError};
 use crate::simulation::{Ending, Observer, RunSpec, Section, SpecError};
 use crossbeam_channel::{bounded, Sender};
 use std::path::PathBuf;
@@ -211,7 +211,8 @@ impl RunSummary {
             self.a1,
             self.a2,
             self.regime,
-            self.period.map_or(String::new(), |k| format!(", period {k}")),
+            self.period
+                .map_or(String::new(), |k| format!(", period {k}")),
             self.roll_excited,
             opt(self.lyapunov),
             ending,
@@ -262,7 +263,7 @@ impl BlockSender {
 impl Observer for BlockSender {
     #[inline]
     fn on_step(&mut self, step: u64, t: f64, y: &State) {
-        if step % self.log_every == 0 {
+        if step.is_multiple_of(self.log_every) {
             self.block.push(step, t, y);
             if self.block.steps.len() >= BLOCK_SAMPLES {
                 self.send();
@@ -291,18 +292,17 @@ impl Observer for BlockSender {
     }
 }
 
-/// Integrates, diagnoses and records one run to `sinks`; returns its summary.
+/// Integrates, diagnoses and records one run into `recording`; returns its summary.
 ///
 /// `stop` ends the run early (Ctrl-C); what was simulated until then is still recorded in
-/// full. A `--serve` server stays up until this returns; the caller decides how long to keep
-/// serving.
+/// full. The caller finishes the recording ([`Recording::finish`]) when it is done with it
+/// (a `--serve` server, for one, serves until then).
 pub fn record_run(
     opts: &RunOptions,
-    sinks: &Sinks,
+    recording: &Recording,
     stop: &AtomicBool,
-) -> Result<(RunSummary, Recording), RunError> {
+) -> Result<RunSummary, RunError> {
     opts.validate()?;
-    let recording = Recording::open(sinks, &recording_name(&opts.spec))?;
     let logger = Logger::new(recording.stream.clone(), opts.scene);
     blueprint::send_run_layout(logger.stream(), opts.trail).map_err(RecordingError::from)?;
     logger.log_static_scene().map_err(RecordingError::from)?;
@@ -336,8 +336,12 @@ pub fn record_run(
                 (diagnosis, (sender.samples, sender.sections))
             })
             .expect("the simulation thread can be spawned");
-        let (diagnosis, counts) = simulation.join().expect("the simulation thread does not panic");
-        let logged = logger_thread.join().expect("the logger thread does not panic");
+        let (diagnosis, counts) = simulation
+            .join()
+            .expect("the simulation thread does not panic");
+        let logged = logger_thread
+            .join()
+            .expect("the logger thread does not panic");
         (diagnosis, counts, logged)
     });
     let logger = logged?;
@@ -348,10 +352,11 @@ pub fn record_run(
         .log_summary(&summary.to_markdown())
         .map_err(RecordingError::from)?;
     drop(logger);
-    Ok((summary, recording))
+    Ok(summary)
 }
 
-fn recording_name(spec: &RunSpec) -> String {
+/// The name a run's recording carries in the viewer: its main parameters.
+pub fn recording_name(spec: &RunSpec) -> String {
     let p = &spec.params;
     format!(
         "pitchroll ω2={} Ω={} f1={} c1={} c2={}",

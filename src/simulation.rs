@@ -70,7 +70,12 @@ impl RunSpec {
                 })
             }
         };
-        setting("t-end", self.t_end, self.t_end > 0.0, "must be a finite number > 0")?;
+        setting(
+            "t-end",
+            self.t_end,
+            self.t_end > 0.0,
+            "must be a finite number > 0",
+        )?;
         setting("dt", self.dt, self.dt > 0.0, "must be a finite number > 0")?;
         setting(
             "dt",
@@ -308,7 +313,7 @@ pub fn simulate<F: Flow, O: Observer>(
         // Sections that fall inside this step, landed on exactly from the step's start.
         loop {
             let t_k = next_k as f64 * period;
-            if t_k > t_next || !(t_k <= spec.t_end) {
+            if t_k > t_next || t_k > spec.t_end {
                 break;
             }
             let state = flow.probe(t, t_k - t);
@@ -481,12 +486,36 @@ mod tests {
             let e = s.validate().unwrap_err().to_string();
             assert!(e.contains(needle), "{e} should mention {needle}");
         };
-        bad(RunSpec { dt: 0.0, ..spec(1.0) }, "--dt");
-        bad(RunSpec { dt: -1.0, ..spec(1.0) }, "--dt");
+        bad(
+            RunSpec {
+                dt: 0.0,
+                ..spec(1.0)
+            },
+            "--dt",
+        );
+        bad(
+            RunSpec {
+                dt: -1.0,
+                ..spec(1.0)
+            },
+            "--dt",
+        );
         bad(spec(-3.0), "--t-end");
         bad(spec(f64::NAN), "--t-end");
-        bad(RunSpec { steady_fraction: 0.0, ..spec(1.0) }, "--steady-fraction");
-        bad(RunSpec { steady_fraction: 1.5, ..spec(1.0) }, "--steady-fraction");
+        bad(
+            RunSpec {
+                steady_fraction: 0.0,
+                ..spec(1.0)
+            },
+            "--steady-fraction",
+        );
+        bad(
+            RunSpec {
+                steady_fraction: 1.5,
+                ..spec(1.0)
+            },
+            "--steady-fraction",
+        );
         bad(
             RunSpec {
                 initial: State::new(-1.2, 0.0, 0.0, 0.0),

@@ -60,7 +60,10 @@ fn energy_is_conserved_without_damping_and_forcing() {
         worst = worst.max((system.energy(&y) - e0).abs() / e0);
     }
     // RK4's drift at dt = 0.01 over 3000 time units: far below any physical effect.
-    assert!(worst < 1e-8, "relative energy drift {worst:e} over T = 3000");
+    assert!(
+        worst < 1e-8,
+        "relative energy drift {worst:e} over T = 3000"
+    );
 }
 
 #[test]
@@ -152,7 +155,14 @@ fn sections_are_exact_samples_of_the_trajectory() {
     let system = PitchRoll::new(params).unwrap();
     let fifth = sections.sections[5];
     let direct = integrate(&system, spec.initial, 5.0 * period, 5.0 * period / 3000.0);
-    assert!((fifth.state - direct).norm() < 1e-7, "{:?} vs {direct:?}", fifth.state);
+    assert!(
+        (fifth.state - direct).norm() < 1e-7,
+        "{:?} vs {direct:?}",
+        fifth.state
+    );
     assert!(trajectory.0.len() as u64 == spec.steps() + 1);
-    assert!(trajectory.0.iter().all(|(_, _, y)| y[X].is_finite() && y[PHI].is_finite()));
+    assert!(trajectory
+        .0
+        .iter()
+        .all(|(_, _, y)| y[X].is_finite() && y[PHI].is_finite()));
 }

@@ -9,7 +9,7 @@ use pitchroll::model::{Params, State, IC_A};
 use pitchroll::pipeline::{record_run, RunOptions};
 use pitchroll::recording::inspect::{inspect, read_series};
 use pitchroll::recording::scene::SceneScale;
-use pitchroll::recording::{partial_path, Sinks};
+use pitchroll::recording::{partial_path, Recording, Sinks};
 use pitchroll::simulation::{simulate, Ending, ModelFlow, Observer, RunSpec};
 use std::sync::atomic::AtomicBool;
 
@@ -43,13 +43,19 @@ fn check_round_trip(opts: &RunOptions) {
         rrd: Some(file.clone()),
         ..Sinks::default()
     };
-    let (summary, recording) = record_run(opts, &sinks, &AtomicBool::new(false)).unwrap();
+    let recording = Recording::open(&sinks, "test").unwrap();
+    let summary = record_run(opts, &recording, &AtomicBool::new(false)).unwrap();
     recording.finish().unwrap();
     assert!(file.exists() && !partial_path(&file).exists());
 
     let mut trajectory = Trajectory::default();
     let mut flow = ModelFlow::for_spec(&opts.spec);
-    simulate(&opts.spec, &mut flow, &mut trajectory, &AtomicBool::new(false));
+    simulate(
+        &opts.spec,
+        &mut flow,
+        &mut trajectory,
+        &AtomicBool::new(false),
+    );
     let expected: Vec<_> = trajectory
         .0
         .iter()
@@ -57,7 +63,11 @@ fn check_round_trip(opts: &RunOptions) {
         .collect();
 
     let recorded = read_series(&file).unwrap();
-    assert_eq!(recorded.steps.len(), expected.len(), "every logged sample is in the file");
+    assert_eq!(
+        recorded.steps.len(),
+        expected.len(),
+        "every logged sample is in the file"
+    );
     assert_eq!(summary.samples_logged as usize, expected.len());
     for (i, (step, t, y)) in expected.iter().enumerate() {
         assert_eq!(recorded.steps[i], *step as i64);
@@ -78,11 +88,20 @@ fn check_round_trip(opts: &RunOptions) {
             .map(|e| e.rows)
             .unwrap_or(0)
     };
-    for path in ["/phase/pitch", "/phase/roll", "/world/ship", "/world/pendulum/arm"] {
+    for path in [
+        "/phase/pitch",
+        "/phase/roll",
+        "/world/ship",
+        "/world/pendulum/arm",
+    ] {
         assert_eq!(rows(path), expected.len() as u64, "{path}");
     }
     assert_eq!(rows("/poincare/pitch"), summary.sections_logged);
-    let summary_doc = report.entities.iter().find(|e| e.path == "/summary").unwrap();
+    let summary_doc = report
+        .entities
+        .iter()
+        .find(|e| e.path == "/summary")
+        .unwrap();
     assert_eq!(summary_doc.static_rows, 1);
     if opts.log_every == 1 {
         assert_eq!(report.a1, summary.a1);
@@ -110,7 +129,8 @@ fn an_interrupted_run_still_leaves_a_whole_recording() {
         ..Sinks::default()
     };
     let opts = options(3000.0, 1);
-    let (summary, recording) = record_run(&opts, &sinks, &AtomicBool::new(true)).unwrap();
+    let recording = Recording::open(&sinks, "test").unwrap();
+    let summary = record_run(&opts, &recording, &AtomicBool::new(true)).unwrap();
     recording.finish().unwrap();
     assert!(matches!(summary.ending, Ending::Interrupted { .. }));
     let recorded = read_series(&file).unwrap();
@@ -130,7 +150,8 @@ fn a_capsizing_run_is_recorded_to_the_capsize() {
     let mut opts = options(500.0, 1);
     opts.spec.initial = State::new(0.0, 0.0, 1.2, 1.5);
     opts.spec.params.c2 = 0.0;
-    let (summary, recording) = record_run(&opts, &sinks, &AtomicBool::new(false)).unwrap();
+    let recording = Recording::open(&sinks, "test").unwrap();
+    let summary = record_run(&opts, &recording, &AtomicBool::new(false)).unwrap();
     recording.finish().unwrap();
     let Ending::Capsized { t } = summary.ending else {
         panic!("expected a capsize, got {:?}", summary.ending);

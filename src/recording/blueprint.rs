@@ -11,8 +11,8 @@ use rerun::blueprint::components::{
     ColumnShare, ContainerKind, IncludedContent, PanelState, PlayState, QueryExpression,
     RootContainer, RowShare, TimelineName, ViewClass,
 };
-use rerun::datatypes::VisibleTimeRange;
 use rerun::components::Name;
+use rerun::datatypes::VisibleTimeRange;
 use rerun::datatypes::{Float32, TimeInt, TimeRange, TimeRangeBoundary};
 use rerun::external::re_log_types::{BlueprintActivationCommand, LogMsg, StoreId};
 use rerun::external::re_sdk_types::blueprint::archetypes::{
@@ -94,7 +94,10 @@ fn run_layout(trail: f64) -> Node {
         Vertical,
         vec![
             series("Pitch x(t), ẋ(t)", &[paths::SERIES_X, paths::SERIES_X_DOT]),
-            series("Roll φ(t), φ̇(t) [rad]", &[paths::SERIES_PHI, paths::SERIES_PHI_DOT]),
+            series(
+                "Roll φ(t), φ̇(t) [rad]",
+                &[paths::SERIES_PHI, paths::SERIES_PHI_DOT],
+            ),
             container(
                 Tabs,
                 vec![
@@ -225,11 +228,16 @@ fn log_node(bp: &RecordingStream, node: &Node, ids: &mut Ids) -> RecordingStream
                     .with_space_origin(origin.as_str()),
             )?;
             if let Some(range) = time_range(*window) {
-                let ranges = [rerun::blueprint::components::VisibleTimeRange(VisibleTimeRange {
-                    timeline: super::logger::TIME.into(),
-                    range,
-                })];
-                bp.log(format!("{path}/VisibleTimeRanges"), &VisibleTimeRanges::new(ranges))?;
+                let ranges = [rerun::blueprint::components::VisibleTimeRange(
+                    VisibleTimeRange {
+                        timeline: super::logger::TIME.into(),
+                        range,
+                    },
+                )];
+                bp.log(
+                    format!("{path}/VisibleTimeRanges"),
+                    &VisibleTimeRanges::new(ranges),
+                )?;
             }
             Ok(path)
         }
@@ -287,7 +295,10 @@ pub fn send_run_layout(rec: &RecordingStream, trail: f64) -> RecordingStreamResu
             .with_play_state(PlayState::Following),
     )?;
     for panel in ["blueprint_panel", "selection_panel"] {
-        bp.log(panel, &PanelBlueprint::new().with_state(PanelState::Collapsed))?;
+        bp.log(
+            panel,
+            &PanelBlueprint::new().with_state(PanelState::Collapsed),
+        )?;
     }
     bp.flush_blocking().ok();
     let msgs: Vec<LogMsg> = storage.take();

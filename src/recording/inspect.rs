@@ -97,11 +97,14 @@ fn load(path: &Path) -> Result<ChunkStore, InspectError> {
         path: path.to_owned(),
         source,
     })?;
-    let stores = ChunkStore::from_rrd_reader(&ChunkStoreConfig::COMPACTION_DISABLED, &mut std::io::BufReader::new(file))
-        .map_err(|e| InspectError::Decode {
-            path: path.to_owned(),
-            why: format!("{e:#}"),
-        })?;
+    let stores = ChunkStore::from_rrd_reader(
+        &ChunkStoreConfig::COMPACTION_DISABLED,
+        &mut std::io::BufReader::new(file),
+    )
+    .map_err(|e| InspectError::Decode {
+        path: path.to_owned(),
+        why: format!("{e:#}"),
+    })?;
     stores
         .into_iter()
         .find(|(id, _)| id.kind() == StoreKind::Recording)
@@ -123,7 +126,10 @@ pub fn read_series(path: &Path) -> Result<RecordedSeries, InspectError> {
 
 fn series_of(store: &ChunkStore, path: &Path) -> Result<RecordedSeries, InspectError> {
     let scalars = rerun::Scalars::descriptor_scalars().component;
-    let (t_name, step_name) = (TimelineName::from_static_str(TIME), TimelineName::from_static_str(STEP));
+    let (t_name, step_name) = (
+        TimelineName::from_static_str(TIME),
+        TimelineName::from_static_str(STEP),
+    );
     let mut columns: Vec<Vec<Row>> = Vec::with_capacity(4);
     for entity in paths::SERIES {
         let mut rows = Vec::new();
@@ -131,7 +137,10 @@ fn series_of(store: &ChunkStore, path: &Path) -> Result<RecordedSeries, InspectE
             if chunk.entity_path().to_string() != format!("/{entity}") || chunk.is_static() {
                 continue;
             }
-            let (Some(t), Some(step)) = (chunk.timelines().get(&t_name), chunk.timelines().get(&step_name)) else {
+            let (Some(t), Some(step)) = (
+                chunk.timelines().get(&t_name),
+                chunk.timelines().get(&step_name),
+            ) else {
                 continue;
             };
             let values = chunk.iter_slices::<f64>(scalars);
@@ -186,7 +195,10 @@ pub fn inspect(path: &Path, steady_fraction: f64) -> Result<Inspection, InspectE
         }
         if let Some(t) = chunk.timelines().get(&t_name) {
             let range = t.time_range();
-            let (lo, hi) = (nanos_to_time(range.min().as_i64()), nanos_to_time(range.max().as_i64()));
+            let (lo, hi) = (
+                nanos_to_time(range.min().as_i64()),
+                nanos_to_time(range.max().as_i64()),
+            );
             stats.t_range = Some(match stats.t_range {
                 Some([a, b]) => [a.min(lo), b.max(hi)],
                 None => [lo, hi],

@@ -77,20 +77,32 @@ impl Logger {
     /// Logs the static part of the recording: the 3D scene's geometry and the series' styles.
     pub fn log_static_scene(&self) -> RecordingStreamResult<()> {
         let rec = &self.rec;
-        rec.log_static(scene::paths::WORLD, &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
+        rec.log_static(
+            scene::paths::WORLD,
+            &rerun::ViewCoordinates::RIGHT_HAND_Z_UP(),
+        )?;
         let hull = scene::hull_mesh();
         rec.log_static(
             scene::paths::HULL,
             &rerun::Mesh3D::new(hull.positions)
                 .with_triangle_indices(hull.triangles.iter().map(|t| (t[0], t[1], t[2])))
-                .with_vertex_colors(hull.colors.iter().map(|c| rerun::Color::from_unmultiplied_rgba(c[0], c[1], c[2], c[3]))),
+                .with_vertex_colors(
+                    hull.colors
+                        .iter()
+                        .map(|c| rerun::Color::from_unmultiplied_rgba(c[0], c[1], c[2], c[3])),
+                ),
         )?;
         let water = scene::water_mesh(3.0);
         rec.log_static(
             scene::paths::WATER,
             &rerun::Mesh3D::new(water.positions)
                 .with_triangle_indices(water.triangles.iter().map(|t| (t[0], t[1], t[2])))
-                .with_vertex_colors(water.colors.iter().map(|c| rerun::Color::from_unmultiplied_rgba(c[0], c[1], c[2], c[3]))),
+                .with_vertex_colors(
+                    water
+                        .colors
+                        .iter()
+                        .map(|c| rerun::Color::from_unmultiplied_rgba(c[0], c[1], c[2], c[3])),
+                ),
         )?;
         rec.log_static(
             scene::paths::PENDULUM,
@@ -218,7 +230,10 @@ impl Logger {
             timelines.clone(),
             rerun::Transform3D::update_fields()
                 .with_many_rotation_axis_angle(poses.iter().map(|p| {
-                    rerun::RotationAxisAngle::new([1.0, 0.0, 0.0], rerun::Angle::from_radians(p.arm_angle))
+                    rerun::RotationAxisAngle::new(
+                        [1.0, 0.0, 0.0],
+                        rerun::Angle::from_radians(p.arm_angle),
+                    )
                 }))
                 .columns_of_unit_batches()?,
         )?;
@@ -226,14 +241,22 @@ impl Logger {
             scene::paths::SPRING,
             timelines.clone(),
             rerun::Transform3D::update_fields()
-                .with_many_scale(poses.iter().map(|p| rerun::Scale3D::from([1.0, 1.0, p.spring_length])))
+                .with_many_scale(
+                    poses
+                        .iter()
+                        .map(|p| rerun::Scale3D::from([1.0, 1.0, p.spring_length])),
+                )
                 .columns_of_unit_batches()?,
         )?;
         rec.send_columns(
             scene::paths::BOB,
             timelines,
             rerun::Transform3D::update_fields()
-                .with_many_translation(poses.iter().map(|p| rerun::Vec3D::new(0.0, 0.0, -p.spring_length)))
+                .with_many_translation(
+                    poses
+                        .iter()
+                        .map(|p| rerun::Vec3D::new(0.0, 0.0, -p.spring_length)),
+                )
                 .columns_of_unit_batches()?,
         )?;
         Ok(())

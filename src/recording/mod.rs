@@ -11,8 +11,8 @@ pub mod inspect;
 pub mod logger;
 pub mod scene;
 
-use rerun::sink::{FileSink, GrpcSink};
 use rerun::sink::LogSink;
+use rerun::sink::{FileSink, GrpcSink};
 use rerun::RecordingStream;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -85,7 +85,9 @@ pub enum RecordingError {
     #[error("--spawn could not start the Rerun viewer: {0}\nInstall it with: pip install rerun-sdk==0.36.3 (it provides the `rerun` command), or use --rrd and open the file elsewhere")]
     Spawn(String),
     /// The `--serve` port cannot be bound.
-    #[error("--serve cannot listen on 127.0.0.1:{port}: {source}; choose another with --serve-port")]
+    #[error(
+        "--serve cannot listen on 127.0.0.1:{port}: {source}; choose another with --serve-port"
+    )]
     Serve {
         /// The port asked for.
         port: u16,
@@ -223,8 +225,9 @@ impl Recording {
 
 /// Parses a `rerun+http://HOST:PORT/proxy` URL.
 pub fn parse_proxy_url(url: &str) -> Result<rerun::external::re_uri::ProxyUri, RecordingError> {
-    url.parse().map_err(|e: rerun::external::re_uri::Error| RecordingError::BadUrl {
-        url: url.to_owned(),
-        why: e.to_string(),
-    })
+    url.parse()
+        .map_err(|e: rerun::external::re_uri::Error| RecordingError::BadUrl {
+            url: url.to_owned(),
+            why: e.to_string(),
+        })
 }

@@ -155,8 +155,14 @@ pub fn hull_mesh() -> Mesh {
     // Deck: a strip across the top edges of consecutive stations.
     for pair in sections.windows(2) {
         let (a, b) = (&pair[0], &pair[1]);
-        let (ap, as_) = (mesh.positions[a[0] as usize], mesh.positions[*a.last().unwrap() as usize]);
-        let (bp, bs) = (mesh.positions[b[0] as usize], mesh.positions[*b.last().unwrap() as usize]);
+        let (ap, as_) = (
+            mesh.positions[a[0] as usize],
+            mesh.positions[*a.last().unwrap() as usize],
+        );
+        let (bp, bs) = (
+            mesh.positions[b[0] as usize],
+            mesh.positions[*b.last().unwrap() as usize],
+        );
         let v = [
             mesh.vertex(ap, DECK),
             mesh.vertex(bp, DECK),
@@ -165,7 +171,12 @@ pub fn hull_mesh() -> Mesh {
         ];
         mesh.quad(v[0], v[3], v[2], v[1]);
     }
-    add_box(&mut mesh, [-0.75, -0.18, freeboard], [-0.35, 0.18, freeboard + 0.22], BRIDGE);
+    add_box(
+        &mut mesh,
+        [-0.75, -0.18, freeboard],
+        [-0.35, 0.18, freeboard + 0.22],
+        BRIDGE,
+    );
     mesh
 }
 
@@ -225,7 +236,12 @@ pub fn support_lines() -> Vec<Vec<[f32; 3]>> {
     let top = 0.0f32;
     let floor = -PIVOT[2];
     vec![
-        vec![[0.0, -0.5, floor], [0.0, -0.5, top], [0.0, 0.5, top], [0.0, 0.5, floor]],
+        vec![
+            [0.0, -0.5, floor],
+            [0.0, -0.5, top],
+            [0.0, 0.5, top],
+            [0.0, 0.5, floor],
+        ],
         vec![[-0.15, 0.0, top], [0.15, 0.0, top]],
     ]
 }
@@ -263,9 +279,12 @@ mod tests {
         assert_eq!(mesh.positions.len(), mesh.colors.len());
         let n = mesh.positions.len() as u32;
         assert!(mesh.triangles.iter().flatten().all(|&i| i < n));
-        let (lo, hi) = mesh.positions.iter().fold((f32::MAX, f32::MIN), |(lo, hi), p| {
-            (lo.min(p[0]), hi.max(p[0]))
-        });
+        let (lo, hi) = mesh
+            .positions
+            .iter()
+            .fold((f32::MAX, f32::MIN), |(lo, hi), p| {
+                (lo.min(p[0]), hi.max(p[0]))
+            });
         assert!((lo + 1.0).abs() < 1e-6 && (hi - 1.0).abs() < 1e-6);
     }
 

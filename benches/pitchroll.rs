@@ -1,0 +1,146 @@
+//! Benchmarks behind BENCHMARKS.md: `cargo bench --bench pitchroll`.
+//!
+//! - `rk4_step`: one RK4 step of the pitch–roll model (reported per 1000 steps).
+//! - `standard_run/*`: the paper's standard run (T = 3000, dt = 0.01, every step logged):
+//!   integration alone, logging alone (a precomputed trajectory written to an `.rrd`), and the
+//!   whole pipeline (simulation thread + logger thread). The pipeline costing about the larger
+//!   of the two, not their sum, shows the logger overlapping the integration.
+//! - `diagnostics/*`: the standard run without and with the largest Lyapunov exponent.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use pitchroll::analysis::{diagnose, DiagnosticsOptions};
+use pitchroll::integrator::{Rk4, Stepper};
+use pitchroll::model::{Params, PitchRoll, State, IC_A};
+use pitchroll::pipeline::{record_run, RunOptions, BLOCK_SAMPLES};
+use pitchroll::recording::logger::{Logger, SampleBlock};
+use pitchroll::recording::scene::SceneScale;
+use pitchroll::recording::{Recording, Sinks};
+use pitchroll::simulation::{simulate, ModelFlow, Observer, RunSpec};
+use std::hint::black_box;
+use std::sync::atomic::AtomicBool;
+use std::time::Duration;
+
+fn standard_spec() -> RunSpec {
+    RunSpec::paper(Params::default(), State::from(IC_A))
+}
+
+fn rk4_step(c: &mut Criterion) {
+    let system = PitchRoll::new(Params::default()).unwrap();
+    let mut stepper = Rk4::new(0.01);
+    c.bench_function("rk4_step/1000_steps", |b| {
+        b.iter(|| {
+            let mut y = State::from(IC_A);
+            for i in 0..1000 {
+                stepper.step(&system, i as f64 * 0.01, &mut y);
+            }
+            black_box(y)
+        })
+    });
+}
+
+#[derive(Default)]
+struct Blocks(Vec<SampleBlock>);
+
+impl Observer for Blocks {
+    fn on_step(&mut self, step: u64, t: f64, y: &State) {
+        if self.0.last().is_none_or(|b| b.steps.len() >= BLOCK_SAMPLES) {
+            self.0.push(SampleBlock::with_capacity(BLOCK_SAMPLES));
+        }
+        self.0.last_mut().unwrap().push(step, t, y);
+    }
+}
+
+fn standard_run(c: &mut Criterion) {
+    let spec = standard_spec();
+    let dir = tempfile::tempdir().unwrap();
+    let mut group = c.benchmark_group("standard_run");
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(20));
+    group.bench_function("integrate_only", |b| {
+        b.iter(|| {
+            let mut flow = ModelFlow::for_spec(&spec);
+            black_box(simulate(&spec, &mut flow, &mut (), &AtomicBool::new(false)))
+        })
+    });
+
+    let mut blocks = Blocks::default();
+    simulate(
+        &spec,
+        &mut ModelFlow::for_spec(&spec),
+        &mut blocks,
+        &AtomicBool::new(false),
+    );
+    let log_file = dir.path().join("log_only.rrd");
+    group.bench_function("log_only", |b| {
+        b.iter(|| {
+            let sinks = Sinks {
+                rrd: Some(log_file.clone()),
+                ..Sinks::default()
+            };
+            let recording = Recording::open(&sinks, "bench").unwrap();
+            let logger = Logger::new(recording.stream.clone(), SceneScale::default());
+            logger.log_static_scene().unwrap();
+            for block in &blocks.0 {
+                logger.log_block(block).unwrap();
+            }
+            drop(logger);
+            recording.finish().unwrap();
+        })
+    });
+
+    let file = dir.path().join("run.rrd");
+    let opts = RunOptions {
+        spec,
+        diagnostics: DiagnosticsOptions::default(),
+        log_every: 1,
+        realtime: None,
+        scene: SceneScale::default(),
+        trail: 60.0,
+    };
+    group.bench_function("recorded", |b| {
+        b.iter(|| {
+            let sinks = Sinks {
+                rrd: Some(file.clone()),
+                ..Sinks::default()
+            };
+            let recording = Recording::open(&sinks, "test").unwrap();
+            let summary = record_run(&opts, &recording, &AtomicBool::new(false)).unwrap();
+            recording.finish().unwrap();
+            black_box(summary)
+        })
+    });
+    group.finish();
+    let size = std::fs::metadata(&file).unwrap().len();
+    println!(
+        "standard_run/recorded file size: {size} bytes ({:.1} MB) for {} samples",
+        size as f64 / 1e6,
+        spec.steps() + 1
+    );
+}
+
+fn diagnostics(c: &mut Criterion) {
+    let spec = standard_spec();
+    let mut group = c.benchmark_group("diagnostics");
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(15));
+    for (name, opts) in [
+        ("plain", DiagnosticsOptions::default()),
+        (
+            "lyapunov",
+            DiagnosticsOptions {
+                lyapunov: true,
+                ..DiagnosticsOptions::default()
+            },
+        ),
+    ] {
+        group.bench_function(name, |b| {
+            b.iter(|| black_box(diagnose(&spec, &opts, &mut (), &AtomicBool::new(false))))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, rk4_step, standard_run, diagnostics);
+criterion_main!(benches);

@@ -1,0 +1,295 @@
+//! The command line as a user meets it: bad input gets a clear error and a non-zero exit,
+//! never a panic; the default run writes into `recordings/`; Ctrl-C keeps what was simulated.
+
+mod common;
+
+use common::{assert_rerun_verifies, interrupt, path_in, pitchroll, run, temp_dir};
+use std::time::{Duration, Instant};
+
+/// Runs `pitchroll run` with a short run and `extra` flags, expecting a refusal that names
+/// `needle`.
+fn refused(extra: &[&str], needle: &str) {
+    let dir = temp_dir();
+    let rrd = path_in(&dir, "out.rrd");
+    let mut args = vec!["run", "--t-end", "10", "--rrd", rrd.to_str().unwrap()];
+    args.extend_from_slice(extra);
+    let output = run(&args);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        !output.status.success(),
+        "{extra:?} was accepted; stderr: {stderr}"
+    );
+    assert!(
+        stderr.contains(needle),
+        "{extra:?}: the error should name {needle:?}; stderr: {stderr}"
+    );
+    assert!(!stderr.contains("panicked"), "{extra:?} panicked: {stderr}");
+    assert!(!rrd.exists(), "{extra:?} left an output file");
+}
+
+#[test]
+fn bad_step_and_duration_are_refused() {
+    refused(&["--dt", "0"], "--dt");
+    refused(&["--dt", "-0.01"], "--dt");
+    refused(&["--dt", "NaN"], "--dt");
+    refused(&["--t-end", "0"], "--t-end");
+    refused(&["--t-end", "-5"], "--t-end");
+    refused(&["--t-end", "inf"], "--t-end");
+}
+
+#[test]
+fn bad_parameters_are_refused_by_name() {
+    refused(&["--omega2", "-0.5"], "--omega2");
+    refused(&["--omega1", "0"], "--omega1");
+    refused(&["--omega", "NaN"], "--omega");
+    refused(&["--c1", "-0.001"], "--c1");
+    refused(&["--c2", "nan"], "--c2");
+    refused(&["--f1", "-1"], "--f1");
+    refused(&["--f2", "inf"], "--f2");
+    refused(&["--omega2", "abc"], "--omega2");
+}
+
+#[test]
+fn bad_initial_conditions_are_refused() {
+    refused(&["--ic", "0.1,0.2,0.3"], "4 comma-separated numbers");
+    refused(
+        &["--ic", "0.1,0.2,0.3,0.4,0.5"],
+        "4 comma-separated numbers",
+    );
+    refused(&["--ic", "0.1,x,0.3,0.4"], "not a number");
+    refused(&["--ic", "-1,0,0,0"], "1 + x");
+    refused(&["--ic", "-1.5,0,0.1,0"], "1 + x");
+    refused(&["--ic", "0,0,nan,0"], "phi");
+}
+
+#[test]
+fn bad_run_settings_are_refused() {
+    refused(&["--steady-fraction", "0"], "--steady-fraction");
+    refused(&["--steady-fraction", "1.5"], "--steady-fraction");
+    refused(&["--steady-fraction", "-0.1"], "--steady-fraction");
+    refused(&["--log-every", "0"], "--log-every");
+    refused(&["--realtime", "0"], "--realtime");
+    refused(&["--realtime", "-2"], "--realtime");
+    refused(&["--capsize-angle", "0"], "--capsize-angle");
+    refused(&["--capsize-angle", "200"], "--capsize-angle");
+    refused(&["--connect", "not a url"], "--connect");
+}
+
+#[test]
+fn unwritable_outputs_are_refused_before_any_work() {
+    let dir = temp_dir();
+    let blocker = path_in(&dir, "a-file");
+    std::fs::write(&blocker, "not a folder").unwrap();
+    let inside_a_file = blocker.join("out.rrd");
+    let output = run(&[
+        "run",
+        "--t-end",
+        "10",
+        "--rrd",
+        inside_a_file.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!output.status.success());
+    assert!(stderr.contains("cannot write the recording"), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+
+    let rrd = path_in(&dir, "fine.rrd");
+    let json = blocker.join("summary.json");
+    let output = run(&[
+        "run",
+        "--t-end",
+        "10",
+        "--rrd",
+        rrd.to_str().unwrap(),
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!output.status.success());
+    assert!(stderr.contains("--json"), "{stderr}");
+    assert!(
+        !rrd.exists(),
+        "nothing is recorded when the summary cannot be written"
+    );
+}
+
+#[test]
+fn inspect_refuses_what_is_not_a_recording() {
+    let dir = temp_dir();
+    let missing = path_in(&dir, "missing.rrd");
+    let output = run(&["inspect", missing.to_str().unwrap()]);
+    assert!(!output.status.success());
+    assert!(String::from_utf8_lossy(&output.stderr).contains("cannot open"));
+
+    let junk = path_in(&dir, "junk.rrd");
+    std::fs::write(&junk, "this is not a recording").unwrap();
+    let output = run(&["inspect", junk.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!output.status.success());
+    assert!(
+        stderr.contains("not a readable Rerun recording"),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}
+
+#[test]
+fn the_default_run_writes_into_recordings_and_prints_the_summary() {
+    let dir = temp_dir();
+    let output = pitchroll()
+        .current_dir(dir.path())
+        .args(["run", "--t-end", "100", "--json", "-"])
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let summary: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+    for key in [
+        "a1",
+        "a2",
+        "regime",
+        "t_end",
+        "dt",
+        "steps",
+        "samples_logged",
+        "params",
+        "ic",
+        "ending",
+    ] {
+        assert!(summary.get(key).is_some(), "summary lacks {key}: {summary}");
+    }
+    for flag in ["omega1", "omega2", "c1", "c2", "f1", "f2", "omega"] {
+        assert!(summary["params"][flag].is_f64(), "params lacks {flag}");
+    }
+    assert_eq!(summary["steps"], 10_000);
+    assert_eq!(summary["samples_logged"], 10_001);
+    assert_eq!(summary["ending"]["reason"], "completed");
+    let file = dir.path().join("recordings/run.rrd");
+    assert!(file.exists());
+    assert_rerun_verifies(&file);
+}
+
+#[test]
+fn a_capsize_is_reported_with_its_time_and_finite_numbers() {
+    let dir = temp_dir();
+    let rrd = path_in(&dir, "capsize.rrd");
+    let output = run(&[
+        "run",
+        "--t-end",
+        "500",
+        "--ic",
+        "0,0,1.2,1.5",
+        "--c2",
+        "0",
+        "--json",
+        "-",
+        "--rrd",
+        rrd.to_str().unwrap(),
+    ]);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    // serde_json writes a non-finite number as null: every number must be a number.
+    let summary: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+    assert_eq!(summary["ending"]["reason"], "capsized");
+    assert_eq!(summary["regime"], "capsized");
+    let t = summary["ending"]["t"].as_f64().unwrap();
+    assert!(t > 0.0 && t < 500.0);
+    for key in ["a1", "a2", "t_reached"] {
+        assert!(
+            summary[key].as_f64().is_some_and(f64::is_finite),
+            "{key}: {summary}"
+        );
+    }
+}
+
+#[test]
+fn ctrl_c_in_a_realtime_run_keeps_everything_simulated() {
+    let dir = temp_dir();
+    let rrd = path_in(&dir, "live.rrd");
+    let json = path_in(&dir, "live.json");
+    let child = pitchroll()
+        .args(["run", "--realtime", "40", "--rrd"])
+        .arg(&rrd)
+        .arg("--json")
+        .arg(&json)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Let it simulate a while: at 40 time units per second, about 60 units.
+    std::thread::sleep(Duration::from_millis(1500));
+    assert!(
+        rrd.with_extension("rrd.partial").exists(),
+        "the run is under way"
+    );
+    interrupt(child.id());
+    let started = Instant::now();
+    let output = child.wait_with_output().unwrap();
+    assert!(
+        started.elapsed() < Duration::from_secs(10),
+        "the run stops promptly"
+    );
+    assert_eq!(
+        output.status.code(),
+        Some(130),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(summary["ending"]["reason"], "interrupted");
+    let t = summary["ending"]["t"].as_f64().unwrap();
+    assert!(t > 20.0 && t < 200.0, "stopped at t = {t}");
+    let recorded = pitchroll::recording::inspect::read_series(&rrd).unwrap();
+    assert_eq!(
+        recorded.steps.len() as u64,
+        summary["samples_logged"].as_u64().unwrap()
+    );
+    assert_eq!(
+        *recorded.steps.last().unwrap() as u64,
+        summary["steps"].as_u64().unwrap()
+    );
+    assert_rerun_verifies(&rrd);
+}
+
+#[test]
+fn spawn_without_a_viewer_says_how_to_install_one() {
+    let dir = temp_dir();
+    let output = pitchroll()
+        .current_dir(dir.path())
+        .env("PATH", dir.path())
+        .args(["run", "--t-end", "10", "--spawn"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!output.status.success());
+    assert!(
+        stderr.contains("--spawn") && stderr.contains("pip install rerun-sdk==0.36.3"),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}
+
+#[test]
+fn serve_refuses_a_port_in_use() {
+    let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let port = listener.local_addr().unwrap().port().to_string();
+    let dir = temp_dir();
+    let output = pitchroll()
+        .current_dir(dir.path())
+        .args(["run", "--t-end", "10", "--serve", "--serve-port", &port])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!output.status.success());
+    assert!(
+        stderr.contains("--serve") && stderr.contains(&port),
+        "{stderr}"
+    );
+}

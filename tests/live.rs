@@ -1,0 +1,115 @@
+//! Live streaming: a run streamed to a real Rerun gRPC server arrives whole.
+//!
+//! The server is the official `rerun --serve-grpc` (from `rerun-sdk==0.36.3`, installed by
+//! `.ci/run`), bound to 127.0.0.1, saving what it receives to a file that the test reads back.
+
+mod common;
+
+use common::{free_port, interrupt, path_in, rerun_cli, run, temp_dir};
+use std::net::TcpStream;
+use std::time::{Duration, Instant};
+
+#[test]
+fn every_sample_streamed_to_a_grpc_server_arrives() {
+    let dir = temp_dir();
+    let port = free_port();
+    let received = path_in(&dir, "received.rrd");
+    let mut server = rerun_cli()
+        .args([
+            "--serve-grpc",
+            "--bind",
+            "127.0.0.1",
+            "--port",
+            &port.to_string(),
+            "--save",
+        ])
+        .arg(&received)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("the `rerun` CLI (pip install rerun-sdk==0.36.3) starts");
+    let deadline = Instant::now() + Duration::from_secs(60);
+    while TcpStream::connect(("127.0.0.1", port)).is_err() {
+        assert!(
+            Instant::now() < deadline,
+            "the rerun server did not come up"
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let url = format!("rerun+http://127.0.0.1:{port}/proxy");
+    let output = run(&["run", "--t-end", "200", "--connect", &url, "--json", "-"]);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let summary: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+    interrupt(server.id());
+    let status = server.wait().unwrap();
+    let _ = status; // the server's exit code on SIGINT is its own business
+    let recorded = pitchroll::recording::inspect::read_series(&received)
+        .expect("the server saved what it received");
+    assert_eq!(
+        recorded.steps.len() as u64,
+        summary["samples_logged"].as_u64().unwrap(),
+        "every sample arrived"
+    );
+    assert_eq!(recorded.steps.len(), 20_001);
+    assert!(recorded.steps.windows(2).all(|w| w[1] == w[0] + 1));
+}
+
+#[test]
+fn a_viewer_that_goes_away_costs_the_file_nothing() {
+    let dir = temp_dir();
+    let port = free_port();
+    let mut server = rerun_cli()
+        .args([
+            "--serve-grpc",
+            "--bind",
+            "127.0.0.1",
+            "--port",
+            &port.to_string(),
+        ])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("the `rerun` CLI (pip install rerun-sdk==0.36.3) starts");
+    let deadline = Instant::now() + Duration::from_secs(60);
+    while TcpStream::connect(("127.0.0.1", port)).is_err() {
+        assert!(
+            Instant::now() < deadline,
+            "the rerun server did not come up"
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let rrd = path_in(&dir, "kept.rrd");
+    let url = format!("rerun+http://127.0.0.1:{port}/proxy");
+    let child = common::pitchroll()
+        .args([
+            "run",
+            "--t-end",
+            "150",
+            "--realtime",
+            "100",
+            "--connect",
+            &url,
+            "--json",
+            "-",
+        ])
+        .arg("--rrd")
+        .arg(&rrd)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(500));
+    server.kill().unwrap(); // the viewer vanishes mid-run
+    server.wait().unwrap();
+    let output = child.wait_with_output().unwrap();
+    assert!(output.status.success());
+    let summary: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+    assert_eq!(summary["ending"]["reason"], "completed");
+    let recorded = pitchroll::recording::inspect::read_series(&rrd).unwrap();
+    assert_eq!(recorded.steps.len(), 15_001, "the file holds the whole run");
+    common::assert_rerun_verifies(&rrd);
+}
