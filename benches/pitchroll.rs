@@ -2,12 +2,14 @@
 //!
 //! - `rk4_step`: one RK4 step of the pitch–roll model (reported per 1000 steps).
 //! - `standard_run/*`: the paper's standard run (T = 3000, dt = 0.01, every step logged):
-//!   integration alone, logging alone (a precomputed trajectory written to an `.rrd`), and the
-//!   whole pipeline (simulation thread + logger thread). The pipeline costing about the larger
-//!   of the two, not their sum, shows the logger overlapping the integration.
+//!   integration alone, the simulation thread's whole work (integration, diagnosis, live
+//!   monitor), logging alone (a precomputed trajectory written to an `.rrd`), and the whole
+//!   pipeline as `pitchroll run` does it. The pipeline costing about the larger of the two
+//!   threads' work, not their sum, shows the logger overlapping the integration.
 //! - `diagnostics/*`: the standard run without and with the largest Lyapunov exponent.
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use pitchroll::analysis::live::LiveMonitor;
 use pitchroll::analysis::{diagnose, DiagnosticsOptions};
 use pitchroll::integrator::{Rk4, Stepper};
 use pitchroll::model::{Params, PitchRoll, State, IC_A};
@@ -64,6 +66,24 @@ fn standard_run(c: &mut Criterion) {
         })
     });
 
+    // What the simulation thread of `run` does besides sending blocks: the diagnosis (window
+    // amplitudes, sections, spectrum) and the live monitor.
+    group.bench_function("simulation_thread", |b| {
+        b.iter(|| {
+            let mut monitor = LiveMonitor::new(&spec);
+            let opts = DiagnosticsOptions {
+                spectrum: true,
+                ..DiagnosticsOptions::default()
+            };
+            black_box(diagnose(
+                &spec,
+                &opts,
+                &mut monitor,
+                &AtomicBool::new(false),
+            ))
+        })
+    });
+
     let mut blocks = Blocks::default();
     simulate(
         &spec,
@@ -92,7 +112,10 @@ fn standard_run(c: &mut Criterion) {
     let file = dir.path().join("run.rrd");
     let opts = RunOptions {
         spec,
-        diagnostics: DiagnosticsOptions::default(),
+        diagnostics: DiagnosticsOptions {
+            spectrum: true,
+            ..DiagnosticsOptions::default()
+        },
         log_every: 1,
         realtime: None,
         scene: SceneScale::default(),
@@ -131,6 +154,14 @@ fn diagnostics(c: &mut Criterion) {
             "lyapunov",
             DiagnosticsOptions {
                 lyapunov: true,
+                ..DiagnosticsOptions::default()
+            },
+        ),
+        (
+            "lyapunov_spectrum",
+            DiagnosticsOptions {
+                lyapunov: true,
+                lyapunov_spectrum: true,
                 ..DiagnosticsOptions::default()
             },
         ),

@@ -351,12 +351,7 @@ fn report(summary: &RunSummary, json: Option<&Path>) -> Result<(), Failure> {
     if let Some(f) = &summary.frequencies {
         writeln!(out, "dominant frequencies: x {:.5}, φ {:.5}", f.x, f.phi)?;
     }
-    let ending = match summary.ending {
-        Ending::Completed => "completed".to_owned(),
-        Ending::Capsized { t } => format!("capsized at t = {t:.3}"),
-        Ending::Diverged { t, why } => format!("diverged at t = {t:.3}: {why}"),
-        Ending::Interrupted { t } => format!("interrupted at t = {t:.3}"),
-    };
+    let ending = summary.ending;
     writeln!(
         out,
         "{ending}: {} steps, {} samples logged",

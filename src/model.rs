@@ -199,11 +199,18 @@ impl PitchRoll {
     /// The time derivative `ẏ = (ẋ, ẍ, φ̇, φ̈)` of the state at time `t`.
     #[inline]
     pub fn derivative(&self, t: f64, y: &State) -> State {
+        let forcing = (self.params.omega * t).cos();
+        self.derivative_from(y, forcing, y[PHI].sin_cos())
+    }
+
+    /// The derivative given `cos(Ω t)` and `(sin φ, cos φ)`, shared by
+    /// [`PitchRoll::derivative`] and [`PitchRoll::derivative_and_jacobian`] so that both give
+    /// the same bits.
+    #[inline(always)]
+    fn derivative_from(&self, y: &State, forcing: f64, (sin_phi, cos_phi): (f64, f64)) -> State {
         let p = &self.params;
-        let (x, xd, phi, phid) = (y[X], y[X_DOT], y[PHI], y[PHI_DOT]);
+        let (x, xd, phid) = (y[X], y[X_DOT], y[PHI_DOT]);
         let r = 1.0 + x;
-        let forcing = (p.omega * t).cos();
-        let (sin_phi, cos_phi) = phi.sin_cos();
         let w2sq = p.omega2 * p.omega2;
         let xdd = p.f1 * forcing - p.c1 * xd - p.omega1 * p.omega1 * x + r * phid * phid
             - w2sq * (1.0 - cos_phi);
@@ -215,11 +222,21 @@ impl PitchRoll {
     /// The Jacobian `∂ẏ/∂y` of [`PitchRoll::derivative`] at time `t`: the matrix of the
     /// variational (tangent) equations.
     pub fn jacobian(&self, t: f64, y: &State) -> Matrix4<f64> {
+        self.derivative_and_jacobian(t, y).1
+    }
+
+    /// The derivative and the Jacobian together, sharing the trigonometry (the costly part):
+    /// what the tangent equations need at every stage. The derivative is bit for bit that of
+    /// [`PitchRoll::derivative`].
+    #[inline]
+    pub fn derivative_and_jacobian(&self, t: f64, y: &State) -> (State, Matrix4<f64>) {
         let p = &self.params;
-        let (x, xd, phi, phid) = (y[X], y[X_DOT], y[PHI], y[PHI_DOT]);
+        let forcing = (p.omega * t).cos();
+        let (sin_phi, cos_phi) = y[PHI].sin_cos();
+        let derivative = self.derivative_from(y, forcing, (sin_phi, cos_phi));
+        let (x, xd, phid) = (y[X], y[X_DOT], y[PHI_DOT]);
         let r = 1.0 + x;
-        let roll_forcing = p.f2 * (p.omega * t).cos();
-        let (sin_phi, cos_phi) = phi.sin_cos();
+        let roll_forcing = p.f2 * forcing;
         let w2sq = p.omega2 * p.omega2;
         // φ̈ = G/r² − c2·φ̇/r² − 2·ẋ·φ̇/r − ω2²·sin φ/r
         let dphidd_dx = -2.0 * roll_forcing / (r * r * r)
@@ -227,13 +244,13 @@ impl PitchRoll {
             + 2.0 * xd * phid / (r * r)
             + w2sq * sin_phi / (r * r);
         #[rustfmt::skip]
-        let jac = Matrix4::new(
+        let jacobian = Matrix4::new(
             0.0,                              1.0,   0.0,                 0.0,
             -p.omega1 * p.omega1 + phid * phid, -p.c1, -w2sq * sin_phi,     2.0 * r * phid,
             0.0,                              0.0,   0.0,                 1.0,
             dphidd_dx,                        -2.0 * phid / r, -w2sq * cos_phi / r, -p.c2 / (r * r) - 2.0 * xd / r,
         );
-        jac
+        (derivative, jacobian)
     }
 
     /// The mechanical energy `½(ẋ² + (1+x)²φ̇²) + ½ω1²x² + ω2²(1+x)(1 − cos φ)`.

@@ -5,6 +5,8 @@
 //! request (Ctrl-C) the simulation ends at the next poll, everything simulated so far is
 //! logged and flushed, the file is closed validly, and the summary says it was interrupted.
 
+use crate::analysis::live::LiveMonitor;
+use crate::analysis::regime::Classification;
 use crate::analysis::{diagnose, Diagnosis, DiagnosticsOptions};
 use crate::model::{Params, State};
 use crate::recording::logger::{Logger, SampleBlock};
@@ -177,10 +179,8 @@ impl RunSummary {
         let p = &self.params;
         let opt = |v: Option<f64>| v.map_or("–".to_owned(), |v| format!("{v:.6}"));
         let ending = match self.ending {
-            Ending::Completed => "completed".to_owned(),
-            Ending::Capsized { t } => format!("**capsized** at t = {t:.3}"),
-            Ending::Diverged { t, why } => format!("**diverged** at t = {t:.3} ({why})"),
-            Ending::Interrupted { t } => format!("**interrupted** at t = {t:.3}"),
+            Ending::Completed => self.ending.to_string(),
+            _ => format!("**{}**", self.ending),
         };
         format!(
             "# pitchroll run\n\n\
@@ -223,9 +223,12 @@ impl RunSummary {
     }
 }
 
-/// The simulation side of the channel: batches samples into blocks and paces the run.
+/// The simulation side of the channel: batches samples into blocks, adds the live monitor's
+/// verdicts and events, and paces the run.
 struct BlockSender {
     tx: Sender<SampleBlock>,
+    monitor: LiveMonitor,
+    last_guess: Option<Classification>,
     block: SampleBlock,
     log_every: u64,
     pacer: Option<Pacer>,
@@ -263,6 +266,7 @@ impl BlockSender {
 impl Observer for BlockSender {
     #[inline]
     fn on_step(&mut self, step: u64, t: f64, y: &State) {
+        self.monitor.on_step(step, t, y);
         if step.is_multiple_of(self.log_every) {
             self.block.push(step, t, y);
             if self.block.steps.len() >= BLOCK_SAMPLES {
@@ -285,6 +289,17 @@ impl Observer for BlockSender {
 
     fn on_section(&mut self, section: &Section) {
         self.block.sections.push(*section);
+        self.monitor.on_section(section);
+        if let Some(snapshot) = self.monitor.latest().filter(|s| s.k == section.k) {
+            self.block.snapshots.push(*snapshot);
+            if self.last_guess != Some(snapshot.classification) {
+                self.last_guess = Some(snapshot.classification);
+                self.block
+                    .regime_changes
+                    .push((snapshot.t, snapshot.classification));
+            }
+        }
+        self.block.events.extend(self.monitor.drain_events());
     }
 
     fn keep_going(&mut self) -> bool {
@@ -320,6 +335,8 @@ pub fn record_run(
             .spawn_scoped(scope, move || {
                 let mut sender = BlockSender {
                     tx,
+                    monitor: LiveMonitor::new(&opts.spec),
+                    last_guess: None,
                     block: SampleBlock::with_capacity(BLOCK_SAMPLES),
                     log_every: opts.log_every,
                     pacer: opts.realtime.map(|rate| Pacer {
@@ -332,6 +349,8 @@ pub fn record_run(
                     sections: 0,
                 };
                 let diagnosis = diagnose(&opts.spec, &opts.diagnostics, &mut sender, stop);
+                // A capsize on the last step is seen by on_step after the last section.
+                sender.block.events.extend(sender.monitor.drain_events());
                 sender.send();
                 (diagnosis, (sender.samples, sender.sections))
             })
@@ -351,6 +370,9 @@ pub fn record_run(
     logger
         .log_summary(&summary.to_markdown())
         .map_err(RecordingError::from)?;
+    if let Some(spectra) = &diagnosis.spectra {
+        logger.log_spectra(spectra).map_err(RecordingError::from)?;
+    }
     drop(logger);
     Ok(summary)
 }

@@ -141,6 +141,18 @@ pub enum Ending {
     },
 }
 
+impl std::fmt::Display for Ending {
+    /// `completed`, `capsized at t = …`, `diverged at t = … (why)`, `interrupted at t = …`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Ending::Completed => write!(f, "completed"),
+            Ending::Capsized { t } => write!(f, "capsized at t = {t:.3}"),
+            Ending::Diverged { t, why } => write!(f, "diverged at t = {t:.3} ({why})"),
+            Ending::Interrupted { t } => write!(f, "interrupted at t = {t:.3}"),
+        }
+    }
+}
+
 impl Ending {
     /// `true` when the run reached its end time.
     pub fn is_complete(&self) -> bool {

@@ -1,41 +1,20 @@
-//! Live streaming: a run streamed to a real Rerun gRPC server arrives whole.
+//! Live streaming: a run streamed to a real Rerun gRPC server arrives whole, and a viewer that
+//! goes away mid-run costs the recorded file nothing.
 //!
 //! The server is the official `rerun --serve-grpc` (from `rerun-sdk==0.36.3`, installed by
 //! `.ci/run`), bound to 127.0.0.1, saving what it receives to a file that the test reads back.
 
 mod common;
 
-use common::{free_port, interrupt, path_in, rerun_cli, run, temp_dir};
-use std::net::TcpStream;
-use std::time::{Duration, Instant};
+use common::{free_port, interrupt, path_in, run, start_rerun_server, temp_dir};
+use std::time::Duration;
 
 #[test]
 fn every_sample_streamed_to_a_grpc_server_arrives() {
     let dir = temp_dir();
     let port = free_port();
     let received = path_in(&dir, "received.rrd");
-    let mut server = rerun_cli()
-        .args([
-            "--serve-grpc",
-            "--bind",
-            "127.0.0.1",
-            "--port",
-            &port.to_string(),
-            "--save",
-        ])
-        .arg(&received)
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .expect("the `rerun` CLI (pip install rerun-sdk==0.36.3) starts");
-    let deadline = Instant::now() + Duration::from_secs(60);
-    while TcpStream::connect(("127.0.0.1", port)).is_err() {
-        assert!(
-            Instant::now() < deadline,
-            "the rerun server did not come up"
-        );
-        std::thread::sleep(Duration::from_millis(100));
-    }
+    let mut server = start_rerun_server(port, Some(&received));
     let url = format!("rerun+http://127.0.0.1:{port}/proxy");
     let output = run(&["run", "--t-end", "200", "--connect", &url, "--json", "-"]);
     assert!(
@@ -45,8 +24,8 @@ fn every_sample_streamed_to_a_grpc_server_arrives() {
     );
     let summary: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
     interrupt(server.id());
-    let status = server.wait().unwrap();
-    let _ = status; // the server's exit code on SIGINT is its own business
+    // The server's exit code on SIGINT is its own business; what it saved is what counts.
+    server.wait().unwrap();
     let recorded = pitchroll::recording::inspect::read_series(&received)
         .expect("the server saved what it received");
     assert_eq!(
@@ -62,26 +41,7 @@ fn every_sample_streamed_to_a_grpc_server_arrives() {
 fn a_viewer_that_goes_away_costs_the_file_nothing() {
     let dir = temp_dir();
     let port = free_port();
-    let mut server = rerun_cli()
-        .args([
-            "--serve-grpc",
-            "--bind",
-            "127.0.0.1",
-            "--port",
-            &port.to_string(),
-        ])
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .expect("the `rerun` CLI (pip install rerun-sdk==0.36.3) starts");
-    let deadline = Instant::now() + Duration::from_secs(60);
-    while TcpStream::connect(("127.0.0.1", port)).is_err() {
-        assert!(
-            Instant::now() < deadline,
-            "the rerun server did not come up"
-        );
-        std::thread::sleep(Duration::from_millis(100));
-    }
+    let mut server = start_rerun_server(port, None);
     let rrd = path_in(&dir, "kept.rrd");
     let url = format!("rerun+http://127.0.0.1:{port}/proxy");
     let child = common::pitchroll()

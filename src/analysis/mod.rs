@@ -1,80 +1,297 @@
-//! TEMPORARY STAND-IN (lead's compile stub; replaced by the diagnostics helper's module).
-pub mod regime {
-    #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
-    pub enum Regime {
-        Periodic,
-        Transient,
-    }
-    impl std::fmt::Display for Regime {
-        fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-            write!(f, "{self:?}")
-        }
-    }
-    #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-    pub struct Classification {
-        pub regime: Regime,
-        pub period: Option<u32>,
-        pub roll_excited: bool,
-    }
-}
-pub mod spectrum {
-    #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-    pub struct Frequencies {
-        pub x: f64,
-        pub phi: f64,
-    }
-    #[derive(Debug, Clone, PartialEq)]
-    pub struct Spectra;
-}
-use crate::simulation::*;
+//! Diagnostics of one run: the paper's amplitudes, the stroboscopic sections of the steady
+//! window, the largest Lyapunov exponent (or all four), the dominant frequencies, and the
+//! verdict on the kind of motion.
+//!
+//! [`diagnose`] runs a [`RunSpec`] with the flow the [`DiagnosticsOptions`] need and returns a
+//! [`Diagnosis`]. [`live::LiveMonitor`] gives the same kind of verdict while a run streams.
+
+pub mod live;
+pub mod lyapunov;
+pub mod regime;
+pub mod spectrum;
+
+use crate::model::State;
+use crate::simulation::{
+    simulate, Flow, ModelFlow, Observer, RunOutcome, RunSpec, Section, SectionCollector,
+    SteadyAmplitudes,
+};
+use lyapunov::{ExponentSpectrumFlow, LargestExponentFlow};
+use spectrum::SteadySignal;
 use std::sync::atomic::AtomicBool;
+
+/// Which of the costlier diagnostics to compute.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct DiagnosticsOptions {
+    /// The largest Lyapunov exponent, by Benettin's method on the tangent equations (2.4
+    /// times the cost of the plain run).
     pub lyapunov: bool,
+    /// All four Lyapunov exponents, by the QR method (implies `lyapunov`; 3.1 times the cost
+    /// of the plain run).
     pub lyapunov_spectrum: bool,
+    /// The dominant frequencies of `x` and `φ` in the steady window, and their amplitude
+    /// spectra.
     pub spectrum: bool,
 }
+
+/// Everything [`diagnose`] found about one run. Every number in it is finite.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Diagnosis {
+    /// How the run ended, and its last state.
     pub outcome: RunOutcome,
+    /// Pitch amplitude: the largest `|x|` over the steady window (over the whole run if it
+    /// ended before the window began).
     pub a1: f64,
+    /// Roll amplitude: the largest `|φ|` over the steady window (over the whole run if it
+    /// ended before the window began).
     pub a2: f64,
+    /// The stroboscopic sections `t = k·2π/Ω` inside the steady window.
     pub sections: Vec<Section>,
+    /// The kind of motion in the steady window.
     pub classification: regime::Classification,
+    /// The largest Lyapunov exponent per unit of model time, averaged over the steady window
+    /// (over the whole run if it ended before the window began), when asked for. With
+    /// `lyapunov_spectrum` it is the first exponent of the spectrum.
     pub lyapunov: Option<f64>,
+    /// The four Lyapunov exponents, averaged like `lyapunov`, when asked for; in the order of
+    /// the QR vectors, largest first once they have aligned (exponents of nearly equal size
+    /// may come in either order over a finite window).
     pub lyapunov_spectrum: Option<[f64; 4]>,
+    /// The dominant angular frequencies of `x` and `φ` over the steady window, in the units of
+    /// Ω, when asked for and the window holds enough steps.
     pub frequencies: Option<spectrum::Frequencies>,
+    /// The amplitude spectra of `x` and `φ` over the steady window, up to 3Ω, with the
+    /// frequencies.
     pub spectra: Option<spectrum::Spectra>,
 }
+
+/// The observers [`diagnose`] runs beside the caller's.
+struct WindowRecorder {
+    window: SteadyAmplitudes,
+    whole_run: SteadyAmplitudes,
+    sections: SectionCollector,
+    signal: Option<SteadySignal>,
+}
+
+impl Observer for WindowRecorder {
+    fn on_step(&mut self, step: u64, t: f64, y: &State) {
+        self.window.on_step(step, t, y);
+        self.whole_run.on_step(step, t, y);
+        if let Some(signal) = &mut self.signal {
+            signal.on_step(step, t, y);
+        }
+    }
+
+    fn on_section(&mut self, section: &Section) {
+        self.sections.on_section(section);
+    }
+}
+
+/// Runs `spec` (which must be validated) with the flow the options need — the plain model,
+/// or the model with one or four tangent vectors — feeding `observer` every step and section
+/// as [`simulate`] does, and returns the diagnosis.
+///
+/// `stop` is polled as in [`simulate`]; an interrupted run is diagnosed on what exists of its
+/// window. When the run capsized or diverged, the amplitudes and the exponent are over what
+/// exists of the window, or of the run if it ended before the window began.
 pub fn diagnose<O: Observer>(
     spec: &RunSpec,
-    _opts: &DiagnosticsOptions,
+    opts: &DiagnosticsOptions,
     observer: &mut O,
     stop: &AtomicBool,
 ) -> Diagnosis {
-    let mut flow = ModelFlow::for_spec(spec);
-    let mut obs = (
-        observer,
-        (
-            SteadyAmplitudes::new(spec.steady_start()),
-            SectionCollector::new(spec.steady_start()),
-        ),
+    let window_start = spec.steady_start();
+    let mut recorder = WindowRecorder {
+        window: SteadyAmplitudes::new(window_start),
+        whole_run: SteadyAmplitudes::new(0.0),
+        sections: SectionCollector::new(window_start),
+        signal: opts
+            .spectrum
+            .then(|| SteadySignal::new(window_start, spec.dt)),
+    };
+    let mut observers = (observer, &mut recorder);
+    let (outcome, lyapunov, lyapunov_spectrum) = if opts.lyapunov_spectrum {
+        let mut flow = ExponentSpectrumFlow::for_spec(spec);
+        let outcome = simulate(spec, &mut flow, &mut observers, stop);
+        let exponents = flow.spectrum();
+        (outcome, exponents.map(|e| e[0]), exponents)
+    } else if opts.lyapunov {
+        let mut flow = LargestExponentFlow::for_spec(spec);
+        let outcome = simulate(spec, &mut flow, &mut observers, stop);
+        (outcome, flow.running_exponent(), None)
+    } else {
+        let mut flow = ModelFlow::for_spec(spec);
+        (simulate(spec, &mut flow, &mut observers, stop), None, None)
+    };
+    let amplitudes = if recorder.window.samples > 0 {
+        recorder.window
+    } else {
+        recorder.whole_run
+    };
+    let sections = recorder.sections.sections;
+    let classification = regime::classify(
+        &outcome.ending,
+        &sections,
+        amplitudes.a1,
+        amplitudes.a2,
+        lyapunov,
     );
-    let outcome = simulate(spec, &mut flow, &mut obs, stop);
-    let (_, (amp, sec)) = obs;
+    let analysed = recorder
+        .signal
+        .and_then(|signal| signal.analyse(3.0 * spec.params.omega));
+    let (frequencies, spectra) = match analysed {
+        Some((frequencies, spectra)) => (Some(frequencies), Some(spectra)),
+        None => (None, None),
+    };
     Diagnosis {
         outcome,
-        a1: amp.a1,
-        a2: amp.a2,
-        sections: sec.sections,
-        classification: regime::Classification {
-            regime: regime::Regime::Transient,
-            period: None,
-            roll_excited: amp.a2 > 1e-3,
-        },
-        lyapunov: None,
-        lyapunov_spectrum: None,
-        frequencies: None,
-        spectra: None,
+        a1: amplitudes.a1,
+        a2: amplitudes.a2,
+        sections,
+        classification,
+        lyapunov,
+        lyapunov_spectrum,
+        frequencies,
+        spectra,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::regime::Regime;
+    use super::*;
+    use crate::model::{Params, IC_A, IC_B};
+    use crate::simulation::Ending;
+
+    fn paper_run(omega2: f64, f1: f64, initial: [f64; 4]) -> RunSpec {
+        let params = Params {
+            omega2,
+            f1,
+            ..Params::default()
+        };
+        RunSpec::paper(params, State::from(initial))
+    }
+
+    fn everything() -> DiagnosticsOptions {
+        DiagnosticsOptions {
+            lyapunov: true,
+            lyapunov_spectrum: false,
+            spectrum: true,
+        }
+    }
+
+    fn diagnosed(spec: &RunSpec, opts: &DiagnosticsOptions) -> Diagnosis {
+        diagnose(spec, opts, &mut (), &AtomicBool::new(false))
+    }
+
+    #[test]
+    fn fig3_is_periodic_with_roll_at_half_the_excitation_frequency() {
+        let spec = paper_run(0.51, 0.004, IC_A);
+        let d = diagnosed(&spec, &everything());
+        assert_eq!(d.outcome.ending, Ending::Completed);
+        assert_eq!(d.classification.regime, Regime::Periodic, "{d:?}");
+        assert_eq!(d.classification.period, Some(2));
+        assert!(d.classification.roll_excited);
+        assert!(
+            d.lyapunov.unwrap() < -regime::NEUTRAL_EXPONENT,
+            "{:?}",
+            d.lyapunov
+        );
+        let f = d.frequencies.unwrap();
+        assert!((f.x / 1.04 - 1.0).abs() < 0.005, "pitch at {}", f.x);
+        assert!((f.phi / 0.52 - 1.0).abs() < 0.005, "roll at {}", f.phi);
+        let spectra = d.spectra.unwrap();
+        assert!(spectra.omega.last().unwrap() <= &(3.0 * 1.04));
+        assert!(spectra.omega.len() < 400);
+    }
+
+    #[test]
+    fn fig4_has_settled_into_periodic_motion_by_the_steady_window() {
+        // The paper calls fig 4 a "very slowly decreasing beating motion". By t = 2700 the
+        // beating has decayed to a return distance of 2·10⁻³ of the amplitude: the window is
+        // periodic with period 2 and a negative exponent (see the report in the notes).
+        let d = diagnosed(&paper_run(0.54, 0.008, IC_A), &everything());
+        assert_eq!(d.classification.regime, Regime::Periodic, "{d:?}");
+        assert_eq!(d.classification.period, Some(2));
+        assert!(d.lyapunov.unwrap() < -regime::NEUTRAL_EXPONENT);
+        let f = d.frequencies.unwrap();
+        assert!((f.x / 1.04 - 1.0).abs() < 0.005 && (f.phi / 0.52 - 1.0).abs() < 0.005);
+    }
+
+    #[test]
+    fn fig5_is_chaotic_in_the_steady_window() {
+        let spec = paper_run(0.47, 0.02, IC_A);
+        let d = diagnosed(&spec, &everything());
+        assert_eq!(d.classification.regime, Regime::Chaotic, "{d:?}");
+        assert!(d.lyapunov.unwrap() > 3.0 * regime::NEUTRAL_EXPONENT);
+        // The section-only rule agrees.
+        let sections_only = diagnosed(&spec, &DiagnosticsOptions::default());
+        assert_eq!(sections_only.classification.regime, Regime::Chaotic);
+        assert_eq!(sections_only.a2, d.a2);
+    }
+
+    #[test]
+    fn two_attractors_coexist_at_omega2_0_46() {
+        let opts = DiagnosticsOptions::default();
+        let coupled = diagnosed(&paper_run(0.46, 0.004, IC_A), &opts);
+        assert!((coupled.a2 - 0.2785).abs() < 0.005, "a2 = {}", coupled.a2);
+        assert!(coupled.classification.roll_excited);
+        assert_eq!(coupled.classification.regime, Regime::Periodic);
+        assert_eq!(coupled.classification.period, Some(2));
+        let pitch_only = diagnosed(&paper_run(0.46, 0.004, IC_B), &opts);
+        assert!(pitch_only.a2 < 1e-4, "a2 = {}", pitch_only.a2);
+        assert!(!pitch_only.classification.roll_excited);
+        assert_eq!(pitch_only.classification.regime, Regime::Periodic);
+        assert_eq!(pitch_only.classification.period, Some(1));
+    }
+
+    #[test]
+    fn a_capsized_run_is_diagnosed_with_finite_numbers() {
+        let spec = RunSpec {
+            initial: State::new(0.0, 0.0, 1.5, 2.0),
+            t_end: 100.0,
+            ..RunSpec::paper(Params::default(), State::from(IC_A))
+        };
+        let opts = DiagnosticsOptions {
+            lyapunov_spectrum: true,
+            ..everything()
+        };
+        let d = diagnosed(&spec, &opts);
+        assert!(matches!(d.outcome.ending, Ending::Capsized { .. }));
+        assert_eq!(d.classification.regime, Regime::Capsized);
+        assert!(d.a2 > 1.5 && d.a2.is_finite() && d.a1.is_finite());
+        assert!(d.sections.is_empty());
+        assert!(d.lyapunov_spectrum.unwrap().iter().all(|e| e.is_finite()));
+        assert_eq!(d.lyapunov, d.lyapunov_spectrum.map(|e| e[0]));
+        assert!(d.frequencies.is_none());
+    }
+
+    #[test]
+    fn the_callers_observer_sees_every_step_and_section() {
+        #[derive(Default)]
+        struct Count {
+            steps: u64,
+            sections: usize,
+        }
+        impl Observer for Count {
+            fn on_step(&mut self, _: u64, _: f64, _: &State) {
+                self.steps += 1;
+            }
+            fn on_section(&mut self, _: &Section) {
+                self.sections += 1;
+            }
+        }
+        let spec = RunSpec {
+            t_end: 100.0,
+            ..paper_run(0.51, 0.004, IC_A)
+        };
+        let mut count = Count::default();
+        let d = diagnose(&spec, &everything(), &mut count, &AtomicBool::new(false));
+        assert_eq!(count.steps, spec.steps() + 1);
+        assert_eq!(
+            count.sections,
+            (100.0 / spec.params.forcing_period()) as usize + 1
+        );
+        assert_eq!(d.sections.len(), 2);
+        assert_eq!(d.classification.regime, Regime::Transient);
     }
 }

@@ -21,11 +21,6 @@ use rerun::external::re_sdk_types::blueprint::archetypes::{
 };
 use rerun::{RecordingStream, RecordingStreamResult};
 
-/// Entity path of the diagnostics (running exponent, regime, section distance).
-pub const DIAGNOSTICS: &str = "diagnostics";
-/// Entity path of the text log of events (roll switches on, motion settles, capsize).
-pub const EVENTS: &str = "events";
-
 /// What a view shows of time.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Window {
@@ -101,8 +96,27 @@ fn run_layout(trail: f64) -> Node {
             container(
                 Tabs,
                 vec![
-                    view("TimeSeries", "Diagnostics", DIAGNOSTICS, Window::Default),
-                    view("TimeSeries", "Spectra", "spectrum", Window::Default),
+                    series("Largest Lyapunov exponent (running)", &[paths::LYAPUNOV]),
+                    series(
+                        "Section step, recent amplitudes",
+                        &[
+                            paths::SECTION_STEP,
+                            paths::ROLL_AMPLITUDE,
+                            paths::PITCH_AMPLITUDE,
+                        ],
+                    ),
+                    view(
+                        "BarChart",
+                        "Spectrum of x",
+                        paths::SPECTRUM_X,
+                        Window::Default,
+                    ),
+                    view(
+                        "BarChart",
+                        "Spectrum of φ",
+                        paths::SPECTRUM_PHI,
+                        Window::Default,
+                    ),
                 ],
                 &[],
             ),
@@ -159,7 +173,7 @@ fn run_layout(trail: f64) -> Node {
             container(
                 Tabs,
                 vec![
-                    view("TextLog", "Events", EVENTS, Window::UpToCursor),
+                    view("TextLog", "Events", paths::EVENTS, Window::UpToCursor),
                     view("TextDocument", "Summary", paths::SUMMARY, Window::Default),
                 ],
                 &[],

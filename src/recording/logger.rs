@@ -6,6 +6,9 @@
 
 use super::paths;
 use super::scene::{self, SceneScale};
+use crate::analysis::live::{Event, Snapshot};
+use crate::analysis::regime::Classification;
+use crate::analysis::spectrum::Spectra;
 use crate::model::{State, PHI, PHI_DOT, X, X_DOT};
 use crate::simulation::Section;
 use rerun::{RecordingStream, RecordingStreamResult, TimeColumn};
@@ -31,6 +34,12 @@ pub struct SampleBlock {
     pub states: Vec<State>,
     /// Stroboscopic sections passed in this stretch.
     pub sections: Vec<Section>,
+    /// The live monitor's state at each of those sections.
+    pub snapshots: Vec<Snapshot>,
+    /// The running regime guess, at each section where it changed.
+    pub regime_changes: Vec<(f64, Classification)>,
+    /// What happened in this stretch (roll switched on, motion settled, capsize).
+    pub events: Vec<Event>,
 }
 
 impl SampleBlock {
@@ -40,7 +49,7 @@ impl SampleBlock {
             steps: Vec::with_capacity(capacity),
             times: Vec::with_capacity(capacity),
             states: Vec::with_capacity(capacity),
-            sections: Vec::new(),
+            ..Self::default()
         }
     }
 
@@ -51,9 +60,13 @@ impl SampleBlock {
         self.states.push(*y);
     }
 
-    /// `true` when the block holds neither samples nor sections.
+    /// `true` when the block holds nothing to log.
     pub fn is_empty(&self) -> bool {
-        self.steps.is_empty() && self.sections.is_empty()
+        self.steps.is_empty()
+            && self.sections.is_empty()
+            && self.snapshots.is_empty()
+            && self.regime_changes.is_empty()
+            && self.events.is_empty()
     }
 }
 
@@ -170,6 +183,107 @@ impl Logger {
         }
         if !block.sections.is_empty() {
             self.log_sections(&block.sections)?;
+        }
+        if !block.snapshots.is_empty() {
+            self.log_snapshots(&block.snapshots)?;
+        }
+        let texts = block
+            .regime_changes
+            .iter()
+            .map(|(t, c)| (*t, describe_guess(c), rerun::TextLogLevel::DEBUG));
+        self.log_texts(paths::REGIME_GUESS, texts)?;
+        let events = block.events.iter().map(|e| describe_event(e));
+        self.log_texts(paths::EVENTS, events)?;
+        Ok(())
+    }
+
+    fn log_snapshots(&self, snapshots: &[Snapshot]) -> RecordingStreamResult<()> {
+        let rec = &self.rec;
+        let timelines = [
+            TimeColumn::new_duration_nanos(TIME, snapshots.iter().map(|s| time_to_nanos(s.t))),
+            TimeColumn::new_sequence(paths::PERIOD_TIMELINE, snapshots.iter().map(|s| s.k as i64)),
+        ];
+        for (path, values) in [
+            (
+                paths::SECTION_STEP,
+                snapshots.iter().map(|s| s.section_step).collect::<Vec<_>>(),
+            ),
+            (
+                paths::ROLL_AMPLITUDE,
+                snapshots.iter().map(|s| s.roll_amplitude).collect(),
+            ),
+            (
+                paths::PITCH_AMPLITUDE,
+                snapshots.iter().map(|s| s.pitch_amplitude).collect(),
+            ),
+        ] {
+            rec.send_columns(
+                path,
+                timelines.clone(),
+                rerun::Scalars::new(values).columns_of_unit_batches()?,
+            )?;
+        }
+        let with_exponent: Vec<(&Snapshot, f64)> = snapshots
+            .iter()
+            .filter_map(|s| s.exponent.map(|e| (s, e)))
+            .collect();
+        if !with_exponent.is_empty() {
+            rec.send_columns(
+                paths::LYAPUNOV,
+                [
+                    TimeColumn::new_duration_nanos(
+                        TIME,
+                        with_exponent.iter().map(|(s, _)| time_to_nanos(s.t)),
+                    ),
+                    TimeColumn::new_sequence(
+                        paths::PERIOD_TIMELINE,
+                        with_exponent.iter().map(|(s, _)| s.k as i64),
+                    ),
+                ],
+                rerun::Scalars::new(with_exponent.iter().map(|(_, e)| *e))
+                    .columns_of_unit_batches()?,
+            )?;
+        }
+        Ok(())
+    }
+
+    fn log_texts(
+        &self,
+        path: &str,
+        texts: impl Iterator<Item = (f64, String, &'static str)>,
+    ) -> RecordingStreamResult<()> {
+        let (mut times, mut bodies, mut levels) = (Vec::new(), Vec::new(), Vec::new());
+        for (t, text, level) in texts {
+            times.push(time_to_nanos(t));
+            bodies.push(text);
+            levels.push(level);
+        }
+        if times.is_empty() {
+            return Ok(());
+        }
+        self.rec.send_columns(
+            path,
+            [TimeColumn::new_duration_nanos(TIME, times)],
+            rerun::TextLog::update_fields()
+                .with_many_text(bodies)
+                .with_many_level(levels)
+                .columns_of_unit_batches()?,
+        )
+    }
+
+    /// Logs the amplitude spectra of x and φ over the steady window, as bar charts over
+    /// angular frequency (static: they describe the whole window).
+    pub fn log_spectra(&self, spectra: &Spectra) -> RecordingStreamResult<()> {
+        for (path, amplitudes, [r, g, b]) in [
+            (paths::SPECTRUM_X, &spectra.x, [31, 119, 180]),
+            (paths::SPECTRUM_PHI, &spectra.phi, [214, 39, 40]),
+        ] {
+            self.rec.log_static(
+                path,
+                &rerun::BarChart::new(amplitudes.as_slice())
+                    .with_abscissa(spectra.omega.as_slice())
+                    .with_color(rerun::Color::from_rgb(r, g, b)),
+            )?;
         }
         Ok(())
     }
@@ -295,5 +409,43 @@ impl Logger {
             paths::SUMMARY,
             &rerun::TextDocument::new(markdown).with_media_type(rerun::MediaType::markdown()),
         )
+    }
+}
+
+fn describe_guess(c: &Classification) -> String {
+    let period = c.period.map_or(String::new(), |k| format!(", period {k}"));
+    let roll = if c.roll_excited {
+        "roll on"
+    } else {
+        "roll off"
+    };
+    format!("running verdict: {}{period} ({roll})", c.regime)
+}
+
+fn describe_event(event: &Event) -> (f64, String, &'static str) {
+    match *event {
+        Event::RollSwitchedOn { t, amplitude } => (
+            t,
+            format!("roll mode switched on: |φ| reached {amplitude:.4} rad over the last forcing period"),
+            rerun::TextLogLevel::WARN,
+        ),
+        Event::RollSwitchedOff { t } => (
+            t,
+            "roll mode switched off: |φ| stayed small over the recent forcing periods".to_owned(),
+            rerun::TextLogLevel::INFO,
+        ),
+        Event::Settled { t, regime, period } => {
+            let period = period.map_or(String::new(), |k| format!(" with period {k}"));
+            (
+                t,
+                format!("motion settled into {regime}{period} at t = {t:.1}"),
+                rerun::TextLogLevel::INFO,
+            )
+        }
+        Event::Capsized { t, phi } => (
+            t,
+            format!("capsized: roll angle {:.1}° at t = {t:.3}", phi.to_degrees()),
+            rerun::TextLogLevel::ERROR,
+        ),
     }
 }

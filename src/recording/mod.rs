@@ -37,6 +37,22 @@ pub mod paths {
     pub const POINCARE_ROLL: &str = "poincare/roll";
     /// The run's parameters and results, as a markdown document.
     pub const SUMMARY: &str = "summary";
+    /// Running estimate of the largest Lyapunov exponent, once per forcing period.
+    pub const LYAPUNOV: &str = "diagnostics/lyapunov";
+    /// Distance between successive stroboscopic points, once per forcing period.
+    pub const SECTION_STEP: &str = "diagnostics/section_step";
+    /// Largest |φ| over the recent forcing periods.
+    pub const ROLL_AMPLITUDE: &str = "diagnostics/roll_amplitude";
+    /// Largest |x| over the recent forcing periods.
+    pub const PITCH_AMPLITUDE: &str = "diagnostics/pitch_amplitude";
+    /// Text log of what happens: roll switches on or off, the motion settles, capsize.
+    pub const EVENTS: &str = "events";
+    /// Text log of the running regime guess, each time it changes.
+    pub const REGIME_GUESS: &str = "events/regime";
+    /// Amplitude spectrum of x over the steady window (bar chart over angular frequency).
+    pub const SPECTRUM_X: &str = "spectrum/x";
+    /// Amplitude spectrum of φ over the steady window (bar chart over angular frequency).
+    pub const SPECTRUM_PHI: &str = "spectrum/phi";
     /// Timeline counting forcing periods k on the stroboscopic entities.
     pub const PERIOD_TIMELINE: &str = "period";
     /// The four series, in state order (x, ẋ, φ, φ̇).

@@ -66,3 +66,33 @@ pub fn interrupt(pid: u32) {
         .expect("kill runs");
     assert!(status.success());
 }
+
+/// Starts the official `rerun --serve-grpc` server on 127.0.0.1:`port`, saving what it receives
+/// to `save` if given, and waits until it accepts connections.
+pub fn start_rerun_server(port: u16, save: Option<&std::path::Path>) -> std::process::Child {
+    let mut command = rerun_cli();
+    command.args([
+        "--serve-grpc",
+        "--bind",
+        "127.0.0.1",
+        "--port",
+        &port.to_string(),
+    ]);
+    if let Some(path) = save {
+        command.arg("--save").arg(path);
+    }
+    let server = command
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("the `rerun` CLI (pip install rerun-sdk==0.36.3) starts");
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+    while std::net::TcpStream::connect(("127.0.0.1", port)).is_err() {
+        assert!(
+            std::time::Instant::now() < deadline,
+            "the rerun server did not come up"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+    server
+}

@@ -1,0 +1,442 @@
+//! What kind of motion a run settles into, judged from its stroboscopic sections (the state
+//! once per forcing period, `t = k·2π/Ω`) over the steady window and, when it was computed,
+//! the largest Lyapunov exponent.
+//!
+//! # The rules, in order
+//!
+//! 1. A run that capsized or diverged is [`Regime::Capsized`] or [`Regime::Diverged`].
+//! 2. Fewer than [`MIN_SECTIONS`] sections: [`Regime::Transient`] (too few to tell).
+//! 3. **Periodic** with period `p`: the smallest `p` (at most a quarter of the sections, so
+//!    that the pattern repeats at least four times) such that every section is within
+//!    [`PERIODIC_TOLERANCE`] of the motion's amplitude (or within
+//!    [`QUIET_AMPLITUDE`] absolutely) of the section `p` periods later. Roll at Ω/2 with
+//!    pitch at Ω is period 2. But if the sections are still converging (rule 5) at a proper
+//!    divisor of `p`, the motion is **transient**: the spiral along which a period-2 motion
+//!    is approached can bring sections 6 or 8 periods apart together first.
+//! 4. **Chaotic** when the exponent exceeds [`NEUTRAL_EXPONENT`].
+//! 5. **Transient** when the sections are still converging: some return time brings them
+//!    within [`NEAR_RETURN`] of the amplitude, and the return distance shrinks faster than
+//!    [`DRIFT_RATE`].
+//! 6. With an exponent: **quasi-periodic** when it is within ±[`NEUTRAL_EXPONENT`] of zero, or
+//!    below that but the sections lie on a curve (their [`thickness`] is
+//!    under [`CURVE_THICKNESS`]: a torus whose finite-window exponent happened to dip);
+//!    otherwise **transient** (contracting towards an attractor not yet reached).
+//!    Without an exponent: **quasi-periodic** when the sections lie on a curve, otherwise
+//!    **chaotic**.
+//!
+//! # How the tolerances were chosen
+//!
+//! From a calibration sweep of 412 runs of the paper's kind (T = 3000, dt = 0.01, steady
+//! window the last 10 %, c1 = c2 = 0.005, ICs A and B): ω2 = 0.40 … 0.60 by 0.005 at
+//! Ω = 1.04 with f1 = 0.004, 0.006, 0.008, 0.02 (fig 1), and Ω = 0.90 … 1.10 by 0.01 at
+//! ω2 = 0.51 with f1 = 0.003, 0.02 (fig 6). Each was also run to T = 30 000, where a periodic
+//! attractor has converged to 10⁻¹² and its period is unambiguous; 372 were periodic there
+//! to 10⁻⁶ (374 by the rules below), 40 not.
+//!
+//! - **Section spread of periodic motion.** What is left of the transient at T = 3000 decays
+//!   at the damping rate (≈ c/2, so by e^(−6.75) ≈ 1/850 since t = 0): the return distance at
+//!   the true period, relative to the amplitude, has median 2.5·10⁻³ and 90th percentile
+//!   1.3·10⁻². The 40 runs that are not periodic at T = 30 000 all have return distances
+//!   ≥ 2.7·10⁻² at every return time at T = 3000. [`PERIODIC_TOLERANCE`] = 0.02 is the largest
+//!   round value that calls none of them periodic (0.03 calls two).
+//! - **The rules as a whole**, at T = 3000 against their own verdict at T = 30 000: of the 374
+//!   runs periodic at T = 30 000, 349 get the same period at T = 3000 and none a different
+//!   one; the other 25 are still on their way (12 transient, 9 chaotic transients, 4
+//!   quasi-periodic-looking), as their return distances of 0.023 to 0.74 show. None of the
+//!   38 others is called periodic. Between chaotic and quasi-periodic the two times often
+//!   differ, mostly because the motion itself changes (long chaotic transients that end on a
+//!   torus or a periodic orbit, as fig 5 does after t ≈ 4900).
+//! - **Exponent noise.** The largest exponent averaged over a 300-time-unit window scatters
+//!   around its long-run value. Along runs of 30 000 time units (89 consecutive windows
+//!   each): on invariant tori (long-run exponent 0 to 10⁻⁵) the standard deviation is
+//!   3.3·10⁻⁴ to 5.5·10⁻⁴ for four of them, 1.1·10⁻³ and 2.7·10⁻³ for two large ones; on
+//!   periodic attractors (long-run −0.0022 to −0.0025, i.e. about −c/2) it is 1·10⁻⁴ to
+//!   5·10⁻⁴. Chaotic windows of the sweep have +0.0026 to +0.022. [`NEUTRAL_EXPONENT`] =
+//!   1.5·10⁻³ is three standard deviations of the typical torus; the two large tori will be
+//!   read as chaotic in some windows.
+//! - **Drift.** The log return distance of converging runs falls at −1.4·10⁻³ to −3.5·10⁻³
+//!   per unit time (the damping rate); on tori its fitted slope stays within ±6.6·10⁻⁴.
+//!   Hence [`DRIFT_RATE`] = −10⁻³. Converging runs were within 0.04 of repeating; chaotic
+//!   ones, whose fitted slope is noisy, at 0.06 and more, and mostly over 0.12: hence
+//!   [`NEAR_RETURN`] = 0.1.
+//! - **Curve thickness.** Sections on tori have thickness 0.08 to 0.26; chaotic windows
+//!   mostly 0.35 to 0.69, with two at 0.20 and 0.22 (which the section-only rule misreads as
+//!   quasi-periodic). [`CURVE_THICKNESS`] = 0.3.
+//! - **Roll excitation.** See [`QUIET_AMPLITUDE`].
+
+use super::spectrum::QUIET_AMPLITUDE;
+use crate::simulation::{Ending, Section};
+use nalgebra::{Matrix4, Vector4};
+use std::fmt;
+
+/// Fewest sections in the window for a verdict other than [`Regime::Transient`].
+pub const MIN_SECTIONS: usize = 16;
+
+/// Sections this close, relative to the motion's amplitude, count as the same point (see the
+/// module documentation for how it was measured).
+pub const PERIODIC_TOLERANCE: f64 = 0.02;
+
+/// Exponents within ± this of zero (per unit time) are neutral: the finite-window estimate
+/// cannot be told from zero.
+pub const NEUTRAL_EXPONENT: f64 = 1.5e-3;
+
+/// Sections whose return distance shrinks faster than this (log per unit time) are still
+/// converging.
+pub const DRIFT_RATE: f64 = -1e-3;
+
+/// Sections whose best return distance, relative to the amplitude, is above this are not
+/// converging towards a periodic motion, whatever the fitted drift.
+pub const NEAR_RETURN: f64 = 0.1;
+
+/// Sections thinner than this (see [`thickness`]) lie on a curve.
+pub const CURVE_THICKNESS: f64 = 0.3;
+
+/// Number of nearest neighbours in the groups of [`thickness`].
+const NEIGHBOURS: usize = 5;
+
+/// The kind of motion.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Regime {
+    /// The sections repeat with some period (in forcing periods).
+    Periodic,
+    /// Bounded, not periodic, with no sensitive dependence: motion on a torus.
+    QuasiPeriodic,
+    /// Bounded, not periodic, with a positive largest Lyapunov exponent.
+    Chaotic,
+    /// The roll angle passed the capsize angle.
+    Capsized,
+    /// The state left the physical domain or stopped being finite.
+    Diverged,
+    /// Not settled yet: too few sections, or the sections are still converging.
+    Transient,
+}
+
+impl fmt::Display for Regime {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Regime::Periodic => "periodic",
+            Regime::QuasiPeriodic => "quasi-periodic",
+            Regime::Chaotic => "chaotic",
+            Regime::Capsized => "capsized",
+            Regime::Diverged => "diverged",
+            Regime::Transient => "transient",
+        })
+    }
+}
+
+/// The verdict on a window.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Classification {
+    /// The kind of motion.
+    pub regime: Regime,
+    /// The period in forcing periods, for periodic motion.
+    pub period: Option<u32>,
+    /// Whether the roll mode is on: the roll amplitude `a2` over the window is at least
+    /// [`QUIET_AMPLITUDE`].
+    pub roll_excited: bool,
+}
+
+/// Numbers measured on the stroboscopic sections of a window, on which the classification
+/// rests.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct SectionMeasures {
+    /// Number of sections in the window.
+    pub sections: usize,
+    /// The length distances are divided by: the larger of `a1` and `a2`, but at least
+    /// [`QUIET_AMPLITUDE`] / [`PERIODIC_TOLERANCE`] = 0.05, so that sections closer than
+    /// [`QUIET_AMPLITUDE`] always count as the same point.
+    pub scale: f64,
+    /// The smallest return time (forcing periods) at which the sections repeat to within
+    /// [`PERIODIC_TOLERANCE`], if any.
+    pub period: Option<u32>,
+    /// The return time, in forcing periods, whose return distance is smallest.
+    pub best_return: u32,
+    /// `max_k |s(k+p) − s(k)|` at `p = best_return`, divided by `scale`.
+    pub return_distance: f64,
+    /// The slope, per unit of model time, of the logarithm of `|s(k+p) − s(k)|` at
+    /// `p = best_return`: negative while the sections still converge.
+    pub drift_rate: f64,
+}
+
+impl SectionMeasures {
+    /// Measures the sections of a window (at least two) of a motion whose pitch and roll
+    /// amplitudes over the window are `a1` and `a2`.
+    pub fn new(sections: &[Section], a1: f64, a2: f64) -> Self {
+        let n = sections.len();
+        let scale = a1.max(a2).max(QUIET_AMPLITUDE / PERIODIC_TOLERANCE);
+        let returns: Vec<f64> = (1..=(n / 4).max(1))
+            .map(|p| return_distance(sections, p) / scale)
+            .collect();
+        let period = returns
+            .iter()
+            .position(|&r| r <= PERIODIC_TOLERANCE)
+            .map(|i| i as u32 + 1);
+        let best = (0..returns.len())
+            .min_by(|&a, &b| returns[a].total_cmp(&returns[b]))
+            .unwrap_or(0);
+        Self {
+            sections: n,
+            scale,
+            period,
+            best_return: best as u32 + 1,
+            return_distance: returns.get(best).copied().unwrap_or(0.0),
+            drift_rate: drift_rate(sections, best + 1),
+        }
+    }
+
+    /// Whether the sections are still converging (rule 5 of the module documentation).
+    pub fn converging(&self) -> bool {
+        self.return_distance <= NEAR_RETURN && self.drift_rate < DRIFT_RATE
+    }
+
+    /// Whether the sections are converging towards a motion whose period is a proper divisor
+    /// of `period`: while a period-2 motion is approached along a slowly turning spiral,
+    /// sections 6 or 8 periods apart can repeat within the tolerance before sections 2 apart
+    /// do.
+    fn converging_to_a_divisor_of(&self, sections: &[Section], period: u32) -> bool {
+        (1..period).filter(|&d| period.is_multiple_of(d)).any(|d| {
+            let d = d as usize;
+            return_distance(sections, d) / self.scale <= NEAR_RETURN
+                && drift_rate(sections, d) < DRIFT_RATE
+        })
+    }
+}
+
+/// Classifies the steady window of a run that ended with `ending`, from its sections, its
+/// pitch and roll amplitudes `a1`, `a2` over the window, and the largest Lyapunov exponent
+/// over the window when it was computed. See the module documentation for the rules.
+pub fn classify(
+    ending: &Ending,
+    sections: &[Section],
+    a1: f64,
+    a2: f64,
+    exponent: Option<f64>,
+) -> Classification {
+    let roll_excited = a2 >= QUIET_AMPLITUDE;
+    let verdict = |regime, period| Classification {
+        regime,
+        period,
+        roll_excited,
+    };
+    match ending {
+        Ending::Capsized { .. } => return verdict(Regime::Capsized, None),
+        Ending::Diverged { .. } => return verdict(Regime::Diverged, None),
+        Ending::Completed | Ending::Interrupted { .. } => {}
+    }
+    if sections.len() < MIN_SECTIONS {
+        return verdict(Regime::Transient, None);
+    }
+    let measures = SectionMeasures::new(sections, a1, a2);
+    if let Some(period) = measures.period {
+        return if measures.converging_to_a_divisor_of(sections, period) {
+            verdict(Regime::Transient, None)
+        } else {
+            verdict(Regime::Periodic, Some(period))
+        };
+    }
+    if exponent.is_some_and(|e| e > NEUTRAL_EXPONENT) {
+        return verdict(Regime::Chaotic, None);
+    }
+    if measures.converging() {
+        return verdict(Regime::Transient, None);
+    }
+    let on_a_curve = || thickness(sections) < CURVE_THICKNESS;
+    let regime = match exponent {
+        Some(e) if e >= -NEUTRAL_EXPONENT || on_a_curve() => Regime::QuasiPeriodic,
+        Some(_) => Regime::Transient,
+        None if on_a_curve() => Regime::QuasiPeriodic,
+        None => Regime::Chaotic,
+    };
+    verdict(regime, None)
+}
+
+/// `max_k |s(k+p) − s(k)|` over the window.
+fn return_distance(sections: &[Section], p: usize) -> f64 {
+    sections
+        .windows(p + 1)
+        .map(|w| (w[p].state - w[0].state).norm())
+        .fold(0.0, f64::max)
+}
+
+/// Least-squares slope of `ln |s(k+p) − s(k)|` against time (0 with fewer than 3 points).
+fn drift_rate(sections: &[Section], p: usize) -> f64 {
+    let points: Vec<(f64, f64)> = sections
+        .windows(p + 1)
+        .map(|w| (w[0].t, (w[p].state - w[0].state).norm()))
+        .filter(|&(_, d)| d > 0.0)
+        .map(|(t, d)| (t, d.ln()))
+        .collect();
+    if points.len() < 3 {
+        return 0.0;
+    }
+    let n = points.len() as f64;
+    let mean_t = points.iter().map(|p| p.0).sum::<f64>() / n;
+    let mean_log = points.iter().map(|p| p.1).sum::<f64>() / n;
+    let (mut tt, mut tl) = (0.0, 0.0);
+    for &(t, l) in &points {
+        tt += (t - mean_t) * (t - mean_t);
+        tl += (t - mean_t) * (l - mean_log);
+    }
+    if tt > 0.0 {
+        tl / tt
+    } else {
+        0.0
+    }
+}
+
+/// How far the sections are from lying on a curve: for each section and its five nearest
+/// neighbours, the ratio of the second to the first principal axis of the group; the median
+/// over the sections. Near 0 on a smooth curve, of order 1 for a cloud (0 for fewer than three
+/// sections).
+pub fn thickness(sections: &[Section]) -> f64 {
+    let n = sections.len();
+    if n < 3 {
+        return 0.0;
+    }
+    let neighbours = NEIGHBOURS.min(n - 1);
+    let points: Vec<Vector4<f64>> = sections.iter().map(|s| s.state).collect();
+    let mut ratios: Vec<f64> = points
+        .iter()
+        .map(|p| {
+            let mut by_distance: Vec<(f64, usize)> = points
+                .iter()
+                .enumerate()
+                .map(|(j, q)| ((q - p).norm(), j))
+                .collect();
+            by_distance.select_nth_unstable_by(neighbours, |a, b| a.0.total_cmp(&b.0));
+            let group = &by_distance[..=neighbours];
+            let centre =
+                group.iter().map(|&(_, j)| points[j]).sum::<Vector4<f64>>() / group.len() as f64;
+            let mut covariance = Matrix4::zeros();
+            for &(_, j) in group {
+                let d = points[j] - centre;
+                covariance += d * d.transpose();
+            }
+            let mut axes = covariance.symmetric_eigenvalues();
+            axes.as_mut_slice().sort_by(|a, b| b.total_cmp(a));
+            if axes[0] > 0.0 {
+                (axes[1].max(0.0) / axes[0]).sqrt()
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let middle = n / 2;
+    *ratios.select_nth_unstable_by(middle, f64::total_cmp).1
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::State;
+    use std::f64::consts::TAU;
+
+    fn sections(point: impl Fn(usize) -> State, n: usize) -> Vec<Section> {
+        (0..n)
+            .map(|k| Section {
+                k: k as u64,
+                t: k as f64 * 6.0,
+                state: point(k),
+                running_exponent: None,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn regimes_display_in_kebab_case() {
+        assert_eq!(Regime::QuasiPeriodic.to_string(), "quasi-periodic");
+        assert_eq!(
+            serde_json::to_string(&Regime::QuasiPeriodic).unwrap(),
+            "\"quasi-periodic\""
+        );
+        assert_eq!(Regime::Transient.to_string(), "transient");
+    }
+
+    #[test]
+    fn alternating_sections_are_period_two() {
+        let s = sections(
+            |k| {
+                let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
+                State::new(0.03, 0.01, 0.2 * sign, 0.05 * sign)
+            },
+            50,
+        );
+        let c = classify(&Ending::Completed, &s, 0.03, 0.2, Some(-0.002));
+        assert_eq!(c.regime, Regime::Periodic);
+        assert_eq!(c.period, Some(2));
+        assert!(c.roll_excited);
+    }
+
+    #[test]
+    fn points_turning_on_a_circle_are_quasi_periodic() {
+        let rotation = TAU * (5f64.sqrt() - 1.0) / 2.0;
+        let s = sections(
+            |k| {
+                let a = rotation * k as f64;
+                State::new(0.1 * a.cos(), 0.1 * a.sin(), 0.2 * a.cos(), 0.0)
+            },
+            50,
+        );
+        for exponent in [Some(0.0003), None] {
+            let c = classify(&Ending::Completed, &s, 0.1, 0.2, exponent);
+            assert_eq!(c.regime, Regime::QuasiPeriodic, "{exponent:?}");
+        }
+        let c = classify(&Ending::Completed, &s, 0.1, 0.2, Some(0.01));
+        assert_eq!(c.regime, Regime::Chaotic);
+    }
+
+    #[test]
+    fn a_spiral_into_a_point_is_transient() {
+        let s = sections(
+            |k| {
+                let r = 0.02 * (-0.003 * 6.0 * k as f64).exp();
+                let a = 0.7 * k as f64;
+                State::new(0.05 + r * a.cos(), r * a.sin(), 0.0, 0.0)
+            },
+            50,
+        );
+        let c = classify(&Ending::Completed, &s, 0.07, 0.0, None);
+        assert_eq!(c.regime, Regime::Transient);
+        assert!(!c.roll_excited);
+    }
+
+    #[test]
+    fn scattered_sections_without_an_exponent_are_chaotic() {
+        // A deterministic scramble: the logistic map at r = 4 drives each component.
+        let mut u = [0.1, 0.2, 0.3, 0.4];
+        let points: Vec<State> = (0..50)
+            .map(|_| {
+                for v in &mut u {
+                    *v = 4.0 * *v * (1.0 - *v);
+                }
+                State::from(u) * 0.3
+            })
+            .collect();
+        let s = sections(|k| points[k], 50);
+        let c = classify(&Ending::Completed, &s, 0.3, 0.3, None);
+        assert_eq!(c.regime, Regime::Chaotic);
+    }
+
+    #[test]
+    fn endings_and_short_windows_decide_first() {
+        let s = sections(|_| State::new(0.1, 0.0, 0.0, 0.0), 50);
+        let capsized = classify(&Ending::Capsized { t: 5.0 }, &s, 0.1, 1.6, None);
+        assert_eq!(capsized.regime, Regime::Capsized);
+        assert!(capsized.roll_excited);
+        let diverged = Ending::Diverged {
+            t: 1.0,
+            why: "the spring length 1 + x reached zero",
+        };
+        assert_eq!(
+            classify(&diverged, &s, 0.1, 0.0, None).regime,
+            Regime::Diverged
+        );
+        assert_eq!(
+            classify(&Ending::Completed, &s[..10], 0.1, 0.0, None).regime,
+            Regime::Transient
+        );
+        let rest = classify(&Ending::Completed, &s, 0.1, 0.0, None);
+        assert_eq!((rest.regime, rest.period), (Regime::Periodic, Some(1)));
+    }
+}
