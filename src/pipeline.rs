@@ -245,7 +245,7 @@ struct Pacer {
 }
 
 /// How often, in wall-clock seconds, a paced run hands its samples to the logger.
-const PACE_INTERVAL: f64 = 0.02;
+const PACE_INTERVAL: f64 = 0.05;
 
 impl BlockSender {
     fn send(&mut self) {

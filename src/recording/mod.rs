@@ -7,6 +7,7 @@
 //! layout of [`paths`]; [`blueprint`] arranges the viewer; [`inspect`] reads a file back.
 
 pub mod blueprint;
+pub mod experiments;
 pub mod inspect;
 pub mod logger;
 pub mod scene;

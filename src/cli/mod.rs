@@ -1,5 +1,7 @@
 //! The command line: `pitchroll run`, `pitchroll inspect`, and the experiments.
 
+mod experiments;
+
 use crate::analysis::DiagnosticsOptions;
 use crate::model::{Params, State};
 use crate::pipeline::{record_run, recording_name, RunOptions, RunSummary};
@@ -28,6 +30,14 @@ enum Command {
     Run(Box<RunArgs>),
     /// Read a recording back without a viewer: entities, row counts, time ranges, a1 and a2.
     Inspect(InspectArgs),
+    /// Frequency-response curves: a1, a2 (regime, period, exponent) against a parameter.
+    Sweep(Box<experiments::SweepArgs>),
+    /// Basins of attraction on a plane of initial conditions.
+    Basin(Box<experiments::BasinArgs>),
+    /// Stroboscopic bifurcation diagrams: x and φ at t = k·2π/Ω against a parameter.
+    Bifurcation(Box<experiments::BifurcationArgs>),
+    /// The paper's panels: `paper --list`, `paper fig1a fig3 …`, `paper all`.
+    Paper(experiments::PaperArgs),
 }
 
 /// The seven model parameters, by their flag names.
@@ -220,6 +230,10 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::Run(args) => run(&args),
         Command::Inspect(args) => run_inspect(&args),
+        Command::Sweep(args) => experiments::sweep(&args),
+        Command::Basin(args) => experiments::basin(&args),
+        Command::Bifurcation(args) => experiments::bifurcation(&args),
+        Command::Paper(args) => experiments::paper(&args),
     };
     match result {
         Ok(code) => code,

@@ -1,0 +1,638 @@
+//! Basins of attraction: a grid of initial conditions in a plane of two state coordinates, each
+//! run to its steady state and labelled with the attractor it reaches (the paper's figure 2).
+//!
+//! ## How attractors are told apart
+//!
+//! Each cell's run gives the stroboscopic points `y(k·2π/Ω)` of its steady window. From them a
+//! **signature**:
+//!
+//! - **periodic** (period `p` in forcing periods): the smallest `p ≤ 16` such that every steady
+//!   section repeats `p` sections later within the tolerance; the signature is the *set* of the
+//!   last `p` section points. Comparing sets, not sequences, makes the phase of the orbit
+//!   irrelevant (a period-2 orbit's two points may be visited in either order);
+//! - **non-periodic** (no such `p`): the regime of the classification plus summary numbers of
+//!   the steady motion: a1, a2 and the mean x and mean φ of the sections;
+//! - **capsized** / **diverged** runs form one class each.
+//!
+//! Two periodic signatures match when they have the same period and every point of each lies
+//! within `tolerance` (max-norm over x, ẋ, φ, φ̇) of a point of the other. Two non-periodic
+//! ones match when their regimes agree and a1, a2, mean x and mean φ agree within
+//! `relative_tolerance` of the attractor's size. Cells are clustered in row-major order
+//! (deterministic): a cell joins the first attractor whose first cell matches, or founds a new
+//! one. The defaults, `tolerance = 0.01` and `relative_tolerance = 0.1`, are two orders of
+//! magnitude above the drift of a periodic orbit's sections at the end of a T = 3000 run of
+//! the paper (≈ 1e-4) and well below the distance between the paper's coexisting attractors
+//! (≈ 0.2 in x and φ).
+//!
+//! **Mirror attractors.** With f2 = 0 the model is symmetric under φ → −φ (with φ̇ → −φ̇), so an
+//! asymmetric attractor has a mirror twin. A signature that matches the mirror image of an
+//! existing attractor but not the attractor itself founds a new attractor whose description
+//! says `mirror (φ → −φ) of #k`. (A period-2 roll orbit at Ω/2 is its own mirror image: its two
+//! section points are each other's mirror images, so it is one attractor.)
+//!
+//! **Slow transients.** At the paper's T = 3000 many cells are still creeping towards their
+//! attractor (the damping is only 0.005): their steady sections drift by ~1e-3 per window and
+//! would look quasi-periodic or like a long period. So a cell whose steady sections do not
+//! repeat within `tolerance / 10` with some period `p ≤ 16` is **continued**: run again for
+//! another `t_end` from its last stroboscopic section (forcing phase 0, so this is the same
+//! trajectory), up to `max_extensions` times (default 3, so at most 4·T). Cells of genuinely
+//! non-periodic attractors use all extensions; the others stop as soon as they settle.
+//!
+//! After clustering the attractors are renumbered: no-roll attractors first, then by regime,
+//! period and a2; ids start at 0.
+
+use super::{check_range, interrupted, linspace, Completeness, Control, ExperimentError};
+use crate::analysis::regime::Regime;
+use crate::analysis::{diagnose, Diagnosis, DiagnosticsOptions};
+use crate::model::{State, IC_A, PHI, PHI_DOT, STATE_NAMES, X};
+use crate::simulation::{Ending, RunSpec};
+use rayon::prelude::*;
+
+/// The longest period (in forcing periods) the basin signature looks for.
+pub const MAX_PERIOD: usize = 16;
+
+/// One axis of the plane of initial conditions.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Axis {
+    /// Index of the state coordinate (see [`crate::model::STATE_NAMES`]: 0 = x, 1 = ẋ, 2 = φ,
+    /// 3 = φ̇).
+    pub coord: usize,
+    /// First value.
+    pub from: f64,
+    /// Last value.
+    pub to: f64,
+    /// Number of grid values, `from` and `to` included.
+    pub points: usize,
+}
+
+impl Axis {
+    /// An axis over the coordinate named `name` (`x`, `xdot`, `phi`, `phidot`).
+    pub fn new(name: &str, from: f64, to: f64, points: usize) -> Result<Self, ExperimentError> {
+        let coord =
+            STATE_NAMES
+                .iter()
+                .position(|n| *n == name)
+                .ok_or_else(|| ExperimentError::Range {
+                    what: "basin plane",
+                    why: format!("unknown coordinate '{name}': expected x, xdot, phi or phidot"),
+                })?;
+        Ok(Self {
+            coord,
+            from,
+            to,
+            points,
+        })
+    }
+
+    /// The coordinate's name.
+    pub fn name(&self) -> &'static str {
+        STATE_NAMES[self.coord]
+    }
+
+    /// The grid values.
+    pub fn values(&self) -> Vec<f64> {
+        linspace(self.from, self.to, self.points)
+    }
+}
+
+/// What a basin computes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BasinSpec {
+    /// Parameters and run settings; `base.initial` gives the two coordinates not in the plane.
+    pub base: RunSpec,
+    /// Horizontal axis of the plane.
+    pub u: Axis,
+    /// Vertical axis of the plane.
+    pub v: Axis,
+    /// Extra diagnostics for every cell (Lyapunov exponent, …).
+    pub diagnostics: DiagnosticsOptions,
+    /// Absolute tolerance (max-norm of the state) for periodic section points to match.
+    pub tolerance: f64,
+    /// Relative tolerance for the summary numbers of non-periodic attractors to match.
+    pub relative_tolerance: f64,
+    /// How many times a cell that has not settled on a periodic orbit is run on for another
+    /// `t_end` (see the module documentation).
+    pub max_extensions: u32,
+}
+
+impl BasinSpec {
+    /// A basin in the plane `u × v` with the other coordinates from `base.initial`.
+    pub fn new(base: RunSpec, u: Axis, v: Axis) -> Result<Self, ExperimentError> {
+        let spec = Self {
+            base,
+            u,
+            v,
+            diagnostics: DiagnosticsOptions::default(),
+            tolerance: 0.01,
+            relative_tolerance: 0.1,
+            max_extensions: 3,
+        };
+        spec.validate()?;
+        Ok(spec)
+    }
+
+    /// The default plane of the paper presets: (x(0), φ(0)) with the velocities of IC A.
+    pub fn paper_plane(
+        base: RunSpec,
+        x: (f64, f64),
+        phi: (f64, f64),
+        n: usize,
+        m: usize,
+    ) -> Result<Self, ExperimentError> {
+        let base = RunSpec {
+            initial: State::from(IC_A),
+            ..base
+        };
+        Self::new(
+            base,
+            Axis::new("x", x.0, x.1, n)?,
+            Axis::new("phi", phi.0, phi.1, m)?,
+        )
+    }
+
+    /// Number of cells.
+    pub fn planned(&self) -> usize {
+        self.u.points * self.v.points
+    }
+
+    /// The initial state of cell `(u, v)`.
+    pub fn initial(&self, u: f64, v: f64) -> State {
+        let mut y = self.base.initial;
+        y[self.u.coord] = u;
+        y[self.v.coord] = v;
+        y
+    }
+
+    /// Checks the plane, the ranges, tolerances and the runs at the grid's corners.
+    pub fn validate(&self) -> Result<(), ExperimentError> {
+        if self.u.coord >= 4 || self.v.coord >= 4 || self.u.coord == self.v.coord {
+            return Err(ExperimentError::Range {
+                what: "basin plane",
+                why: "needs two different coordinates of x, xdot, phi, phidot".into(),
+            });
+        }
+        check_range("u range", self.u.from, self.u.to, self.u.points)?;
+        check_range("v range", self.v.from, self.v.to, self.v.points)?;
+        for (what, t) in [
+            ("basin tolerance", self.tolerance),
+            ("basin relative tolerance", self.relative_tolerance),
+        ] {
+            if !(t.is_finite() && t > 0.0) {
+                return Err(ExperimentError::Range {
+                    what,
+                    why: format!("{t} must be a finite number > 0"),
+                });
+            }
+        }
+        for u in [self.u.from, self.u.to] {
+            for v in [self.v.from, self.v.to] {
+                RunSpec {
+                    initial: self.initial(u, v),
+                    ..self.base
+                }
+                .validate()?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// One cell of the grid.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BasinCell {
+    /// Value of the horizontal coordinate.
+    pub u: f64,
+    /// Value of the vertical coordinate.
+    pub v: f64,
+    /// Column index (along u).
+    pub i: usize,
+    /// Row index (along v).
+    pub j: usize,
+    /// Id of the attractor reached, an index into [`BasinResult::attractors`].
+    pub attractor: usize,
+    /// Roll amplitude of the cell's steady motion.
+    pub a2: f64,
+    /// Pitch amplitude of the cell's steady motion.
+    pub a1: f64,
+    /// Regime of the cell's steady motion.
+    pub regime: Regime,
+    /// How many extensions of the run it took to settle (see the module documentation).
+    pub extensions: u32,
+}
+
+/// An attractor found in the basin.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Attractor {
+    /// Its id (cells refer to it).
+    pub id: usize,
+    /// For people: e.g. `period-2, a2 = 0.2785, a1 = 0.1678` or `no roll, period-1, …`.
+    pub description: String,
+    /// Regime of its motion.
+    pub regime: Regime,
+    /// Period in forcing periods, when periodic.
+    pub period: Option<u32>,
+    /// Mean roll amplitude over its cells.
+    pub a2: f64,
+    /// Mean pitch amplitude over its cells.
+    pub a1: f64,
+    /// `true` for the no-roll (a2 = 0) attractor: roll not excited in its cells.
+    pub no_roll: bool,
+    /// `Some(k)` when it is the mirror image (φ → −φ) of attractor `k`.
+    pub mirror_of: Option<usize>,
+    /// Number of cells that reach it.
+    pub cells: usize,
+    /// Its share of the cells present.
+    pub fraction: f64,
+    /// Its stroboscopic points (for periodic attractors: one per point of the orbit), as
+    /// reached by its first cell.
+    pub section_points: Vec<State>,
+}
+
+/// The labelled grid and its attractors.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BasinResult {
+    /// What was computed.
+    pub spec: BasinSpec,
+    /// The cells present, row-major: v outer (j), u inner (i).
+    pub cells: Vec<BasinCell>,
+    /// The attractors, by id.
+    pub attractors: Vec<Attractor>,
+    /// Planned and present cells.
+    pub completeness: Completeness,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+enum Signature {
+    Periodic { period: usize, points: Vec<State> },
+    NonPeriodic { regime: Regime, stats: [f64; 4] },
+    Capsized,
+    Diverged,
+}
+
+/// The smallest period `p ≤ MAX_PERIOD` with which the sections repeat within `tol`.
+pub fn section_period(sections: &[State], tol: f64) -> Option<usize> {
+    let n = sections.len();
+    (1..=MAX_PERIOD.min(n / 2))
+        .find(|&p| (p..n).all(|k| (sections[k] - sections[k - p]).amax() <= tol))
+}
+
+/// Runs `spec`, and runs it on from its last section (up to `max_extensions` times) while its
+/// steady sections do not repeat within `settle_tol`. Returns the last run's diagnosis and the
+/// number of extensions, or `None` if a stop cut it short.
+pub fn settle(
+    spec: &RunSpec,
+    opts: &DiagnosticsOptions,
+    settle_tol: f64,
+    max_extensions: u32,
+    ctl: &Control,
+) -> Option<(Diagnosis, u32)> {
+    let mut run = *spec;
+    let mut ext = 0;
+    loop {
+        let d = diagnose(&run, opts, &mut (), ctl.stop);
+        if interrupted(&d.outcome.ending) {
+            return None;
+        }
+        let secs: Vec<State> = d.sections.iter().map(|s| s.state).collect();
+        let settled = section_period(&secs, settle_tol).is_some();
+        let last = d.sections.last().map(|s| s.state);
+        match (d.outcome.ending, last) {
+            (Ending::Completed, Some(y)) if !settled && ext < max_extensions => {
+                run.initial = y;
+                ext += 1;
+            }
+            _ => return Some((d, ext)),
+        }
+    }
+}
+
+fn mirror(y: &State) -> State {
+    let mut m = *y;
+    m[PHI] = -m[PHI];
+    m[PHI_DOT] = -m[PHI_DOT];
+    m
+}
+
+impl Signature {
+    fn of(d: &Diagnosis, tol: f64) -> Self {
+        match d.outcome.ending {
+            Ending::Capsized { .. } => return Signature::Capsized,
+            Ending::Diverged { .. } => return Signature::Diverged,
+            _ => {}
+        }
+        let secs: Vec<State> = d.sections.iter().map(|s| s.state).collect();
+        let n = secs.len();
+        if let Some(p) = section_period(&secs, tol) {
+            return Signature::Periodic {
+                period: p,
+                points: secs[n - p..].to_vec(),
+            };
+        }
+        let mean = |i: usize| secs.iter().map(|y| y[i]).sum::<f64>() / n.max(1) as f64;
+        Signature::NonPeriodic {
+            regime: d.classification.regime,
+            stats: [d.a1, d.a2, mean(X), mean(PHI)],
+        }
+    }
+
+    fn mirrored(&self) -> Self {
+        match self {
+            Signature::Periodic { period, points } => Signature::Periodic {
+                period: *period,
+                points: points.iter().map(mirror).collect(),
+            },
+            Signature::NonPeriodic { regime, stats } => Signature::NonPeriodic {
+                regime: *regime,
+                stats: [stats[0], stats[1], stats[2], -stats[3]],
+            },
+            other => other.clone(),
+        }
+    }
+
+    fn matches(&self, other: &Signature, tol: f64, rel: f64) -> bool {
+        match (self, other) {
+            (
+                Signature::Periodic {
+                    period: p,
+                    points: a,
+                },
+                Signature::Periodic {
+                    period: q,
+                    points: b,
+                },
+            ) => {
+                let covered = |a: &[State], b: &[State]| {
+                    a.iter().all(|y| b.iter().any(|z| (y - z).amax() <= tol))
+                };
+                p == q && covered(a, b) && covered(b, a)
+            }
+            (
+                Signature::NonPeriodic {
+                    regime: r,
+                    stats: s,
+                },
+                Signature::NonPeriodic {
+                    regime: q,
+                    stats: t,
+                },
+            ) => {
+                let scale = s[0].max(s[1]).max(t[0]).max(t[1]).max(tol);
+                r == q && s.iter().zip(t).all(|(a, b)| (a - b).abs() <= rel * scale)
+            }
+            (Signature::Capsized, Signature::Capsized) => true,
+            (Signature::Diverged, Signature::Diverged) => true,
+            _ => false,
+        }
+    }
+}
+
+struct Cluster {
+    signature: Signature,
+    mirror_of: Option<usize>,
+    regime: Regime,
+    period: Option<u32>,
+    cells: Vec<usize>,
+    no_roll_cells: usize,
+}
+
+/// Runs a basin on rayon's current thread pool (cells in parallel, clustered afterwards in
+/// row-major order, so the result does not depend on the number of threads).
+pub fn run_basin(spec: &BasinSpec, ctl: Control) -> Result<BasinResult, ExperimentError> {
+    spec.validate()?;
+    let planned = spec.planned();
+    ctl.progress.add_planned(planned as u64);
+    let (us, vs) = (spec.u.values(), spec.v.values());
+    let nu = us.len();
+    let runs: Vec<Option<(usize, usize, Diagnosis, u32)>> = (0..planned)
+        .into_par_iter()
+        .map(|k| {
+            let (i, j) = (k % nu, k / nu);
+            let run = RunSpec {
+                initial: spec.initial(us[i], vs[j]),
+                ..spec.base
+            };
+            let out = if ctl.stopped() {
+                None
+            } else {
+                settle(
+                    &run,
+                    &spec.diagnostics,
+                    spec.tolerance / 10.0,
+                    spec.max_extensions,
+                    &ctl,
+                )
+            };
+            ctl.progress.point_done();
+            out.map(|(d, ext)| (i, j, d, ext))
+        })
+        .collect();
+    let runs: Vec<(usize, usize, Diagnosis, u32)> = runs.into_iter().flatten().collect();
+
+    // Cluster in row-major order.
+    let mut clusters: Vec<Cluster> = Vec::new();
+    let mut cell_cluster = Vec::with_capacity(runs.len());
+    for (idx, (_, _, d, _)) in runs.iter().enumerate() {
+        let sig = Signature::of(d, spec.tolerance);
+        let found = clusters.iter().position(|c| {
+            c.signature
+                .matches(&sig, spec.tolerance, spec.relative_tolerance)
+        });
+        let c = match found {
+            Some(c) => c,
+            None => {
+                let mirrored = sig.mirrored();
+                let mirror_of = clusters.iter().position(|c| {
+                    c.mirror_of.is_none()
+                        && c.signature
+                            .matches(&mirrored, spec.tolerance, spec.relative_tolerance)
+                });
+                clusters.push(Cluster {
+                    signature: sig,
+                    mirror_of,
+                    regime: d.classification.regime,
+                    period: d.classification.period,
+                    cells: Vec::new(),
+                    no_roll_cells: 0,
+                });
+                clusters.len() - 1
+            }
+        };
+        clusters[c].cells.push(idx);
+        if !d.classification.roll_excited {
+            clusters[c].no_roll_cells += 1;
+        }
+        cell_cluster.push(c);
+    }
+
+    // Renumber: no-roll first, then regime, period, a2.
+    let mean = |c: &Cluster, f: &dyn Fn(&Diagnosis) -> f64| {
+        c.cells.iter().map(|&k| f(&runs[k].2)).sum::<f64>() / c.cells.len() as f64
+    };
+    let rank = |r: Regime| match r {
+        Regime::Periodic => 0,
+        Regime::QuasiPeriodic => 1,
+        Regime::Chaotic => 2,
+        Regime::Transient => 3,
+        Regime::Capsized => 4,
+        Regime::Diverged => 5,
+    };
+    let no_roll = |c: &Cluster| 2 * c.no_roll_cells > c.cells.len();
+    let mut order: Vec<usize> = (0..clusters.len()).collect();
+    order.sort_by(|&a, &b| {
+        let (ca, cb) = (&clusters[a], &clusters[b]);
+        (!no_roll(ca))
+            .cmp(&!no_roll(cb))
+            .then(rank(ca.regime).cmp(&rank(cb.regime)))
+            .then(ca.period.cmp(&cb.period))
+            .then(mean(ca, &|d| d.a2).total_cmp(&mean(cb, &|d| d.a2)))
+            .then(a.cmp(&b))
+    });
+    let mut new_id = vec![0; clusters.len()];
+    for (id, &c) in order.iter().enumerate() {
+        new_id[c] = id;
+    }
+    let present = runs.len();
+    let attractors: Vec<Attractor> = order
+        .iter()
+        .enumerate()
+        .map(|(id, &c)| {
+            let cl = &clusters[c];
+            let (a1, a2) = (mean(cl, &|d| d.a1), mean(cl, &|d| d.a2));
+            let mirror_of = cl.mirror_of.map(|m| new_id[m]);
+            let section_points = match &cl.signature {
+                Signature::Periodic { points, .. } => points.clone(),
+                _ => Vec::new(),
+            };
+            let kind = match (&cl.signature, cl.regime) {
+                (Signature::Capsized, _) => "capsized".to_string(),
+                (Signature::Diverged, _) => "diverged".to_string(),
+                (Signature::Periodic { period, .. }, _) => format!("period-{period}"),
+                (_, r) => r.to_string(),
+            };
+            let mut description = if no_roll(cl) {
+                format!("no roll (a2 = 0), {kind}, a1 = {a1:.4}")
+            } else {
+                format!("{kind}, a2 = {a2:.4}, a1 = {a1:.4}")
+            };
+            if let Some(m) = mirror_of {
+                description.push_str(&format!(", mirror (φ → −φ) of #{m}"));
+            }
+            Attractor {
+                id,
+                description,
+                regime: cl.regime,
+                period: match &cl.signature {
+                    Signature::Periodic { period, .. } => Some(*period as u32),
+                    _ => cl.period,
+                },
+                a1,
+                a2,
+                no_roll: no_roll(cl),
+                mirror_of,
+                cells: cl.cells.len(),
+                fraction: cl.cells.len() as f64 / present.max(1) as f64,
+                section_points,
+            }
+        })
+        .collect();
+    let cells = runs
+        .iter()
+        .zip(&cell_cluster)
+        .map(|((i, j, d, ext), &c)| BasinCell {
+            u: us[*i],
+            v: vs[*j],
+            i: *i,
+            j: *j,
+            attractor: new_id[c],
+            a1: d.a1,
+            a2: d.a2,
+            regime: d.classification.regime,
+            extensions: *ext,
+        })
+        .collect();
+    Ok(BasinResult {
+        spec: spec.clone(),
+        cells,
+        attractors,
+        completeness: Completeness { planned, present },
+    })
+}
+
+impl BasinResult {
+    /// The attractor with id `id`.
+    pub fn attractor(&self, id: usize) -> &Attractor {
+        &self.attractors[id]
+    }
+
+    /// A one-line-per-attractor summary: id, share of the cells, description.
+    pub fn summary(&self) -> String {
+        let mut s = String::new();
+        for a in &self.attractors {
+            s.push_str(&format!(
+                "#{} {:5.1}% ({} cells): {}\n",
+                a.id,
+                100.0 * a.fraction,
+                a.cells,
+                a.description
+            ));
+        }
+        s
+    }
+}
+
+#[cfg(test)]
+mod signature_tests {
+    use super::*;
+
+    fn periodic(points: &[[f64; 4]]) -> Signature {
+        Signature::Periodic {
+            period: points.len(),
+            points: points.iter().map(|p| State::from(*p)).collect(),
+        }
+    }
+
+    #[test]
+    fn period_two_orbit_matches_in_either_phase() {
+        let a = periodic(&[[0.15, 0.06, 0.27, 0.016], [0.15, 0.06, -0.27, -0.016]]);
+        let b = periodic(&[
+            [0.1502, 0.06, -0.2705, -0.016],
+            [0.1501, 0.06, 0.2702, 0.016],
+        ]);
+        assert!(a.matches(&b, 0.01, 0.1));
+        // A period-2 roll orbit is its own mirror image.
+        assert!(a.matches(&a.mirrored(), 0.01, 0.1));
+        // A different orbit does not match.
+        let c = periodic(&[[-0.05, 0.003, 0.0, 0.0]]);
+        assert!(!a.matches(&c, 0.01, 0.1));
+    }
+
+    #[test]
+    fn asymmetric_orbits_have_distinct_mirror_twins() {
+        let a = periodic(&[[0.1, 0.0, 0.3, 0.05]]);
+        let m = periodic(&[[0.1, 0.0, -0.3, -0.05]]);
+        assert!(!a.matches(&m, 0.01, 0.1));
+        assert!(a.mirrored().matches(&m, 0.01, 0.1));
+        let chaos = Signature::NonPeriodic {
+            regime: Regime::Chaotic,
+            stats: [0.3, 0.8, 0.01, 0.2],
+        };
+        let twin = Signature::NonPeriodic {
+            regime: Regime::Chaotic,
+            stats: [0.31, 0.79, 0.012, -0.21],
+        };
+        assert!(!chaos.matches(&twin, 0.01, 0.1));
+        assert!(chaos.mirrored().matches(&twin, 0.01, 0.1));
+    }
+
+    #[test]
+    fn section_period_finds_the_smallest() {
+        let s: Vec<State> = (0..20)
+            .map(|k| State::new(0.1, 0.0, if k % 2 == 0 { 0.2 } else { -0.2 }, 0.0))
+            .collect();
+        assert_eq!(section_period(&s, 1e-3), Some(2));
+        let q: Vec<State> = (0..40)
+            .map(|k| State::new((k as f64 * 0.7).sin(), 0.0, 0.0, 0.0))
+            .collect();
+        assert_eq!(section_period(&q, 1e-3), None);
+    }
+}

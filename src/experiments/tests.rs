@@ -1,0 +1,518 @@
+//! Acceptance tests of the experiments against independent single runs (run in release:
+//! `cargo test --release`; each test takes a few seconds at most).
+
+use super::basin::{run_basin, BasinSpec};
+use super::bifurcation::{run_bifurcation, BifurcationSpec};
+use super::output::{write_basin_csv, write_sweep_csv};
+use super::sweep::{run_sweep, Continuation, SweepResult, SweepSpec};
+use super::{paper, Control, FnProgress, NamedIc};
+use crate::analysis::{diagnose, DiagnosticsOptions};
+use crate::model::{Params, State, IC_A, IC_B};
+use crate::simulation::RunSpec;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+
+/// Roll counts as excited above this amplitude (the no-roll attractor has a2 ≈ 1e-4 after
+/// T = 3000, the roll branch of fig 1a a2 ≥ 0.04).
+const ROLL: f64 = 0.01;
+
+fn fig1a_params() -> Params {
+    Params {
+        omega2: 0.5,
+        omega: 1.04,
+        f1: 0.004,
+        ..Params::default()
+    }
+}
+
+fn no_stop() -> AtomicBool {
+    AtomicBool::new(false)
+}
+
+/// a2 of one independent run at ω2 = `omega2` from `ic` with fig 1a's other parameters.
+fn single_a2(omega2: f64, ic: [f64; 4]) -> f64 {
+    let spec = RunSpec::paper(
+        Params {
+            omega2,
+            ..fig1a_params()
+        },
+        State::from(ic),
+    );
+    diagnose(&spec, &DiagnosticsOptions::default(), &mut (), &no_stop()).a2
+}
+
+fn roll_of(r: &SweepResult, ic: &str) -> Vec<(f64, bool, f64)> {
+    r.curve(ic)
+        .map(|row| (row.value, row.a2 > ROLL, row.a2))
+        .collect()
+}
+
+#[test]
+fn fig1a_band_edges_match_independent_runs() {
+    let stop = no_stop();
+    let spec = SweepSpec::new(
+        RunSpec::paper(fig1a_params(), State::from(IC_A)),
+        "omega2",
+        0.40,
+        0.60,
+        41,
+    )
+    .unwrap();
+    let r = run_sweep(&spec, Control::new(&stop)).unwrap();
+    assert!(r.completeness.is_complete());
+    let a = roll_of(&r, "A");
+    let b = roll_of(&r, "B");
+    let h = 0.005;
+    // Upper edge: the last value where either IC rolls.
+    let upper = a
+        .iter()
+        .chain(&b)
+        .filter(|p| p.1)
+        .map(|p| p.0)
+        .fold(f64::MIN, f64::max);
+    // Lower edge of IC B's roll (above it the roll branch is the only one the ICs find).
+    let b_low = b
+        .iter()
+        .find(|p| p.1)
+        .map(|p| p.0)
+        .expect("IC B reaches roll somewhere");
+    // Lower edge of IC A's roll.
+    let a_low = a
+        .iter()
+        .find(|p| p.1)
+        .map(|p| p.0)
+        .expect("IC A rolls somewhere");
+    eprintln!("fig1a edges: IC A rolls from {a_low}, IC B from {b_low}, roll up to {upper}");
+
+    // The paper's picture: coexistence (A rolls, B does not) over a band below 0.48 …
+    let coexist: Vec<f64> = a
+        .iter()
+        .zip(&b)
+        .filter(|(pa, pb)| pa.1 && !pb.1)
+        .map(|(pa, _)| pa.0)
+        .collect();
+    assert!(
+        coexist.len() >= 5,
+        "coexistence band too small: {coexist:?}"
+    );
+    assert!(coexist.iter().all(|&v| v < 0.48), "{coexist:?}");
+    assert!(b_low > a_low && b_low < 0.49, "IC B edge {b_low}");
+    // … a single roll branch (both ICs) from b_low up to about 0.53 …
+    for (pa, pb) in a.iter().zip(&b) {
+        if pa.0 >= b_low - 1e-9 && pa.0 <= upper + 1e-9 {
+            assert!(pa.1 && pb.1, "both ICs roll at {}: {pa:?} {pb:?}", pa.0);
+        }
+    }
+    assert!((0.52..=0.55).contains(&upper), "upper edge {upper}");
+    // … and no roll outside.
+    for p in a.iter().chain(&b) {
+        if p.0 > upper + 1e-9 || p.0 < a_low - 1e-9 {
+            assert!(!p.1, "roll outside the band at {}: a2 = {}", p.0, p.2);
+        }
+    }
+
+    // Independent runs half a step inside and outside each edge (values the sweep did not
+    // compute).
+    assert!(single_a2(upper - h / 2.0, IC_A) > ROLL);
+    assert!(single_a2(upper - h / 2.0, IC_B) > ROLL);
+    assert!(single_a2(upper + h + h / 2.0, IC_A) < ROLL);
+    assert!(single_a2(upper + h + h / 2.0, IC_B) < ROLL);
+    assert!(single_a2(b_low + h / 2.0, IC_B) > ROLL);
+    assert!(single_a2(b_low - h - h / 2.0, IC_B) < ROLL);
+    assert!(
+        single_a2(b_low - h - h / 2.0, IC_A) > ROLL,
+        "coexistence below b_low"
+    );
+    assert!(single_a2(a_low - h - h / 2.0, IC_A) < ROLL);
+    // And the sweep's own edge rows reproduce exactly in fresh runs.
+    let row = r.curve("B").find(|row| row.value == b_low).unwrap();
+    assert_eq!(single_a2(b_low, IC_B), row.a2);
+}
+
+#[test]
+fn fig1a_continuation_jumps_at_different_omega2_up_and_down() {
+    let stop = no_stop();
+    let mut spec = SweepSpec::new(
+        RunSpec::paper(fig1a_params(), State::from(IC_A)),
+        "omega2",
+        0.40,
+        0.60,
+        41,
+    )
+    .unwrap();
+    spec.continuation = Continuation::Both;
+    let r = run_sweep(&spec, Control::new(&stop)).unwrap();
+    assert_eq!(r.completeness.planned, 82);
+    assert!(r.completeness.is_complete());
+    let up = roll_of(&r, "up");
+    let down = roll_of(&r, "down");
+    assert!(
+        up.windows(2).all(|w| w[0].0 < w[1].0),
+        "up pass in increasing order"
+    );
+    assert!(
+        down.windows(2).all(|w| w[0].0 > w[1].0),
+        "down pass in decreasing order"
+    );
+    // Going up: the no-roll branch holds, then jumps onto the roll branch.
+    let k = up
+        .iter()
+        .position(|p| p.1)
+        .expect("the up pass jumps onto roll");
+    let up_on = up[k].0;
+    assert!(
+        up[k].2 - up[k - 1].2 > 0.1,
+        "a jump, not a gradual onset: {:?}",
+        &up[k - 1..=k]
+    );
+    // Going down: roll starts near the upper edge and is kept far below up_on (hysteresis).
+    let down_on = down.iter().find(|p| p.1).unwrap().0;
+    let down_low = down
+        .iter()
+        .filter(|p| p.1)
+        .map(|p| p.0)
+        .fold(f64::MAX, f64::min);
+    eprintln!(
+        "continuation: up jumps onto roll at {up_on}; down: roll from {down_on} down to {down_low}"
+    );
+    assert!(
+        down_on > up_on + 0.02,
+        "down onset {down_on} vs up jump {up_on}"
+    );
+    assert!(
+        down_low < up_on - 0.04,
+        "down pass keeps roll to {down_low}, up jumps at {up_on}"
+    );
+    // Independent check of the hysteresis: at a value between, a run from the down pass's
+    // state (roll) stays rolling and one from the up pass's state stays still.
+    let mid = down
+        .iter()
+        .find(|p| p.0 < up_on - 0.02 && p.1)
+        .map(|p| p.0)
+        .unwrap();
+    let row_down = r.curve("down").find(|row| row.value == mid).unwrap();
+    let row_up = r.curve("up").find(|row| row.value == mid).unwrap();
+    let p = Params {
+        omega2: mid,
+        ..fig1a_params()
+    };
+    let run = |y: State| {
+        diagnose(
+            &RunSpec::paper(p, y),
+            &DiagnosticsOptions::default(),
+            &mut (),
+            &stop,
+        )
+        .a2
+    };
+    assert!(run(row_down.initial) > ROLL);
+    assert!(run(row_up.initial) < ROLL);
+}
+
+#[test]
+fn fig2b_basin_cells_match_independent_runs() {
+    let stop = no_stop();
+    let p = Params {
+        omega2: 0.46,
+        omega: 1.04,
+        f1: 0.004,
+        ..Params::default()
+    };
+    let spec = BasinSpec::paper_plane(
+        RunSpec::paper(p, State::from(IC_A)),
+        (-0.6, 0.6),
+        (-0.6, 0.6),
+        6,
+        6,
+    )
+    .unwrap();
+    let r = run_basin(&spec, Control::new(&stop)).unwrap();
+    eprint!("fig2b 6x6:\n{}", r.summary());
+    assert!(r.completeness.is_complete());
+    assert_eq!(r.cells.len(), 36);
+    let no_roll: Vec<_> = r.attractors.iter().filter(|a| a.no_roll).collect();
+    let roll: Vec<_> = r.attractors.iter().filter(|a| !a.no_roll).collect();
+    assert_eq!(no_roll.len(), 1, "{}", r.summary());
+    assert_eq!(
+        roll.len(),
+        1,
+        "one roll attractor (its two phases merged): {}",
+        r.summary()
+    );
+    assert_eq!(roll[0].period, Some(2));
+    assert!(
+        (roll[0].a2 - 0.2785).abs() < 0.003,
+        "paper: a2 = 0.2785; {}",
+        roll[0].a2
+    );
+    assert!(no_roll[0].a2 < 1e-3);
+    // Every cell against one long independent run from the same initial state.
+    for c in &r.cells {
+        let long = RunSpec {
+            t_end: 9000.0,
+            initial: spec.initial(c.u, c.v),
+            ..spec.base
+        };
+        let d = diagnose(&long, &DiagnosticsOptions::default(), &mut (), &stop);
+        let att = r.attractor(c.attractor);
+        assert_eq!(
+            att.no_roll,
+            d.a2 < ROLL,
+            "cell ({}, {}): attractor #{} ({}) but a long run gives a2 = {}",
+            c.u,
+            c.v,
+            att.id,
+            att.description,
+            d.a2
+        );
+        assert!(
+            (att.a2 - d.a2).abs() < 0.005,
+            "cell ({}, {}): {} vs {}",
+            c.u,
+            c.v,
+            att.a2,
+            d.a2
+        );
+    }
+}
+
+#[test]
+fn fig8_low_forcing_has_one_x_and_two_phi_points() {
+    let stop = no_stop();
+    let p = Params {
+        omega2: 0.51,
+        omega: 0.96,
+        ..Params::default()
+    };
+    let spec =
+        BifurcationSpec::new(RunSpec::paper(p, State::from(IC_A)), "f1", 0.005, 0.007, 3).unwrap();
+    let r = run_bifurcation(&spec, Control::new(&stop)).unwrap();
+    assert_eq!(r.columns.len(), 3);
+    let clusters = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        let mut c: Vec<f64> = Vec::new();
+        for x in v {
+            if c.last().is_none_or(|&l| x - l > 0.005) {
+                c.push(x);
+            }
+        }
+        c
+    };
+    for col in &r.columns {
+        assert!(
+            col.points.len() >= 40,
+            "steady window of T = 3000: {}",
+            col.points.len()
+        );
+        let xs = clusters(col.points.iter().map(|p| p.0).collect());
+        let phis = clusters(col.points.iter().map(|p| p.1).collect());
+        assert_eq!(xs.len(), 1, "f1 = {}: x points {xs:?}", col.value);
+        assert_eq!(phis.len(), 2, "f1 = {}: φ points {phis:?}", col.value);
+        assert!(
+            (phis[0] + phis[1]).abs() < 0.005,
+            "φ → −φ every forcing period: {phis:?}"
+        );
+        assert!(phis[1] > 0.1, "roll is excited: {phis:?}");
+    }
+    // Every CSV row is a stroboscopic point.
+    assert_eq!(
+        r.rows().count(),
+        r.columns.iter().map(|c| c.points.len()).sum::<usize>()
+    );
+}
+
+fn small_sweep() -> SweepSpec {
+    let base = RunSpec {
+        t_end: 600.0,
+        ..RunSpec::paper(fig1a_params(), State::from(IC_A))
+    };
+    SweepSpec::new(base, "omega2", 0.45, 0.55, 9).unwrap()
+}
+
+#[test]
+fn results_do_not_depend_on_the_thread_count() {
+    let stop = no_stop();
+    let in_pool = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let sweep = run_sweep(&small_sweep(), Control::new(&stop)).unwrap();
+            let mut both = small_sweep();
+            both.continuation = Continuation::Both;
+            let both = run_sweep(&both, Control::new(&stop)).unwrap();
+            let p = Params {
+                omega2: 0.46,
+                ..fig1a_params()
+            };
+            let basin = BasinSpec::paper_plane(
+                RunSpec {
+                    t_end: 600.0,
+                    ..RunSpec::paper(p, State::from(IC_A))
+                },
+                (-0.6, 0.6),
+                (-0.6, 0.6),
+                4,
+                3,
+            )
+            .unwrap();
+            let basin = run_basin(&basin, Control::new(&stop)).unwrap();
+            (sweep, both, basin)
+        })
+    };
+    let one = in_pool(1);
+    let two = in_pool(2);
+    assert_eq!(one.0.rows, two.0.rows);
+    assert_eq!(one.1.rows, two.1.rows);
+    assert_eq!(one.2.cells, two.2.cells);
+    assert_eq!(one.2.attractors, two.2.attractors);
+}
+
+#[test]
+fn progress_counts_every_planned_point() {
+    let stop = no_stop();
+    let done = AtomicU64::new(0);
+    let progress = FnProgress::new(|d, planned| {
+        assert!(d <= planned);
+        done.store(d, Ordering::Relaxed);
+    });
+    let r = run_sweep(&small_sweep(), Control::new(&stop).with_progress(&progress)).unwrap();
+    assert_eq!(done.load(Ordering::Relaxed), 18);
+    assert_eq!(r.rows.len(), 18);
+    // Rows are ordered by value, then IC.
+    let labels: Vec<&str> = r.rows.iter().take(4).map(|x| x.ic.as_str()).collect();
+    assert_eq!(labels, ["A", "B", "A", "B"]);
+}
+
+#[test]
+fn a_stop_returns_what_finished_and_marks_the_csv() {
+    // Stopped before it starts: nothing runs, the result and the CSV say so.
+    let stop = AtomicBool::new(true);
+    let r = run_sweep(&small_sweep(), Control::new(&stop)).unwrap();
+    assert_eq!(r.rows.len(), 0);
+    assert!(!r.completeness.is_complete());
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("s.csv");
+    write_sweep_csv(&path, &r).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(
+        text.starts_with("# incomplete: 0 of 18 points\nvalue,ic,a1,a2,regime,period\n"),
+        "{text}"
+    );
+
+    // Stopped part-way (from the progress callback after 5 points): fewer points, in order.
+    let stop = AtomicBool::new(false);
+    let progress = FnProgress::new(|d, _| {
+        if d >= 5 {
+            stop.store(true, Ordering::Relaxed);
+        }
+    });
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    let r = pool
+        .install(|| run_sweep(&small_sweep(), Control::new(&stop).with_progress(&progress)))
+        .unwrap();
+    let c = r.completeness;
+    assert!(c.present >= 4 && c.present < 18, "{c}");
+    assert_eq!(c.present, r.rows.len());
+    let full = run_sweep(&small_sweep(), Control::new(&no_stop())).unwrap();
+    for row in &r.rows {
+        assert!(
+            full.rows.contains(row),
+            "a finished point equals the full run's"
+        );
+    }
+    // No leftover temporary files.
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+}
+
+#[test]
+fn csv_columns_are_exact() {
+    let stop = no_stop();
+    let dir = tempfile::tempdir().unwrap();
+    let mut spec = small_sweep();
+    spec.points = 2;
+    spec.ics = vec![NamedIc::new("A", IC_A)];
+    spec.diagnostics.lyapunov = true;
+    let r = run_sweep(&spec, Control::new(&stop)).unwrap();
+    let path = dir.path().join("l.csv");
+    write_sweep_csv(&path, &r).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("value,ic,a1,a2,regime,period,lyapunov"));
+    let first: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(first.len(), 7);
+    assert_eq!(first[0], "0.45");
+    assert_eq!(first[1], "A");
+    assert!(first[6].parse::<f64>().is_ok(), "{first:?}");
+
+    let p = Params {
+        omega2: 0.46,
+        ..fig1a_params()
+    };
+    let b = BasinSpec::paper_plane(
+        RunSpec {
+            t_end: 300.0,
+            ..RunSpec::paper(p, State::from(IC_A))
+        },
+        (-0.1, 0.1),
+        (-0.1, 0.1),
+        2,
+        2,
+    )
+    .unwrap();
+    let br = run_basin(&b, Control::new(&stop)).unwrap();
+    let path = dir.path().join("b.csv");
+    write_basin_csv(&path, &br).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(
+        text.starts_with("u,v,attractor,a2,regime\n-0.1,-0.1,"),
+        "{text}"
+    );
+    assert_eq!(text.lines().count(), 5);
+}
+
+#[test]
+fn presets_are_all_valid_and_listed() {
+    let list = paper::list();
+    assert_eq!(list.len(), 25);
+    assert_eq!(list[0].id, "fig1a");
+    let mut total = 0;
+    for info in &list {
+        let p = paper::preset(info.id).unwrap();
+        assert!(!info.description.is_empty());
+        assert!(p.title.contains("—"), "title has parameters: {}", p.title);
+        total += p.planned();
+    }
+    assert!(total > 5000 && total < 12000, "{total} runs in `paper all`");
+    assert!(paper::preset("fig12").is_err());
+    let mut p = paper::preset("fig2b").unwrap();
+    p.set_resolution(3);
+    assert_eq!(p.planned(), 9);
+}
+
+#[test]
+fn a_tiny_preset_runs_and_writes() {
+    let stop = no_stop();
+    let mut p = paper::preset("fig9a").unwrap();
+    p.set_resolution(2);
+    if let paper::Plan::SweepFamily { members, .. } = &mut p.plan {
+        for (_, s) in members {
+            s.base.t_end = 300.0;
+        }
+    }
+    let r = p.run(Control::new(&stop)).unwrap();
+    assert_eq!(r.completeness.planned, 8);
+    assert!(r.completeness.is_complete());
+    let dir = tempfile::tempdir().unwrap();
+    let files = r.write_csv(dir.path()).unwrap();
+    let text = std::fs::read_to_string(&files[0]).unwrap();
+    assert_eq!(text.lines().count(), 9);
+    assert!(text.contains(",A f1=0.02,"), "{text}");
+    let png = dir.path().join("fig9a.png");
+    crate::figures::draw_preset(&r, &png).unwrap();
+    let bytes = std::fs::read(&png).unwrap();
+    assert_eq!(&bytes[1..4], b"PNG");
+}

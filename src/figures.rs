@@ -1,0 +1,865 @@
+//! PNG figures of the experiments, drawn with `plotters` on its bitmap backend, laid out like
+//! the paper's panels.
+//!
+//! Text is rendered by plotters' pure-Rust `ab_glyph` path with the DejaVu Sans font embedded
+//! from the `dejavu` crate (crates.io, the DejaVu fonts' own free licence), registered once
+//! from bytes: no system fonts and no fontconfig are needed, so figures draw the same on a
+//! fresh machine or CI.
+//!
+//! - sweeps ([`draw_sweep`]): a1 (top) and a2 (bottom) against the parameter; IC A filled dots,
+//!   IC B open circles (other ICs: squares; continuation up ▲ / down ▽); colour = regime;
+//! - fig 9 families ([`draw_sweep_family`]): a2 against c1, colour = f1, marker = regime;
+//! - basins ([`draw_basin`]): the map coloured by attractor, the no-roll attractor yellow as
+//!   in the paper, the attractor table as legend, IC A marked;
+//! - bifurcation diagrams ([`draw_bifurcation`]): stroboscopic x (top) and φ (bottom) against
+//!   the parameter, small dots coloured by regime;
+//! - time series ([`draw_timeseries`]): x(t) (top) and φ(t) (bottom).
+
+use crate::analysis::regime::Regime;
+use crate::experiments::basin::BasinResult;
+use crate::experiments::bifurcation::BifurcationResult;
+use crate::experiments::paper::{PresetData, PresetResult};
+use crate::experiments::sweep::{SweepResult, SweepRow};
+use crate::experiments::timeseries::TimeSeries;
+use crate::experiments::{describe_params, ExperimentError};
+use crate::model::IC_A;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+use std::path::Path;
+use std::sync::Once;
+
+type DrawResult = Result<(), Box<dyn std::error::Error>>;
+type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
+
+const FONT: &str = "sans-serif";
+const WIDTH: u32 = 1200;
+
+fn register_fonts() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        // The bytes are valid TrueType fonts; a failure would leave text undrawn, not crash.
+        let _ = plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular());
+        let _ = plotters::style::register_font(FONT, FontStyle::Bold, dejavu::sans::bold());
+        let _ = plotters::style::register_font(FONT, FontStyle::Italic, dejavu::sans::oblique());
+    });
+}
+
+fn plot_err(path: &Path, e: Box<dyn std::error::Error>) -> ExperimentError {
+    ExperimentError::Plot {
+        path: path.display().to_string(),
+        why: e.to_string(),
+    }
+}
+
+/// The symbol of a parameter or state coordinate for axis labels (`omega2` → `ω₂`).
+pub fn symbol(name: &str) -> &'static str {
+    match name {
+        "omega1" => "ω₁",
+        "omega2" => "ω₂",
+        "omega" => "Ω",
+        "f1" => "f₁",
+        "f2" => "f₂",
+        "c1" => "c₁",
+        "c2" => "c₂",
+        "x" => "x(0)",
+        "xdot" => "ẋ(0)",
+        "phi" => "φ(0)",
+        "phidot" => "dφ/dt(0)",
+        _ => "?",
+    }
+}
+
+/// The colour of a regime.
+pub fn regime_colour(r: Regime) -> RGBColor {
+    match r {
+        Regime::Periodic => RGBColor(31, 90, 180),
+        Regime::QuasiPeriodic => RGBColor(30, 150, 60),
+        Regime::Chaotic => RGBColor(215, 40, 40),
+        Regime::Transient => RGBColor(240, 140, 0),
+        Regime::Capsized => RGBColor(0, 0, 0),
+        Regime::Diverged => RGBColor(140, 140, 140),
+    }
+}
+
+const REGIMES: [Regime; 6] = [
+    Regime::Periodic,
+    Regime::QuasiPeriodic,
+    Regime::Chaotic,
+    Regime::Transient,
+    Regime::Capsized,
+    Regime::Diverged,
+];
+
+fn font(size: u32) -> TextStyle<'static> {
+    (FONT, size).into_font().into()
+}
+
+fn bold(size: u32) -> TextStyle<'static> {
+    (FONT, size).into_font().style(FontStyle::Bold).into()
+}
+
+/// Splits a parameter line at "; " (or ", ") into lines of at most `max` characters.
+fn wrap(text: &str, max: usize) -> Vec<String> {
+    let mut lines: Vec<String> = Vec::new();
+    let mut line = String::new();
+    for (k, part) in text.split("; ").enumerate() {
+        let sep = if k == 0 { "" } else { "; " };
+        if !line.is_empty() && line.chars().count() + sep.len() + part.chars().count() > max {
+            lines.push(std::mem::take(&mut line) + ";");
+            line.push_str(part);
+        } else {
+            line.push_str(sep);
+            line.push_str(part);
+        }
+    }
+    if !line.is_empty() {
+        lines.push(line);
+    }
+    lines
+}
+
+/// Draws the title (split at " — " into a bold first line and parameter lines, wrapped to the
+/// figure's width) and returns the area below it.
+fn title<'a>(
+    root: &Area<'a>,
+    text: &str,
+    note: Option<&str>,
+) -> Result<Area<'a>, Box<dyn std::error::Error>> {
+    let (head, params) = match text.split_once(" — ") {
+        Some((h, p)) => (h, Some(p)),
+        None => (text, None),
+    };
+    let (w, _) = root.dim_in_pixel();
+    // DejaVu Sans at 19 px averages about 10 px per character.
+    let max_chars = ((w - 40) / 10) as usize;
+    let params = params.map(|p| wrap(p, max_chars)).unwrap_or_default();
+    let lines = 1 + params.len() as u32 + note.is_some() as u32;
+    let height = 16 + 30 * lines;
+    let (top, rest) = root.split_vertically(height);
+    top.draw(&Text::new(head.to_string(), (20, 10), bold(24)))?;
+    let mut y = 44;
+    for p in params {
+        top.draw(&Text::new(p, (20, y), font(19)))?;
+        y += 30;
+    }
+    if let Some(n) = note {
+        top.draw(&Text::new(
+            n.to_string(),
+            (20, y),
+            font(19).color(&RGBColor(200, 0, 0)),
+        ))?;
+    }
+    Ok(rest)
+}
+
+fn incomplete_note(c: &crate::experiments::Completeness) -> Option<String> {
+    (!c.is_complete()).then(|| format!("INCOMPLETE: {} of {} points", c.present, c.planned))
+}
+
+/// A tick label: at most 6 decimals, no trailing zeros, no "-0".
+fn tick(v: f64) -> String {
+    let r = (v * 1e6).round() / 1e6;
+    let r = if r == 0.0 { 0.0 } else { r };
+    format!("{r}")
+}
+
+fn range_of(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in values.filter(|v| v.is_finite()) {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    if !lo.is_finite() {
+        return (0.0, 1.0);
+    }
+    if hi - lo < 1e-12 {
+        let pad = if lo.abs() > 0.0 { 0.05 * lo.abs() } else { 0.5 };
+        return (lo - pad, hi + pad);
+    }
+    (lo, hi)
+}
+
+fn padded(lo: f64, hi: f64, frac: f64) -> std::ops::Range<f64> {
+    let pad = (hi - lo) * frac;
+    (lo - pad)..(hi + pad)
+}
+
+/// Marker shapes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Shape {
+    Dot,
+    Ring,
+    Square,
+    Up,
+    Down,
+    Cross,
+    Block,
+}
+
+fn marker<DB: DrawingBackend, CT: CoordTranslate>(
+    area: &DrawingArea<DB, CT>,
+    c: CT::From,
+    shape: Shape,
+    colour: RGBColor,
+    s: i32,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>>
+where
+    CT::From: Clone,
+{
+    let at = || EmptyElement::at(c.clone());
+    let stroke = ShapeStyle::from(&colour).stroke_width(2);
+    match shape {
+        Shape::Dot => area.draw(&(at() + Circle::new((0, 0), s, colour.filled()))),
+        Shape::Ring => area.draw(&(at() + Circle::new((0, 0), s + 2, stroke))),
+        Shape::Square => area.draw(&(at() + Rectangle::new([(-s, -s), (s, s)], stroke))),
+        Shape::Block => area.draw(&(at() + Rectangle::new([(-s, -s), (s, s)], colour.filled()))),
+        Shape::Up => area.draw(
+            &(at() + Polygon::new(vec![(0, -s - 1), (-s - 1, s), (s + 1, s)], colour.filled())),
+        ),
+        Shape::Down => area.draw(
+            &(at()
+                + PathElement::new(
+                    vec![(-s - 2, -s), (s + 2, -s), (0, s + 2), (-s - 2, -s)],
+                    stroke,
+                )),
+        ),
+        Shape::Cross => area.draw(
+            &(at()
+                + PathElement::new(vec![(-s, -s), (s, s)], stroke)
+                + PathElement::new(vec![(-s, s), (s, -s)], stroke)),
+        ),
+    }
+}
+
+fn ic_shape(label: &str) -> Shape {
+    match label {
+        "A" => Shape::Dot,
+        "B" => Shape::Ring,
+        "up" => Shape::Up,
+        "down" => Shape::Down,
+        _ => Shape::Square,
+    }
+}
+
+fn ic_legend(label: &str) -> String {
+    let fmt = |s: [f64; 4]| format!("({}, {}, {}, {})", s[0], s[1], s[2], s[3]);
+    match label {
+        "A" => format!("IC A {}", fmt(IC_A)),
+        "B" => format!("IC B {}", fmt(crate::model::IC_B)),
+        "up" => "continuation, parameter increasing".into(),
+        "down" => "continuation, parameter decreasing".into(),
+        other => format!("IC {other}"),
+    }
+}
+
+/// A horizontal legend of (marker, colour, text) entries, wrapped over lines.
+fn legend(area: &Area, entries: &[(Shape, RGBColor, String)]) -> DrawResult {
+    let (w, _) = area.dim_in_pixel();
+    let (mut x, mut y) = (30i32, 16i32);
+    for (shape, colour, text) in entries {
+        let est = 30 + 10 * text.chars().count() as i32;
+        if x + est > w as i32 - 10 {
+            x = 30;
+            y += 28;
+        }
+        marker(area, (x, y), *shape, *colour, 5)?;
+        area.draw(&Text::new(text.clone(), (x + 14, y - 10), font(17)))?;
+        x += est;
+    }
+    Ok(())
+}
+
+fn legend_box(area: &Area, x: i32, y: i32, colour: RGBColor, text: &str) -> DrawResult {
+    area.draw(&Rectangle::new(
+        [(x, y - 8), (x + 22, y + 10)],
+        colour.filled(),
+    ))?;
+    area.draw(&Rectangle::new(
+        [(x, y - 8), (x + 22, y + 10)],
+        BLACK.stroke_width(1),
+    ))?;
+    area.draw(&Text::new(text.to_string(), (x + 30, y - 8), font(17)))?;
+    Ok(())
+}
+
+#[allow(clippy::too_many_arguments)]
+fn panel(
+    area: &Area,
+    xr: std::ops::Range<f64>,
+    yr: std::ops::Range<f64>,
+    x_desc: &str,
+    y_desc: &str,
+    points: &[((f64, f64), Shape, RGBColor, i32)],
+    lines: &[(Vec<(f64, f64)>, RGBColor)],
+) -> DrawResult {
+    let mut chart = ChartBuilder::on(area)
+        .margin_left(10)
+        .margin_right(30)
+        .margin_top(10)
+        .margin_bottom(5)
+        .x_label_area_size(55)
+        .y_label_area_size(95)
+        .build_cartesian_2d(xr, yr)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .label_style(font(16))
+        .axis_desc_style(font(22))
+        .light_line_style(RGBColor(246, 246, 246))
+        .bold_line_style(RGBColor(215, 215, 215))
+        .x_labels(10)
+        .y_labels(8)
+        .x_label_formatter(&|v| tick(*v))
+        .y_label_formatter(&|v| tick(*v))
+        .draw()?;
+    for (pts, colour) in lines {
+        chart.draw_series(LineSeries::new(pts.iter().copied(), colour.stroke_width(1)))?;
+    }
+    let plot = chart.plotting_area();
+    for &(c, shape, colour, size) in points {
+        marker(plot, c, shape, colour, size)?;
+    }
+    Ok(())
+}
+
+fn regimes_present(it: impl Iterator<Item = Regime>) -> Vec<Regime> {
+    let seen: Vec<Regime> = it.collect();
+    REGIMES
+        .iter()
+        .copied()
+        .filter(|r| seen.contains(r))
+        .collect()
+}
+
+/// Draws a frequency-response sweep: a1 (top panel) and a2 (bottom panel) against the
+/// parameter; markers by IC, colour by regime.
+pub fn draw_sweep(
+    result: &SweepResult,
+    title_text: &str,
+    path: &Path,
+) -> Result<(), ExperimentError> {
+    register_fonts();
+    draw_sweep_inner(result, title_text, path).map_err(|e| plot_err(path, e))
+}
+
+fn sweep_points(rows: &[&SweepRow], a2: bool) -> Vec<((f64, f64), Shape, RGBColor, i32)> {
+    rows.iter()
+        .map(|r| {
+            let y = if a2 { r.a2 } else { r.a1 };
+            ((r.value, y), ic_shape(&r.ic), regime_colour(r.regime), 3)
+        })
+        .collect()
+}
+
+fn draw_sweep_inner(result: &SweepResult, title_text: &str, path: &Path) -> DrawResult {
+    let root = BitMapBackend::new(path, (WIDTH, 1000)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let note = incomplete_note(&result.completeness);
+    let rest = title(&root, title_text, note.as_deref())?;
+    let (_, h) = rest.dim_in_pixel();
+    let (panels, leg) = rest.split_vertically(h - 70);
+    let areas = panels.split_evenly((2, 1));
+    let spec = &result.spec;
+    let (lo, hi) = (spec.from.min(spec.to), spec.from.max(spec.to));
+    let xr = padded(lo, hi, 0.02);
+    let rows: Vec<&SweepRow> = result.rows.iter().collect();
+    let sym = symbol(spec.param);
+    for (k, area) in areas.iter().enumerate() {
+        let a2 = k == 1;
+        let (_, ymax) = range_of(rows.iter().map(|r| if a2 { r.a2 } else { r.a1 }));
+        let ymax = if ymax <= 0.0 { 1e-3 } else { ymax };
+        let y_desc = if a2 {
+            "a₂ (roll, max |φ|)"
+        } else {
+            "a₁ (pitch, max |x|)"
+        };
+        panel(
+            area,
+            xr.clone(),
+            0.0..ymax * 1.08,
+            sym,
+            y_desc,
+            &sweep_points(&rows, a2),
+            &[],
+        )?;
+    }
+    let mut entries: Vec<(Shape, RGBColor, String)> = result
+        .labels()
+        .iter()
+        .map(|l| (ic_shape(l), RGBColor(60, 60, 60), ic_legend(l)))
+        .collect();
+    for r in regimes_present(result.rows.iter().map(|r| r.regime)) {
+        entries.push((Shape::Block, regime_colour(r), r.to_string()));
+    }
+    legend(&leg, &entries)?;
+    root.present()?;
+    Ok(())
+}
+
+/// Draws a family of sweeps (fig 9): a2 against the parameter, one colour per member,
+/// marker by regime (● periodic, ■ quasi-periodic, × chaotic, ▲ transient, ○ capsized).
+pub fn draw_sweep_family(
+    family_param: &str,
+    members: &[(f64, SweepResult)],
+    title_text: &str,
+    path: &Path,
+) -> Result<(), ExperimentError> {
+    register_fonts();
+    draw_family_inner(family_param, members, title_text, path).map_err(|e| plot_err(path, e))
+}
+
+const FAMILY_COLOURS: [RGBColor; 6] = [
+    RGBColor(31, 90, 180),
+    RGBColor(30, 150, 60),
+    RGBColor(240, 140, 0),
+    RGBColor(215, 40, 40),
+    RGBColor(130, 60, 170),
+    RGBColor(0, 0, 0),
+];
+
+fn regime_shape(r: Regime) -> Shape {
+    match r {
+        Regime::Periodic => Shape::Dot,
+        Regime::QuasiPeriodic => Shape::Square,
+        Regime::Chaotic => Shape::Cross,
+        Regime::Transient => Shape::Up,
+        Regime::Capsized | Regime::Diverged => Shape::Ring,
+    }
+}
+
+fn draw_family_inner(
+    family_param: &str,
+    members: &[(f64, SweepResult)],
+    title_text: &str,
+    path: &Path,
+) -> DrawResult {
+    let root = BitMapBackend::new(path, (WIDTH, 800)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let planned: usize = members.iter().map(|(_, r)| r.completeness.planned).sum();
+    let present: usize = members.iter().map(|(_, r)| r.completeness.present).sum();
+    let c = crate::experiments::Completeness { planned, present };
+    let note = incomplete_note(&c);
+    let rest = title(&root, title_text, note.as_deref())?;
+    let (_, h) = rest.dim_in_pixel();
+    let (area, leg) = rest.split_vertically(h - 70);
+    let Some((_, first)) = members.first() else {
+        return Ok(());
+    };
+    let spec = &first.spec;
+    let (lo, hi) = (spec.from.min(spec.to), spec.from.max(spec.to));
+    let mut points = Vec::new();
+    let mut lines = Vec::new();
+    let mut ymax: f64 = 1e-3;
+    for (k, (_, r)) in members.iter().enumerate() {
+        let colour = FAMILY_COLOURS[k % FAMILY_COLOURS.len()];
+        let mut line = Vec::new();
+        for row in &r.rows {
+            ymax = ymax.max(row.a2);
+            points.push(((row.value, row.a2), regime_shape(row.regime), colour, 4));
+            line.push((row.value, row.a2));
+        }
+        lines.push((line, colour.mix(0.5).to_rgba().rgb_color()));
+    }
+    panel(
+        &area,
+        padded(lo, hi, 0.02),
+        0.0..ymax * 1.08,
+        symbol(spec.param),
+        "a₂ (roll, max |φ|)",
+        &points,
+        &lines,
+    )?;
+    let mut entries: Vec<(Shape, RGBColor, String)> = members
+        .iter()
+        .enumerate()
+        .map(|(k, (v, _))| {
+            (
+                Shape::Dot,
+                FAMILY_COLOURS[k % FAMILY_COLOURS.len()],
+                format!("{} = {v}", symbol(family_param)),
+            )
+        })
+        .collect();
+    let regimes = regimes_present(
+        members
+            .iter()
+            .flat_map(|(_, r)| r.rows.iter().map(|x| x.regime)),
+    );
+    for r in regimes {
+        entries.push((regime_shape(r), RGBColor(60, 60, 60), r.to_string()));
+    }
+    legend(&leg, &entries)?;
+    root.present()?;
+    Ok(())
+}
+
+trait RgbOf {
+    fn rgb_color(&self) -> RGBColor;
+}
+impl RgbOf for RGBAColor {
+    fn rgb_color(&self) -> RGBColor {
+        // Blend with white by the alpha, for light lines.
+        let a = self.3;
+        let blend = |c: u8| (c as f64 * a + 255.0 * (1.0 - a)).round() as u8;
+        RGBColor(blend(self.0), blend(self.1), blend(self.2))
+    }
+}
+
+/// The colour of attractor `k` among the roll attractors (the no-roll one is yellow).
+fn attractor_colour(a: &crate::experiments::basin::Attractor, roll_rank: usize) -> RGBColor {
+    const YELLOW: RGBColor = RGBColor(255, 221, 0);
+    const ROLL: [RGBColor; 8] = [
+        RGBColor(25, 55, 140),
+        RGBColor(200, 30, 30),
+        RGBColor(30, 140, 60),
+        RGBColor(120, 50, 160),
+        RGBColor(0, 150, 170),
+        RGBColor(230, 120, 0),
+        RGBColor(140, 90, 50),
+        RGBColor(220, 90, 170),
+    ];
+    if a.no_roll {
+        YELLOW
+    } else if a.regime == Regime::Capsized {
+        BLACK
+    } else if a.regime == Regime::Diverged {
+        RGBColor(128, 128, 128)
+    } else {
+        ROLL[roll_rank % ROLL.len()]
+    }
+}
+
+/// Draws a basin of attraction: cells coloured by attractor (the no-roll attractor yellow,
+/// as in the paper), the attractor table as legend, IC A marked when it lies in the window.
+pub fn draw_basin(
+    result: &BasinResult,
+    title_text: &str,
+    path: &Path,
+) -> Result<(), ExperimentError> {
+    register_fonts();
+    draw_basin_inner(result, title_text, path).map_err(|e| plot_err(path, e))
+}
+
+fn draw_basin_inner(result: &BasinResult, title_text: &str, path: &Path) -> DrawResult {
+    let n_att = result.attractors.len() as u32;
+    let legend_h = 20 + 28 * n_att.max(1);
+    let root = BitMapBackend::new(path, (WIDTH, 1010 + legend_h)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let note = incomplete_note(&result.completeness);
+    let rest = title(&root, title_text, note.as_deref())?;
+    let (_, h) = rest.dim_in_pixel();
+    let (map_area, leg) = rest.split_vertically(h - legend_h);
+    let spec = &result.spec;
+    let du = if spec.u.points > 1 {
+        (spec.u.to - spec.u.from) / (spec.u.points - 1) as f64
+    } else {
+        1.0
+    };
+    let dv = if spec.v.points > 1 {
+        (spec.v.to - spec.v.from) / (spec.v.points - 1) as f64
+    } else {
+        1.0
+    };
+    let (u0, u1) = (
+        spec.u.from.min(spec.u.to) - du.abs() / 2.0,
+        spec.u.from.max(spec.u.to) + du.abs() / 2.0,
+    );
+    let (v0, v1) = (
+        spec.v.from.min(spec.v.to) - dv.abs() / 2.0,
+        spec.v.from.max(spec.v.to) + dv.abs() / 2.0,
+    );
+    // Square-ish map: centre a square drawing area.
+    let (w, hm) = map_area.dim_in_pixel();
+    let side = hm.min(w - 40);
+    let left = (w - side) / 2;
+    let (_, right_part) = map_area.split_horizontally(left);
+    let (sq, _) = right_part.split_horizontally(side);
+    let mut chart = ChartBuilder::on(&sq)
+        .margin(10)
+        .x_label_area_size(55)
+        .y_label_area_size(90)
+        .build_cartesian_2d(u0..u1, v0..v1)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc(symbol(spec.u.name()))
+        .y_desc(symbol(spec.v.name()))
+        .x_label_formatter(&|v| tick(*v))
+        .y_label_formatter(&|v| tick(*v))
+        .label_style(font(16))
+        .axis_desc_style(font(22))
+        .draw()?;
+    let mut roll_rank = vec![0usize; result.attractors.len()];
+    let mut k = 0;
+    for a in &result.attractors {
+        if !a.no_roll {
+            roll_rank[a.id] = k;
+            k += 1;
+        }
+    }
+    let colours: Vec<RGBColor> = result
+        .attractors
+        .iter()
+        .map(|a| attractor_colour(a, roll_rank[a.id]))
+        .collect();
+    chart.draw_series(result.cells.iter().map(|c| {
+        let (hu, hv) = (du.abs() / 2.0, dv.abs() / 2.0);
+        Rectangle::new(
+            [(c.u - hu, c.v - hv), (c.u + hu, c.v + hv)],
+            colours[c.attractor].filled(),
+        )
+    }))?;
+    // Mark IC A if the plane holds it.
+    let ic_a = crate::model::State::from(IC_A);
+    let others_match = (0..4)
+        .filter(|&i| i != spec.u.coord && i != spec.v.coord)
+        .all(|i| (spec.base.initial[i] - ic_a[i]).abs() < 1e-12);
+    let (ua, va) = (ic_a[spec.u.coord], ic_a[spec.v.coord]);
+    if others_match && ua >= u0 && ua <= u1 && va >= v0 && va <= v1 {
+        chart.draw_series(std::iter::once(
+            EmptyElement::at((ua, va))
+                + Circle::new((0, 0), 7, WHITE.filled())
+                + Circle::new((0, 0), 7, BLACK.stroke_width(2))
+                + Text::new("A", (10, -10), bold(18).color(&BLACK)),
+        ))?;
+    }
+    let mut y = 20;
+    for a in &result.attractors {
+        let mut text = if a.no_roll {
+            format!("#{}: no roll (a₂ = 0)", a.id)
+        } else {
+            format!("#{}: roll, a₂ = {:.4}", a.id, a.a2)
+        };
+        let kind = match (a.regime, a.period) {
+            (Regime::Capsized, _) => "capsized".to_string(),
+            (Regime::Diverged, _) => "diverged".to_string(),
+            (_, Some(p)) if a.section_points.len() == p as usize => format!("period-{p}"),
+            (r, _) => r.to_string(),
+        };
+        text.push_str(&format!(", {kind}, a₁ = {:.4}", a.a1));
+        if let Some(m) = a.mirror_of {
+            text.push_str(&format!(", mirror image (φ → −φ) of #{m}"));
+        }
+        text.push_str(&format!(" — {:.1}% of cells", 100.0 * a.fraction));
+        legend_box(&leg, 60, y, colours[a.id], &text)?;
+        y += 28;
+    }
+    root.present()?;
+    Ok(())
+}
+
+/// Draws a stroboscopic bifurcation diagram: x (top) and φ (bottom) at t = k·2π/Ω against the
+/// parameter, small dots coloured by regime.
+pub fn draw_bifurcation(
+    result: &BifurcationResult,
+    title_text: &str,
+    path: &Path,
+) -> Result<(), ExperimentError> {
+    register_fonts();
+    draw_bifurcation_inner(result, title_text, path).map_err(|e| plot_err(path, e))
+}
+
+fn draw_bifurcation_inner(result: &BifurcationResult, title_text: &str, path: &Path) -> DrawResult {
+    let root = BitMapBackend::new(path, (WIDTH, 1000)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let note = incomplete_note(&result.completeness);
+    let rest = title(&root, title_text, note.as_deref())?;
+    let (_, h) = rest.dim_in_pixel();
+    let (panels, leg) = rest.split_vertically(h - 50);
+    let areas = panels.split_evenly((2, 1));
+    let spec = &result.spec;
+    let (lo, hi) = (spec.from.min(spec.to), spec.from.max(spec.to));
+    let xr = padded(lo, hi, 0.02);
+    for (k, area) in areas.iter().enumerate() {
+        let pts: Vec<((f64, f64), Shape, RGBColor, i32)> = result
+            .columns
+            .iter()
+            .flat_map(|c| {
+                let colour = regime_colour(c.regime);
+                c.points.iter().map(move |&(x, p)| {
+                    ((c.value, if k == 0 { x } else { p }), Shape::Dot, colour, 2)
+                })
+            })
+            .collect();
+        let (ylo, yhi) = range_of(pts.iter().map(|p| p.0 .1));
+        let y_desc = if k == 0 { "x(2πk/Ω)" } else { "φ(2πk/Ω)" };
+        panel(
+            area,
+            xr.clone(),
+            padded(ylo, yhi, 0.05),
+            symbol(spec.param),
+            y_desc,
+            &pts,
+            &[],
+        )?;
+    }
+    let entries: Vec<(Shape, RGBColor, String)> =
+        regimes_present(result.columns.iter().map(|c| c.regime))
+            .into_iter()
+            .map(|r| (Shape::Block, regime_colour(r), r.to_string()))
+            .collect();
+    legend(&leg, &entries)?;
+    root.present()?;
+    Ok(())
+}
+
+/// Draws a time series: x(t) (top) and φ(t) (bottom) over the recorded window.
+pub fn draw_timeseries(
+    series: &TimeSeries,
+    title_text: &str,
+    path: &Path,
+) -> Result<(), ExperimentError> {
+    register_fonts();
+    draw_timeseries_inner(series, title_text, path).map_err(|e| plot_err(path, e))
+}
+
+fn draw_timeseries_inner(s: &TimeSeries, title_text: &str, path: &Path) -> DrawResult {
+    let root = BitMapBackend::new(path, (WIDTH, 900)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let note = if s.completeness.is_complete() {
+        None
+    } else {
+        Some(format!("INCOMPLETE: run ended as {:?}", s.ending))
+    };
+    let rest = title(&root, title_text, note.as_deref())?;
+    let (_, h) = rest.dim_in_pixel();
+    let (panels, info) = rest.split_vertically(h - 40);
+    let areas = panels.split_evenly((2, 1));
+    let (t0, t1) = range_of(s.t.iter().copied());
+    let series: [Vec<(f64, f64)>; 2] = [s.x().collect(), s.phi().collect()];
+    let colours = [RGBColor(20, 20, 20), RGBColor(200, 30, 30)];
+    for (k, area) in areas.iter().enumerate() {
+        let (lo, hi) = range_of(series[k].iter().map(|p| p.1));
+        let m = lo.abs().max(hi.abs()).max(1e-6);
+        let y_desc = if k == 0 {
+            "a) pitch x(t)"
+        } else {
+            "b) roll φ(t)"
+        };
+        panel(
+            area,
+            t0..t1,
+            -m * 1.08..m * 1.08,
+            "t",
+            y_desc,
+            &[],
+            &[(series[k].clone(), colours[k])],
+        )?;
+    }
+    let period = s
+        .period
+        .map(|p| format!(", period {p}"))
+        .unwrap_or_default();
+    let lyap = s
+        .lyapunov
+        .map(|l| format!(", λ₁ = {l:.2e}"))
+        .unwrap_or_default();
+    info.draw(&Text::new(
+        format!(
+            "steady window (last {}%): a₁ = {:.4}, a₂ = {:.4}, {}{period}{lyap}",
+            (s.spec.run.steady_fraction * 100.0).round(),
+            s.a1,
+            s.a2,
+            s.regime
+        ),
+        (30, 8),
+        font(18),
+    ))?;
+    root.present()?;
+    Ok(())
+}
+
+fn settings(spec: &crate::simulation::RunSpec) -> String {
+    format!("T = {}, dt = {}", spec.t_end, spec.dt)
+}
+
+/// A title for a sweep drawn outside the presets: what is plotted, then the fixed parameters.
+pub fn sweep_title(r: &SweepResult) -> String {
+    let s = &r.spec;
+    format!(
+        "a₁, a₂ vs {} — {}; {}",
+        symbol(s.param),
+        describe_params(&s.base.params, &[s.param]),
+        settings(&s.base)
+    )
+}
+
+/// A title for a basin drawn outside the presets.
+pub fn basin_title(r: &BasinResult) -> String {
+    let s = &r.spec;
+    let y = s.base.initial;
+    let others: Vec<String> = (0..4)
+        .filter(|&i| i != s.u.coord && i != s.v.coord)
+        .map(|i| format!("{} = {}", symbol(crate::model::STATE_NAMES[i]), y[i]))
+        .collect();
+    format!(
+        "basins of attraction in ({}, {}) — {}; {}; {}",
+        symbol(s.u.name()),
+        symbol(s.v.name()),
+        describe_params(&s.base.params, &[]),
+        settings(&s.base),
+        others.join(", ")
+    )
+}
+
+/// A title for a bifurcation diagram drawn outside the presets.
+pub fn bifurcation_title(r: &BifurcationResult) -> String {
+    let s = &r.spec;
+    format!(
+        "stroboscopic x and φ vs {} (t = k·2π/Ω) — {}; {}; IC {}",
+        symbol(s.param),
+        describe_params(&s.base.params, &[s.param]),
+        settings(&s.base),
+        s.ic.label
+    )
+}
+
+/// A title for a time series drawn outside the presets.
+pub fn timeseries_title(r: &TimeSeries) -> String {
+    let s = &r.spec.run;
+    let y = s.initial;
+    format!(
+        "x(t) and φ(t) — {}; {}; from ({}, {}, {}, {})",
+        describe_params(&s.params, &[]),
+        settings(s),
+        y[0],
+        y[1],
+        y[2],
+        y[3]
+    )
+}
+
+/// Draws a preset's figure with its title.
+pub fn draw_preset(result: &PresetResult, path: &Path) -> Result<(), ExperimentError> {
+    match &result.data {
+        PresetData::Sweep(r) => draw_sweep(r, &result.title, path),
+        PresetData::SweepFamily {
+            family_param,
+            members,
+        } => draw_sweep_family(family_param, members, &result.title, path),
+        PresetData::Basin(r) => draw_basin(r, &result.title, path),
+        PresetData::Bifurcation(r) => draw_bifurcation(r, &result.title, path),
+        PresetData::TimeSeries(r) => draw_timeseries(r, &result.title, path),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn long_parameter_lines_wrap_at_semicolons() {
+        let lines = wrap("aaaa, bbbb; cccc; dddd", 12);
+        assert_eq!(lines, ["aaaa, bbbb;", "cccc; dddd"]);
+        assert_eq!(wrap("short", 80), ["short"]);
+    }
+
+    #[test]
+    fn tick_labels_are_clean() {
+        assert_eq!(tick(-0.0), "0");
+        assert_eq!(tick(2800.0), "2800");
+        assert_eq!(tick(0.15000000000000002), "0.15");
+    }
+}

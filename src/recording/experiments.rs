@@ -1,0 +1,269 @@
+//! Recordings of the experiments: response curves, basins, bifurcation diagrams and the
+//! paper's single runs, each as an `.rrd` file the Rerun viewer opens.
+//!
+//! Layout (a contract, like the run's):
+//! - sweeps: `sweep/<ic>/a1`, `sweep/<ic>/a2` (and `sweep/<ic>/lyapunov`) as scalars on a
+//!   sequence timeline named after the swept parameter, holding its value in millionths
+//!   (ω2 = 0.46 is 460000), so the viewer plots the curves against the parameter;
+//!   for fig 9's families the entity is `sweep/<ic> <family>=<value>/…`;
+//! - basins: `basin/map`, a segmentation image (one pixel per cell, v increasing upwards)
+//!   with an annotation context naming and colouring the attractors (the no-roll one
+//!   yellow), and `basin/attractors`, a markdown table;
+//! - bifurcation diagrams: `bifurcation/x` and `bifurcation/phi`, one scalar per stroboscopic
+//!   point on the parameter's timeline, drawn as points;
+//! - single runs: `series/x`, `series/phi` on `t`, as `pitchroll run` writes them;
+//! - every recording: `summary`, a markdown document with the title and how complete it is.
+
+use super::logger::{time_to_nanos, TIME};
+use super::{paths, Recording, RecordingError, Sinks};
+use crate::experiments::basin::BasinResult;
+use crate::experiments::bifurcation::BifurcationResult;
+use crate::experiments::paper::{PresetData, PresetResult};
+use crate::experiments::sweep::SweepResult;
+use crate::experiments::timeseries::TimeSeries;
+use crate::experiments::Completeness;
+use crate::model::{PHI, X};
+use rerun::{RecordingStream, RecordingStreamResult, TimeColumn};
+use std::path::Path;
+
+/// A parameter value as the integer of its timeline: millionths.
+pub fn parameter_tick(value: f64) -> i64 {
+    (value * 1e6).round() as i64
+}
+
+/// Colour of attractor `id` in basin maps: the no-roll attractor yellow as in the paper, the
+/// others from a fixed palette.
+pub fn attractor_colour(id: usize, no_roll: bool) -> [u8; 3] {
+    const PALETTE: [[u8; 3]; 8] = [
+        [44, 62, 160],
+        [200, 50, 50],
+        [40, 150, 80],
+        [140, 60, 170],
+        [230, 120, 30],
+        [30, 160, 180],
+        [120, 80, 40],
+        [90, 90, 90],
+    ];
+    if no_roll {
+        [245, 215, 40]
+    } else {
+        PALETTE[id % PALETTE.len()]
+    }
+}
+
+fn scalar_series(
+    rec: &RecordingStream,
+    path: &str,
+    timeline: &'static str,
+    points: &[(f64, f64)],
+) -> RecordingStreamResult<()> {
+    if points.is_empty() {
+        return Ok(());
+    }
+    rec.send_columns(
+        path,
+        [TimeColumn::new_sequence(
+            timeline,
+            points.iter().map(|(v, _)| parameter_tick(*v)),
+        )],
+        rerun::Scalars::new(points.iter().map(|(_, y)| *y)).columns_of_unit_batches()?,
+    )
+}
+
+fn log_sweep(rec: &RecordingStream, r: &SweepResult, prefix: &str) -> RecordingStreamResult<()> {
+    let timeline = r.spec.param;
+    for (n, label) in r.labels().iter().enumerate() {
+        let rows: Vec<_> = r.curve(label).collect();
+        let base = format!("sweep/{prefix}{label}");
+        // IC A (the first curve) as dots, the others as crosses.
+        let marker = if n == 0 {
+            rerun::components::MarkerShape::Circle
+        } else {
+            rerun::components::MarkerShape::Cross
+        };
+        for (name, values) in [
+            (
+                "a1",
+                rows.iter().map(|r| (r.value, r.a1)).collect::<Vec<_>>(),
+            ),
+            ("a2", rows.iter().map(|r| (r.value, r.a2)).collect()),
+            (
+                "lyapunov",
+                rows.iter()
+                    .filter_map(|r| r.lyapunov.map(|l| (r.value, l)))
+                    .collect(),
+            ),
+        ] {
+            let path = format!("{base}/{name}");
+            if values.is_empty() {
+                continue;
+            }
+            rec.log_static(
+                path.as_str(),
+                &rerun::SeriesPoints::new()
+                    .with_markers([marker])
+                    .with_names([format!("{name} ({prefix}{label})")])
+                    .with_marker_sizes([3.0]),
+            )?;
+            scalar_series(rec, &path, timeline, &values)?;
+        }
+    }
+    Ok(())
+}
+
+fn log_basin(rec: &RecordingStream, r: &BasinResult) -> RecordingStreamResult<()> {
+    let (width, height) = (r.spec.u.points, r.spec.v.points);
+    // Class 0 is a cell not computed (an interrupted basin); attractor k is class k + 1.
+    let class_of = |id: usize| u8::try_from(id + 1).unwrap_or(u8::MAX);
+    let mut classes = vec![0u8; width * height];
+    for cell in &r.cells {
+        // Row 0 of the image is the top: the largest v.
+        classes[(height - 1 - cell.j) * width + cell.i] = class_of(cell.attractor);
+    }
+    let descriptions: Vec<rerun::datatypes::AnnotationInfo> = r
+        .attractors
+        .iter()
+        .map(|a| {
+            let [red, green, blue] = attractor_colour(a.id, a.no_roll);
+            rerun::datatypes::AnnotationInfo {
+                id: u16::from(class_of(a.id)),
+                label: Some(format!("#{} {}", a.id, a.description).into()),
+                color: Some(rerun::datatypes::Rgba32::from_rgb(red, green, blue)),
+            }
+        })
+        .collect();
+    rec.log_static("basin", &rerun::AnnotationContext::new(descriptions))?;
+    rec.log_static(
+        "basin/map",
+        &rerun::SegmentationImage::new(
+            classes,
+            rerun::components::ImageFormat::segmentation(
+                [width as u32, height as u32],
+                rerun::datatypes::ChannelDatatype::U8,
+            ),
+        ),
+    )?;
+    let mut table = format!(
+        "# Attractors\n\nPlane ({u}, {v}): {u} from {} to {} ({} cells), {v} from {} to {} ({} \
+         cells; up in the image).\n\n| id | attractor | cells | share |\n|---|---|---|---|\n",
+        r.spec.u.from,
+        r.spec.u.to,
+        width,
+        r.spec.v.from,
+        r.spec.v.to,
+        height,
+        u = r.spec.u.name(),
+        v = r.spec.v.name(),
+    );
+    for a in &r.attractors {
+        table.push_str(&format!(
+            "| {} | {} | {} | {:.1} % |\n",
+            a.id,
+            a.description,
+            a.cells,
+            100.0 * a.fraction
+        ));
+    }
+    rec.log_static(
+        "basin/attractors",
+        &rerun::TextDocument::new(table).with_media_type(rerun::MediaType::markdown()),
+    )
+}
+
+fn log_bifurcation(rec: &RecordingStream, r: &BifurcationResult) -> RecordingStreamResult<()> {
+    let timeline = r.spec.param;
+    for (path, pick) in [("bifurcation/x", 0usize), ("bifurcation/phi", 1)] {
+        let points: Vec<(f64, f64)> = r
+            .rows()
+            .map(|(value, x, phi)| (value, if pick == 0 { x } else { phi }))
+            .collect();
+        rec.log_static(
+            path,
+            &rerun::SeriesPoints::new()
+                .with_markers([rerun::components::MarkerShape::Circle])
+                .with_marker_sizes([1.5]),
+        )?;
+        // Several points share a parameter value: one row per point keeps them all.
+        scalar_series(rec, path, timeline, &points)?;
+    }
+    Ok(())
+}
+
+fn log_timeseries(rec: &RecordingStream, r: &TimeSeries) -> RecordingStreamResult<()> {
+    for (path, index) in [(paths::SERIES_X, X), (paths::SERIES_PHI, PHI)] {
+        rec.send_columns(
+            path,
+            [TimeColumn::new_duration_nanos(
+                TIME,
+                r.t.iter().map(|&t| time_to_nanos(t)),
+            )],
+            rerun::Scalars::new(r.states.iter().map(|y| y[index])).columns_of_unit_batches()?,
+        )?;
+    }
+    Ok(())
+}
+
+fn log_summary(
+    rec: &RecordingStream,
+    title: &str,
+    completeness: Completeness,
+) -> RecordingStreamResult<()> {
+    let status = if completeness.is_complete() {
+        format!("complete: {completeness}")
+    } else {
+        format!("**incomplete** (interrupted): {completeness}")
+    };
+    rec.log_static(
+        paths::SUMMARY,
+        &rerun::TextDocument::new(format!("# {title}\n\n{status}\n"))
+            .with_media_type(rerun::MediaType::markdown()),
+    )
+}
+
+/// What an experiment's recording shows.
+pub enum ExperimentData<'a> {
+    /// A preset of the paper.
+    Preset(&'a PresetResult),
+    /// A sweep.
+    Sweep(&'a SweepResult),
+    /// A basin of attraction.
+    Basin(&'a BasinResult),
+    /// A bifurcation diagram.
+    Bifurcation(&'a BifurcationResult),
+}
+
+/// Writes an experiment's result to an `.rrd` file (under a temporary name until complete).
+pub fn write_experiment(
+    path: &Path,
+    title: &str,
+    completeness: Completeness,
+    data: ExperimentData,
+) -> Result<(), RecordingError> {
+    let sinks = Sinks {
+        rrd: Some(path.to_owned()),
+        ..Sinks::default()
+    };
+    let recording = Recording::open(&sinks, title)?;
+    let rec = &recording.stream;
+    log_summary(rec, title, completeness)?;
+    match data {
+        ExperimentData::Sweep(r) => log_sweep(rec, r, "")?,
+        ExperimentData::Basin(r) => log_basin(rec, r)?,
+        ExperimentData::Bifurcation(r) => log_bifurcation(rec, r)?,
+        ExperimentData::Preset(p) => match &p.data {
+            PresetData::Sweep(r) => log_sweep(rec, r, "")?,
+            PresetData::SweepFamily {
+                family_param,
+                members,
+            } => {
+                for (value, r) in members {
+                    log_sweep(rec, r, &format!("{family_param}={value} "))?;
+                }
+            }
+            PresetData::Basin(r) => log_basin(rec, r)?,
+            PresetData::Bifurcation(r) => log_bifurcation(rec, r)?,
+            PresetData::TimeSeries(r) => log_timeseries(rec, r)?,
+        },
+    }
+    recording.finish()
+}

@@ -1,0 +1,132 @@
+//! The experiment commands as a user meets them: outputs written where asked, bad input
+//! refused by name, and Ctrl-C keeping what finished, marked incomplete.
+
+mod common;
+
+use common::{interrupt, path_in, pitchroll, run, temp_dir};
+use std::time::Duration;
+
+#[test]
+fn sweep_writes_csv_png_and_a_recording() {
+    let dir = temp_dir();
+    let (csv, png, rrd) = (
+        path_in(&dir, "s.csv"),
+        path_in(&dir, "s.png"),
+        path_in(&dir, "s.rrd"),
+    );
+    let output = run(&[
+        "sweep",
+        "--param",
+        "omega2",
+        "--from",
+        "0.44",
+        "--to",
+        "0.52",
+        "--points",
+        "5",
+        "--t-end",
+        "600",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--png",
+        png.to_str().unwrap(),
+        "--rrd",
+        rrd.to_str().unwrap(),
+    ]);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("value,ic,a1,a2,regime,period"));
+    assert_eq!(lines.count(), 10, "5 values × ICs A and B");
+    assert!(std::fs::read(&png).unwrap().starts_with(b"\x89PNG"));
+    common::assert_rerun_verifies(&rrd);
+    let report = pitchroll::recording::inspect::inspect(&rrd, 0.1);
+    // Not a run recording: inspect says so rather than inventing series.
+    assert!(report.is_err());
+}
+
+#[test]
+fn experiments_refuse_bad_input_by_name() {
+    let dir = temp_dir();
+    let csv = path_in(&dir, "x.csv");
+    let cases: [(&[&str], &str); 7] = [
+        (
+            &["sweep", "--param", "bogus", "--from", "0.4", "--to", "0.6"],
+            "bogus",
+        ),
+        (
+            &[
+                "sweep", "--param", "omega2", "--from", "0.4", "--to", "0.6", "--points", "0",
+            ],
+            "--points",
+        ),
+        (
+            &[
+                "sweep", "--param", "omega2", "--from", "-0.4", "--to", "0.6",
+            ],
+            "omega2",
+        ),
+        (&["basin", "--plane", "x"], "--plane"),
+        (&["basin", "--res", "40"], "NxM"),
+        (&["basin", "--x-range", "1:0"], "lower to a higher"),
+        (&["paper", "fig99"], "fig99"),
+    ];
+    for (args, needle) in cases {
+        let mut args = args.to_vec();
+        args.extend_from_slice(&["--csv", csv.to_str().unwrap()]);
+        if args[0] == "paper" {
+            args.truncate(2);
+        }
+        let output = run(&args);
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert!(!output.status.success(), "{args:?} was accepted");
+        assert!(stderr.contains(needle), "{args:?}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+    }
+    assert!(!csv.exists());
+}
+
+#[test]
+fn paper_list_names_every_panel() {
+    let output = run(&["paper", "--list"]);
+    assert!(output.status.success());
+    let text = String::from_utf8_lossy(&output.stdout);
+    for id in pitchroll::experiments::paper::IDS {
+        assert!(
+            text.lines().any(|l| l.starts_with(id)),
+            "{id} missing from:\n{text}"
+        );
+    }
+    assert_eq!(text.lines().count(), 25);
+}
+
+#[test]
+fn ctrl_c_keeps_the_finished_points_marked_incomplete() {
+    let dir = temp_dir();
+    let csv = path_in(&dir, "b.csv");
+    let child = pitchroll()
+        .current_dir(dir.path())
+        .args(["basin", "--res", "30x30", "--omega2", "0.46", "--csv"])
+        .arg(&csv)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(2500));
+    interrupt(child.id());
+    let output = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(130), "{stderr}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let first = text.lines().next().unwrap();
+    assert!(first.starts_with("# incomplete:"), "{first}");
+    let cells = text.lines().filter(|l| !l.starts_with('#')).count() - 1;
+    assert!(cells > 0 && cells < 900, "{cells} cells");
+    assert!(first.contains(&format!("{cells} of 900")), "{first}");
+    assert!(dir.path().join("recordings/basin.png").exists());
+    common::assert_rerun_verifies(&dir.path().join("recordings/basin.rrd"));
+}
