@@ -7,10 +7,13 @@
 //!   pipeline as `pitchroll run` does it. The pipeline costing about the larger of the two
 //!   threads' work, not their sum, shows the logger overlapping the integration.
 //! - `diagnostics/*`: the standard run without and with the largest Lyapunov exponent.
+//! - `sweep_fig1a_42_runs/*`: a response curve on rayon against a plain serial loop.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use pitchroll::analysis::live::LiveMonitor;
 use pitchroll::analysis::{diagnose, DiagnosticsOptions};
+use pitchroll::experiments::sweep::{run_sweep, SweepSpec};
+use pitchroll::experiments::Control;
 use pitchroll::integrator::{Rk4, Stepper};
 use pitchroll::model::{Params, PitchRoll, State, IC_A};
 use pitchroll::pipeline::{record_run, RunOptions, BLOCK_SAMPLES};
@@ -173,5 +176,33 @@ fn diagnostics(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, rk4_step, standard_run, diagnostics);
+/// The fig 1a sweep at 21 values × ICs A and B: rayon over both cores against the same runs
+/// done one after another in a plain loop.
+fn sweep(c: &mut Criterion) {
+    let base = RunSpec::paper(Params::default(), State::from(IC_A));
+    let spec = SweepSpec::new(base, "omega2", 0.40, 0.60, 21).unwrap();
+    let stop = AtomicBool::new(false);
+    let mut group = c.benchmark_group("sweep_fig1a_42_runs");
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(20));
+    group.bench_function("rayon", |b| {
+        b.iter(|| black_box(run_sweep(&spec, Control::new(&stop)).unwrap()))
+    });
+    group.bench_function("serial_loop", |b| {
+        b.iter(|| {
+            let mut rows = Vec::new();
+            for value in spec.values() {
+                for ic in &spec.ics {
+                    let run = spec.run_spec(value, ic.state);
+                    rows.push(diagnose(&run, &spec.diagnostics, &mut (), &stop).a2);
+                }
+            }
+            black_box(rows)
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, rk4_step, standard_run, diagnostics, sweep);
 criterion_main!(benches);
