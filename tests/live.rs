@@ -73,3 +73,70 @@ fn a_viewer_that_goes_away_costs_the_file_nothing() {
     assert_eq!(recorded.steps.len(), 15_001, "the file holds the whole run");
     common::assert_rerun_verifies(&rrd);
 }
+
+#[test]
+fn a_viewer_pulls_the_whole_run_from_the_served_grpc_server() {
+    use std::io::BufRead;
+    let dir = temp_dir();
+    let port = free_port();
+    let mut served = common::pitchroll()
+        .args([
+            "run",
+            "--t-end",
+            "50",
+            "--serve",
+            "--serve-port",
+            &port.to_string(),
+            "--rrd",
+        ])
+        .arg(path_in(&dir, "served.rrd"))
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Wait for the run to finish: the server then keeps serving until Ctrl-C.
+    let mut stderr = std::io::BufReader::new(served.stderr.take().unwrap());
+    let mut line = String::new();
+    while !line.contains("still serving") {
+        line.clear();
+        assert!(
+            stderr.read_line(&mut line).unwrap() > 0,
+            "pitchroll ended early"
+        );
+    }
+    // The official viewer in its headless saving mode connects and saves what it is served
+    // (bound to 127.0.0.1 like everything here).
+    let pulled = path_in(&dir, "pulled.rrd");
+    let mut viewer = common::rerun_cli()
+        .arg(format!("rerun+http://127.0.0.1:{port}/proxy"))
+        .args([
+            "--bind",
+            "127.0.0.1",
+            "--port",
+            &free_port().to_string(),
+            "--save",
+        ])
+        .arg(&pulled)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let count = || pitchroll::recording::inspect::read_series(&pulled).map_or(0, |s| s.steps.len());
+    let deadline = std::time::Instant::now() + Duration::from_secs(60);
+    while count() < 5001 && std::time::Instant::now() < deadline {
+        std::thread::sleep(Duration::from_millis(300));
+    }
+    interrupt(viewer.id());
+    viewer.wait().unwrap();
+    assert_eq!(
+        count(),
+        5001,
+        "the viewer received every sample from the served run"
+    );
+    interrupt(served.id());
+    let status = served.wait().unwrap();
+    assert!(
+        status.success(),
+        "pitchroll --serve ends cleanly on Ctrl-C after the run"
+    );
+}
