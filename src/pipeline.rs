@@ -319,7 +319,8 @@ pub fn record_run(
 ) -> Result<RunSummary, RunError> {
     opts.validate()?;
     let logger = Logger::new(recording.stream.clone(), opts.scene);
-    blueprint::send_run_layout(logger.stream(), opts.trail).map_err(RecordingError::from)?;
+    blueprint::send_run_layout(logger.stream(), opts.trail, opts.diagnostics.lyapunov)
+        .map_err(RecordingError::from)?;
     logger.log_static_scene().map_err(RecordingError::from)?;
 
     let (tx, rx) = bounded::<SampleBlock>(CHANNEL_BLOCKS);

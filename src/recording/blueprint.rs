@@ -82,9 +82,39 @@ fn container(kind: ContainerKind, children: Vec<Node>, shares: &[f32]) -> Node {
 }
 
 /// The layout of a `pitchroll run` recording. `trail` is the length, in model time units, of
-/// the recent history the phase portraits show behind the time cursor.
-fn run_layout(trail: f64) -> Node {
+/// the recent history the phase portraits show behind the time cursor; `exponent` says whether
+/// the run computes the running Lyapunov exponent (its tab then comes first).
+fn run_layout(trail: f64, exponent: bool) -> Node {
     use ContainerKind::{Horizontal, Tabs, Vertical};
+    let mut diagnostics = Vec::with_capacity(4);
+    if exponent {
+        diagnostics.push(series(
+            "Largest Lyapunov exponent (running)",
+            &[paths::LYAPUNOV],
+        ));
+    }
+    diagnostics.extend([
+        series(
+            "Section step, recent amplitudes",
+            &[
+                paths::SECTION_STEP,
+                paths::ROLL_AMPLITUDE,
+                paths::PITCH_AMPLITUDE,
+            ],
+        ),
+        view(
+            "BarChart",
+            "Spectrum of x",
+            paths::SPECTRUM_X,
+            Window::Default,
+        ),
+        view(
+            "BarChart",
+            "Spectrum of φ",
+            paths::SPECTRUM_PHI,
+            Window::Default,
+        ),
+    ]);
     let left = container(
         Vertical,
         vec![
@@ -93,33 +123,7 @@ fn run_layout(trail: f64) -> Node {
                 "Roll φ(t), φ̇(t) [rad]",
                 &[paths::SERIES_PHI, paths::SERIES_PHI_DOT],
             ),
-            container(
-                Tabs,
-                vec![
-                    series("Largest Lyapunov exponent (running)", &[paths::LYAPUNOV]),
-                    series(
-                        "Section step, recent amplitudes",
-                        &[
-                            paths::SECTION_STEP,
-                            paths::ROLL_AMPLITUDE,
-                            paths::PITCH_AMPLITUDE,
-                        ],
-                    ),
-                    view(
-                        "BarChart",
-                        "Spectrum of x",
-                        paths::SPECTRUM_X,
-                        Window::Default,
-                    ),
-                    view(
-                        "BarChart",
-                        "Spectrum of φ",
-                        paths::SPECTRUM_PHI,
-                        Window::Default,
-                    ),
-                ],
-                &[],
-            ),
+            container(Tabs, diagnostics, &[]),
         ],
         &[1.0, 1.0, 0.8],
     );
@@ -210,8 +214,12 @@ fn time_range(window: Window) -> Option<TimeRange> {
     }
 }
 
-/// Logs `node` into the blueprint stream; returns its blueprint entity path.
-fn log_node(bp: &RecordingStream, node: &Node, ids: &mut Ids) -> RecordingStreamResult<String> {
+/// Logs `node` into the blueprint stream; returns its blueprint entity path and its id.
+fn log_node(
+    bp: &RecordingStream,
+    node: &Node,
+    ids: &mut Ids,
+) -> RecordingStreamResult<(String, uuid::Uuid)> {
     match node {
         Node::View {
             class,
@@ -221,7 +229,8 @@ fn log_node(bp: &RecordingStream, node: &Node, ids: &mut Ids) -> RecordingStream
             window,
             eye,
         } => {
-            let path = format!("view/{}", ids.next());
+            let id = ids.next();
+            let path = format!("view/{id}");
             if let Some((position, target)) = eye {
                 bp.log(
                     format!("{path}/EyeControls3D"),
@@ -253,17 +262,18 @@ fn log_node(bp: &RecordingStream, node: &Node, ids: &mut Ids) -> RecordingStream
                     &VisibleTimeRanges::new(ranges),
                 )?;
             }
-            Ok(path)
+            Ok((path, id))
         }
         Node::Container {
             kind,
             children,
             shares,
         } => {
-            let path = format!("container/{}", ids.next());
+            let id = ids.next();
+            let path = format!("container/{id}");
             let mut child_paths = Vec::with_capacity(children.len());
             for child in children {
-                child_paths.push(IncludedContent(log_node(bp, child, ids)?.into()));
+                child_paths.push(IncludedContent(log_node(bp, child, ids)?.0.into()));
             }
             let mut arch = ContainerBlueprint::new(*kind).with_contents(child_paths);
             if !shares.is_empty() {
@@ -275,24 +285,25 @@ fn log_node(bp: &RecordingStream, node: &Node, ids: &mut Ids) -> RecordingStream
                 };
             }
             bp.log(path.as_str(), &arch)?;
-            Ok(path)
+            Ok((path, id))
         }
     }
 }
 
 /// Sends the layout of a `pitchroll run` recording to `rec`, made active and default.
-pub fn send_run_layout(rec: &RecordingStream, trail: f64) -> RecordingStreamResult<()> {
+/// `exponent`: whether the run computes the running Lyapunov exponent.
+pub fn send_run_layout(
+    rec: &RecordingStream,
+    trail: f64,
+    exponent: bool,
+) -> RecordingStreamResult<()> {
     let (bp, storage) = rerun::RecordingStreamBuilder::new(APPLICATION_ID)
         .recording_id(rerun::external::re_log_types::RecordingId::random())
         .blueprint()
         .memory()?;
     bp.set_time_sequence("blueprint", 0);
     let mut ids = Ids(0);
-    let root_path = log_node(&bp, &run_layout(trail), &mut ids)?;
-    let root_id: uuid::Uuid = root_path
-        .trim_start_matches("container/")
-        .parse()
-        .expect("the layout's root is a container with a uuid path");
+    let (_, root_id) = log_node(&bp, &run_layout(trail, exponent), &mut ids)?;
     bp.log(
         "viewport",
         &ViewportBlueprint::new()
