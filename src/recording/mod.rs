@@ -210,7 +210,8 @@ impl Recording {
     /// Flushes everything to every sink and gives the file its final name.
     ///
     /// A viewer that went away does not cost the file anything: the file sink is flushed
-    /// regardless, and the flush towards a network peer is bounded in time.
+    /// regardless, and the flush towards a network peer is bounded in time. When the file
+    /// itself could not be flushed, it keeps its `.partial` name and this is an error.
     pub fn finish(self) -> Result<(), RecordingError> {
         let result = if self.networked {
             self.stream.flush_with_timeout(Duration::from_secs(20))
@@ -227,16 +228,17 @@ impl Recording {
             ..
         } = self;
         drop(stream);
+        if let (Some(e), false) = (flush_error, networked) {
+            // The file may lack its tail: it keeps its `.partial` name.
+            return Err(RecordingError::Flush(e));
+        }
         if let Some((partial, path)) = file {
             std::fs::rename(&partial, &path).map_err(|source| RecordingError::Unwritable {
                 path: path.clone(),
                 source,
             })?;
         }
-        match flush_error {
-            Some(e) if !networked => Err(RecordingError::Flush(e)),
-            _ => Ok(()),
-        }
+        Ok(())
     }
 }
 
