@@ -507,30 +507,6 @@ impl RgbOf for RGBAColor {
     }
 }
 
-/// The colour of attractor `k` among the roll attractors (the no-roll one is yellow).
-fn attractor_colour(a: &crate::experiments::basin::Attractor, roll_rank: usize) -> RGBColor {
-    const YELLOW: RGBColor = RGBColor(255, 221, 0);
-    const ROLL: [RGBColor; 8] = [
-        RGBColor(25, 55, 140),
-        RGBColor(200, 30, 30),
-        RGBColor(30, 140, 60),
-        RGBColor(120, 50, 160),
-        RGBColor(0, 150, 170),
-        RGBColor(230, 120, 0),
-        RGBColor(140, 90, 50),
-        RGBColor(220, 90, 170),
-    ];
-    if a.no_roll {
-        YELLOW
-    } else if a.regime == Regime::Capsized {
-        BLACK
-    } else if a.regime == Regime::Diverged {
-        RGBColor(128, 128, 128)
-    } else {
-        ROLL[roll_rank % ROLL.len()]
-    }
-}
-
 /// Draws a basin of attraction: cells coloured by attractor (the no-roll attractor yellow,
 /// as in the paper), the attractor table as legend, IC A marked when it lies in the window.
 pub fn draw_basin(
@@ -591,18 +567,10 @@ fn draw_basin_inner(result: &BasinResult, title_text: &str, path: &Path) -> Draw
         .label_style(font(16))
         .axis_desc_style(font(22))
         .draw()?;
-    let mut roll_rank = vec![0usize; result.attractors.len()];
-    let mut k = 0;
-    for a in &result.attractors {
-        if !a.no_roll {
-            roll_rank[a.id] = k;
-            k += 1;
-        }
-    }
     let colours: Vec<RGBColor> = result
-        .attractors
-        .iter()
-        .map(|a| attractor_colour(a, roll_rank[a.id]))
+        .attractor_colours()
+        .into_iter()
+        .map(|[r, g, b]| RGBColor(r, g, b))
         .collect();
     chart.draw_series(result.cells.iter().map(|c| {
         let (hu, hv) = (du.abs() / 2.0, dv.abs() / 2.0);

@@ -559,6 +559,38 @@ pub fn run_basin(spec: &BasinSpec, ctl: Control) -> Result<BasinResult, Experime
 }
 
 impl BasinResult {
+    /// The display colour of each attractor, by id, shared by the PNG and the recording: the
+    /// no-roll attractor yellow (as in the paper), capsize black, divergence grey, and the roll
+    /// attractors from a fixed palette in the order of their ids.
+    pub fn attractor_colours(&self) -> Vec<[u8; 3]> {
+        const ROLL: [[u8; 3]; 8] = [
+            [25, 55, 140],
+            [200, 30, 30],
+            [30, 140, 60],
+            [120, 50, 160],
+            [0, 150, 170],
+            [230, 120, 0],
+            [140, 90, 50],
+            [220, 90, 170],
+        ];
+        let mut roll_rank = 0;
+        self.attractors
+            .iter()
+            .map(|a| {
+                if a.no_roll {
+                    [255, 221, 0]
+                } else if a.regime == Regime::Capsized {
+                    [0, 0, 0]
+                } else if a.regime == Regime::Diverged {
+                    [128, 128, 128]
+                } else {
+                    roll_rank += 1;
+                    ROLL[(roll_rank - 1) % ROLL.len()]
+                }
+            })
+            .collect()
+    }
+
     /// The attractor with id `id`.
     pub fn attractor(&self, id: usize) -> &Attractor {
         &self.attractors[id]

@@ -8,7 +8,7 @@
 
 use super::{paths, scene, APPLICATION_ID};
 use rerun::blueprint::components::{
-    ColumnShare, ContainerKind, IncludedContent, PanelState, PlayState, QueryExpression,
+    ColumnShare, ContainerKind, IncludedContent, LinkAxis, PanelState, PlayState, QueryExpression,
     RootContainer, RowShare, TimelineName, ViewClass,
 };
 use rerun::components::Name;
@@ -16,7 +16,7 @@ use rerun::datatypes::VisibleTimeRange;
 use rerun::datatypes::{Float32, TimeInt, TimeRange, TimeRangeBoundary};
 use rerun::external::re_log_types::{BlueprintActivationCommand, LogMsg, StoreId};
 use rerun::external::re_sdk_types::blueprint::archetypes::{
-    ContainerBlueprint, EyeControls3D, PanelBlueprint, TimePanelBlueprint, ViewBlueprint,
+    ContainerBlueprint, EyeControls3D, PanelBlueprint, TimeAxis, TimePanelBlueprint, ViewBlueprint,
     ViewContents, ViewportBlueprint, VisibleTimeRanges,
 };
 use rerun::{RecordingStream, RecordingStreamResult};
@@ -28,7 +28,8 @@ enum Window {
     Default,
     /// The last `trail` time units before the cursor.
     Trail(f64),
-    /// Everything up to the cursor.
+    /// Everything up to the cursor; a time series also zooms out to the whole timeline
+    /// (an experiment's parameter range) instead of a window around the cursor.
     UpToCursor,
 }
 
@@ -219,6 +220,7 @@ fn log_node(
     bp: &RecordingStream,
     node: &Node,
     ids: &mut Ids,
+    timeline: &str,
 ) -> RecordingStreamResult<(String, uuid::Uuid)> {
     match node {
         Node::View {
@@ -253,13 +255,23 @@ fn log_node(
             if let Some(range) = time_range(*window) {
                 let ranges = [rerun::blueprint::components::VisibleTimeRange(
                     VisibleTimeRange {
-                        timeline: super::logger::TIME.into(),
+                        timeline: timeline.into(),
                         range,
                     },
                 )];
                 bp.log(
                     format!("{path}/VisibleTimeRanges"),
                     &VisibleTimeRanges::new(ranges),
+                )?;
+            }
+            if *class == "TimeSeries" && *window == Window::UpToCursor {
+                bp.log(
+                    format!("{path}/TimeAxis"),
+                    &TimeAxis::new()
+                        .with_link(LinkAxis::Independent)
+                        .with_view_range(rerun::blueprint::components::TimeRange(
+                            TimeRange::EVERYTHING,
+                        )),
                 )?;
             }
             Ok((path, id))
@@ -273,7 +285,9 @@ fn log_node(
             let path = format!("container/{id}");
             let mut child_paths = Vec::with_capacity(children.len());
             for child in children {
-                child_paths.push(IncludedContent(log_node(bp, child, ids)?.0.into()));
+                child_paths.push(IncludedContent(
+                    log_node(bp, child, ids, timeline)?.0.into(),
+                ));
             }
             let mut arch = ContainerBlueprint::new(*kind).with_contents(child_paths);
             if !shares.is_empty() {
@@ -297,13 +311,80 @@ pub fn send_run_layout(
     trail: f64,
     exponent: bool,
 ) -> RecordingStreamResult<()> {
+    send_layout(rec, &run_layout(trail, exponent), super::logger::TIME)
+}
+
+/// A view of an experiment's recording.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ExperimentView {
+    /// Scalars of these entities plotted against the experiment's timeline.
+    Series {
+        /// The view's title.
+        name: String,
+        /// The entities shown (their paths, with `/**` for subtrees).
+        entities: Vec<String>,
+    },
+    /// A 2D view of an image (a basin map).
+    Image {
+        /// The view's title.
+        name: String,
+        /// The image's entity.
+        origin: String,
+    },
+    /// A markdown document.
+    Document {
+        /// The view's title.
+        name: String,
+        /// The document's entity.
+        origin: String,
+    },
+}
+
+/// Sends the layout of an experiment's recording: `views` side by side above the summary, on
+/// `timeline`, showing all the data up to the cursor (which follows the newest data).
+pub fn send_experiment_layout(
+    rec: &RecordingStream,
+    timeline: &str,
+    views: &[ExperimentView],
+) -> RecordingStreamResult<()> {
+    let nodes = views
+        .iter()
+        .map(|v| match v {
+            ExperimentView::Series { name, entities } => Node::View {
+                class: "TimeSeries",
+                name: name.clone(),
+                origin: "/".to_owned(),
+                contents: entities.iter().map(|e| format!("+ /{e}")).collect(),
+                window: Window::UpToCursor,
+                eye: None,
+            },
+            ExperimentView::Image { name, origin } => view("2D", name, origin, Window::Default),
+            ExperimentView::Document { name, origin } => {
+                view("TextDocument", name, origin, Window::Default)
+            }
+        })
+        .collect();
+    let root = container(
+        ContainerKind::Vertical,
+        vec![
+            container(ContainerKind::Horizontal, nodes, &[]),
+            view("TextDocument", "Summary", paths::SUMMARY, Window::Default),
+        ],
+        &[4.0, 1.0],
+    );
+    send_layout(rec, &root, timeline)
+}
+
+/// Sends `root` as the viewport, with the time panel on `timeline` following the newest data
+/// (live, the view keeps up; replayed, it opens at the end), the side panels collapsed.
+fn send_layout(rec: &RecordingStream, root: &Node, timeline: &str) -> RecordingStreamResult<()> {
     let (bp, storage) = rerun::RecordingStreamBuilder::new(APPLICATION_ID)
         .recording_id(rerun::external::re_log_types::RecordingId::random())
         .blueprint()
         .memory()?;
     bp.set_time_sequence("blueprint", 0);
     let mut ids = Ids(0);
-    let (_, root_id) = log_node(&bp, &run_layout(trail, exponent), &mut ids)?;
+    let (_, root_id) = log_node(&bp, root, &mut ids, timeline)?;
     bp.log(
         "viewport",
         &ViewportBlueprint::new()
@@ -311,12 +392,10 @@ pub fn send_run_layout(
             .with_auto_layout(false)
             .with_auto_views(false),
     )?;
-    // Follow the newest data: live, the view keeps up with the run; replayed, it opens at
-    // the end of the run, where the steady state is.
     bp.log(
         "time_panel",
         &TimePanelBlueprint::new()
-            .with_timeline(TimelineName(super::logger::TIME.into()))
+            .with_timeline(TimelineName(timeline.into()))
             .with_play_state(PlayState::Following),
     )?;
     for panel in ["blueprint_panel", "selection_panel"] {

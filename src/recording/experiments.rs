@@ -14,6 +14,7 @@
 //! - single runs: `series/x`, `series/phi` on `t`, as `pitchroll run` writes them;
 //! - every recording: `summary`, a markdown document with the title and how complete it is.
 
+use super::blueprint::{send_experiment_layout, ExperimentView};
 use super::logger::{time_to_nanos, TIME};
 use super::{paths, Recording, RecordingError, Sinks};
 use crate::experiments::basin::BasinResult;
@@ -29,26 +30,6 @@ use std::path::Path;
 /// A parameter value as the integer of its timeline: millionths.
 pub fn parameter_tick(value: f64) -> i64 {
     (value * 1e6).round() as i64
-}
-
-/// Colour of attractor `id` in basin maps: the no-roll attractor yellow as in the paper, the
-/// others from a fixed palette.
-pub fn attractor_colour(id: usize, no_roll: bool) -> [u8; 3] {
-    const PALETTE: [[u8; 3]; 8] = [
-        [44, 62, 160],
-        [200, 50, 50],
-        [40, 150, 80],
-        [140, 60, 170],
-        [230, 120, 30],
-        [30, 160, 180],
-        [120, 80, 40],
-        [90, 90, 90],
-    ];
-    if no_roll {
-        [245, 215, 40]
-    } else {
-        PALETTE[id % PALETTE.len()]
-    }
 }
 
 fn scalar_series(
@@ -120,11 +101,12 @@ fn log_basin(rec: &RecordingStream, r: &BasinResult) -> RecordingStreamResult<()
         // Row 0 of the image is the top: the largest v.
         classes[(height - 1 - cell.j) * width + cell.i] = class_of(cell.attractor);
     }
+    let colours = r.attractor_colours();
     let descriptions: Vec<rerun::datatypes::AnnotationInfo> = r
         .attractors
         .iter()
         .map(|a| {
-            let [red, green, blue] = attractor_colour(a.id, a.no_roll);
+            let [red, green, blue] = colours[a.id];
             rerun::datatypes::AnnotationInfo {
                 id: u16::from(class_of(a.id)),
                 label: Some(format!("#{} {}", a.id, a.description).into()),
@@ -209,9 +191,9 @@ fn log_summary(
     completeness: Completeness,
 ) -> RecordingStreamResult<()> {
     let status = if completeness.is_complete() {
-        format!("complete: {completeness}")
+        completeness.to_string()
     } else {
-        format!("**incomplete** (interrupted): {completeness}")
+        format!("**{completeness}** (interrupted)")
     };
     rec.log_static(
         paths::SUMMARY,
@@ -245,6 +227,8 @@ pub fn write_experiment(
     };
     let recording = Recording::open(&sinks, title)?;
     let rec = &recording.stream;
+    let (timeline, views) = layout(&data);
+    send_experiment_layout(rec, timeline, &views)?;
     log_summary(rec, title, completeness)?;
     match data {
         ExperimentData::Sweep(r) => log_sweep(rec, r, "")?,
@@ -257,7 +241,7 @@ pub fn write_experiment(
                 members,
             } => {
                 for (value, r) in members {
-                    log_sweep(rec, r, &format!("{family_param}={value} "))?;
+                    log_sweep(rec, r, &family_prefix(family_param, *value))?;
                 }
             }
             PresetData::Basin(r) => log_basin(rec, r)?,
@@ -266,4 +250,102 @@ pub fn write_experiment(
         },
     }
     recording.finish()
+}
+
+fn series_view(name: &str, entities: &[String]) -> ExperimentView {
+    ExperimentView::Series {
+        name: name.to_owned(),
+        entities: entities.to_vec(),
+    }
+}
+
+/// The curves of sweeps, each under its entity prefix (`""`, or `"f1=0.002 "` for a family).
+fn sweep_views(param: &str, sweeps: &[(String, &SweepResult)]) -> Vec<ExperimentView> {
+    let each = |what: &str| -> Vec<String> {
+        sweeps
+            .iter()
+            .flat_map(|(prefix, r)| {
+                r.labels()
+                    .into_iter()
+                    .map(move |label| format!("sweep/{prefix}{label}/{what}"))
+            })
+            .collect()
+    };
+    vec![
+        series_view(&format!("a1 = max |x| against {param}"), &each("a1")),
+        series_view(&format!("a2 = max |φ| against {param}"), &each("a2")),
+    ]
+}
+
+/// The timeline an experiment's recording is viewed on, and its views.
+fn layout(data: &ExperimentData) -> (&'static str, Vec<ExperimentView>) {
+    let bifurcation = |param: &'static str| {
+        (
+            param,
+            vec![
+                series_view(
+                    &format!("x at t = k·2π/Ω against {param}"),
+                    &["bifurcation/x".to_owned()],
+                ),
+                series_view(
+                    &format!("φ at t = k·2π/Ω against {param}"),
+                    &["bifurcation/phi".to_owned()],
+                ),
+            ],
+        )
+    };
+    let basin = || {
+        (
+            TIME,
+            vec![
+                ExperimentView::Image {
+                    name: "Basins of attraction".to_owned(),
+                    origin: "basin".to_owned(),
+                },
+                ExperimentView::Document {
+                    name: "Attractors".to_owned(),
+                    origin: "basin/attractors".to_owned(),
+                },
+            ],
+        )
+    };
+    let sweep = |r: &SweepResult| {
+        (
+            r.spec.param,
+            sweep_views(r.spec.param, &[(String::new(), r)]),
+        )
+    };
+    match data {
+        ExperimentData::Sweep(r) => sweep(r),
+        ExperimentData::Basin(_) => basin(),
+        ExperimentData::Bifurcation(r) => bifurcation(r.spec.param),
+        ExperimentData::Preset(p) => match &p.data {
+            PresetData::Sweep(r) => sweep(r),
+            PresetData::SweepFamily {
+                family_param,
+                members,
+            } => {
+                let param = members.first().map_or("value", |(_, r)| r.spec.param);
+                let sweeps: Vec<(String, &SweepResult)> = members
+                    .iter()
+                    .map(|(value, r)| (family_prefix(family_param, *value), r))
+                    .collect();
+                (param, sweep_views(param, &sweeps))
+            }
+            PresetData::Basin(_) => basin(),
+            PresetData::Bifurcation(r) => bifurcation(r.spec.param),
+            PresetData::TimeSeries(_) => (
+                TIME,
+                vec![
+                    series_view("Pitch x(t)", &[paths::SERIES_X.to_owned()]),
+                    series_view("Roll φ(t) [rad]", &[paths::SERIES_PHI.to_owned()]),
+                ],
+            ),
+        },
+    }
+}
+
+/// The entity prefix of one member of a sweep family: `f1=0.002 `.
+fn family_prefix(family_param: &str, value: f64) -> String {
+    format!("{family_param}={value} ")
 }
