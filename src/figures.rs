@@ -784,21 +784,6 @@ pub fn bifurcation_title(r: &BifurcationResult) -> String {
     )
 }
 
-/// A title for a time series drawn outside the presets.
-pub fn timeseries_title(r: &TimeSeries) -> String {
-    let s = &r.spec.run;
-    let y = s.initial;
-    format!(
-        "x(t) and φ(t) — {}; {}; from ({}, {}, {}, {})",
-        describe_params(&s.params, &[]),
-        settings(s),
-        y[0],
-        y[1],
-        y[2],
-        y[3]
-    )
-}
-
 /// Draws a preset's figure with its title.
 pub fn draw_preset(result: &PresetResult, path: &Path) -> Result<(), ExperimentError> {
     match &result.data {
