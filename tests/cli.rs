@@ -293,3 +293,39 @@ fn serve_refuses_a_port_in_use() {
         "{stderr}"
     );
 }
+
+#[test]
+fn outputs_that_are_not_regular_files_are_refused_not_replaced() {
+    // Outputs are written to a temporary name and renamed into place; a folder, a pipe or a
+    // device (such as /dev/null) must be refused rather than replaced by a plain file.
+    let dir = temp_dir();
+    let fifo = path_in(&dir, "pipe");
+    let made = std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap();
+    assert!(made.success());
+    for (flag, path) in [
+        ("--rrd", dir.path().to_path_buf()),
+        ("--rrd", fifo.clone()),
+        ("--json", fifo.clone()),
+    ] {
+        let mut args = vec!["run", "--t-end", "10"];
+        let path = path.to_str().unwrap().to_owned();
+        args.extend([flag, path.as_str()]);
+        if flag == "--json" {
+            let rrd = path_in(&dir, "fine.rrd");
+            let output = run(&[&args[..], &["--rrd", rrd.to_str().unwrap()]].concat());
+            let stderr = String::from_utf8_lossy(&output.stderr);
+            assert!(!output.status.success(), "{flag} {path} accepted");
+            assert!(stderr.contains("not a regular file"), "{stderr}");
+            continue;
+        }
+        let output = run(&args);
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert!(!output.status.success(), "{flag} {path} accepted");
+        assert!(stderr.contains("not a regular file"), "{stderr}");
+    }
+    let meta = std::fs::symlink_metadata(&fifo).unwrap();
+    assert!(!meta.is_file(), "the pipe is still a pipe");
+}

@@ -247,6 +247,7 @@ pub fn main() -> ExitCode {
 /// Writes `text` to `path` through a temporary file, so that a half-written file never
 /// stands under the final name.
 pub fn write_atomically(path: &Path, text: &str) -> std::io::Result<()> {
+    crate::recording::ensure_regular_file(path)?;
     let mut partial = path.as_os_str().to_owned();
     partial.push(".partial");
     let partial = PathBuf::from(partial);
@@ -256,6 +257,8 @@ pub fn write_atomically(path: &Path, text: &str) -> std::io::Result<()> {
 
 /// Checks, before any work, that a file can be written at `path`.
 pub fn check_writable(path: &Path, flag: &str) -> Result<(), Failure> {
+    crate::recording::ensure_regular_file(path)
+        .map_err(|e| format!("cannot write --{flag} {}: {e}", path.display()))?;
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir)
             .map_err(|e| format!("cannot write --{flag} {}: {e}", path.display()))?;

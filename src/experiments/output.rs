@@ -45,6 +45,7 @@ pub fn write_atomically(
     completeness: Completeness,
     body: impl FnOnce(&mut csv::Writer<&mut BufWriter<File>>) -> Result<(), csv::Error>,
 ) -> Result<(), ExperimentError> {
+    crate::recording::ensure_regular_file(path).map_err(|e| io_err(path, e))?;
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => std::path::PathBuf::from("."),

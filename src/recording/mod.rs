@@ -145,6 +145,10 @@ impl Recording {
         let mut parts: Vec<Box<dyn LogSink>> = Vec::new();
         let mut file = None;
         if let Some(path) = &sinks.rrd {
+            ensure_regular_file(path).map_err(|source| RecordingError::Unwritable {
+                path: path.clone(),
+                source,
+            })?;
             if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
                 std::fs::create_dir_all(dir).map_err(|source| RecordingError::Unwritable {
                     path: path.clone(),
@@ -239,6 +243,19 @@ impl Recording {
             })?;
         }
         Ok(())
+    }
+}
+
+/// Checks that `path` is free or a regular file. Outputs are written under a temporary name
+/// and renamed into place, which would replace a device, a pipe or a folder (`/dev/null`,
+/// say) with a plain file: such paths are refused.
+pub fn ensure_regular_file(path: &Path) -> std::io::Result<()> {
+    match std::fs::metadata(path) {
+        Ok(meta) if !meta.is_file() => Err(std::io::Error::other(
+            "it exists and is not a regular file (outputs are written to a temporary file and \
+             renamed into place)",
+        )),
+        _ => Ok(()),
     }
 }
 
