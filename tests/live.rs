@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{free_port, interrupt, path_in, run, start_rerun_server, temp_dir};
+use common::{free_port, interrupt, path_in, run, signal_group, start_rerun_server, temp_dir};
 use std::time::Duration;
 
 #[test]
@@ -23,7 +23,7 @@ fn every_sample_streamed_to_a_grpc_server_arrives() {
         String::from_utf8_lossy(&output.stderr)
     );
     let summary: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
-    interrupt(server.id());
+    signal_group("-INT", server.id());
     // The server's exit code on SIGINT is its own business; what it saved is what counts.
     server.wait().unwrap();
     let recorded = pitchroll::recording::inspect::read_series(&received)
@@ -63,7 +63,7 @@ fn a_viewer_that_goes_away_costs_the_file_nothing() {
         .spawn()
         .unwrap();
     std::thread::sleep(Duration::from_millis(500));
-    server.kill().unwrap(); // the viewer vanishes mid-run
+    signal_group("-KILL", server.id()); // the viewer vanishes mid-run
     server.wait().unwrap();
     let output = child.wait_with_output().unwrap();
     assert!(output.status.success());
@@ -107,7 +107,7 @@ fn a_viewer_pulls_the_whole_run_from_the_served_grpc_server() {
     // The official viewer in its headless saving mode connects and saves what it is served
     // (bound to 127.0.0.1 like everything here).
     let pulled = path_in(&dir, "pulled.rrd");
-    let mut viewer = common::rerun_cli()
+    let mut viewer = common::rerun_cli_group()
         .arg(format!("rerun+http://127.0.0.1:{port}/proxy"))
         .args([
             "--bind",
@@ -126,7 +126,7 @@ fn a_viewer_pulls_the_whole_run_from_the_served_grpc_server() {
     while count() < 5001 && std::time::Instant::now() < deadline {
         std::thread::sleep(Duration::from_millis(300));
     }
-    interrupt(viewer.id());
+    signal_group("-INT", viewer.id());
     viewer.wait().unwrap();
     assert_eq!(
         count(),

@@ -60,17 +60,37 @@ pub fn free_port() -> u16 {
 
 /// Sends SIGINT (Ctrl-C) to a process.
 pub fn interrupt(pid: u32) {
+    signal("-INT", &pid.to_string());
+}
+
+/// Sends `sig` to the process group led by `pid`: the `rerun` command from PyPI is a wrapper
+/// that starts the real binary as a child, and both must get the signal.
+pub fn signal_group(sig: &str, pid: u32) {
+    signal(sig, &format!("-{pid}"));
+}
+
+fn signal(sig: &str, target: &str) {
     let status = Command::new("kill")
-        .args(["-INT", &pid.to_string()])
+        .args([sig, "--", target])
         .status()
         .expect("kill runs");
-    assert!(status.success());
+    assert!(status.success(), "kill {sig} {target}");
+}
+
+/// The official `rerun` command in a process group of its own, so that [`signal_group`]
+/// reaches the real binary behind PyPI's wrapper.
+pub fn rerun_cli_group() -> Command {
+    use std::os::unix::process::CommandExt;
+    let mut command = rerun_cli();
+    command.process_group(0);
+    command
 }
 
 /// Starts the official `rerun --serve-grpc` server on 127.0.0.1:`port`, saving what it receives
-/// to `save` if given, and waits until it accepts connections.
+/// to `save` if given, and waits until it accepts connections. It runs in a process group of
+/// its own: stop it with [`signal_group`].
 pub fn start_rerun_server(port: u16, save: Option<&std::path::Path>) -> std::process::Child {
-    let mut command = rerun_cli();
+    let mut command = rerun_cli_group();
     command.args([
         "--serve-grpc",
         "--bind",
