@@ -6,7 +6,9 @@
 //! (sequential, see [`super::sweep`] for the details, including the roll seed).
 
 use super::sweep::{continued_state, run_point};
-use super::{check_range, linspace, param_name, Completeness, Control, ExperimentError, NamedIc};
+use super::{
+    check_range, linspace, param_name, run_at, Completeness, Control, ExperimentError, NamedIc,
+};
 use crate::analysis::regime::Regime;
 use crate::analysis::{Diagnosis, DiagnosticsOptions};
 use crate::model::{State, IC_A, PHI, X};
@@ -65,15 +67,7 @@ impl BifurcationSpec {
 
     /// The run at `value` from `initial`.
     pub fn run_spec(&self, value: f64, initial: State) -> RunSpec {
-        RunSpec {
-            params: self
-                .base
-                .params
-                .with(self.param, value)
-                .expect("param is a checked name"),
-            initial,
-            ..self.base
-        }
+        run_at(&self.base, self.param, value, initial)
     }
 
     /// Checks the parameter, the range and the runs at both ends.

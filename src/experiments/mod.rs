@@ -46,7 +46,7 @@ pub mod sweep;
 pub mod timeseries;
 
 use crate::model::{ModelError, State, IC_A, IC_B, PARAM_NAMES};
-use crate::simulation::{Ending, SpecError};
+use crate::simulation::{Ending, RunSpec, SpecError};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 /// What can go wrong when setting up or writing an experiment.
@@ -301,6 +301,19 @@ pub fn param_name(name: &str) -> Result<&'static str, ExperimentError> {
         .copied()
         .find(|p| *p == name)
         .ok_or_else(|| ExperimentError::UnknownParameter(name.to_string()))
+}
+
+/// The run `base` with the parameter `param` (a name checked by [`param_name`]) set to `value`,
+/// from `initial`: one point of a sweep or a bifurcation diagram.
+pub(crate) fn run_at(base: &RunSpec, param: &'static str, value: f64, initial: State) -> RunSpec {
+    RunSpec {
+        params: base
+            .params
+            .with(param, value)
+            .expect("param is a checked name"),
+        initial,
+        ..*base
+    }
 }
 
 /// Checks a range and a point count.

@@ -19,7 +19,8 @@
 //!   * after a capsized or diverged point the pass restarts from the first initial condition.
 
 use super::{
-    check_range, interrupted, linspace, param_name, Completeness, Control, ExperimentError, NamedIc,
+    check_range, interrupted, linspace, param_name, run_at, Completeness, Control, ExperimentError,
+    NamedIc,
 };
 use crate::analysis::regime::Regime;
 use crate::analysis::{diagnose, Diagnosis, DiagnosticsOptions};
@@ -136,15 +137,7 @@ impl SweepSpec {
 
     /// The run at parameter value `value` from state `initial`.
     pub fn run_spec(&self, value: f64, initial: State) -> RunSpec {
-        RunSpec {
-            params: self
-                .base
-                .params
-                .with(self.param, value)
-                .expect("param is a checked name"),
-            initial,
-            ..self.base
-        }
+        run_at(&self.base, self.param, value, initial)
     }
 
     /// Checks the parameter name, the range, the initial conditions and every run.
