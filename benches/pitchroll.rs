@@ -11,22 +11,25 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use pitchroll::analysis::live::LiveMonitor;
-use pitchroll::analysis::{diagnose, DiagnosticsOptions};
-use pitchroll::experiments::sweep::{run_sweep, SweepSpec};
-use pitchroll::experiments::Control;
+use pitchroll::analysis::DiagnosticsOptions;
+use pitchroll::experiments::sweep::SweepSpec;
+use pitchroll::experiments::{Control, ParamRange};
 use pitchroll::integrator::{Rk4, Stepper};
-use pitchroll::model::{Params, PitchRoll, State, IC_A};
-use pitchroll::pipeline::{record_run, RunOptions, BLOCK_SAMPLES};
+use pitchroll::model::{Param, Params, PitchRoll, State, IC_A};
 use pitchroll::recording::logger::{Logger, SampleBlock};
 use pitchroll::recording::scene::SceneScale;
+use pitchroll::recording::streaming::{StreamSpec, BLOCK_SAMPLES};
 use pitchroll::recording::{Recording, Sinks};
-use pitchroll::simulation::{simulate, ModelFlow, Observer, RunSpec};
+use pitchroll::simulation::{Observer, Run, RunSpec};
 use std::hint::black_box;
-use std::sync::atomic::AtomicBool;
 use std::time::Duration;
 
 fn standard_spec() -> RunSpec {
     RunSpec::paper(Params::default(), State::from(IC_A))
+}
+
+fn standard_run_checked() -> Run {
+    standard_spec().validate().unwrap()
 }
 
 fn rk4_step(c: &mut Criterion) {
@@ -57,43 +60,31 @@ impl Observer for Blocks {
 
 fn standard_run(c: &mut Criterion) {
     let spec = standard_spec();
+    let run = standard_run_checked();
     let dir = tempfile::tempdir().unwrap();
     let mut group = c.benchmark_group("standard_run");
     group
         .sample_size(10)
         .measurement_time(Duration::from_secs(20));
     group.bench_function("integrate_only", |b| {
-        b.iter(|| {
-            let mut flow = ModelFlow::for_spec(&spec);
-            black_box(simulate(&spec, &mut flow, &mut (), &AtomicBool::new(false)))
-        })
+        b.iter(|| black_box(run.simulate(&mut (), None)))
     });
 
     // What the simulation thread of `run` does besides sending blocks: the diagnosis (window
     // amplitudes, sections, spectrum) and the live monitor.
     group.bench_function("simulation_thread", |b| {
         b.iter(|| {
-            let mut monitor = LiveMonitor::new(&spec);
+            let mut monitor = LiveMonitor::new(&run);
             let opts = DiagnosticsOptions {
                 spectrum: true,
                 ..DiagnosticsOptions::default()
             };
-            black_box(diagnose(
-                &spec,
-                &opts,
-                &mut monitor,
-                &AtomicBool::new(false),
-            ))
+            black_box(run.diagnose(&opts, &mut monitor, None))
         })
     });
 
     let mut blocks = Blocks::default();
-    simulate(
-        &spec,
-        &mut ModelFlow::for_spec(&spec),
-        &mut blocks,
-        &AtomicBool::new(false),
-    );
+    run.simulate(&mut blocks, None);
     let log_file = dir.path().join("log_only.rrd");
     group.bench_function("log_only", |b| {
         b.iter(|| {
@@ -113,8 +104,8 @@ fn standard_run(c: &mut Criterion) {
     });
 
     let file = dir.path().join("run.rrd");
-    let opts = RunOptions {
-        spec,
+    let streamed = StreamSpec {
+        run: spec,
         diagnostics: DiagnosticsOptions {
             spectrum: true,
             ..DiagnosticsOptions::default()
@@ -123,7 +114,9 @@ fn standard_run(c: &mut Criterion) {
         realtime: None,
         scene: SceneScale::default(),
         trail: 60.0,
-    };
+    }
+    .validate()
+    .unwrap();
     group.bench_function("recorded", |b| {
         b.iter(|| {
             let sinks = Sinks {
@@ -131,7 +124,7 @@ fn standard_run(c: &mut Criterion) {
                 ..Sinks::default()
             };
             let recording = Recording::open(&sinks, "test").unwrap();
-            let summary = record_run(&opts, &recording, &AtomicBool::new(false)).unwrap();
+            let summary = streamed.record(&recording, None).unwrap();
             recording.finish().unwrap();
             black_box(summary)
         })
@@ -141,12 +134,12 @@ fn standard_run(c: &mut Criterion) {
     println!(
         "standard_run/recorded file size: {size} bytes ({:.1} MB) for {} samples",
         size as f64 / 1e6,
-        spec.steps() + 1
+        run.steps() + 1
     );
 }
 
 fn diagnostics(c: &mut Criterion) {
-    let spec = standard_spec();
+    let run = standard_run_checked();
     let mut group = c.benchmark_group("diagnostics");
     group
         .sample_size(10)
@@ -170,7 +163,7 @@ fn diagnostics(c: &mut Criterion) {
         ),
     ] {
         group.bench_function(name, |b| {
-            b.iter(|| black_box(diagnose(&spec, &opts, &mut (), &AtomicBool::new(false))))
+            b.iter(|| black_box(run.diagnose(&opts, &mut (), None)))
         });
     }
     group.finish();
@@ -180,22 +173,23 @@ fn diagnostics(c: &mut Criterion) {
 /// done one after another in a plain loop.
 fn sweep(c: &mut Criterion) {
     let base = RunSpec::paper(Params::default(), State::from(IC_A));
-    let spec = SweepSpec::new(base, "omega2", 0.40, 0.60, 21).unwrap();
-    let stop = AtomicBool::new(false);
+    let sweep = SweepSpec::new(base, ParamRange::new(Param::Omega2, 0.40, 0.60, 21))
+        .validate()
+        .unwrap();
     let mut group = c.benchmark_group("sweep_fig1a_42_runs");
     group
         .sample_size(10)
         .measurement_time(Duration::from_secs(20));
     group.bench_function("rayon", |b| {
-        b.iter(|| black_box(run_sweep(&spec, Control::new(&stop)).unwrap()))
+        b.iter(|| black_box(sweep.run(Control::default())))
     });
     group.bench_function("serial_loop", |b| {
         b.iter(|| {
             let mut rows = Vec::new();
-            for value in spec.values() {
-                for ic in &spec.ics {
-                    let run = spec.run_spec(value, ic.state);
-                    rows.push(diagnose(&run, &spec.diagnostics, &mut (), &stop).a2);
+            for value in sweep.values() {
+                for ic in 0..sweep.spec().ics.len() {
+                    let run = sweep.run_at(value, ic);
+                    rows.push(run.diagnose(&sweep.spec().diagnostics, &mut (), None).a2);
                 }
             }
             black_box(rows)

@@ -14,20 +14,96 @@
 //! - bifurcation diagrams ([`draw_bifurcation`]): stroboscopic x (top) and φ (bottom) against
 //!   the parameter, small dots coloured by regime;
 //! - time series ([`draw_timeseries`]): x(t) (top) and φ(t) (bottom).
+//!
+//! Each is drawn into memory as a [`Figure`] and written by [`write_png`] through the one
+//! atomic writer of [`crate::output`].
 
 use crate::analysis::regime::Regime;
-use crate::experiments::basin::BasinResult;
+use crate::experiments::basin::{coordinate_symbol, BasinResult};
 use crate::experiments::bifurcation::BifurcationResult;
-use crate::experiments::paper::{PresetData, PresetResult};
+use crate::experiments::family::SweepFamilyResult;
 use crate::experiments::sweep::{SweepResult, SweepRow};
-use crate::experiments::timeseries::TimeSeries;
-use crate::experiments::{describe_params, ExperimentError};
+use crate::experiments::timeseries::TimeSeriesResult;
 use crate::model::IC_A;
+use crate::output::{AtomicFile, OutputError};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 use std::path::Path;
 use std::sync::Once;
+
+/// A figure drawn in memory: 8-bit RGB pixels, row by row from the top.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Figure {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// `3 · width · height` bytes.
+    pub rgb: Vec<u8>,
+}
+
+/// A figure that could not be drawn or written.
+#[derive(Debug, thiserror::Error)]
+pub enum FigureError {
+    /// Plotting failed.
+    #[error("drawing the figure failed: {0}")]
+    Draw(String),
+    /// The output path cannot hold a PNG.
+    #[error("cannot write a figure to {}: figures are PNG files, so the name must end in .png", .0.display())]
+    NotPng(std::path::PathBuf),
+    /// Encoding the PNG failed.
+    #[error("encoding the PNG failed")]
+    Encode(#[from] png::EncodingError),
+    /// Writing the file failed.
+    #[error(transparent)]
+    Write(#[from] OutputError),
+}
+
+/// Checks that `path` names a PNG file (`.png`, any case): the only format figures are
+/// written in.
+pub fn check_png_path(path: &Path) -> Result<(), FigureError> {
+    let is_png = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    if is_png {
+        Ok(())
+    } else {
+        Err(FigureError::NotPng(path.to_owned()))
+    }
+}
+
+/// Writes a figure as a PNG file, atomically.
+pub fn write_png(figure: &Figure, path: &Path) -> Result<(), FigureError> {
+    check_png_path(path)?;
+    let mut file = AtomicFile::create(path)?;
+    {
+        let mut encoder = png::Encoder::new(&mut file, figure.width, figure.height);
+        encoder.set_color(png::ColorType::Rgb);
+        encoder.set_depth(png::BitDepth::Eight);
+        let mut writer = encoder.write_header()?;
+        writer.write_image_data(&figure.rgb)?;
+        writer.finish()?;
+    }
+    Ok(file.commit()?)
+}
+
+/// Draws a `width × height` figure with `draw`.
+fn render(
+    width: u32,
+    height: u32,
+    draw: impl FnOnce(&Area) -> DrawResult,
+) -> Result<Figure, FigureError> {
+    register_fonts();
+    let mut rgb = vec![255u8; 3 * width as usize * height as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, (width, height)).into_drawing_area();
+        draw(&root).map_err(|e| FigureError::Draw(e.to_string()))?;
+        root.present()
+            .map_err(|e| FigureError::Draw(e.to_string()))?;
+    }
+    Ok(Figure { width, height, rgb })
+}
 
 type DrawResult = Result<(), Box<dyn std::error::Error>>;
 type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
@@ -43,31 +119,6 @@ fn register_fonts() {
         let _ = plotters::style::register_font(FONT, FontStyle::Bold, dejavu::sans::bold());
         let _ = plotters::style::register_font(FONT, FontStyle::Italic, dejavu::sans::oblique());
     });
-}
-
-fn plot_err(path: &Path, e: Box<dyn std::error::Error>) -> ExperimentError {
-    ExperimentError::Plot {
-        path: path.display().to_string(),
-        why: e.to_string(),
-    }
-}
-
-/// The symbol of a parameter or state coordinate for axis labels (`omega2` → `ω₂`).
-pub fn symbol(name: &str) -> &'static str {
-    match name {
-        "omega1" => "ω₁",
-        "omega2" => "ω₂",
-        "omega" => "Ω",
-        "f1" => "f₁",
-        "f2" => "f₂",
-        "c1" => "c₁",
-        "c2" => "c₂",
-        "x" => "x(0)",
-        "xdot" => "ẋ(0)",
-        "phi" => "φ(0)",
-        "phidot" => "dφ/dt(0)",
-        _ => "?",
-    }
 }
 
 /// The colour of a regime.
@@ -335,13 +386,8 @@ fn regimes_present(it: impl Iterator<Item = Regime>) -> Vec<Regime> {
 
 /// Draws a frequency-response sweep: a1 (top panel) and a2 (bottom panel) against the
 /// parameter; markers by IC, colour by regime.
-pub fn draw_sweep(
-    result: &SweepResult,
-    title_text: &str,
-    path: &Path,
-) -> Result<(), ExperimentError> {
-    register_fonts();
-    draw_sweep_inner(result, title_text, path).map_err(|e| plot_err(path, e))
+pub fn draw_sweep(result: &SweepResult, title_text: &str) -> Result<Figure, FigureError> {
+    render(WIDTH, 1000, |root| draw_sweep_on(root, result, title_text))
 }
 
 fn sweep_points(rows: &[&SweepRow], a2: bool) -> Vec<((f64, f64), Shape, RGBColor, i32)> {
@@ -353,19 +399,18 @@ fn sweep_points(rows: &[&SweepRow], a2: bool) -> Vec<((f64, f64), Shape, RGBColo
         .collect()
 }
 
-fn draw_sweep_inner(result: &SweepResult, title_text: &str, path: &Path) -> DrawResult {
-    let root = BitMapBackend::new(path, (WIDTH, 1000)).into_drawing_area();
+fn draw_sweep_on(root: &Area, result: &SweepResult, title_text: &str) -> DrawResult {
     root.fill(&WHITE)?;
     let note = incomplete_note(&result.completeness);
-    let rest = title(&root, title_text, note.as_deref())?;
+    let rest = title(root, title_text, note.as_deref())?;
     let (_, h) = rest.dim_in_pixel();
     let (panels, leg) = rest.split_vertically(h - 70);
     let areas = panels.split_evenly((2, 1));
-    let spec = &result.spec;
-    let (lo, hi) = (spec.from.min(spec.to), spec.from.max(spec.to));
+    let range = &result.spec.range;
+    let (lo, hi) = (range.from.min(range.to), range.from.max(range.to));
     let xr = padded(lo, hi, 0.02);
     let rows: Vec<&SweepRow> = result.rows.iter().collect();
-    let sym = symbol(spec.param);
+    let sym = range.param.symbol();
     for (k, area) in areas.iter().enumerate() {
         let a2 = k == 1;
         let (_, ymax) = range_of(rows.iter().map(|r| if a2 { r.a2 } else { r.a1 }));
@@ -394,20 +439,16 @@ fn draw_sweep_inner(result: &SweepResult, title_text: &str, path: &Path) -> Draw
         entries.push((Shape::Block, regime_colour(r), r.to_string()));
     }
     legend(&leg, &entries)?;
-    root.present()?;
     Ok(())
 }
 
 /// Draws a family of sweeps (fig 9): a2 against the parameter, one colour per member,
 /// marker by regime (● periodic, ■ quasi-periodic, × chaotic, ▲ transient, ○ capsized).
 pub fn draw_sweep_family(
-    family_param: &str,
-    members: &[(f64, SweepResult)],
+    result: &SweepFamilyResult,
     title_text: &str,
-    path: &Path,
-) -> Result<(), ExperimentError> {
-    register_fonts();
-    draw_family_inner(family_param, members, title_text, path).map_err(|e| plot_err(path, e))
+) -> Result<Figure, FigureError> {
+    render(WIDTH, 800, |root| draw_family_on(root, result, title_text))
 }
 
 const FAMILY_COLOURS: [RGBColor; 6] = [
@@ -429,26 +470,18 @@ fn regime_shape(r: Regime) -> Shape {
     }
 }
 
-fn draw_family_inner(
-    family_param: &str,
-    members: &[(f64, SweepResult)],
-    title_text: &str,
-    path: &Path,
-) -> DrawResult {
-    let root = BitMapBackend::new(path, (WIDTH, 800)).into_drawing_area();
+fn draw_family_on(root: &Area, result: &SweepFamilyResult, title_text: &str) -> DrawResult {
     root.fill(&WHITE)?;
-    let planned: usize = members.iter().map(|(_, r)| r.completeness.planned).sum();
-    let present: usize = members.iter().map(|(_, r)| r.completeness.present).sum();
-    let c = crate::experiments::Completeness { planned, present };
-    let note = incomplete_note(&c);
-    let rest = title(&root, title_text, note.as_deref())?;
+    let members = &result.members;
+    let note = incomplete_note(&result.completeness);
+    let rest = title(root, title_text, note.as_deref())?;
     let (_, h) = rest.dim_in_pixel();
     let (area, leg) = rest.split_vertically(h - 70);
     let Some((_, first)) = members.first() else {
         return Ok(());
     };
-    let spec = &first.spec;
-    let (lo, hi) = (spec.from.min(spec.to), spec.from.max(spec.to));
+    let range = &first.spec.range;
+    let (lo, hi) = (range.from.min(range.to), range.from.max(range.to));
     let mut points = Vec::new();
     let mut lines = Vec::new();
     let mut ymax: f64 = 1e-3;
@@ -466,7 +499,7 @@ fn draw_family_inner(
         &area,
         padded(lo, hi, 0.02),
         0.0..ymax * 1.08,
-        symbol(spec.param),
+        range.param.symbol(),
         "a₂ (roll, max |φ|)",
         &points,
         &lines,
@@ -478,7 +511,7 @@ fn draw_family_inner(
             (
                 Shape::Dot,
                 FAMILY_COLOURS[k % FAMILY_COLOURS.len()],
-                format!("{} = {v}", symbol(family_param)),
+                format!("{} = {v}", result.family.symbol()),
             )
         })
         .collect();
@@ -491,7 +524,6 @@ fn draw_family_inner(
         entries.push((regime_shape(r), RGBColor(60, 60, 60), r.to_string()));
     }
     legend(&leg, &entries)?;
-    root.present()?;
     Ok(())
 }
 
@@ -509,35 +541,26 @@ impl RgbOf for RGBAColor {
 
 /// Draws a basin of attraction: cells coloured by attractor (the no-roll attractor yellow,
 /// as in the paper), the attractor table as legend, IC A marked when it lies in the window.
-pub fn draw_basin(
-    result: &BasinResult,
-    title_text: &str,
-    path: &Path,
-) -> Result<(), ExperimentError> {
-    register_fonts();
-    draw_basin_inner(result, title_text, path).map_err(|e| plot_err(path, e))
+pub fn draw_basin(result: &BasinResult, title_text: &str) -> Result<Figure, FigureError> {
+    let legend_h = basin_legend_height(result);
+    render(WIDTH, 1010 + legend_h, |root| {
+        draw_basin_on(root, result, title_text)
+    })
 }
 
-fn draw_basin_inner(result: &BasinResult, title_text: &str, path: &Path) -> DrawResult {
-    let n_att = result.attractors.len() as u32;
-    let legend_h = 20 + 28 * n_att.max(1);
-    let root = BitMapBackend::new(path, (WIDTH, 1010 + legend_h)).into_drawing_area();
+fn basin_legend_height(result: &BasinResult) -> u32 {
+    20 + 28 * (result.attractors.len() as u32).max(1)
+}
+
+fn draw_basin_on(root: &Area, result: &BasinResult, title_text: &str) -> DrawResult {
+    let legend_h = basin_legend_height(result);
     root.fill(&WHITE)?;
     let note = incomplete_note(&result.completeness);
-    let rest = title(&root, title_text, note.as_deref())?;
+    let rest = title(root, title_text, note.as_deref())?;
     let (_, h) = rest.dim_in_pixel();
     let (map_area, leg) = rest.split_vertically(h - legend_h);
     let spec = &result.spec;
-    let du = if spec.u.points > 1 {
-        (spec.u.to - spec.u.from) / (spec.u.points - 1) as f64
-    } else {
-        1.0
-    };
-    let dv = if spec.v.points > 1 {
-        (spec.v.to - spec.v.from) / (spec.v.points - 1) as f64
-    } else {
-        1.0
-    };
+    let (du, dv) = (spec.u.spacing(), spec.v.spacing());
     let (u0, u1) = (
         spec.u.from.min(spec.u.to) - du.abs() / 2.0,
         spec.u.from.max(spec.u.to) + du.abs() / 2.0,
@@ -560,8 +583,8 @@ fn draw_basin_inner(result: &BasinResult, title_text: &str, path: &Path) -> Draw
     chart
         .configure_mesh()
         .disable_mesh()
-        .x_desc(symbol(spec.u.name()))
-        .y_desc(symbol(spec.v.name()))
+        .x_desc(coordinate_symbol(spec.u.coord))
+        .y_desc(coordinate_symbol(spec.v.coord))
         .x_label_formatter(&|v| tick(*v))
         .y_label_formatter(&|v| tick(*v))
         .label_style(font(16))
@@ -614,7 +637,6 @@ fn draw_basin_inner(result: &BasinResult, title_text: &str, path: &Path) -> Draw
         legend_box(&leg, 60, y, colours[a.id], &text)?;
         y += 28;
     }
-    root.present()?;
     Ok(())
 }
 
@@ -623,22 +645,21 @@ fn draw_basin_inner(result: &BasinResult, title_text: &str, path: &Path) -> Draw
 pub fn draw_bifurcation(
     result: &BifurcationResult,
     title_text: &str,
-    path: &Path,
-) -> Result<(), ExperimentError> {
-    register_fonts();
-    draw_bifurcation_inner(result, title_text, path).map_err(|e| plot_err(path, e))
+) -> Result<Figure, FigureError> {
+    render(WIDTH, 1000, |root| {
+        draw_bifurcation_on(root, result, title_text)
+    })
 }
 
-fn draw_bifurcation_inner(result: &BifurcationResult, title_text: &str, path: &Path) -> DrawResult {
-    let root = BitMapBackend::new(path, (WIDTH, 1000)).into_drawing_area();
+fn draw_bifurcation_on(root: &Area, result: &BifurcationResult, title_text: &str) -> DrawResult {
     root.fill(&WHITE)?;
     let note = incomplete_note(&result.completeness);
-    let rest = title(&root, title_text, note.as_deref())?;
+    let rest = title(root, title_text, note.as_deref())?;
     let (_, h) = rest.dim_in_pixel();
     let (panels, leg) = rest.split_vertically(h - 50);
     let areas = panels.split_evenly((2, 1));
-    let spec = &result.spec;
-    let (lo, hi) = (spec.from.min(spec.to), spec.from.max(spec.to));
+    let range = &result.spec.range;
+    let (lo, hi) = (range.from.min(range.to), range.from.max(range.to));
     let xr = padded(lo, hi, 0.02);
     for (k, area) in areas.iter().enumerate() {
         let pts: Vec<((f64, f64), Shape, RGBColor, i32)> = result
@@ -657,7 +678,7 @@ fn draw_bifurcation_inner(result: &BifurcationResult, title_text: &str, path: &P
             area,
             xr.clone(),
             padded(ylo, yhi, 0.05),
-            symbol(spec.param),
+            range.param.symbol(),
             y_desc,
             &pts,
             &[],
@@ -669,29 +690,24 @@ fn draw_bifurcation_inner(result: &BifurcationResult, title_text: &str, path: &P
             .map(|r| (Shape::Block, regime_colour(r), r.to_string()))
             .collect();
     legend(&leg, &entries)?;
-    root.present()?;
     Ok(())
 }
 
 /// Draws a time series: x(t) (top) and φ(t) (bottom) over the recorded window.
-pub fn draw_timeseries(
-    series: &TimeSeries,
-    title_text: &str,
-    path: &Path,
-) -> Result<(), ExperimentError> {
-    register_fonts();
-    draw_timeseries_inner(series, title_text, path).map_err(|e| plot_err(path, e))
+pub fn draw_timeseries(series: &TimeSeriesResult, title_text: &str) -> Result<Figure, FigureError> {
+    render(WIDTH, 900, |root| {
+        draw_timeseries_on(root, series, title_text)
+    })
 }
 
-fn draw_timeseries_inner(s: &TimeSeries, title_text: &str, path: &Path) -> DrawResult {
-    let root = BitMapBackend::new(path, (WIDTH, 900)).into_drawing_area();
+fn draw_timeseries_on(root: &Area, s: &TimeSeriesResult, title_text: &str) -> DrawResult {
     root.fill(&WHITE)?;
     let note = if s.completeness.is_complete() {
         None
     } else {
         Some(format!("INCOMPLETE: run ended as {:?}", s.ending))
     };
-    let rest = title(&root, title_text, note.as_deref())?;
+    let rest = title(root, title_text, note.as_deref())?;
     let (_, h) = rest.dim_in_pixel();
     let (panels, info) = rest.split_vertically(h - 40);
     let areas = panels.split_evenly((2, 1));
@@ -735,67 +751,7 @@ fn draw_timeseries_inner(s: &TimeSeries, title_text: &str, path: &Path) -> DrawR
         (30, 8),
         font(18),
     ))?;
-    root.present()?;
     Ok(())
-}
-
-fn settings(spec: &crate::simulation::RunSpec) -> String {
-    format!("T = {}, dt = {}", spec.t_end, spec.dt)
-}
-
-/// A title for a sweep drawn outside the presets: what is plotted, then the fixed parameters.
-pub fn sweep_title(r: &SweepResult) -> String {
-    let s = &r.spec;
-    format!(
-        "a₁, a₂ vs {} — {}; {}",
-        symbol(s.param),
-        describe_params(&s.base.params, &[s.param]),
-        settings(&s.base)
-    )
-}
-
-/// A title for a basin drawn outside the presets.
-pub fn basin_title(r: &BasinResult) -> String {
-    let s = &r.spec;
-    let y = s.base.initial;
-    let others: Vec<String> = (0..4)
-        .filter(|&i| i != s.u.coord && i != s.v.coord)
-        .map(|i| format!("{} = {}", symbol(crate::model::STATE_NAMES[i]), y[i]))
-        .collect();
-    format!(
-        "basins of attraction in ({}, {}) — {}; {}; {}",
-        symbol(s.u.name()),
-        symbol(s.v.name()),
-        describe_params(&s.base.params, &[]),
-        settings(&s.base),
-        others.join(", ")
-    )
-}
-
-/// A title for a bifurcation diagram drawn outside the presets.
-pub fn bifurcation_title(r: &BifurcationResult) -> String {
-    let s = &r.spec;
-    format!(
-        "stroboscopic x and φ vs {} (t = k·2π/Ω) — {}; {}; IC {}",
-        symbol(s.param),
-        describe_params(&s.base.params, &[s.param]),
-        settings(&s.base),
-        s.ic.label
-    )
-}
-
-/// Draws a preset's figure with its title.
-pub fn draw_preset(result: &PresetResult, path: &Path) -> Result<(), ExperimentError> {
-    match &result.data {
-        PresetData::Sweep(r) => draw_sweep(r, &result.title, path),
-        PresetData::SweepFamily {
-            family_param,
-            members,
-        } => draw_sweep_family(family_param, members, &result.title, path),
-        PresetData::Basin(r) => draw_basin(r, &result.title, path),
-        PresetData::Bifurcation(r) => draw_bifurcation(r, &result.title, path),
-        PresetData::TimeSeries(r) => draw_timeseries(r, &result.title, path),
-    }
 }
 
 #[cfg(test)]

@@ -23,13 +23,6 @@ where
     }
 }
 
-impl VectorField<4> for crate::model::PitchRoll {
-    #[inline]
-    fn eval(&self, t: f64, y: &crate::model::State) -> crate::model::State {
-        self.derivative(t, y)
-    }
-}
-
 /// Advances a [`VectorField`] in time.
 pub trait Stepper {
     /// The step length the next call of [`Stepper::step`] will take.

@@ -1,4 +1,5 @@
-//! The pitch–roll spring-pendulum model: equations (1a)–(1b) of the paper.
+//! The pitch–roll spring-pendulum model: equations (1a)–(1b) of the paper (see
+//! `docs/MODEL.md`).
 //!
 //! A mass on a massless linear spring swings in a plane like a pendulum. The spring's extension
 //! `x` stands for the ship's **pitch** mode, the pendulum angle `φ` for its **roll** mode. In
@@ -11,9 +12,26 @@
 //!
 //! The state is `y = (x, ẋ, φ, φ̇)`. The physical domain is `1 + x > 0` (the spring keeps a
 //! positive length); the right-hand side is singular at `x = −1`.
+//!
+//! The seven parameters are named by [`Param`] and held by [`Params`]; [`PitchRoll`] is the
+//! system with a validated set of them.
+//!
+//! ```
+//! use pitchroll::model::{Param, Params, PitchRoll, State};
+//!
+//! let params = Params::default().with(Param::Omega2, 0.46);
+//! assert_eq!(params.get(Param::Omega2), 0.46);
+//! let system = PitchRoll::new(params)?;
+//! let rate = system.derivative(0.0, &State::new(0.2, 0.04, 0.1, 0.02));
+//! assert_eq!(rate[0], 0.04); // ẋ
+//! # Ok::<(), pitchroll::model::ModelError>(())
+//! ```
 
+use crate::integrator::VectorField;
 use nalgebra::{Matrix4, Vector4};
 use std::f64::consts::TAU;
+use std::fmt;
+use std::str::FromStr;
 
 /// The state `(x, ẋ, φ, φ̇)`: pitch (spring extension) and its rate, roll angle and its rate.
 pub type State = Vector4<f64>;
@@ -35,24 +53,174 @@ pub const IC_A: [f64; 4] = [0.2, 0.04, 0.1, 0.02];
 /// Initial condition B of the paper, `(0.02, −0.04, 0.03, 0.02)` (circles in its figures).
 pub const IC_B: [f64; 4] = [0.02, -0.04, 0.03, 0.02];
 
+/// One of the model's seven parameters.
+///
+/// The only way a parameter is named: its [`Param::name`] is what files, recordings and the
+/// command line call it (`omega2`), its [`Param::symbol`] what figures show (`ω₂`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
+pub enum Param {
+    /// Natural frequency of pitch, ω1 (the paper scales time so that ω1 = 1).
+    #[cfg_attr(feature = "cli", value(name = "omega1"))]
+    Omega1,
+    /// Natural frequency of roll, ω2 (internal resonance at ω1 = 2·ω2).
+    #[cfg_attr(feature = "cli", value(name = "omega2"))]
+    Omega2,
+    /// Linear damping of pitch, c1.
+    #[cfg_attr(feature = "cli", value(name = "c1"))]
+    C1,
+    /// Linear damping of roll, c2.
+    #[cfg_attr(feature = "cli", value(name = "c2"))]
+    C2,
+    /// Forcing amplitude on pitch, f1.
+    #[cfg_attr(feature = "cli", value(name = "f1"))]
+    F1,
+    /// Forcing amplitude on roll, f2 (zero throughout the paper).
+    #[cfg_attr(feature = "cli", value(name = "f2"))]
+    F2,
+    /// Excitation (encounter) frequency, Ω.
+    #[cfg_attr(feature = "cli", value(name = "omega"))]
+    Omega,
+}
+
+/// Which values a parameter may take.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Domain {
+    /// Finite and strictly positive (frequencies).
+    Positive,
+    /// Finite and non-negative (damping, forcing amplitudes).
+    NonNegative,
+}
+
+impl Domain {
+    /// Whether `value` lies in the domain.
+    pub fn contains(self, value: f64) -> bool {
+        value.is_finite()
+            && match self {
+                Domain::Positive => value > 0.0,
+                Domain::NonNegative => value >= 0.0,
+            }
+    }
+
+    /// The domain in words.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Domain::Positive => "must be a finite number > 0",
+            Domain::NonNegative => "must be a finite number >= 0",
+        }
+    }
+}
+
+impl Param {
+    /// The seven parameters, in the order of [`Params`]' fields.
+    pub const ALL: [Param; 7] = [
+        Param::Omega1,
+        Param::Omega2,
+        Param::C1,
+        Param::C2,
+        Param::F1,
+        Param::F2,
+        Param::Omega,
+    ];
+
+    /// The parameter's name in files, recordings and on the command line (`omega2`).
+    pub const fn name(self) -> &'static str {
+        match self {
+            Param::Omega1 => "omega1",
+            Param::Omega2 => "omega2",
+            Param::C1 => "c1",
+            Param::C2 => "c2",
+            Param::F1 => "f1",
+            Param::F2 => "f2",
+            Param::Omega => "omega",
+        }
+    }
+
+    /// The parameter's symbol, for figures and summaries (`ω₂`).
+    pub const fn symbol(self) -> &'static str {
+        match self {
+            Param::Omega1 => "ω₁",
+            Param::Omega2 => "ω₂",
+            Param::C1 => "c₁",
+            Param::C2 => "c₂",
+            Param::F1 => "f₁",
+            Param::F2 => "f₂",
+            Param::Omega => "Ω",
+        }
+    }
+
+    /// What the parameter is, in words.
+    pub const fn meaning(self) -> &'static str {
+        match self {
+            Param::Omega1 => "natural frequency of pitch",
+            Param::Omega2 => "natural frequency of roll",
+            Param::C1 => "linear damping of pitch",
+            Param::C2 => "linear damping of roll",
+            Param::F1 => "forcing amplitude on pitch",
+            Param::F2 => "forcing amplitude on roll",
+            Param::Omega => "excitation (encounter) frequency",
+        }
+    }
+
+    /// The values the parameter may take.
+    pub const fn domain(self) -> Domain {
+        match self {
+            Param::Omega1 | Param::Omega2 | Param::Omega => Domain::Positive,
+            Param::C1 | Param::C2 | Param::F1 | Param::F2 => Domain::NonNegative,
+        }
+    }
+
+    /// Checks a value of this parameter against its [`Domain`].
+    pub fn check(self, value: f64) -> Result<(), ModelError> {
+        if self.domain().contains(value) {
+            Ok(())
+        } else {
+            Err(ModelError::Parameter { param: self, value })
+        }
+    }
+}
+
+impl fmt::Display for Param {
+    /// The parameter's [`Param::name`].
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A parameter name that is not one of [`Param::ALL`].
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown parameter {0:?}: expected one of omega1, omega2, c1, c2, f1, f2, omega")]
+pub struct UnknownParam(pub String);
+
+impl FromStr for Param {
+    type Err = UnknownParam;
+
+    /// Parses a [`Param::name`].
+    fn from_str(s: &str) -> Result<Self, UnknownParam> {
+        Param::ALL
+            .into_iter()
+            .find(|p| p.name() == s)
+            .ok_or_else(|| UnknownParam(s.to_owned()))
+    }
+}
+
 /// A parameter or state value that the model cannot accept.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ModelError {
-    /// A parameter is NaN, infinite, or outside its allowed range.
-    #[error("invalid parameter --{name} = {value}: {allowed}")]
+    /// A parameter is NaN, infinite, or outside its [`Domain`].
+    #[error("parameter {param} = {value} {}", param.domain().describe())]
     Parameter {
-        /// Flag name of the parameter (`omega2`, `c1`, …).
-        name: &'static str,
+        /// The parameter.
+        param: Param,
         /// The value given.
         value: f64,
-        /// What is allowed, in words.
-        allowed: &'static str,
     },
     /// A state component is NaN or infinite, or the spring length `1 + x` is not positive.
-    #[error("invalid state {name} = {value}: {allowed}")]
+    #[error("initial state {} = {value}: {allowed}", STATE_NAMES[*component])]
     State {
-        /// Name of the state component (`x`, `xdot`, `phi`, `phidot`).
-        name: &'static str,
+        /// Index of the state component (see [`STATE_NAMES`]).
+        component: usize,
         /// The value given.
         value: f64,
         /// What is allowed, in words.
@@ -60,7 +228,7 @@ pub enum ModelError {
     },
 }
 
-/// The seven parameters of the model, named as on the command line.
+/// The seven parameters of the model.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Params {
     /// Natural frequency of pitch, ω1 (the paper scales time so that ω1 = 1).
@@ -96,30 +264,11 @@ impl Default for Params {
 }
 
 impl Params {
-    /// Checks every parameter: finite, frequencies strictly positive, damping and forcing
-    /// amplitudes non-negative.
+    /// Checks every parameter against its [`Domain`], naming the first bad one.
     pub fn validate(&self) -> Result<(), ModelError> {
-        let positive = "must be a finite number > 0";
-        let non_negative = "must be a finite number >= 0";
-        let checks: [(&'static str, f64, bool, &'static str); 7] = [
-            ("omega1", self.omega1, self.omega1 > 0.0, positive),
-            ("omega2", self.omega2, self.omega2 > 0.0, positive),
-            ("c1", self.c1, self.c1 >= 0.0, non_negative),
-            ("c2", self.c2, self.c2 >= 0.0, non_negative),
-            ("f1", self.f1, self.f1 >= 0.0, non_negative),
-            ("f2", self.f2, self.f2 >= 0.0, non_negative),
-            ("omega", self.omega, self.omega > 0.0, positive),
-        ];
-        for (name, value, in_range, allowed) in checks {
-            if !value.is_finite() || !in_range {
-                return Err(ModelError::Parameter {
-                    name,
-                    value,
-                    allowed,
-                });
-            }
-        }
-        Ok(())
+        Param::ALL
+            .into_iter()
+            .try_for_each(|p| p.check(self.get(p)))
     }
 
     /// The forcing period `2π/Ω`: the stroboscopic (Poincaré) sampling interval.
@@ -127,53 +276,84 @@ impl Params {
         TAU / self.omega
     }
 
-    /// The value of the parameter with the given flag name (`omega2`, `f1`, …).
-    pub fn get(&self, name: &str) -> Option<f64> {
-        Some(match name {
-            "omega1" => self.omega1,
-            "omega2" => self.omega2,
-            "c1" => self.c1,
-            "c2" => self.c2,
-            "f1" => self.f1,
-            "f2" => self.f2,
-            "omega" => self.omega,
-            _ => return None,
-        })
+    /// The value of a parameter.
+    pub fn get(&self, param: Param) -> f64 {
+        match param {
+            Param::Omega1 => self.omega1,
+            Param::Omega2 => self.omega2,
+            Param::C1 => self.c1,
+            Param::C2 => self.c2,
+            Param::F1 => self.f1,
+            Param::F2 => self.f2,
+            Param::Omega => self.omega,
+        }
     }
 
-    /// A copy with the parameter of the given flag name set to `value`.
-    pub fn with(mut self, name: &str, value: f64) -> Option<Self> {
-        *match name {
-            "omega1" => &mut self.omega1,
-            "omega2" => &mut self.omega2,
-            "c1" => &mut self.c1,
-            "c2" => &mut self.c2,
-            "f1" => &mut self.f1,
-            "f2" => &mut self.f2,
-            "omega" => &mut self.omega,
-            _ => return None,
+    /// Sets a parameter.
+    pub fn set(&mut self, param: Param, value: f64) {
+        *match param {
+            Param::Omega1 => &mut self.omega1,
+            Param::Omega2 => &mut self.omega2,
+            Param::C1 => &mut self.c1,
+            Param::C2 => &mut self.c2,
+            Param::F1 => &mut self.f1,
+            Param::F2 => &mut self.f2,
+            Param::Omega => &mut self.omega,
         } = value;
-        Some(self)
+    }
+
+    /// A copy with one parameter set to `value`.
+    pub fn with(mut self, param: Param, value: f64) -> Self {
+        self.set(param, value);
+        self
+    }
+
+    /// The parameters with their symbols, leaving out those in `skip` (the varied one of a
+    /// sweep, say): `ω₁ = 1, c₁ = 0.005, …`. [`Params`]' own `Display` is this with nothing
+    /// left out.
+    pub fn except<'a>(&'a self, skip: &'a [Param]) -> impl fmt::Display + 'a {
+        ParamsExcept { params: self, skip }
     }
 }
 
-/// Flag names of the seven parameters, in the order of [`Params`]' fields.
-pub const PARAM_NAMES: [&str; 7] = ["omega1", "omega2", "c1", "c2", "f1", "f2", "omega"];
+struct ParamsExcept<'a> {
+    params: &'a Params,
+    skip: &'a [Param],
+}
+
+impl fmt::Display for ParamsExcept<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let shown = Param::ALL.into_iter().filter(|p| !self.skip.contains(p));
+        for (i, p) in shown.enumerate() {
+            if i > 0 {
+                f.write_str(", ")?;
+            }
+            write!(f, "{} = {}", p.symbol(), self.params.get(p))?;
+        }
+        Ok(())
+    }
+}
+
+impl fmt::Display for Params {
+    /// All seven parameters with their symbols: `ω₁ = 1, ω₂ = 0.51, c₁ = 0.005, c₂ = 0.005,
+    /// f₁ = 0.004, f₂ = 0, Ω = 1.04`.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        self.except(&[]).fmt(f)
+    }
+}
 
 /// Checks a state: every component finite and the spring length `1 + x` positive.
 pub fn validate_state(y: &State) -> Result<(), ModelError> {
-    for (i, name) in STATE_NAMES.iter().enumerate() {
-        if !y[i].is_finite() {
-            return Err(ModelError::State {
-                name,
-                value: y[i],
-                allowed: "must be a finite number",
-            });
-        }
+    if let Some(component) = (0..4).find(|&i| !y[i].is_finite()) {
+        return Err(ModelError::State {
+            component,
+            value: y[component],
+            allowed: "must be a finite number",
+        });
     }
     if 1.0 + y[X] <= 0.0 {
         return Err(ModelError::State {
-            name: "x",
+            component: X,
             value: y[X],
             allowed: "the spring length 1 + x must be > 0, so x > -1",
         });
@@ -181,12 +361,11 @@ pub fn validate_state(y: &State) -> Result<(), ModelError> {
     Ok(())
 }
 
-/// The pitch–roll system with a fixed set of parameters: the right-hand side of (1a)–(1b),
-/// its Jacobian, and its mechanical energy.
+/// The pitch–roll system with a validated set of parameters: the right-hand side of
+/// (1a)–(1b), its Jacobian, and its mechanical energy.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PitchRoll {
-    /// The model's parameters.
-    pub params: Params,
+    params: Params,
 }
 
 impl PitchRoll {
@@ -194,6 +373,20 @@ impl PitchRoll {
     pub fn new(params: Params) -> Result<Self, ModelError> {
         params.validate()?;
         Ok(Self { params })
+    }
+
+    /// The system with `param` set to `value`, a value known to lie in its domain (between
+    /// two checked ends of a range, say).
+    pub(crate) fn with_checked(&self, param: Param, value: f64) -> Self {
+        debug_assert!(param.domain().contains(value));
+        Self {
+            params: self.params.with(param, value),
+        }
+    }
+
+    /// The system's parameters.
+    pub fn params(&self) -> &Params {
+        &self.params
     }
 
     /// The time derivative `ẏ = (ẋ, ẍ, φ̇, φ̈)` of the state at time `t`.
@@ -274,6 +467,13 @@ impl PitchRoll {
     }
 }
 
+impl VectorField<4> for PitchRoll {
+    #[inline]
+    fn eval(&self, t: f64, y: &State) -> State {
+        self.derivative(t, y)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -312,13 +512,21 @@ mod tests {
             omega2: -0.5,
             ..Params::default()
         };
-        let err = bad.validate().unwrap_err().to_string();
-        assert!(err.contains("--omega2") && err.contains("-0.5"), "{err}");
+        let err = bad.validate().unwrap_err();
+        assert_eq!(
+            err,
+            ModelError::Parameter {
+                param: Param::Omega2,
+                value: -0.5
+            }
+        );
+        let text = err.to_string();
+        assert!(text.contains("omega2") && text.contains("-0.5"), "{text}");
         let nan = Params {
             c1: f64::NAN,
             ..Params::default()
         };
-        assert!(nan.validate().unwrap_err().to_string().contains("--c1"));
+        assert!(nan.validate().unwrap_err().to_string().contains("c1"));
     }
 
     #[test]
@@ -330,10 +538,25 @@ mod tests {
     #[test]
     fn params_by_name_round_trip() {
         let p = Params::default();
-        for name in PARAM_NAMES {
-            let q = p.with(name, 0.123).unwrap();
-            assert_eq!(q.get(name), Some(0.123));
+        for param in Param::ALL {
+            let q = p.with(param, 0.123);
+            assert_eq!(q.get(param), 0.123);
+            assert_eq!(param.name().parse::<Param>(), Ok(param));
         }
-        assert_eq!(p.get("bogus"), None);
+        let err = "bogus".parse::<Param>().unwrap_err().to_string();
+        assert!(err.contains("bogus") && err.contains("omega2"), "{err}");
+    }
+
+    #[test]
+    fn params_display_with_symbols_and_skips() {
+        let p = Params::default();
+        assert_eq!(
+            p.to_string(),
+            "ω₁ = 1, ω₂ = 0.51, c₁ = 0.005, c₂ = 0.005, f₁ = 0.004, f₂ = 0, Ω = 1.04"
+        );
+        assert_eq!(
+            p.except(&[Param::Omega2, Param::F2]).to_string(),
+            "ω₁ = 1, c₁ = 0.005, c₂ = 0.005, f₁ = 0.004, Ω = 1.04"
+        );
     }
 }

@@ -1,12 +1,37 @@
-//! One run of the model: integrate from an initial condition to `t_end`, report every step
-//! and every stroboscopic section to an [`Observer`], and stop early on capsize, divergence or
-//! a request to stop.
+//! One run of the model: a [`RunSpec`] checked once into a [`Run`], integrated from its
+//! initial condition to `t_end`, reporting every step and every stroboscopic section to an
+//! [`Observer`], and stopping early on capsize, divergence or a request to stop.
+//!
+//! ```
+//! use pitchroll::model::{Params, State, IC_A, X};
+//! use pitchroll::simulation::RunSpec;
+//!
+//! let run = RunSpec { t_end: 100.0, ..RunSpec::paper(Params::default(), State::from(IC_A)) }
+//!     .validate()?;
+//! let mut largest_x: f64 = 0.0;
+//! // A closure is an observer: it sees the initial state and every step.
+//! let outcome = run.simulate(&mut |_step, _t, y: &State| largest_x = largest_x.max(y[X].abs()), None);
+//! assert!(outcome.ending.is_complete());
+//! assert_eq!(outcome.steps, run.steps());
+//! assert!(largest_x >= 0.2);
+//! # Ok::<(), pitchroll::simulation::SpecError>(())
+//! ```
 
 use crate::integrator::{Rk4, Stepper};
-use crate::model::{validate_state, ModelError, Params, PitchRoll, State, PHI, X};
+use crate::model::{validate_state, ModelError, Param, Params, PitchRoll, State, PHI, X};
+use std::collections::VecDeque;
+use std::fmt;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-/// Everything that defines one run.
+/// The longest run accepted, in model time units: the recordings' `t` timeline counts
+/// nanoseconds in an `i64`, which holds up to 9.2·10⁹ time units.
+pub const MAX_T_END: f64 = 1e9;
+
+/// The most RK4 steps one run may take (about 19 hours at 67 ns a step): beyond it a typo in
+/// `t_end` or `dt` is far likelier than a wish.
+pub const MAX_STEPS: f64 = 1e12;
+
+/// Everything that defines one run, unchecked. [`RunSpec::validate`] turns it into a [`Run`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RunSpec {
     /// The model's parameters.
@@ -23,6 +48,30 @@ pub struct RunSpec {
     pub capsize_angle: f64,
 }
 
+/// A setting of a run (as opposed to a model parameter), for error messages.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RunSetting {
+    /// The end time `t_end`.
+    TEnd,
+    /// The RK4 step `dt`.
+    Dt,
+    /// The steady-state fraction.
+    SteadyFraction,
+    /// The capsize angle (reported in degrees).
+    CapsizeAngle,
+}
+
+impl fmt::Display for RunSetting {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            RunSetting::TEnd => "end time t_end",
+            RunSetting::Dt => "step dt",
+            RunSetting::SteadyFraction => "steady fraction",
+            RunSetting::CapsizeAngle => "capsize angle in degrees",
+        })
+    }
+}
+
 /// A run specification that cannot be integrated.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SpecError {
@@ -30,14 +79,14 @@ pub enum SpecError {
     #[error(transparent)]
     Model(#[from] ModelError),
     /// A setting of the run itself is invalid.
-    #[error("invalid --{name} = {value}: {allowed}")]
+    #[error("{setting} = {value} {allowed}")]
     Setting {
-        /// The flag name of the setting.
-        name: &'static str,
+        /// The setting.
+        setting: RunSetting,
         /// The value given.
         value: f64,
         /// What is allowed, in words.
-        allowed: &'static str,
+        allowed: String,
     },
 }
 
@@ -55,63 +104,259 @@ impl RunSpec {
         }
     }
 
-    /// Checks parameters, initial state and run settings, naming the first bad value.
-    pub fn validate(&self) -> Result<(), SpecError> {
-        self.params.validate()?;
+    /// Checks parameters, initial state and run settings, naming the first bad value, and
+    /// returns the run.
+    ///
+    /// Besides each value's own range: the run takes at most [`MAX_STEPS`] steps, and the
+    /// step resolves the forcing (at least two steps per forcing period, `Ω·dt ≤ π`).
+    pub fn validate(&self) -> Result<Run, SpecError> {
+        let system = PitchRoll::new(self.params)?;
         validate_state(&self.initial)?;
-        let setting = |name, value: f64, ok: bool, allowed| {
+        let setting = |setting, value: f64, ok: bool, allowed: String| {
             if value.is_finite() && ok {
                 Ok(())
             } else {
                 Err(SpecError::Setting {
-                    name,
+                    setting,
                     value,
                     allowed,
                 })
             }
         };
         setting(
-            "t-end",
+            RunSetting::TEnd,
             self.t_end,
-            self.t_end > 0.0,
-            "must be a finite number > 0",
+            self.t_end > 0.0 && self.t_end <= MAX_T_END,
+            format!("must be a finite number > 0 and at most {MAX_T_END:e}"),
         )?;
-        setting("dt", self.dt, self.dt > 0.0, "must be a finite number > 0")?;
         setting(
-            "dt",
+            RunSetting::Dt,
+            self.dt,
+            self.dt > 0.0,
+            "must be a finite number > 0".into(),
+        )?;
+        setting(
+            RunSetting::Dt,
             self.dt,
             self.dt <= self.t_end,
-            "must not exceed --t-end",
+            format!("must not exceed the end time t_end = {}", self.t_end),
+        )?;
+        let steps = (self.t_end / self.dt).ceil();
+        setting(
+            RunSetting::Dt,
+            self.dt,
+            steps <= MAX_STEPS,
+            format!(
+                "gives {steps:.3e} steps to t_end = {}; at most {MAX_STEPS:e} are allowed",
+                self.t_end
+            ),
+        )?;
+        let period = self.params.forcing_period();
+        setting(
+            RunSetting::Dt,
+            self.dt,
+            2.0 * self.dt <= period,
+            format!(
+                "must be at most half the forcing period 2π/Ω = {period} (Ω = {}), so that \
+                 the step resolves the forcing",
+                self.params.omega
+            ),
         )?;
         setting(
-            "steady-fraction",
+            RunSetting::SteadyFraction,
             self.steady_fraction,
             self.steady_fraction > 0.0 && self.steady_fraction <= 1.0,
-            "must lie in (0, 1]",
+            "must lie in (0, 1]".into(),
         )?;
         setting(
-            "capsize-angle",
+            RunSetting::CapsizeAngle,
             self.capsize_angle.to_degrees(),
             self.capsize_angle > 0.0 && self.capsize_angle <= std::f64::consts::PI,
-            "must be an angle in degrees in (0, 180]",
+            "must be an angle in degrees in (0, 180]".into(),
         )?;
-        Ok(())
+        Ok(Run {
+            spec: *self,
+            system,
+        })
+    }
+}
+
+/// A checked run: what [`RunSpec::validate`] returns. It integrates itself
+/// ([`Run::simulate`]) and diagnoses itself ([`Run::diagnose`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Run {
+    spec: RunSpec,
+    system: PitchRoll,
+}
+
+impl Run {
+    /// The specification.
+    pub fn spec(&self) -> &RunSpec {
+        &self.spec
+    }
+
+    /// The model's parameters.
+    pub fn params(&self) -> &Params {
+        self.system.params()
+    }
+
+    /// The system integrated.
+    pub fn system(&self) -> &PitchRoll {
+        &self.system
+    }
+
+    /// The initial state.
+    pub fn initial(&self) -> State {
+        self.spec.initial
     }
 
     /// The number of RK4 steps: `t_end / dt` rounded up; the last step is shortened to land
     /// on `t_end`.
     pub fn steps(&self) -> u64 {
-        ((self.t_end / self.dt) - 1e-9).ceil().max(1.0) as u64
+        ((self.spec.t_end / self.spec.dt) - 1e-9).ceil().max(1.0) as u64
     }
 
     /// The time at which the steady-state window starts: `t_end · (1 − steady_fraction)`.
     pub fn steady_start(&self) -> f64 {
-        self.t_end * (1.0 - self.steady_fraction)
+        self.spec.t_end * (1.0 - self.spec.steady_fraction)
     }
 
     /// The time of step `n`.
     pub fn time_of_step(&self, n: u64) -> f64 {
-        (n as f64 * self.dt).min(self.t_end)
+        (n as f64 * self.spec.dt).min(self.spec.t_end)
+    }
+
+    /// The same run from another initial state, which is checked.
+    pub fn with_initial(&self, initial: State) -> Result<Run, ModelError> {
+        validate_state(&initial)?;
+        Ok(self.starting_at(initial))
+    }
+
+    /// The same run from `initial`, a state that a run of the model produced or that lies in
+    /// a region of initial states already checked (finite, `1 + x > 0`: both convex).
+    pub(crate) fn starting_at(&self, initial: State) -> Run {
+        Run {
+            spec: RunSpec {
+                initial,
+                ..self.spec
+            },
+            system: self.system,
+        }
+    }
+
+    /// The same run with `param` set to `value`, a value of a range whose two ends were
+    /// checked against this run (each parameter's domain is an interval, so every value
+    /// between valid ends is valid).
+    pub(crate) fn at(&self, param: Param, value: f64) -> Run {
+        let system = self.system.with_checked(param, value);
+        Run {
+            spec: RunSpec {
+                params: *system.params(),
+                ..self.spec
+            },
+            system,
+        }
+    }
+
+    /// The plain model's flow at the initial state.
+    pub(crate) fn model_flow(&self) -> ModelFlow {
+        ModelFlow {
+            system: self.system,
+            stepper: Rk4::new(self.spec.dt),
+            y: self.spec.initial,
+        }
+    }
+
+    /// Integrates the run with the paper's RK4, reporting to `observer`.
+    ///
+    /// `stop` is polled every few hundred steps; once it is set, the run ends as
+    /// [`Ending::Interrupted`]. A closure `|step, t, y: &State| …` is an observer.
+    pub fn simulate<O: Observer + ?Sized>(
+        &self,
+        observer: &mut O,
+        stop: Option<&AtomicBool>,
+    ) -> RunOutcome {
+        self.integrate(&mut self.model_flow(), observer, stop)
+    }
+
+    /// Integrates the run with `flow` (which starts at the initial state), reporting to
+    /// `observer`.
+    pub(crate) fn integrate<F: Flow, O: Observer + ?Sized>(
+        &self,
+        flow: &mut F,
+        observer: &mut O,
+        stop: Option<&AtomicBool>,
+    ) -> RunOutcome {
+        let spec = &self.spec;
+        let period = spec.params.forcing_period();
+        let total = self.steps();
+        let stopped = || stop.is_some_and(|s| s.load(Ordering::Relaxed));
+        let mut y = flow.state();
+        let mut t = 0.0;
+        observer.on_section(&Section {
+            k: 0,
+            t: 0.0,
+            state: y,
+            running_exponent: flow.running_exponent(),
+        });
+        observer.on_step(0, 0.0, &y);
+        let mut next_k: u64 = 1;
+        let mut ending = Ending::Completed;
+        let mut steps = 0;
+        for n in 1..=total {
+            if n % POLL_EVERY == 0 && (stopped() || !observer.keep_going()) {
+                ending = Ending::Interrupted { t };
+                break;
+            }
+            let t_next = self.time_of_step(n);
+            // Sections that fall inside this step, landed on exactly from the step's start.
+            loop {
+                let t_k = next_k as f64 * period;
+                if t_k > t_next || t_k > spec.t_end {
+                    break;
+                }
+                let state = flow.probe(t, t_k - t);
+                if state.iter().all(|v| v.is_finite()) {
+                    observer.on_section(&Section {
+                        k: next_k,
+                        t: t_k,
+                        state,
+                        running_exponent: flow.running_exponent(),
+                    });
+                }
+                next_k += 1;
+            }
+            flow.advance(t, t_next - t);
+            let y_next = flow.state();
+            if !y_next.iter().all(|v| v.is_finite()) {
+                ending = Ending::Diverged {
+                    t,
+                    why: "the state became non-finite",
+                };
+                break;
+            }
+            if 1.0 + y_next[X] <= 0.0 {
+                ending = Ending::Diverged {
+                    t,
+                    why: "the spring length 1 + x reached zero",
+                };
+                break;
+            }
+            y = y_next;
+            t = t_next;
+            steps = n;
+            observer.on_step(n, t, &y);
+            if y[PHI].abs() > spec.capsize_angle {
+                ending = Ending::Capsized { t };
+                break;
+            }
+        }
+        RunOutcome {
+            ending,
+            steps,
+            t_last: t,
+            last_state: y,
+        }
     }
 }
 
@@ -141,9 +386,9 @@ pub enum Ending {
     },
 }
 
-impl std::fmt::Display for Ending {
+impl fmt::Display for Ending {
     /// `completed`, `capsized at t = …`, `diverged at t = … (why)`, `interrupted at t = …`.
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Ending::Completed => write!(f, "completed"),
             Ending::Capsized { t } => write!(f, "capsized at t = {t:.3}"),
@@ -157,6 +402,11 @@ impl Ending {
     /// `true` when the run reached its end time.
     pub fn is_complete(&self) -> bool {
         matches!(self, Ending::Completed)
+    }
+
+    /// `true` when the run was cut short by a stop request.
+    pub fn is_interrupted(&self) -> bool {
+        matches!(self, Ending::Interrupted { .. })
     }
 }
 
@@ -176,6 +426,9 @@ pub struct Section {
 }
 
 /// Receives what a run produces, in time order.
+///
+/// Implemented for `()` (nothing), for closures `FnMut(step, t, &State)` (every step), and for
+/// pairs `(&mut A, &mut B)` of observers (both, in order).
 pub trait Observer {
     /// Called for the initial state (step 0) and after every step with a valid state.
     fn on_step(&mut self, _step: u64, _t: f64, _y: &State) {}
@@ -192,7 +445,13 @@ pub trait Observer {
 
 impl Observer for () {}
 
-impl<A: Observer, B: Observer> Observer for (A, B) {
+impl<F: FnMut(u64, f64, &State)> Observer for F {
+    fn on_step(&mut self, step: u64, t: f64, y: &State) {
+        self(step, t, y);
+    }
+}
+
+impl<A: Observer + ?Sized, B: Observer + ?Sized> Observer for (&mut A, &mut B) {
     fn on_step(&mut self, step: u64, t: f64, y: &State) {
         self.0.on_step(step, t, y);
         self.1.on_step(step, t, y);
@@ -209,20 +468,9 @@ impl<A: Observer, B: Observer> Observer for (A, B) {
     }
 }
 
-impl<O: Observer + ?Sized> Observer for &mut O {
-    fn on_step(&mut self, step: u64, t: f64, y: &State) {
-        (**self).on_step(step, t, y);
-    }
-    fn on_section(&mut self, section: &Section) {
-        (**self).on_section(section);
-    }
-    fn keep_going(&mut self) -> bool {
-        (**self).keep_going()
-    }
-}
-
 /// Something that carries the model's state forward in time: the plain model, or the model
-/// together with extra equations (tangent vectors for Lyapunov exponents, …).
+/// together with extra equations (tangent vectors for Lyapunov exponents, …). Flows are built
+/// by [`Run`] for the diagnostics asked for.
 pub trait Flow {
     /// The current model state.
     fn state(&self) -> State;
@@ -237,31 +485,15 @@ pub trait Flow {
     }
 }
 
-/// The plain model advanced by a [`Stepper`] (by default the paper's [`Rk4`]).
+/// The plain model advanced by the paper's [`Rk4`].
 #[derive(Debug, Clone)]
-pub struct ModelFlow<S: Stepper = Rk4> {
-    /// The system being integrated.
-    pub system: PitchRoll,
-    /// The stepper.
-    pub stepper: S,
-    /// The current state.
-    pub y: State,
+pub struct ModelFlow {
+    system: PitchRoll,
+    stepper: Rk4,
+    y: State,
 }
 
-impl ModelFlow<Rk4> {
-    /// The flow of a validated run specification, at its initial state.
-    pub fn for_spec(spec: &RunSpec) -> Self {
-        Self {
-            system: PitchRoll {
-                params: spec.params,
-            },
-            stepper: Rk4::new(spec.dt),
-            y: spec.initial,
-        }
-    }
-}
-
-impl<S: Stepper + Clone> Flow for ModelFlow<S> {
+impl Flow for ModelFlow {
     fn state(&self) -> State {
         self.y
     }
@@ -291,86 +523,6 @@ pub struct RunOutcome {
 
 /// How often (in steps) the run asks observers and the stop flag whether to go on.
 const POLL_EVERY: u64 = 256;
-
-/// Integrates `spec` with `flow` (which must start at `spec.initial`), reporting to `observer`.
-///
-/// `stop` is polled every few hundred steps; once it is set, the run ends as
-/// [`Ending::Interrupted`]. The spec must have been validated.
-pub fn simulate<F: Flow, O: Observer>(
-    spec: &RunSpec,
-    flow: &mut F,
-    observer: &mut O,
-    stop: &AtomicBool,
-) -> RunOutcome {
-    let period = spec.params.forcing_period();
-    let total = spec.steps();
-    let mut y = flow.state();
-    let mut t = 0.0;
-    observer.on_section(&Section {
-        k: 0,
-        t: 0.0,
-        state: y,
-        running_exponent: flow.running_exponent(),
-    });
-    observer.on_step(0, 0.0, &y);
-    let mut next_k: u64 = 1;
-    let mut ending = Ending::Completed;
-    let mut steps = 0;
-    for n in 1..=total {
-        if n % POLL_EVERY == 0 && (stop.load(Ordering::Relaxed) || !observer.keep_going()) {
-            ending = Ending::Interrupted { t };
-            break;
-        }
-        let t_next = spec.time_of_step(n);
-        // Sections that fall inside this step, landed on exactly from the step's start.
-        loop {
-            let t_k = next_k as f64 * period;
-            if t_k > t_next || t_k > spec.t_end {
-                break;
-            }
-            let state = flow.probe(t, t_k - t);
-            if state.iter().all(|v| v.is_finite()) {
-                observer.on_section(&Section {
-                    k: next_k,
-                    t: t_k,
-                    state,
-                    running_exponent: flow.running_exponent(),
-                });
-            }
-            next_k += 1;
-        }
-        flow.advance(t, t_next - t);
-        let y_next = flow.state();
-        if !y_next.iter().all(|v| v.is_finite()) {
-            ending = Ending::Diverged {
-                t,
-                why: "the state became non-finite",
-            };
-            break;
-        }
-        if 1.0 + y_next[X] <= 0.0 {
-            ending = Ending::Diverged {
-                t,
-                why: "the spring length 1 + x reached zero",
-            };
-            break;
-        }
-        y = y_next;
-        t = t_next;
-        steps = n;
-        observer.on_step(n, t, &y);
-        if y[PHI].abs() > spec.capsize_angle {
-            ending = Ending::Capsized { t };
-            break;
-        }
-    }
-    RunOutcome {
-        ending,
-        steps,
-        t_last: t,
-        last_state: y,
-    }
-}
 
 /// Tracks the paper's amplitudes: the largest |x| and |φ| over the steady-state window.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -407,28 +559,49 @@ impl Observer for SteadyAmplitudes {
     }
 }
 
-/// Collects the stroboscopic sections that fall in a time window.
+/// Keeps the most recent stroboscopic sections of a time window: at most `limit` of them, so
+/// that its memory does not grow with the length of the run.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct SectionCollector {
     window_start: f64,
-    /// The sections collected, in time order.
-    pub sections: Vec<Section>,
+    limit: usize,
+    sections: VecDeque<Section>,
+    /// Sections of the window seen, kept or not.
+    pub seen: u64,
 }
 
 impl SectionCollector {
-    /// Collects the sections at or after `window_start`.
-    pub fn new(window_start: f64) -> Self {
+    /// Collects the sections at or after `window_start`, keeping the last `limit` (at least
+    /// one).
+    pub fn new(window_start: f64, limit: usize) -> Self {
+        let limit = limit.max(1);
         Self {
             window_start,
-            sections: Vec::new(),
+            limit,
+            sections: VecDeque::with_capacity(limit.min(4096)),
+            seen: 0,
         }
+    }
+
+    /// The sections kept, oldest first.
+    pub fn into_sections(self) -> Vec<Section> {
+        self.sections.into()
+    }
+
+    /// The sections kept, oldest first.
+    pub fn sections(&self) -> impl ExactSizeIterator<Item = &Section> {
+        self.sections.iter()
     }
 }
 
 impl Observer for SectionCollector {
     fn on_section(&mut self, section: &Section) {
         if section.t >= self.window_start {
-            self.sections.push(*section);
+            if self.sections.len() == self.limit {
+                self.sections.pop_front();
+            }
+            self.sections.push_back(*section);
+            self.seen += 1;
         }
     }
 }
@@ -447,37 +620,49 @@ mod tests {
 
     #[test]
     fn lands_on_t_end_and_every_section() {
-        let s = RunSpec {
+        let run = RunSpec {
             dt: 0.03,
             ..spec(10.0)
-        };
-        let mut flow = ModelFlow::for_spec(&s);
-        let mut sections = SectionCollector::new(0.0);
-        let out = simulate(&s, &mut flow, &mut sections, &AtomicBool::new(false));
+        }
+        .validate()
+        .unwrap();
+        let mut sections = SectionCollector::new(0.0, 1000);
+        let out = run.simulate(&mut sections, None);
         assert_eq!(out.ending, Ending::Completed);
         assert_eq!(out.t_last, 10.0);
         assert_eq!(out.steps, 334);
-        let period = s.params.forcing_period();
+        let period = run.params().forcing_period();
         let expected = (10.0 / period).floor() as usize + 1;
-        assert_eq!(sections.sections.len(), expected);
-        for (i, sec) in sections.sections.iter().enumerate() {
+        let sections = sections.into_sections();
+        assert_eq!(sections.len(), expected);
+        for (i, sec) in sections.iter().enumerate() {
             assert_eq!(sec.k, i as u64);
             assert!((sec.t - i as f64 * period).abs() < 1e-12);
         }
     }
 
     #[test]
+    fn the_section_collector_keeps_the_most_recent() {
+        let run = spec(100.0).validate().unwrap();
+        let mut last_three = SectionCollector::new(0.0, 3);
+        run.simulate(&mut last_three, None);
+        let kept: Vec<u64> = last_three.sections().map(|s| s.k).collect();
+        let n = (100.0 / run.params().forcing_period()).floor() as u64;
+        assert_eq!(kept, [n - 2, n - 1, n]);
+        assert_eq!(last_three.seen, n + 1);
+    }
+
+    #[test]
     fn stop_flag_interrupts() {
-        let s = spec(100.0);
-        let mut flow = ModelFlow::for_spec(&s);
-        let out = simulate(&s, &mut flow, &mut (), &AtomicBool::new(true));
+        let run = spec(100.0).validate().unwrap();
+        let out = run.simulate(&mut (), Some(&AtomicBool::new(true)));
         assert!(matches!(out.ending, Ending::Interrupted { .. }));
-        assert!(out.steps < s.steps());
+        assert!(out.steps < run.steps());
     }
 
     #[test]
     fn capsize_stops_the_run() {
-        let s = RunSpec {
+        let run = RunSpec {
             initial: State::new(0.0, 0.0, 1.5, 2.0),
             params: Params {
                 c1: 0.0,
@@ -485,11 +670,12 @@ mod tests {
                 ..Params::default()
             },
             ..spec(100.0)
-        };
-        let mut flow = ModelFlow::for_spec(&s);
-        let out = simulate(&s, &mut flow, &mut (), &AtomicBool::new(false));
+        }
+        .validate()
+        .unwrap();
+        let out = run.simulate(&mut (), None);
         assert!(matches!(out.ending, Ending::Capsized { .. }), "{out:?}");
-        assert!(out.last_state[PHI].abs() > s.capsize_angle);
+        assert!(out.last_state[PHI].abs() > run.spec().capsize_angle);
     }
 
     #[test]
@@ -503,30 +689,31 @@ mod tests {
                 dt: 0.0,
                 ..spec(1.0)
             },
-            "--dt",
+            "step dt",
         );
         bad(
             RunSpec {
                 dt: -1.0,
                 ..spec(1.0)
             },
-            "--dt",
+            "step dt",
         );
-        bad(spec(-3.0), "--t-end");
-        bad(spec(f64::NAN), "--t-end");
+        bad(spec(-3.0), "end time");
+        bad(spec(f64::NAN), "end time");
+        bad(spec(1e300), "end time");
         bad(
             RunSpec {
                 steady_fraction: 0.0,
                 ..spec(1.0)
             },
-            "--steady-fraction",
+            "steady fraction",
         );
         bad(
             RunSpec {
                 steady_fraction: 1.5,
                 ..spec(1.0)
             },
-            "--steady-fraction",
+            "steady fraction",
         );
         bad(
             RunSpec {
@@ -535,5 +722,20 @@ mod tests {
             },
             "1 + x",
         );
+        bad(
+            RunSpec {
+                dt: 1e-9,
+                ..spec(3000.0)
+            },
+            "steps",
+        );
+        let fast_forcing = RunSpec {
+            params: Params {
+                omega: 1e4,
+                ..Params::default()
+            },
+            ..spec(1.0)
+        };
+        bad(fast_forcing, "forcing period");
     }
 }

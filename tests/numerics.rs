@@ -4,8 +4,7 @@
 
 use pitchroll::integrator::{Rk4, Stepper};
 use pitchroll::model::{Params, PitchRoll, State, IC_A, PHI, X};
-use pitchroll::simulation::{simulate, ModelFlow, Observer, RunSpec, SteadyAmplitudes};
-use std::sync::atomic::AtomicBool;
+use pitchroll::simulation::{Observer, RunSpec, SectionCollector, SteadyAmplitudes};
 
 fn integrate(system: &PitchRoll, y0: State, t_end: f64, dt: f64) -> State {
     let n = (t_end / dt).round() as u64;
@@ -82,7 +81,7 @@ fn damping_alone_dissipates_energy_at_the_rate_of_its_power() {
     let mut dissipated = 0.0;
     let e0 = system.energy(&y);
     for i in 0..20_000u64 {
-        let power = |y: &State| system.params.c1 * y[1] * y[1] + system.params.c2 * y[3] * y[3];
+        let power = |y: &State| system.params().c1 * y[1] * y[1] + system.params().c2 * y[3] * y[3];
         let before = power(&y);
         stepper.step(&system, i as f64 * dt, &mut y);
         dissipated += 0.5 * (before + power(&y)) * dt; // trapezoid rule, O(dt²)
@@ -110,10 +109,9 @@ fn semi_trivial_response_matches_the_linear_amplitude() {
     let a1 = system.linear_pitch_amplitude();
     let lag = (params.c1 * params.omega).atan2(params.omega1.powi(2) - params.omega.powi(2));
     let initial = State::new(a1 * lag.cos(), a1 * params.omega * lag.sin(), 0.0, 0.0);
-    let spec = RunSpec::paper(params, initial);
-    let mut flow = ModelFlow::for_spec(&spec);
-    let mut amplitudes = SteadyAmplitudes::new(spec.steady_start());
-    simulate(&spec, &mut flow, &mut amplitudes, &AtomicBool::new(false));
+    let run = RunSpec::paper(params, initial).validate().unwrap();
+    let mut amplitudes = SteadyAmplitudes::new(run.steady_start());
+    run.simulate(&mut amplitudes, None);
     let expected = a1;
     assert_eq!(amplitudes.a2, 0.0, "roll stays exactly zero from φ = φ̇ = 0");
     let relative = (amplitudes.a1 - expected).abs() / expected;
@@ -139,28 +137,24 @@ fn sections_are_exact_samples_of_the_trajectory() {
     // The state reported at t = k·2π/Ω equals an integration that lands there on its own grid.
     let params = Params::default();
     let period = params.forcing_period();
-    let spec = RunSpec {
+    let run = RunSpec {
         t_end: 5.0 * period + 1.0,
         ..RunSpec::paper(params, State::from(IC_A))
-    };
-    let mut flow = ModelFlow::for_spec(&spec);
-    let mut sections = pitchroll::simulation::SectionCollector::new(0.0);
+    }
+    .validate()
+    .unwrap();
+    let mut sections = SectionCollector::new(0.0, 100);
     let mut trajectory = Trajectory::default();
-    simulate(
-        &spec,
-        &mut flow,
-        &mut (&mut sections, &mut trajectory),
-        &AtomicBool::new(false),
-    );
+    run.simulate(&mut (&mut sections, &mut trajectory), None);
     let system = PitchRoll::new(params).unwrap();
-    let fifth = sections.sections[5];
-    let direct = integrate(&system, spec.initial, 5.0 * period, 5.0 * period / 3000.0);
+    let fifth = *sections.sections().nth(5).unwrap();
+    let direct = integrate(&system, run.initial(), 5.0 * period, 5.0 * period / 3000.0);
     assert!(
         (fifth.state - direct).norm() < 1e-7,
         "{:?} vs {direct:?}",
         fifth.state
     );
-    assert!(trajectory.0.len() as u64 == spec.steps() + 1);
+    assert!(trajectory.0.len() as u64 == run.steps() + 1);
     assert!(trajectory
         .0
         .iter()

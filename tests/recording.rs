@@ -6,11 +6,12 @@ mod common;
 use common::{assert_rerun_verifies, path_in, temp_dir};
 use pitchroll::analysis::DiagnosticsOptions;
 use pitchroll::model::{Params, State, IC_A};
-use pitchroll::pipeline::{record_run, RunOptions};
+use pitchroll::output::partial_path;
 use pitchroll::recording::inspect::{inspect, read_series};
 use pitchroll::recording::scene::SceneScale;
-use pitchroll::recording::{partial_path, Recording, Sinks};
-use pitchroll::simulation::{simulate, Ending, ModelFlow, Observer, RunSpec};
+use pitchroll::recording::streaming::StreamSpec;
+use pitchroll::recording::{Recording, Sinks};
+use pitchroll::simulation::{Ending, Observer, RunSpec};
 use std::sync::atomic::AtomicBool;
 
 #[derive(Default)]
@@ -22,9 +23,9 @@ impl Observer for Trajectory {
     }
 }
 
-fn options(t_end: f64, log_every: u64) -> RunOptions {
-    RunOptions {
-        spec: RunSpec {
+fn options(t_end: f64, log_every: u64) -> StreamSpec {
+    StreamSpec {
+        run: RunSpec {
             t_end,
             ..RunSpec::paper(Params::default(), State::from(IC_A))
         },
@@ -36,26 +37,21 @@ fn options(t_end: f64, log_every: u64) -> RunOptions {
     }
 }
 
-fn check_round_trip(opts: &RunOptions) {
+fn check_round_trip(opts: &StreamSpec) {
     let dir = temp_dir();
     let file = path_in(&dir, "run.rrd");
     let sinks = Sinks {
         rrd: Some(file.clone()),
         ..Sinks::default()
     };
+    let streamed = opts.validate().unwrap();
     let recording = Recording::open(&sinks, "test").unwrap();
-    let summary = record_run(opts, &recording, &AtomicBool::new(false)).unwrap();
+    let summary = streamed.record(&recording, None).unwrap();
     recording.finish().unwrap();
     assert!(file.exists() && !partial_path(&file).exists());
 
     let mut trajectory = Trajectory::default();
-    let mut flow = ModelFlow::for_spec(&opts.spec);
-    simulate(
-        &opts.spec,
-        &mut flow,
-        &mut trajectory,
-        &AtomicBool::new(false),
-    );
+    streamed.run().simulate(&mut trajectory, None);
     let expected: Vec<_> = trajectory
         .0
         .iter()
@@ -79,7 +75,7 @@ fn check_round_trip(opts: &RunOptions) {
             );
         }
     }
-    let report = inspect(&file, opts.spec.steady_fraction).unwrap();
+    let report = inspect(&file, opts.run.steady_fraction).unwrap();
     let rows = |path: &str| {
         report
             .entities
@@ -128,9 +124,11 @@ fn an_interrupted_run_still_leaves_a_whole_recording() {
         rrd: Some(file.clone()),
         ..Sinks::default()
     };
-    let opts = options(3000.0, 1);
+    let opts = options(3000.0, 1).validate().unwrap();
     let recording = Recording::open(&sinks, "test").unwrap();
-    let summary = record_run(&opts, &recording, &AtomicBool::new(true)).unwrap();
+    let summary = opts
+        .record(&recording, Some(&AtomicBool::new(true)))
+        .unwrap();
     recording.finish().unwrap();
     assert!(matches!(summary.ending, Ending::Interrupted { .. }));
     let recorded = read_series(&file).unwrap();
@@ -148,10 +146,10 @@ fn a_capsizing_run_is_recorded_to_the_capsize() {
         ..Sinks::default()
     };
     let mut opts = options(500.0, 1);
-    opts.spec.initial = State::new(0.0, 0.0, 1.2, 1.5);
-    opts.spec.params.c2 = 0.0;
+    opts.run.initial = State::new(0.0, 0.0, 1.2, 1.5);
+    opts.run.params.c2 = 0.0;
     let recording = Recording::open(&sinks, "test").unwrap();
-    let summary = record_run(&opts, &recording, &AtomicBool::new(false)).unwrap();
+    let summary = opts.validate().unwrap().record(&recording, None).unwrap();
     recording.finish().unwrap();
     let Ending::Capsized { t } = summary.ending else {
         panic!("expected a capsize, got {:?}", summary.ending);
@@ -160,5 +158,5 @@ fn a_capsizing_run_is_recorded_to_the_capsize() {
     let recorded = read_series(&file).unwrap();
     assert_eq!(recorded.steps.len() as u64, summary.samples_logged);
     assert!((recorded.times.last().unwrap() - t).abs() < 1e-9);
-    assert!(recorded.values[2].last().unwrap().abs() > opts.spec.capsize_angle);
+    assert!(recorded.values[2].last().unwrap().abs() > opts.run.capsize_angle);
 }

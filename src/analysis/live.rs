@@ -2,8 +2,8 @@
 //! classifies the most recent stroboscopic sections and reports what changed as [`Event`]s.
 //!
 //! ```text
-//! let mut monitor = LiveMonitor::new(&spec);
-//! simulate(&spec, &mut flow, &mut (&mut logger, &mut monitor), &stop);
+//! let mut monitor = LiveMonitor::new(&run);
+//! run.diagnose(&options, &mut (&mut logger, &mut monitor), Some(&stop));
 //! // between polls, in the logger or after the run:
 //! for event in monitor.drain_events() { … }
 //! if let Some(now) = monitor.latest() { … }
@@ -16,16 +16,13 @@
 //! steady window begins, so early on it still carries the transient; the section tests
 //! (periodicity, convergence) come first and do not depend on it.
 //!
-//! Cost: the verdict is recomputed at every section, in about 2 µs when the window is
-//! periodic or clearly chaotic and about 50 µs when the curve test
-//! ([`regime::thickness`]) runs, against about 50 µs for integrating one forcing period at
-//! dt = 0.01. On fig 3 (T = 3000) a plain run with the monitor takes 1.45 times as long as
-//! without it.
+//! The verdict is recomputed at every section; what that costs against the integration is
+//! measured in `docs/CALIBRATION.md`.
 
+use super::regime::QUIET_AMPLITUDE;
 use super::regime::{self, Classification, Regime};
-use super::spectrum::QUIET_AMPLITUDE;
 use crate::model::{State, PHI, X};
-use crate::simulation::{Ending, Observer, RunSpec, Section};
+use crate::simulation::{Ending, Observer, Run, Section};
 use std::collections::VecDeque;
 
 /// Number of recent sections the running verdict looks at.
@@ -112,10 +109,10 @@ pub struct LiveMonitor {
 }
 
 impl LiveMonitor {
-    /// A monitor for runs of `spec` (it needs the capsize angle).
-    pub fn new(spec: &RunSpec) -> Self {
+    /// A monitor for `run` (it needs the capsize angle).
+    pub fn new(run: &Run) -> Self {
         Self {
-            capsize_angle: spec.capsize_angle,
+            capsize_angle: run.spec().capsize_angle,
             sections: VecDeque::with_capacity(WINDOW_SECTIONS + 1),
             period_amplitudes: VecDeque::with_capacity(WINDOW_SECTIONS + 1),
             current: (0.0, 0.0),
@@ -244,15 +241,18 @@ impl Observer for LiveMonitor {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::lyapunov::LargestExponentFlow;
+    use crate::analysis::DiagnosticsOptions;
     use crate::model::{Params, IC_A, IC_B};
-    use crate::simulation::simulate;
-    use std::sync::atomic::AtomicBool;
+    use crate::simulation::RunSpec;
 
     fn monitored(spec: &RunSpec) -> LiveMonitor {
-        let mut monitor = LiveMonitor::new(spec);
-        let mut flow = LargestExponentFlow::for_spec(spec);
-        simulate(spec, &mut flow, &mut monitor, &AtomicBool::new(false));
+        let run = spec.validate().unwrap();
+        let mut monitor = LiveMonitor::new(&run);
+        let with_exponent = DiagnosticsOptions {
+            lyapunov: true,
+            ..DiagnosticsOptions::default()
+        };
+        run.diagnose(&with_exponent, &mut monitor, None);
         monitor
     }
 

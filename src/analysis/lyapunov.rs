@@ -10,7 +10,7 @@
 //! re-orthonormalised by Gram–Schmidt (Benettin's method; for one vector this is a plain
 //! rescaling, for four it is the QR method for the whole spectrum). The logarithms of the
 //! stretch factors are summed from the start of the steady window
-//! ([`RunSpec::steady_start`]) and divided by the time elapsed there, so every exponent is per
+//! ([`Run::steady_start`]) and divided by the time elapsed there, so every exponent is per
 //! unit of model time. Before the window begins, the running estimate
 //! ([`Flow::running_exponent`], also carried by each [`crate::simulation::Section`]) is the
 //! average over the whole run so far; at the window's first step the sums restart.
@@ -19,7 +19,7 @@
 //! exponents sum to the window average of the divergence `tr J` to 10⁻⁶; QR's first
 //! exponent equals Benettin's to 10⁻¹⁵ on chaotic motion. On a 300-time-unit window the
 //! estimate of a periodic or quasi-periodic motion scatters by a few 10⁻⁴ (measured in
-//! [`crate::analysis::regime`]).
+//! `docs/CALIBRATION.md`).
 //!
 //! Lengths of tangent vectors are measured in the energy norm of the small free
 //! oscillations, `‖δ‖² = ω1²·δx² + δẋ² + ω2²·δφ² + δφ̇²`. Lyapunov exponents do not depend on
@@ -31,7 +31,7 @@
 
 use crate::integrator::{Rk4, Stepper, VectorField};
 use crate::model::{Params, PitchRoll, State};
-use crate::simulation::{Flow, RunSpec};
+use crate::simulation::{Flow, Run};
 use nalgebra::{SVector, Vector4};
 
 /// The flow that estimates the largest Lyapunov exponent: the model and one tangent vector.
@@ -96,14 +96,15 @@ impl<const D: usize> TangentFlow<D> {
         (D - 4) / 4
     };
 
-    /// The flow of a validated run specification, at its initial state.
+    /// The flow of a run, at its initial state.
     ///
     /// The tangent vectors start orthonormal in the energy norm: for one vector the
     /// direction `(1, 1, 1, 1)` (every component disturbed), for several the coordinate
     /// directions `x, ẋ, φ, φ̇` in turn.
-    pub fn for_spec(spec: &RunSpec) -> Self {
+    pub(crate) fn for_run(run: &Run) -> Self {
         let vectors = Self::VECTORS;
-        let weights = energy_weights(&spec.params);
+        let spec = run.spec();
+        let weights = energy_weights(run.params());
         let mut y = SVector::<f64, D>::zeros();
         y.fixed_rows_mut::<4>(0).copy_from(&spec.initial);
         for j in 0..vectors {
@@ -115,12 +116,10 @@ impl<const D: usize> TangentFlow<D> {
             y.fixed_rows_mut::<4>(4 + 4 * j)
                 .copy_from(&unit.component_div(&weights));
         }
-        let period = spec.params.forcing_period();
-        let window_start = spec.steady_start();
+        let period = run.params().forcing_period();
+        let window_start = run.steady_start();
         Self {
-            system: PitchRoll {
-                params: spec.params,
-            },
+            system: *run.system(),
             stepper: Rk4::new(spec.dt),
             y,
             t: 0.0,
@@ -267,10 +266,9 @@ fn orthonormalise(vectors: &mut [Vector4<f64>]) -> [f64; 4] {
 mod tests {
     use super::*;
     use crate::model::{Params, IC_A};
-    use crate::simulation::{simulate, ModelFlow, Observer, SectionCollector};
-    use std::sync::atomic::AtomicBool;
+    use crate::simulation::{Observer, RunSpec, SectionCollector};
 
-    fn free_decay(c1: f64, c2: f64) -> RunSpec {
+    fn free_decay(c1: f64, c2: f64) -> Run {
         RunSpec::paper(
             Params {
                 c1,
@@ -281,10 +279,12 @@ mod tests {
             },
             State::new(0.01, 0.0, 0.01, 0.0),
         )
+        .validate()
+        .unwrap()
     }
 
-    fn run<F: Flow>(spec: &RunSpec, mut flow: F) -> F {
-        simulate(spec, &mut flow, &mut (), &AtomicBool::new(false));
+    fn integrated<F: Flow>(run: &Run, mut flow: F) -> F {
+        run.integrate(&mut flow, &mut (), None);
         flow
     }
 
@@ -293,42 +293,42 @@ mod tests {
         // Linearised at rest the two modes are damped oscillators, ẍ + c1·ẋ + x = 0 and
         // φ̈ + c2·φ̇ + ω2²·φ = 0, whose amplitudes decay as e^(−c1·t/2) and e^(−c2·t/2).
         for (c1, c2) in [(0.005, 0.005), (0.01, 0.005), (0.004, 0.008)] {
-            let spec = free_decay(c1, c2);
+            let run = free_decay(c1, c2);
             let expected = -c1.min(c2) / 2.0;
-            let flow = run(&spec, LargestExponentFlow::for_spec(&spec));
+            let flow = integrated(&run, LargestExponentFlow::for_run(&run));
             let lambda = flow.largest_exponent().unwrap();
             assert!(
                 ((lambda - expected) / expected).abs() < 0.05,
                 "c1 = {c1}, c2 = {c2}: exponent {lambda}, expected {expected}"
             );
-            assert!((flow.averaging_start() - spec.steady_start()).abs() <= spec.dt);
+            assert!((flow.averaging_start() - run.steady_start()).abs() <= run.spec().dt);
         }
     }
 
     #[test]
     fn model_state_follows_the_plain_flow_exactly() {
-        let spec = RunSpec {
+        let run = RunSpec {
             t_end: 200.0,
             ..RunSpec::paper(Params::default(), State::from(IC_A))
-        };
-        let mut plain = ModelFlow::for_spec(&spec);
-        let mut tangent = ExponentSpectrumFlow::for_spec(&spec);
-        let mut plain_sections = SectionCollector::new(0.0);
-        let mut tangent_sections = SectionCollector::new(0.0);
-        let stop = AtomicBool::new(false);
-        let a = simulate(&spec, &mut plain, &mut plain_sections, &stop);
-        let b = simulate(&spec, &mut tangent, &mut tangent_sections, &stop);
+        }
+        .validate()
+        .unwrap();
+        let mut tangent = ExponentSpectrumFlow::for_run(&run);
+        let mut plain_sections = SectionCollector::new(0.0, 1000);
+        let mut tangent_sections = SectionCollector::new(0.0, 1000);
+        let a = run.simulate(&mut plain_sections, None);
+        let b = run.integrate(&mut tangent, &mut tangent_sections, None);
         assert_eq!(a.last_state, b.last_state);
-        for (p, q) in plain_sections
-            .sections
-            .iter()
-            .zip(&tangent_sections.sections)
-        {
+        let (plain_sections, tangent_sections) = (
+            plain_sections.into_sections(),
+            tangent_sections.into_sections(),
+        );
+        for (p, q) in plain_sections.iter().zip(&tangent_sections) {
             assert_eq!(p.state, q.state);
             assert!(p.running_exponent.is_none());
         }
-        assert!(tangent_sections.sections[0].running_exponent.is_none());
-        assert!(tangent_sections.sections[1].running_exponent.is_some());
+        assert!(tangent_sections[0].running_exponent.is_none());
+        assert!(tangent_sections[1].running_exponent.is_some());
     }
 
     /// Integrates the divergence of the flow, `tr J = −c1 − c2/(1+x)² − 2ẋ/(1+x)`, over the
@@ -358,20 +358,18 @@ mod tests {
     /// Runs the spectrum flow (with the divergence integrated alongside) and the
     /// largest-exponent flow; returns the spectrum, the mean divergence over the window and the
     /// Benettin exponent.
-    fn spectrum_divergence_and_largest(spec: &RunSpec) -> ([f64; 4], f64, f64) {
+    fn spectrum_divergence_and_largest(run: &Run) -> ([f64; 4], f64, f64) {
         let mut divergence = DivergenceAverage {
-            system: PitchRoll {
-                params: spec.params,
-            },
-            window_start: spec.steady_start(),
+            system: *run.system(),
+            window_start: run.steady_start(),
             last: None,
             integral: 0.0,
             first: 0.0,
         };
-        let mut flow = ExponentSpectrumFlow::for_spec(spec);
-        simulate(spec, &mut flow, &mut divergence, &AtomicBool::new(false));
+        let mut flow = ExponentSpectrumFlow::for_run(run);
+        run.integrate(&mut flow, &mut divergence, None);
         let mean_divergence = divergence.integral / (divergence.last.unwrap().0 - divergence.first);
-        let largest = run(spec, LargestExponentFlow::for_spec(spec))
+        let largest = integrated(run, LargestExponentFlow::for_run(run))
             .largest_exponent()
             .unwrap();
         (flow.spectrum().unwrap(), mean_divergence, largest)
@@ -407,7 +405,8 @@ mod tests {
             ),
         ];
         for (spec, tolerance) in cases {
-            let (spectrum, mean_divergence, largest) = spectrum_divergence_and_largest(&spec);
+            let run = spec.validate().unwrap();
+            let (spectrum, mean_divergence, largest) = spectrum_divergence_and_largest(&run);
             let sum: f64 = spectrum.iter().sum();
             // Liouville: the volume of the tangent parallelepiped grows by the divergence.
             assert!(

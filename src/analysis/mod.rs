@@ -2,8 +2,24 @@
 //! window, the largest Lyapunov exponent (or all four), the dominant frequencies, and the
 //! verdict on the kind of motion.
 //!
-//! [`diagnose`] runs a [`RunSpec`] with the flow the [`DiagnosticsOptions`] need and returns a
-//! [`Diagnosis`]. [`live::LiveMonitor`] gives the same kind of verdict while a run streams.
+//! [`Run::diagnose`] integrates a run with the flow the [`DiagnosticsOptions`] need and returns
+//! a [`Diagnosis`]. [`live::LiveMonitor`] gives the same kind of verdict while a run streams.
+//! How each measure works and how its tolerances were calibrated: `docs/CALIBRATION.md`.
+//!
+//! ```
+//! use pitchroll::analysis::{regime::Regime, DiagnosticsOptions};
+//! use pitchroll::model::{Params, State, IC_A};
+//! use pitchroll::simulation::RunSpec;
+//!
+//! // The paper's fig 3: periodic roll at half the excitation frequency.
+//! let run = RunSpec::paper(Params::default(), State::from(IC_A)).validate()?;
+//! let opts = DiagnosticsOptions { lyapunov: true, spectrum: true, ..DiagnosticsOptions::default() };
+//! let d = run.diagnose(&opts, &mut (), None);
+//! assert_eq!(d.classification.regime, Regime::Periodic);
+//! assert_eq!(d.classification.period, Some(2));
+//! assert!(d.lyapunov.unwrap() < 0.0);
+//! # Ok::<(), pitchroll::simulation::SpecError>(())
+//! ```
 
 pub mod live;
 pub mod lyapunov;
@@ -12,28 +28,45 @@ pub mod spectrum;
 
 use crate::model::State;
 use crate::simulation::{
-    simulate, Flow, ModelFlow, Observer, RunOutcome, RunSpec, Section, SectionCollector,
-    SteadyAmplitudes,
+    Flow, Observer, Run, RunOutcome, Section, SectionCollector, SteadyAmplitudes,
 };
 use lyapunov::{ExponentSpectrumFlow, LargestExponentFlow};
 use spectrum::SteadySignal;
 use std::sync::atomic::AtomicBool;
 
-/// Which of the costlier diagnostics to compute.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+/// How many of the steady window's most recent sections a diagnosis keeps by default (and
+/// classifies): far more than the paper's windows hold (about 50 at T = 3000, 320 for fig 7),
+/// and a bound on memory and classification time however long the run.
+pub const SECTION_LIMIT: usize = 1024;
+
+/// Which of the costlier diagnostics to compute, and how much to keep.
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DiagnosticsOptions {
-    /// The largest Lyapunov exponent, by Benettin's method on the tangent equations (2.4
-    /// times the cost of the plain run).
+    /// The largest Lyapunov exponent, by Benettin's method on the tangent equations (the cost
+    /// against the plain run is measured in BENCHMARKS.md).
     pub lyapunov: bool,
-    /// All four Lyapunov exponents, by the QR method (implies `lyapunov`; 3.1 times the cost
-    /// of the plain run).
+    /// All four Lyapunov exponents, by the QR method (implies `lyapunov`).
     pub lyapunov_spectrum: bool,
     /// The dominant frequencies of `x` and `φ` in the steady window, and their amplitude
     /// spectra.
     pub spectrum: bool,
+    /// How many of the steady window's most recent sections to keep and classify.
+    pub section_limit: usize,
 }
 
-/// Everything [`diagnose`] found about one run. Every number in it is finite.
+impl Default for DiagnosticsOptions {
+    /// Amplitudes, sections (the last [`SECTION_LIMIT`]) and regime only.
+    fn default() -> Self {
+        Self {
+            lyapunov: false,
+            lyapunov_spectrum: false,
+            spectrum: false,
+            section_limit: SECTION_LIMIT,
+        }
+    }
+}
+
+/// Everything [`Run::diagnose`] found about one run. Every number in it is finite.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Diagnosis {
     /// How the run ended, and its last state.
@@ -44,7 +77,8 @@ pub struct Diagnosis {
     /// Roll amplitude: the largest `|φ|` over the steady window (over the whole run if it
     /// ended before the window began).
     pub a2: f64,
-    /// The stroboscopic sections `t = k·2π/Ω` inside the steady window.
+    /// The most recent stroboscopic sections `t = k·2π/Ω` inside the steady window (at most
+    /// [`DiagnosticsOptions::section_limit`]), oldest first.
     pub sections: Vec<Section>,
     /// The kind of motion in the steady window.
     pub classification: regime::Classification,
@@ -64,7 +98,7 @@ pub struct Diagnosis {
     pub spectra: Option<spectrum::Spectra>,
 }
 
-/// The observers [`diagnose`] runs beside the caller's.
+/// The observers [`Run::diagnose`] runs beside the caller's.
 struct WindowRecorder {
     window: SteadyAmplitudes,
     whole_run: SteadyAmplitudes,
@@ -86,72 +120,73 @@ impl Observer for WindowRecorder {
     }
 }
 
-/// Runs `spec` (which must be validated) with the flow the options need — the plain model,
-/// or the model with one or four tangent vectors — feeding `observer` every step and section
-/// as [`simulate`] does, and returns the diagnosis.
-///
-/// `stop` is polled as in [`simulate`]; an interrupted run is diagnosed on what exists of its
-/// window. When the run capsized or diverged, the amplitudes and the exponent are over what
-/// exists of the window, or of the run if it ended before the window began.
-pub fn diagnose<O: Observer>(
-    spec: &RunSpec,
-    opts: &DiagnosticsOptions,
-    observer: &mut O,
-    stop: &AtomicBool,
-) -> Diagnosis {
-    let window_start = spec.steady_start();
-    let mut recorder = WindowRecorder {
-        window: SteadyAmplitudes::new(window_start),
-        whole_run: SteadyAmplitudes::new(0.0),
-        sections: SectionCollector::new(window_start),
-        signal: opts
-            .spectrum
-            .then(|| SteadySignal::new(window_start, spec.dt)),
-    };
-    let mut observers = (observer, &mut recorder);
-    let (outcome, lyapunov, lyapunov_spectrum) = if opts.lyapunov_spectrum {
-        let mut flow = ExponentSpectrumFlow::for_spec(spec);
-        let outcome = simulate(spec, &mut flow, &mut observers, stop);
-        let exponents = flow.spectrum();
-        (outcome, exponents.map(|e| e[0]), exponents)
-    } else if opts.lyapunov {
-        let mut flow = LargestExponentFlow::for_spec(spec);
-        let outcome = simulate(spec, &mut flow, &mut observers, stop);
-        (outcome, flow.running_exponent(), None)
-    } else {
-        let mut flow = ModelFlow::for_spec(spec);
-        (simulate(spec, &mut flow, &mut observers, stop), None, None)
-    };
-    let amplitudes = if recorder.window.samples > 0 {
-        recorder.window
-    } else {
-        recorder.whole_run
-    };
-    let sections = recorder.sections.sections;
-    let classification = regime::classify(
-        &outcome.ending,
-        &sections,
-        amplitudes.a1,
-        amplitudes.a2,
-        lyapunov,
-    );
-    let analysed = recorder
-        .signal
-        .and_then(|signal| signal.analyse(3.0 * spec.params.omega));
-    let (frequencies, spectra) = match analysed {
-        Some((frequencies, spectra)) => (Some(frequencies), Some(spectra)),
-        None => (None, None),
-    };
-    Diagnosis {
-        outcome,
-        a1: amplitudes.a1,
-        a2: amplitudes.a2,
-        sections,
-        classification,
-        lyapunov,
-        lyapunov_spectrum,
-        frequencies,
-        spectra,
+impl Run {
+    /// Integrates the run with the flow the options need — the plain model, or the model with
+    /// one or four tangent vectors — feeding `observer` every step and section as
+    /// [`Run::simulate`] does, and returns the diagnosis.
+    ///
+    /// `stop` is polled as in [`Run::simulate`]; an interrupted run is diagnosed on what exists
+    /// of its window. When the run capsized or diverged, the amplitudes and the exponent are
+    /// over what exists of the window, or of the run if it ended before the window began.
+    pub fn diagnose<O: Observer + ?Sized>(
+        &self,
+        opts: &DiagnosticsOptions,
+        observer: &mut O,
+        stop: Option<&AtomicBool>,
+    ) -> Diagnosis {
+        let window_start = self.steady_start();
+        let mut recorder = WindowRecorder {
+            window: SteadyAmplitudes::new(window_start),
+            whole_run: SteadyAmplitudes::new(0.0),
+            sections: SectionCollector::new(window_start, opts.section_limit),
+            signal: opts
+                .spectrum
+                .then(|| SteadySignal::new(window_start, self.spec().dt)),
+        };
+        let mut observers = (observer, &mut recorder);
+        let (outcome, lyapunov, lyapunov_spectrum) = if opts.lyapunov_spectrum {
+            let mut flow = ExponentSpectrumFlow::for_run(self);
+            let outcome = self.integrate(&mut flow, &mut observers, stop);
+            let exponents = flow.spectrum();
+            (outcome, exponents.map(|e| e[0]), exponents)
+        } else if opts.lyapunov {
+            let mut flow = LargestExponentFlow::for_run(self);
+            let outcome = self.integrate(&mut flow, &mut observers, stop);
+            (outcome, flow.running_exponent(), None)
+        } else {
+            (self.simulate(&mut observers, stop), None, None)
+        };
+        let amplitudes = if recorder.window.samples > 0 {
+            recorder.window
+        } else {
+            recorder.whole_run
+        };
+        let sections = recorder.sections.into_sections();
+        let classification = regime::classify(
+            &outcome.ending,
+            &sections,
+            amplitudes.a1,
+            amplitudes.a2,
+            lyapunov,
+        );
+        let analysed = recorder
+            .signal
+            .and_then(|signal| signal.analyse(3.0 * self.params().omega));
+        let (frequencies, spectra) = match analysed {
+            Some((frequencies, spectra)) => (Some(frequencies), Some(spectra)),
+            None => (None, None),
+        };
+        Diagnosis {
+            outcome,
+            a1: amplitudes.a1,
+            a2: amplitudes.a2,
+            sections,
+            classification,
+            lyapunov,
+            lyapunov_spectrum,
+            frequencies,
+            spectra,
+        }
     }
 }
 
@@ -160,27 +195,29 @@ mod tests {
     use super::regime::Regime;
     use super::*;
     use crate::model::{Params, IC_A, IC_B};
-    use crate::simulation::Ending;
+    use crate::simulation::{Ending, RunSpec};
 
-    fn paper_run(omega2: f64, f1: f64, initial: [f64; 4]) -> RunSpec {
+    fn paper_run(omega2: f64, f1: f64, initial: [f64; 4]) -> Run {
         let params = Params {
             omega2,
             f1,
             ..Params::default()
         };
         RunSpec::paper(params, State::from(initial))
+            .validate()
+            .unwrap()
     }
 
     fn everything() -> DiagnosticsOptions {
         DiagnosticsOptions {
             lyapunov: true,
-            lyapunov_spectrum: false,
             spectrum: true,
+            ..DiagnosticsOptions::default()
         }
     }
 
-    fn diagnosed(spec: &RunSpec, opts: &DiagnosticsOptions) -> Diagnosis {
-        diagnose(spec, opts, &mut (), &AtomicBool::new(false))
+    fn diagnosed(run: &Run, opts: &DiagnosticsOptions) -> Diagnosis {
+        run.diagnose(opts, &mut (), None)
     }
 
     #[test]
@@ -250,7 +287,9 @@ mod tests {
             initial: State::new(0.0, 0.0, 1.5, 2.0),
             t_end: 100.0,
             ..RunSpec::paper(Params::default(), State::from(IC_A))
-        };
+        }
+        .validate()
+        .unwrap();
         let opts = DiagnosticsOptions {
             lyapunov_spectrum: true,
             ..everything()
@@ -282,14 +321,16 @@ mod tests {
         }
         let spec = RunSpec {
             t_end: 100.0,
-            ..paper_run(0.51, 0.004, IC_A)
-        };
+            ..*paper_run(0.51, 0.004, IC_A).spec()
+        }
+        .validate()
+        .unwrap();
         let mut count = Count::default();
-        let d = diagnose(&spec, &everything(), &mut count, &AtomicBool::new(false));
+        let d = spec.diagnose(&everything(), &mut count, None);
         assert_eq!(count.steps, spec.steps() + 1);
         assert_eq!(
             count.sections,
-            (100.0 / spec.params.forcing_period()) as usize + 1
+            (100.0 / spec.params().forcing_period()) as usize + 1
         );
         assert_eq!(d.sections.len(), 2);
         assert_eq!(d.classification.regime, Regime::Transient);

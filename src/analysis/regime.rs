@@ -24,56 +24,26 @@
 //!    Without an exponent: **quasi-periodic** when the sections lie on a curve, otherwise
 //!    **chaotic**.
 //!
-//! # How the tolerances were chosen
-//!
-//! From a calibration sweep of 412 runs of the paper's kind (T = 3000, dt = 0.01, steady
-//! window the last 10 %, c1 = c2 = 0.005, ICs A and B): ω2 = 0.40 … 0.60 by 0.005 at
-//! Ω = 1.04 with f1 = 0.004, 0.006, 0.008, 0.02 (fig 1), and Ω = 0.90 … 1.10 by 0.01 at
-//! ω2 = 0.51 with f1 = 0.003, 0.02 (fig 6). Each was also run to T = 30 000, where a periodic
-//! attractor has converged to 10⁻¹² and its period is unambiguous; 372 were periodic there
-//! to 10⁻⁶ (374 by the rules below), 40 not.
-//!
-//! - **Section spread of periodic motion.** What is left of the transient at T = 3000 decays
-//!   at the damping rate (≈ c/2, so by e^(−6.75) ≈ 1/850 since t = 0): the return distance at
-//!   the true period, relative to the amplitude, has median 2.5·10⁻³ and 90th percentile
-//!   1.3·10⁻². The 40 runs that are not periodic at T = 30 000 all have return distances
-//!   ≥ 2.7·10⁻² at every return time at T = 3000. [`PERIODIC_TOLERANCE`] = 0.02 is the largest
-//!   round value that calls none of them periodic (0.03 calls two).
-//! - **The rules as a whole**, at T = 3000 against their own verdict at T = 30 000: of the 374
-//!   runs periodic at T = 30 000, 349 get the same period at T = 3000 and none a different
-//!   one; the other 25 are still on their way (12 transient, 9 chaotic transients, 4
-//!   quasi-periodic-looking), as their return distances of 0.023 to 0.74 show. None of the
-//!   38 others is called periodic. Between chaotic and quasi-periodic the two times often
-//!   differ, mostly because the motion itself changes (long chaotic transients that end on a
-//!   torus or a periodic orbit, as fig 5 does after t ≈ 4900).
-//! - **Exponent noise.** The largest exponent averaged over a 300-time-unit window scatters
-//!   around its long-run value. Along runs of 30 000 time units (89 consecutive windows
-//!   each): on invariant tori (long-run exponent 0 to 10⁻⁵) the standard deviation is
-//!   3.3·10⁻⁴ to 5.5·10⁻⁴ for four of them, 1.1·10⁻³ and 2.7·10⁻³ for two large ones; on
-//!   periodic attractors (long-run −0.0022 to −0.0025, i.e. about −c/2) it is 1·10⁻⁴ to
-//!   5·10⁻⁴. Chaotic windows of the sweep have +0.0026 to +0.022. [`NEUTRAL_EXPONENT`] =
-//!   1.5·10⁻³ is three standard deviations of the typical torus; the two large tori will be
-//!   read as chaotic in some windows.
-//! - **Drift.** The log return distance of converging runs falls at −1.4·10⁻³ to −3.5·10⁻³
-//!   per unit time (the damping rate); on tori its fitted slope stays within ±6.6·10⁻⁴.
-//!   Hence [`DRIFT_RATE`] = −10⁻³. Converging runs were within 0.04 of repeating; chaotic
-//!   ones, whose fitted slope is noisy, at 0.06 and more, and mostly over 0.12: hence
-//!   [`NEAR_RETURN`] = 0.1.
-//! - **Curve thickness.** Sections on tori have thickness 0.08 to 0.26; chaotic windows
-//!   mostly 0.35 to 0.69, with two at 0.20 and 0.22 (which the section-only rule misreads as
-//!   quasi-periodic). [`CURVE_THICKNESS`] = 0.3.
-//! - **Roll excitation.** See [`QUIET_AMPLITUDE`].
+//! The tolerances below were measured on a calibration sweep of 412 runs of the paper's kind,
+//! each also run ten times longer; `docs/CALIBRATION.md` gives the study and how each number
+//! follows from it.
 
-use super::spectrum::QUIET_AMPLITUDE;
 use crate::simulation::{Ending, Section};
 use nalgebra::{Matrix4, Vector4};
 use std::fmt;
 
+/// Below this amplitude (radians for φ, spring extensions for x) a mode counts as at rest: the
+/// roll amplitude `a2` decides [`Classification::roll_excited`], a signal whose largest
+/// deviation from its mean is smaller has frequency 0 in [`super::spectrum`], and sections
+/// closer than this always count as the same point. Roll that has died out still decays from
+/// its initial value at about the damping rate: after T = 3000 it is of order 10⁻⁴, while
+/// excited roll has a2 ≥ 0.06 (see `docs/CALIBRATION.md`).
+pub const QUIET_AMPLITUDE: f64 = 1e-3;
+
 /// Fewest sections in the window for a verdict other than [`Regime::Transient`].
 pub const MIN_SECTIONS: usize = 16;
 
-/// Sections this close, relative to the motion's amplitude, count as the same point (see the
-/// module documentation for how it was measured).
+/// Sections this close, relative to the motion's amplitude, count as the same point.
 pub const PERIODIC_TOLERANCE: f64 = 0.02;
 
 /// Exponents within ± this of zero (per unit time) are neutral: the finite-window estimate

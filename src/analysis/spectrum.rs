@@ -1,37 +1,36 @@
 //! Dominant frequencies and amplitude spectra of pitch `x(t)` and roll `φ(t)` over the steady
-//! window.
+//! window, in memory that does not grow with the window.
 //!
-//! Each signal has its mean removed, is multiplied by a Hann window, zero-padded to a power of
-//! two at least twice its length and Fourier transformed (`rustfft`). The dominant frequency is
-//! the highest bin above the window's zero-frequency lobe, refined by fitting a parabola to
-//! the logarithm of the three amplitudes around it (Gaussian interpolation). On the paper's
-//! window (300 time units sampled every 0.01) the bins are 2π/300 ≈ 0.021 apart before
-//! padding, and the refined peak of a pure sinusoid between 0.15 and 1 is within 1.5·10⁻⁴
-//! relative of the true frequency (see the tests), far inside the 0.5 % required.
+//! A window of at most [`SEGMENT`] samples (the paper's 300 time units at dt = 0.01 hold
+//! 30 000) is transformed whole: mean removed, Hann window, zero padding to a power of two at
+//! least twice its length, FFT (`rustfft`). A longer window is cut into segments of [`SEGMENT`]
+//! samples overlapping by half, each transformed the same way (padded to `2·SEGMENT`), and their
+//! power spectra averaged (Welch's method): the bins are then `2π / (2·SEGMENT·dt)` apart
+//! (0.0096 rad per time unit at dt = 0.01) and the resolution is that of one segment,
+//! `SEGMENT·dt` = 327.68 time units at dt = 0.01, however long the window. The dominant
+//! frequency is the highest bin above the window's zero-frequency lobe, refined by a parabola
+//! through the logarithms of the three amplitudes around it (Gaussian interpolation); a pure
+//! sinusoid's is found to 1.5·10⁻⁴ (see the tests and `docs/CALIBRATION.md`).
 //!
 //! All frequencies are angular, in the same units as the excitation frequency Ω.
 
+use super::regime::QUIET_AMPLITUDE;
 use crate::model::{State, PHI, X};
 use crate::simulation::Observer;
-use rustfft::{num_complex::Complex, FftPlanner};
+use rustfft::{num_complex::Complex, Fft, FftPlanner};
 use std::f64::consts::TAU;
-
-/// Below this largest deviation from its mean over the window (radians for φ, spring
-/// extensions for x), a signal counts as at rest and its frequency is reported as `0.0`. The
-/// same number decides [`crate::analysis::regime`]'s `roll_excited` (on the roll amplitude
-/// `a2`) and is the absolute floor below which sections count as the same point.
-///
-/// When roll is not excited, φ still decays from its initial value at about the roll
-/// damping rate. In the calibration sweep described in [`crate::analysis::regime`], the 126
-/// runs whose roll has died out by T = 30 000 still had a2 of median 8·10⁻⁵ at T = 3000
-/// (7·10⁻⁵ at ω2 = 0.46, IC B), at most 6.5·10⁻⁴ in 124 of them; the other two (ω2 = 0.555,
-/// f1 = 0.006, close to the parametric threshold) decay slowly and still had 3.3·10⁻³ and
-/// 3.7·10⁻³, so they count as excited in that window. The 286 runs with roll excited had
-/// a2 ≥ 0.062.
-pub const QUIET_AMPLITUDE: f64 = 1e-3;
+use std::sync::Arc;
 
 /// Fewest samples in the window for a spectrum to be computed.
 pub const MIN_SAMPLES: usize = 64;
+
+/// Samples per segment: a window longer than this is analysed by averaging the spectra of
+/// half-overlapping segments of this length.
+pub const SEGMENT: usize = 1 << 15;
+
+/// The most memory a [`SteadySignal`] holds, in bytes: two segment buffers, the transform's
+/// buffer and scratch, and two averaged power spectra.
+pub const MAX_BYTES: usize = 2 * SEGMENT * 8 + 2 * (2 * SEGMENT) * 16 + 2 * (SEGMENT + 1) * 8;
 
 /// The dominant angular frequencies of pitch and roll over the steady window.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -60,17 +59,75 @@ pub struct Spectra {
     pub phi: Vec<f64>,
 }
 
-/// An [`Observer`] that records `x` and `φ` at every step of the steady window.
+/// Running extremes and mean of a signal: its largest deviation from the mean, without keeping
+/// the samples.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Extent {
+    min: f64,
+    max: f64,
+    sum: f64,
+    count: u64,
+}
+
+impl Extent {
+    fn new() -> Self {
+        Self {
+            min: f64::INFINITY,
+            max: f64::NEG_INFINITY,
+            sum: 0.0,
+            count: 0,
+        }
+    }
+
+    fn add(&mut self, v: f64) {
+        self.min = self.min.min(v);
+        self.max = self.max.max(v);
+        self.sum += v;
+        self.count += 1;
+    }
+
+    /// `max |v − mean|` over the samples seen.
+    fn deviation(&self) -> f64 {
+        let mean = self.sum / self.count.max(1) as f64;
+        (self.max - mean).max(mean - self.min)
+    }
+}
+
+/// Averaged power spectra of the completed segments.
+struct Averaged {
+    fft: Arc<dyn Fft<f64>>,
+    x: Vec<f64>,
+    phi: Vec<f64>,
+    segments: u32,
+    /// The Hann window's sum over a segment.
+    window_sum: f64,
+}
+
+/// An [`Observer`] that records `x` and `φ` at every step of the steady window, in bounded
+/// memory (see the module documentation).
 ///
 /// Only samples on the regular grid `t = n·dt` are kept, so a shortened last step (when
 /// `t_end` is not a multiple of `dt`) is left out.
-#[derive(Debug, Clone, PartialEq)]
 pub struct SteadySignal {
     window_start: f64,
     dt: f64,
     first: Option<f64>,
+    samples: u64,
     x: Vec<f64>,
     phi: Vec<f64>,
+    extent_x: Extent,
+    extent_phi: Extent,
+    averaged: Option<Averaged>,
+}
+
+impl std::fmt::Debug for SteadySignal {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SteadySignal")
+            .field("window_start", &self.window_start)
+            .field("dt", &self.dt)
+            .field("samples", &self.samples)
+            .finish_non_exhaustive()
+    }
 }
 
 impl SteadySignal {
@@ -80,45 +137,95 @@ impl SteadySignal {
             window_start,
             dt,
             first: None,
+            samples: 0,
             x: Vec::new(),
             phi: Vec::new(),
+            extent_x: Extent::new(),
+            extent_phi: Extent::new(),
+            averaged: None,
         }
     }
 
     /// Number of samples recorded.
-    pub fn len(&self) -> usize {
-        self.x.len()
+    pub fn len(&self) -> u64 {
+        self.samples
     }
 
     /// `true` when nothing has been recorded.
     pub fn is_empty(&self) -> bool {
-        self.x.is_empty()
+        self.samples == 0
+    }
+
+    /// Number of segments averaged so far (0 while the window fits one transform).
+    pub fn segments(&self) -> u32 {
+        self.averaged.as_ref().map_or(0, |a| a.segments)
+    }
+
+    /// Adds the current full segment's power spectra to the average and keeps its second
+    /// half as the start of the next segment.
+    fn close_segment(&mut self) {
+        let padded = 2 * SEGMENT;
+        let averaged = self.averaged.get_or_insert_with(|| Averaged {
+            fft: FftPlanner::new().plan_fft_forward(padded),
+            x: vec![0.0; padded / 2 + 1],
+            phi: vec![0.0; padded / 2 + 1],
+            segments: 0,
+            window_sum: 0.0,
+        });
+        let (px, window_sum) = power_spectrum(&self.x, padded, averaged.fft.as_ref());
+        let (pphi, _) = power_spectrum(&self.phi, padded, averaged.fft.as_ref());
+        for (acc, p) in averaged.x.iter_mut().zip(px) {
+            *acc += p;
+        }
+        for (acc, p) in averaged.phi.iter_mut().zip(pphi) {
+            *acc += p;
+        }
+        averaged.segments += 1;
+        averaged.window_sum = window_sum;
+        self.x.drain(..SEGMENT / 2);
+        self.phi.drain(..SEGMENT / 2);
     }
 
     /// The dominant frequencies and the amplitude spectra up to `highest` (angular). `None`
     /// when the window holds fewer than [`MIN_SAMPLES`] samples.
     pub fn analyse(&self, highest: f64) -> Option<(Frequencies, Spectra)> {
-        if self.len() < MIN_SAMPLES {
+        if self.samples < MIN_SAMPLES as u64 {
             return None;
         }
-        let padded = (2 * self.len()).next_power_of_two();
+        let (padded, samples_per_transform, x, phi) = match &self.averaged {
+            Some(a) => {
+                let amplitude = |power: &[f64]| -> Vec<f64> {
+                    power
+                        .iter()
+                        .map(|p| 2.0 * (p / f64::from(a.segments)).sqrt() / a.window_sum)
+                        .collect()
+                };
+                (2 * SEGMENT, SEGMENT, amplitude(&a.x), amplitude(&a.phi))
+            }
+            None => {
+                let n = self.x.len();
+                let padded = (2 * n).next_power_of_two();
+                let fft = FftPlanner::new().plan_fft_forward(padded);
+                let amplitude = |samples: &[f64]| -> Vec<f64> {
+                    let (power, window_sum) = power_spectrum(samples, padded, fft.as_ref());
+                    power.iter().map(|p| 2.0 * p.sqrt() / window_sum).collect()
+                };
+                (padded, n, amplitude(&self.x), amplitude(&self.phi))
+            }
+        };
         let bin = TAU / (padded as f64 * self.dt);
-        let mut planner = FftPlanner::new();
-        let fft = planner.plan_fft_forward(padded);
-        let x = amplitude_spectrum(&self.x, padded, fft.as_ref());
-        let phi = amplitude_spectrum(&self.phi, padded, fft.as_ref());
         // The Hann window's zero-frequency lobe spans two unpadded bins.
-        let lowest = 2 * padded.div_ceil(self.len()) + 1;
-        let frequency = |samples: &[f64], amplitudes: &[f64]| {
-            if deviation(samples) < QUIET_AMPLITUDE {
+        let lowest = 2 * padded.div_ceil(samples_per_transform) + 1;
+        let frequency = |extent: &Extent, amplitudes: &[f64]| {
+            if extent.deviation() < QUIET_AMPLITUDE {
                 0.0
             } else {
                 dominant_bin(amplitudes, lowest) * bin
             }
         };
         let frequencies = Frequencies {
-            x: frequency(&self.x, &x),
-            phi: frequency(&self.phi, &phi),
+            x: frequency(&self.extent_x, &x),
+            phi: frequency(&self.extent_phi, &phi),
         };
         let shown = ((highest / bin).floor() as usize + 1).min(padded / 2);
         let spectra = Spectra {
@@ -136,23 +243,24 @@ impl Observer for SteadySignal {
             return;
         }
         let first = *self.first.get_or_insert(t);
-        let expected = first + self.len() as f64 * self.dt;
+        let expected = first + self.samples as f64 * self.dt;
         if (t - expected).abs() <= 1e-3 * self.dt {
             self.x.push(y[X]);
             self.phi.push(y[PHI]);
+            self.extent_x.add(y[X]);
+            self.extent_phi.add(y[PHI]);
+            self.samples += 1;
+            if self.x.len() == SEGMENT {
+                self.close_segment();
+            }
         }
     }
 }
 
-/// The largest deviation of the samples from their mean.
-fn deviation(samples: &[f64]) -> f64 {
-    let mean = samples.iter().sum::<f64>() / samples.len() as f64;
-    samples.iter().map(|s| (s - mean).abs()).fold(0.0, f64::max)
-}
-
-/// The amplitude spectrum (bins `0 ..= padded/2`) of the mean-removed, Hann-windowed samples,
-/// zero-padded to `padded`, scaled so that a sinusoid of amplitude `a` peaks at `a`.
-fn amplitude_spectrum(samples: &[f64], padded: usize, fft: &dyn rustfft::Fft<f64>) -> Vec<f64> {
+/// The power spectrum `|X_k|²` (bins `0 ..= padded/2`) of the mean-removed, Hann-windowed
+/// samples, zero-padded to `padded`, and the window's sum (the amplitude of a sinusoid at bin
+/// `k` is `2·|X_k| / sum`).
+fn power_spectrum(samples: &[f64], padded: usize, fft: &dyn Fft<f64>) -> (Vec<f64>, f64) {
     let n = samples.len();
     let mean = samples.iter().sum::<f64>() / n as f64;
     let hann = |i: usize| 0.5 - 0.5 * (TAU * i as f64 / (n - 1) as f64).cos();
@@ -164,10 +272,8 @@ fn amplitude_spectrum(samples: &[f64], padded: usize, fft: &dyn rustfft::Fft<f64
         b.re = w * (s - mean);
     }
     fft.process(&mut buffer);
-    buffer[..=padded / 2]
-        .iter()
-        .map(|c| 2.0 * c.norm() / window_sum)
-        .collect()
+    let power = buffer[..=padded / 2].iter().map(|c| c.norm_sqr()).collect();
+    (power, window_sum)
 }
 
 /// The position, in (fractional) bins, of the highest amplitude at or above bin `lowest`,
@@ -245,6 +351,33 @@ mod tests {
         let (freq, spectra) = silent.analyse(3.0).unwrap();
         assert_eq!((freq.x, freq.phi), (0.0, 0.0));
         assert!(spectra.x.iter().all(|a| *a == 0.0));
+    }
+
+    #[test]
+    fn a_long_window_is_averaged_in_bounded_memory_and_finds_the_same_peak() {
+        // Six segments' worth of a sinusoid: eleven half-overlapping segments averaged (Welch)
+        // in place of one transform.
+        let omega = 0.7123;
+        let n = 6 * SEGMENT;
+        let rec = record(
+            |t| (0.05 * (omega * t).cos(), 0.2 * (0.5 * omega * t).sin()),
+            n,
+            0.01,
+        );
+        assert_eq!(rec.len(), n as u64);
+        assert_eq!(rec.segments(), 11);
+        assert!(rec.x.capacity() <= 2 * SEGMENT, "buffers stay bounded");
+        let (freq, spectra) = rec.analyse(3.0).unwrap();
+        assert!((freq.x / omega - 1.0).abs() < 5e-4, "{}", freq.x);
+        assert!(
+            (freq.phi / (0.5 * omega) - 1.0).abs() < 5e-4,
+            "{}",
+            freq.phi
+        );
+        let peak = spectra.x.iter().cloned().fold(0.0, f64::max);
+        assert!((peak / 0.05 - 1.0).abs() < 0.05, "peak {peak}");
+        let bin = spectra.omega[1];
+        assert!((bin - TAU / (2.0 * SEGMENT as f64 * 0.01)).abs() < 1e-12);
     }
 
     #[test]

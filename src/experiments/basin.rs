@@ -40,16 +40,29 @@
 //!
 //! After clustering the attractors are renumbered: no-roll attractors first, then by regime,
 //! period and a2; ids start at 0.
+//!
+//! **Memory.** Cells run in parallel in blocks of [`BLOCK_CELLS`] in row-major order; each
+//! block is clustered as soon as it is done and only each cell's label and amplitudes are
+//! kept, so a basin's memory is about 64 bytes a cell however long its runs.
 
-use super::{check_range, interrupted, linspace, Completeness, Control, ExperimentError};
+use super::{
+    settings, Completeness, Control, Estimate, Experiment, ExperimentError, ExperimentResult,
+    ScanSetting, Table,
+};
 use crate::analysis::regime::Regime;
-use crate::analysis::{diagnose, Diagnosis, DiagnosticsOptions};
+use crate::analysis::{Diagnosis, DiagnosticsOptions};
 use crate::model::{State, IC_A, PHI, PHI_DOT, STATE_NAMES, X};
-use crate::simulation::{Ending, RunSpec};
+use crate::simulation::{Ending, Run, RunSpec};
 use rayon::prelude::*;
 
 /// The longest period (in forcing periods) the basin signature looks for.
 pub const MAX_PERIOD: usize = 16;
+
+/// Cells run in parallel between two clustering passes (see the module documentation).
+pub const BLOCK_CELLS: usize = 4096;
+
+/// The most cells along one axis of a basin.
+pub const MAX_CELLS_PER_AXIS: usize = 100_000;
 
 /// One axis of the plane of initial conditions.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -68,14 +81,13 @@ pub struct Axis {
 impl Axis {
     /// An axis over the coordinate named `name` (`x`, `xdot`, `phi`, `phidot`).
     pub fn new(name: &str, from: f64, to: f64, points: usize) -> Result<Self, ExperimentError> {
-        let coord =
-            STATE_NAMES
-                .iter()
-                .position(|n| *n == name)
-                .ok_or_else(|| ExperimentError::Range {
-                    what: "basin plane",
-                    why: format!("unknown coordinate '{name}': expected x, xdot, phi or phidot"),
-                })?;
+        let coord = STATE_NAMES.iter().position(|n| *n == name).ok_or_else(|| {
+            ExperimentError::setting(
+                ScanSetting::Plane,
+                format!("{name:?}"),
+                "a coordinate must be one of x, xdot, phi, phidot",
+            )
+        })?;
         Ok(Self {
             coord,
             from,
@@ -91,11 +103,38 @@ impl Axis {
 
     /// The grid values.
     pub fn values(&self) -> Vec<f64> {
-        linspace(self.from, self.to, self.points)
+        super::linspace(self.from, self.to, self.points)
+    }
+
+    /// The distance between neighbouring grid values (1 for a single value).
+    pub fn spacing(&self) -> f64 {
+        if self.points > 1 {
+            (self.to - self.from) / (self.points - 1) as f64
+        } else {
+            1.0
+        }
+    }
+
+    fn check(&self, setting: ScanSetting) -> Result<(), ExperimentError> {
+        if !(self.from.is_finite() && self.to.is_finite() && self.from < self.to) {
+            return Err(ExperimentError::setting(
+                setting,
+                format!("{}:{}", self.from, self.to),
+                "must go from a lower to a higher finite value",
+            ));
+        }
+        if !(2..=MAX_CELLS_PER_AXIS).contains(&self.points) {
+            return Err(ExperimentError::setting(
+                ScanSetting::Cells,
+                self.points,
+                format!("must be from 2 to {MAX_CELLS_PER_AXIS} along each axis"),
+            ));
+        }
+        Ok(())
     }
 }
 
-/// What a basin computes.
+/// What a basin computes, unchecked; [`BasinSpec::validate`] makes it a [`Basin`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct BasinSpec {
     /// Parameters and run settings; `base.initial` gives the two coordinates not in the plane.
@@ -113,12 +152,14 @@ pub struct BasinSpec {
     /// How many times a cell that has not settled on a periodic orbit is run on for another
     /// `t_end` (see the module documentation).
     pub max_extensions: u32,
+    /// The figure title, if not the default one.
+    pub title: Option<String>,
 }
 
 impl BasinSpec {
     /// A basin in the plane `u × v` with the other coordinates from `base.initial`.
-    pub fn new(base: RunSpec, u: Axis, v: Axis) -> Result<Self, ExperimentError> {
-        let spec = Self {
+    pub fn new(base: RunSpec, u: Axis, v: Axis) -> Self {
+        Self {
             base,
             u,
             v,
@@ -126,33 +167,24 @@ impl BasinSpec {
             tolerance: 0.01,
             relative_tolerance: 0.1,
             max_extensions: 3,
-        };
-        spec.validate()?;
-        Ok(spec)
+            title: None,
+        }
     }
 
-    /// The default plane of the paper presets: (x(0), φ(0)) with the velocities of IC A.
-    pub fn paper_plane(
-        base: RunSpec,
-        x: (f64, f64),
-        phi: (f64, f64),
-        n: usize,
-        m: usize,
-    ) -> Result<Self, ExperimentError> {
+    /// The plane of the paper presets: (x(0), φ(0)) with the velocities of IC A, `n × m`
+    /// cells.
+    pub fn paper_plane(base: RunSpec, x: (f64, f64), phi: (f64, f64), n: usize, m: usize) -> Self {
         let base = RunSpec {
             initial: State::from(IC_A),
             ..base
         };
-        Self::new(
-            base,
-            Axis::new("x", x.0, x.1, n)?,
-            Axis::new("phi", phi.0, phi.1, m)?,
-        )
-    }
-
-    /// Number of cells.
-    pub fn planned(&self) -> usize {
-        self.u.points * self.v.points
+        let axis = |coord, (from, to), points| Axis {
+            coord,
+            from,
+            to,
+            points,
+        };
+        Self::new(base, axis(X, x, n), axis(PHI, phi, m))
     }
 
     /// The initial state of cell `(u, v)`.
@@ -163,38 +195,50 @@ impl BasinSpec {
         y
     }
 
-    /// Checks the plane, the ranges, tolerances and the runs at the grid's corners.
-    pub fn validate(&self) -> Result<(), ExperimentError> {
+    /// Checks the plane, the ranges, tolerances and the runs at the grid's corners (the
+    /// valid initial states, finite with `1 + x > 0`, form a convex set, so the whole grid is
+    /// valid when its corners are), and returns the basin.
+    pub fn validate(&self) -> Result<Basin, ExperimentError> {
         if self.u.coord >= 4 || self.v.coord >= 4 || self.u.coord == self.v.coord {
-            return Err(ExperimentError::Range {
-                what: "basin plane",
-                why: "needs two different coordinates of x, xdot, phi, phidot".into(),
-            });
+            return Err(ExperimentError::setting(
+                ScanSetting::Plane,
+                format!(
+                    "{},{}",
+                    STATE_NAMES.get(self.u.coord).unwrap_or(&"?"),
+                    STATE_NAMES.get(self.v.coord).unwrap_or(&"?")
+                ),
+                "needs two different coordinates of x, xdot, phi, phidot",
+            ));
         }
-        check_range("u range", self.u.from, self.u.to, self.u.points)?;
-        check_range("v range", self.v.from, self.v.to, self.v.points)?;
-        for (what, t) in [
-            ("basin tolerance", self.tolerance),
-            ("basin relative tolerance", self.relative_tolerance),
-        ] {
+        self.u.check(ScanSetting::HorizontalRange)?;
+        self.v.check(ScanSetting::VerticalRange)?;
+        for t in [self.tolerance, self.relative_tolerance] {
             if !(t.is_finite() && t > 0.0) {
-                return Err(ExperimentError::Range {
-                    what,
-                    why: format!("{t} must be a finite number > 0"),
-                });
+                return Err(ExperimentError::setting(
+                    ScanSetting::Tolerance,
+                    t,
+                    "must be a finite number > 0",
+                ));
             }
         }
+        let run = self.base.validate()?;
         for u in [self.u.from, self.u.to] {
             for v in [self.v.from, self.v.to] {
-                RunSpec {
-                    initial: self.initial(u, v),
-                    ..self.base
-                }
-                .validate()?;
+                run.with_initial(self.initial(u, v))?;
             }
         }
-        Ok(())
+        Ok(Basin {
+            spec: self.clone(),
+            run,
+        })
     }
+}
+
+/// A checked basin, ready to run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Basin {
+    spec: BasinSpec,
+    run: Run,
 }
 
 /// One cell of the grid.
@@ -269,6 +313,17 @@ enum Signature {
     Diverged,
 }
 
+/// What a basin keeps of one cell's run until it is clustered.
+struct CellRun {
+    signature: Signature,
+    a1: f64,
+    a2: f64,
+    regime: Regime,
+    period: Option<u32>,
+    roll_excited: bool,
+    extensions: u32,
+}
+
 /// The smallest period `p ≤ MAX_PERIOD` with which the sections repeat within `tol`.
 pub fn section_period(sections: &[State], tol: f64) -> Option<usize> {
     let n = sections.len();
@@ -276,21 +331,21 @@ pub fn section_period(sections: &[State], tol: f64) -> Option<usize> {
         .find(|&p| (p..n).all(|k| (sections[k] - sections[k - p]).amax() <= tol))
 }
 
-/// Runs `spec`, and runs it on from its last section (up to `max_extensions` times) while its
+/// Runs `run`, and runs it on from its last section (up to `max_extensions` times) while its
 /// steady sections do not repeat within `settle_tol`. Returns the last run's diagnosis and the
 /// number of extensions, or `None` if a stop cut it short.
 pub fn settle(
-    spec: &RunSpec,
+    run: &Run,
     opts: &DiagnosticsOptions,
     settle_tol: f64,
     max_extensions: u32,
     ctl: &Control,
 ) -> Option<(Diagnosis, u32)> {
-    let mut run = *spec;
+    let mut run = *run;
     let mut ext = 0;
     loop {
-        let d = diagnose(&run, opts, &mut (), ctl.stop);
-        if interrupted(&d.outcome.ending) {
+        let d = run.diagnose(opts, &mut (), ctl.stop);
+        if d.outcome.ending.is_interrupted() {
             return None;
         }
         let secs: Vec<State> = d.sections.iter().map(|s| s.state).collect();
@@ -298,7 +353,7 @@ pub fn settle(
         let last = d.sections.last().map(|s| s.state);
         match (d.outcome.ending, last) {
             (Ending::Completed, Some(y)) if !settled && ext < max_extensions => {
-                run.initial = y;
+                run = run.starting_at(y);
                 ext += 1;
             }
             _ => return Some((d, ext)),
@@ -391,171 +446,260 @@ struct Cluster {
     mirror_of: Option<usize>,
     regime: Regime,
     period: Option<u32>,
-    cells: Vec<usize>,
+    cells: usize,
     no_roll_cells: usize,
+    sum_a1: f64,
+    sum_a2: f64,
 }
 
-/// Runs a basin on rayon's current thread pool (cells in parallel, clustered afterwards in
-/// row-major order, so the result does not depend on the number of threads).
-pub fn run_basin(spec: &BasinSpec, ctl: Control) -> Result<BasinResult, ExperimentError> {
-    spec.validate()?;
-    let planned = spec.planned();
-    ctl.progress.add_planned(planned as u64);
-    let (us, vs) = (spec.u.values(), spec.v.values());
-    let nu = us.len();
-    let runs: Vec<Option<(usize, usize, Diagnosis, u32)>> = (0..planned)
-        .into_par_iter()
-        .map(|k| {
-            let (i, j) = (k % nu, k / nu);
-            let run = RunSpec {
-                initial: spec.initial(us[i], vs[j]),
-                ..spec.base
-            };
-            let out = if ctl.stopped() {
-                None
-            } else {
-                settle(
-                    &run,
-                    &spec.diagnostics,
-                    spec.tolerance / 10.0,
-                    spec.max_extensions,
-                    &ctl,
-                )
-            };
-            ctl.progress.point_done();
-            out.map(|(d, ext)| (i, j, d, ext))
-        })
-        .collect();
-    let runs: Vec<(usize, usize, Diagnosis, u32)> = runs.into_iter().flatten().collect();
+impl Cluster {
+    fn mean_a1(&self) -> f64 {
+        self.sum_a1 / self.cells.max(1) as f64
+    }
+    fn mean_a2(&self) -> f64 {
+        self.sum_a2 / self.cells.max(1) as f64
+    }
+    fn no_roll(&self) -> bool {
+        2 * self.no_roll_cells > self.cells
+    }
+}
 
-    // Cluster in row-major order.
-    let mut clusters: Vec<Cluster> = Vec::new();
-    let mut cell_cluster = Vec::with_capacity(runs.len());
-    for (idx, (_, _, d, _)) in runs.iter().enumerate() {
-        let sig = Signature::of(d, spec.tolerance);
-        let found = clusters.iter().position(|c| {
-            c.signature
-                .matches(&sig, spec.tolerance, spec.relative_tolerance)
-        });
+/// The attractors found so far, in the order they were found.
+struct Clustering {
+    clusters: Vec<Cluster>,
+    tolerance: f64,
+    relative_tolerance: f64,
+}
+
+impl Clustering {
+    /// The cluster of a cell's run: the first whose signature matches, or a new one.
+    fn label(&mut self, cell: &CellRun) -> usize {
+        let (tol, rel) = (self.tolerance, self.relative_tolerance);
+        let sig = &cell.signature;
+        let found = self
+            .clusters
+            .iter()
+            .position(|c| c.signature.matches(sig, tol, rel));
         let c = match found {
             Some(c) => c,
             None => {
                 let mirrored = sig.mirrored();
-                let mirror_of = clusters.iter().position(|c| {
-                    c.mirror_of.is_none()
-                        && c.signature
-                            .matches(&mirrored, spec.tolerance, spec.relative_tolerance)
+                let mirror_of = self.clusters.iter().position(|c| {
+                    c.mirror_of.is_none() && c.signature.matches(&mirrored, tol, rel)
                 });
-                clusters.push(Cluster {
-                    signature: sig,
+                self.clusters.push(Cluster {
+                    signature: sig.clone(),
                     mirror_of,
-                    regime: d.classification.regime,
-                    period: d.classification.period,
-                    cells: Vec::new(),
+                    regime: cell.regime,
+                    period: cell.period,
+                    cells: 0,
                     no_roll_cells: 0,
+                    sum_a1: 0.0,
+                    sum_a2: 0.0,
                 });
-                clusters.len() - 1
+                self.clusters.len() - 1
             }
         };
-        clusters[c].cells.push(idx);
-        if !d.classification.roll_excited {
-            clusters[c].no_roll_cells += 1;
-        }
-        cell_cluster.push(c);
+        let cluster = &mut self.clusters[c];
+        cluster.cells += 1;
+        cluster.no_roll_cells += usize::from(!cell.roll_excited);
+        cluster.sum_a1 += cell.a1;
+        cluster.sum_a2 += cell.a2;
+        c
+    }
+}
+
+impl Basin {
+    /// What it computes.
+    pub fn spec(&self) -> &BasinSpec {
+        &self.spec
     }
 
-    // Renumber: no-roll first, then regime, period, a2.
-    let mean = |c: &Cluster, f: &dyn Fn(&Diagnosis) -> f64| {
-        c.cells.iter().map(|&k| f(&runs[k].2)).sum::<f64>() / c.cells.len() as f64
-    };
-    let rank = |r: Regime| match r {
-        Regime::Periodic => 0,
-        Regime::QuasiPeriodic => 1,
-        Regime::Chaotic => 2,
-        Regime::Transient => 3,
-        Regime::Capsized => 4,
-        Regime::Diverged => 5,
-    };
-    let no_roll = |c: &Cluster| 2 * c.no_roll_cells > c.cells.len();
-    let mut order: Vec<usize> = (0..clusters.len()).collect();
-    order.sort_by(|&a, &b| {
-        let (ca, cb) = (&clusters[a], &clusters[b]);
-        (!no_roll(ca))
-            .cmp(&!no_roll(cb))
-            .then(rank(ca.regime).cmp(&rank(cb.regime)))
-            .then(ca.period.cmp(&cb.period))
-            .then(mean(ca, &|d| d.a2).total_cmp(&mean(cb, &|d| d.a2)))
-            .then(a.cmp(&b))
-    });
-    let mut new_id = vec![0; clusters.len()];
-    for (id, &c) in order.iter().enumerate() {
-        new_id[c] = id;
+    /// Number of cells.
+    pub fn planned(&self) -> usize {
+        self.spec.u.points * self.spec.v.points
     }
-    let present = runs.len();
-    let attractors: Vec<Attractor> = order
-        .iter()
-        .enumerate()
-        .map(|(id, &c)| {
-            let cl = &clusters[c];
-            let (a1, a2) = (mean(cl, &|d| d.a1), mean(cl, &|d| d.a2));
-            let mirror_of = cl.mirror_of.map(|m| new_id[m]);
-            let section_points = match &cl.signature {
-                Signature::Periodic { points, .. } => points.clone(),
-                _ => Vec::new(),
-            };
-            let kind = match (&cl.signature, cl.regime) {
-                (Signature::Capsized, _) => "capsized".to_string(),
-                (Signature::Diverged, _) => "diverged".to_string(),
-                (Signature::Periodic { period, .. }, _) => format!("period-{period}"),
-                (_, r) => r.to_string(),
-            };
-            let mut description = if no_roll(cl) {
-                format!("no roll (a2 = 0), {kind}, a1 = {a1:.4}")
-            } else {
-                format!("{kind}, a2 = {a2:.4}, a1 = {a1:.4}")
-            };
-            if let Some(m) = mirror_of {
-                description.push_str(&format!(", mirror (φ → −φ) of #{m}"));
-            }
-            Attractor {
-                id,
-                description,
-                regime: cl.regime,
-                period: match &cl.signature {
-                    Signature::Periodic { period, .. } => Some(*period as u32),
-                    _ => cl.period,
-                },
-                a1,
-                a2,
-                no_roll: no_roll(cl),
-                mirror_of,
-                cells: cl.cells.len(),
-                fraction: cl.cells.len() as f64 / present.max(1) as f64,
-                section_points,
-            }
-        })
-        .collect();
-    let cells = runs
-        .iter()
-        .zip(&cell_cluster)
-        .map(|((i, j, d, ext), &c)| BasinCell {
-            u: us[*i],
-            v: vs[*j],
-            i: *i,
-            j: *j,
-            attractor: new_id[c],
+
+    /// The run from cell `(u, v)` of the grid.
+    pub fn run_at(&self, u: f64, v: f64) -> Run {
+        self.run.starting_at(self.spec.initial(u, v))
+    }
+
+    fn run_cell(&self, u: f64, v: f64, ctl: &Control) -> Option<CellRun> {
+        let spec = &self.spec;
+        let out = if ctl.stopped() {
+            None
+        } else {
+            settle(
+                &self.run_at(u, v),
+                &spec.diagnostics,
+                spec.tolerance / 10.0,
+                spec.max_extensions,
+                ctl,
+            )
+        };
+        ctl.progress.point_done();
+        out.map(|(d, extensions)| CellRun {
+            signature: Signature::of(&d, spec.tolerance),
             a1: d.a1,
             a2: d.a2,
             regime: d.classification.regime,
-            extensions: *ext,
+            period: d.classification.period,
+            roll_excited: d.classification.roll_excited,
+            extensions,
         })
-        .collect();
-    Ok(BasinResult {
-        spec: spec.clone(),
-        cells,
-        attractors,
-        completeness: Completeness { planned, present },
-    })
+    }
+
+    /// Runs the basin on rayon's current thread pool: cells in parallel, block by block,
+    /// clustered in row-major order, so the result does not depend on the number of threads.
+    pub fn run(&self, ctl: Control) -> BasinResult {
+        let spec = &self.spec;
+        let planned = self.planned();
+        ctl.progress.add_planned(planned as u64);
+        let (us, vs) = (spec.u.values(), spec.v.values());
+        let nu = us.len();
+        let mut clustering = Clustering {
+            clusters: Vec::new(),
+            tolerance: spec.tolerance,
+            relative_tolerance: spec.relative_tolerance,
+        };
+        let mut cells: Vec<BasinCell> = Vec::new();
+        for block in (0..planned).collect::<Vec<_>>().chunks(BLOCK_CELLS) {
+            let runs: Vec<Option<CellRun>> = block
+                .par_iter()
+                .map(|&k| self.run_cell(us[k % nu], vs[k / nu], &ctl))
+                .collect();
+            for (&k, run) in block.iter().zip(runs) {
+                let Some(run) = run else { continue };
+                let (i, j) = (k % nu, k / nu);
+                cells.push(BasinCell {
+                    u: us[i],
+                    v: vs[j],
+                    i,
+                    j,
+                    attractor: clustering.label(&run),
+                    a2: run.a2,
+                    a1: run.a1,
+                    regime: run.regime,
+                    extensions: run.extensions,
+                });
+            }
+        }
+        let clusters = clustering.clusters;
+
+        // Renumber: no-roll first, then regime, period, a2.
+        let rank = |r: Regime| match r {
+            Regime::Periodic => 0,
+            Regime::QuasiPeriodic => 1,
+            Regime::Chaotic => 2,
+            Regime::Transient => 3,
+            Regime::Capsized => 4,
+            Regime::Diverged => 5,
+        };
+        let mut order: Vec<usize> = (0..clusters.len()).collect();
+        order.sort_by(|&a, &b| {
+            let (ca, cb) = (&clusters[a], &clusters[b]);
+            (!ca.no_roll())
+                .cmp(&!cb.no_roll())
+                .then(rank(ca.regime).cmp(&rank(cb.regime)))
+                .then(ca.period.cmp(&cb.period))
+                .then(ca.mean_a2().total_cmp(&cb.mean_a2()))
+                .then(a.cmp(&b))
+        });
+        let mut new_id = vec![0; clusters.len()];
+        for (id, &c) in order.iter().enumerate() {
+            new_id[c] = id;
+        }
+        for cell in &mut cells {
+            cell.attractor = new_id[cell.attractor];
+        }
+        let present = cells.len();
+        let attractors = order
+            .iter()
+            .enumerate()
+            .map(|(id, &c)| {
+                attractor(
+                    id,
+                    &clusters[c],
+                    clusters[c].mirror_of.map(|m| new_id[m]),
+                    present,
+                )
+            })
+            .collect();
+        BasinResult {
+            spec: spec.clone(),
+            cells,
+            attractors,
+            completeness: Completeness { planned, present },
+        }
+    }
+}
+
+fn attractor(id: usize, cl: &Cluster, mirror_of: Option<usize>, present: usize) -> Attractor {
+    let (a1, a2) = (cl.mean_a1(), cl.mean_a2());
+    let section_points = match &cl.signature {
+        Signature::Periodic { points, .. } => points.clone(),
+        _ => Vec::new(),
+    };
+    let kind = match (&cl.signature, cl.regime) {
+        (Signature::Capsized, _) => "capsized".to_string(),
+        (Signature::Diverged, _) => "diverged".to_string(),
+        (Signature::Periodic { period, .. }, _) => format!("period-{period}"),
+        (_, r) => r.to_string(),
+    };
+    let mut description = if cl.no_roll() {
+        format!("no roll (a2 = 0), {kind}, a1 = {a1:.4}")
+    } else {
+        format!("{kind}, a2 = {a2:.4}, a1 = {a1:.4}")
+    };
+    if let Some(m) = mirror_of {
+        description.push_str(&format!(", mirror (φ → −φ) of #{m}"));
+    }
+    Attractor {
+        id,
+        description,
+        regime: cl.regime,
+        period: match &cl.signature {
+            Signature::Periodic { period, .. } => Some(*period as u32),
+            _ => cl.period,
+        },
+        a1,
+        a2,
+        no_roll: cl.no_roll(),
+        mirror_of,
+        cells: cl.cells,
+        fraction: cl.cells as f64 / present.max(1) as f64,
+        section_points,
+    }
+}
+
+impl Experiment for Basin {
+    fn planned(&self) -> usize {
+        Basin::planned(self)
+    }
+
+    fn estimate(&self) -> Estimate {
+        let cells = self.planned() as f64;
+        let steps_per_run = self.run.steps() as f64;
+        let threads = rayon::current_num_threads() as f64;
+        let in_flight = BLOCK_CELLS as f64
+            * (std::mem::size_of::<Option<CellRun>>() + MAX_PERIOD * std::mem::size_of::<State>())
+                as f64
+            + threads * super::diagnosis_bytes(&self.spec.diagnostics, &self.run);
+        Estimate {
+            runs: cells as u64,
+            steps: cells * steps_per_run * f64::from(1 + self.spec.max_extensions),
+            bytes: cells * std::mem::size_of::<BasinCell>() as f64 + in_flight,
+        }
+    }
+
+    fn companion_tables(&self) -> &'static [&'static str] {
+        &["attractors"]
+    }
+
+    fn run_boxed(&self, ctl: Control) -> Box<dyn ExperimentResult> {
+        Box::new(self.run(ctl))
+    }
 }
 
 impl BasinResult {
@@ -610,6 +754,105 @@ impl BasinResult {
         }
         s
     }
+}
+
+impl ExperimentResult for BasinResult {
+    fn completeness(&self) -> Completeness {
+        self.completeness
+    }
+
+    fn title(&self) -> String {
+        let s = &self.spec;
+        s.title.clone().unwrap_or_else(|| {
+            let y = s.base.initial;
+            let others: Vec<String> = (0..4)
+                .filter(|&i| i != s.u.coord && i != s.v.coord)
+                .map(|i| format!("{} = {}", coordinate_symbol(i), y[i]))
+                .collect();
+            format!(
+                "basins of attraction in ({}, {}) — {}; {}; {}",
+                coordinate_symbol(s.u.coord),
+                coordinate_symbol(s.v.coord),
+                s.base.params,
+                settings(&s.base),
+                others.join(", ")
+            )
+        })
+    }
+
+    /// The grid, `u,v,attractor,a2,regime`, and the attractor table (companion
+    /// `attractors`): `id,description,regime,period,a1,a2,no_roll,mirror_of,cells,fraction`.
+    fn tables(&self) -> Vec<Table<'_>> {
+        use crate::output::{number, optional};
+        let grid = Table {
+            companion: None,
+            header: vec!["u", "v", "attractor", "a2", "regime"],
+            rows: Box::new(self.cells.iter().map(|c| {
+                vec![
+                    number(c.u),
+                    number(c.v),
+                    c.attractor.to_string(),
+                    number(c.a2),
+                    c.regime.to_string(),
+                ]
+            })),
+        };
+        let attractors = Table {
+            companion: Some("attractors"),
+            header: vec![
+                "id",
+                "description",
+                "regime",
+                "period",
+                "a1",
+                "a2",
+                "no_roll",
+                "mirror_of",
+                "cells",
+                "fraction",
+            ],
+            rows: Box::new(self.attractors.iter().map(|a| {
+                vec![
+                    a.id.to_string(),
+                    a.description.clone(),
+                    a.regime.to_string(),
+                    optional(a.period),
+                    number(a.a1),
+                    number(a.a2),
+                    a.no_roll.to_string(),
+                    optional(a.mirror_of),
+                    a.cells.to_string(),
+                    number(a.fraction),
+                ]
+            })),
+        };
+        vec![grid, attractors]
+    }
+
+    fn report(&self) -> Option<String> {
+        Some(self.summary())
+    }
+
+    #[cfg(feature = "figures")]
+    fn figure(&self) -> Result<crate::figures::Figure, crate::figures::FigureError> {
+        crate::figures::draw_basin(self, &self.title())
+    }
+
+    #[cfg(feature = "recording")]
+    fn record(&self, rec: &rerun::RecordingStream) -> rerun::RecordingStreamResult<()> {
+        crate::recording::results::log_basin(rec, self)
+    }
+
+    #[cfg(feature = "recording")]
+    fn layout(&self) -> crate::recording::blueprint::ExperimentLayout {
+        crate::recording::results::basin_layout()
+    }
+}
+
+/// The symbol of a state coordinate as an initial value, for axis labels and titles
+/// (`x(0)`, `φ(0)`).
+pub fn coordinate_symbol(coord: usize) -> &'static str {
+    ["x(0)", "ẋ(0)", "φ(0)", "dφ/dt(0)"][coord]
 }
 
 #[cfg(test)]

@@ -5,29 +5,25 @@
 //! `continuation` each value starts from the previous value's last stroboscopic section
 //! (sequential, see [`super::sweep`] for the details, including the roll seed).
 
-use super::sweep::{continued_state, run_point};
+use super::sweep::continued_state;
 use super::{
-    check_range, linspace, param_name, run_at, Completeness, Control, ExperimentError, NamedIc,
+    diagnosis_bytes, run_point, settings, Completeness, Control, Estimate, Experiment,
+    ExperimentError, ExperimentResult, NamedIc, ParamRange, Table,
 };
 use crate::analysis::regime::Regime;
 use crate::analysis::{Diagnosis, DiagnosticsOptions};
-use crate::model::{State, IC_A, PHI, X};
-use crate::simulation::RunSpec;
+use crate::model::{IC_A, PHI, X};
+use crate::simulation::{Run, RunSpec};
 use rayon::prelude::*;
 
-/// What a bifurcation diagram computes.
+/// What a bifurcation diagram computes, unchecked; [`BifurcationSpec::validate`] makes it a
+/// [`Bifurcation`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct BifurcationSpec {
     /// Parameters and run settings; the varied parameter is overwritten, `base.initial` unused.
     pub base: RunSpec,
-    /// The parameter varied, one of [`crate::model::PARAM_NAMES`].
-    pub param: &'static str,
-    /// First value.
-    pub from: f64,
-    /// Last value.
-    pub to: f64,
-    /// Number of values, `from` and `to` included.
-    pub points: usize,
+    /// The parameter varied and its values.
+    pub range: ParamRange,
     /// The initial condition of every value (or of the first value, with continuation).
     pub ic: NamedIc,
     /// `false`: every value from `ic`, in parallel (the paper). `true`: each value from the
@@ -35,49 +31,115 @@ pub struct BifurcationSpec {
     pub continuation: bool,
     /// Continuation only: see [`super::sweep::SweepSpec::roll_seed`].
     pub roll_seed: f64,
+    /// The figure title, if not the default one.
+    pub title: Option<String>,
 }
 
 impl BifurcationSpec {
-    /// A diagram over `param` from IC A without continuation.
-    pub fn new(
-        base: RunSpec,
-        param: &str,
-        from: f64,
-        to: f64,
-        points: usize,
-    ) -> Result<Self, ExperimentError> {
-        let spec = Self {
+    /// A diagram over `range` from IC A without continuation.
+    pub fn new(base: RunSpec, range: ParamRange) -> Self {
+        Self {
             base,
-            param: param_name(param)?,
-            from,
-            to,
-            points,
+            range,
             ic: NamedIc::new("A", IC_A),
             continuation: false,
             roll_seed: 1e-3,
-        };
-        spec.validate()?;
-        Ok(spec)
-    }
-
-    /// The parameter values in `from` → `to` order.
-    pub fn values(&self) -> Vec<f64> {
-        linspace(self.from, self.to, self.points)
-    }
-
-    /// The run at `value` from `initial`.
-    pub fn run_spec(&self, value: f64, initial: State) -> RunSpec {
-        run_at(&self.base, self.param, value, initial)
-    }
-
-    /// Checks the parameter, the range and the runs at both ends.
-    pub fn validate(&self) -> Result<(), ExperimentError> {
-        param_name(self.param)?;
-        check_range("bifurcation range", self.from, self.to, self.points)?;
-        for v in [self.from, self.to] {
-            self.run_spec(v, self.ic.state).validate()?;
+            title: None,
         }
-        Ok(())
+    }
+
+    /// Checks the range and the runs, and returns the diagram.
+    pub fn validate(&self) -> Result<Bifurcation, ExperimentError> {
+        self.range.check(&self.base)?;
+        if !(self.roll_seed.is_finite() && self.roll_seed >= 0.0) {
+            return Err(ExperimentError::setting(
+                super::ScanSetting::RollSeed,
+                self.roll_seed,
+                "must be a finite number >= 0",
+            ));
+        }
+        let start = self.base.validate()?.with_initial(self.ic.state)?;
+        Ok(Bifurcation {
+            spec: self.clone(),
+            start,
+        })
+    }
+}
+
+/// A checked bifurcation diagram, ready to run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Bifurcation {
+    spec: BifurcationSpec,
+    start: Run,
+}
+
+impl Bifurcation {
+    /// What it computes.
+    pub fn spec(&self) -> &BifurcationSpec {
+        &self.spec
+    }
+
+    /// The run at `value` (one of the range's values) from the initial condition.
+    pub fn run_at(&self, value: f64) -> Run {
+        self.start.at(self.spec.range.param, value)
+    }
+
+    /// Runs the diagram on rayon's current pool.
+    pub fn run(&self, ctl: Control) -> BifurcationResult {
+        let spec = &self.spec;
+        let planned = spec.range.points;
+        ctl.progress.add_planned(planned as u64);
+        let values = spec.range.values();
+        let opts = DiagnosticsOptions::default();
+        let columns: Vec<BifurcationColumn> = if spec.continuation {
+            let mut state = self.start.initial();
+            let mut out = Vec::new();
+            for &v in &values {
+                let Some(d) = run_point(&self.run_at(v).starting_at(state), &opts, &ctl) else {
+                    break;
+                };
+                out.push(column(v, &d));
+                state = continued_state(&d, self.start.initial(), spec.roll_seed);
+            }
+            out
+        } else {
+            values
+                .par_iter()
+                .map(|&v| run_point(&self.run_at(v), &opts, &ctl).map(|d| column(v, &d)))
+                .collect::<Vec<_>>()
+                .into_iter()
+                .flatten()
+                .collect()
+        };
+        BifurcationResult {
+            spec: spec.clone(),
+            completeness: Completeness {
+                planned,
+                present: columns.len(),
+            },
+            columns,
+        }
+    }
+}
+
+impl Experiment for Bifurcation {
+    fn planned(&self) -> usize {
+        self.spec.range.points
+    }
+
+    fn estimate(&self) -> Estimate {
+        let runs = self.planned() as u64;
+        let opts = DiagnosticsOptions::default();
+        let per_point = diagnosis_bytes(&opts, &self.start);
+        Estimate {
+            runs,
+            steps: runs as f64 * self.start.steps() as f64,
+            bytes: runs as f64 * per_point,
+        }
+    }
+
+    fn run_boxed(&self, ctl: Control) -> Box<dyn ExperimentResult> {
+        Box::new(self.run(ctl))
     }
 }
 
@@ -92,9 +154,9 @@ pub struct BifurcationColumn {
     pub regime: Regime,
     /// Its period, when periodic.
     pub period: Option<u32>,
-    /// Pitch and roll amplitudes of the run.
+    /// Pitch amplitude of the run.
     pub a1: f64,
-    /// Roll amplitude.
+    /// Roll amplitude of the run.
     pub a2: f64,
 }
 
@@ -118,6 +180,56 @@ impl BifurcationResult {
     }
 }
 
+impl ExperimentResult for BifurcationResult {
+    fn completeness(&self) -> Completeness {
+        self.completeness
+    }
+
+    fn title(&self) -> String {
+        let s = &self.spec;
+        s.title.clone().unwrap_or_else(|| {
+            let param = s.range.param;
+            format!(
+                "stroboscopic x and φ vs {} (t = k·2π/Ω) — {}; {}; IC {}",
+                param.symbol(),
+                s.base.params.except(&[param]),
+                settings(&s.base),
+                s.ic.label
+            )
+        })
+    }
+
+    /// `value,x,phi`, one row per stroboscopic point.
+    fn tables(&self) -> Vec<Table<'_>> {
+        vec![Table {
+            companion: None,
+            header: vec!["value", "x", "phi"],
+            rows: Box::new(self.rows().map(|(v, x, p)| {
+                vec![
+                    crate::output::number(v),
+                    crate::output::number(x),
+                    crate::output::number(p),
+                ]
+            })),
+        }]
+    }
+
+    #[cfg(feature = "figures")]
+    fn figure(&self) -> Result<crate::figures::Figure, crate::figures::FigureError> {
+        crate::figures::draw_bifurcation(self, &self.title())
+    }
+
+    #[cfg(feature = "recording")]
+    fn record(&self, rec: &rerun::RecordingStream) -> rerun::RecordingStreamResult<()> {
+        crate::recording::results::log_bifurcation(rec, self)
+    }
+
+    #[cfg(feature = "recording")]
+    fn layout(&self) -> crate::recording::blueprint::ExperimentLayout {
+        crate::recording::results::bifurcation_layout(self.spec.range.param)
+    }
+}
+
 fn column(value: f64, d: &Diagnosis) -> BifurcationColumn {
     BifurcationColumn {
         value,
@@ -131,46 +243,4 @@ fn column(value: f64, d: &Diagnosis) -> BifurcationColumn {
         a1: d.a1,
         a2: d.a2,
     }
-}
-
-/// Runs a bifurcation diagram on rayon's current pool.
-pub fn run_bifurcation(
-    spec: &BifurcationSpec,
-    ctl: Control,
-) -> Result<BifurcationResult, ExperimentError> {
-    spec.validate()?;
-    let planned = spec.points;
-    ctl.progress.add_planned(planned as u64);
-    let values = spec.values();
-    let opts = DiagnosticsOptions::default();
-    let columns: Vec<BifurcationColumn> = if spec.continuation {
-        let mut state = spec.ic.state;
-        let mut out = Vec::new();
-        for &v in &values {
-            let Some(d) = run_point(&spec.run_spec(v, state), &opts, &ctl) else {
-                break;
-            };
-            out.push(column(v, &d));
-            state = continued_state(&d, spec.ic.state, spec.roll_seed);
-        }
-        out
-    } else {
-        values
-            .par_iter()
-            .map(|&v| {
-                run_point(&spec.run_spec(v, spec.ic.state), &opts, &ctl).map(|d| column(v, &d))
-            })
-            .collect::<Vec<_>>()
-            .into_iter()
-            .flatten()
-            .collect()
-    };
-    Ok(BifurcationResult {
-        spec: spec.clone(),
-        completeness: Completeness {
-            planned,
-            present: columns.len(),
-        },
-        columns,
-    })
 }

@@ -1,111 +1,262 @@
-//! The paper's experiments as library functions: frequency-response sweeps ([`sweep`]), basins
-//! of attraction ([`basin`]), stroboscopic bifurcation diagrams ([`bifurcation`]), single
-//! time-series runs ([`timeseries`]), one preset per panel of the paper ([`paper`]) and CSV
-//! writers ([`output`]).
+//! The paper's experiments as library types: frequency-response sweeps ([`sweep`]) and
+//! families of them ([`family`]), basins of attraction ([`basin`]), stroboscopic bifurcation
+//! diagrams ([`bifurcation`]), single recorded runs ([`timeseries`]), and one preset per panel
+//! of the paper ([`paper`]).
 //!
-//! Every experiment is a set of independent runs of [`crate::analysis::diagnose`]. They run in
-//! parallel on rayon's current pool and are collected in their planned order, so a result does
-//! not depend on the number of threads. Only parameter continuation (each point starting from
-//! the previous point's final state) is sequential, one pass at a time.
+//! Every experiment follows one pattern: a `…Spec` (plain data) is checked once by its
+//! `validate` into the experiment itself, which implements [`Experiment`] (its plan: how many
+//! runs, what it will cost) and runs into a result that implements [`ExperimentResult`] (its
+//! completeness, title, CSV tables, figure and recording). Adding an experiment means adding
+//! those types; the command line writes any result through one code path.
+//!
+//! Every experiment is a set of independent runs of [`crate::simulation::Run::diagnose`]. They
+//! run in parallel on rayon's current pool and are collected in their planned order, so a
+//! result does not depend on the number of threads. Only parameter continuation (each point
+//! starting from the previous point's final state) is sequential, one pass at a time.
 //!
 //! Each experiment takes a [`Control`]: a stop flag (set by Ctrl-C) and a [`Progress`] sink.
 //! Once the flag is set no new point is started; points whose run was cut short are dropped,
 //! and the result's [`Completeness`] says how many of the planned points are present.
 //!
 //! ```no_run
-//! use pitchroll::experiments::sweep::{run_sweep, Continuation, SweepSpec};
-//! use pitchroll::experiments::{output, paper, Control};
-//! use pitchroll::model::{Params, State, IC_A};
+//! use pitchroll::experiments::sweep::{Continuation, SweepSpec};
+//! use pitchroll::experiments::{Control, ExperimentResult, ParamRange};
+//! use pitchroll::model::{Param, Params, State, IC_A};
 //! use pitchroll::simulation::RunSpec;
-//! use std::sync::atomic::AtomicBool;
 //!
-//! let stop = AtomicBool::new(false); // set by the Ctrl-C handler
-//! let bar = indicatif::ProgressBar::new(0); // length grows as points are planned
-//! let ctl = Control::new(&stop).with_progress(&bar);
-//!
-//! // A custom sweep: ω2 from 0.40 to 0.60 in 81 values, ICs A and B, up and down passes too.
+//! // ω2 from 0.40 to 0.60 in 81 values, ICs A and B, with the up and down passes too.
 //! let base = RunSpec::paper(Params { omega: 1.04, f1: 0.004, ..Params::default() }, State::from(IC_A));
-//! let mut spec = SweepSpec::new(base, "omega2", 0.40, 0.60, 81)?;
+//! let mut spec = SweepSpec::new(base, ParamRange::new(Param::Omega2, 0.40, 0.60, 81));
 //! spec.continuation = Continuation::Both;
-//! let result = run_sweep(&spec, ctl)?;
-//! output::write_sweep_csv("sweep.csv".as_ref(), &result)?;
-//! pitchroll::figures::draw_sweep(&result, &pitchroll::figures::sweep_title(&result), "sweep.png".as_ref())?;
-//!
-//! // A paper preset.
-//! let fig = paper::run_preset("fig1a", ctl)?;
-//! fig.write_csv("out".as_ref())?;
-//! pitchroll::figures::draw_preset(&fig, "out/fig1a.png".as_ref())?;
+//! let result = spec.validate()?.run(Control::default());
+//! println!("{}: {}", result.title(), result.completeness());
 //! # Ok::<(), pitchroll::experiments::ExperimentError>(())
 //! ```
 
 pub mod basin;
 pub mod bifurcation;
-pub mod output;
+pub mod family;
 pub mod paper;
 pub mod sweep;
 pub mod timeseries;
 
-use crate::model::{ModelError, State, IC_A, IC_B, PARAM_NAMES};
-use crate::simulation::{Ending, RunSpec, SpecError};
+use crate::model::{ModelError, Param, State, IC_A, IC_B};
+use crate::simulation::{Run, RunSpec, SpecError};
+use std::fmt;
+use std::str::FromStr;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
-/// What can go wrong when setting up or writing an experiment.
-#[derive(Debug, thiserror::Error)]
+/// A setting of an experiment (as opposed to a run's), for error messages.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ScanSetting {
+    /// The first value of a parameter range.
+    From,
+    /// The last value of a parameter range.
+    To,
+    /// The number of values of a parameter range.
+    Points,
+    /// The initial conditions of a sweep.
+    InitialConditions,
+    /// The roll seed of a continuation.
+    RollSeed,
+    /// The plane of initial conditions of a basin.
+    Plane,
+    /// The range of the basin's horizontal coordinate.
+    HorizontalRange,
+    /// The range of the basin's vertical coordinate.
+    VerticalRange,
+    /// The number of basin cells along an axis.
+    Cells,
+    /// A tolerance of the basin's attractor matching.
+    Tolerance,
+    /// The sampling interval of a time series.
+    SampleEvery,
+    /// The time from which a time series is kept.
+    RecordFrom,
+    /// The members of a sweep family.
+    Members,
+    /// The resolution of a paper preset.
+    Resolution,
+}
+
+impl fmt::Display for ScanSetting {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            ScanSetting::From => "first value of the range",
+            ScanSetting::To => "last value of the range",
+            ScanSetting::Points => "number of points",
+            ScanSetting::InitialConditions => "initial conditions",
+            ScanSetting::RollSeed => "roll seed",
+            ScanSetting::Plane => "plane of initial conditions",
+            ScanSetting::HorizontalRange => "range of the horizontal coordinate",
+            ScanSetting::VerticalRange => "range of the vertical coordinate",
+            ScanSetting::Cells => "number of cells",
+            ScanSetting::Tolerance => "basin tolerance",
+            ScanSetting::SampleEvery => "sampling interval",
+            ScanSetting::RecordFrom => "start of the recorded window",
+            ScanSetting::Members => "members of the family",
+            ScanSetting::Resolution => "resolution",
+        })
+    }
+}
+
+/// What can make an experiment's specification unusable.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ExperimentError {
     /// A run of the experiment would be invalid (bad parameter, initial state, or setting).
     #[error(transparent)]
-    Spec(#[from] SpecError),
-    /// The parameter to vary is not one of [`PARAM_NAMES`].
-    #[error("unknown parameter '{0}': expected one of omega2, omega, f1, f2, c1, c2, omega1")]
-    UnknownParameter(String),
-    /// A range or a count is unusable.
-    #[error("invalid {what}: {why}")]
-    Range {
-        /// What was given (`--points`, `--u-range`, …).
-        what: &'static str,
-        /// Why it is refused.
-        why: String,
+    Run(#[from] SpecError),
+    /// A setting of the experiment is out of range.
+    #[error("{setting} {value}: {allowed}")]
+    Setting {
+        /// The setting.
+        setting: ScanSetting,
+        /// The value given, as written.
+        value: String,
+        /// What is allowed, in words.
+        allowed: String,
     },
     /// No preset has this id.
-    #[error("unknown preset '{0}' (see `paper list`)")]
+    #[error("unknown preset {0:?} (see `paper --list`)")]
     UnknownPreset(String),
-    /// Reading or writing a file failed.
-    #[error("{path}: {source}")]
-    Io {
-        /// The file.
-        path: String,
-        /// The error.
-        source: std::io::Error,
-    },
-    /// Writing CSV failed.
-    #[error("{path}: {source}")]
-    Csv {
-        /// The file.
-        path: String,
-        /// The error.
-        source: csv::Error,
-    },
-    /// Drawing a figure failed.
-    #[error("drawing {path}: {why}")]
-    Plot {
-        /// The file.
-        path: String,
-        /// What went wrong.
-        why: String,
-    },
 }
 
 impl From<ModelError> for ExperimentError {
     fn from(e: ModelError) -> Self {
-        ExperimentError::Spec(SpecError::Model(e))
+        ExperimentError::Run(SpecError::Model(e))
+    }
+}
+
+impl ExperimentError {
+    fn setting(setting: ScanSetting, value: impl fmt::Display, allowed: impl Into<String>) -> Self {
+        ExperimentError::Setting {
+            setting,
+            value: value.to_string(),
+            allowed: allowed.into(),
+        }
+    }
+}
+
+/// The most values a parameter range may have.
+pub const MAX_POINTS: usize = 10_000_000;
+
+/// The largest magnitude of a scanned parameter value: recordings plot experiments on a
+/// timeline of the value in millionths, held in an `i64`.
+pub const MAX_PARAMETER_VALUE: f64 = 1e12;
+
+/// One parameter scanned over evenly spaced values: what sweeps, bifurcation diagrams and
+/// every later scan share. Written `param:from:to:points` (`omega2:0.40:0.60:81`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ParamRange {
+    /// The parameter varied.
+    pub param: Param,
+    /// The first value.
+    pub from: f64,
+    /// The last value.
+    pub to: f64,
+    /// The number of values, both ends included.
+    pub points: usize,
+}
+
+impl ParamRange {
+    /// `points` values of `param` from `from` to `to`.
+    pub fn new(param: Param, from: f64, to: f64, points: usize) -> Self {
+        Self {
+            param,
+            from,
+            to,
+            points,
+        }
+    }
+
+    /// The values, in the order `from` → `to` (see [`linspace`]).
+    pub fn values(&self) -> Vec<f64> {
+        linspace(self.from, self.to, self.points)
+    }
+
+    /// Checks the range on its own and the runs of `base` at both ends (every value between
+    /// two valid ends is valid: each parameter's domain is an interval).
+    pub fn check(&self, base: &RunSpec) -> Result<(), ExperimentError> {
+        for (setting, value) in [(ScanSetting::From, self.from), (ScanSetting::To, self.to)] {
+            if !(value.is_finite() && value.abs() <= MAX_PARAMETER_VALUE) {
+                return Err(ExperimentError::setting(
+                    setting,
+                    value,
+                    format!("must be a finite number of magnitude at most {MAX_PARAMETER_VALUE:e}"),
+                ));
+            }
+        }
+        if !(1..=MAX_POINTS).contains(&self.points) {
+            return Err(ExperimentError::setting(
+                ScanSetting::Points,
+                self.points,
+                format!("must be from 1 to {MAX_POINTS}"),
+            ));
+        }
+        if self.points > 1 && self.from == self.to {
+            return Err(ExperimentError::setting(
+                ScanSetting::Points,
+                self.points,
+                format!(
+                    "needs a range of two different ends, not {} to {}",
+                    self.from, self.to
+                ),
+            ));
+        }
+        for value in [self.from, self.to] {
+            RunSpec {
+                params: base.params.with(self.param, value),
+                ..*base
+            }
+            .validate()?;
+        }
+        Ok(())
+    }
+}
+
+impl fmt::Display for ParamRange {
+    /// `omega2:0.4:0.6:81`, the form [`ParamRange::from_str`] reads.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{}:{}:{}:{}",
+            self.param, self.from, self.to, self.points
+        )
+    }
+}
+
+impl FromStr for ParamRange {
+    type Err = String;
+
+    /// Reads `param:from:to:points`, e.g. `omega2:0.40:0.60:81`.
+    fn from_str(text: &str) -> Result<Self, String> {
+        let parts: Vec<&str> = text.split(':').map(str::trim).collect();
+        let [param, from, to, points] = parts[..] else {
+            return Err(format!(
+                "expected param:from:to:points (e.g. omega2:0.40:0.60:81), got {text:?}"
+            ));
+        };
+        let number = |s: &str| {
+            s.parse::<f64>()
+                .map_err(|_| format!("{s:?} is not a number (in {text:?})"))
+        };
+        Ok(Self {
+            param: param
+                .parse()
+                .map_err(|e: crate::model::UnknownParam| e.to_string())?,
+            from: number(from)?,
+            to: number(to)?,
+            points: points
+                .parse()
+                .map_err(|_| format!("{points:?} is not a count of points (in {text:?})"))?,
+        })
     }
 }
 
 /// Receives progress: how many points an experiment plans, and each point that finishes.
 ///
-/// Implemented for [`indicatif::ProgressBar`] (length grows by the planned points, position by
-/// the finished ones, so the bar shows done/total and an ETA), for [`NoProgress`], and for
-/// [`FnProgress`] (a callback with `(done, planned)`). Calls come from rayon's worker threads.
+/// Implemented for [`NoProgress`] and [`FnProgress`] (a callback with `(done, planned)`); the
+/// command line implements it with a progress bar. Calls come from rayon's worker threads.
 pub trait Progress: Sync {
     /// `n` more points are planned.
     fn add_planned(&self, _n: u64) {}
@@ -118,15 +269,6 @@ pub trait Progress: Sync {
 pub struct NoProgress;
 
 impl Progress for NoProgress {}
-
-impl Progress for indicatif::ProgressBar {
-    fn add_planned(&self, n: u64) {
-        self.inc_length(n);
-    }
-    fn point_done(&self) {
-        self.inc(1);
-    }
-}
 
 /// Progress as a callback `f(done, planned)`, called after every finished point.
 pub struct FnProgress<F: Fn(u64, u64) + Sync> {
@@ -156,8 +298,8 @@ impl<F: Fn(u64, u64) + Sync> Progress for FnProgress<F> {
     }
 }
 
-/// Forwards finished points but not planned counts: for a preset that announced the total of
-/// all its sub-experiments up front.
+/// Forwards finished points but not planned counts: for experiments whose total was announced
+/// up front (a preset of several sweeps, `paper all`).
 pub struct Preannounced<'a>(pub &'a dyn Progress);
 
 impl Progress for Preannounced<'_> {
@@ -166,20 +308,30 @@ impl Progress for Preannounced<'_> {
     }
 }
 
-/// How an experiment is steered from outside: a stop flag and a progress sink.
+/// How an experiment is steered from outside: an optional stop flag and a progress sink.
 #[derive(Clone, Copy)]
 pub struct Control<'a> {
     /// Once set (Ctrl-C), no new point starts and running points are cut short.
-    pub stop: &'a AtomicBool,
+    pub stop: Option<&'a AtomicBool>,
     /// Where progress goes.
     pub progress: &'a dyn Progress,
+}
+
+impl Default for Control<'_> {
+    /// No stop flag, no progress.
+    fn default() -> Self {
+        Self {
+            stop: None,
+            progress: &NoProgress,
+        }
+    }
 }
 
 impl<'a> Control<'a> {
     /// A control with this stop flag and no progress output.
     pub fn new(stop: &'a AtomicBool) -> Self {
         Self {
-            stop,
+            stop: Some(stop),
             progress: &NoProgress,
         }
     }
@@ -191,7 +343,7 @@ impl<'a> Control<'a> {
 
     /// `true` once a stop was asked for.
     pub fn stopped(&self) -> bool {
-        self.stop.load(Ordering::Relaxed)
+        self.stop.is_some_and(|s| s.load(Ordering::Relaxed))
     }
 }
 
@@ -211,14 +363,123 @@ impl Completeness {
     }
 }
 
-impl std::fmt::Display for Completeness {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+impl std::ops::Add for Completeness {
+    type Output = Completeness;
+    fn add(self, other: Completeness) -> Completeness {
+        Completeness {
+            planned: self.planned + other.planned,
+            present: self.present + other.present,
+        }
+    }
+}
+
+impl fmt::Display for Completeness {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         if self.is_complete() {
             write!(f, "complete: {} points", self.planned)
         } else {
             write!(f, "incomplete: {} of {} points", self.present, self.planned)
         }
     }
+}
+
+/// What an experiment will cost, estimated before any work.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Estimate {
+    /// Runs planned.
+    pub runs: u64,
+    /// RK4 steps, at most (runs cut short by a capsize take fewer; basin cells that have not
+    /// settled take up to their extensions).
+    pub steps: f64,
+    /// Peak memory of the result and the work in flight, in bytes.
+    pub bytes: f64,
+}
+
+impl std::ops::Add for Estimate {
+    type Output = Estimate;
+    fn add(self, other: Estimate) -> Estimate {
+        Estimate {
+            runs: self.runs + other.runs,
+            steps: self.steps + other.steps,
+            bytes: self.bytes + other.bytes,
+        }
+    }
+}
+
+impl fmt::Display for Estimate {
+    /// `162 runs, 4.9e7 RK4 steps, about 2.1 MB of memory`.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{} runs, {:.2e} RK4 steps, about {} of memory",
+            self.runs,
+            self.steps,
+            human_bytes(self.bytes)
+        )
+    }
+}
+
+/// `2.1 MB`, `3.4 GB`.
+pub fn human_bytes(bytes: f64) -> String {
+    const UNITS: [&str; 5] = ["B", "kB", "MB", "GB", "TB"];
+    let mut value = bytes;
+    let mut unit = 0;
+    while value >= 1000.0 && unit < UNITS.len() - 1 {
+        value /= 1000.0;
+        unit += 1;
+    }
+    format!("{value:.1} {}", UNITS[unit])
+}
+
+/// A table of an experiment's result, written as CSV.
+pub struct Table<'a> {
+    /// `None` for the experiment's main table; `Some(name)` for a companion written beside it
+    /// as `<main stem>.<name>.csv` (the basin's `attractors`).
+    pub companion: Option<&'static str>,
+    /// The column names.
+    pub header: Vec<&'static str>,
+    /// The rows, each as many fields as the header, produced as they are written.
+    pub rows: Box<dyn Iterator<Item = Vec<String>> + 'a>,
+}
+
+/// An experiment, checked and ready to run.
+pub trait Experiment: Sync {
+    /// Runs planned.
+    fn planned(&self) -> usize;
+    /// What it will cost.
+    fn estimate(&self) -> Estimate;
+    /// The names of the companion tables its result writes beside the main CSV (see
+    /// [`Table::companion`]).
+    fn companion_tables(&self) -> &'static [&'static str] {
+        &[]
+    }
+    /// Runs it on rayon's current pool; the result, boxed (each experiment type also has a
+    /// `run` giving its own result type).
+    fn run_boxed(&self, ctl: Control) -> Box<dyn ExperimentResult>;
+}
+
+/// The result of an experiment: what every output needs.
+pub trait ExperimentResult: Send + Sync {
+    /// How many of the planned points are present.
+    fn completeness(&self) -> Completeness;
+    /// The figure title: what is plotted, then ` — ` and the fixed parameters.
+    fn title(&self) -> String;
+    /// The CSV tables: the main one first, then companions.
+    fn tables(&self) -> Vec<Table<'_>>;
+    /// Lines worth printing after the run (the basin's attractors), if any.
+    fn report(&self) -> Option<String> {
+        None
+    }
+    /// The figure.
+    #[cfg(feature = "figures")]
+    fn figure(&self) -> Result<crate::figures::Figure, crate::figures::FigureError>;
+    /// Logs the data into a recording (the layout and the summary are logged by
+    /// [`crate::recording::results::write_result`]).
+    #[cfg(feature = "recording")]
+    fn record(&self, rec: &rerun::RecordingStream) -> rerun::RecordingStreamResult<()>;
+    /// The viewer layout of the recording.
+    #[cfg(feature = "recording")]
+    fn layout(&self) -> crate::recording::blueprint::ExperimentLayout;
 }
 
 /// A labelled initial condition.
@@ -243,6 +504,18 @@ impl NamedIc {
     pub fn paper() -> Vec<NamedIc> {
         vec![NamedIc::new("A", IC_A), NamedIc::new("B", IC_B)]
     }
+
+    /// Labels `A`, `B`, … for initial conditions given without names; the paper's A and B
+    /// when none are given.
+    pub fn labelled(ics: &[[f64; 4]]) -> Vec<NamedIc> {
+        if ics.is_empty() {
+            return NamedIc::paper();
+        }
+        ics.iter()
+            .enumerate()
+            .map(|(i, ic)| NamedIc::new(char::from(b'A' + (i % 26) as u8).to_string(), *ic))
+            .collect()
+    }
 }
 
 /// `n` evenly spaced values from `from` to `to`, both included (`n = 1` gives `from`).
@@ -266,87 +539,39 @@ pub fn linspace(from: f64, to: f64, n: usize) -> Vec<f64> {
     }
 }
 
-/// The parameters for a figure title, with symbols: `ω₂ = 0.46, Ω = 1.04, f₁ = 0.004,
-/// c₁ = c₂ = 0.005` (ω1 and f2 only when they differ from the paper's 1 and 0). Names in
-/// `skip` (`omega2`, …; `c` for the damping pair) are left out, e.g. the varied parameter.
-pub fn describe_params(p: &crate::model::Params, skip: &[&str]) -> String {
-    let mut parts = Vec::new();
-    let mut push = |name: &str, s: String| {
-        if !skip.contains(&name) {
-            parts.push(s);
-        }
-    };
-    push("omega2", format!("ω₂ = {}", p.omega2));
-    push("omega", format!("Ω = {}", p.omega));
-    push("f1", format!("f₁ = {}", p.f1));
-    if p.c1 == p.c2 && !skip.contains(&"c1") && !skip.contains(&"c2") {
-        push("c", format!("c₁ = c₂ = {}", p.c1));
+/// `T = 3000, dt = 0.01`: the run settings a figure title names.
+pub(crate) fn settings(spec: &RunSpec) -> String {
+    format!("T = {}, dt = {}", spec.t_end, spec.dt)
+}
+
+/// Runs one point, unless a stop was asked for; `None` if skipped or cut short. Reports the
+/// point to the progress sink either way.
+pub(crate) fn run_point(
+    run: &Run,
+    opts: &crate::analysis::DiagnosticsOptions,
+    ctl: &Control,
+) -> Option<crate::analysis::Diagnosis> {
+    if ctl.stopped() {
+        ctl.progress.point_done();
+        return None;
+    }
+    let d = run.diagnose(opts, &mut (), ctl.stop);
+    ctl.progress.point_done();
+    (!d.outcome.ending.is_interrupted()).then_some(d)
+}
+
+/// Bytes of one diagnosis kept with its sections: what a sweep or bifurcation point holds
+/// while it runs.
+pub(crate) fn diagnosis_bytes(opts: &crate::analysis::DiagnosticsOptions, run: &Run) -> f64 {
+    let sections = (run.spec().t_end * run.spec().steady_fraction / run.params().forcing_period())
+        .ceil()
+        .min(opts.section_limit as f64);
+    let spectrum = if opts.spectrum {
+        crate::analysis::spectrum::MAX_BYTES as f64
     } else {
-        push("c1", format!("c₁ = {}", p.c1));
-        push("c2", format!("c₂ = {}", p.c2));
-    }
-    if p.omega1 != 1.0 {
-        push("omega1", format!("ω₁ = {}", p.omega1));
-    }
-    if p.f2 != 0.0 {
-        push("f2", format!("f₂ = {}", p.f2));
-    }
-    parts.join(", ")
-}
-
-/// Checks a parameter name against [`PARAM_NAMES`] and returns its static spelling.
-pub fn param_name(name: &str) -> Result<&'static str, ExperimentError> {
-    PARAM_NAMES
-        .iter()
-        .copied()
-        .find(|p| *p == name)
-        .ok_or_else(|| ExperimentError::UnknownParameter(name.to_string()))
-}
-
-/// The run `base` with the parameter `param` (a name checked by [`param_name`]) set to `value`,
-/// from `initial`: one point of a sweep or a bifurcation diagram.
-pub(crate) fn run_at(base: &RunSpec, param: &'static str, value: f64, initial: State) -> RunSpec {
-    RunSpec {
-        params: base
-            .params
-            .with(param, value)
-            .expect("param is a checked name"),
-        initial,
-        ..*base
-    }
-}
-
-/// Checks a range and a point count.
-pub(crate) fn check_range(
-    what: &'static str,
-    from: f64,
-    to: f64,
-    points: usize,
-) -> Result<(), ExperimentError> {
-    if !from.is_finite() || !to.is_finite() {
-        return Err(ExperimentError::Range {
-            what,
-            why: format!("the ends {from} and {to} must be finite numbers"),
-        });
-    }
-    if points == 0 {
-        return Err(ExperimentError::Range {
-            what,
-            why: "--points (or --res) = 0: needs at least one point".into(),
-        });
-    }
-    if points > 1 && from == to {
-        return Err(ExperimentError::Range {
-            what,
-            why: format!("{points} points on an empty range {from}:{to}"),
-        });
-    }
-    Ok(())
-}
-
-/// `true` when a run was cut short by a stop request (its point is then dropped).
-pub(crate) fn interrupted(ending: &Ending) -> bool {
-    matches!(ending, Ending::Interrupted { .. })
+        0.0
+    };
+    512.0 + 56.0 * sections + spectrum
 }
 
 #[cfg(test)]
@@ -369,9 +594,33 @@ mod unit_tests {
     }
 
     #[test]
-    fn parameter_names_are_checked() {
-        assert_eq!(param_name("omega2").unwrap(), "omega2");
-        let e = param_name("omega3").unwrap_err().to_string();
+    fn parameter_ranges_read_and_check() {
+        let r: ParamRange = "omega2:0.40:0.60:81".parse().unwrap();
+        assert_eq!(r, ParamRange::new(Param::Omega2, 0.40, 0.60, 81));
+        assert_eq!(r.to_string().parse::<ParamRange>().unwrap(), r);
+        let e = "omega3:0:1:2".parse::<ParamRange>().unwrap_err();
         assert!(e.contains("omega3") && e.contains("omega2"), "{e}");
+        assert!("omega2:0:1".parse::<ParamRange>().is_err());
+        let base = RunSpec::paper(crate::model::Params::default(), State::from(IC_A));
+        assert!(r.check(&base).is_ok());
+        let bad = |r: ParamRange, needle: &str| {
+            let e = r.check(&base).unwrap_err().to_string();
+            assert!(e.contains(needle), "{e} should mention {needle}");
+        };
+        bad(ParamRange::new(Param::Omega2, -0.1, 0.6, 3), "omega2");
+        bad(
+            ParamRange::new(Param::Omega2, 0.4, 0.6, 0),
+            "number of points",
+        );
+        bad(
+            ParamRange::new(Param::F1, 0.0, 1.0, MAX_POINTS + 1),
+            "number of points",
+        );
+        bad(
+            ParamRange::new(Param::F1, 0.1, 0.1, 3),
+            "two different ends",
+        );
+        bad(ParamRange::new(Param::F1, 0.0, f64::NAN, 3), "last value");
+        bad(ParamRange::new(Param::F1, 0.0, 1e300, 3), "last value");
     }
 }

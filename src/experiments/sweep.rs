@@ -19,13 +19,13 @@
 //!   * after a capsized or diverged point the pass restarts from the first initial condition.
 
 use super::{
-    check_range, interrupted, linspace, param_name, run_at, Completeness, Control, ExperimentError,
-    NamedIc,
+    diagnosis_bytes, run_point, settings, Completeness, Control, Estimate, Experiment,
+    ExperimentError, ExperimentResult, NamedIc, ParamRange, ScanSetting, Table,
 };
 use crate::analysis::regime::Regime;
-use crate::analysis::{diagnose, Diagnosis, DiagnosticsOptions};
+use crate::analysis::{Diagnosis, DiagnosticsOptions};
 use crate::model::{State, PHI, PHI_DOT};
-use crate::simulation::{Ending, RunSpec};
+use crate::simulation::{Ending, Run, RunSpec};
 use rayon::prelude::*;
 use std::fmt;
 use std::str::FromStr;
@@ -33,6 +33,7 @@ use std::str::FromStr;
 /// How the points of a sweep get their initial state.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum Continuation {
     /// Every point from each initial condition (the paper's way); runs in parallel.
     #[default]
@@ -71,20 +72,14 @@ impl FromStr for Continuation {
     }
 }
 
-/// What a sweep computes.
+/// What a sweep computes, unchecked; [`SweepSpec::validate`] makes it a [`Sweep`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct SweepSpec {
     /// The run settings and parameters of every point; the varied parameter is overwritten
     /// and `base.initial` is not used (the initial states come from `ics`).
     pub base: RunSpec,
-    /// The parameter varied, one of [`crate::model::PARAM_NAMES`].
-    pub param: &'static str,
-    /// First value.
-    pub from: f64,
-    /// Last value.
-    pub to: f64,
-    /// Number of values, `from` and `to` included.
-    pub points: usize,
+    /// The parameter varied and its values.
+    pub range: ParamRange,
     /// Initial conditions; with continuation only the first one is used, to start each pass.
     pub ics: Vec<NamedIc>,
     /// What to diagnose besides amplitudes and regime (the Lyapunov exponent, …).
@@ -94,74 +89,178 @@ pub struct SweepSpec {
     /// Continuation only: the roll angle (rad) given to a continued state whose roll has died
     /// out, so that an unstable no-roll state can leave the invariant plane φ = φ̇ = 0.
     pub roll_seed: f64,
+    /// The figure title, if not the default one naming the parameter and the fixed values.
+    pub title: Option<String>,
 }
 
 impl SweepSpec {
-    /// A sweep of `param` from `from` to `to` in `points` values, from the paper's ICs A and B,
-    /// without continuation or extra diagnostics.
-    pub fn new(
-        base: RunSpec,
-        param: &str,
-        from: f64,
-        to: f64,
-        points: usize,
-    ) -> Result<Self, ExperimentError> {
-        let spec = Self {
+    /// A sweep over `range` from the paper's ICs A and B, without continuation or extra
+    /// diagnostics.
+    pub fn new(base: RunSpec, range: ParamRange) -> Self {
+        Self {
             base,
-            param: param_name(param)?,
-            from,
-            to,
-            points,
+            range,
             ics: NamedIc::paper(),
             diagnostics: DiagnosticsOptions::default(),
             continuation: Continuation::None,
             roll_seed: 1e-3,
-        };
-        spec.validate()?;
-        Ok(spec)
+            title: None,
+        }
+    }
+
+    /// Checks the range, the initial conditions and the runs, and returns the sweep.
+    pub fn validate(&self) -> Result<Sweep, ExperimentError> {
+        self.range.check(&self.base)?;
+        if self.ics.is_empty() {
+            return Err(ExperimentError::setting(
+                ScanSetting::InitialConditions,
+                "(none)",
+                "a sweep needs at least one",
+            ));
+        }
+        if !(self.roll_seed.is_finite() && self.roll_seed >= 0.0) {
+            return Err(ExperimentError::setting(
+                ScanSetting::RollSeed,
+                self.roll_seed,
+                "must be a finite number >= 0",
+            ));
+        }
+        let base = self.base.validate()?;
+        let starts = self
+            .ics
+            .iter()
+            .map(|ic| base.with_initial(ic.state))
+            .collect::<Result<Vec<Run>, _>>()?;
+        Ok(Sweep {
+            spec: self.clone(),
+            starts,
+        })
+    }
+}
+
+/// A checked sweep, ready to run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sweep {
+    spec: SweepSpec,
+    /// The run from each of `spec.ics`, at the base parameters.
+    starts: Vec<Run>,
+}
+
+impl Sweep {
+    /// What it computes.
+    pub fn spec(&self) -> &SweepSpec {
+        &self.spec
     }
 
     /// The parameter values, in the order `from` → `to`.
     pub fn values(&self) -> Vec<f64> {
-        linspace(self.from, self.to, self.points)
+        self.spec.range.values()
     }
 
     /// The number of runs the sweep plans.
     pub fn planned(&self) -> usize {
-        match self.continuation {
-            Continuation::None => self.points * self.ics.len(),
-            Continuation::Up | Continuation::Down => self.points,
-            Continuation::Both => 2 * self.points,
+        let points = self.spec.range.points;
+        match self.spec.continuation {
+            Continuation::None => points * self.spec.ics.len(),
+            Continuation::Up | Continuation::Down => points,
+            Continuation::Both => 2 * points,
         }
     }
 
-    /// The run at parameter value `value` from state `initial`.
-    pub fn run_spec(&self, value: f64, initial: State) -> RunSpec {
-        run_at(&self.base, self.param, value, initial)
+    /// The run at parameter value `value` (one of [`Sweep::values`]) from initial condition
+    /// number `ic`.
+    pub fn run_at(&self, value: f64, ic: usize) -> Run {
+        self.starts[ic].at(self.spec.range.param, value)
     }
 
-    /// Checks the parameter name, the range, the initial conditions and every run.
-    pub fn validate(&self) -> Result<(), ExperimentError> {
-        param_name(self.param)?;
-        check_range("sweep range", self.from, self.to, self.points)?;
-        if self.ics.is_empty() {
-            return Err(ExperimentError::Range {
-                what: "initial conditions",
-                why: "a sweep needs at least one".into(),
-            });
-        }
-        if !(self.roll_seed.is_finite() && self.roll_seed >= 0.0) {
-            return Err(ExperimentError::Range {
-                what: "roll seed",
-                why: format!("{} must be a finite number >= 0", self.roll_seed),
-            });
-        }
-        for v in [self.from, self.to] {
-            for ic in &self.ics {
-                self.run_spec(v, ic.state).validate()?;
+    /// Runs the sweep on rayon's current thread pool.
+    ///
+    /// Announces its planned points to `ctl.progress` and reports each finished one. Once
+    /// `ctl.stop` is set no point starts; the result holds the points that finished.
+    pub fn run(&self, ctl: Control) -> SweepResult {
+        let planned = self.planned();
+        ctl.progress.add_planned(planned as u64);
+        let values = self.values();
+        let spec = &self.spec;
+        let rows: Vec<SweepRow> = match spec.continuation {
+            Continuation::None => {
+                let n_ic = spec.ics.len();
+                (0..values.len() * n_ic)
+                    .into_par_iter()
+                    .map(|i| {
+                        let (v, ic) = (values[i / n_ic], i % n_ic);
+                        let run = self.run_at(v, ic);
+                        run_point(&run, &spec.diagnostics, &ctl)
+                            .map(|d| SweepRow::new(v, &spec.ics[ic].label, run.initial(), &d))
+                    })
+                    .collect::<Vec<_>>()
+                    .into_iter()
+                    .flatten()
+                    .collect()
             }
+            Continuation::Up => self.continuation_pass(&values, true, &ctl),
+            Continuation::Down => self.continuation_pass(&values, false, &ctl),
+            Continuation::Both => {
+                let (mut up, down) = rayon::join(
+                    || self.continuation_pass(&values, true, &ctl),
+                    || self.continuation_pass(&values, false, &ctl),
+                );
+                up.extend(down);
+                up
+            }
+        };
+        let completeness = Completeness {
+            planned,
+            present: rows.len(),
+        };
+        SweepResult {
+            spec: self.spec.clone(),
+            rows,
+            completeness,
         }
-        Ok(())
+    }
+
+    fn continuation_pass(&self, values: &[f64], up: bool, ctl: &Control) -> Vec<SweepRow> {
+        let mut order = values.to_vec();
+        order.sort_by(f64::total_cmp);
+        if !up {
+            order.reverse();
+        }
+        let label = if up { "up" } else { "down" };
+        let start = self.starts[0].initial();
+        let mut state = start;
+        let mut rows = Vec::with_capacity(order.len());
+        for v in order {
+            let run = self.run_at(v, 0).starting_at(state);
+            let Some(d) = run_point(&run, &self.spec.diagnostics, ctl) else {
+                break;
+            };
+            rows.push(SweepRow::new(v, label, state, &d));
+            state = continued_state(&d, start, self.spec.roll_seed);
+        }
+        rows
+    }
+}
+
+impl Experiment for Sweep {
+    fn planned(&self) -> usize {
+        Sweep::planned(self)
+    }
+
+    fn estimate(&self) -> Estimate {
+        let run = &self.starts[0];
+        let runs = self.planned() as u64;
+        let threads = rayon::current_num_threads() as f64;
+        Estimate {
+            runs,
+            steps: runs as f64 * run.steps() as f64,
+            bytes: runs as f64 * std::mem::size_of::<SweepRow>() as f64
+                + threads * diagnosis_bytes(&self.spec.diagnostics, run),
+        }
+    }
+
+    fn run_boxed(&self, ctl: Control) -> Box<dyn ExperimentResult> {
+        Box::new(self.run(ctl))
     }
 }
 
@@ -191,7 +290,7 @@ pub struct SweepRow {
 }
 
 impl SweepRow {
-    fn from_diagnosis(value: f64, ic: &str, initial: State, d: &Diagnosis) -> Self {
+    fn new(value: f64, ic: &str, initial: State, d: &Diagnosis) -> Self {
         Self {
             value,
             ic: ic.to_string(),
@@ -236,24 +335,82 @@ impl SweepResult {
         }
         out
     }
+
+    /// Whether the rows carry the Lyapunov exponent.
+    pub fn has_exponent(&self) -> bool {
+        self.spec.diagnostics.lyapunov || self.spec.diagnostics.lyapunov_spectrum
+    }
+
+    /// The default title: `a₁, a₂ vs ω₂ — <the other parameters>; T = …, dt = …`.
+    pub fn default_title(spec: &SweepSpec) -> String {
+        let param = spec.range.param;
+        format!(
+            "a₁, a₂ vs {} — {}; {}",
+            param.symbol(),
+            spec.base.params.except(&[param]),
+            settings(&spec.base)
+        )
+    }
+
+    /// The sweep's table: `value,ic,a1,a2,regime,period[,lyapunov]`.
+    pub fn table(&self) -> Table<'_> {
+        let lyapunov = self.has_exponent();
+        let mut header = vec!["value", "ic", "a1", "a2", "regime", "period"];
+        if lyapunov {
+            header.push("lyapunov");
+        }
+        Table {
+            companion: None,
+            header,
+            rows: Box::new(self.rows.iter().map(move |row| {
+                let mut fields = vec![
+                    crate::output::number(row.value),
+                    row.ic.clone(),
+                    crate::output::number(row.a1),
+                    crate::output::number(row.a2),
+                    row.regime.to_string(),
+                    crate::output::optional(row.period),
+                ];
+                if lyapunov {
+                    fields.push(crate::output::optional(
+                        row.lyapunov.map(crate::output::number),
+                    ));
+                }
+                fields
+            })),
+        }
+    }
 }
 
-/// Runs one point, unless a stop was asked for; `None` if skipped or cut short.
-pub(crate) fn run_point(
-    spec: &RunSpec,
-    opts: &DiagnosticsOptions,
-    ctl: &Control,
-) -> Option<Diagnosis> {
-    if ctl.stopped() {
-        ctl.progress.point_done();
-        return None;
+impl ExperimentResult for SweepResult {
+    fn completeness(&self) -> Completeness {
+        self.completeness
     }
-    let d = diagnose(spec, opts, &mut (), ctl.stop);
-    ctl.progress.point_done();
-    if interrupted(&d.outcome.ending) {
-        None
-    } else {
-        Some(d)
+
+    fn title(&self) -> String {
+        self.spec
+            .title
+            .clone()
+            .unwrap_or_else(|| Self::default_title(&self.spec))
+    }
+
+    fn tables(&self) -> Vec<Table<'_>> {
+        vec![self.table()]
+    }
+
+    #[cfg(feature = "figures")]
+    fn figure(&self) -> Result<crate::figures::Figure, crate::figures::FigureError> {
+        crate::figures::draw_sweep(self, &self.title())
+    }
+
+    #[cfg(feature = "recording")]
+    fn record(&self, rec: &rerun::RecordingStream) -> rerun::RecordingStreamResult<()> {
+        crate::recording::results::log_sweep(rec, self, "")
+    }
+
+    #[cfg(feature = "recording")]
+    fn layout(&self) -> crate::recording::blueprint::ExperimentLayout {
+        crate::recording::results::sweep_layout(self.spec.range.param, &[(String::new(), self)])
     }
 }
 
@@ -269,70 +426,4 @@ pub(crate) fn continued_state(d: &Diagnosis, restart: State, roll_seed: f64) -> 
         y[PHI] = if y[PHI] < 0.0 { -roll_seed } else { roll_seed };
     }
     y
-}
-
-/// Runs a sweep on rayon's current thread pool.
-///
-/// Announces its planned points to `ctl.progress` and reports each finished one. Once
-/// `ctl.stop` is set no point starts; the result holds the points that finished.
-pub fn run_sweep(spec: &SweepSpec, ctl: Control) -> Result<SweepResult, ExperimentError> {
-    spec.validate()?;
-    let planned = spec.planned();
-    ctl.progress.add_planned(planned as u64);
-    let values = spec.values();
-    let rows: Vec<SweepRow> = match spec.continuation {
-        Continuation::None => {
-            let n_ic = spec.ics.len();
-            (0..values.len() * n_ic)
-                .into_par_iter()
-                .map(|i| {
-                    let (v, ic) = (values[i / n_ic], &spec.ics[i % n_ic]);
-                    run_point(&spec.run_spec(v, ic.state), &spec.diagnostics, &ctl)
-                        .map(|d| SweepRow::from_diagnosis(v, &ic.label, ic.state, &d))
-                })
-                .collect::<Vec<_>>()
-                .into_iter()
-                .flatten()
-                .collect()
-        }
-        Continuation::Up => continuation_pass(spec, &values, true, &ctl),
-        Continuation::Down => continuation_pass(spec, &values, false, &ctl),
-        Continuation::Both => {
-            let (mut up, down) = rayon::join(
-                || continuation_pass(spec, &values, true, &ctl),
-                || continuation_pass(spec, &values, false, &ctl),
-            );
-            up.extend(down);
-            up
-        }
-    };
-    let completeness = Completeness {
-        planned,
-        present: rows.len(),
-    };
-    Ok(SweepResult {
-        spec: spec.clone(),
-        rows,
-        completeness,
-    })
-}
-
-fn continuation_pass(spec: &SweepSpec, values: &[f64], up: bool, ctl: &Control) -> Vec<SweepRow> {
-    let mut order = values.to_vec();
-    order.sort_by(f64::total_cmp);
-    if !up {
-        order.reverse();
-    }
-    let label = if up { "up" } else { "down" };
-    let start = spec.ics[0].state;
-    let mut state = start;
-    let mut rows = Vec::with_capacity(order.len());
-    for v in order {
-        let Some(d) = run_point(&spec.run_spec(v, state), &spec.diagnostics, ctl) else {
-            break;
-        };
-        rows.push(SweepRow::from_diagnosis(v, label, state, &d));
-        state = continued_state(&d, start, spec.roll_seed);
-    }
-    rows
 }

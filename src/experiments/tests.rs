@@ -1,13 +1,13 @@
 //! Acceptance tests of the experiments against independent single runs (run in release:
 //! `cargo test --release`; each test takes a few seconds at most).
 
-use super::basin::{run_basin, BasinSpec};
-use super::bifurcation::{run_bifurcation, BifurcationSpec};
-use super::output::{write_basin_csv, write_sweep_csv};
-use super::sweep::{run_sweep, Continuation, SweepResult, SweepSpec};
-use super::{paper, Control, FnProgress, NamedIc};
-use crate::analysis::{diagnose, DiagnosticsOptions};
-use crate::model::{Params, State, IC_A, IC_B};
+use super::basin::BasinSpec;
+use super::bifurcation::BifurcationSpec;
+use super::sweep::{Continuation, SweepResult, SweepSpec};
+use super::{paper, Control, ExperimentResult, FnProgress, NamedIc, ParamRange};
+use crate::analysis::DiagnosticsOptions;
+use crate::model::{Param, Params, State, IC_A, IC_B};
+use crate::output::write_csv;
 use crate::simulation::RunSpec;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
@@ -37,7 +37,10 @@ fn single_a2(omega2: f64, ic: [f64; 4]) -> f64 {
         },
         State::from(ic),
     );
-    diagnose(&spec, &DiagnosticsOptions::default(), &mut (), &no_stop()).a2
+    spec.validate()
+        .unwrap()
+        .diagnose(&DiagnosticsOptions::default(), &mut (), None)
+        .a2
 }
 
 fn roll_of(r: &SweepResult, ic: &str) -> Vec<(f64, bool, f64)> {
@@ -51,13 +54,9 @@ fn fig1a_band_edges_match_independent_runs() {
     let stop = no_stop();
     let spec = SweepSpec::new(
         RunSpec::paper(fig1a_params(), State::from(IC_A)),
-        "omega2",
-        0.40,
-        0.60,
-        41,
-    )
-    .unwrap();
-    let r = run_sweep(&spec, Control::new(&stop)).unwrap();
+        ParamRange::new(Param::Omega2, 0.40, 0.60, 41),
+    );
+    let r = spec.validate().unwrap().run(Control::new(&stop));
     assert!(r.completeness.is_complete());
     let a = roll_of(&r, "A");
     let b = roll_of(&r, "B");
@@ -133,14 +132,10 @@ fn fig1a_continuation_jumps_at_different_omega2_up_and_down() {
     let stop = no_stop();
     let mut spec = SweepSpec::new(
         RunSpec::paper(fig1a_params(), State::from(IC_A)),
-        "omega2",
-        0.40,
-        0.60,
-        41,
-    )
-    .unwrap();
+        ParamRange::new(Param::Omega2, 0.40, 0.60, 41),
+    );
     spec.continuation = Continuation::Both;
-    let r = run_sweep(&spec, Control::new(&stop)).unwrap();
+    let r = spec.validate().unwrap().run(Control::new(&stop));
     assert_eq!(r.completeness.planned, 82);
     assert!(r.completeness.is_complete());
     let up = roll_of(&r, "up");
@@ -196,13 +191,11 @@ fn fig1a_continuation_jumps_at_different_omega2_up_and_down() {
         ..fig1a_params()
     };
     let run = |y: State| {
-        diagnose(
-            &RunSpec::paper(p, y),
-            &DiagnosticsOptions::default(),
-            &mut (),
-            &stop,
-        )
-        .a2
+        RunSpec::paper(p, y)
+            .validate()
+            .unwrap()
+            .diagnose(&DiagnosticsOptions::default(), &mut (), Some(&stop))
+            .a2
     };
     assert!(run(row_down.initial) > ROLL);
     assert!(run(row_up.initial) < ROLL);
@@ -223,9 +216,8 @@ fn fig2b_basin_cells_match_independent_runs() {
         (-0.6, 0.6),
         6,
         6,
-    )
-    .unwrap();
-    let r = run_basin(&spec, Control::new(&stop)).unwrap();
+    );
+    let r = spec.validate().unwrap().run(Control::new(&stop));
     eprint!("fig2b 6x6:\n{}", r.summary());
     assert!(r.completeness.is_complete());
     assert_eq!(r.cells.len(), 36);
@@ -252,7 +244,10 @@ fn fig2b_basin_cells_match_independent_runs() {
             initial: spec.initial(c.u, c.v),
             ..spec.base
         };
-        let d = diagnose(&long, &DiagnosticsOptions::default(), &mut (), &stop);
+        let d =
+            long.validate()
+                .unwrap()
+                .diagnose(&DiagnosticsOptions::default(), &mut (), Some(&stop));
         let att = r.attractor(c.attractor);
         assert_eq!(
             att.no_roll,
@@ -283,9 +278,11 @@ fn fig8_low_forcing_has_one_x_and_two_phi_points() {
         omega: 0.96,
         ..Params::default()
     };
-    let spec =
-        BifurcationSpec::new(RunSpec::paper(p, State::from(IC_A)), "f1", 0.005, 0.007, 3).unwrap();
-    let r = run_bifurcation(&spec, Control::new(&stop)).unwrap();
+    let spec = BifurcationSpec::new(
+        RunSpec::paper(p, State::from(IC_A)),
+        ParamRange::new(Param::F1, 0.005, 0.007, 3),
+    );
+    let r = spec.validate().unwrap().run(Control::new(&stop));
     assert_eq!(r.columns.len(), 3);
     let clusters = |mut v: Vec<f64>| {
         v.sort_by(f64::total_cmp);
@@ -325,7 +322,7 @@ fn small_sweep() -> SweepSpec {
         t_end: 600.0,
         ..RunSpec::paper(fig1a_params(), State::from(IC_A))
     };
-    SweepSpec::new(base, "omega2", 0.45, 0.55, 9).unwrap()
+    SweepSpec::new(base, ParamRange::new(Param::Omega2, 0.45, 0.55, 9))
 }
 
 #[test]
@@ -337,10 +334,10 @@ fn results_do_not_depend_on_the_thread_count() {
             .build()
             .unwrap();
         pool.install(|| {
-            let sweep = run_sweep(&small_sweep(), Control::new(&stop)).unwrap();
+            let sweep = small_sweep().validate().unwrap().run(Control::new(&stop));
             let mut both = small_sweep();
             both.continuation = Continuation::Both;
-            let both = run_sweep(&both, Control::new(&stop)).unwrap();
+            let both = both.validate().unwrap().run(Control::new(&stop));
             let p = Params {
                 omega2: 0.46,
                 ..fig1a_params()
@@ -354,9 +351,8 @@ fn results_do_not_depend_on_the_thread_count() {
                 (-0.6, 0.6),
                 4,
                 3,
-            )
-            .unwrap();
-            let basin = run_basin(&basin, Control::new(&stop)).unwrap();
+            );
+            let basin = basin.validate().unwrap().run(Control::new(&stop));
             (sweep, both, basin)
         })
     };
@@ -376,7 +372,10 @@ fn progress_counts_every_planned_point() {
         assert!(d <= planned);
         done.store(d, Ordering::Relaxed);
     });
-    let r = run_sweep(&small_sweep(), Control::new(&stop).with_progress(&progress)).unwrap();
+    let r = small_sweep()
+        .validate()
+        .unwrap()
+        .run(Control::new(&stop).with_progress(&progress));
     assert_eq!(done.load(Ordering::Relaxed), 18);
     assert_eq!(r.rows.len(), 18);
     // Rows are ordered by value, then IC.
@@ -388,12 +387,12 @@ fn progress_counts_every_planned_point() {
 fn a_stop_returns_what_finished_and_marks_the_csv() {
     // Stopped before it starts: nothing runs, the result and the CSV say so.
     let stop = AtomicBool::new(true);
-    let r = run_sweep(&small_sweep(), Control::new(&stop)).unwrap();
+    let r = small_sweep().validate().unwrap().run(Control::new(&stop));
     assert_eq!(r.rows.len(), 0);
     assert!(!r.completeness.is_complete());
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("s.csv");
-    write_sweep_csv(&path, &r).unwrap();
+    write_csv(&path, r.completeness, r.table()).unwrap();
     let text = std::fs::read_to_string(&path).unwrap();
     assert!(
         text.starts_with("# incomplete: 0 of 18 points\nvalue,ic,a1,a2,regime,period\n"),
@@ -411,13 +410,12 @@ fn a_stop_returns_what_finished_and_marks_the_csv() {
         .num_threads(2)
         .build()
         .unwrap();
-    let r = pool
-        .install(|| run_sweep(&small_sweep(), Control::new(&stop).with_progress(&progress)))
-        .unwrap();
+    let sweep = small_sweep().validate().unwrap();
+    let r = pool.install(|| sweep.run(Control::new(&stop).with_progress(&progress)));
     let c = r.completeness;
     assert!(c.present >= 4 && c.present < 18, "{c}");
     assert_eq!(c.present, r.rows.len());
-    let full = run_sweep(&small_sweep(), Control::new(&no_stop())).unwrap();
+    let full = sweep.run(Control::new(&no_stop()));
     for row in &r.rows {
         assert!(
             full.rows.contains(row),
@@ -433,12 +431,12 @@ fn csv_columns_are_exact() {
     let stop = no_stop();
     let dir = tempfile::tempdir().unwrap();
     let mut spec = small_sweep();
-    spec.points = 2;
+    spec.range.points = 2;
     spec.ics = vec![NamedIc::new("A", IC_A)];
     spec.diagnostics.lyapunov = true;
-    let r = run_sweep(&spec, Control::new(&stop)).unwrap();
+    let r = spec.validate().unwrap().run(Control::new(&stop));
     let path = dir.path().join("l.csv");
-    write_sweep_csv(&path, &r).unwrap();
+    write_csv(&path, r.completeness, r.table()).unwrap();
     let text = std::fs::read_to_string(&path).unwrap();
     let mut lines = text.lines();
     assert_eq!(lines.next(), Some("value,ic,a1,a2,regime,period,lyapunov"));
@@ -461,11 +459,11 @@ fn csv_columns_are_exact() {
         (-0.1, 0.1),
         2,
         2,
-    )
-    .unwrap();
-    let br = run_basin(&b, Control::new(&stop)).unwrap();
+    );
+    let br = b.validate().unwrap().run(Control::new(&stop));
     let path = dir.path().join("b.csv");
-    write_basin_csv(&path, &br).unwrap();
+    let grid = br.tables().into_iter().next().unwrap();
+    write_csv(&path, br.completeness, grid).unwrap();
     let text = std::fs::read_to_string(&path).unwrap();
     assert!(
         text.starts_with("u,v,attractor,a2,regime\n-0.1,-0.1,"),
@@ -481,38 +479,41 @@ fn presets_are_all_valid_and_listed() {
     assert_eq!(list[0].id, "fig1a");
     let mut total = 0;
     for info in &list {
-        let p = paper::preset(info.id).unwrap();
+        let p = paper::preset(info.id, None).unwrap();
         assert!(!info.description.is_empty());
-        assert!(p.title.contains("—"), "title has parameters: {}", p.title);
+        let title = p
+            .experiment
+            .run_boxed(Control::new(&AtomicBool::new(true)))
+            .title();
+        assert!(title.contains("—"), "title has parameters: {title}");
         total += p.planned();
     }
     assert!(total > 5000 && total < 12000, "{total} runs in `paper all`");
-    assert!(paper::preset("fig12").is_err());
-    let mut p = paper::preset("fig2b").unwrap();
-    p.set_resolution(3);
+    assert!(paper::preset("fig12", None).is_err());
+    let p = paper::preset("fig2b", Some(3)).unwrap();
     assert_eq!(p.planned(), 9);
+    assert!(paper::preset("fig2b", Some(1)).is_err());
 }
 
 #[test]
 fn a_tiny_preset_runs_and_writes() {
     let stop = no_stop();
-    let mut p = paper::preset("fig9a").unwrap();
-    p.set_resolution(2);
-    if let paper::Plan::SweepFamily { members, .. } = &mut p.plan {
-        for (_, s) in members {
-            s.base.t_end = 300.0;
-        }
-    }
-    let r = p.run(Control::new(&stop)).unwrap();
-    assert_eq!(r.completeness.planned, 8);
-    assert!(r.completeness.is_complete());
+    let p = paper::preset("fig9a", Some(2)).unwrap();
+    let r = p.run(Control::new(&stop)).result;
+    assert_eq!(r.completeness().planned, 8);
+    assert!(r.completeness().is_complete());
     let dir = tempfile::tempdir().unwrap();
-    let files = r.write_csv(dir.path()).unwrap();
-    let text = std::fs::read_to_string(&files[0]).unwrap();
+    let path = dir.path().join("fig9a.csv");
+    let tables = r.tables();
+    assert_eq!(tables.len(), 1);
+    for table in tables {
+        write_csv(&path, r.completeness(), table).unwrap();
+    }
+    let text = std::fs::read_to_string(&path).unwrap();
     assert_eq!(text.lines().count(), 9);
     assert!(text.contains(",A f1=0.02,"), "{text}");
     let png = dir.path().join("fig9a.png");
-    crate::figures::draw_preset(&r, &png).unwrap();
+    crate::figures::write_png(&r.figure().unwrap(), &png).unwrap();
     let bytes = std::fs::read(&png).unwrap();
     assert_eq!(&bytes[1..4], b"PNG");
 }

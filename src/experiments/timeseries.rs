@@ -1,13 +1,15 @@
 //! A single run recorded as a time series x(t), φ(t) (the paper's figures 3, 4, 5 and 7),
 //! with its diagnosis.
 
-use super::{Completeness, Control, ExperimentError};
+use super::{Completeness, Control, Estimate, Experiment, ExperimentError, ExperimentResult};
+use super::{ScanSetting, Table};
 use crate::analysis::regime::Regime;
-use crate::analysis::{diagnose, DiagnosticsOptions};
+use crate::analysis::DiagnosticsOptions;
 use crate::model::{State, PHI, X};
-use crate::simulation::{Ending, Observer, RunSpec};
+use crate::simulation::{Ending, Observer, Run, RunSpec};
 
-/// What a time-series run records.
+/// What a time-series run records, unchecked; [`TimeSeriesSpec::validate`] makes it a
+/// [`TimeSeries`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct TimeSeriesSpec {
     /// The run.
@@ -18,46 +20,56 @@ pub struct TimeSeriesSpec {
     pub sample_every: f64,
     /// Extra diagnostics.
     pub diagnostics: DiagnosticsOptions,
+    /// The figure title, if not the default one.
+    pub title: Option<String>,
 }
 
 impl TimeSeriesSpec {
     /// Records all of `run`, one sample every `sample_every` time units.
-    pub fn new(run: RunSpec, sample_every: f64) -> Result<Self, ExperimentError> {
-        let spec = Self {
+    pub fn new(run: RunSpec, sample_every: f64) -> Self {
+        Self {
             run,
             record_from: 0.0,
             sample_every,
             diagnostics: DiagnosticsOptions::default(),
-        };
-        spec.validate()?;
-        Ok(spec)
+            title: None,
+        }
     }
 
-    /// Checks the run and the sampling.
-    pub fn validate(&self) -> Result<(), ExperimentError> {
-        self.run.validate()?;
+    /// Checks the run and the sampling, and returns the experiment.
+    pub fn validate(&self) -> Result<TimeSeries, ExperimentError> {
+        let run = self.run.validate()?;
         if !(self.sample_every.is_finite() && self.sample_every > 0.0) {
-            return Err(ExperimentError::Range {
-                what: "sample interval",
-                why: format!("{} must be a finite number > 0", self.sample_every),
-            });
+            return Err(ExperimentError::setting(
+                ScanSetting::SampleEvery,
+                self.sample_every,
+                "must be a finite number > 0",
+            ));
         }
-        if !self.record_from.is_finite() || self.record_from >= self.run.t_end {
-            return Err(ExperimentError::Range {
-                what: "record start",
-                why: format!(
-                    "{} must be a finite time before t_end = {}",
-                    self.record_from, self.run.t_end
-                ),
-            });
+        if !(self.record_from.is_finite() && self.record_from < self.run.t_end) {
+            return Err(ExperimentError::setting(
+                ScanSetting::RecordFrom,
+                self.record_from,
+                format!("must be a finite time before t_end = {}", self.run.t_end),
+            ));
         }
-        Ok(())
+        Ok(TimeSeries {
+            spec: self.clone(),
+            run,
+        })
     }
+}
+
+/// A checked time-series run, ready to run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TimeSeries {
+    spec: TimeSeriesSpec,
+    run: Run,
 }
 
 /// A recorded run.
 #[derive(Debug, Clone, PartialEq)]
-pub struct TimeSeries {
+pub struct TimeSeriesResult {
     /// What was run.
     pub spec: TimeSeriesSpec,
     /// Sample times.
@@ -80,7 +92,7 @@ pub struct TimeSeries {
     pub completeness: Completeness,
 }
 
-impl TimeSeries {
+impl TimeSeriesResult {
     /// The pitch samples x(t).
     pub fn x(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
         self.t.iter().zip(&self.states).map(|(&t, y)| (t, y[X]))
@@ -107,58 +119,141 @@ impl Observer for Recorder {
     }
 }
 
-/// Runs and records one time series. An interrupted run keeps what it recorded and is marked
-/// incomplete.
-pub fn run_timeseries(spec: &TimeSeriesSpec, ctl: Control) -> Result<TimeSeries, ExperimentError> {
-    spec.validate()?;
-    ctl.progress.add_planned(1);
-    let mut rec = Recorder {
-        from: spec.record_from,
-        every_steps: ((spec.sample_every / spec.run.dt).round() as u64).max(1),
-        t: Vec::new(),
-        states: Vec::new(),
-    };
-    let d = if ctl.stopped() {
-        None
-    } else {
-        Some(diagnose(&spec.run, &spec.diagnostics, &mut rec, ctl.stop))
-    };
-    ctl.progress.point_done();
-    let present = match &d {
-        Some(d) if !super::interrupted(&d.outcome.ending) => 1,
-        _ => 0,
-    };
-    let (a1, a2, regime, period, lyapunov, ending) = match &d {
-        Some(d) => (
-            d.a1,
-            d.a2,
-            d.classification.regime,
-            d.classification.period,
-            d.lyapunov,
-            d.outcome.ending,
-        ),
-        None => (
-            0.0,
-            0.0,
-            Regime::Transient,
-            None,
-            None,
-            Ending::Interrupted { t: 0.0 },
-        ),
-    };
-    Ok(TimeSeries {
-        spec: spec.clone(),
-        t: rec.t,
-        states: rec.states,
-        a1,
-        a2,
-        regime,
-        period,
-        lyapunov,
-        ending,
-        completeness: Completeness {
-            planned: 1,
-            present,
-        },
-    })
+impl TimeSeries {
+    /// What it records.
+    pub fn spec(&self) -> &TimeSeriesSpec {
+        &self.spec
+    }
+
+    fn every_steps(&self) -> u64 {
+        ((self.spec.sample_every / self.spec.run.dt).round() as u64).max(1)
+    }
+
+    fn samples(&self) -> f64 {
+        let kept = self.spec.run.t_end - self.spec.record_from.max(0.0);
+        (kept / self.spec.run.dt / self.every_steps() as f64).ceil() + 1.0
+    }
+
+    /// Runs and records the time series. An interrupted run keeps what it recorded and is
+    /// marked incomplete.
+    pub fn run(&self, ctl: Control) -> TimeSeriesResult {
+        ctl.progress.add_planned(1);
+        let mut rec = Recorder {
+            from: self.spec.record_from,
+            every_steps: self.every_steps(),
+            t: Vec::new(),
+            states: Vec::new(),
+        };
+        let d = (!ctl.stopped()).then(|| {
+            self.run
+                .diagnose(&self.spec.diagnostics, &mut rec, ctl.stop)
+        });
+        ctl.progress.point_done();
+        let present = match &d {
+            Some(d) if !d.outcome.ending.is_interrupted() => 1,
+            _ => 0,
+        };
+        let (a1, a2, regime, period, lyapunov, ending) = match &d {
+            Some(d) => (
+                d.a1,
+                d.a2,
+                d.classification.regime,
+                d.classification.period,
+                d.lyapunov,
+                d.outcome.ending,
+            ),
+            None => (
+                0.0,
+                0.0,
+                Regime::Transient,
+                None,
+                None,
+                Ending::Interrupted { t: 0.0 },
+            ),
+        };
+        TimeSeriesResult {
+            spec: self.spec.clone(),
+            t: rec.t,
+            states: rec.states,
+            a1,
+            a2,
+            regime,
+            period,
+            lyapunov,
+            ending,
+            completeness: Completeness {
+                planned: 1,
+                present,
+            },
+        }
+    }
+}
+
+impl Experiment for TimeSeries {
+    fn planned(&self) -> usize {
+        1
+    }
+
+    fn estimate(&self) -> Estimate {
+        Estimate {
+            runs: 1,
+            steps: self.run.steps() as f64,
+            bytes: self.samples() * (8.0 + std::mem::size_of::<State>() as f64)
+                + super::diagnosis_bytes(&self.spec.diagnostics, &self.run),
+        }
+    }
+
+    fn run_boxed(&self, ctl: Control) -> Box<dyn ExperimentResult> {
+        Box::new(self.run(ctl))
+    }
+}
+
+impl ExperimentResult for TimeSeriesResult {
+    fn completeness(&self) -> Completeness {
+        self.completeness
+    }
+
+    fn title(&self) -> String {
+        let run = &self.spec.run;
+        self.spec.title.clone().unwrap_or_else(|| {
+            format!(
+                "time series x(t), φ(t) — {}; {}",
+                run.params,
+                super::settings(run)
+            )
+        })
+    }
+
+    /// `t,x,xdot,phi,phidot`.
+    fn tables(&self) -> Vec<Table<'_>> {
+        use crate::output::number;
+        vec![Table {
+            companion: None,
+            header: vec!["t", "x", "xdot", "phi", "phidot"],
+            rows: Box::new(self.t.iter().zip(&self.states).map(|(t, y)| {
+                vec![
+                    number(*t),
+                    number(y[0]),
+                    number(y[1]),
+                    number(y[2]),
+                    number(y[3]),
+                ]
+            })),
+        }]
+    }
+
+    #[cfg(feature = "figures")]
+    fn figure(&self) -> Result<crate::figures::Figure, crate::figures::FigureError> {
+        crate::figures::draw_timeseries(self, &self.title())
+    }
+
+    #[cfg(feature = "recording")]
+    fn record(&self, rec: &rerun::RecordingStream) -> rerun::RecordingStreamResult<()> {
+        crate::recording::results::log_timeseries(rec, self)
+    }
+
+    #[cfg(feature = "recording")]
+    fn layout(&self) -> crate::recording::blueprint::ExperimentLayout {
+        crate::recording::results::timeseries_layout()
+    }
 }

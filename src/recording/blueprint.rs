@@ -340,14 +340,25 @@ pub enum ExperimentView {
     },
 }
 
-/// Sends the layout of an experiment's recording: `views` side by side above the summary, on
-/// `timeline`, showing all the data up to the cursor (which follows the newest data).
+/// The layout of an experiment's recording: views side by side above the summary, on one
+/// timeline.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExperimentLayout {
+    /// The timeline the time panel shows (the swept parameter's, or `t`).
+    pub timeline: String,
+    /// The views, left to right.
+    pub views: Vec<ExperimentView>,
+}
+
+/// Sends the layout of an experiment's recording: its views side by side above the summary,
+/// on its timeline, showing all the data up to the cursor (which follows the newest data).
 pub fn send_experiment_layout(
     rec: &RecordingStream,
-    timeline: &str,
-    views: &[ExperimentView],
+    layout: &ExperimentLayout,
 ) -> RecordingStreamResult<()> {
-    let nodes = views
+    let timeline = layout.timeline.as_str();
+    let nodes = layout
+        .views
         .iter()
         .map(|v| match v {
             ExperimentView::Series { name, entities } => Node::View {

@@ -7,13 +7,17 @@
 //! layout of [`paths`]; [`blueprint`] arranges the viewer; [`inspect`] reads a file back.
 
 pub mod blueprint;
-pub mod experiments;
 pub mod inspect;
 pub mod logger;
+pub mod results;
+mod rrd_file;
 pub mod scene;
+pub mod streaming;
 
+use crate::output::{AtomicFile, OutputError};
+use rerun::external::re_log_encoding::EncodeError;
+use rerun::sink::GrpcSink;
 use rerun::sink::LogSink;
-use rerun::sink::{FileSink, GrpcSink};
 use rerun::RecordingStream;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -83,12 +87,37 @@ pub struct Sinks {
 #[derive(Debug, thiserror::Error)]
 pub enum RecordingError {
     /// The output file cannot be created.
-    #[error("cannot write the recording {path}: {source}")]
+    #[error("cannot write the recording {}", path.display())]
     Unwritable {
         /// The path asked for.
         path: PathBuf,
         /// Why not.
-        source: std::io::Error,
+        #[source]
+        source: OutputError,
+    },
+    /// The output file could not be written completely.
+    #[error(
+        "the recording {} could not be written completely; what was written is kept in {}",
+        path.display(),
+        partial.display()
+    )]
+    Incomplete {
+        /// The path asked for.
+        path: PathBuf,
+        /// Where the incomplete data is.
+        partial: PathBuf,
+        /// Why.
+        #[source]
+        source: EncodeError,
+    },
+    /// The file's header could not be written.
+    #[error("cannot write the recording {}", path.display())]
+    Header {
+        /// The path asked for.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: EncodeError,
     },
     /// The `--connect` URL is not a Rerun proxy URL.
     #[error("invalid --connect URL {url:?}: {why} (expected e.g. {DEFAULT_CONNECT_URL})")]
@@ -102,40 +131,29 @@ pub enum RecordingError {
     #[error("--spawn could not start the Rerun viewer: {0}\nInstall it with: pip install rerun-sdk==0.36.3 (it provides the `rerun` command), or use --rrd and open the file elsewhere")]
     Spawn(String),
     /// The `--serve` port cannot be bound.
-    #[error(
-        "--serve cannot listen on 127.0.0.1:{port}: {source}; choose another with --serve-port"
-    )]
+    #[error("--serve cannot listen on 127.0.0.1:{port}; choose another with --serve-port")]
     Serve {
         /// The port asked for.
         port: u16,
         /// Why not.
+        #[source]
         source: std::io::Error,
     },
     /// The Rerun SDK refused an operation.
-    #[error("rerun: {0}")]
+    #[error("rerun")]
     Rerun(#[from] rerun::RecordingStreamError),
-    /// Data did not reach every sink.
-    #[error("the recording could not be completed: {0}")]
-    Flush(String),
 }
 
 /// An open recording: the stream, and what must be done to finish it.
 pub struct Recording {
     /// The stream to log into.
     pub stream: RecordingStream,
-    /// The `.rrd` file being written, as (temporary path, final path).
-    file: Option<(PathBuf, PathBuf)>,
+    /// The `.rrd` file being written: its final path and its writer.
+    file: Option<(PathBuf, rrd_file::RrdFileWriter)>,
     /// The URL viewers connect to, when the process hosts a server.
     pub served_url: Option<String>,
     /// `true` when data also goes over the network (so a flush may wait on a peer).
     networked: bool,
-}
-
-/// The temporary name an `.rrd` file has while it is being written: `NAME.rrd.partial`.
-pub fn partial_path(path: &Path) -> PathBuf {
-    let mut name = path.as_os_str().to_owned();
-    name.push(".partial");
-    PathBuf::from(name)
 }
 
 impl Recording {
@@ -143,31 +161,6 @@ impl Recording {
     /// [`Recording::finish`], so that a half-written file is never passed off as whole.
     pub fn open(sinks: &Sinks, recording_name: &str) -> Result<Self, RecordingError> {
         let mut parts: Vec<Box<dyn LogSink>> = Vec::new();
-        let mut file = None;
-        if let Some(path) = &sinks.rrd {
-            ensure_regular_file(path).map_err(|source| RecordingError::Unwritable {
-                path: path.clone(),
-                source,
-            })?;
-            if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-                std::fs::create_dir_all(dir).map_err(|source| RecordingError::Unwritable {
-                    path: path.clone(),
-                    source,
-                })?;
-            }
-            let partial = partial_path(path);
-            // Try the file first: FileSink would report a failure only from its own thread.
-            std::fs::File::create(&partial).map_err(|source| RecordingError::Unwritable {
-                path: path.clone(),
-                source,
-            })?;
-            let sink = FileSink::new(&partial).map_err(|e| RecordingError::Unwritable {
-                path: path.clone(),
-                source: std::io::Error::other(e.to_string()),
-            })?;
-            parts.push(Box::new(sink));
-            file = Some((partial, path.clone()));
-        }
         if let Some(url) = &sinks.connect {
             parts.push(Box::new(GrpcSink::new(parse_proxy_url(url)?)));
         }
@@ -189,10 +182,25 @@ impl Recording {
             )
             .map_err(|e| RecordingError::Serve {
                 port,
-                source: std::io::Error::other(e.to_string()),
+                source: std::io::Error::other(e),
             })?;
             parts.push(Box::new(sink));
             served_url = Some(format!("rerun+http://127.0.0.1:{port}/proxy"));
+        }
+        // The file last, so that an earlier failure leaves no file behind.
+        let mut file = None;
+        if let Some(path) = &sinks.rrd {
+            let atomic = AtomicFile::create(path).map_err(|source| RecordingError::Unwritable {
+                path: path.clone(),
+                source,
+            })?;
+            let (sink, writer) =
+                rrd_file::start(atomic).map_err(|source| RecordingError::Header {
+                    path: path.clone(),
+                    source,
+                })?;
+            parts.push(Box::new(sink));
+            file = Some((path.clone(), writer));
         }
         let networked = sinks.connect.is_some() || sinks.spawn;
         let stream = rerun::RecordingStreamBuilder::new(APPLICATION_ID)
@@ -208,54 +216,45 @@ impl Recording {
 
     /// The final path of the `.rrd` file, if one is written.
     pub fn file_path(&self) -> Option<&Path> {
-        self.file.as_ref().map(|(_, path)| path.as_path())
+        self.file.as_ref().map(|(path, _)| path.as_path())
     }
 
     /// Flushes everything to every sink and gives the file its final name.
     ///
-    /// A viewer that went away does not cost the file anything: the file sink is flushed
-    /// regardless, and the flush towards a network peer is bounded in time. When the file
-    /// itself could not be flushed, it keeps its `.partial` name and this is an error.
+    /// A viewer that went away does not cost the file anything: the file is written by its
+    /// own thread whatever the other sinks do, and the flush towards a network peer is bounded
+    /// in time. When the file could not be written completely it keeps its `.partial` name
+    /// and this is an error naming the file and the cause.
     pub fn finish(self) -> Result<(), RecordingError> {
-        let result = if self.networked {
-            self.stream.flush_with_timeout(Duration::from_secs(20))
+        let timeout = if self.networked {
+            Duration::from_secs(20)
         } else {
-            self.stream.flush_blocking()
+            Duration::MAX
         };
-        let flush_error = result.err().map(|e| e.to_string());
-        // Dropping the last handle of the stream closes the file sink, which writes the
-        // end-of-stream footer; loggers must have dropped their clones before this.
-        let Self {
-            stream,
-            file,
-            networked,
-            ..
-        } = self;
+        // Errors of the file are the file writer's to report, below.
+        self.stream.flush_with_timeout(timeout).ok();
+        let Self { stream, file, .. } = self;
+        // Dropping the last handle of the stream drops its sinks: the file's writer finishes
+        // the file (its end-of-stream footer). Loggers must have dropped their clones before.
         drop(stream);
-        if let (Some(e), false) = (flush_error, networked) {
-            // The file may lack its tail: it keeps its `.partial` name.
-            return Err(RecordingError::Flush(e));
-        }
-        if let Some((partial, path)) = file {
-            std::fs::rename(&partial, &path).map_err(|source| RecordingError::Unwritable {
-                path: path.clone(),
-                source,
-            })?;
+        if let Some((path, writer)) = file {
+            let written = writer.join();
+            match written.error {
+                None => written
+                    .file
+                    .commit()
+                    .map_err(|source| RecordingError::Unwritable { path, source })?,
+                Some(source) => {
+                    let partial = written.file.keep_partial();
+                    return Err(RecordingError::Incomplete {
+                        path,
+                        partial,
+                        source,
+                    });
+                }
+            }
         }
         Ok(())
-    }
-}
-
-/// Checks that `path` is free or a regular file. Outputs are written under a temporary name
-/// and renamed into place, which would replace a device, a pipe or a folder (`/dev/null`,
-/// say) with a plain file: such paths are refused.
-pub fn ensure_regular_file(path: &Path) -> std::io::Result<()> {
-    match std::fs::metadata(path) {
-        Ok(meta) if !meta.is_file() => Err(std::io::Error::other(
-            "it exists and is not a regular file (outputs are written to a temporary file and \
-             renamed into place)",
-        )),
-        _ => Ok(()),
     }
 }
 

@@ -1,5 +1,5 @@
-//! Recordings of the experiments: response curves, basins, bifurcation diagrams and the
-//! paper's single runs, each as an `.rrd` file the Rerun viewer opens.
+//! Recordings of the experiments' results: response curves, basins, bifurcation diagrams and
+//! the paper's single runs, each as an `.rrd` file the Rerun viewer opens.
 //!
 //! Layout (a contract, like the run's):
 //! - sweeps: `sweep/<ic>/a1`, `sweep/<ic>/a2` (and `sweep/<ic>/lyapunov`) as scalars on a
@@ -14,16 +14,15 @@
 //! - single runs: `series/x`, `series/phi` on `t`, as `pitchroll run` writes them;
 //! - every recording: `summary`, a markdown document with the title and how complete it is.
 
-use super::blueprint::{send_experiment_layout, ExperimentView};
+use super::blueprint::{send_experiment_layout, ExperimentLayout, ExperimentView};
 use super::logger::{time_to_nanos, TIME};
 use super::{paths, Recording, RecordingError, Sinks};
 use crate::experiments::basin::BasinResult;
 use crate::experiments::bifurcation::BifurcationResult;
-use crate::experiments::paper::{PresetData, PresetResult};
 use crate::experiments::sweep::SweepResult;
-use crate::experiments::timeseries::TimeSeries;
-use crate::experiments::Completeness;
-use crate::model::{PHI, X};
+use crate::experiments::timeseries::TimeSeriesResult;
+use crate::experiments::{Completeness, ExperimentResult};
+use crate::model::{Param, PHI, X};
 use rerun::{RecordingStream, RecordingStreamResult, TimeColumn};
 use std::path::Path;
 
@@ -35,7 +34,7 @@ pub fn parameter_tick(value: f64) -> i64 {
 fn scalar_series(
     rec: &RecordingStream,
     path: &str,
-    timeline: &'static str,
+    timeline: Param,
     points: &[(f64, f64)],
 ) -> RecordingStreamResult<()> {
     if points.is_empty() {
@@ -44,15 +43,20 @@ fn scalar_series(
     rec.send_columns(
         path,
         [TimeColumn::new_sequence(
-            timeline,
+            timeline.name(),
             points.iter().map(|(v, _)| parameter_tick(*v)),
         )],
         rerun::Scalars::new(points.iter().map(|(_, y)| *y)).columns_of_unit_batches()?,
     )
 }
 
-fn log_sweep(rec: &RecordingStream, r: &SweepResult, prefix: &str) -> RecordingStreamResult<()> {
-    let timeline = r.spec.param;
+/// Logs a sweep's curves under `sweep/<prefix><label>/…`.
+pub(crate) fn log_sweep(
+    rec: &RecordingStream,
+    r: &SweepResult,
+    prefix: &str,
+) -> RecordingStreamResult<()> {
+    let timeline = r.spec.range.param;
     for (n, label) in r.labels().iter().enumerate() {
         let rows: Vec<_> = r.curve(label).collect();
         let base = format!("sweep/{prefix}{label}");
@@ -92,7 +96,8 @@ fn log_sweep(rec: &RecordingStream, r: &SweepResult, prefix: &str) -> RecordingS
     Ok(())
 }
 
-fn log_basin(rec: &RecordingStream, r: &BasinResult) -> RecordingStreamResult<()> {
+/// Logs a basin's map, its annotation context and its attractor table.
+pub(crate) fn log_basin(rec: &RecordingStream, r: &BasinResult) -> RecordingStreamResult<()> {
     let (width, height) = (r.spec.u.points, r.spec.v.points);
     // Class 0 is a cell not computed (an interrupted basin); attractor k is class k + 1.
     let class_of = |id: usize| u8::try_from(id + 1).unwrap_or(u8::MAX);
@@ -152,8 +157,12 @@ fn log_basin(rec: &RecordingStream, r: &BasinResult) -> RecordingStreamResult<()
     )
 }
 
-fn log_bifurcation(rec: &RecordingStream, r: &BifurcationResult) -> RecordingStreamResult<()> {
-    let timeline = r.spec.param;
+/// Logs a bifurcation diagram's points on the parameter's timeline.
+pub(crate) fn log_bifurcation(
+    rec: &RecordingStream,
+    r: &BifurcationResult,
+) -> RecordingStreamResult<()> {
+    let timeline = r.spec.range.param;
     for (path, pick) in [("bifurcation/x", 0usize), ("bifurcation/phi", 1)] {
         let points: Vec<(f64, f64)> = r
             .rows()
@@ -171,7 +180,11 @@ fn log_bifurcation(rec: &RecordingStream, r: &BifurcationResult) -> RecordingStr
     Ok(())
 }
 
-fn log_timeseries(rec: &RecordingStream, r: &TimeSeries) -> RecordingStreamResult<()> {
+/// Logs a time series as `series/x` and `series/phi` on `t`.
+pub(crate) fn log_timeseries(
+    rec: &RecordingStream,
+    r: &TimeSeriesResult,
+) -> RecordingStreamResult<()> {
     for (path, index) in [(paths::SERIES_X, X), (paths::SERIES_PHI, PHI)] {
         rec.send_columns(
             path,
@@ -202,53 +215,19 @@ fn log_summary(
     )
 }
 
-/// What an experiment's recording shows.
-pub enum ExperimentData<'a> {
-    /// A preset of the paper.
-    Preset(&'a PresetResult),
-    /// A sweep.
-    Sweep(&'a SweepResult),
-    /// A basin of attraction.
-    Basin(&'a BasinResult),
-    /// A bifurcation diagram.
-    Bifurcation(&'a BifurcationResult),
-}
-
-/// Writes an experiment's result to an `.rrd` file (under a temporary name until complete).
-pub fn write_experiment(
-    path: &Path,
-    title: &str,
-    completeness: Completeness,
-    data: ExperimentData,
-) -> Result<(), RecordingError> {
+/// Writes an experiment's result to an `.rrd` file (under a temporary name until complete):
+/// its layout, its summary, and its data.
+pub fn write_result(result: &dyn ExperimentResult, path: &Path) -> Result<(), RecordingError> {
     let sinks = Sinks {
         rrd: Some(path.to_owned()),
         ..Sinks::default()
     };
-    let recording = Recording::open(&sinks, title)?;
+    let title = result.title();
+    let recording = Recording::open(&sinks, &title)?;
     let rec = &recording.stream;
-    let (timeline, views) = layout(&data);
-    send_experiment_layout(rec, timeline, &views)?;
-    log_summary(rec, title, completeness)?;
-    match data {
-        ExperimentData::Sweep(r) => log_sweep(rec, r, "")?,
-        ExperimentData::Basin(r) => log_basin(rec, r)?,
-        ExperimentData::Bifurcation(r) => log_bifurcation(rec, r)?,
-        ExperimentData::Preset(p) => match &p.data {
-            PresetData::Sweep(r) => log_sweep(rec, r, "")?,
-            PresetData::SweepFamily {
-                family_param,
-                members,
-            } => {
-                for (value, r) in members {
-                    log_sweep(rec, r, &family_prefix(family_param, *value))?;
-                }
-            }
-            PresetData::Basin(r) => log_basin(rec, r)?,
-            PresetData::Bifurcation(r) => log_bifurcation(rec, r)?,
-            PresetData::TimeSeries(r) => log_timeseries(rec, r)?,
-        },
-    }
+    send_experiment_layout(rec, &result.layout())?;
+    log_summary(rec, &title, result.completeness())?;
+    result.record(rec)?;
     recording.finish()
 }
 
@@ -259,8 +238,9 @@ fn series_view(name: &str, entities: &[String]) -> ExperimentView {
     }
 }
 
-/// The curves of sweeps, each under its entity prefix (`""`, or `"f1=0.002 "` for a family).
-fn sweep_views(param: &str, sweeps: &[(String, &SweepResult)]) -> Vec<ExperimentView> {
+/// The layout of sweeps' curves, each under its entity prefix (`""`, or `"f1=0.002 "` for a
+/// family), against `param`.
+pub(crate) fn sweep_layout(param: Param, sweeps: &[(String, &SweepResult)]) -> ExperimentLayout {
     let each = |what: &str| -> Vec<String> {
         sweeps
             .iter()
@@ -271,81 +251,56 @@ fn sweep_views(param: &str, sweeps: &[(String, &SweepResult)]) -> Vec<Experiment
             })
             .collect()
     };
-    vec![
-        series_view(&format!("a1 = max |x| against {param}"), &each("a1")),
-        series_view(&format!("a2 = max |φ| against {param}"), &each("a2")),
-    ]
-}
-
-/// The timeline an experiment's recording is viewed on, and its views.
-fn layout(data: &ExperimentData) -> (&'static str, Vec<ExperimentView>) {
-    let bifurcation = |param: &'static str| {
-        (
-            param,
-            vec![
-                series_view(
-                    &format!("x at t = k·2π/Ω against {param}"),
-                    &["bifurcation/x".to_owned()],
-                ),
-                series_view(
-                    &format!("φ at t = k·2π/Ω against {param}"),
-                    &["bifurcation/phi".to_owned()],
-                ),
-            ],
-        )
-    };
-    let basin = || {
-        (
-            TIME,
-            vec![
-                ExperimentView::Image {
-                    name: "Basins of attraction".to_owned(),
-                    origin: "basin".to_owned(),
-                },
-                ExperimentView::Document {
-                    name: "Attractors".to_owned(),
-                    origin: "basin/attractors".to_owned(),
-                },
-            ],
-        )
-    };
-    let sweep = |r: &SweepResult| {
-        (
-            r.spec.param,
-            sweep_views(r.spec.param, &[(String::new(), r)]),
-        )
-    };
-    match data {
-        ExperimentData::Sweep(r) => sweep(r),
-        ExperimentData::Basin(_) => basin(),
-        ExperimentData::Bifurcation(r) => bifurcation(r.spec.param),
-        ExperimentData::Preset(p) => match &p.data {
-            PresetData::Sweep(r) => sweep(r),
-            PresetData::SweepFamily {
-                family_param,
-                members,
-            } => {
-                let param = members.first().map_or("value", |(_, r)| r.spec.param);
-                let sweeps: Vec<(String, &SweepResult)> = members
-                    .iter()
-                    .map(|(value, r)| (family_prefix(family_param, *value), r))
-                    .collect();
-                (param, sweep_views(param, &sweeps))
-            }
-            PresetData::Basin(_) => basin(),
-            PresetData::Bifurcation(r) => bifurcation(r.spec.param),
-            PresetData::TimeSeries(_) => (
-                TIME,
-                vec![
-                    series_view("Pitch x(t)", &[paths::SERIES_X.to_owned()]),
-                    series_view("Roll φ(t) [rad]", &[paths::SERIES_PHI.to_owned()]),
-                ],
-            ),
-        },
+    ExperimentLayout {
+        timeline: param.name().to_owned(),
+        views: vec![
+            series_view(&format!("a1 = max |x| against {param}"), &each("a1")),
+            series_view(&format!("a2 = max |φ| against {param}"), &each("a2")),
+        ],
     }
 }
 
-/// The entity prefix of one member of a sweep family: `f1=0.002 `.
-fn family_prefix(family_param: &str, value: f64) -> String {
-    format!("{family_param}={value} ")
+/// The layout of a bifurcation diagram over `param`.
+pub(crate) fn bifurcation_layout(param: Param) -> ExperimentLayout {
+    ExperimentLayout {
+        timeline: param.name().to_owned(),
+        views: vec![
+            series_view(
+                &format!("x at t = k·2π/Ω against {param}"),
+                &["bifurcation/x".to_owned()],
+            ),
+            series_view(
+                &format!("φ at t = k·2π/Ω against {param}"),
+                &["bifurcation/phi".to_owned()],
+            ),
+        ],
+    }
+}
+
+/// The layout of a basin: the map and the attractor table.
+pub(crate) fn basin_layout() -> ExperimentLayout {
+    ExperimentLayout {
+        timeline: TIME.to_owned(),
+        views: vec![
+            ExperimentView::Image {
+                name: "Basins of attraction".to_owned(),
+                origin: "basin".to_owned(),
+            },
+            ExperimentView::Document {
+                name: "Attractors".to_owned(),
+                origin: "basin/attractors".to_owned(),
+            },
+        ],
+    }
+}
+
+/// The layout of a time series: pitch and roll against `t`.
+pub(crate) fn timeseries_layout() -> ExperimentLayout {
+    ExperimentLayout {
+        timeline: TIME.to_owned(),
+        views: vec![
+            series_view("Pitch x(t)", &[paths::SERIES_X.to_owned()]),
+            series_view("Roll φ(t) [rad]", &[paths::SERIES_PHI.to_owned()]),
+        ],
+    }
 }

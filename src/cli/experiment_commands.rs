@@ -1,0 +1,460 @@
+//! The experiment commands: `sweep`, `basin`, `bifurcation` and `paper`.
+//!
+//! Each builds its experiment, checks its outputs and its cost before any work, and hands it
+//! to [`execute`]: one code path that runs any experiment and writes any result's CSV tables,
+//! PNG figure and recording. Ctrl-C stops starting new points and keeps what finished, marked
+//! as incomplete in every output.
+
+use super::failure::{Failure, INTERRUPTED};
+use super::progress::Reporter;
+use super::{parse_ic, IntegrationArgs, ModelArgs, STOP};
+use crate::experiments::basin::{Axis, BasinSpec};
+use crate::experiments::bifurcation::BifurcationSpec;
+use crate::experiments::paper;
+use crate::experiments::sweep::{Continuation, SweepSpec};
+use crate::experiments::{
+    human_bytes, Completeness, Control, Experiment, ExperimentResult, NamedIc, ParamRange,
+    Preannounced,
+};
+use crate::model::{Param, State, IC_A};
+use crate::output;
+use clap::Args;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// Where an experiment's CSV, PNG and recording go.
+#[derive(Debug, Args)]
+pub struct OutputArgs {
+    /// The data as CSV (default: recordings/<command>.csv).
+    #[arg(long)]
+    csv: Option<PathBuf>,
+    /// The figure as PNG (default: recordings/<command>.png).
+    #[arg(long)]
+    png: Option<PathBuf>,
+    /// The Rerun recording (default: recordings/<command>.rrd).
+    #[arg(long)]
+    rrd: Option<PathBuf>,
+}
+
+/// The files an experiment writes.
+struct Outputs {
+    csv: PathBuf,
+    png: PathBuf,
+    rrd: PathBuf,
+}
+
+impl Outputs {
+    fn from_args(args: &OutputArgs, command: &str) -> Self {
+        let default = |ext: &str| PathBuf::from(format!("recordings/{command}.{ext}"));
+        Self {
+            csv: args.csv.clone().unwrap_or_else(|| default("csv")),
+            png: args.png.clone().unwrap_or_else(|| default("png")),
+            rrd: args.rrd.clone().unwrap_or_else(|| default("rrd")),
+        }
+    }
+
+    /// `DIR/ID.csv`, `DIR/ID.png`, `DIR/ID.rrd`.
+    fn in_dir(dir: &Path, id: &str) -> Self {
+        Self {
+            csv: dir.join(format!("{id}.csv")),
+            png: dir.join(format!("{id}.png")),
+            rrd: dir.join(format!("{id}.rrd")),
+        }
+    }
+
+    fn csv_for(&self, companion: Option<&str>) -> PathBuf {
+        match companion {
+            None => self.csv.clone(),
+            Some(name) => output::companion_path(&self.csv, name),
+        }
+    }
+
+    /// Every file the experiment will write, with the flag that names it.
+    fn all(&self, experiment: &dyn Experiment) -> Vec<(&'static str, PathBuf)> {
+        let mut files = vec![("--csv", self.csv.clone())];
+        for companion in experiment.companion_tables() {
+            files.push(("--csv (companion table)", self.csv_for(Some(companion))));
+        }
+        files.push(("--png", self.png.clone()));
+        files.push(("--rrd", self.rrd.clone()));
+        files
+    }
+
+    /// Checks, before any work, that every file can be written, that none is named twice, and
+    /// that the figure's name is a PNG's.
+    fn check(&self, experiment: &dyn Experiment) -> Result<(), Failure> {
+        crate::figures::check_png_path(&self.png).map_err(|e| {
+            Failure::refused(format!("invalid --png: {}", super::failure::chain(&e)))
+        })?;
+        let files = self.all(experiment);
+        for (i, (flag, path)) in files.iter().enumerate() {
+            if let Some((other, _)) = files[..i].iter().find(|(_, p)| p == path) {
+                return Err(Failure::refused(format!(
+                    "{flag} and {other} name the same file {}",
+                    path.display()
+                )));
+            }
+            output::check_writable(path).map_err(|e| {
+                Failure::refused(format!("invalid {flag}: {}", super::failure::chain(&e)))
+            })?;
+        }
+        Ok(())
+    }
+}
+
+/// The memory this machine has available, in bytes.
+fn available_memory() -> f64 {
+    use sysinfo::{MemoryRefreshKind, RefreshKind, System};
+    let system = System::new_with_specifics(
+        RefreshKind::nothing().with_memory(MemoryRefreshKind::everything()),
+    );
+    system.available_memory() as f64
+}
+
+/// Refuses, before any work, an experiment that cannot fit this machine's memory; prints what
+/// it will cost otherwise.
+fn check_cost(label: &str, experiment: &dyn Experiment) -> Result<(), Failure> {
+    let estimate = experiment.estimate();
+    let available = available_memory();
+    if estimate.bytes > 0.8 * available {
+        return Err(Failure::refused(format!(
+            "{label} would need {estimate}, but this machine has {} of memory available: \
+             use fewer points, cells or a shorter run",
+            human_bytes(available)
+        )));
+    }
+    eprintln!("{label}: {estimate}");
+    Ok(())
+}
+
+/// Runs an experiment and writes its outputs: the one code path behind every experiment
+/// command.
+fn execute(
+    label: &str,
+    experiment: &dyn Experiment,
+    outputs: &Outputs,
+) -> Result<ExitCode, Failure> {
+    outputs.check(experiment)?;
+    check_cost(label, experiment)?;
+    let reporter = Reporter::new(label);
+    let result = experiment.run_boxed(Control::new(&STOP).with_progress(&reporter));
+    reporter.finish();
+    let written = write_outputs(result.as_ref(), outputs)?;
+    if let Some(report) = result.report() {
+        print!("{report}");
+    }
+    Ok(finish(result.completeness(), &written))
+}
+
+/// Writes a result's CSV tables, figure and recording; the paths written.
+fn write_outputs(
+    result: &dyn ExperimentResult,
+    outputs: &Outputs,
+) -> Result<Vec<PathBuf>, Failure> {
+    let mut written = Vec::new();
+    let completeness = result.completeness();
+    for table in result.tables() {
+        let path = outputs.csv_for(table.companion);
+        output::write_csv(&path, completeness, table).map_err(|e| Failure::failed(&e))?;
+        written.push(path);
+    }
+    let figure = result.figure().map_err(|e| Failure::failed(&e))?;
+    crate::figures::write_png(&figure, &outputs.png).map_err(|e| Failure::failed(&e))?;
+    written.push(outputs.png.clone());
+    crate::recording::results::write_result(result, &outputs.rrd)
+        .map_err(|e| Failure::failed(&e))?;
+    written.push(outputs.rrd.clone());
+    Ok(written)
+}
+
+/// Reports the outputs written and how complete they are; the exit code.
+fn finish(completeness: Completeness, written: &[PathBuf]) -> ExitCode {
+    for path in written {
+        println!("wrote {}", path.display());
+    }
+    if completeness.is_complete() {
+        ExitCode::SUCCESS
+    } else {
+        eprintln!("interrupted: the outputs hold {completeness} and are marked incomplete");
+        ExitCode::from(INTERRUPTED)
+    }
+}
+
+/// `pitchroll sweep`: frequency-response curves.
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    #[command(flatten)]
+    model: ModelArgs,
+    #[command(flatten)]
+    integration: IntegrationArgs,
+    /// The parameter to vary.
+    #[arg(long, value_enum)]
+    param: Param,
+    /// First value of the parameter.
+    #[arg(long, allow_negative_numbers = true)]
+    from: f64,
+    /// Last value of the parameter.
+    #[arg(long, allow_negative_numbers = true)]
+    to: f64,
+    /// Number of values, both ends included.
+    #[arg(long, default_value_t = 81)]
+    points: usize,
+    /// An initial condition x,xdot,phi,phidot; repeat for several (default: the paper's A and
+    /// B). They are labelled A, B, C, … in the outputs.
+    #[arg(long, value_parser = parse_ic, allow_hyphen_values = true)]
+    ic: Vec<[f64; 4]>,
+    /// Start each point from the previous point's final state instead of from its IC, going
+    /// up, down, or both ways (traces the hysteresis loop and its jumps).
+    #[arg(long, value_enum, default_value = "none")]
+    continuation: Continuation,
+    /// Also compute the largest Lyapunov exponent of every point.
+    #[arg(long)]
+    lyapunov: bool,
+    #[command(flatten)]
+    output: OutputArgs,
+}
+
+/// `pitchroll basin`: basins of attraction on a plane of initial conditions.
+#[derive(Debug, Args)]
+pub struct BasinArgs {
+    #[command(flatten)]
+    model: ModelArgs,
+    #[command(flatten)]
+    integration: IntegrationArgs,
+    /// The plane of initial conditions: two of x, xdot, phi, phidot (horizontal, vertical).
+    #[arg(long, default_value = "x,phi")]
+    plane: String,
+    /// Range of the horizontal coordinate, a:b.
+    #[arg(long, default_value = "-0.6:0.6", allow_hyphen_values = true, value_parser = parse_range)]
+    x_range: (f64, f64),
+    /// Range of the vertical coordinate, c:d.
+    #[arg(long, default_value = "-0.6:0.6", allow_hyphen_values = true, value_parser = parse_range)]
+    y_range: (f64, f64),
+    /// Grid resolution NxM (N cells across, M up).
+    #[arg(long, default_value = "40x40", value_parser = parse_resolution)]
+    res: (usize, usize),
+    /// The initial state whose other two coordinates the plane keeps (default: IC A).
+    #[arg(long, value_parser = parse_ic, default_value = "0.2,0.04,0.1,0.02", allow_hyphen_values = true)]
+    ic: [f64; 4],
+    #[command(flatten)]
+    output: OutputArgs,
+}
+
+/// `pitchroll bifurcation`: stroboscopic bifurcation diagrams.
+#[derive(Debug, Args)]
+pub struct BifurcationArgs {
+    #[command(flatten)]
+    model: ModelArgs,
+    #[command(flatten)]
+    integration: IntegrationArgs,
+    /// The parameter to vary.
+    #[arg(long, value_enum)]
+    param: Param,
+    /// First value of the parameter.
+    #[arg(long, allow_negative_numbers = true)]
+    from: f64,
+    /// Last value of the parameter.
+    #[arg(long, allow_negative_numbers = true)]
+    to: f64,
+    /// Number of values, both ends included.
+    #[arg(long, default_value_t = 121)]
+    points: usize,
+    /// The initial condition of every value (default: IC A).
+    #[arg(long, value_parser = parse_ic, default_value = "0.2,0.04,0.1,0.02", allow_hyphen_values = true)]
+    ic: [f64; 4],
+    /// Start each value from the previous value's final state.
+    #[arg(long)]
+    continuation: bool,
+    #[command(flatten)]
+    output: OutputArgs,
+}
+
+/// `pitchroll paper`: the paper's panels, one preset each.
+#[derive(Debug, Args)]
+pub struct PaperArgs {
+    /// Name every preset with a line each, and stop.
+    #[arg(long)]
+    list: bool,
+    /// Preset ids (fig1a … fig11c), or `all`.
+    ids: Vec<String>,
+    /// Folder for ID.rrd, ID.png and ID.csv.
+    #[arg(long, default_value = "recordings/paper")]
+    out: PathBuf,
+    /// Values per sweep / bifurcation diagram and cells per basin side, instead of each
+    /// preset's own (coarser is faster).
+    #[arg(long)]
+    resolution: Option<usize>,
+}
+
+fn parse_range(text: &str) -> Result<(f64, f64), String> {
+    let (a, b) = text
+        .split_once(':')
+        .ok_or_else(|| format!("expected a range a:b, got {text:?}"))?;
+    let number = |s: &str| {
+        s.trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| format!("{s:?} is not a finite number (in {text:?})"))
+    };
+    let (a, b) = (number(a)?, number(b)?);
+    if a >= b {
+        return Err(format!(
+            "the range {text:?} must go from a lower to a higher value"
+        ));
+    }
+    Ok((a, b))
+}
+
+fn parse_resolution(text: &str) -> Result<(usize, usize), String> {
+    let (n, m) = text
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("expected NxM, e.g. 40x40, got {text:?}"))?;
+    let count = |s: &str| {
+        s.trim()
+            .parse::<usize>()
+            .map_err(|_| format!("{s:?} is not a whole number of cells (in {text:?})"))
+    };
+    Ok((count(n)?, count(m)?))
+}
+
+/// Runs `pitchroll sweep`.
+pub fn sweep(args: &SweepArgs) -> Result<ExitCode, Failure> {
+    let base = args
+        .integration
+        .spec(args.model.params(), State::from(IC_A));
+    let mut spec = SweepSpec::new(
+        base,
+        ParamRange::new(args.param, args.from, args.to, args.points),
+    );
+    spec.ics = NamedIc::labelled(&args.ic);
+    spec.continuation = args.continuation;
+    spec.diagnostics.lyapunov = args.lyapunov;
+    let sweep = spec.validate()?;
+    execute("sweep", &sweep, &Outputs::from_args(&args.output, "sweep"))
+}
+
+/// Runs `pitchroll basin`.
+pub fn basin(args: &BasinArgs) -> Result<ExitCode, Failure> {
+    let (u, v) = args.plane.split_once(',').ok_or_else(|| {
+        format!(
+            "invalid --plane {:?}: expected two of x, xdot, phi, phidot separated by a comma, e.g. x,phi",
+            args.plane
+        )
+    })?;
+    let base = args
+        .integration
+        .spec(args.model.params(), State::from(args.ic));
+    let spec = BasinSpec::new(
+        base,
+        Axis::new(u.trim(), args.x_range.0, args.x_range.1, args.res.0)?,
+        Axis::new(v.trim(), args.y_range.0, args.y_range.1, args.res.1)?,
+    );
+    let basin = spec.validate()?;
+    execute("basin", &basin, &Outputs::from_args(&args.output, "basin"))
+}
+
+/// Runs `pitchroll bifurcation`.
+pub fn bifurcation(args: &BifurcationArgs) -> Result<ExitCode, Failure> {
+    let base = args
+        .integration
+        .spec(args.model.params(), State::from(args.ic));
+    let mut spec = BifurcationSpec::new(
+        base,
+        ParamRange::new(args.param, args.from, args.to, args.points),
+    );
+    spec.ic = NamedIc::new("IC", args.ic);
+    spec.continuation = args.continuation;
+    let diagram = spec.validate()?;
+    execute(
+        "bifurcation",
+        &diagram,
+        &Outputs::from_args(&args.output, "bifurcation"),
+    )
+}
+
+/// Runs `pitchroll paper`.
+pub fn paper(args: &PaperArgs) -> Result<ExitCode, Failure> {
+    if args.list {
+        for info in paper::list() {
+            println!("{:<7} {}", info.id, info.description);
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
+    if args.ids.is_empty() {
+        return Err(
+            "name the presets to run (e.g. `paper fig1a fig3`), `paper all`, or `paper --list`"
+                .into(),
+        );
+    }
+    let ids: Vec<&str> = if args.ids.iter().any(|id| id == "all") {
+        paper::IDS.to_vec()
+    } else {
+        args.ids.iter().map(String::as_str).collect()
+    };
+    let presets = ids
+        .iter()
+        .map(|id| paper::preset(id, args.resolution))
+        .collect::<Result<Vec<_>, _>>()?;
+    for preset in &presets {
+        Outputs::in_dir(&args.out, preset.id).check(preset.experiment.as_ref())?;
+    }
+    let total = presets
+        .iter()
+        .map(|p| p.estimate())
+        .reduce(|a, b| a + b)
+        .expect("at least one preset");
+    let available = available_memory();
+    if let Some(biggest) = presets
+        .iter()
+        .find(|p| p.estimate().bytes > 0.8 * available)
+    {
+        return Err(Failure::refused(format!(
+            "{} would need {}, but this machine has {} of memory available: use a smaller \
+             --resolution",
+            biggest.id,
+            biggest.estimate(),
+            human_bytes(available)
+        )));
+    }
+    eprintln!("paper: {} preset(s), {total}", presets.len());
+    let reporter = Reporter::new("paper");
+    crate::experiments::Progress::add_planned(&reporter, total.runs);
+    // The total is known up front: the presets only report finished runs.
+    let progress = Preannounced(&reporter);
+    let started = std::time::Instant::now();
+    let mut overall = Completeness {
+        planned: 0,
+        present: 0,
+    };
+    for preset in &presets {
+        reporter.set_label(preset.id);
+        let done = preset.run(Control::new(&STOP).with_progress(&progress));
+        let outputs = Outputs::in_dir(&args.out, preset.id);
+        write_outputs(done.result.as_ref(), &outputs)?;
+        let completeness = done.result.completeness();
+        overall = overall + completeness;
+        reporter.println(&format!(
+            "{:<7} {:>6.1} s  {completeness}",
+            done.id,
+            done.elapsed.as_secs_f64(),
+        ));
+        if STOP.load(std::sync::atomic::Ordering::SeqCst) {
+            break;
+        }
+    }
+    reporter.finish();
+    println!(
+        "{} preset(s) in {:.1} s, written to {}",
+        presets.len(),
+        started.elapsed().as_secs_f64(),
+        args.out.display()
+    );
+    Ok(finish(
+        Completeness {
+            planned: total.runs as usize,
+            present: overall.present,
+        },
+        &[],
+    ))
+}

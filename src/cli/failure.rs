@@ -1,0 +1,209 @@
+//! What the user is told when a command fails, and with which exit code.
+//!
+//! The library's errors say what is wrong in the library's words ("end time t_end = -5 must
+//! be a finite number > 0"); only here are they turned into the flags that set those values
+//! (`invalid --t-end = -5: must be a finite number > 0`). Every other error is printed with its
+//! whole chain of causes.
+
+use crate::experiments::{ExperimentError, ScanSetting};
+use crate::model::{ModelError, STATE_NAMES};
+use crate::simulation::{RunSetting, SpecError};
+use std::error::Error;
+
+/// Exit code of a command whose input was refused before any work.
+pub const REFUSED: u8 = 2;
+/// Exit code of a command that failed while working (an output could not be written).
+pub const FAILED: u8 = 1;
+/// Exit code of a command stopped by Ctrl-C (or SIGTERM), with its outputs marked incomplete.
+pub const INTERRUPTED: u8 = 130;
+
+/// A failure reported to the user: the message, and the process's exit code.
+#[derive(Debug)]
+pub struct Failure {
+    /// What to print after `error: `.
+    pub message: String,
+    /// The exit code.
+    pub code: u8,
+}
+
+impl Failure {
+    /// Input refused before any work.
+    pub fn refused(message: impl Into<String>) -> Self {
+        Self {
+            message: message.into(),
+            code: REFUSED,
+        }
+    }
+
+    /// A failure during the work, with its chain of causes.
+    pub fn failed(error: &(dyn Error + 'static)) -> Self {
+        Self {
+            message: chain(error),
+            code: FAILED,
+        }
+    }
+
+    /// A failure during the work, described in words.
+    pub fn failed_with(message: impl Into<String>) -> Self {
+        Self {
+            message: message.into(),
+            code: FAILED,
+        }
+    }
+}
+
+/// `error: cause: its cause: …` on one line.
+pub fn chain(error: &(dyn Error + 'static)) -> String {
+    let mut text = error.to_string();
+    let mut source = error.source();
+    while let Some(cause) = source {
+        let line = cause.to_string();
+        // A wrapper that already quotes its cause adds nothing.
+        if !text.ends_with(&line) {
+            text.push_str(": ");
+            text.push_str(&line);
+        }
+        source = cause.source();
+    }
+    text
+}
+
+fn run_flag(setting: RunSetting) -> &'static str {
+    match setting {
+        RunSetting::TEnd => "--t-end",
+        RunSetting::Dt => "--dt",
+        RunSetting::SteadyFraction => "--steady-fraction",
+        RunSetting::CapsizeAngle => "--capsize-angle",
+    }
+}
+
+fn scan_flag(setting: ScanSetting) -> &'static str {
+    match setting {
+        ScanSetting::From => "--from",
+        ScanSetting::To => "--to",
+        ScanSetting::Points => "--points",
+        ScanSetting::InitialConditions => "--ic",
+        ScanSetting::RollSeed => "roll seed",
+        ScanSetting::Plane => "--plane",
+        ScanSetting::HorizontalRange => "--x-range",
+        ScanSetting::VerticalRange => "--y-range",
+        ScanSetting::Cells => "--res",
+        ScanSetting::Tolerance => "basin tolerance",
+        ScanSetting::SampleEvery => "sampling interval",
+        ScanSetting::RecordFrom => "recorded window",
+        ScanSetting::Members => "family members",
+        ScanSetting::Resolution => "--resolution",
+    }
+}
+
+fn model_message(e: &ModelError) -> String {
+    match e {
+        ModelError::Parameter { param, value } => format!(
+            "invalid --{} = {value}: {}",
+            param.name(),
+            param.domain().describe()
+        ),
+        ModelError::State {
+            component,
+            value,
+            allowed,
+        } => format!(
+            "invalid initial state (--ic): {} = {value}: {allowed}",
+            STATE_NAMES[*component]
+        ),
+    }
+}
+
+fn spec_message(e: &SpecError) -> String {
+    match e {
+        SpecError::Model(m) => model_message(m),
+        SpecError::Setting {
+            setting,
+            value,
+            allowed,
+        } => format!("invalid {} = {value}: {allowed}", run_flag(*setting)),
+    }
+}
+
+impl From<ModelError> for Failure {
+    fn from(e: ModelError) -> Self {
+        Self::refused(model_message(&e))
+    }
+}
+
+impl From<SpecError> for Failure {
+    fn from(e: SpecError) -> Self {
+        Self::refused(spec_message(&e))
+    }
+}
+
+impl From<ExperimentError> for Failure {
+    fn from(e: ExperimentError) -> Self {
+        Self::refused(match &e {
+            ExperimentError::Run(spec) => spec_message(spec),
+            ExperimentError::Setting {
+                setting,
+                value,
+                allowed,
+            } => format!("invalid {} {value}: {allowed}", scan_flag(*setting)),
+            ExperimentError::UnknownPreset(_) => e.to_string(),
+        })
+    }
+}
+
+#[cfg(feature = "recording")]
+impl From<crate::recording::streaming::StreamError> for Failure {
+    fn from(e: crate::recording::streaming::StreamError) -> Self {
+        use crate::recording::streaming::{StreamError, StreamSetting};
+        match &e {
+            StreamError::Run(spec) => Self::refused(spec_message(spec)),
+            StreamError::Setting {
+                setting,
+                value,
+                allowed,
+            } => {
+                let flag = match setting {
+                    StreamSetting::LogEvery => "--log-every",
+                    StreamSetting::Realtime => "--realtime",
+                    StreamSetting::Trail => "--trail",
+                    StreamSetting::PitchScale => "--pitch-scale",
+                };
+                Self::refused(format!("invalid {flag} = {value}: {allowed}"))
+            }
+            StreamError::Recording(r) => Self::failed(r),
+        }
+    }
+}
+
+/// Errors of files and sinks, refused before the work (the commands map failures during the
+/// work with [`Failure::failed`]).
+macro_rules! refused_with_chain {
+    ($($t:ty),*) => {$(
+        impl From<$t> for Failure {
+            fn from(e: $t) -> Self {
+                Self::refused(chain(&e))
+            }
+        }
+    )*};
+}
+
+refused_with_chain!(crate::output::OutputError, std::io::Error);
+#[cfg(feature = "recording")]
+refused_with_chain!(
+    crate::recording::RecordingError,
+    crate::recording::inspect::InspectError
+);
+#[cfg(feature = "figures")]
+refused_with_chain!(crate::figures::FigureError);
+
+impl From<String> for Failure {
+    fn from(message: String) -> Self {
+        Self::refused(message)
+    }
+}
+
+impl From<&str> for Failure {
+    fn from(message: &str) -> Self {
+        Self::refused(message)
+    }
+}

@@ -1,0 +1,242 @@
+//! `pitchroll run` (one run streamed to Rerun) and `pitchroll inspect` (a recording read
+//! back).
+
+use super::failure::{Failure, INTERRUPTED};
+use super::{parse_ic, IntegrationArgs, ModelArgs, STOP};
+use crate::analysis::DiagnosticsOptions;
+use crate::model::State;
+use crate::output;
+use crate::recording::inspect::inspect as inspect_file;
+use crate::recording::scene::SceneScale;
+use crate::recording::streaming::{RunSummary, StreamSpec};
+use crate::recording::{Recording, Sinks, DEFAULT_CONNECT_URL};
+use crate::simulation::Ending;
+use clap::Args;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::atomic::Ordering;
+
+/// `pitchroll run`.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    #[command(flatten)]
+    model: ModelArgs,
+    #[command(flatten)]
+    integration: IntegrationArgs,
+    /// Initial condition x,xdot,phi,phidot (default: the paper's IC A).
+    #[arg(long, value_parser = parse_ic, default_value = "0.2,0.04,0.1,0.02", allow_hyphen_values = true)]
+    ic: [f64; 4],
+    /// Write the recording to this `.rrd` file (default, when no sink is named:
+    /// recordings/run.rrd).
+    #[arg(long)]
+    rrd: Option<PathBuf>,
+    /// Stream to a running Rerun viewer or server.
+    #[arg(long, num_args = 0..=1, default_missing_value = DEFAULT_CONNECT_URL, value_name = "URL")]
+    connect: Option<String>,
+    /// Start a local Rerun viewer (the `rerun` command) and stream to it.
+    #[arg(long)]
+    spawn: bool,
+    /// Host a gRPC server on 127.0.0.1 that viewers connect to; its URL is printed. After the
+    /// run the server keeps serving until Ctrl-C.
+    #[arg(long)]
+    serve: bool,
+    /// Port of the `--serve` server (0: any free port, printed).
+    #[arg(long, default_value_t = 9876)]
+    serve_port: u16,
+    /// Log every Nth step (the initial state is always logged).
+    #[arg(long, default_value_t = 1)]
+    log_every: u64,
+    /// Pace the simulation at this many model time units per wall-clock second, for watching
+    /// live (default: as fast as possible).
+    #[arg(long, allow_negative_numbers = true)]
+    realtime: Option<f64>,
+    /// Write the run's summary as JSON to this file (`-` for standard output).
+    #[arg(long, value_name = "PATH")]
+    json: Option<PathBuf>,
+    /// Compute the largest Lyapunov exponent (tangent equations, Benettin renormalisation).
+    #[arg(long)]
+    lyapunov: bool,
+    /// Compute all four Lyapunov exponents (QR); implies --lyapunov.
+    #[arg(long)]
+    lyapunov_spectrum: bool,
+    /// Ship pitch in the 3D view, in degrees per unit of the pitch displacement x.
+    #[arg(long, default_value_t = 30.0, allow_negative_numbers = true)]
+    pitch_scale: f64,
+    /// Length of the recent trail the phase portraits show, in model time units.
+    #[arg(long, default_value_t = 60.0, allow_negative_numbers = true)]
+    trail: f64,
+}
+
+/// `pitchroll inspect`.
+#[derive(Debug, Args)]
+pub struct InspectArgs {
+    /// The `.rrd` file to read.
+    file: PathBuf,
+    /// Print the report as JSON.
+    #[arg(long)]
+    json: bool,
+    /// Fraction of the recorded time span over which a1 and a2 are recomputed.
+    #[arg(long, default_value_t = 0.1)]
+    steady_fraction: f64,
+}
+
+/// Runs `pitchroll run`.
+pub fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
+    let spec = StreamSpec {
+        run: args
+            .integration
+            .spec(args.model.params(), State::from(args.ic)),
+        diagnostics: DiagnosticsOptions {
+            lyapunov: args.lyapunov || args.lyapunov_spectrum,
+            lyapunov_spectrum: args.lyapunov_spectrum,
+            spectrum: true,
+            ..DiagnosticsOptions::default()
+        },
+        log_every: args.log_every,
+        realtime: args.realtime,
+        scene: SceneScale {
+            pitch_deg_per_unit_x: args.pitch_scale,
+        },
+        trail: args.trail,
+    };
+    let streamed = spec.validate()?;
+    let named_sink = args.rrd.is_some() || args.connect.is_some() || args.spawn || args.serve;
+    let sinks = Sinks {
+        rrd: args
+            .rrd
+            .clone()
+            .or_else(|| (!named_sink).then(|| PathBuf::from("recordings/run.rrd"))),
+        connect: args.connect.clone(),
+        spawn: args.spawn,
+        serve: args.serve.then_some(args.serve_port),
+    };
+    let json_file = args.json.as_ref().filter(|p| p.as_os_str() != "-");
+    if let Some(path) = json_file {
+        if sinks.rrd.as_deref() == Some(path.as_path()) {
+            return Err(Failure::refused(format!(
+                "--json and --rrd name the same file {}",
+                path.display()
+            )));
+        }
+        output::check_writable(path).map_err(|e| {
+            Failure::refused(format!("invalid --json: {}", super::failure::chain(&e)))
+        })?;
+    }
+    let recording = Recording::open(&sinks, &streamed.recording_name())?;
+    if let Some(url) = &recording.served_url {
+        eprintln!("serving on {url} — watch with: rerun --connect {url}");
+    }
+    let summary = streamed
+        .record(&recording, Some(&STOP))
+        .map_err(Failure::from)?;
+    if let Some(url) = &recording.served_url {
+        if !STOP.load(Ordering::SeqCst) {
+            eprintln!("run finished; still serving on {url} — press Ctrl-C to stop");
+            while !STOP.load(Ordering::SeqCst) {
+                std::thread::sleep(std::time::Duration::from_millis(50));
+            }
+        }
+    }
+    recording.finish().map_err(|e| Failure::failed(&e))?;
+    report(&summary, args.json.as_deref())?;
+    Ok(match summary.ending {
+        Ending::Interrupted { .. } => ExitCode::from(INTERRUPTED),
+        _ => ExitCode::SUCCESS,
+    })
+}
+
+fn report(summary: &RunSummary, json: Option<&Path>) -> Result<(), Failure> {
+    let text = serde_json::to_string_pretty(summary).map_err(|e| Failure::failed(&e))?;
+    let mut out = std::io::stdout().lock();
+    match json {
+        Some(path) if path.as_os_str() == "-" => {
+            writeln!(out, "{text}").map_err(|e| Failure::failed(&e))?;
+            return Ok(());
+        }
+        Some(path) => {
+            output::write_text(path, &format!("{text}\n")).map_err(|e| Failure::failed(&e))?
+        }
+        None => {}
+    }
+    let lines = summary_lines(summary);
+    out.write_all(lines.as_bytes())
+        .map_err(|e| Failure::failed(&e))
+}
+
+fn summary_lines(summary: &RunSummary) -> String {
+    let [x, xd, phi, phid] = summary.ic;
+    let mut text = format!(
+        "{}  ic=({x}, {xd}, {phi}, {phid})\na1 = {:.6}   a2 = {:.6} rad\n",
+        summary.params, summary.a1, summary.a2
+    );
+    let period = summary
+        .period
+        .map_or(String::new(), |k| format!(" (period {k})"));
+    text.push_str(&format!(
+        "regime: {}{period}, roll excited: {}\n",
+        summary.regime, summary.roll_excited
+    ));
+    if let Some(l) = summary.lyapunov {
+        text.push_str(&format!("largest Lyapunov exponent: {l:.6}\n"));
+    }
+    if let Some(f) = &summary.frequencies {
+        text.push_str(&format!(
+            "dominant frequencies: x {:.5}, φ {:.5}\n",
+            f.x, f.phi
+        ));
+    }
+    text.push_str(&format!(
+        "{}: {} steps, {} samples logged\n",
+        summary.ending, summary.steps, summary.samples_logged
+    ));
+    if let Some(path) = &summary.recording {
+        text.push_str(&format!("recording: {}\n", path.display()));
+    }
+    text
+}
+
+/// Runs `pitchroll inspect`.
+pub fn inspect(args: &InspectArgs) -> Result<ExitCode, Failure> {
+    if !(args.steady_fraction > 0.0 && args.steady_fraction <= 1.0) {
+        return Err(format!(
+            "invalid --steady-fraction = {}: must lie in (0, 1]",
+            args.steady_fraction
+        )
+        .into());
+    }
+    let report = inspect_file(&args.file, args.steady_fraction)?;
+    let mut text = String::new();
+    if args.json {
+        text = serde_json::to_string_pretty(&report).map_err(|e| Failure::failed(&e))? + "\n";
+    } else {
+        text.push_str(&format!("{}\n", report.file.display()));
+        text.push_str(&format!(
+            "{:<30} {:>9} {:>7}  t range\n",
+            "entity", "rows", "static"
+        ));
+        for e in &report.entities {
+            let range = e
+                .t_range
+                .map_or("–".to_owned(), |[a, b]| format!("{a:.3} … {b:.3}"));
+            text.push_str(&format!(
+                "{:<30} {:>9} {:>7}  {range}\n",
+                e.path, e.rows, e.static_rows
+            ));
+        }
+        text.push_str(&format!(
+            "{} samples over t = {:.3} … {:.3}; over the last {} of it: a1 = {:.6}, a2 = {:.6}\n",
+            report.samples,
+            report.t_range[0],
+            report.t_range[1],
+            report.steady_fraction,
+            report.a1,
+            report.a2
+        ));
+    }
+    std::io::stdout()
+        .lock()
+        .write_all(text.as_bytes())
+        .map_err(|e| Failure::failed(&e))?;
+    Ok(ExitCode::SUCCESS)
+}

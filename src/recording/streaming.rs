@@ -1,0 +1,473 @@
+//! A run streamed while it runs: a simulation thread integrates the model and sends blocks of
+//! samples over a bounded crossbeam channel to a logger thread that writes them to Rerun (what
+//! `pitchroll run` does).
+//!
+//! The channel never drops a sample: when the sink is slow, the producer waits. On a stop
+//! request (Ctrl-C) the simulation ends at the next poll, everything simulated so far is
+//! logged, and the summary says it was interrupted. Memory does not grow with the run: blocks
+//! are sent when they hold [`BLOCK_SAMPLES`] samples or [`BLOCK_SECTIONS`] sections, and the
+//! diagnosis keeps bounded windows.
+
+use super::logger::{Logger, SampleBlock};
+use super::scene::SceneScale;
+use super::{blueprint, Recording, RecordingError};
+use crate::analysis::live::LiveMonitor;
+use crate::analysis::regime::Classification;
+use crate::analysis::{Diagnosis, DiagnosticsOptions};
+use crate::model::{Params, State};
+use crate::simulation::{Ending, Observer, Run, RunSpec, Section, SpecError, MAX_T_END};
+use crossbeam_channel::{bounded, Sender};
+use std::fmt;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+/// Samples per block sent from the simulation thread to the logger.
+pub const BLOCK_SAMPLES: usize = 8192;
+/// Sections per block at most: with a large `log_every` a block fills with sections first.
+pub const BLOCK_SECTIONS: usize = 1024;
+/// Blocks that may wait in the channel before the simulation thread waits for the logger.
+pub const CHANNEL_BLOCKS: usize = 4;
+/// The slowest pace accepted, in model time units per wall-clock second.
+pub const MIN_REALTIME: f64 = 1e-6;
+
+/// Everything a streamed run does, apart from where the data goes; unchecked.
+/// [`StreamSpec::validate`] makes it a [`StreamedRun`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StreamSpec {
+    /// The run itself.
+    pub run: RunSpec,
+    /// Which diagnostics to compute.
+    pub diagnostics: DiagnosticsOptions,
+    /// Log every Nth step (the initial state is always logged).
+    pub log_every: u64,
+    /// Pace the simulation at this many model time units per wall-clock second.
+    pub realtime: Option<f64>,
+    /// How the state is shown in 3D.
+    pub scene: SceneScale,
+    /// Length, in model time units, of the trail the phase portraits show.
+    pub trail: f64,
+}
+
+/// A setting of a streamed run, for error messages.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StreamSetting {
+    /// Log every Nth step.
+    LogEvery,
+    /// The pace, in time units per second.
+    Realtime,
+    /// The phase portraits' trail.
+    Trail,
+    /// The 3D view's pitch scale.
+    PitchScale,
+}
+
+impl fmt::Display for StreamSetting {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            StreamSetting::LogEvery => "logging interval in steps",
+            StreamSetting::Realtime => "pace in time units per second",
+            StreamSetting::Trail => "phase-portrait trail in time units",
+            StreamSetting::PitchScale => "pitch scale in degrees per unit of x",
+        })
+    }
+}
+
+/// Something that stops a run from being streamed.
+#[derive(Debug, thiserror::Error)]
+pub enum StreamError {
+    /// The run's specification is invalid.
+    #[error(transparent)]
+    Run(#[from] SpecError),
+    /// A setting of the stream is invalid.
+    #[error("{setting} = {value} {allowed}")]
+    Setting {
+        /// The setting.
+        setting: StreamSetting,
+        /// The value given.
+        value: String,
+        /// What is allowed.
+        allowed: String,
+    },
+    /// The recording could not be opened, written or finished.
+    #[error(transparent)]
+    Recording(#[from] RecordingError),
+}
+
+impl StreamSpec {
+    /// Checks the run and the stream's own settings, and returns the streamed run.
+    pub fn validate(&self) -> Result<StreamedRun, StreamError> {
+        let run = self.run.validate()?;
+        let setting = |setting, value: String, allowed: String| {
+            Err(StreamError::Setting {
+                setting,
+                value,
+                allowed,
+            })
+        };
+        if self.log_every == 0 {
+            return setting(
+                StreamSetting::LogEvery,
+                "0".into(),
+                "must be an integer >= 1".into(),
+            );
+        }
+        if let Some(rate) = self.realtime {
+            if !(rate.is_finite() && (MIN_REALTIME..=MAX_T_END).contains(&rate))
+            {
+                return setting(
+                    StreamSetting::Realtime,
+                    rate.to_string(),
+                    format!(
+                        "must be a finite number of time units per second from {MIN_REALTIME:e} to {:e}",
+                        MAX_T_END
+                    ),
+                );
+            }
+        }
+        if !(self.trail.is_finite() && self.trail > 0.0 && self.trail <= MAX_T_END) {
+            return setting(
+                StreamSetting::Trail,
+                self.trail.to_string(),
+                format!("must be a finite number of time units > 0 and at most {MAX_T_END:e}"),
+            );
+        }
+        let pitch = self.scene.pitch_deg_per_unit_x;
+        if !(pitch.is_finite() && pitch.abs() <= 3600.0) {
+            return setting(
+                StreamSetting::PitchScale,
+                pitch.to_string(),
+                "must be a finite number of degrees per unit of x, at most 3600 in magnitude"
+                    .into(),
+            );
+        }
+        Ok(StreamedRun { spec: *self, run })
+    }
+}
+
+/// A checked streamed run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StreamedRun {
+    spec: StreamSpec,
+    run: Run,
+}
+
+/// The summary of a run: what `--json` prints and what the recording's `summary` holds.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct RunSummary {
+    /// Pitch amplitude: max |x| over the steady-state window.
+    pub a1: f64,
+    /// Roll amplitude: max |φ| over the steady-state window (radians).
+    pub a2: f64,
+    /// The motion's regime in the steady window.
+    pub regime: String,
+    /// For periodic motion, the period in forcing periods (roll at Ω/2 gives 2).
+    pub period: Option<u32>,
+    /// Whether the roll mode is excited.
+    pub roll_excited: bool,
+    /// Largest Lyapunov exponent per unit of model time, with `--lyapunov`.
+    pub lyapunov: Option<f64>,
+    /// All four Lyapunov exponents, with `--lyapunov-spectrum`.
+    pub lyapunov_spectrum: Option<[f64; 4]>,
+    /// Dominant angular frequencies of x and φ in the steady window.
+    pub frequencies: Option<crate::analysis::spectrum::Frequencies>,
+    /// How the run ended: `completed`, `capsized`, `diverged` or `interrupted`, with the time.
+    pub ending: Ending,
+    /// Requested end time.
+    pub t_end: f64,
+    /// Time of the last valid state.
+    pub t_reached: f64,
+    /// Step length.
+    pub dt: f64,
+    /// Steps integrated.
+    pub steps: u64,
+    /// Samples (states) written to the recording.
+    pub samples_logged: u64,
+    /// Stroboscopic sections written to the recording.
+    pub sections_logged: u64,
+    /// Every how many steps a sample was logged.
+    pub log_every: u64,
+    /// Fraction of the run that is the steady-state window.
+    pub steady_fraction: f64,
+    /// The model parameters.
+    pub params: Params,
+    /// The initial condition (x, ẋ, φ, φ̇).
+    pub ic: [f64; 4],
+    /// The `.rrd` file written, if any.
+    pub recording: Option<PathBuf>,
+    /// The URL of the gRPC server this process hosted, if any.
+    pub served_url: Option<String>,
+}
+
+impl RunSummary {
+    fn new(streamed: &StreamedRun, diagnosis: &Diagnosis, counts: (u64, u64)) -> Self {
+        let spec = streamed.run.spec();
+        Self {
+            a1: diagnosis.a1,
+            a2: diagnosis.a2,
+            regime: diagnosis.classification.regime.to_string(),
+            period: diagnosis.classification.period,
+            roll_excited: diagnosis.classification.roll_excited,
+            lyapunov: diagnosis.lyapunov,
+            lyapunov_spectrum: diagnosis.lyapunov_spectrum,
+            frequencies: diagnosis.frequencies,
+            ending: diagnosis.outcome.ending,
+            t_end: spec.t_end,
+            t_reached: diagnosis.outcome.t_last,
+            dt: spec.dt,
+            steps: diagnosis.outcome.steps,
+            samples_logged: counts.0,
+            sections_logged: counts.1,
+            log_every: streamed.spec.log_every,
+            steady_fraction: spec.steady_fraction,
+            params: spec.params,
+            ic: spec.initial.into(),
+            recording: None,
+            served_url: None,
+        }
+    }
+
+    /// The summary as a markdown document, for the recording.
+    pub fn to_markdown(&self) -> String {
+        let opt = |v: Option<f64>| v.map_or("–".to_owned(), |v| format!("{v:.6}"));
+        let ending = match self.ending {
+            Ending::Completed => self.ending.to_string(),
+            _ => format!("**{}**", self.ending),
+        };
+        let [x, xd, phi, phid] = self.ic;
+        format!(
+            "# pitchroll run\n\n\
+             **Parameters:** {}\n\n\
+             | setting | value |\n|---|---|\n\
+             | initial (x, ẋ, φ, φ̇) | ({x}, {xd}, {phi}, {phid}) |\n\
+             | t_end, dt | {}, {} |\n| steady window | last {} of the run |\n\n\
+             | result | value |\n|---|---|\n\
+             | a1 = max abs(x) | {:.6} |\n| a2 = max abs(φ) [rad] | {:.6} |\n\
+             | regime | {}{} |\n| roll excited | {} |\n\
+             | largest Lyapunov exponent | {} |\n\
+             | ending | {} |\n| steps | {} |\n| samples logged | {} (every {} steps) |\n",
+            self.params,
+            self.t_end,
+            self.dt,
+            self.steady_fraction,
+            self.a1,
+            self.a2,
+            self.regime,
+            self.period
+                .map_or(String::new(), |k| format!(", period {k}")),
+            self.roll_excited,
+            opt(self.lyapunov),
+            ending,
+            self.steps,
+            self.samples_logged,
+            self.log_every,
+        )
+    }
+}
+
+/// The simulation side of the channel: batches samples into blocks, adds the live monitor's
+/// verdicts and events, and paces the run.
+struct BlockSender<'a> {
+    tx: Sender<SampleBlock>,
+    monitor: LiveMonitor,
+    last_guess: Option<Classification>,
+    block: SampleBlock,
+    log_every: u64,
+    pacer: Option<Pacer<'a>>,
+    disconnected: bool,
+    samples: u64,
+    sections: u64,
+}
+
+/// Holds the simulation to a rate of model time per wall-clock second. Its waits are cut into
+/// slices of at most [`PACE_SLICE`] and end as soon as a stop is asked for.
+struct Pacer<'a> {
+    started: Instant,
+    rate: f64,
+    next_check: f64,
+    stop: Option<&'a AtomicBool>,
+}
+
+/// How often, in wall-clock seconds, a paced run hands its samples to the logger.
+const PACE_INTERVAL: f64 = 0.05;
+/// The longest uninterrupted sleep of a paced run.
+const PACE_SLICE: Duration = Duration::from_millis(20);
+
+impl Pacer<'_> {
+    fn stopped(&self) -> bool {
+        self.stop.is_some_and(|s| s.load(Ordering::Relaxed))
+    }
+
+    /// Waits until model time `t` is due; `false` if there was nothing to wait for.
+    fn wait_until(&self, t: f64) -> bool {
+        // The rate is at least MIN_REALTIME and t at most MAX_T_END: the due time fits.
+        let due = Duration::try_from_secs_f64(t / self.rate).unwrap_or(Duration::MAX);
+        let mut waited = false;
+        while !self.stopped() {
+            let elapsed = self.started.elapsed();
+            if elapsed >= due {
+                break;
+            }
+            std::thread::sleep((due - elapsed).min(PACE_SLICE));
+            waited = true;
+        }
+        waited
+    }
+}
+
+impl BlockSender<'_> {
+    fn send(&mut self) {
+        if self.block.is_empty() || self.disconnected {
+            return;
+        }
+        let full = std::mem::replace(&mut self.block, SampleBlock::with_capacity(BLOCK_SAMPLES));
+        let (samples, sections) = (full.steps.len() as u64, full.sections.len() as u64);
+        if self.tx.send(full).is_ok() {
+            self.samples += samples;
+            self.sections += sections;
+        } else {
+            self.disconnected = true;
+        }
+    }
+}
+
+impl Observer for BlockSender<'_> {
+    #[inline]
+    fn on_step(&mut self, step: u64, t: f64, y: &State) {
+        self.monitor.on_step(step, t, y);
+        if step.is_multiple_of(self.log_every) {
+            self.block.push(step, t, y);
+            if self.block.steps.len() >= BLOCK_SAMPLES {
+                self.send();
+            }
+        }
+        let Some(pacer) = &mut self.pacer else {
+            return;
+        };
+        if t >= pacer.next_check && !pacer.stopped() {
+            pacer.next_check = t + PACE_INTERVAL * pacer.rate;
+            let due = Duration::try_from_secs_f64(t / pacer.rate).unwrap_or(Duration::MAX);
+            if due > pacer.started.elapsed() {
+                // Hand what is ready to the viewer before waiting.
+                self.send();
+                if let Some(pacer) = &self.pacer {
+                    pacer.wait_until(t);
+                }
+            }
+        }
+    }
+
+    fn on_section(&mut self, section: &Section) {
+        self.block.sections.push(*section);
+        self.monitor.on_section(section);
+        if let Some(snapshot) = self.monitor.latest().filter(|s| s.k == section.k) {
+            self.block.snapshots.push(*snapshot);
+            if self.last_guess != Some(snapshot.classification) {
+                self.last_guess = Some(snapshot.classification);
+                self.block
+                    .regime_changes
+                    .push((snapshot.t, snapshot.classification));
+            }
+        }
+        self.block.events.extend(self.monitor.drain_events());
+        if self.block.sections.len() >= BLOCK_SECTIONS {
+            self.send();
+        }
+    }
+
+    fn keep_going(&mut self) -> bool {
+        !self.disconnected
+    }
+}
+
+impl StreamedRun {
+    /// The run.
+    pub fn run(&self) -> &Run {
+        &self.run
+    }
+
+    /// The specification.
+    pub fn spec(&self) -> &StreamSpec {
+        &self.spec
+    }
+
+    /// The name the recording carries in the viewer: its main parameters.
+    pub fn recording_name(&self) -> String {
+        format!("pitchroll {}", self.run.params())
+    }
+
+    /// Integrates, diagnoses and records the run into `recording`; returns its summary.
+    ///
+    /// `stop` ends the run early (Ctrl-C); what was simulated until then is still recorded in
+    /// full. The caller finishes the recording ([`Recording::finish`]) when it is done with it
+    /// (a `--serve` server, for one, serves until then).
+    pub fn record(
+        &self,
+        recording: &Recording,
+        stop: Option<&AtomicBool>,
+    ) -> Result<RunSummary, StreamError> {
+        let logger = Logger::new(recording.stream.clone(), self.spec.scene);
+        blueprint::send_run_layout(
+            logger.stream(),
+            self.spec.trail,
+            self.spec.diagnostics.lyapunov,
+        )
+        .map_err(RecordingError::from)?;
+        logger.log_static_scene().map_err(RecordingError::from)?;
+
+        let (tx, rx) = bounded::<SampleBlock>(CHANNEL_BLOCKS);
+        let (diagnosis, counts, logged) = std::thread::scope(|scope| {
+            let logger_thread = scope.spawn(move || -> Result<Logger, RecordingError> {
+                for block in rx {
+                    logger.log_block(&block)?;
+                }
+                Ok(logger)
+            });
+            let simulation = std::thread::Builder::new()
+                .name("simulation".into())
+                .spawn_scoped(scope, move || {
+                    let mut sender = BlockSender {
+                        tx,
+                        monitor: LiveMonitor::new(&self.run),
+                        last_guess: None,
+                        block: SampleBlock::with_capacity(BLOCK_SAMPLES),
+                        log_every: self.spec.log_every,
+                        pacer: self.spec.realtime.map(|rate| Pacer {
+                            started: Instant::now(),
+                            rate,
+                            next_check: 0.0,
+                            stop,
+                        }),
+                        disconnected: false,
+                        samples: 0,
+                        sections: 0,
+                    };
+                    let diagnosis = self.run.diagnose(&self.spec.diagnostics, &mut sender, stop);
+                    // A capsize on the last step is seen by on_step after the last section.
+                    sender.block.events.extend(sender.monitor.drain_events());
+                    sender.send();
+                    (diagnosis, (sender.samples, sender.sections))
+                })
+                .expect("the simulation thread can be spawned");
+            let (diagnosis, counts) = simulation
+                .join()
+                .expect("the simulation thread does not panic");
+            let logged = logger_thread
+                .join()
+                .expect("the logger thread does not panic");
+            (diagnosis, counts, logged)
+        });
+        let logger = logged?;
+        let mut summary = RunSummary::new(self, &diagnosis, counts);
+        summary.recording = recording.file_path().map(PathBuf::from);
+        summary.served_url = recording.served_url.clone();
+        logger
+            .log_summary(&summary.to_markdown())
+            .map_err(RecordingError::from)?;
+        if let Some(spectra) = &diagnosis.spectra {
+            logger.log_spectra(spectra).map_err(RecordingError::from)?;
+        }
+        drop(logger);
+        Ok(summary)
+    }
+}
