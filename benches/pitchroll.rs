@@ -99,7 +99,7 @@ fn standard_run(c: &mut Criterion) {
                 logger.log_block(block).unwrap();
             }
             drop(logger);
-            recording.finish().unwrap();
+            recording.finish().into_result().unwrap();
         })
     });
 
@@ -124,8 +124,8 @@ fn standard_run(c: &mut Criterion) {
                 ..Sinks::default()
             };
             let recording = Recording::open(&sinks, "test").unwrap();
-            let summary = streamed.record(&recording, None).unwrap();
-            recording.finish().unwrap();
+            let summary = streamed.record(&recording, None, &|_| {}).unwrap();
+            recording.finish().into_result().unwrap();
             black_box(summary)
         })
     });

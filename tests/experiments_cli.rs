@@ -4,7 +4,6 @@
 mod common;
 
 use common::{interrupt, path_in, pitchroll, run, temp_dir};
-use std::time::Duration;
 
 #[test]
 fn sweep_writes_csv_png_and_a_recording() {
@@ -106,27 +105,31 @@ fn paper_list_names_every_panel() {
 
 #[test]
 fn ctrl_c_keeps_the_finished_points_marked_incomplete() {
+    // Interrupted as soon as the first point has finished (its progress line), on a job far
+    // too big to end first on any machine: the test does not depend on the machine's speed.
     let dir = temp_dir();
     let csv = path_in(&dir, "b.csv");
-    let child = pitchroll()
+    let mut child = pitchroll()
         .current_dir(dir.path())
-        .args(["basin", "--res", "30x30", "--omega2", "0.46", "--csv"])
+        .args(["basin", "--res", "300x300", "--omega2", "0.46", "--csv"])
         .arg(&csv)
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    std::thread::sleep(Duration::from_millis(2500));
+    let mut stderr = std::io::BufReader::new(child.stderr.take().unwrap());
+    common::read_until(&mut stderr, "/90000 runs");
     interrupt(child.id());
-    let output = child.wait_with_output().unwrap();
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert_eq!(output.status.code(), Some(130), "{stderr}");
+    let status = child.wait().unwrap();
+    let mut rest = String::new();
+    std::io::Read::read_to_string(&mut stderr, &mut rest).unwrap();
+    assert_eq!(status.code(), Some(130), "{rest}");
     let text = std::fs::read_to_string(&csv).unwrap();
     let first = text.lines().next().unwrap();
     assert!(first.starts_with("# incomplete:"), "{first}");
     let cells = text.lines().filter(|l| !l.starts_with('#')).count() - 1;
-    assert!(cells > 0 && cells < 900, "{cells} cells");
-    assert!(first.contains(&format!("{cells} of 900")), "{first}");
+    assert!(cells > 0 && cells < 90_000, "{cells} cells");
+    assert!(first.contains(&format!("{cells} of 90000")), "{first}");
     assert!(dir.path().join("recordings/basin.png").exists());
     common::assert_rerun_verifies(&dir.path().join("recordings/basin.rrd"));
 }

@@ -46,8 +46,8 @@ fn check_round_trip(opts: &StreamSpec) {
     };
     let streamed = opts.validate().unwrap();
     let recording = Recording::open(&sinks, "test").unwrap();
-    let summary = streamed.record(&recording, None).unwrap();
-    recording.finish().unwrap();
+    let summary = streamed.record(&recording, None, &|_| {}).unwrap();
+    recording.finish().into_result().unwrap();
     assert!(file.exists() && !partial_path(&file).exists());
 
     let mut trajectory = Trajectory::default();
@@ -127,9 +127,9 @@ fn an_interrupted_run_still_leaves_a_whole_recording() {
     let opts = options(3000.0, 1).validate().unwrap();
     let recording = Recording::open(&sinks, "test").unwrap();
     let summary = opts
-        .record(&recording, Some(&AtomicBool::new(true)))
+        .record(&recording, Some(&AtomicBool::new(true)), &|_| {})
         .unwrap();
-    recording.finish().unwrap();
+    recording.finish().into_result().unwrap();
     assert!(matches!(summary.ending, Ending::Interrupted { .. }));
     let recorded = read_series(&file).unwrap();
     assert_eq!(recorded.steps.len() as u64, summary.samples_logged);
@@ -149,8 +149,12 @@ fn a_capsizing_run_is_recorded_to_the_capsize() {
     opts.run.initial = State::new(0.0, 0.0, 1.2, 1.5);
     opts.run.params.c2 = 0.0;
     let recording = Recording::open(&sinks, "test").unwrap();
-    let summary = opts.validate().unwrap().record(&recording, None).unwrap();
-    recording.finish().unwrap();
+    let summary = opts
+        .validate()
+        .unwrap()
+        .record(&recording, None, &|_| {})
+        .unwrap();
+    recording.finish().into_result().unwrap();
     let Ending::Capsized { t } = summary.ending else {
         panic!("expected a capsize, got {:?}", summary.ending);
     };

@@ -34,9 +34,12 @@ pub struct RunArgs {
     /// Stream to a running Rerun viewer or server.
     #[arg(long, num_args = 0..=1, default_missing_value = DEFAULT_CONNECT_URL, value_name = "URL")]
     connect: Option<String>,
-    /// Start a local Rerun viewer (the `rerun` command) and stream to it.
+    /// Start a local Rerun viewer (the `rerun` command), bound to 127.0.0.1, and stream to it.
     #[arg(long)]
     spawn: bool,
+    /// Port of the viewer `--spawn` starts (or finds already running).
+    #[arg(long, default_value_t = 9876)]
+    spawn_port: u16,
     /// Host a gRPC server on 127.0.0.1 that viewers connect to; its URL is printed. After the
     /// run the server keeps serving until Ctrl-C.
     #[arg(long)]
@@ -108,7 +111,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
             .clone()
             .or_else(|| (!named_sink).then(|| PathBuf::from("recordings/run.rrd"))),
         connect: args.connect.clone(),
-        spawn: args.spawn,
+        spawn: args.spawn.then_some(args.spawn_port),
         serve: args.serve.then_some(args.serve_port),
     };
     let json_file = args.json.as_ref().filter(|p| p.as_os_str() != "-");
@@ -124,11 +127,16 @@ pub fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
         })?;
     }
     let recording = Recording::open(&sinks, &streamed.recording_name())?;
+    for notice in &recording.notices {
+        eprintln!("note: {notice}");
+    }
     if let Some(url) = &recording.served_url {
         eprintln!("serving on {url} — watch with: rerun --connect {url}");
     }
-    let summary = streamed
-        .record(&recording, Some(&STOP))
+    let mut summary = streamed
+        .record(&recording, Some(&STOP), &|warning| {
+            eprintln!("warning: {warning}")
+        })
         .map_err(Failure::from)?;
     if let Some(url) = &recording.served_url {
         if !STOP.load(Ordering::SeqCst) {
@@ -138,8 +146,20 @@ pub fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
             }
         }
     }
-    recording.finish().map_err(|e| Failure::failed(&e))?;
+    let finished = recording.finish();
+    for warning in &finished.warnings {
+        eprintln!("warning: {warning}");
+    }
+    summary.viewers = finished.viewers;
+    let file_failure = finished.file.err().map(|e| {
+        summary.recording = None;
+        summary.recording_error = Some(super::failure::chain(&e));
+        Failure::failed(&e)
+    });
     report(&summary, args.json.as_deref())?;
+    if let Some(failure) = file_failure {
+        return Err(failure);
+    }
     Ok(match summary.ending {
         Ending::Interrupted { .. } => ExitCode::from(INTERRUPTED),
         _ => ExitCode::SUCCESS,
@@ -192,6 +212,28 @@ fn summary_lines(summary: &RunSummary) -> String {
     ));
     if let Some(path) = &summary.recording {
         text.push_str(&format!("recording: {}\n", path.display()));
+    }
+    if let Some(error) = &summary.recording_error {
+        text.push_str(&format!("recording FAILED: {error}\n"));
+    }
+    for viewer in &summary.viewers {
+        match (&viewer.lost, viewer.lost_at_t) {
+            (Some(why), at) => text.push_str(&format!(
+                "viewer {}: went away{} ({why}); {} messages not delivered to it{}\n",
+                viewer.url,
+                at.map_or(String::new(), |t| format!(" at t = {t:.3}")),
+                viewer.messages_not_delivered,
+                if summary.recording.is_some() {
+                    " (the recording file has everything)"
+                } else {
+                    ""
+                }
+            )),
+            (None, _) => text.push_str(&format!(
+                "viewer {}: {} messages delivered\n",
+                viewer.url, viewer.messages_sent
+            )),
+        }
     }
     text
 }

@@ -13,14 +13,16 @@ pub mod results;
 mod rrd_file;
 pub mod scene;
 pub mod streaming;
+pub mod viewer;
 
 use crate::output::{AtomicFile, OutputError};
 use rerun::external::re_log_encoding::EncodeError;
-use rerun::sink::GrpcSink;
 use rerun::sink::LogSink;
 use rerun::RecordingStream;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::Duration;
+use viewer::{ViewerHealth, ViewerReport, ViewerSink};
 
 /// Entity paths of a recording: the contract that users query (see README.md).
 pub mod paths {
@@ -77,9 +79,10 @@ pub struct Sinks {
     pub rrd: Option<PathBuf>,
     /// Stream to a running viewer or server at this `rerun+http://…/proxy` URL.
     pub connect: Option<String>,
-    /// Start a local `rerun` viewer and stream to it.
-    pub spawn: bool,
-    /// Host a gRPC server on 127.0.0.1 at this port, for viewers to connect to.
+    /// Start a local `rerun` viewer on 127.0.0.1 at this port and stream to it.
+    pub spawn: Option<u16>,
+    /// Host a gRPC server on 127.0.0.1 at this port (0: any free port), for viewers to
+    /// connect to.
     pub serve: Option<u16>,
 }
 
@@ -127,9 +130,32 @@ pub enum RecordingError {
         /// Why it was refused.
         why: String,
     },
+    /// Nothing accepts connections at the `--connect` URL.
+    #[error(
+        "no Rerun viewer or server at {url}: start one first — `rerun` (a viewer; it listens on \
+         127.0.0.1:9876) or `rerun --serve-grpc` (headless) — or use --spawn to start a viewer"
+    )]
+    NoViewer {
+        /// The URL given.
+        url: String,
+    },
+    /// Something accepts connections at the URL, but does not talk to a Rerun client.
+    #[error("something listens at {url}, but it did not answer as a Rerun viewer or server")]
+    NotRerun {
+        /// The URL given.
+        url: String,
+    },
     /// No `rerun` viewer could be started.
-    #[error("--spawn could not start the Rerun viewer: {0}\nInstall it with: pip install rerun-sdk==0.36.3 (it provides the `rerun` command), or use --rrd and open the file elsewhere")]
-    Spawn(String),
+    #[error("--spawn could not start the Rerun viewer\nInstall it with: pip install rerun-sdk==0.36.3 (it provides the `rerun` command), or use --rrd and open the file elsewhere")]
+    Spawn(#[source] rerun::SpawnError),
+    /// The viewer was started but does not accept connections.
+    #[error(
+        "--spawn started the Rerun viewer, but it does not accept connections on 127.0.0.1:{port}"
+    )]
+    SpawnedNotListening {
+        /// Its port.
+        port: u16,
+    },
     /// The `--serve` port cannot be bound.
     #[error("--serve cannot listen on 127.0.0.1:{port}; choose another with --serve-port")]
     Serve {
@@ -152,40 +178,123 @@ pub struct Recording {
     file: Option<(PathBuf, rrd_file::RrdFileWriter)>,
     /// The URL viewers connect to, when the process hosts a server.
     pub served_url: Option<String>,
-    /// `true` when data also goes over the network (so a flush may wait on a peer).
-    networked: bool,
+    /// What opening the sinks found worth telling the user (a viewer already running, …).
+    pub notices: Vec<String>,
+    viewers: Vec<Arc<ViewerHealth>>,
+}
+
+/// How finishing a recording went.
+#[derive(Debug)]
+pub struct Finished {
+    /// The file's fate: `Ok` when it was written whole and has its final name (or when there
+    /// is no file).
+    pub file: Result<(), RecordingError>,
+    /// What each viewer got.
+    pub viewers: Vec<ViewerReport>,
+    /// Viewers found gone only at the end, one warning each (those found gone during the
+    /// run were reported by then).
+    pub warnings: Vec<String>,
+}
+
+impl Finished {
+    /// The file's fate alone.
+    pub fn into_result(self) -> Result<(), RecordingError> {
+        self.file
+    }
+}
+
+/// A viewer streamed to over gRPC: its sink, and its health for the owner.
+fn viewer(url: &str) -> Result<(ViewerSink, Arc<ViewerHealth>), RecordingError> {
+    let uri = parse_proxy_url(url)?;
+    let (host, port) = viewer::host_and_port(&uri);
+    if !viewer::accepts_connections(&host, port, viewer::CONNECT_TIMEOUT) {
+        return Err(RecordingError::NoViewer {
+            url: url.to_owned(),
+        });
+    }
+    let (sink, health) = ViewerSink::new(uri, url);
+    if !health.wait_connected(Duration::from_secs(5)) {
+        return Err(RecordingError::NotRerun {
+            url: url.to_owned(),
+        });
+    }
+    Ok((sink, health))
+}
+
+/// A gRPC server on 127.0.0.1 at `port` (0: a free one); its sink and URL.
+fn server(port: u16) -> Result<(rerun::grpc_server::GrpcServerSink, String), RecordingError> {
+    let serve_err = |port, source| RecordingError::Serve { port, source };
+    // Bind once ourselves, to report a port in use (the server thread would only log it) and
+    // to find a free port for 0.
+    let port = std::net::TcpListener::bind(("127.0.0.1", port))
+        .and_then(|l| l.local_addr())
+        .map_err(|source| serve_err(port, source))?
+        .port();
+    let sink =
+        rerun::grpc_server::GrpcServerSink::new("127.0.0.1", port, rerun::ServerOptions::default())
+            .map_err(|e| {
+                serve_err(
+                    port,
+                    std::io::Error::new(std::io::ErrorKind::InvalidInput, e),
+                )
+            })?;
+    let deadline = std::time::Instant::now() + Duration::from_secs(5);
+    while !viewer::accepts_connections("127.0.0.1", port, Duration::from_millis(200)) {
+        if std::time::Instant::now() >= deadline {
+            return Err(serve_err(
+                port,
+                std::io::Error::other("the server did not start listening"),
+            ));
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    Ok((sink, format!("rerun+http://127.0.0.1:{port}/proxy")))
 }
 
 impl Recording {
     /// Opens the sinks. A file is written under a temporary name and renamed by
     /// [`Recording::finish`], so that a half-written file is never passed off as whole.
+    ///
+    /// Everything is checked before the file is created: a `--connect` URL where nothing
+    /// listens, a viewer that cannot be started, a port that cannot be served are refused
+    /// here and leave no file behind.
     pub fn open(sinks: &Sinks, recording_name: &str) -> Result<Self, RecordingError> {
         let mut parts: Vec<Box<dyn LogSink>> = Vec::new();
+        let mut viewers = Vec::new();
+        let mut notices = Vec::new();
         if let Some(url) = &sinks.connect {
-            parts.push(Box::new(GrpcSink::new(parse_proxy_url(url)?)));
+            let (sink, health) = viewer(url)?;
+            parts.push(Box::new(sink));
+            viewers.push(health);
         }
-        if sinks.spawn {
-            let opts = rerun::SpawnOptions::default();
-            rerun::spawn(&opts).map_err(|e| RecordingError::Spawn(e.to_string()))?;
-            let url = format!("rerun+http://127.0.0.1:{}/proxy", opts.port);
-            parts.push(Box::new(GrpcSink::new(parse_proxy_url(&url)?)));
+        if let Some(port) = sinks.spawn {
+            if viewer::accepts_connections("127.0.0.1", port, Duration::from_millis(500)) {
+                notices.push(format!(
+                    "something already listens on 127.0.0.1:{port}, so no new viewer is started: \
+                     streaming to it (a viewer from an earlier --spawn, presumably; to start a \
+                     new one, close it or choose another --spawn-port)"
+                ));
+            } else {
+                let opts = rerun::SpawnOptions {
+                    port,
+                    wait_for_bind: true,
+                    extra_args: vec!["--bind=127.0.0.1".to_owned()],
+                    ..rerun::SpawnOptions::default()
+                };
+                let spawned = rerun::spawn(&opts).map_err(RecordingError::Spawn)?;
+                if !viewer::accepts_connections("127.0.0.1", spawned.port, Duration::from_secs(1)) {
+                    return Err(RecordingError::SpawnedNotListening { port: spawned.port });
+                }
+            }
+            let (sink, health) = viewer(&format!("rerun+http://127.0.0.1:{port}/proxy"))?;
+            parts.push(Box::new(sink));
+            viewers.push(health);
         }
         let mut served_url = None;
         if let Some(port) = sinks.serve {
-            // Bind once ourselves: the server thread would only log a failure.
-            std::net::TcpListener::bind(("127.0.0.1", port))
-                .map_err(|source| RecordingError::Serve { port, source })?;
-            let sink = rerun::grpc_server::GrpcServerSink::new(
-                "127.0.0.1",
-                port,
-                rerun::ServerOptions::default(),
-            )
-            .map_err(|e| RecordingError::Serve {
-                port,
-                source: std::io::Error::other(e),
-            })?;
+            let (sink, url) = server(port)?;
             parts.push(Box::new(sink));
-            served_url = Some(format!("rerun+http://127.0.0.1:{port}/proxy"));
+            served_url = Some(url);
         }
         // The file last, so that an earlier failure leaves no file behind.
         let mut file = None;
@@ -202,7 +311,6 @@ impl Recording {
             parts.push(Box::new(sink));
             file = Some((path.clone(), writer));
         }
-        let networked = sinks.connect.is_some() || sinks.spawn;
         let stream = rerun::RecordingStreamBuilder::new(APPLICATION_ID)
             .recording_name(recording_name)
             .set_sinks(parts)?;
@@ -210,7 +318,8 @@ impl Recording {
             stream,
             file,
             served_url,
-            networked,
+            notices,
+            viewers,
         })
     }
 
@@ -219,42 +328,57 @@ impl Recording {
         self.file.as_ref().map(|(path, _)| path.as_path())
     }
 
+    /// The viewers streamed to, for the logger to check on.
+    pub fn viewers(&self) -> &[Arc<ViewerHealth>] {
+        &self.viewers
+    }
+
     /// Flushes everything to every sink and gives the file its final name.
     ///
-    /// A viewer that went away does not cost the file anything: the file is written by its
-    /// own thread whatever the other sinks do, and the flush towards a network peer is bounded
-    /// in time. When the file could not be written completely it keeps its `.partial` name
-    /// and this is an error naming the file and the cause.
-    pub fn finish(self) -> Result<(), RecordingError> {
-        let timeout = if self.networked {
-            Duration::from_secs(20)
-        } else {
-            Duration::MAX
-        };
-        // Errors of the file are the file writer's to report, below.
-        self.stream.flush_with_timeout(timeout).ok();
-        let Self { stream, file, .. } = self;
+    /// The file is written by its own thread whatever the other sinks do; a viewer is waited
+    /// for at most [`viewer::FLUSH_TIMEOUT`] and never blocks the rest. When the file could not
+    /// be written completely it keeps its `.partial` name and its result is an error naming
+    /// the file and the cause.
+    pub fn finish(self) -> Finished {
+        // Errors of the file are the file writer's to report, below; a viewer's are in its
+        // report.
+        self.stream.flush_with_timeout(viewer::FLUSH_TIMEOUT).ok();
+        let Self {
+            stream,
+            file,
+            viewers,
+            ..
+        } = self;
         // Dropping the last handle of the stream drops its sinks: the file's writer finishes
         // the file (its end-of-stream footer). Loggers must have dropped their clones before.
         drop(stream);
-        if let Some((path, writer)) = file {
-            let written = writer.join();
-            match written.error {
-                None => written
-                    .file
-                    .commit()
-                    .map_err(|source| RecordingError::Unwritable { path, source })?,
-                Some(source) => {
-                    let partial = written.file.keep_partial();
-                    return Err(RecordingError::Incomplete {
+        let result = match file {
+            None => Ok(()),
+            Some((path, writer)) => {
+                let written = writer.join();
+                match written.error {
+                    None => written
+                        .file
+                        .commit()
+                        .map_err(|source| RecordingError::Unwritable { path, source }),
+                    Some(source) => Err(RecordingError::Incomplete {
                         path,
-                        partial,
+                        partial: written.file.keep_partial(),
                         source,
-                    });
+                    }),
                 }
             }
+        };
+        // The viewers' forwarders hand on what they still hold, each bounded in time.
+        let deadline = std::time::Instant::now() + viewer::FLUSH_TIMEOUT;
+        for v in &viewers {
+            v.wait_closed(deadline.saturating_duration_since(std::time::Instant::now()));
         }
-        Ok(())
+        Finished {
+            file: result,
+            warnings: viewers.iter().filter_map(|v| v.warning()).collect(),
+            viewers: viewers.iter().map(|v| v.report()).collect(),
+        }
     }
 }
 

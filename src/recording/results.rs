@@ -228,7 +228,7 @@ pub fn write_result(result: &dyn ExperimentResult, path: &Path) -> Result<(), Re
     send_experiment_layout(rec, &result.layout())?;
     log_summary(rec, &title, result.completeness())?;
     result.record(rec)?;
-    recording.finish()
+    recording.finish().into_result()
 }
 
 fn series_view(name: &str, entities: &[String]) -> ExperimentView {

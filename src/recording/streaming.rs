@@ -10,6 +10,7 @@
 
 use super::logger::{Logger, SampleBlock};
 use super::scene::SceneScale;
+use super::viewer::ViewerReport;
 use super::{blueprint, Recording, RecordingError};
 use crate::analysis::live::LiveMonitor;
 use crate::analysis::regime::Classification;
@@ -113,8 +114,7 @@ impl StreamSpec {
             );
         }
         if let Some(rate) = self.realtime {
-            if !(rate.is_finite() && (MIN_REALTIME..=MAX_T_END).contains(&rate))
-            {
+            if !(rate.is_finite() && (MIN_REALTIME..=MAX_T_END).contains(&rate)) {
                 return setting(
                     StreamSetting::Realtime,
                     rate.to_string(),
@@ -197,6 +197,11 @@ pub struct RunSummary {
     pub recording: Option<PathBuf>,
     /// The URL of the gRPC server this process hosted, if any.
     pub served_url: Option<String>,
+    /// Why the `.rrd` file could not be written completely, if it could not (it then has no
+    /// final name: `recording` is `null`).
+    pub recording_error: Option<String>,
+    /// What each viewer streamed to got: whether it went away, when, and what it missed.
+    pub viewers: Vec<ViewerReport>,
 }
 
 impl RunSummary {
@@ -224,6 +229,8 @@ impl RunSummary {
             ic: spec.initial.into(),
             recording: None,
             served_url: None,
+            recording_error: None,
+            viewers: Vec::new(),
         }
     }
 
@@ -399,13 +406,16 @@ impl StreamedRun {
     /// Integrates, diagnoses and records the run into `recording`; returns its summary.
     ///
     /// `stop` ends the run early (Ctrl-C); what was simulated until then is still recorded in
-    /// full. The caller finishes the recording ([`Recording::finish`]) when it is done with it
-    /// (a `--serve` server, for one, serves until then).
+    /// full. `warn` hears, once each, of viewers that went away (with the model time). The
+    /// caller finishes the recording ([`Recording::finish`]) when it is done with it (a
+    /// `--serve` server, for one, serves until then).
     pub fn record(
         &self,
         recording: &Recording,
         stop: Option<&AtomicBool>,
+        warn: &(dyn Fn(String) + Sync),
     ) -> Result<RunSummary, StreamError> {
+        let viewers = recording.viewers();
         let logger = Logger::new(recording.stream.clone(), self.spec.scene);
         blueprint::send_run_layout(
             logger.stream(),
@@ -420,6 +430,12 @@ impl StreamedRun {
             let logger_thread = scope.spawn(move || -> Result<Logger, RecordingError> {
                 for block in rx {
                     logger.log_block(&block)?;
+                    let t = block.times.last().or(block.sections.last().map(|s| &s.t));
+                    for viewer in viewers {
+                        if let Some(warning) = t.and_then(|&t| viewer.check(t)) {
+                            warn(warning);
+                        }
+                    }
                 }
                 Ok(logger)
             });

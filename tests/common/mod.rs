@@ -60,16 +60,21 @@ pub fn free_port() -> u16 {
 
 /// Sends SIGINT (Ctrl-C) to a process.
 pub fn interrupt(pid: u32) {
-    signal("-INT", &pid.to_string());
+    send("-INT", &pid.to_string());
 }
 
 /// Sends `sig` to the process group led by `pid`: the `rerun` command from PyPI is a wrapper
 /// that starts the real binary as a child, and both must get the signal.
 pub fn signal_group(sig: &str, pid: u32) {
-    signal(sig, &format!("-{pid}"));
+    send(sig, &format!("-{pid}"));
 }
 
-fn signal(sig: &str, target: &str) {
+/// Sends `sig` (`-INT`, `-TERM`, …) to the process `pid`.
+pub fn signal(sig: &str, pid: u32) {
+    send(sig, &pid.to_string());
+}
+
+fn send(sig: &str, target: &str) {
     let status = Command::new("kill")
         .args([sig, "--", target])
         .status()
@@ -115,4 +120,118 @@ pub fn start_rerun_server(port: u16, save: Option<&std::path::Path>) -> std::pro
         std::thread::sleep(std::time::Duration::from_millis(100));
     }
     server
+}
+
+/// How a child process ended: its output, how long it ran, and whether it had to be killed
+/// after the deadline.
+pub struct Ended {
+    /// Its exit status and what it printed.
+    pub output: Output,
+    /// Wall time from the start to the end.
+    pub elapsed: std::time::Duration,
+    /// `true` if it ran past the deadline and was killed.
+    pub killed: bool,
+}
+
+impl Ended {
+    /// Standard error as text.
+    pub fn stderr(&self) -> String {
+        String::from_utf8_lossy(&self.output.stderr).into_owned()
+    }
+}
+
+/// Waits for `child` at most `deadline`, killing it if it runs longer.
+pub fn wait_at_most(mut child: std::process::Child, deadline: std::time::Duration) -> Ended {
+    let started = std::time::Instant::now();
+    let mut killed = false;
+    loop {
+        if child
+            .try_wait()
+            .expect("the child can be waited for")
+            .is_some()
+        {
+            break;
+        }
+        if started.elapsed() > deadline {
+            child.kill().ok();
+            killed = true;
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    let output = child
+        .wait_with_output()
+        .expect("the child's output is read");
+    Ended {
+        output,
+        elapsed: started.elapsed(),
+        killed,
+    }
+}
+
+/// Runs pitchroll with `args`, killing it after `deadline`.
+pub fn run_at_most(args: &[&str], deadline: std::time::Duration) -> Ended {
+    let child = pitchroll()
+        .args(args)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("pitchroll starts");
+    wait_at_most(child, deadline)
+}
+
+/// Runs `command` to its end and returns its exit status, its peak resident memory in bytes
+/// (the kernel's `ru_maxrss`) and its wall time.
+pub fn peak_memory(command: &mut Command) -> (std::process::ExitStatus, u64, std::time::Duration) {
+    use std::os::unix::process::ExitStatusExt;
+    let started = std::time::Instant::now();
+    #[expect(
+        clippy::zombie_processes,
+        reason = "the child is reaped by wait4 below, which also reads its peak memory"
+    )]
+    let child = command
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("the command starts");
+    let mut status = 0;
+    // SAFETY: rusage is plain data; wait4 fills it for the child we started and reaped here.
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    let pid = unsafe { libc::wait4(child.id() as i32, &mut status, 0, &mut usage) };
+    assert_eq!(pid, child.id() as i32, "wait4 reaps the child");
+    (
+        std::process::ExitStatus::from_raw(status),
+        usage.ru_maxrss as u64 * 1024,
+        started.elapsed(),
+    )
+}
+
+/// Waits until `path` exists (a run has started writing), at most `deadline`.
+pub fn wait_for_file(path: &std::path::Path, deadline: std::time::Duration) {
+    let started = std::time::Instant::now();
+    while !path.exists() {
+        assert!(
+            started.elapsed() < deadline,
+            "{} did not appear",
+            path.display()
+        );
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+}
+
+/// Reads lines from `reader` until one contains `needle`; returns it, and everything read.
+pub fn read_until(reader: &mut impl std::io::BufRead, needle: &str) -> (String, String) {
+    let mut all = String::new();
+    loop {
+        let mut line = String::new();
+        let n = reader.read_line(&mut line).expect("the output can be read");
+        assert!(
+            n > 0,
+            "ended before printing {needle:?}; it printed:\n{all}"
+        );
+        all.push_str(&line);
+        if line.contains(needle) {
+            return (line, all);
+        }
+    }
 }
