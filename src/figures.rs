@@ -47,8 +47,8 @@ pub struct Figure {
 #[derive(Debug, thiserror::Error)]
 pub enum FigureError {
     /// Plotting failed.
-    #[error("drawing the figure failed: {0}")]
-    Draw(String),
+    #[error("drawing the figure failed")]
+    Draw(#[source] Box<dyn std::error::Error + Send + Sync>),
     /// The output path cannot hold a PNG.
     #[error("cannot write a figure to {}: figures are PNG files, so the name must end in .png", .0.display())]
     NotPng(std::path::PathBuf),
@@ -98,14 +98,13 @@ fn render(
     let mut rgb = vec![255u8; 3 * width as usize * height as usize];
     {
         let root = BitMapBackend::with_buffer(&mut rgb, (width, height)).into_drawing_area();
-        draw(&root).map_err(|e| FigureError::Draw(e.to_string()))?;
-        root.present()
-            .map_err(|e| FigureError::Draw(e.to_string()))?;
+        draw(&root).map_err(FigureError::Draw)?;
+        root.present().map_err(|e| FigureError::Draw(Box::new(e)))?;
     }
     Ok(Figure { width, height, rgb })
 }
 
-type DrawResult = Result<(), Box<dyn std::error::Error>>;
+type DrawResult = Result<(), Box<dyn std::error::Error + Send + Sync>>;
 type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
 
 const FONT: &str = "sans-serif";
@@ -176,7 +175,7 @@ fn title<'a>(
     root: &Area<'a>,
     text: &str,
     note: Option<&str>,
-) -> Result<Area<'a>, Box<dyn std::error::Error>> {
+) -> Result<Area<'a>, Box<dyn std::error::Error + Send + Sync>> {
     let (head, params) = match text.split_once(" — ") {
         Some((h, p)) => (h, Some(p)),
         None => (text, None),
@@ -548,8 +547,23 @@ pub fn draw_basin(result: &BasinResult, title_text: &str) -> Result<Figure, Figu
     })
 }
 
+/// The most attractors a basin's legend lists (the ones with most cells); the others are
+/// summed up in one line, and all are in the attractor table.
+const LEGEND_ATTRACTORS: usize = 12;
+
+/// The attractors the legend lists, by id, and how many are left out.
+fn legend_attractors(result: &BasinResult) -> (Vec<usize>, usize) {
+    let mut by_cells: Vec<usize> = (0..result.attractors.len()).collect();
+    by_cells.sort_by_key(|&id| (std::cmp::Reverse(result.attractors[id].cells), id));
+    by_cells.truncate(LEGEND_ATTRACTORS);
+    by_cells.sort_unstable();
+    let left_out = result.attractors.len() - by_cells.len();
+    (by_cells, left_out)
+}
+
 fn basin_legend_height(result: &BasinResult) -> u32 {
-    20 + 28 * (result.attractors.len() as u32).max(1)
+    let (listed, left_out) = legend_attractors(result);
+    20 + 28 * (listed.len() + usize::from(left_out > 0)).max(1) as u32
 }
 
 fn draw_basin_on(root: &Area, result: &BasinResult, title_text: &str) -> DrawResult {
@@ -617,8 +631,11 @@ fn draw_basin_on(root: &Area, result: &BasinResult, title_text: &str) -> DrawRes
         ))?;
     }
     let mut y = 20;
-    for a in &result.attractors {
-        let mut text = if a.no_roll {
+    let (listed, left_out) = legend_attractors(result);
+    for a in listed.iter().map(|&id| &result.attractors[id]) {
+        let mut text = if !a.settled {
+            format!("#{}: not settled (transient), mean a₂ = {:.4}", a.id, a.a2)
+        } else if a.no_roll {
             format!("#{}: no roll (a₂ = 0)", a.id)
         } else {
             format!("#{}: roll, a₂ = {:.4}", a.id, a.a2)
@@ -636,6 +653,22 @@ fn draw_basin_on(root: &Area, result: &BasinResult, title_text: &str) -> DrawRes
         text.push_str(&format!(" — {:.1}% of cells", 100.0 * a.fraction));
         legend_box(&leg, 60, y, colours[a.id], &text)?;
         y += 28;
+    }
+    if left_out > 0 {
+        let share: f64 = result
+            .attractors
+            .iter()
+            .filter(|a| !listed.contains(&a.id))
+            .map(|a| a.fraction)
+            .sum();
+        leg.draw(&Text::new(
+            format!(
+                "… and {left_out} more attractors with {:.1}% of the cells (all in the attractor table)",
+                100.0 * share
+            ),
+            (90, y - 8),
+            font(17),
+        ))?;
     }
     Ok(())
 }

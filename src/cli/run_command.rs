@@ -38,7 +38,7 @@ pub struct RunArgs {
     #[arg(long)]
     spawn: bool,
     /// Port of the viewer `--spawn` starts (or finds already running).
-    #[arg(long, default_value_t = 9876)]
+    #[arg(long, default_value_t = 9876, value_parser = clap::value_parser!(u16).range(1..))]
     spawn_port: u16,
     /// Host a gRPC server on 127.0.0.1 that viewers connect to; its URL is printed. After the
     /// run the server keeps serving until Ctrl-C.

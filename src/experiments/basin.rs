@@ -38,8 +38,13 @@
 //! trajectory), up to `max_extensions` times (default 3, so at most 4·T). Cells of genuinely
 //! non-periodic attractors use all extensions; the others stop as soon as they settle.
 //!
+//! **Unsettled cells.** A cell whose motion is still transient after every extension (its
+//! regime `transient`, its sections not repeating) has reached no attractor yet: all such cells
+//! form one class, `not settled by t = …`, listed last and drawn light grey, rather than one
+//! "attractor" each (their summary numbers only say where each transient happens to be).
+//!
 //! After clustering the attractors are renumbered: no-roll attractors first, then by regime,
-//! period and a2; ids start at 0.
+//! period and a2, the unsettled class last; ids start at 0.
 //!
 //! **Memory.** Cells run in parallel in blocks of [`BLOCK_CELLS`] in row-major order; each
 //! block is clustered as soon as it is done and only each cell's label and amplitudes are
@@ -281,6 +286,9 @@ pub struct Attractor {
     pub a1: f64,
     /// `true` for the no-roll (a2 = 0) attractor: roll not excited in its cells.
     pub no_roll: bool,
+    /// `false` for the one class of cells whose motion had not settled on any attractor
+    /// after every extension of their run (not an attractor; listed last).
+    pub settled: bool,
     /// `Some(k)` when it is the mirror image (φ → −φ) of attractor `k`.
     pub mirror_of: Option<usize>,
     /// Number of cells that reach it.
@@ -307,8 +315,17 @@ pub struct BasinResult {
 
 #[derive(Debug, Clone, PartialEq)]
 enum Signature {
-    Periodic { period: usize, points: Vec<State> },
-    NonPeriodic { regime: Regime, stats: [f64; 4] },
+    Periodic {
+        period: usize,
+        points: Vec<State>,
+    },
+    NonPeriodic {
+        regime: Regime,
+        stats: [f64; 4],
+    },
+    /// Still on its way after every extension: not an attractor, one class for all such
+    /// cells (their summary numbers say where the transient happens to be, not where it goes).
+    Unsettled,
     Capsized,
     Diverged,
 }
@@ -383,6 +400,9 @@ impl Signature {
                 points: secs[n - p..].to_vec(),
             };
         }
+        if d.classification.regime == Regime::Transient {
+            return Signature::Unsettled;
+        }
         let mean = |i: usize| secs.iter().map(|y| y[i]).sum::<f64>() / n.max(1) as f64;
         Signature::NonPeriodic {
             regime: d.classification.regime,
@@ -434,6 +454,7 @@ impl Signature {
                 let scale = s[0].max(s[1]).max(t[0]).max(t[1]).max(tol);
                 r == q && s.iter().zip(t).all(|(a, b)| (a - b).abs() <= rel * scale)
             }
+            (Signature::Unsettled, Signature::Unsettled) => true,
             (Signature::Capsized, Signature::Capsized) => true,
             (Signature::Diverged, Signature::Diverged) => true,
             _ => false,
@@ -460,7 +481,10 @@ impl Cluster {
         self.sum_a2 / self.cells.max(1) as f64
     }
     fn no_roll(&self) -> bool {
-        2 * self.no_roll_cells > self.cells
+        self.settled() && 2 * self.no_roll_cells > self.cells
+    }
+    fn settled(&self) -> bool {
+        self.signature != Signature::Unsettled
     }
 }
 
@@ -599,8 +623,9 @@ impl Basin {
         let mut order: Vec<usize> = (0..clusters.len()).collect();
         order.sort_by(|&a, &b| {
             let (ca, cb) = (&clusters[a], &clusters[b]);
-            (!ca.no_roll())
-                .cmp(&!cb.no_roll())
+            (!ca.settled())
+                .cmp(&!cb.settled())
+                .then((!ca.no_roll()).cmp(&!cb.no_roll()))
                 .then(rank(ca.regime).cmp(&rank(cb.regime)))
                 .then(ca.period.cmp(&cb.period))
                 .then(ca.mean_a2().total_cmp(&cb.mean_a2()))
@@ -623,6 +648,7 @@ impl Basin {
                     &clusters[c],
                     clusters[c].mirror_of.map(|m| new_id[m]),
                     present,
+                    spec.base.t_end * f64::from(1 + spec.max_extensions),
                 )
             })
             .collect();
@@ -635,7 +661,13 @@ impl Basin {
     }
 }
 
-fn attractor(id: usize, cl: &Cluster, mirror_of: Option<usize>, present: usize) -> Attractor {
+fn attractor(
+    id: usize,
+    cl: &Cluster,
+    mirror_of: Option<usize>,
+    present: usize,
+    longest: f64,
+) -> Attractor {
     let (a1, a2) = (cl.mean_a1(), cl.mean_a2());
     let section_points = match &cl.signature {
         Signature::Periodic { points, .. } => points.clone(),
@@ -647,7 +679,9 @@ fn attractor(id: usize, cl: &Cluster, mirror_of: Option<usize>, present: usize) 
         (Signature::Periodic { period, .. }, _) => format!("period-{period}"),
         (_, r) => r.to_string(),
     };
-    let mut description = if cl.no_roll() {
+    let mut description = if !cl.settled() {
+        format!("not settled by t = {longest} (transient), mean a2 = {a2:.4}, a1 = {a1:.4}")
+    } else if cl.no_roll() {
         format!("no roll (a2 = 0), {kind}, a1 = {a1:.4}")
     } else {
         format!("{kind}, a2 = {a2:.4}, a1 = {a1:.4}")
@@ -666,6 +700,7 @@ fn attractor(id: usize, cl: &Cluster, mirror_of: Option<usize>, present: usize) 
         a1,
         a2,
         no_roll: cl.no_roll(),
+        settled: cl.settled(),
         mirror_of,
         cells: cl.cells,
         fraction: cl.cells as f64 / present.max(1) as f64,
@@ -721,7 +756,9 @@ impl BasinResult {
         self.attractors
             .iter()
             .map(|a| {
-                if a.no_roll {
+                if !a.settled {
+                    [200, 200, 200]
+                } else if a.no_roll {
                     [255, 221, 0]
                 } else if a.regime == Regime::Capsized {
                     [0, 0, 0]

@@ -50,7 +50,7 @@ impl BifurcationSpec {
 
     /// Checks the range and the runs, and returns the diagram.
     pub fn validate(&self) -> Result<Bifurcation, ExperimentError> {
-        self.range.check(&self.base)?;
+        let base = self.range.check(&self.base)?;
         if !(self.roll_seed.is_finite() && self.roll_seed >= 0.0) {
             return Err(ExperimentError::setting(
                 super::ScanSetting::RollSeed,
@@ -58,7 +58,7 @@ impl BifurcationSpec {
                 "must be a finite number >= 0",
             ));
         }
-        let start = self.base.validate()?.with_initial(self.ic.state)?;
+        let start = base.with_initial(self.ic.state)?;
         Ok(Bifurcation {
             spec: self.clone(),
             start,
@@ -130,11 +130,13 @@ impl Experiment for Bifurcation {
     fn estimate(&self) -> Estimate {
         let runs = self.planned() as u64;
         let opts = DiagnosticsOptions::default();
-        let per_point = diagnosis_bytes(&opts, &self.start);
+        let column = std::mem::size_of::<BifurcationColumn>() as f64
+            + super::kept_sections(&opts, &self.start) * std::mem::size_of::<(f64, f64)>() as f64;
+        let threads = rayon::current_num_threads() as f64;
         Estimate {
             runs,
             steps: runs as f64 * self.start.steps() as f64,
-            bytes: runs as f64 * per_point,
+            bytes: runs as f64 * column + threads * diagnosis_bytes(&opts, &self.start),
         }
     }
 

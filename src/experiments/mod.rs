@@ -175,8 +175,9 @@ impl ParamRange {
     }
 
     /// Checks the range on its own and the runs of `base` at both ends (every value between
-    /// two valid ends is valid: each parameter's domain is an interval).
-    pub fn check(&self, base: &RunSpec) -> Result<(), ExperimentError> {
+    /// two valid ends is valid: each parameter's domain is an interval), and returns the run
+    /// at the first value, from which every point of the range is derived.
+    pub fn check(&self, base: &RunSpec) -> Result<Run, ExperimentError> {
         for (setting, value) in [(ScanSetting::From, self.from), (ScanSetting::To, self.to)] {
             if !(value.is_finite() && value.abs() <= MAX_PARAMETER_VALUE) {
                 return Err(ExperimentError::setting(
@@ -203,14 +204,12 @@ impl ParamRange {
                 ),
             ));
         }
-        for value in [self.from, self.to] {
-            RunSpec {
-                params: base.params.with(self.param, value),
-                ..*base
-            }
-            .validate()?;
-        }
-        Ok(())
+        let at = |value| RunSpec {
+            params: base.params.with(self.param, value),
+            ..*base
+        };
+        at(self.to).validate()?;
+        Ok(at(self.from).validate()?)
     }
 }
 
@@ -560,18 +559,24 @@ pub(crate) fn run_point(
     (!d.outcome.ending.is_interrupted()).then_some(d)
 }
 
-/// Bytes of one diagnosis kept with its sections: what a sweep or bifurcation point holds
-/// while it runs.
-pub(crate) fn diagnosis_bytes(opts: &crate::analysis::DiagnosticsOptions, run: &Run) -> f64 {
-    let sections = (run.spec().t_end * run.spec().steady_fraction / run.params().forcing_period())
+/// The most stroboscopic sections a diagnosis of `run` keeps.
+pub(crate) fn kept_sections(opts: &crate::analysis::DiagnosticsOptions, run: &Run) -> f64 {
+    (run.spec().t_end * run.spec().steady_fraction / run.params().forcing_period())
         .ceil()
-        .min(opts.section_limit as f64);
+        .min(opts.section_limit as f64)
+}
+
+/// Bytes of one diagnosis in flight with its sections: what a worker holds while a point
+/// runs.
+pub(crate) fn diagnosis_bytes(opts: &crate::analysis::DiagnosticsOptions, run: &Run) -> f64 {
     let spectrum = if opts.spectrum {
         crate::analysis::spectrum::MAX_BYTES as f64
     } else {
         0.0
     };
-    512.0 + 56.0 * sections + spectrum
+    let sections =
+        kept_sections(opts, run) * std::mem::size_of::<crate::simulation::Section>() as f64;
+    std::mem::size_of::<crate::analysis::Diagnosis>() as f64 + sections + spectrum
 }
 
 #[cfg(test)]
@@ -602,7 +607,8 @@ mod unit_tests {
         assert!(e.contains("omega3") && e.contains("omega2"), "{e}");
         assert!("omega2:0:1".parse::<ParamRange>().is_err());
         let base = RunSpec::paper(crate::model::Params::default(), State::from(IC_A));
-        assert!(r.check(&base).is_ok());
+        let first = r.check(&base).unwrap();
+        assert_eq!(first.params().omega2, 0.40);
         let bad = |r: ParamRange, needle: &str| {
             let e = r.check(&base).unwrap_err().to_string();
             assert!(e.contains(needle), "{e} should mention {needle}");

@@ -110,7 +110,7 @@ impl SweepSpec {
 
     /// Checks the range, the initial conditions and the runs, and returns the sweep.
     pub fn validate(&self) -> Result<Sweep, ExperimentError> {
-        self.range.check(&self.base)?;
+        let base = self.range.check(&self.base)?;
         if self.ics.is_empty() {
             return Err(ExperimentError::setting(
                 ScanSetting::InitialConditions,
@@ -125,7 +125,6 @@ impl SweepSpec {
                 "must be a finite number >= 0",
             ));
         }
-        let base = self.base.validate()?;
         let starts = self
             .ics
             .iter()

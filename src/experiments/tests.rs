@@ -517,3 +517,49 @@ fn a_tiny_preset_runs_and_writes() {
     let bytes = std::fs::read(&png).unwrap();
     assert_eq!(&bytes[1..4], b"PNG");
 }
+
+#[test]
+fn cells_that_have_not_settled_form_one_class_not_one_attractor_each() {
+    // At T = 20 no cell of the fig 2b plane has settled, even after three extensions.
+    let p = Params {
+        omega2: 0.46,
+        ..fig1a_params()
+    };
+    let spec = BasinSpec::paper_plane(
+        RunSpec {
+            t_end: 20.0,
+            ..RunSpec::paper(p, State::from(IC_A))
+        },
+        (-0.6, 0.6),
+        (-0.6, 0.6),
+        8,
+        8,
+    );
+    let r = spec.validate().unwrap().run(Control::default());
+    assert_eq!(r.attractors.len(), 1, "{}", r.summary());
+    let unsettled = &r.attractors[0];
+    assert!(!unsettled.settled && !unsettled.no_roll);
+    assert_eq!(unsettled.cells, 64);
+    assert!(
+        unsettled.description.contains("not settled by t = 80"),
+        "{}",
+        unsettled.description
+    );
+    assert_eq!(r.attractor_colours()[0], [200, 200, 200]);
+    // Settled cells keep their attractors, and the unsettled class (if any) comes last.
+    let settled = BasinSpec::paper_plane(
+        RunSpec::paper(p, State::from(IC_A)),
+        (-0.6, 0.6),
+        (-0.6, 0.6),
+        3,
+        3,
+    )
+    .validate()
+    .unwrap()
+    .run(Control::default());
+    assert!(
+        settled.attractors.iter().all(|a| a.settled),
+        "{}",
+        settled.summary()
+    );
+}
