@@ -27,8 +27,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 /// nanoseconds in an `i64`, which holds up to 9.2·10⁹ time units.
 pub const MAX_T_END: f64 = 1e9;
 
-/// The most RK4 steps one run may take (about 19 hours at 67 ns a step): beyond it a typo in
-/// `t_end` or `dt` is far likelier than a wish.
+/// The most RK4 steps one run may take (more than a day at 100 ns a step): beyond it a typo
+/// in `t_end` or `dt` is far likelier than a wish.
 pub const MAX_STEPS: f64 = 1e12;
 
 /// Everything that defines one run, unchecked. [`RunSpec::validate`] turns it into a [`Run`].

@@ -180,13 +180,9 @@ fn finish(completeness: Completeness, written: &[PathBuf]) -> ExitCode {
     }
 }
 
-/// `pitchroll sweep`: frequency-response curves.
+/// The parameter a scan varies, and its values.
 #[derive(Debug, Args)]
-pub struct SweepArgs {
-    #[command(flatten)]
-    model: ModelArgs,
-    #[command(flatten)]
-    integration: IntegrationArgs,
+pub struct RangeArgs {
     /// The parameter to vary.
     #[arg(long, value_enum)]
     param: Param,
@@ -196,9 +192,33 @@ pub struct SweepArgs {
     /// Last value of the parameter.
     #[arg(long, allow_negative_numbers = true)]
     to: f64,
-    /// Number of values, both ends included.
-    #[arg(long, default_value_t = 81)]
-    points: usize,
+    /// Number of values, both ends included (default: 81 for a sweep, 121 for a bifurcation
+    /// diagram).
+    #[arg(long)]
+    points: Option<usize>,
+}
+
+impl RangeArgs {
+    /// The range, with `points` values unless `--points` says otherwise.
+    fn range(&self, points: usize) -> ParamRange {
+        ParamRange::new(
+            self.param,
+            self.from,
+            self.to,
+            self.points.unwrap_or(points),
+        )
+    }
+}
+
+/// `pitchroll sweep`: frequency-response curves.
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    #[command(flatten)]
+    model: ModelArgs,
+    #[command(flatten)]
+    integration: IntegrationArgs,
+    #[command(flatten)]
+    range: RangeArgs,
     /// An initial condition x,xdot,phi,phidot; repeat for several (default: the paper's A and
     /// B). They are labelled A, B, C, … in the outputs.
     #[arg(long, value_parser = parse_ic, allow_hyphen_values = true)]
@@ -247,18 +267,8 @@ pub struct BifurcationArgs {
     model: ModelArgs,
     #[command(flatten)]
     integration: IntegrationArgs,
-    /// The parameter to vary.
-    #[arg(long, value_enum)]
-    param: Param,
-    /// First value of the parameter.
-    #[arg(long, allow_negative_numbers = true)]
-    from: f64,
-    /// Last value of the parameter.
-    #[arg(long, allow_negative_numbers = true)]
-    to: f64,
-    /// Number of values, both ends included.
-    #[arg(long, default_value_t = 121)]
-    points: usize,
+    #[command(flatten)]
+    range: RangeArgs,
     /// The initial condition of every value (default: IC A).
     #[arg(long, value_parser = parse_ic, default_value = "0.2,0.04,0.1,0.02", allow_hyphen_values = true)]
     ic: [f64; 4],
@@ -323,10 +333,7 @@ pub fn sweep(args: &SweepArgs) -> Result<ExitCode, Failure> {
     let base = args
         .integration
         .spec(args.model.params(), State::from(IC_A));
-    let mut spec = SweepSpec::new(
-        base,
-        ParamRange::new(args.param, args.from, args.to, args.points),
-    );
+    let mut spec = SweepSpec::new(base, args.range.range(81));
     spec.ics = NamedIc::labelled(&args.ic);
     spec.continuation = args.continuation;
     spec.diagnostics.lyapunov = args.lyapunov;
@@ -359,10 +366,7 @@ pub fn bifurcation(args: &BifurcationArgs) -> Result<ExitCode, Failure> {
     let base = args
         .integration
         .spec(args.model.params(), State::from(args.ic));
-    let mut spec = BifurcationSpec::new(
-        base,
-        ParamRange::new(args.param, args.from, args.to, args.points),
-    );
+    let mut spec = BifurcationSpec::new(base, args.range.range(121));
     spec.ic = NamedIc::new("IC", args.ic);
     spec.continuation = args.continuation;
     let diagram = spec.validate()?;
