@@ -209,7 +209,7 @@ impl FromStr for Param {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ModelError {
     /// A parameter is NaN, infinite, or outside its [`Domain`].
-    #[error("parameter {param} = {value} {}", param.domain().describe())]
+    #[error("parameter {param} = {} {}", crate::output::number(*value), param.domain().describe())]
     Parameter {
         /// The parameter.
         param: Param,
@@ -217,7 +217,7 @@ pub enum ModelError {
         value: f64,
     },
     /// A state component is NaN or infinite, or the spring length `1 + x` is not positive.
-    #[error("initial state {} = {value}: {allowed}", STATE_NAMES[*component])]
+    #[error("initial state {} = {}: {allowed}", STATE_NAMES[*component], crate::output::number(*value))]
     State {
         /// Index of the state component (see [`STATE_NAMES`]).
         component: usize,

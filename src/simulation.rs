@@ -79,7 +79,7 @@ pub enum SpecError {
     #[error(transparent)]
     Model(#[from] ModelError),
     /// A setting of the run itself is invalid.
-    #[error("{setting} = {value} {allowed}")]
+    #[error("{setting} = {} {allowed}", crate::output::number(*value))]
     Setting {
         /// The setting.
         setting: RunSetting,
@@ -139,7 +139,10 @@ impl RunSpec {
             RunSetting::Dt,
             self.dt,
             self.dt <= self.t_end,
-            format!("must not exceed the end time t_end = {}", self.t_end),
+            format!(
+                "must not exceed the end time t_end = {}",
+                crate::output::number(self.t_end)
+            ),
         )?;
         let steps = (self.t_end / self.dt).ceil();
         setting(
@@ -148,7 +151,7 @@ impl RunSpec {
             steps <= MAX_STEPS,
             format!(
                 "gives {steps:.3e} steps to t_end = {}; at most {MAX_STEPS:e} are allowed",
-                self.t_end
+                crate::output::number(self.t_end)
             ),
         )?;
         let period = self.params.forcing_period();
@@ -157,9 +160,10 @@ impl RunSpec {
             self.dt,
             2.0 * self.dt <= period,
             format!(
-                "must be at most half the forcing period 2π/Ω = {period} (Ω = {}), so that \
+                "must be at most half the forcing period 2π/Ω = {} (Ω = {}), so that \
                  the step resolves the forcing",
-                self.params.omega
+                crate::output::number(period),
+                crate::output::number(self.params.omega)
             ),
         )?;
         setting(

@@ -471,8 +471,9 @@ fn experiments_that_cannot_fit_are_refused_with_their_estimate() {
 
 #[test]
 fn numbers_that_used_to_panic_or_run_forever_are_refused() {
-    let cases: [(&[&str], &str); 10] = [
+    let cases: [(&[&str], &str); 11] = [
         (&["run", "--realtime", "1e-30"], "--realtime"),
+        (&["basin", "--y-range", "-1e308:1e308"], "--y-range"),
         (&["run", "--realtime", "inf"], "--realtime"),
         (&["run", "--t-end", "1e300"], "--t-end"),
         (&["run", "--dt", "1e-12"], "--dt"),

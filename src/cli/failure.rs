@@ -99,8 +99,9 @@ fn scan_flag(setting: ScanSetting) -> &'static str {
 fn model_message(e: &ModelError) -> String {
     match e {
         ModelError::Parameter { param, value } => format!(
-            "invalid --{} = {value}: {}",
+            "invalid --{} = {}: {}",
             param.name(),
+            crate::output::number(*value),
             param.domain().describe()
         ),
         ModelError::State {
@@ -108,8 +109,9 @@ fn model_message(e: &ModelError) -> String {
             value,
             allowed,
         } => format!(
-            "invalid initial state (--ic): {} = {value}: {allowed}",
-            STATE_NAMES[*component]
+            "invalid initial state (--ic): {} = {}: {allowed}",
+            STATE_NAMES[*component],
+            crate::output::number(*value)
         ),
     }
 }
@@ -121,7 +123,11 @@ fn spec_message(e: &SpecError) -> String {
             setting,
             value,
             allowed,
-        } => format!("invalid {} = {value}: {allowed}", run_flag(*setting)),
+        } => format!(
+            "invalid {} = {}: {allowed}",
+            run_flag(*setting),
+            crate::output::number(*value)
+        ),
     }
 }
 

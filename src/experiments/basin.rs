@@ -121,11 +121,15 @@ impl Axis {
     }
 
     fn check(&self, setting: ScanSetting) -> Result<(), ExperimentError> {
-        if !(self.from.is_finite() && self.to.is_finite() && self.from < self.to) {
+        if !((self.to - self.from).is_finite() && self.from < self.to) {
             return Err(ExperimentError::setting(
                 setting,
-                format!("{}:{}", self.from, self.to),
-                "must go from a lower to a higher finite value",
+                format!(
+                    "{}:{}",
+                    crate::output::number(self.from),
+                    crate::output::number(self.to)
+                ),
+                "must go from a lower to a higher finite value, a finite distance apart",
             ));
         }
         if !(2..=MAX_CELLS_PER_AXIS).contains(&self.points) {

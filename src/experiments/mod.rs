@@ -182,7 +182,7 @@ impl ParamRange {
             if !(value.is_finite() && value.abs() <= MAX_PARAMETER_VALUE) {
                 return Err(ExperimentError::setting(
                     setting,
-                    value,
+                    crate::output::number(value),
                     format!("must be a finite number of magnitude at most {MAX_PARAMETER_VALUE:e}"),
                 ));
             }

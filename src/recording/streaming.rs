@@ -117,7 +117,7 @@ impl StreamSpec {
             if !(rate.is_finite() && (MIN_REALTIME..=MAX_T_END).contains(&rate)) {
                 return setting(
                     StreamSetting::Realtime,
-                    rate.to_string(),
+                    crate::output::number(rate),
                     format!(
                         "must be a finite number of time units per second from {MIN_REALTIME:e} to {:e}",
                         MAX_T_END
@@ -128,7 +128,7 @@ impl StreamSpec {
         if !(self.trail.is_finite() && self.trail > 0.0 && self.trail <= MAX_T_END) {
             return setting(
                 StreamSetting::Trail,
-                self.trail.to_string(),
+                crate::output::number(self.trail),
                 format!("must be a finite number of time units > 0 and at most {MAX_T_END:e}"),
             );
         }
@@ -136,7 +136,7 @@ impl StreamSpec {
         if !(pitch.is_finite() && pitch.abs() <= 3600.0) {
             return setting(
                 StreamSetting::PitchScale,
-                pitch.to_string(),
+                crate::output::number(pitch),
                 "must be a finite number of degrees per unit of x, at most 3600 in magnitude"
                     .into(),
             );
