@@ -12,7 +12,7 @@ use common::{
 use pitchroll::output::partial_path;
 use std::io::BufReader;
 use std::path::Path;
-use std::process::Stdio;
+use std::process::{Child, Stdio};
 use std::time::{Duration, Instant};
 
 fn json(path: &Path) -> serde_json::Value {
@@ -27,6 +27,20 @@ fn entries(dir: &Path) -> Vec<String> {
         .collect();
     names.sort();
     names
+}
+
+/// Starts `pitchroll ARGS --rrd RRD [--json JSON]`, its standard error piped.
+fn start_run(args: &[&str], rrd: &Path, json: Option<&Path>) -> Child {
+    let mut command = pitchroll();
+    command.args(args).arg("--rrd").arg(rrd);
+    if let Some(json) = json {
+        command.arg("--json").arg(json);
+    }
+    command
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("pitchroll starts")
 }
 
 // 1. A failed file write is never swallowed.
@@ -118,8 +132,8 @@ fn a_viewer_that_goes_away_is_named_once_with_the_model_time_and_the_file_keeps_
     let rrd = path_in(&dir, "kept.rrd");
     let json_path = path_in(&dir, "kept.json");
     let url = format!("rerun+http://127.0.0.1:{port}/proxy");
-    let child = pitchroll()
-        .args([
+    let child = start_run(
+        &[
             "run",
             "--t-end",
             "300",
@@ -127,15 +141,10 @@ fn a_viewer_that_goes_away_is_named_once_with_the_model_time_and_the_file_keeps_
             "100",
             "--connect",
             &url,
-        ])
-        .arg("--rrd")
-        .arg(&rrd)
-        .arg("--json")
-        .arg(&json_path)
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+        ],
+        &rrd,
+        Some(&json_path),
+    );
     wait_for_file(&partial_path(&rrd), Duration::from_secs(30));
     std::thread::sleep(Duration::from_millis(500));
     signal_group("-KILL", server.id()); // the viewer vanishes mid-run
@@ -173,16 +182,7 @@ fn a_stalled_viewer_never_makes_the_run_or_its_end_hang() {
     let url = format!("rerun+http://127.0.0.1:{port}/proxy");
     // The standard run: 300 001 samples, about 30 MB over the wire, far more than the socket
     // buffers hold.
-    let child = pitchroll()
-        .args(["run", "--connect", &url])
-        .arg("--rrd")
-        .arg(&rrd)
-        .arg("--json")
-        .arg(&json_path)
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let child = start_run(&["run", "--connect", &url], &rrd, Some(&json_path));
     wait_for_file(&partial_path(&rrd), Duration::from_secs(30));
     signal_group("-STOP", server.id()); // the viewer stops reading, its socket stays open
     let ended = wait_at_most(child, Duration::from_secs(90));
@@ -219,16 +219,11 @@ fn ctrl_c_is_answered_within_a_fifth_of_a_second_at_the_slowest_pace() {
     let rrd = path_in(&dir, "slow.rrd");
     let json_path = path_in(&dir, "slow.json");
     // One step every ten seconds of wall time.
-    let child = pitchroll()
-        .args(["run", "--t-end", "10", "--realtime", "0.001"])
-        .arg("--rrd")
-        .arg(&rrd)
-        .arg("--json")
-        .arg(&json_path)
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let child = start_run(
+        &["run", "--t-end", "10", "--realtime", "0.001"],
+        &rrd,
+        Some(&json_path),
+    );
     wait_for_file(&partial_path(&rrd), Duration::from_secs(30));
     std::thread::sleep(Duration::from_millis(300));
     let asked = Instant::now();
@@ -251,8 +246,8 @@ fn a_second_ctrl_c_abandons_the_end_but_leaves_no_temporary_file() {
     let mut server = start_rerun_server(port, None);
     let rrd = path_in(&dir, "twice.rrd");
     let url = format!("rerun+http://127.0.0.1:{port}/proxy");
-    let child = pitchroll()
-        .args([
+    let child = start_run(
+        &[
             "run",
             "--t-end",
             "1000",
@@ -260,13 +255,10 @@ fn a_second_ctrl_c_abandons_the_end_but_leaves_no_temporary_file() {
             "100",
             "--connect",
             &url,
-        ])
-        .arg("--rrd")
-        .arg(&rrd)
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+        ],
+        &rrd,
+        None,
+    );
     wait_for_file(&partial_path(&rrd), Duration::from_secs(30));
     std::thread::sleep(Duration::from_millis(300));
     // A stalled viewer holds the end of the run (the first Ctrl-C) up for seconds …
@@ -298,13 +290,7 @@ fn a_second_ctrl_c_abandons_the_end_but_leaves_no_temporary_file() {
 fn sigterm_stops_a_run_like_ctrl_c() {
     let dir = temp_dir();
     let rrd = path_in(&dir, "term.rrd");
-    let child = pitchroll()
-        .args(["run", "--t-end", "1000", "--realtime", "50", "--rrd"])
-        .arg(&rrd)
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let child = start_run(&["run", "--t-end", "1000", "--realtime", "50"], &rrd, None);
     wait_for_file(&partial_path(&rrd), Duration::from_secs(30));
     std::thread::sleep(Duration::from_millis(300));
     common::signal("-TERM", child.id());

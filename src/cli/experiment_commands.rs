@@ -13,8 +13,8 @@ use crate::experiments::bifurcation::BifurcationSpec;
 use crate::experiments::paper;
 use crate::experiments::sweep::{Continuation, SweepSpec};
 use crate::experiments::{
-    human_bytes, Completeness, Control, Experiment, ExperimentResult, NamedIc, ParamRange,
-    Preannounced,
+    human_bytes, Completeness, Control, Estimate, Experiment, ExperimentResult, NamedIc,
+    ParamRange, Preannounced,
 };
 use crate::model::{Param, State, IC_A};
 use crate::output;
@@ -111,18 +111,34 @@ fn available_memory() -> f64 {
     system.available_memory() as f64
 }
 
+/// Refuses, before any work, what would need more than 80 % of the `available` memory,
+/// with the estimate and `advice` in the message.
+fn check_memory(
+    label: &str,
+    estimate: Estimate,
+    available: f64,
+    advice: &str,
+) -> Result<(), Failure> {
+    if estimate.bytes > 0.8 * available {
+        return Err(Failure::refused(format!(
+            "{label} would need {estimate}, but this machine has {} of memory available: \
+             {advice}",
+            human_bytes(available)
+        )));
+    }
+    Ok(())
+}
+
 /// Refuses, before any work, an experiment that cannot fit this machine's memory; prints what
 /// it will cost otherwise.
 fn check_cost(label: &str, experiment: &dyn Experiment) -> Result<(), Failure> {
     let estimate = experiment.estimate();
-    let available = available_memory();
-    if estimate.bytes > 0.8 * available {
-        return Err(Failure::refused(format!(
-            "{label} would need {estimate}, but this machine has {} of memory available: \
-             use fewer points, cells or a shorter run",
-            human_bytes(available)
-        )));
-    }
+    check_memory(
+        label,
+        estimate,
+        available_memory(),
+        "use fewer points, cells or a shorter run",
+    )?;
     eprintln!("{label}: {estimate}");
     Ok(())
 }
@@ -403,24 +419,20 @@ pub fn paper(args: &PaperArgs) -> Result<ExitCode, Failure> {
     for preset in &presets {
         Outputs::in_dir(&args.out, preset.id).check(preset.experiment.as_ref())?;
     }
-    let total = presets
-        .iter()
-        .map(|p| p.estimate())
+    let estimates: Vec<Estimate> = presets.iter().map(|p| p.estimate()).collect();
+    let available = available_memory();
+    for (preset, estimate) in presets.iter().zip(&estimates) {
+        check_memory(
+            preset.id,
+            *estimate,
+            available,
+            "use a smaller --resolution",
+        )?;
+    }
+    let total = estimates
+        .into_iter()
         .reduce(|a, b| a + b)
         .expect("at least one preset");
-    let available = available_memory();
-    if let Some(biggest) = presets
-        .iter()
-        .find(|p| p.estimate().bytes > 0.8 * available)
-    {
-        return Err(Failure::refused(format!(
-            "{} would need {}, but this machine has {} of memory available: use a smaller \
-             --resolution",
-            biggest.id,
-            biggest.estimate(),
-            human_bytes(available)
-        )));
-    }
     eprintln!("paper: {} preset(s), {total}", presets.len());
     let reporter = Reporter::new("paper");
     crate::experiments::Progress::add_planned(&reporter, total.runs);

@@ -592,12 +592,14 @@ impl Basin {
             relative_tolerance: spec.relative_tolerance,
         };
         let mut cells: Vec<BasinCell> = Vec::new();
-        for block in (0..planned).collect::<Vec<_>>().chunks(BLOCK_CELLS) {
+        for start in (0..planned).step_by(BLOCK_CELLS) {
+            let block = start..(start + BLOCK_CELLS).min(planned);
             let runs: Vec<Option<CellRun>> = block
-                .par_iter()
-                .map(|&k| self.run_cell(us[k % nu], vs[k / nu], &ctl))
+                .clone()
+                .into_par_iter()
+                .map(|k| self.run_cell(us[k % nu], vs[k / nu], &ctl))
                 .collect();
-            for (&k, run) in block.iter().zip(runs) {
+            for (k, run) in block.zip(runs) {
                 let Some(run) = run else { continue };
                 let (i, j) = (k % nu, k / nu);
                 cells.push(BasinCell {

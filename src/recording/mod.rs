@@ -340,6 +340,8 @@ impl Recording {
     /// be written completely it keeps its `.partial` name and its result is an error naming
     /// the file and the cause.
     pub fn finish(self) -> Finished {
+        // One deadline for the viewers, whatever their number and whichever wait runs out.
+        let deadline = std::time::Instant::now() + viewer::FLUSH_TIMEOUT;
         // Errors of the file are the file writer's to report, below; a viewer's are in its
         // report.
         self.stream.flush_with_timeout(viewer::FLUSH_TIMEOUT).ok();
@@ -369,8 +371,7 @@ impl Recording {
                 }
             }
         };
-        // The viewers' forwarders hand on what they still hold, each bounded in time.
-        let deadline = std::time::Instant::now() + viewer::FLUSH_TIMEOUT;
+        // The viewers' forwarders hand on what they still hold, within what is left of it.
         for v in &viewers {
             v.wait_closed(deadline.saturating_duration_since(std::time::Instant::now()));
         }

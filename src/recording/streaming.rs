@@ -305,20 +305,22 @@ impl Pacer<'_> {
         self.stop.is_some_and(|s| s.load(Ordering::Relaxed))
     }
 
-    /// Waits until model time `t` is due; `false` if there was nothing to wait for.
-    fn wait_until(&self, t: f64) -> bool {
+    /// The wall time, since the start, at which model time `t` is due.
+    fn due(&self, t: f64) -> Duration {
         // The rate is at least MIN_REALTIME and t at most MAX_T_END: the due time fits.
-        let due = Duration::try_from_secs_f64(t / self.rate).unwrap_or(Duration::MAX);
-        let mut waited = false;
+        Duration::try_from_secs_f64(t / self.rate).unwrap_or(Duration::MAX)
+    }
+
+    /// Waits until model time `t` is due, or a stop is asked for.
+    fn wait_until(&self, t: f64) {
+        let due = self.due(t);
         while !self.stopped() {
             let elapsed = self.started.elapsed();
             if elapsed >= due {
                 break;
             }
             std::thread::sleep((due - elapsed).min(PACE_SLICE));
-            waited = true;
         }
-        waited
     }
 }
 
@@ -353,8 +355,7 @@ impl Observer for BlockSender<'_> {
         };
         if t >= pacer.next_check && !pacer.stopped() {
             pacer.next_check = t + PACE_INTERVAL * pacer.rate;
-            let due = Duration::try_from_secs_f64(t / pacer.rate).unwrap_or(Duration::MAX);
-            if due > pacer.started.elapsed() {
+            if pacer.due(t) > pacer.started.elapsed() {
                 // Hand what is ready to the viewer before waiting.
                 self.send();
                 if let Some(pacer) = &self.pacer {
