@@ -24,6 +24,7 @@
 pub mod analysis;
 #[cfg(feature = "cli")]
 pub mod cli;
+pub mod ensemble;
 pub mod experiments;
 #[cfg(feature = "figures")]
 pub mod figures;

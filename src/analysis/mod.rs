@@ -52,6 +52,11 @@ pub struct DiagnosticsOptions {
     pub spectrum: bool,
     /// How many of the steady window's most recent sections to keep and classify.
     pub section_limit: usize,
+    /// End a run once it has converged on a periodic orbit, after measuring one cycle of it
+    /// (on by default). Honoured by the ensemble engine ([`crate::ensemble`]), on which the
+    /// experiments run; [`Run::diagnose`], the plain path that reports every step, always
+    /// runs to `t_end`.
+    pub early_stop: bool,
 }
 
 impl Default for DiagnosticsOptions {
@@ -62,6 +67,7 @@ impl Default for DiagnosticsOptions {
             lyapunov_spectrum: false,
             spectrum: false,
             section_limit: SECTION_LIMIT,
+            early_stop: true,
         }
     }
 }
@@ -96,6 +102,20 @@ pub struct Diagnosis {
     /// The amplitude spectra of `x` and `φ` over the steady window, up to 3Ω, with the
     /// frequencies.
     pub spectra: Option<spectrum::Spectra>,
+    /// Set when the ensemble engine ended the run early, on a converged periodic orbit (see
+    /// [`DiagnosticsOptions::early_stop`]).
+    pub early_stop: Option<EarlyStop>,
+}
+
+/// Where a run that the ensemble engine ended early had converged.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct EarlyStop {
+    /// The time of the section at which the run had converged.
+    pub converged_at: f64,
+    /// The period of the orbit, in forcing periods.
+    pub period: u32,
+    /// The time at which the run ended, one cycle of the orbit later.
+    pub t: f64,
 }
 
 /// The observers [`Run::diagnose`] runs beside the caller's.
@@ -186,6 +206,7 @@ impl Run {
             lyapunov_spectrum,
             frequencies,
             spectra,
+            early_stop: None,
         }
     }
 }

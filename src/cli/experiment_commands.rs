@@ -226,6 +226,16 @@ impl RangeArgs {
     }
 }
 
+/// How the runs of an experiment end.
+#[derive(Debug, Args)]
+pub struct EngineArgs {
+    /// Run every point to --t-end, as the paper does. By default a run ends once it has
+    /// converged on a periodic orbit (its sections repeat, contracting, with less than 1e-5
+    /// left to go), after one more cycle over which its amplitudes are measured.
+    #[arg(long)]
+    full_length: bool,
+}
+
 /// `pitchroll sweep`: frequency-response curves.
 #[derive(Debug, Args)]
 pub struct SweepArgs {
@@ -246,6 +256,8 @@ pub struct SweepArgs {
     /// Also compute the largest Lyapunov exponent of every point.
     #[arg(long)]
     lyapunov: bool,
+    #[command(flatten)]
+    engine: EngineArgs,
     #[command(flatten)]
     output: OutputArgs,
 }
@@ -273,6 +285,8 @@ pub struct BasinArgs {
     #[arg(long, value_parser = parse_ic, default_value = "0.2,0.04,0.1,0.02", allow_hyphen_values = true)]
     ic: [f64; 4],
     #[command(flatten)]
+    engine: EngineArgs,
+    #[command(flatten)]
     output: OutputArgs,
 }
 
@@ -292,6 +306,8 @@ pub struct BifurcationArgs {
     #[arg(long)]
     continuation: bool,
     #[command(flatten)]
+    engine: EngineArgs,
+    #[command(flatten)]
     output: OutputArgs,
 }
 
@@ -310,6 +326,8 @@ pub struct PaperArgs {
     /// preset's own (coarser is faster).
     #[arg(long)]
     resolution: Option<usize>,
+    #[command(flatten)]
+    engine: EngineArgs,
 }
 
 fn parse_range(text: &str) -> Result<(f64, f64), String> {
@@ -353,6 +371,7 @@ pub fn sweep(args: &SweepArgs) -> Result<ExitCode, Failure> {
     spec.ics = NamedIc::labelled(&args.ic);
     spec.continuation = args.continuation;
     spec.diagnostics.lyapunov = args.lyapunov;
+    spec.diagnostics.early_stop = !args.engine.full_length;
     let sweep = spec.validate()?;
     execute("sweep", &sweep, &Outputs::from_args(&args.output, "sweep"))
 }
@@ -368,11 +387,12 @@ pub fn basin(args: &BasinArgs) -> Result<ExitCode, Failure> {
     let base = args
         .integration
         .spec(args.model.params(), State::from(args.ic));
-    let spec = BasinSpec::new(
+    let mut spec = BasinSpec::new(
         base,
         Axis::new(u.trim(), args.x_range.0, args.x_range.1, args.res.0)?,
         Axis::new(v.trim(), args.y_range.0, args.y_range.1, args.res.1)?,
     );
+    spec.diagnostics.early_stop = !args.engine.full_length;
     let basin = spec.validate()?;
     execute("basin", &basin, &Outputs::from_args(&args.output, "basin"))
 }
@@ -385,6 +405,7 @@ pub fn bifurcation(args: &BifurcationArgs) -> Result<ExitCode, Failure> {
     let mut spec = BifurcationSpec::new(base, args.range.range(121));
     spec.ic = NamedIc::new("IC", args.ic);
     spec.continuation = args.continuation;
+    spec.early_stop = !args.engine.full_length;
     let diagram = spec.validate()?;
     execute(
         "bifurcation",
@@ -414,7 +435,13 @@ pub fn paper(args: &PaperArgs) -> Result<ExitCode, Failure> {
     };
     let presets = ids
         .iter()
-        .map(|id| paper::preset(id, args.resolution))
+        .map(|id| {
+            let options = paper::PresetOptions {
+                resolution: args.resolution,
+                full_length: args.engine.full_length,
+            };
+            paper::preset(id, &options)
+        })
         .collect::<Result<Vec<_>, _>>()?;
     for preset in &presets {
         Outputs::in_dir(&args.out, preset.id).check(preset.experiment.as_ref())?;

@@ -58,7 +58,6 @@ use crate::analysis::regime::Regime;
 use crate::analysis::{Diagnosis, DiagnosticsOptions};
 use crate::model::{State, IC_A, PHI, PHI_DOT, STATE_NAMES, X};
 use crate::simulation::{Ending, Run, RunSpec};
-use rayon::prelude::*;
 
 /// The longest period (in forcing periods) the basin signature looks for.
 pub const MAX_PERIOD: usize = 16;
@@ -352,33 +351,15 @@ pub fn section_period(sections: &[State], tol: f64) -> Option<usize> {
         .find(|&p| (p..n).all(|k| (sections[k] - sections[k - p]).amax() <= tol))
 }
 
-/// Runs `run`, and runs it on from its last section (up to `max_extensions` times) while its
-/// steady sections do not repeat within `settle_tol`. Returns the last run's diagnosis and the
-/// number of extensions, or `None` if a stop cut it short.
-pub fn settle(
-    run: &Run,
-    opts: &DiagnosticsOptions,
-    settle_tol: f64,
-    max_extensions: u32,
-    ctl: &Control,
-) -> Option<(Diagnosis, u32)> {
-    let mut run = *run;
-    let mut ext = 0;
-    loop {
-        let d = run.diagnose(opts, &mut (), ctl.stop);
-        if d.outcome.ending.is_interrupted() {
-            return None;
+/// Whether a run is to be continued for another `t_end`: it completed, and its steady sections
+/// do not repeat within `settle_tol`.
+fn unsettled(d: &Diagnosis, settle_tol: f64) -> Option<State> {
+    let secs: Vec<State> = d.sections.iter().map(|s| s.state).collect();
+    match (d.outcome.ending, d.sections.last()) {
+        (Ending::Completed, Some(last)) if section_period(&secs, settle_tol).is_none() => {
+            Some(last.state)
         }
-        let secs: Vec<State> = d.sections.iter().map(|s| s.state).collect();
-        let settled = section_period(&secs, settle_tol).is_some();
-        let last = d.sections.last().map(|s| s.state);
-        match (d.outcome.ending, last) {
-            (Ending::Completed, Some(y)) if !settled && ext < max_extensions => {
-                run = run.starting_at(y);
-                ext += 1;
-            }
-            _ => return Some((d, ext)),
-        }
+        _ => None,
     }
 }
 
@@ -553,29 +534,62 @@ impl Basin {
         self.run.starting_at(self.spec.initial(u, v))
     }
 
-    fn run_cell(&self, u: f64, v: f64, ctl: &Control) -> Option<CellRun> {
+    /// Runs the cells `block` (row-major indices) on the ensemble engine: every cell, then,
+    /// round by round, the cells that have not settled, continued from their last section (see
+    /// the module documentation), up to `max_extensions` rounds.
+    fn run_block(
+        &self,
+        block: std::ops::Range<usize>,
+        (us, vs): (&[f64], &[f64]),
+        ctl: &Control,
+    ) -> Vec<Option<CellRun>> {
         let spec = &self.spec;
-        let out = if ctl.stopped() {
-            None
-        } else {
-            settle(
-                &self.run_at(u, v),
-                &spec.diagnostics,
-                spec.tolerance / 10.0,
-                spec.max_extensions,
-                ctl,
-            )
+        let nu = us.len();
+        let opts = &spec.diagnostics;
+        let runs: Vec<Run> = block
+            .map(|k| self.run_at(us[k % nu], vs[k / nu]))
+            .collect();
+        let mut results = crate::ensemble::diagnose_all(&runs, opts, ctl);
+        let mut extensions = vec![0u32; runs.len()];
+        // Extensions are not points of the plan: they report no progress.
+        let quiet = Control {
+            progress: &super::NoProgress,
+            ..*ctl
         };
-        ctl.progress.point_done();
-        out.map(|(d, extensions)| CellRun {
-            signature: Signature::of(&d, spec.tolerance),
-            a1: d.a1,
-            a2: d.a2,
-            regime: d.classification.regime,
-            period: d.classification.period,
-            roll_excited: d.classification.roll_excited,
-            extensions,
-        })
+        for _ in 0..spec.max_extensions {
+            let (cells, continued): (Vec<usize>, Vec<Run>) = results
+                .iter()
+                .enumerate()
+                .filter_map(|(i, d)| {
+                    let last = unsettled(d.as_ref()?, spec.tolerance / 10.0)?;
+                    Some((i, runs[i].starting_at(last)))
+                })
+                .unzip();
+            if cells.is_empty() {
+                break;
+            }
+            let more = crate::ensemble::diagnose_all(&continued, opts, &quiet);
+            for (i, d) in cells.into_iter().zip(more) {
+                results[i] = d;
+                extensions[i] += 1;
+            }
+        }
+        results
+            .into_iter()
+            .zip(extensions)
+            .map(|(d, extensions)| {
+                let d = d?;
+                Some(CellRun {
+                    signature: Signature::of(&d, spec.tolerance),
+                    a1: d.a1,
+                    a2: d.a2,
+                    regime: d.classification.regime,
+                    period: d.classification.period,
+                    roll_excited: d.classification.roll_excited,
+                    extensions,
+                })
+            })
+            .collect()
     }
 
     /// Runs the basin on rayon's current thread pool: cells in parallel, block by block,
@@ -594,11 +608,7 @@ impl Basin {
         let mut cells: Vec<BasinCell> = Vec::new();
         for start in (0..planned).step_by(BLOCK_CELLS) {
             let block = start..(start + BLOCK_CELLS).min(planned);
-            let runs: Vec<Option<CellRun>> = block
-                .clone()
-                .into_par_iter()
-                .map(|k| self.run_cell(us[k % nu], vs[k / nu], &ctl))
-                .collect();
+            let runs = self.run_block(block.clone(), (&us, &vs), &ctl);
             for (k, run) in block.zip(runs) {
                 let Some(run) = run else { continue };
                 let (i, j) = (k % nu, k / nu);

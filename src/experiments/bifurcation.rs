@@ -5,16 +5,14 @@
 //! `continuation` each value starts from the previous value's last stroboscopic section
 //! (sequential, see [`super::sweep`] for the details, including the roll seed).
 
-use super::sweep::continued_state;
 use super::{
-    diagnosis_bytes, run_point, settings, Completeness, Control, Estimate, Experiment,
-    ExperimentError, ExperimentResult, NamedIc, ParamRange, Table,
+    continue_passes, diagnosis_bytes, settings, Completeness, Control, Estimate, Experiment,
+    ExperimentError, ExperimentResult, NamedIc, ParamRange, Pass, Table,
 };
 use crate::analysis::regime::Regime;
 use crate::analysis::{Diagnosis, DiagnosticsOptions};
 use crate::model::{IC_A, PHI, X};
 use crate::simulation::{Run, RunSpec};
-use rayon::prelude::*;
 
 /// What a bifurcation diagram computes, unchecked; [`BifurcationSpec::validate`] makes it a
 /// [`Bifurcation`].
@@ -31,6 +29,9 @@ pub struct BifurcationSpec {
     pub continuation: bool,
     /// Continuation only: see [`super::sweep::SweepSpec::roll_seed`].
     pub roll_seed: f64,
+    /// End each run once it has converged on a periodic orbit (see
+    /// [`DiagnosticsOptions::early_stop`]); `false` runs every value to `t_end`.
+    pub early_stop: bool,
     /// The figure title, if not the default one.
     pub title: Option<String>,
 }
@@ -44,6 +45,7 @@ impl BifurcationSpec {
             ic: NamedIc::new("A", IC_A),
             continuation: false,
             roll_seed: 1e-3,
+            early_stop: true,
             title: None,
         }
     }
@@ -84,31 +86,39 @@ impl Bifurcation {
         self.start.at(self.spec.range.param, value)
     }
 
+    /// The diagnostics of every value: amplitudes and sections, with the early stop or not.
+    fn options(&self) -> DiagnosticsOptions {
+        DiagnosticsOptions {
+            early_stop: self.spec.early_stop,
+            ..DiagnosticsOptions::default()
+        }
+    }
+
     /// Runs the diagram on rayon's current pool.
     pub fn run(&self, ctl: Control) -> BifurcationResult {
         let spec = &self.spec;
         let planned = spec.range.points;
         ctl.progress.add_planned(planned as u64);
         let values = spec.range.values();
-        let opts = DiagnosticsOptions::default();
+        let opts = self.options();
         let columns: Vec<BifurcationColumn> = if spec.continuation {
-            let mut state = self.start.initial();
-            let mut out = Vec::new();
-            for &v in &values {
-                let Some(d) = run_point(&self.run_at(v).starting_at(state), &opts, &ctl) else {
-                    break;
-                };
-                out.push(column(v, &d));
-                state = continued_state(&d, self.start.initial(), spec.roll_seed);
-            }
-            out
+            let pass = Pass {
+                first: self.start,
+                param: spec.range.param,
+                values,
+                roll_seed: spec.roll_seed,
+            };
+            continue_passes(&[pass], &opts, &ctl)
+                .remove(0)
+                .iter()
+                .map(|p| column(p.value, &p.diagnosis))
+                .collect()
         } else {
-            values
-                .par_iter()
-                .map(|&v| run_point(&self.run_at(v), &opts, &ctl).map(|d| column(v, &d)))
-                .collect::<Vec<_>>()
-                .into_iter()
-                .flatten()
+            let runs: Vec<Run> = values.iter().map(|&v| self.run_at(v)).collect();
+            crate::ensemble::diagnose_all(&runs, &opts, &ctl)
+                .iter()
+                .zip(&values)
+                .filter_map(|(d, &v)| d.as_ref().map(|d| column(v, d)))
                 .collect()
         };
         BifurcationResult {
@@ -129,7 +139,7 @@ impl Experiment for Bifurcation {
 
     fn estimate(&self) -> Estimate {
         let runs = self.planned() as u64;
-        let opts = DiagnosticsOptions::default();
+        let opts = self.options();
         let column = std::mem::size_of::<BifurcationColumn>() as f64
             + super::kept_sections(&opts, &self.start) * std::mem::size_of::<(f64, f64)>() as f64;
         let threads = rayon::current_num_threads() as f64;

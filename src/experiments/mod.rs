@@ -543,8 +543,113 @@ pub(crate) fn settings(spec: &RunSpec) -> String {
     format!("T = {}, dt = {}", spec.t_end, spec.dt)
 }
 
-/// Runs one point, unless a stop was asked for; `None` if skipped or cut short. Reports the
-/// point to the progress sink either way.
+/// One pass of parameter continuation: `values` in order, the first point from `first`'s
+/// initial state, every further point from the previous point's last stroboscopic section
+/// (see [`sweep`] for the details and the roll seed).
+pub(crate) struct Pass {
+    /// The run at the base parameters from the pass's initial condition.
+    pub first: Run,
+    /// The parameter varied.
+    pub param: Param,
+    /// The values, in the order of the pass.
+    pub values: Vec<f64>,
+    /// See [`sweep::SweepSpec::roll_seed`].
+    pub roll_seed: f64,
+}
+
+/// A point of a continuation pass: the value, the state it started from, its diagnosis.
+pub(crate) struct PassPoint {
+    pub value: f64,
+    pub initial: State,
+    pub diagnosis: crate::analysis::Diagnosis,
+}
+
+/// A pass in progress, as the ensemble engine's job source.
+struct PassProgress<'a> {
+    pass: &'a Pass,
+    state: State,
+    in_flight: bool,
+    points: Vec<PassPoint>,
+}
+
+/// The passes in progress: each offers its next point once its previous one is done.
+struct Passes<'a>(Vec<PassProgress<'a>>);
+
+impl crate::ensemble::Jobs for Passes<'_> {
+    fn next(&mut self) -> Option<(usize, Run)> {
+        self.0.iter_mut().enumerate().find_map(|(key, p)| {
+            let value = *p.pass.values.get(p.points.len())?;
+            if p.in_flight {
+                return None;
+            }
+            p.in_flight = true;
+            Some((key, p.pass.first.at(p.pass.param, value).starting_at(p.state)))
+        })
+    }
+
+    fn finish(&mut self, key: usize, diagnosis: crate::analysis::Diagnosis) {
+        let p = &mut self.0[key];
+        p.in_flight = false;
+        let initial = p.state;
+        p.state = sweep::continued_state(&diagnosis, p.pass.first.initial(), p.pass.roll_seed);
+        p.points.push(PassPoint {
+            value: p.pass.values[p.points.len()],
+            initial,
+            diagnosis,
+        });
+    }
+}
+
+/// Runs continuation passes side by side, in lanes of the ensemble engine (each pass is
+/// sequential, the passes are independent), or each on its own rayon task through
+/// [`Run::diagnose`] when the options need every step. A pass ends at its last value, or at
+/// a stop: the points before it are kept.
+pub(crate) fn continue_passes(
+    passes: &[Pass],
+    opts: &crate::analysis::DiagnosticsOptions,
+    ctl: &Control,
+) -> Vec<Vec<PassPoint>> {
+    use rayon::prelude::*;
+    if crate::ensemble::needs_every_step(opts) {
+        return passes
+            .par_iter()
+            .map(|pass| {
+                let mut state = pass.first.initial();
+                let mut points = Vec::with_capacity(pass.values.len());
+                for &value in &pass.values {
+                    let run = pass.first.at(pass.param, value).starting_at(state);
+                    let Some(diagnosis) = run_point(&run, opts, ctl) else {
+                        break;
+                    };
+                    let initial = state;
+                    state = sweep::continued_state(&diagnosis, pass.first.initial(), pass.roll_seed);
+                    points.push(PassPoint {
+                        value,
+                        initial,
+                        diagnosis,
+                    });
+                }
+                points
+            })
+            .collect();
+    }
+    let mut jobs = Passes(
+        passes
+            .iter()
+            .map(|pass| PassProgress {
+                pass,
+                state: pass.first.initial(),
+                in_flight: false,
+                points: Vec::with_capacity(pass.values.len()),
+            })
+            .collect(),
+    );
+    crate::ensemble::drive(&mut jobs, opts, ctl);
+    jobs.0.into_iter().map(|p| p.points).collect()
+}
+
+/// Runs one point through [`Run::diagnose`], unless a stop was asked for; `None` if skipped
+/// or cut short. Reports the point to the progress sink either way.
 pub(crate) fn run_point(
     run: &Run,
     opts: &crate::analysis::DiagnosticsOptions,

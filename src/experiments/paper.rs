@@ -101,22 +101,42 @@ fn paper_run(p: Params) -> RunSpec {
 pub fn list() -> Vec<PresetInfo> {
     IDS.iter()
         .map(|id| {
-            let (description, _) = table(id, None).expect("every listed id is a preset");
+            let (description, _) =
+                table(id, &PresetOptions::default()).expect("every listed id is a preset");
             PresetInfo { id, description }
         })
         .collect()
 }
 
-/// The preset with this id (`fig1a` … `fig11c`), checked. `resolution`, if given, replaces the
-/// preset's own: values per sweep, family member and bifurcation diagram, and cells per basin
-/// side (time series have none).
-pub fn preset(id: &str, resolution: Option<usize>) -> Result<Preset, ExperimentError> {
+/// How the presets are run, beyond their own settings.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PresetOptions {
+    /// If given, replaces each preset's own resolution: values per sweep, family member and
+    /// bifurcation diagram, and cells per basin side (time series have none).
+    pub resolution: Option<usize>,
+    /// Run every point to `T`, as the paper does, instead of ending runs that have converged
+    /// on a periodic orbit (see [`crate::analysis::DiagnosticsOptions::early_stop`]).
+    pub full_length: bool,
+}
+
+impl Default for PresetOptions {
+    /// Each preset's own resolution, with the early stop.
+    fn default() -> Self {
+        Self {
+            resolution: None,
+            full_length: false,
+        }
+    }
+}
+
+/// The preset with this id (`fig1a` … `fig11c`), checked, run as `options` say.
+pub fn preset(id: &str, options: &PresetOptions) -> Result<Preset, ExperimentError> {
     let id: &'static str = IDS
         .iter()
         .copied()
         .find(|i| *i == id)
         .ok_or_else(|| ExperimentError::UnknownPreset(id.to_string()))?;
-    if let Some(n) = resolution {
+    if let Some(n) = options.resolution {
         if n < 2 {
             return Err(ExperimentError::setting(
                 ScanSetting::Resolution,
@@ -125,7 +145,7 @@ pub fn preset(id: &str, resolution: Option<usize>) -> Result<Preset, ExperimentE
             ));
         }
     }
-    let (description, experiment) = table(id, resolution)?;
+    let (description, experiment) = table(id, options)?;
     Ok(Preset {
         id,
         description,
@@ -140,13 +160,14 @@ fn boxed<E: Experiment + Send + 'static>(experiment: E) -> Box<dyn Experiment + 
 /// The preset table: each panel's description and experiment.
 fn table(
     id: &str,
-    resolution: Option<usize>,
+    options: &PresetOptions,
 ) -> Result<(String, Box<dyn Experiment + Send>), ExperimentError> {
+    let early_stop = !options.full_length;
     let letter = id.chars().last().filter(|c| c.is_ascii_lowercase());
     let fig: String = id[3..].chars().take_while(|c| c.is_ascii_digit()).collect();
     let idx = letter.map(|c| (c as u8 - b'a') as usize).unwrap_or(0);
     let letter = letter.map(String::from).unwrap_or_default();
-    let points = |default: usize| resolution.unwrap_or(default);
+    let points = |default: usize| options.resolution.unwrap_or(default);
     let tail = "T = 3000, ICs A (•) and B (○)";
     let sweep = |p: Params, param: Param, from: f64, to: f64, title: String| {
         let mut spec = SweepSpec::new(
@@ -154,6 +175,7 @@ fn table(
             ParamRange::new(param, from, to, points(SWEEP_POINTS)),
         );
         spec.title = Some(title);
+        spec.diagnostics.early_stop = early_stop;
         spec.validate()
     };
     let (w2, om, f1n, c1n, c2n) = (Param::Omega2, Param::Omega, Param::F1, Param::C1, Param::C2);
@@ -181,6 +203,7 @@ fn table(
             let cells = points(BASIN_CELLS);
             let mut spec =
                 BasinSpec::paper_plane(paper_run(p), (-0.6, 0.6), (-0.6, 0.6), cells, cells);
+            spec.diagnostics.early_stop = early_stop;
             spec.title = Some(format!(
                 "Fig. 2{letter}: basins of attraction in the plane (x(0), φ(0)) — {p}; T = 3000; \
                  ẋ(0) = 0.04, dφ/dt(0) = 0.02 (those of IC A)"
@@ -242,6 +265,7 @@ fn table(
                 paper_run(p),
                 ParamRange::new(Param::F1, 0.0, 0.03, points(BIFURCATION_POINTS)),
             );
+            spec.early_stop = early_stop;
             spec.title = Some(format!(
                 "Fig. 8: stroboscopic x and φ vs f₁ (t = k·2π/Ω) — {}; IC A, T = 3000",
                 p.except(&[Param::F1])
@@ -265,6 +289,7 @@ fn table(
                         ParamRange::new(Param::C1, 0.001, 0.05, points(FAMILY_POINTS)),
                     );
                     s.ics = vec![NamedIc::new(format!("A {}={f1}", Param::F1), IC_A)];
+                    s.diagnostics.early_stop = early_stop;
                     (f1, s)
                 })
                 .collect();

@@ -19,14 +19,13 @@
 //!   * after a capsized or diverged point the pass restarts from the first initial condition.
 
 use super::{
-    diagnosis_bytes, run_point, settings, Completeness, Control, Estimate, Experiment,
-    ExperimentError, ExperimentResult, NamedIc, ParamRange, ScanSetting, Table,
+    continue_passes, diagnosis_bytes, settings, Completeness, Control, Estimate, Experiment,
+    ExperimentError, ExperimentResult, NamedIc, ParamRange, Pass, ScanSetting, Table,
 };
 use crate::analysis::regime::Regime;
 use crate::analysis::{Diagnosis, DiagnosticsOptions};
 use crate::model::{State, PHI, PHI_DOT};
 use crate::simulation::{Ending, Run, RunSpec};
-use rayon::prelude::*;
 use std::fmt;
 use std::str::FromStr;
 
@@ -184,29 +183,21 @@ impl Sweep {
         let rows: Vec<SweepRow> = match spec.continuation {
             Continuation::None => {
                 let n_ic = spec.ics.len();
-                (0..values.len() * n_ic)
-                    .into_par_iter()
-                    .map(|i| {
-                        let (v, ic) = (values[i / n_ic], i % n_ic);
-                        let run = self.run_at(v, ic);
-                        run_point(&run, &spec.diagnostics, &ctl)
-                            .map(|d| SweepRow::new(v, &spec.ics[ic].label, run.initial(), &d))
-                    })
-                    .collect::<Vec<_>>()
+                let runs: Vec<Run> = (0..values.len() * n_ic)
+                    .map(|i| self.run_at(values[i / n_ic], i % n_ic))
+                    .collect();
+                crate::ensemble::diagnose_all(&runs, &spec.diagnostics, &ctl)
                     .into_iter()
-                    .flatten()
+                    .enumerate()
+                    .filter_map(|(i, d)| {
+                        let (v, ic) = (values[i / n_ic], i % n_ic);
+                        d.map(|d| SweepRow::new(v, &spec.ics[ic].label, runs[i].initial(), &d))
+                    })
                     .collect()
             }
-            Continuation::Up => self.continuation_pass(&values, true, &ctl),
-            Continuation::Down => self.continuation_pass(&values, false, &ctl),
-            Continuation::Both => {
-                let (mut up, down) = rayon::join(
-                    || self.continuation_pass(&values, true, &ctl),
-                    || self.continuation_pass(&values, false, &ctl),
-                );
-                up.extend(down);
-                up
-            }
+            Continuation::Up => self.continuation(&values, &[true], &ctl),
+            Continuation::Down => self.continuation(&values, &[false], &ctl),
+            Continuation::Both => self.continuation(&values, &[true, false], &ctl),
         };
         let completeness = Completeness {
             planned,
@@ -219,25 +210,37 @@ impl Sweep {
         }
     }
 
-    fn continuation_pass(&self, values: &[f64], up: bool, ctl: &Control) -> Vec<SweepRow> {
-        let mut order = values.to_vec();
-        order.sort_by(f64::total_cmp);
-        if !up {
-            order.reverse();
-        }
-        let label = if up { "up" } else { "down" };
-        let start = self.starts[0].initial();
-        let mut state = start;
-        let mut rows = Vec::with_capacity(order.len());
-        for v in order {
-            let run = self.run_at(v, 0).starting_at(state);
-            let Some(d) = run_point(&run, &self.spec.diagnostics, ctl) else {
-                break;
-            };
-            rows.push(SweepRow::new(v, label, state, &d));
-            state = continued_state(&d, start, self.spec.roll_seed);
-        }
-        rows
+    /// The continuation passes, up (`true`) or down, side by side; their rows pass after
+    /// pass.
+    fn continuation(&self, values: &[f64], directions: &[bool], ctl: &Control) -> Vec<SweepRow> {
+        let mut increasing = values.to_vec();
+        increasing.sort_by(f64::total_cmp);
+        let passes: Vec<Pass> = directions
+            .iter()
+            .map(|&up| {
+                let mut values = increasing.clone();
+                if !up {
+                    values.reverse();
+                }
+                Pass {
+                    first: self.starts[0],
+                    param: self.spec.range.param,
+                    values,
+                    roll_seed: self.spec.roll_seed,
+                }
+            })
+            .collect();
+        let done = continue_passes(&passes, &self.spec.diagnostics, ctl);
+        directions
+            .iter()
+            .zip(done)
+            .flat_map(|(&up, points)| {
+                let label = if up { "up" } else { "down" };
+                points
+                    .into_iter()
+                    .map(move |p| SweepRow::new(p.value, label, p.initial, &p.diagnosis))
+            })
+            .collect()
     }
 }
 

@@ -9,7 +9,15 @@ use crate::analysis::DiagnosticsOptions;
 use crate::model::{Param, Params, State, IC_A, IC_B};
 use crate::output::write_csv;
 use crate::simulation::RunSpec;
+use paper::PresetOptions;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+
+fn resolution(resolution: Option<usize>) -> PresetOptions {
+    PresetOptions {
+        resolution,
+        ..PresetOptions::default()
+    }
+}
 
 /// Roll counts as excited above this amplitude (the no-roll attractor has a2 ≈ 1e-4 after
 /// T = 3000, the roll branch of fig 1a a2 ≥ 0.04).
@@ -122,9 +130,21 @@ fn fig1a_band_edges_match_independent_runs() {
         "coexistence below b_low"
     );
     assert!(single_a2(a_low - h - h / 2.0, IC_A) < ROLL);
-    // And the sweep's own edge rows reproduce exactly in fresh runs.
+    // And the sweep's own edge rows reproduce in fresh runs: exactly on the engine, which the
+    // sweep ran on, and to rounding on the plain path.
     let row = r.curve("B").find(|row| row.value == b_low).unwrap();
-    assert_eq!(single_a2(b_low, IC_B), row.a2);
+    let fresh = RunSpec::paper(
+        Params {
+            omega2: b_low,
+            ..fig1a_params()
+        },
+        State::from(IC_B),
+    )
+    .validate()
+    .unwrap();
+    let engine = crate::ensemble::diagnose_all(&[fresh], &DiagnosticsOptions::default(), &Control::default());
+    assert_eq!(engine[0].as_ref().unwrap().a2, row.a2);
+    assert!((single_a2(b_low, IC_B) - row.a2).abs() < 1e-12);
 }
 
 #[test]
@@ -479,7 +499,7 @@ fn presets_are_all_valid_and_listed() {
     assert_eq!(list[0].id, "fig1a");
     let mut total = 0;
     for info in &list {
-        let p = paper::preset(info.id, None).unwrap();
+        let p = paper::preset(info.id, &PresetOptions::default()).unwrap();
         assert!(!info.description.is_empty());
         let title = p
             .experiment
@@ -489,16 +509,16 @@ fn presets_are_all_valid_and_listed() {
         total += p.planned();
     }
     assert!(total > 5000 && total < 12000, "{total} runs in `paper all`");
-    assert!(paper::preset("fig12", None).is_err());
-    let p = paper::preset("fig2b", Some(3)).unwrap();
+    assert!(paper::preset("fig12", &PresetOptions::default()).is_err());
+    let p = paper::preset("fig2b", &resolution(Some(3))).unwrap();
     assert_eq!(p.planned(), 9);
-    assert!(paper::preset("fig2b", Some(1)).is_err());
+    assert!(paper::preset("fig2b", &resolution(Some(1))).is_err());
 }
 
 #[test]
 fn a_tiny_preset_runs_and_writes() {
     let stop = no_stop();
-    let p = paper::preset("fig9a", Some(2)).unwrap();
+    let p = paper::preset("fig9a", &resolution(Some(2))).unwrap();
     let r = p.run(Control::new(&stop)).result;
     assert_eq!(r.completeness().planned, 8);
     assert!(r.completeness().is_complete());
