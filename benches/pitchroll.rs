@@ -7,20 +7,25 @@
 //!   pipeline as `pitchroll run` does it. The pipeline costing about the larger of the two
 //!   threads' work, not their sum, shows the logger overlapping the integration.
 //! - `diagnostics/*`: the standard run without and with the largest Lyapunov exponent.
-//! - `sweep_fig1a_42_runs/*`: a response curve on rayon against a plain serial loop.
+//! - `ensemble_64_runs_1_thread/*`: the ensemble engine against the plain path, per run on one
+//!   thread (64 runs of 30 000 steps: divide by 1.92·10⁶ for the time per trajectory-step).
+//! - `sweep_fig1a_42_runs/*`: a response curve on the engine, and on the plain path on rayon
+//!   and in a serial loop.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use pitchroll::analysis::live::LiveMonitor;
 use pitchroll::analysis::DiagnosticsOptions;
+use pitchroll::ensemble::diagnose_all;
 use pitchroll::experiments::sweep::SweepSpec;
 use pitchroll::experiments::{Control, ParamRange};
 use pitchroll::integrator::{Rk4, Stepper};
-use pitchroll::model::{Param, Params, PitchRoll, State, IC_A};
+use pitchroll::model::{Param, Params, PitchRoll, State, IC_A, IC_B};
 use pitchroll::recording::logger::{Logger, SampleBlock};
 use pitchroll::recording::scene::SceneScale;
 use pitchroll::recording::streaming::{StreamSpec, BLOCK_SAMPLES};
 use pitchroll::recording::{Recording, Sinks};
 use pitchroll::simulation::{Observer, Run, RunSpec};
+use rayon::prelude::*;
 use std::hint::black_box;
 use std::time::Duration;
 
@@ -130,12 +135,15 @@ fn standard_run(c: &mut Criterion) {
         })
     });
     group.finish();
-    let size = std::fs::metadata(&file).unwrap().len();
-    println!(
-        "standard_run/recorded file size: {size} bytes ({:.1} MB) for {} samples",
-        size as f64 / 1e6,
-        run.steps() + 1
-    );
+    // Absent when a filter left the recorded benchmark out.
+    if let Ok(metadata) = std::fs::metadata(&file) {
+        let size = metadata.len();
+        println!(
+            "standard_run/recorded file size: {size} bytes ({:.1} MB) for {} samples",
+            size as f64 / 1e6,
+            run.steps() + 1
+        );
+    }
 }
 
 fn diagnostics(c: &mut Criterion) {
@@ -169,8 +177,53 @@ fn diagnostics(c: &mut Criterion) {
     group.finish();
 }
 
-/// The fig 1a sweep at 21 values × ICs A and B: rayon over both cores against the same runs
-/// done one after another in a plain loop.
+/// The ensemble engine against the plain path on one thread: 64 runs of T = 300 (30 000 steps
+/// each, ω2 from 0.40 to 0.60, ICs A and B), every run to its end (no early stop).
+fn ensemble(c: &mut Criterion) {
+    let runs: Vec<Run> = (0..64)
+        .map(|i| {
+            let params = Params {
+                omega2: 0.40 + 0.2 * (i / 2) as f64 / 31.0,
+                ..Params::default()
+            };
+            let ic = if i % 2 == 0 { IC_A } else { IC_B };
+            RunSpec {
+                t_end: 300.0,
+                ..RunSpec::paper(params, State::from(ic))
+            }
+            .validate()
+            .unwrap()
+        })
+        .collect();
+    let opts = DiagnosticsOptions {
+        early_stop: false,
+        ..DiagnosticsOptions::default()
+    };
+    let one_thread = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let mut group = c.benchmark_group("ensemble_64_runs_1_thread");
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(15));
+    group.bench_function("lanes", |b| {
+        b.iter(|| one_thread.install(|| black_box(diagnose_all(&runs, &opts, &Control::default()))))
+    });
+    group.bench_function("plain_path", |b| {
+        b.iter(|| {
+            let d: Vec<_> = runs
+                .iter()
+                .map(|r| r.diagnose(&opts, &mut (), None))
+                .collect();
+            black_box(d)
+        })
+    });
+    group.finish();
+}
+
+/// The fig 1a sweep at 21 values × ICs A and B on both cores: on the engine, and on the plain
+/// path on rayon and in a serial loop.
 fn sweep(c: &mut Criterion) {
     let base = RunSpec::paper(Params::default(), State::from(IC_A));
     let sweep = SweepSpec::new(base, ParamRange::new(Param::Omega2, 0.40, 0.60, 21))
@@ -180,10 +233,25 @@ fn sweep(c: &mut Criterion) {
     group
         .sample_size(10)
         .measurement_time(Duration::from_secs(20));
-    group.bench_function("rayon", |b| {
+    group.bench_function("engine", |b| {
         b.iter(|| black_box(sweep.run(Control::default())))
     });
-    group.bench_function("serial_loop", |b| {
+    let runs: Vec<Run> = sweep
+        .values()
+        .iter()
+        .flat_map(|&v| (0..sweep.spec().ics.len()).map(move |ic| (v, ic)))
+        .map(|(v, ic)| sweep.run_at(v, ic))
+        .collect();
+    group.bench_function("plain_rayon", |b| {
+        b.iter(|| {
+            let d: Vec<_> = runs
+                .par_iter()
+                .map(|r| r.diagnose(&sweep.spec().diagnostics, &mut (), None).a2)
+                .collect();
+            black_box(d)
+        })
+    });
+    group.bench_function("plain_serial", |b| {
         b.iter(|| {
             let mut rows = Vec::new();
             for value in sweep.values() {
@@ -198,5 +266,12 @@ fn sweep(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, rk4_step, standard_run, diagnostics, sweep);
+criterion_group!(
+    benches,
+    rk4_step,
+    standard_run,
+    diagnostics,
+    ensemble,
+    sweep
+);
 criterion_main!(benches);

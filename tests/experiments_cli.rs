@@ -39,7 +39,7 @@ fn sweep_writes_csv_png_and_a_recording() {
     );
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut lines = text.lines();
-    assert_eq!(lines.next(), Some("value,ic,a1,a2,regime,period"));
+    assert_eq!(lines.next(), Some("value,ic,a1,a2,regime,period,ended_at"));
     assert_eq!(lines.count(), 10, "5 values × ICs A and B");
     assert!(std::fs::read(&png).unwrap().starts_with(b"\x89PNG"));
     common::assert_rerun_verifies(&rrd);

@@ -14,7 +14,9 @@
 //!    geometric tail `M/(1 − q)` of the largest last-block step `M` bounds how far the sections
 //!    still have to go; it must be below [`TOLERANCE`].
 //!
-//! Amplitudes measured over one cycle after that are within the tolerance of the orbit's (see
+//! The period reported is the smallest divisor of `p` with which the last block already repeats
+//! within the tolerance (a slowly turning spiral can pass the test first at a multiple of the
+//! period). Amplitudes measured over one cycle after that are within the tolerance of the orbit's (see
 //! `docs/CALIBRATION.md`, which also gives how much earlier than `T` the paper's runs stop).
 
 use crate::model::State;
@@ -69,7 +71,22 @@ impl Convergence {
             self.recent.pop_front();
         }
         self.recent.push_back(section);
-        (1..=MAX_PERIOD).find(|&p| self.converged_with(p))
+        let p = (1..=MAX_PERIOD).find(|&p| self.converged_with(p))?;
+        Some(self.smallest_period_dividing(p))
+    }
+
+    /// The smallest divisor `d` of `p` with which the last block of sections already repeats
+    /// within the tolerance: an orbit approached along a slow spiral can pass the contraction
+    /// test first at a multiple of its period.
+    fn smallest_period_dividing(&self, p: usize) -> usize {
+        let n = self.recent.len();
+        let b = block(p);
+        (1..p)
+            .filter(|d| p.is_multiple_of(*d))
+            .find(|&d| {
+                (n - b..n).all(|j| (self.recent[j] - self.recent[j - d]).amax() <= TOLERANCE)
+            })
+            .unwrap_or(p)
     }
 
     fn converged_with(&self, p: usize) -> bool {
@@ -141,7 +158,12 @@ mod tests {
         // Pitch settles fast, roll grows slowly from 1e-9: never converged.
         let points = (0..400).map(|k| {
             let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
-            State::new(0.05 + 0.1 * 0.5f64.powi(k), 0.0, 1e-9 * 1.01f64.powi(k) * sign, 0.0)
+            State::new(
+                0.05 + 0.1 * 0.5f64.powi(k),
+                0.0,
+                1e-9 * 1.01f64.powi(k) * sign,
+                0.0,
+            )
         });
         assert_eq!(feed(points), None);
     }

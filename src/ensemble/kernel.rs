@@ -15,10 +15,16 @@
 //! `f64::mul_add` is one rounding on every machine (an FMA instruction where there is one, a
 //! correctly rounded library call elsewhere), so the bits stay the same everywhere.
 
+// Lane loops run over the lane index, which indexes several arrays at once: the form LLVM
+// vectorises.
+#![allow(clippy::needless_range_loop)]
+
 /// A `sin`/`cos` pair on each lane: Cody–Waite reduction by π/2 into [−π/4, π/4], then the
 /// minimax polynomials of Cephes' `sin.c` (degree 13 for sine, 14 for cosine), then the
 /// quadrant's swap and signs, all branch-free. Accurate to about one ulp for |x| < 2⁵⁰·π/2;
 /// non-finite input gives NaN.
+// The constants keep the digits fdlibm and Cephes publish them with (the same doubles).
+#[allow(clippy::excessive_precision)]
 #[inline(always)]
 pub(crate) fn sin_cos<const L: usize>(x: &[f64; L]) -> ([f64; L], [f64; L]) {
     // 1.5·2⁵²: adding it rounds to an integer held in the low bits of the mantissa.
@@ -213,36 +219,50 @@ fn shifted<const L: usize>(
     (sin, cos)
 }
 
-/// `sin`, `cos` of `a + δ` on every lane: by [`shifted`] when every `δ` is small, else afresh.
+/// `sin`, `cos` of `a + δ` on every lane: by [`shifted`] on the lanes whose `δ` is small,
+/// afresh on the others (a lane's choice depends on its own `δ` alone, so that its numbers do
+/// not depend on its neighbours).
 #[inline(always)]
 fn sin_cos_near<const L: usize>(
     a: &[f64; L],
     (sin_a, cos_a): (&[f64; L], &[f64; L]),
     delta: &[f64; L],
 ) -> ([f64; L], [f64; L]) {
-    let mut small = true;
-    for d in delta {
-        small &= d.abs() <= SMALL_ANGLE;
+    let mut all_small = true;
+    for i in 0..L {
+        all_small &= delta[i].abs() <= SMALL_ANGLE;
     }
-    if small {
-        shifted((sin_a, cos_a), delta)
-    } else {
+    if all_small {
+        return shifted((sin_a, cos_a), delta);
+    }
+    let (mut sin, mut cos) = shifted((sin_a, cos_a), delta);
+    {
         let mut at = [0.0; L];
         for i in 0..L {
             at[i] = a[i] + delta[i];
         }
-        sin_cos(&at)
+        let (fresh_sin, fresh_cos) = sin_cos(&at);
+        for i in 0..L {
+            if delta[i].abs() > SMALL_ANGLE {
+                sin[i] = fresh_sin[i];
+                cos[i] = fresh_cos[i];
+            }
+        }
     }
+    (sin, cos)
 }
 
-/// The forcing phase `Ω t` on every lane.
+/// `sin` and `cos` of the forcing phase `Ω t` on every lane.
 #[inline(always)]
-fn phase<const L: usize>(p: &LaneParams<L>, t: &[f64; L]) -> [f64; L] {
+pub(crate) fn forcing_phase<const L: usize>(
+    p: &LaneParams<L>,
+    t: &[f64; L],
+) -> ([f64; L], [f64; L]) {
     let mut phase = [0.0; L];
     for i in 0..L {
         phase[i] = p.omega[i] * t[i];
     }
-    phase
+    sin_cos(&phase)
 }
 
 /// The derivative at the stage state `y + k·step` of an RK4 step from `y`, whose `sin φ`,
@@ -265,37 +285,73 @@ fn stage<const L: usize>(
     derivative(p, forcing, &at, (&s, &c))
 }
 
-/// One classical RK4 step on every lane, from times `t` by steps `h`, in the order of
+/// `sin` and `cos` of the forcing's advance over half a step and over a whole step, `Ω·h/2`
+/// and `Ω·h`, on every lane: constant while the step is (the engine keeps them per run).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Turns<const L: usize> {
+    pub half: ([f64; L], [f64; L]),
+    pub full: ([f64; L], [f64; L]),
+}
+
+impl<const L: usize> Turns<L> {
+    /// The turns of steps `h`.
+    #[inline(always)]
+    pub fn of(p: &LaneParams<L>, h: &[f64; L]) -> Self {
+        let mut half = [0.0; L];
+        let mut full = [0.0; L];
+        for i in 0..L {
+            half[i] = p.omega[i] * (0.5 * h[i]);
+            full[i] = p.omega[i] * h[i];
+        }
+        Self {
+            half: sin_cos(&half),
+            full: sin_cos(&full),
+        }
+    }
+
+    /// Lane `i`'s turns, taken from `other`'s lane `j`.
+    pub fn set_lane<const M: usize>(&mut self, i: usize, other: &Turns<M>, j: usize) {
+        self.half.0[i] = other.half.0[j];
+        self.half.1[i] = other.half.1[j];
+        self.full.0[i] = other.full.0[j];
+        self.full.1[i] = other.full.1[j];
+    }
+}
+
+/// One classical RK4 step on every lane by steps `h` whose [`Turns`] are `turns`, from states
+/// whose forcing phase `Ω t` has the sines and cosines `(sin_f, cos_f)`, in the order of
 /// operations of [`crate::integrator::Rk4`].
 ///
-/// The forcing at the stage times `t + h/2` and `t + h`, and `sin φ`, `cos φ` at the stage
-/// states, come from those at the step's start by the angle-addition formulas ([`shifted`]):
-/// the step's only full `sin`/`cos` evaluations are of `φ` and of `Ω t` at its start.
+/// The forcing at the stage times `t + h/2` and `t + h` comes from that at `t` by the
+/// angle-addition formulas with the turns, and `sin φ`, `cos φ` at the stage states from those
+/// at the step's start by [`shifted`]: the step's only full `sin`/`cos` evaluation is of `φ`
+/// at its start.
 #[inline(always)]
 pub(crate) fn rk4<const L: usize>(
     p: &LaneParams<L>,
     y: &mut LaneStates<L>,
-    t: &[f64; L],
+    (sin_f, cos_f): (&[f64; L], &[f64; L]),
     h: &[f64; L],
+    turns: &Turns<L>,
 ) {
     let mut half = [0.0; L];
     let mut sixth = [0.0; L];
-    let mut omega_half = [0.0; L];
     for i in 0..L {
         half[i] = 0.5 * h[i];
         sixth[i] = h[i] / 6.0;
-        omega_half[i] = p.omega[i] * half[i];
     }
-    let start_phase = phase(p, t);
-    let (sin_f, cos_f) = sin_cos(&start_phase);
-    let (_, forcing_half) = sin_cos_near(&start_phase, (&sin_f, &cos_f), &omega_half);
-    let mut omega_full = [0.0; L];
+    let mut forcing_half = [0.0; L];
+    let mut forcing_full = [0.0; L];
     for i in 0..L {
-        omega_full[i] = p.omega[i] * h[i];
+        let ((sh, ch), (sf, cf)) = (
+            (turns.half.0[i], turns.half.1[i]),
+            (turns.full.0[i], turns.full.1[i]),
+        );
+        forcing_half[i] = cos_f[i].mul_add(ch, -(sin_f[i] * sh));
+        forcing_full[i] = cos_f[i].mul_add(cf, -(sin_f[i] * sf));
     }
-    let (_, forcing_full) = sin_cos_near(&start_phase, (&sin_f, &cos_f), &omega_full);
     let (sin_phi, cos_phi) = sin_cos(&y[2]);
-    let k1 = derivative(p, &cos_f, y, (&sin_phi, &cos_phi));
+    let k1 = derivative(p, cos_f, y, (&sin_phi, &cos_phi));
     let trig = (&sin_phi, &cos_phi);
     let k2 = stage(p, y, trig, &k1, &half, &forcing_half);
     let k3 = stage(p, y, trig, &k2, &half, &forcing_half);
@@ -332,7 +388,9 @@ mod tests {
         for j in 0..n {
             let x = -40.0 + 80.0 * j as f64 / n as f64;
             let (s, c) = sin_cos(&[x]);
-            let ulps = |got: f64, want: f64| (got - want).abs() / f64::EPSILON.max(want.abs() * f64::EPSILON);
+            let ulps = |got: f64, want: f64| {
+                (got - want).abs() / f64::EPSILON.max(want.abs() * f64::EPSILON)
+            };
             worst = worst.max(ulps(s[0], x.sin())).max(ulps(c[0], x.cos()));
         }
         assert!(worst <= 2.0, "worst {worst} ulps");
@@ -343,7 +401,12 @@ mod tests {
 
     #[test]
     fn one_lane_step_matches_the_scalar_rk4_to_rounding() {
-        let params = Params { omega2: 0.46, f1: 0.02, f2: 0.003, ..Params::default() };
+        let params = Params {
+            omega2: 0.46,
+            f1: 0.02,
+            f2: 0.003,
+            ..Params::default()
+        };
         let system = PitchRoll::new(params).unwrap();
         let mut lanes = LaneParams::<4>::default();
         for lane in 0..4 {
@@ -356,49 +419,25 @@ mod tests {
         for n in 0..1000 {
             let t = n as f64 * 0.01;
             crate::integrator::Stepper::step_by(&mut stepper, &system, t, &mut scalar, 0.01);
-            rk4(&lanes, &mut y, &[t; 4], &[0.01; 4]);
+            let (sin_f, cos_f) = forcing_phase(&lanes, &[t; 4]);
+            rk4(
+                &lanes,
+                &mut y,
+                (&sin_f, &cos_f),
+                &[0.01; 4],
+                &Turns::of(&lanes, &[0.01; 4]),
+            );
         }
         for c in 0..4 {
             for lane in 0..4 {
                 assert_eq!(y[c][lane], y[c][0]);
             }
-            assert!((y[c][0] - scalar[c]).abs() <= 1e-13, "{c}: {} vs {}", y[c][0], scalar[c]);
+            assert!(
+                (y[c][0] - scalar[c]).abs() <= 1e-13,
+                "{c}: {} vs {}",
+                y[c][0],
+                scalar[c]
+            );
         }
-    }
-}
-
-#[cfg(test)]
-mod speed {
-    use super::*;
-    #[target_feature(enable = "avx2,fma")]
-    fn steps<const L: usize>(n: usize) -> f64 {
-        let mut lanes = LaneParams::<L>::default();
-        let params = crate::model::Params::default();
-        for l in 0..L { lanes.set(l, &params); }
-        let mut y: LaneStates<L> = [[0.2; L], [0.04; L], [0.1; L], [0.02; L]];
-        for l in 0..L { y[0][l] += 0.001 * l as f64; }
-        let mut t = [0.0; L];
-        for _ in 0..n {
-            rk4(&lanes, &mut y, &t, &[0.01; L]);
-            for i in 0..L { t[i] += 0.01; }
-        }
-        y[0][0] + y[2][L - 1]
-    }
-    #[test]
-    #[ignore]
-    fn kernel_speed() {
-        let n = 3_000_000;
-        let start = std::time::Instant::now();
-        let v = unsafe { steps::<4>(n) };
-        let e = start.elapsed().as_secs_f64();
-        println!("L4 {v} {:.2} ns per lane-step", e * 1e9 / (4.0 * n as f64));
-        let start = std::time::Instant::now();
-        let v = unsafe { steps::<8>(n / 2) };
-        let e = start.elapsed().as_secs_f64();
-        println!("L8 {v} {:.2} ns per lane-step", e * 1e9 / (4.0 * n as f64));
-        let start = std::time::Instant::now();
-        let v = unsafe { steps::<2>(n * 2) };
-        let e = start.elapsed().as_secs_f64();
-        println!("L2 {v} {:.2} ns per lane-step", e * 1e9 / (4.0 * n as f64));
     }
 }

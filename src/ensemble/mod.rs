@@ -2,7 +2,7 @@
 //! ended as soon as its fate is known, its lane then taken by the next run.
 //!
 //! Every experiment is thousands of independent runs. The engine advances [`LANES`] of them in
-//! lockstep, one RK4 step of all lanes at a time ([`kernel`]: structure-of-arrays lanes, a
+//! lockstep, one RK4 step of all lanes at a time (`ensemble/kernel.rs`: structure-of-arrays lanes, a
 //! vectorised `sin`/`cos`, AVX2 when the processor has it), and keeps for each run exactly what
 //! [`Run::diagnose`] keeps: the amplitudes of the steady window, its stroboscopic sections, the
 //! verdict on the motion. A lane becomes free when its run
@@ -30,6 +30,10 @@
 //! The diagnostics that need every step of a run — the Lyapunov exponents and the spectrum —
 //! are not computed in lanes: with them, runs go through [`Run::diagnose`] on rayon.
 
+// Lane loops run over the lane index, which indexes several arrays at once: the form LLVM
+// vectorises.
+#![allow(clippy::needless_range_loop)]
+
 pub mod convergence;
 pub(crate) mod kernel;
 
@@ -44,6 +48,10 @@ use rayon::prelude::*;
 /// Runs advanced in lockstep by one engine: two AVX2 registers of `f64` per state component
 /// (measured faster than one: the fused multiply-add chains need the independent work).
 pub const LANES: usize = 8;
+
+/// A lane's forcing phase is turned on from step to step (one rounding a step) and computed
+/// afresh this often (in steps of its run), so that it stays within a few ulps.
+const RESYNC_EVERY: f64 = 64.0;
 
 /// How often (in lockstep steps) the engine looks at the stop flag.
 const POLL_EVERY: u64 = 256;
@@ -64,22 +72,45 @@ pub fn diagnose_all(
             .map(|run| crate::experiments::run_point(run, opts, ctl))
             .collect();
     }
-    let threads = rayon::current_num_threads().max(1);
-    // Enough chunks for the threads to share the work evenly, each long enough that its
-    // lanes stay full but for the last few runs.
-    let chunk = (runs.len() / (4 * threads)).clamp(4 * LANES, 256);
-    runs.par_chunks(chunk)
-        .flat_map_iter(|chunk| {
-            let mut queue = Queue {
-                runs: chunk,
-                next: 0,
-                results: vec![None; chunk.len()],
-            };
-            drive(&mut queue, opts, ctl);
-            for _ in queue.next..chunk.len() {
+    in_chunks(
+        runs,
+        opts,
+        ctl,
+        |chunk| Queue {
+            runs: chunk,
+            next: 0,
+            results: vec![None; chunk.len()],
+            progress: ctl.progress,
+        },
+        |queue| {
+            // Runs a stop left unstarted are reported as done too.
+            for _ in queue.next..queue.runs.len() {
                 ctl.progress.point_done();
             }
             queue.results
+        },
+    )
+}
+
+/// Splits `items` into chunks, each driven to its end by a job source `make(chunk)` on one of
+/// rayon's threads, and concatenates `collect(jobs)` of the chunks in order.
+pub(crate) fn in_chunks<'a, T: Sync, J: Jobs, R: Send>(
+    items: &'a [T],
+    opts: &DiagnosticsOptions,
+    ctl: &Control,
+    make: impl Fn(&'a [T]) -> J + Sync,
+    collect: impl Fn(J) -> Vec<R> + Sync,
+) -> Vec<R> {
+    let threads = rayon::current_num_threads().max(1);
+    // Enough chunks for the threads to share the work evenly, each long enough that its
+    // lanes stay full but for the last few runs.
+    let chunk = (items.len() / (4 * threads)).clamp(4 * LANES, 256);
+    items
+        .par_chunks(chunk)
+        .flat_map_iter(|chunk| {
+            let mut jobs = make(chunk);
+            drive(&mut jobs, opts, ctl);
+            collect(jobs)
         })
         .collect()
 }
@@ -90,7 +121,8 @@ pub(crate) fn needs_every_step(opts: &DiagnosticsOptions) -> bool {
 }
 
 /// A source of runs for the engine and a sink for their diagnoses: a queue of independent
-/// runs, or chains of runs each started from the previous one's result (continuation).
+/// runs, chains of runs each started from the previous one's result (continuation), runs
+/// continued until they settle (basin cells). The source reports its points' progress.
 pub(crate) trait Jobs {
     /// The next run to start, with a key the engine hands back with its diagnosis; `None`
     /// when no run is ready (for now, or for good once no run is in flight).
@@ -104,6 +136,7 @@ struct Queue<'a> {
     runs: &'a [Run],
     next: usize,
     results: Vec<Option<Diagnosis>>,
+    progress: &'a dyn crate::experiments::Progress,
 }
 
 impl Jobs for Queue<'_> {
@@ -114,12 +147,13 @@ impl Jobs for Queue<'_> {
     }
     fn finish(&mut self, key: usize, diagnosis: Diagnosis) {
         self.results[key] = Some(diagnosis);
+        self.progress.point_done();
     }
 }
 
 /// Runs `jobs` to the end on this thread, [`LANES`] at a time, with the AVX2 build of the
 /// loop when the processor has it. Once `ctl.stop` is set, runs in flight are dropped (their
-/// keys never finish) and no run starts. Every finished run is reported to `ctl.progress`.
+/// keys never finish) and no run starts.
 pub(crate) fn drive<J: Jobs>(jobs: &mut J, opts: &DiagnosticsOptions, ctl: &Control) {
     #[cfg(target_arch = "x86_64")]
     if kernel::has_avx2() {
@@ -163,6 +197,15 @@ struct Batch<const L: usize> {
     /// Steps taken, as a float (exact below 2⁵³).
     n: [f64; L],
     dt: [f64; L],
+    /// The forcing's turns over a step `dt` of each lane's run.
+    turns: kernel::Turns<L>,
+    /// `sin` and `cos` of the forcing phase `Ω t` at each lane's time: turned on step by step,
+    /// and computed afresh every [`RESYNC_EVERY`] steps of the lane's run and after a shortened
+    /// step.
+    forcing_sin: [f64; L],
+    forcing_cos: [f64; L],
+    /// Steps to the next fresh computation of the forcing phase.
+    resync_in: [f64; L],
     t_end: [f64; L],
     /// The lane's run ends after this many steps.
     n_end: [f64; L],
@@ -187,6 +230,10 @@ impl<const L: usize> Batch<L> {
             t: [0.0; L],
             n: [0.0; L],
             dt: [0.0; L],
+            turns: kernel::Turns::of(&LaneParams::default(), &[0.0; L]),
+            forcing_sin: [0.0; L],
+            forcing_cos: [1.0; L],
+            resync_in: [RESYNC_EVERY; L],
             t_end: [0.0; L],
             n_end: [f64::INFINITY; L],
             next_section: [f64::INFINITY; L],
@@ -203,7 +250,7 @@ impl<const L: usize> Batch<L> {
         for lane in 0..L {
             if self.lanes[lane].is_none() && !ctl.stopped() {
                 if let Some((key, run)) = jobs.next() {
-                    self.start(lane, key, run, jobs, ctl);
+                    self.start(lane, key, run, jobs);
                 }
             }
             busy |= self.lanes[lane].is_some();
@@ -225,7 +272,7 @@ impl<const L: usize> Batch<L> {
                         return;
                     }
                 }
-                if self.step(jobs, ctl) {
+                if self.step(jobs) {
                     break;
                 }
             }
@@ -233,7 +280,7 @@ impl<const L: usize> Batch<L> {
     }
 
     /// Puts `run` into `lane` at its initial state.
-    fn start<J: Jobs>(&mut self, lane: usize, key: usize, run: Run, jobs: &mut J, ctl: &Control) {
+    fn start<J: Jobs>(&mut self, lane: usize, key: usize, run: Run, jobs: &mut J) {
         let spec = run.spec();
         let y0 = run.initial();
         self.params.set(lane, run.params());
@@ -245,6 +292,14 @@ impl<const L: usize> Batch<L> {
         self.t[lane] = 0.0;
         self.n[lane] = 0.0;
         self.dt[lane] = spec.dt;
+        let mut one = LaneParams::<1>::default();
+        one.set(0, run.params());
+        self.turns
+            .set_lane(lane, &kernel::Turns::of(&one, &[spec.dt]), 0);
+        let (sin_f, cos_f) = kernel::forcing_phase(&one, &[0.0]);
+        self.forcing_sin[lane] = sin_f[0];
+        self.forcing_cos[lane] = cos_f[0];
+        self.resync_in[lane] = RESYNC_EVERY;
         self.t_end[lane] = spec.t_end;
         self.n_end[lane] = run.steps() as f64;
         self.next_section[lane] = period;
@@ -280,27 +335,67 @@ impl<const L: usize> Batch<L> {
         self.lanes[lane] = Some(lane_run);
         // A capsized initial state ends the run at once, as in the plain path.
         if y0[crate::model::PHI].abs() > spec.capsize_angle {
-            self.finish(lane, Ending::Capsized { t: 0.0 }, 0.0, y0, jobs, ctl);
+            self.finish(lane, Ending::Capsized { t: 0.0 }, 0.0, y0, jobs);
         }
     }
 
     /// One lockstep step of every lane; `true` when some lane finished.
     #[inline(always)]
-    fn step<J: Jobs>(&mut self, jobs: &mut J, ctl: &Control) -> bool {
+    fn step<J: Jobs>(&mut self, jobs: &mut J) -> bool {
         let mut t_next = [0.0; L];
         let mut h = [0.0; L];
         let mut section_due = false;
+        let mut regular = true;
         for i in 0..L {
             t_next[i] = ((self.n[i] + 1.0) * self.dt[i]).min(self.t_end[i]);
             h[i] = t_next[i] - self.t[i];
             section_due |= self.next_section[i] <= t_next[i];
+            // A step of length dt to rounding (t_next − t differs from dt by an ulp of t);
+            // the last step of a run may be shorter.
+            regular &= (h[i] - self.dt[i]).abs() <= 1e-9 * self.dt[i];
         }
         if section_due {
             self.sections(&t_next);
         }
         let y_before = self.y;
         let t_before = self.t;
-        kernel::rk4(&self.params, &mut self.y, &self.t, &h);
+        // Steps of length dt take their run's turns; a shortened step (a run's last) takes
+        // turns of its own, lane by lane, so that no lane's numbers depend on another's.
+        let forcing = (&self.forcing_sin, &self.forcing_cos);
+        let turns = if regular {
+            self.turns
+        } else {
+            let mut turns = self.turns;
+            let own = kernel::Turns::of(&self.params, &h);
+            for i in 0..L {
+                if (h[i] - self.dt[i]).abs() > 1e-9 * self.dt[i] {
+                    turns.set_lane(i, &own, i);
+                }
+            }
+            turns
+        };
+        kernel::rk4(&self.params, &mut self.y, forcing, &h, &turns);
+        // The forcing phase at the step's end: turned on, or afresh where due.
+        let mut resync = !regular;
+        for i in 0..L {
+            let (s, c) = (self.forcing_sin[i], self.forcing_cos[i]);
+            let (sf, cf) = (turns.full.0[i], turns.full.1[i]);
+            self.forcing_sin[i] = s.mul_add(cf, c * sf);
+            self.forcing_cos[i] = c.mul_add(cf, -(s * sf));
+            self.resync_in[i] -= 1.0;
+            resync |= self.resync_in[i] <= 0.0;
+        }
+        if resync {
+            let (fresh_sin, fresh_cos) = kernel::forcing_phase(&self.params, &t_next);
+            for i in 0..L {
+                let shortened = (h[i] - self.dt[i]).abs() > 1e-9 * self.dt[i];
+                if shortened || self.resync_in[i] <= 0.0 {
+                    self.forcing_sin[i] = fresh_sin[i];
+                    self.forcing_cos[i] = fresh_cos[i];
+                    self.resync_in[i] = RESYNC_EVERY;
+                }
+            }
+        }
         // Branch-free checks of every lane (the scalar pass below runs only when one fires).
         let mut attention = 0u64;
         for i in 0..L {
@@ -363,7 +458,7 @@ impl<const L: usize> Batch<L> {
                 }
                 _ => (self.n[lane], y),
             };
-            self.finish(lane, ending, steps, last, jobs, ctl);
+            self.finish(lane, ending, steps, last, jobs);
             finished = true;
         }
         finished
@@ -380,7 +475,9 @@ impl<const L: usize> Batch<L> {
 
     /// The sections that fall inside the coming step of each lane, each landed on exactly by
     /// a partial step from the step's start (the same arithmetic, in a one-lane kernel).
-    #[cold]
+    /// Inlined, so that the one-lane kernel is compiled with the batch's target features (a
+    /// separate function would compute its fused multiply-adds in software).
+    #[inline(always)]
     fn sections(&mut self, t_next: &[f64; L]) {
         for lane in 0..L {
             while self.next_section[lane] <= t_next[lane] {
@@ -392,7 +489,15 @@ impl<const L: usize> Batch<L> {
                 let mut params = LaneParams::<1>::default();
                 params.set(0, lane_run.run.params());
                 let mut y: LaneStates<1> = std::array::from_fn(|c| [self.y[c][lane]]);
-                kernel::rk4(&params, &mut y, &[self.t[lane]], &[t_k - self.t[lane]]);
+                let h = [t_k - self.t[lane]];
+                let forcing = (&[self.forcing_sin[lane]], &[self.forcing_cos[lane]]);
+                kernel::rk4(
+                    &params,
+                    &mut y,
+                    forcing,
+                    &h,
+                    &kernel::Turns::of(&params, &h),
+                );
                 let state = State::new(y[0][0], y[1][0], y[2][0], y[3][0]);
                 lane_run.next_k += 1;
                 let next = lane_run.next_k as f64 * lane_run.period;
@@ -447,7 +552,6 @@ impl<const L: usize> Batch<L> {
         steps: f64,
         last_state: State,
         jobs: &mut J,
-        ctl: &Control,
     ) {
         let Some(lane_run) = self.lanes[lane].take() else {
             return;
@@ -494,7 +598,6 @@ impl<const L: usize> Batch<L> {
                 early_stop,
             },
         );
-        ctl.progress.point_done();
         // The idle lane: parked where it cannot trigger anything.
         self.n_end[lane] = f64::INFINITY;
         self.next_section[lane] = f64::INFINITY;
@@ -557,4 +660,257 @@ fn converged_window(lane_run: &LaneRun, p: usize, limit: usize) -> Option<Vec<Se
         })
         .collect();
     Some(window)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::regime::Regime;
+    use crate::model::{Params, IC_A, IC_B};
+    use crate::simulation::RunSpec;
+
+    fn run(omega2: f64, f1: f64, ic: [f64; 4], t_end: f64) -> Run {
+        RunSpec {
+            t_end,
+            ..RunSpec::paper(
+                Params {
+                    omega2,
+                    f1,
+                    ..Params::default()
+                },
+                State::from(ic),
+            )
+        }
+        .validate()
+        .unwrap()
+    }
+
+    fn full_length() -> DiagnosticsOptions {
+        DiagnosticsOptions {
+            early_stop: false,
+            ..DiagnosticsOptions::default()
+        }
+    }
+
+    /// Runs `runs` through a batch of `L` lanes compiled for the baseline target (SSE2 on
+    /// x86-64), without the run-time dispatch to AVX2.
+    fn baseline<const L: usize>(runs: &[Run], opts: &DiagnosticsOptions) -> Vec<Option<Diagnosis>> {
+        let mut queue = Queue {
+            runs,
+            next: 0,
+            results: vec![None; runs.len()],
+            progress: &crate::experiments::NoProgress,
+        };
+        Batch::<L>::new(*opts).drive(&mut queue, &Control::default());
+        queue.results
+    }
+
+    fn bits(d: &Diagnosis) -> Vec<u64> {
+        let mut out = vec![d.a1.to_bits(), d.a2.to_bits(), d.outcome.t_last.to_bits()];
+        out.extend(d.outcome.last_state.iter().map(|v| v.to_bits()));
+        out.extend(
+            d.sections
+                .iter()
+                .flat_map(|s| s.state.iter().map(|v| v.to_bits())),
+        );
+        out
+    }
+
+    #[test]
+    fn a_lane_agrees_with_the_plain_path_on_periodic_runs_at_t_100() {
+        // Periodic motions of fig 1a and fig 3, with and without roll, and a long-period one.
+        let cases = [
+            run(0.51, 0.004, IC_A, 100.0),
+            run(0.46, 0.004, IC_A, 100.0),
+            run(0.46, 0.004, IC_B, 100.0),
+            run(0.54, 0.008, IC_A, 100.0),
+            run(0.58, 0.02, IC_B, 100.0),
+        ];
+        let lanes = diagnose_all(&cases, &full_length(), &Control::default());
+        let mut worst: f64 = 0.0;
+        for (run, lane) in cases.iter().zip(&lanes) {
+            let plain = run.diagnose(&full_length(), &mut (), None);
+            let lane = lane.as_ref().unwrap();
+            assert_eq!(lane.outcome.steps, plain.outcome.steps);
+            assert_eq!(lane.outcome.t_last, plain.outcome.t_last);
+            assert_eq!(lane.sections.len(), plain.sections.len());
+            let scale = plain.outcome.last_state.amax();
+            let relative = (lane.outcome.last_state - plain.outcome.last_state).amax() / scale;
+            worst = worst.max(relative);
+            assert_eq!(lane.classification, plain.classification);
+        }
+        // Measured: 4e-15 relative (the polynomial sin/cos against the C library's).
+        assert!(
+            worst < 1e-12,
+            "lanes and plain path differ by {worst:e} relative"
+        );
+    }
+
+    #[test]
+    fn results_do_not_depend_on_lane_neighbours_vector_width_or_order() {
+        let mut runs: Vec<Run> = (0..13)
+            .map(|i| {
+                run(
+                    0.44 + 0.01 * i as f64,
+                    0.008,
+                    if i % 2 == 0 { IC_A } else { IC_B },
+                    300.0,
+                )
+            })
+            .collect();
+        // Among them: a capsizing run, so that lanes are refilled at different times; a
+        // spinning one whose stage angle steps (0.125 rad) take the fresh sin/cos; one whose last
+        // step is shortened (t_end not a multiple of dt), which takes turns of its own.
+        for (initial, t_end) in [
+            (State::new(0.0, 0.0, 1.5, 2.0), 300.0),
+            (State::new(0.0, 0.0, 0.0, 25.0), 300.0),
+            (State::from(IC_A), 299.995),
+        ] {
+            runs.insert(
+                3,
+                RunSpec {
+                    initial,
+                    t_end,
+                    ..*runs[0].spec()
+                }
+                .validate()
+                .unwrap(),
+            );
+        }
+        let opts = DiagnosticsOptions::default();
+        let reference: Vec<Vec<u64>> = diagnose_all(&runs, &opts, &Control::default())
+            .iter()
+            .map(|d| bits(d.as_ref().unwrap()))
+            .collect();
+        let check = |got: Vec<Option<Diagnosis>>, order: &[usize], what: &str| {
+            for (d, &i) in got.iter().zip(order) {
+                assert_eq!(bits(d.as_ref().unwrap()), reference[i], "{what}: run {i}");
+            }
+        };
+        let identity: Vec<usize> = (0..runs.len()).collect();
+        check(baseline::<LANES>(&runs, &opts), &identity, "baseline build");
+        check(baseline::<1>(&runs, &opts), &identity, "one lane");
+        check(baseline::<3>(&runs, &opts), &identity, "three lanes");
+        let reversed: Vec<usize> = identity.iter().rev().copied().collect();
+        let shuffled: Vec<Run> = reversed.iter().map(|&i| runs[i]).collect();
+        check(
+            diagnose_all(&shuffled, &opts, &Control::default()),
+            &reversed,
+            "reversed",
+        );
+    }
+
+    #[test]
+    fn capsize_and_divergence_end_a_lane_as_they_end_the_plain_run() {
+        let base = run(0.51, 0.004, IC_A, 100.0);
+        let capsizing = RunSpec {
+            initial: State::new(0.0, 0.0, 1.5, 2.0),
+            params: Params {
+                c1: 0.0,
+                c2: 0.0,
+                ..Params::default()
+            },
+            ..*base.spec()
+        }
+        .validate()
+        .unwrap();
+        // A spring pulled far beyond its length: 1 + x reaches zero.
+        let collapsing = RunSpec {
+            initial: State::new(-0.9, -3.0, 0.0, 0.0),
+            ..*base.spec()
+        }
+        .validate()
+        .unwrap();
+        let runs = [capsizing, base, collapsing];
+        let lanes = diagnose_all(&runs, &full_length(), &Control::default());
+        for (run, lane) in runs.iter().zip(&lanes) {
+            let plain = run.diagnose(&full_length(), &mut (), None);
+            let lane = lane.as_ref().unwrap();
+            assert_eq!(
+                std::mem::discriminant(&lane.outcome.ending),
+                std::mem::discriminant(&plain.outcome.ending)
+            );
+            assert_eq!(
+                lane.outcome.steps, plain.outcome.steps,
+                "{:?}",
+                plain.outcome
+            );
+            assert_eq!(lane.classification.regime, plain.classification.regime);
+            assert!((lane.a2 - plain.a2).abs() < 1e-9 && (lane.a1 - plain.a1).abs() < 1e-9);
+        }
+        assert!(matches!(
+            lanes[0].as_ref().unwrap().outcome.ending,
+            Ending::Capsized { .. }
+        ));
+        assert!(matches!(
+            lanes[2].as_ref().unwrap().outcome.ending,
+            Ending::Diverged { .. }
+        ));
+    }
+
+    #[test]
+    fn an_early_stop_agrees_with_the_full_length_run() {
+        // Damping ten times the paper's: runs converge long before T = 3000. Roll at Ω/2
+        // (period 2) and the no-roll response (period 1).
+        let damped = |omega2: f64, f1: f64, ic: [f64; 4]| {
+            let r = run(omega2, f1, ic, 3000.0);
+            RunSpec {
+                params: Params {
+                    c1: 0.05,
+                    c2: 0.05,
+                    ..*r.params()
+                },
+                ..*r.spec()
+            }
+            .validate()
+            .unwrap()
+        };
+        let runs = [
+            damped(0.51, 0.02, IC_A),
+            damped(0.60, 0.004, IC_B),
+            damped(0.47, 0.02, IC_A),
+        ];
+        let early = diagnose_all(&runs, &DiagnosticsOptions::default(), &Control::default());
+        let full = diagnose_all(&runs, &full_length(), &Control::default());
+        let mut periods = Vec::new();
+        for (e, f) in early.iter().zip(&full) {
+            let (e, f) = (e.as_ref().unwrap(), f.as_ref().unwrap());
+            let stop = e.early_stop.expect("converges early");
+            assert!(stop.t < 1500.0, "{stop:?}");
+            assert!(e.outcome.steps < f.outcome.steps / 2);
+            assert!(f.early_stop.is_none());
+            assert!(
+                (e.a1 - f.a1).abs() < 1e-4 && (e.a2 - f.a2).abs() < 1e-4,
+                "{e:?} {f:?}"
+            );
+            assert_eq!(e.classification, f.classification);
+            assert_eq!(e.classification.regime, Regime::Periodic);
+            assert_eq!(e.sections.len(), f.sections.len());
+            assert_eq!(e.sections.last().unwrap().k, f.sections.last().unwrap().k);
+            periods.push(stop.period);
+        }
+        assert!(periods.contains(&1) && periods.contains(&2), "{periods:?}");
+    }
+
+    #[test]
+    fn chaos_runs_to_the_end() {
+        let chaotic = run(0.47, 0.02, IC_A, 3000.0);
+        let d = diagnose_all(
+            &[chaotic],
+            &DiagnosticsOptions::default(),
+            &Control::default(),
+        );
+        let d = d[0].as_ref().unwrap();
+        assert!(d.early_stop.is_none());
+        assert_eq!(d.outcome.steps, chaotic.steps());
+        assert_eq!(d.classification.regime, Regime::Chaotic);
+    }
+
+    #[test]
+    fn a_stop_drops_the_runs_in_flight() {
+        let runs: Vec<Run> = (0..20).map(|_| run(0.51, 0.004, IC_A, 3000.0)).collect();
+        let stop = std::sync::atomic::AtomicBool::new(true);
+        let got = diagnose_all(&runs, &DiagnosticsOptions::default(), &Control::new(&stop));
+        assert!(got.iter().all(Option::is_none));
+    }
 }

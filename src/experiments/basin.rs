@@ -270,6 +270,9 @@ pub struct BasinCell {
     pub regime: Regime,
     /// How many extensions of the run it took to settle (see the module documentation).
     pub extensions: u32,
+    /// The model time integrated for the cell, extensions included: `t_end` per run, less
+    /// for a run ended by a capsize or an early stop on a converged periodic orbit.
+    pub ended_at: f64,
 }
 
 /// An attractor found in the basin.
@@ -336,6 +339,7 @@ enum Signature {
 /// What a basin keeps of one cell's run until it is clustered.
 struct CellRun {
     signature: Signature,
+    ended_at: f64,
     a1: f64,
     a2: f64,
     regime: Regime,
@@ -518,6 +522,60 @@ impl Clustering {
     }
 }
 
+/// A chunk of cells as the ensemble engine's job source: each cell's run, then the
+/// continuations of those that end unsettled (before any new cell, so that cells finish soon).
+struct Cells<'a> {
+    basin: &'a Basin,
+    /// Row-major indices of the cells.
+    cells: &'a [usize],
+    grid: (&'a [f64], &'a [f64]),
+    /// Cells started so far.
+    next: usize,
+    /// Continuations waiting for a lane: the cell's position in the chunk, and its run.
+    continued: Vec<(usize, Run)>,
+    extensions: Vec<u32>,
+    results: Vec<Option<CellRun>>,
+    progress: &'a dyn super::Progress,
+}
+
+impl crate::ensemble::Jobs for Cells<'_> {
+    fn next(&mut self) -> Option<(usize, Run)> {
+        if let Some(continued) = self.continued.pop() {
+            return Some(continued);
+        }
+        let k = *self.cells.get(self.next)?;
+        self.next += 1;
+        let (us, vs) = self.grid;
+        Some((
+            self.next - 1,
+            self.basin.run_at(us[k % us.len()], vs[k / us.len()]),
+        ))
+    }
+
+    fn finish(&mut self, key: usize, d: Diagnosis) {
+        let spec = &self.basin.spec;
+        if self.extensions[key] < spec.max_extensions {
+            if let Some(last) = unsettled(&d, spec.tolerance / 10.0) {
+                self.extensions[key] += 1;
+                self.continued.push((key, self.basin.run.starting_at(last)));
+                return;
+            }
+        }
+        let extensions = self.extensions[key];
+        self.results[key] = Some(CellRun {
+            signature: Signature::of(&d, spec.tolerance),
+            ended_at: f64::from(extensions) * spec.base.t_end + d.outcome.t_last,
+            a1: d.a1,
+            a2: d.a2,
+            regime: d.classification.regime,
+            period: d.classification.period,
+            roll_excited: d.classification.roll_excited,
+            extensions,
+        });
+        self.progress.point_done();
+    }
+}
+
 impl Basin {
     /// What it computes.
     pub fn spec(&self) -> &BasinSpec {
@@ -534,62 +592,38 @@ impl Basin {
         self.run.starting_at(self.spec.initial(u, v))
     }
 
-    /// Runs the cells `block` (row-major indices) on the ensemble engine: every cell, then,
-    /// round by round, the cells that have not settled, continued from their last section (see
-    /// the module documentation), up to `max_extensions` rounds.
+    /// Runs the cells `block` (row-major indices) on the ensemble engine, a cell whose run
+    /// ends unsettled continued from its last section (see the module documentation) in the
+    /// next free lane, up to `max_extensions` times.
     fn run_block(
         &self,
         block: std::ops::Range<usize>,
-        (us, vs): (&[f64], &[f64]),
+        grid: (&[f64], &[f64]),
         ctl: &Control,
     ) -> Vec<Option<CellRun>> {
-        let spec = &self.spec;
-        let nu = us.len();
-        let opts = &spec.diagnostics;
-        let runs: Vec<Run> = block
-            .map(|k| self.run_at(us[k % nu], vs[k / nu]))
-            .collect();
-        let mut results = crate::ensemble::diagnose_all(&runs, opts, ctl);
-        let mut extensions = vec![0u32; runs.len()];
-        // Extensions are not points of the plan: they report no progress.
-        let quiet = Control {
-            progress: &super::NoProgress,
-            ..*ctl
-        };
-        for _ in 0..spec.max_extensions {
-            let (cells, continued): (Vec<usize>, Vec<Run>) = results
-                .iter()
-                .enumerate()
-                .filter_map(|(i, d)| {
-                    let last = unsettled(d.as_ref()?, spec.tolerance / 10.0)?;
-                    Some((i, runs[i].starting_at(last)))
-                })
-                .unzip();
-            if cells.is_empty() {
-                break;
-            }
-            let more = crate::ensemble::diagnose_all(&continued, opts, &quiet);
-            for (i, d) in cells.into_iter().zip(more) {
-                results[i] = d;
-                extensions[i] += 1;
-            }
-        }
-        results
-            .into_iter()
-            .zip(extensions)
-            .map(|(d, extensions)| {
-                let d = d?;
-                Some(CellRun {
-                    signature: Signature::of(&d, spec.tolerance),
-                    a1: d.a1,
-                    a2: d.a2,
-                    regime: d.classification.regime,
-                    period: d.classification.period,
-                    roll_excited: d.classification.roll_excited,
-                    extensions,
-                })
-            })
-            .collect()
+        let indices: Vec<usize> = block.collect();
+        crate::ensemble::in_chunks(
+            &indices,
+            &self.spec.diagnostics,
+            ctl,
+            |cells| Cells {
+                basin: self,
+                cells,
+                grid,
+                next: 0,
+                continued: Vec::new(),
+                extensions: vec![0; cells.len()],
+                results: (0..cells.len()).map(|_| None).collect(),
+                progress: ctl.progress,
+            },
+            |cells| {
+                // Cells a stop cut short or left unstarted are reported as done too.
+                for _ in cells.results.iter().filter(|r| r.is_none()) {
+                    ctl.progress.point_done();
+                }
+                cells.results
+            },
+        )
     }
 
     /// Runs the basin on rayon's current thread pool: cells in parallel, block by block,
@@ -622,6 +656,7 @@ impl Basin {
                     a1: run.a1,
                     regime: run.regime,
                     extensions: run.extensions,
+                    ended_at: run.ended_at,
                 });
             }
         }
@@ -833,13 +868,13 @@ impl ExperimentResult for BasinResult {
         })
     }
 
-    /// The grid, `u,v,attractor,a2,regime`, and the attractor table (companion
+    /// The grid, `u,v,attractor,a2,regime,ended_at`, and the attractor table (companion
     /// `attractors`): `id,description,regime,period,a1,a2,no_roll,mirror_of,cells,fraction`.
     fn tables(&self) -> Vec<Table<'_>> {
         use crate::output::{number, optional};
         let grid = Table {
             companion: None,
-            header: vec!["u", "v", "attractor", "a2", "regime"],
+            header: vec!["u", "v", "attractor", "a2", "regime", "ended_at"],
             rows: Box::new(self.cells.iter().map(|c| {
                 vec![
                     number(c.u),
@@ -847,6 +882,7 @@ impl ExperimentResult for BasinResult {
                     c.attractor.to_string(),
                     number(c.a2),
                     c.regime.to_string(),
+                    number(c.ended_at),
                 ]
             })),
         };

@@ -573,7 +573,7 @@ struct PassProgress<'a> {
 }
 
 /// The passes in progress: each offers its next point once its previous one is done.
-struct Passes<'a>(Vec<PassProgress<'a>>);
+struct Passes<'a>(Vec<PassProgress<'a>>, &'a dyn Progress);
 
 impl crate::ensemble::Jobs for Passes<'_> {
     fn next(&mut self) -> Option<(usize, Run)> {
@@ -583,7 +583,10 @@ impl crate::ensemble::Jobs for Passes<'_> {
                 return None;
             }
             p.in_flight = true;
-            Some((key, p.pass.first.at(p.pass.param, value).starting_at(p.state)))
+            Some((
+                key,
+                p.pass.first.at(p.pass.param, value).starting_at(p.state),
+            ))
         })
     }
 
@@ -597,6 +600,7 @@ impl crate::ensemble::Jobs for Passes<'_> {
             initial,
             diagnosis,
         });
+        self.1.point_done();
     }
 }
 
@@ -622,7 +626,8 @@ pub(crate) fn continue_passes(
                         break;
                     };
                     let initial = state;
-                    state = sweep::continued_state(&diagnosis, pass.first.initial(), pass.roll_seed);
+                    state =
+                        sweep::continued_state(&diagnosis, pass.first.initial(), pass.roll_seed);
                     points.push(PassPoint {
                         value,
                         initial,
@@ -643,6 +648,7 @@ pub(crate) fn continue_passes(
                 points: Vec::with_capacity(pass.values.len()),
             })
             .collect(),
+        ctl.progress,
     );
     crate::ensemble::drive(&mut jobs, opts, ctl);
     jobs.0.into_iter().map(|p| p.points).collect()

@@ -287,6 +287,9 @@ pub struct SweepRow {
     pub lyapunov: Option<f64>,
     /// How the run ended.
     pub ending: Ending,
+    /// The time at which the run ended: `t_end`, or earlier on a capsize, a divergence or an
+    /// early stop on a converged periodic orbit.
+    pub ended_at: f64,
     /// The state the point started from.
     pub initial: State,
 }
@@ -303,6 +306,7 @@ impl SweepRow {
             roll_excited: d.classification.roll_excited,
             lyapunov: d.lyapunov,
             ending: d.outcome.ending,
+            ended_at: d.outcome.t_last,
             initial,
         }
     }
@@ -354,13 +358,14 @@ impl SweepResult {
         )
     }
 
-    /// The sweep's table: `value,ic,a1,a2,regime,period[,lyapunov]`.
+    /// The sweep's table: `value,ic,a1,a2,regime,period[,lyapunov],ended_at`.
     pub fn table(&self) -> Table<'_> {
         let lyapunov = self.has_exponent();
         let mut header = vec!["value", "ic", "a1", "a2", "regime", "period"];
         if lyapunov {
             header.push("lyapunov");
         }
+        header.push("ended_at");
         Table {
             companion: None,
             header,
@@ -378,6 +383,7 @@ impl SweepResult {
                         row.lyapunov.map(crate::output::number),
                     ));
                 }
+                fields.push(crate::output::number(row.ended_at));
                 fields
             })),
         }

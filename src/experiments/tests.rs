@@ -142,7 +142,11 @@ fn fig1a_band_edges_match_independent_runs() {
     )
     .validate()
     .unwrap();
-    let engine = crate::ensemble::diagnose_all(&[fresh], &DiagnosticsOptions::default(), &Control::default());
+    let engine = crate::ensemble::diagnose_all(
+        &[fresh],
+        &DiagnosticsOptions::default(),
+        &Control::default(),
+    );
     assert_eq!(engine[0].as_ref().unwrap().a2, row.a2);
     assert!((single_a2(b_low, IC_B) - row.a2).abs() < 1e-12);
 }
@@ -415,7 +419,7 @@ fn a_stop_returns_what_finished_and_marks_the_csv() {
     write_csv(&path, r.completeness, r.table()).unwrap();
     let text = std::fs::read_to_string(&path).unwrap();
     assert!(
-        text.starts_with("# incomplete: 0 of 18 points\nvalue,ic,a1,a2,regime,period\n"),
+        text.starts_with("# incomplete: 0 of 18 points\nvalue,ic,a1,a2,regime,period,ended_at\n"),
         "{text}"
     );
 
@@ -459,12 +463,16 @@ fn csv_columns_are_exact() {
     write_csv(&path, r.completeness, r.table()).unwrap();
     let text = std::fs::read_to_string(&path).unwrap();
     let mut lines = text.lines();
-    assert_eq!(lines.next(), Some("value,ic,a1,a2,regime,period,lyapunov"));
+    assert_eq!(
+        lines.next(),
+        Some("value,ic,a1,a2,regime,period,lyapunov,ended_at")
+    );
     let first: Vec<&str> = lines.next().unwrap().split(',').collect();
-    assert_eq!(first.len(), 7);
+    assert_eq!(first.len(), 8);
     assert_eq!(first[0], "0.45");
     assert_eq!(first[1], "A");
     assert!(first[6].parse::<f64>().is_ok(), "{first:?}");
+    assert_eq!(first[7].parse::<f64>(), Ok(spec.base.t_end), "{first:?}");
 
     let p = Params {
         omega2: 0.46,
@@ -486,7 +494,7 @@ fn csv_columns_are_exact() {
     write_csv(&path, br.completeness, grid).unwrap();
     let text = std::fs::read_to_string(&path).unwrap();
     assert!(
-        text.starts_with("u,v,attractor,a2,regime\n-0.1,-0.1,"),
+        text.starts_with("u,v,attractor,a2,regime,ended_at\n-0.1,-0.1,"),
         "{text}"
     );
     assert_eq!(text.lines().count(), 5);
