@@ -8,7 +8,8 @@
 //!   threads' work, not their sum, shows the logger overlapping the integration.
 //! - `diagnostics/*`: the standard run without and with the largest Lyapunov exponent.
 //! - `ensemble_64_runs_1_thread/*`: the ensemble engine against the plain path, per run on one
-//!   thread (64 runs of 30 000 steps: divide by 1.92·10⁶ for the time per trajectory-step).
+//!   thread (64 runs of 30 000 steps: divide by 1.92·10⁶ for the time per trajectory-step),
+//!   without and with the largest Lyapunov exponent (the tangent flow).
 //! - `sweep_fig1a_42_runs/*`: a response curve on the engine, and on the plain path on rayon
 //!   and in a serial loop.
 
@@ -215,6 +216,26 @@ fn ensemble(c: &mut Criterion) {
             let d: Vec<_> = runs
                 .iter()
                 .map(|r| r.diagnose(&opts, &mut (), None))
+                .collect();
+            black_box(d)
+        })
+    });
+    // With the largest Lyapunov exponent: the tangent flow in lanes and on the plain path.
+    let with_exponent = DiagnosticsOptions {
+        lyapunov: true,
+        ..opts
+    };
+    group.bench_function("lanes_lyapunov", |b| {
+        b.iter(|| {
+            one_thread
+                .install(|| black_box(diagnose_all(&runs, &with_exponent, &Control::default())))
+        })
+    });
+    group.bench_function("plain_path_lyapunov", |b| {
+        b.iter(|| {
+            let d: Vec<_> = runs
+                .iter()
+                .map(|r| r.diagnose(&with_exponent, &mut (), None))
                 .collect();
             black_box(d)
         })

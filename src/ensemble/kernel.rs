@@ -171,6 +171,38 @@ fn derivative<const L: usize>(
     out
 }
 
+/// `J·v` on every lane: the variational (tangent) equations at the state `y` with the forcing
+/// `cos(Ω t)` and `sin φ`, `cos φ` of the state, the Jacobian as
+/// [`crate::model::PitchRoll::derivative_and_jacobian`] has it.
+#[inline(always)]
+fn tangent_derivative<const L: usize>(
+    p: &LaneParams<L>,
+    forcing: &[f64; L],
+    y: &LaneStates<L>,
+    (sin_phi, cos_phi): (&[f64; L], &[f64; L]),
+    v: &LaneStates<L>,
+) -> LaneStates<L> {
+    let mut out = [[0.0; L]; 4];
+    for i in 0..L {
+        let (x, xd, phid) = (y[0][i], y[1][i], y[3][i]);
+        let r = 1.0 + x;
+        let inv_r = 1.0 / r;
+        let inv_r2 = inv_r * inv_r;
+        let w2 = p.omega2_sq[i];
+        // ∂φ̈/∂x of φ̈ = f2·F/r² − c2·φ̇/r² − 2·ẋ·φ̇/r − ω2²·sin φ/r.
+        let dphidd_dx = (-2.0 * p.f2[i] * forcing[i] + 2.0 * p.c2[i] * phid) * inv_r2 * inv_r
+            + (2.0 * xd * phid + w2 * sin_phi[i]) * inv_r2;
+        let (v0, v1, v2, v3) = (v[0][i], v[1][i], v[2][i], v[3][i]);
+        out[0][i] = v1;
+        out[1][i] = (phid * phid - p.omega1_sq[i]) * v0 - p.c1[i] * v1 - w2 * sin_phi[i] * v2
+            + 2.0 * r * phid * v3;
+        out[2][i] = v3;
+        out[3][i] = dphidd_dx * v0 - 2.0 * phid * inv_r * v1 - w2 * cos_phi[i] * inv_r * v2
+            + (-p.c2[i] * inv_r2 - 2.0 * xd * inv_r) * v3;
+    }
+    out
+}
+
 /// `y + k·h` on every lane.
 #[inline(always)]
 fn displaced<const L: usize>(y: &LaneStates<L>, k: &LaneStates<L>, h: &[f64; L]) -> LaneStates<L> {
@@ -266,7 +298,7 @@ pub(crate) fn forcing_phase<const L: usize>(
 }
 
 /// The derivative at the stage state `y + k·step` of an RK4 step from `y`, whose `sin φ`,
-/// `cos φ` are `trig`.
+/// `cos φ` are `trig`; with a tangent vector `(v, kv)`, also `J·(v + kv·step)` there.
 #[inline(always)]
 fn stage<const L: usize>(
     p: &LaneParams<L>,
@@ -275,14 +307,19 @@ fn stage<const L: usize>(
     k: &LaneStates<L>,
     step: &[f64; L],
     forcing: &[f64; L],
-) -> LaneStates<L> {
+    tangent: Option<(&LaneStates<L>, &LaneStates<L>)>,
+) -> (LaneStates<L>, LaneStates<L>) {
     let at = displaced(y, k, step);
     let mut delta = [0.0; L];
     for i in 0..L {
         delta[i] = k[2][i] * step[i];
     }
     let (s, c) = sin_cos_near(&y[2], trig, &delta);
-    derivative(p, forcing, &at, (&s, &c))
+    let kv = match tangent {
+        Some((v, kv)) => tangent_derivative(p, forcing, &at, (&s, &c), &displaced(v, kv, step)),
+        None => [[0.0; L]; 4],
+    };
+    (derivative(p, forcing, &at, (&s, &c)), kv)
 }
 
 /// `sin` and `cos` of the forcing's advance over half a step and over a whole step, `Ω·h/2`
@@ -326,6 +363,9 @@ impl<const L: usize> Turns<L> {
 /// angle-addition formulas with the turns, and `sin φ`, `cos φ` at the stage states from those
 /// at the step's start by [`shifted`]: the step's only full `sin`/`cos` evaluation is of `φ`
 /// at its start.
+///
+/// With `tangent`, the tangent vector `v` is advanced by the same step of the variational
+/// equations `v̇ = J(t, y)·v`, along the stage states of `y`.
 #[inline(always)]
 pub(crate) fn rk4<const L: usize>(
     p: &LaneParams<L>,
@@ -333,6 +373,7 @@ pub(crate) fn rk4<const L: usize>(
     (sin_f, cos_f): (&[f64; L], &[f64; L]),
     h: &[f64; L],
     turns: &Turns<L>,
+    tangent: Option<&mut LaneStates<L>>,
 ) {
     let mut half = [0.0; L];
     let mut sixth = [0.0; L];
@@ -351,11 +392,30 @@ pub(crate) fn rk4<const L: usize>(
         forcing_full[i] = cos_f[i].mul_add(cf, -(sin_f[i] * sf));
     }
     let (sin_phi, cos_phi) = sin_cos(&y[2]);
-    let k1 = derivative(p, cos_f, y, (&sin_phi, &cos_phi));
     let trig = (&sin_phi, &cos_phi);
-    let k2 = stage(p, y, trig, &k1, &half, &forcing_half);
-    let k3 = stage(p, y, trig, &k2, &half, &forcing_half);
-    let k4 = stage(p, y, trig, &k3, h, &forcing_full);
+    let k1 = derivative(p, cos_f, y, trig);
+    if let Some(v) = tangent {
+        let kv1 = tangent_derivative(p, cos_f, y, trig, v);
+        let (k2, kv2) = stage(p, y, trig, &k1, &half, &forcing_half, Some((v, &kv1)));
+        let (k3, kv3) = stage(p, y, trig, &k2, &half, &forcing_half, Some((v, &kv2)));
+        let (k4, kv4) = stage(p, y, trig, &k3, h, &forcing_full, Some((v, &kv3)));
+        combine(y, [&k1, &k2, &k3, &k4], &sixth);
+        combine(v, [&kv1, &kv2, &kv3, &kv4], &sixth);
+    } else {
+        let (k2, _) = stage(p, y, trig, &k1, &half, &forcing_half, None);
+        let (k3, _) = stage(p, y, trig, &k2, &half, &forcing_half, None);
+        let (k4, _) = stage(p, y, trig, &k3, h, &forcing_full, None);
+        combine(y, [&k1, &k2, &k3, &k4], &sixth);
+    }
+}
+
+/// `y += (k1 + 2·k2 + 2·k3 + k4)·h/6` on every lane.
+#[inline(always)]
+fn combine<const L: usize>(
+    y: &mut LaneStates<L>,
+    [k1, k2, k3, k4]: [&LaneStates<L>; 4],
+    sixth: &[f64; L],
+) {
     for c in 0..4 {
         for i in 0..L {
             let slope = (k2[c][i] + k3[c][i]).mul_add(2.0, k1[c][i] + k4[c][i]);
@@ -426,6 +486,7 @@ mod tests {
                 (&sin_f, &cos_f),
                 &[0.01; 4],
                 &Turns::of(&lanes, &[0.01; 4]),
+                None,
             );
         }
         for c in 0..4 {

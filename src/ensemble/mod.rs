@@ -27,8 +27,12 @@
 //! C library's `sin`/`cos`), the polynomial `sin`/`cos` differ by an ulp or two; the tests
 //! measure what that does to a state at T = 100.
 //!
-//! The diagnostics that need every step of a run — the Lyapunov exponents and the spectrum —
-//! are not computed in lanes: with them, runs go through [`Run::diagnose`] on rayon.
+//! **The largest Lyapunov exponent** ([`DiagnosticsOptions::lyapunov`]) is computed in lanes
+//! too: each lane carries a tangent vector through the same RK4 step of the variational
+//! equations, renormalised once per forcing period and on entering the steady window, as the
+//! plain path's `TangentFlow` does (such runs go to `t_end`: the exponent is a window average).
+//! The four-exponent spectrum and the frequency spectrum are not computed in lanes: with them,
+//! runs go through [`Run::diagnose`] on rayon.
 
 // Lane loops run over the lane index, which indexes several arrays at once: the form LLVM
 // vectorises.
@@ -117,7 +121,7 @@ pub(crate) fn in_chunks<'a, T: Sync, J: Jobs, R: Send>(
 
 /// Whether these options need a run's every step, which the lanes do not keep.
 pub(crate) fn needs_every_step(opts: &DiagnosticsOptions) -> bool {
-    opts.lyapunov || opts.lyapunov_spectrum || opts.spectrum
+    opts.lyapunov_spectrum || opts.spectrum
 }
 
 /// A source of runs for the engine and a sink for their diagnoses: a queue of independent
@@ -185,6 +189,22 @@ struct LaneRun {
     cycle: Vec<(u64, State)>,
     /// Set when convergence came too late to save anything: the run goes to its end.
     stop_testing: bool,
+    /// With the Lyapunov exponent: Benettin's sums, as [`crate::analysis::lyapunov`] keeps them.
+    exponent: Option<ExponentSums>,
+}
+
+/// The log stretch of a lane's tangent vector, summed at each renormalisation over the run and
+/// over the steady window, as `TangentFlow` does on the plain path: renormalised once per
+/// forcing period (every `round(2π/(Ω·dt))` steps) and on entering the window, lengths in the
+/// energy norm `(ω1, 1, ω2, 1)`.
+#[derive(Debug, Clone, Copy)]
+struct ExponentSums {
+    weights: [f64; 4],
+    steps_per_renormalisation: f64,
+    window_start: f64,
+    window_began: Option<f64>,
+    log_growth_run: f64,
+    log_growth_window: f64,
 }
 
 /// `L` lanes: the runs in them and their state as vectors.
@@ -206,6 +226,10 @@ struct Batch<const L: usize> {
     forcing_cos: [f64; L],
     /// Steps to the next fresh computation of the forcing phase.
     resync_in: [f64; L],
+    /// With the Lyapunov exponent: each lane's tangent vector, and the steps to its next
+    /// renormalisation (+∞ without).
+    v: LaneStates<L>,
+    renormalise_in: [f64; L],
     t_end: [f64; L],
     /// The lane's run ends after this many steps.
     n_end: [f64; L],
@@ -234,6 +258,8 @@ impl<const L: usize> Batch<L> {
             forcing_sin: [0.0; L],
             forcing_cos: [1.0; L],
             resync_in: [RESYNC_EVERY; L],
+            v: [[0.0; L]; 4],
+            renormalise_in: [f64::INFINITY; L],
             t_end: [0.0; L],
             n_end: [f64::INFINITY; L],
             next_section: [f64::INFINITY; L],
@@ -323,7 +349,26 @@ impl<const L: usize> Batch<L> {
             converged: None,
             cycle: Vec::new(),
             stop_testing: false,
+            exponent: None,
         };
+        self.renormalise_in[lane] = f64::INFINITY;
+        if self.opts.lyapunov {
+            let p = run.params();
+            let weights = [p.omega1, 1.0, p.omega2, 1.0];
+            let steps_per_renormalisation = (period / spec.dt).round().max(1.0);
+            for c in 0..4 {
+                self.v[c][lane] = 0.5 / weights[c];
+            }
+            self.renormalise_in[lane] = steps_per_renormalisation;
+            lane_run.exponent = Some(ExponentSums {
+                weights,
+                steps_per_renormalisation,
+                window_start,
+                window_began: (window_start <= 0.0).then_some(0.0),
+                log_growth_run: 0.0,
+                log_growth_window: 0.0,
+            });
+        }
         let initial = Section {
             k: 0,
             t: 0.0,
@@ -374,7 +419,18 @@ impl<const L: usize> Batch<L> {
             }
             turns
         };
-        kernel::rk4(&self.params, &mut self.y, forcing, &h, &turns);
+        if self.opts.lyapunov {
+            kernel::rk4(
+                &self.params,
+                &mut self.y,
+                forcing,
+                &h,
+                &turns,
+                Some(&mut self.v),
+            );
+        } else {
+            kernel::rk4(&self.params, &mut self.y, forcing, &h, &turns, None);
+        }
         // The forcing phase at the step's end: turned on, or afresh where due.
         let mut resync = !regular;
         for i in 0..L {
@@ -410,10 +466,12 @@ impl<const L: usize> Batch<L> {
             let aphi = phi.abs() * keep;
             self.a1[i] = self.a1[i].max(ax);
             self.a2[i] = self.a2[i].max(aphi);
+            self.renormalise_in[i] -= 1.0;
             let fired = !(keep == 1.0)
                 | (aphi > self.capsize[i])
                 | (self.n[i] >= self.n_end[i])
-                | (self.t[i] >= self.window_pending[i]);
+                | (self.t[i] >= self.window_pending[i])
+                | (self.renormalise_in[i] <= 0.0);
             attention |= u64::from(fired);
         }
         let attention = attention != 0;
@@ -425,6 +483,7 @@ impl<const L: usize> Batch<L> {
             if self.lanes[lane].is_none() {
                 continue;
             }
+            self.renormalise_if_due(lane);
             let y = self.state(lane);
             let valid = y.iter().all(|v| v.is_finite()) && 1.0 + y[crate::model::X] > 0.0;
             if valid && self.t[lane] >= self.window_pending[lane] {
@@ -464,6 +523,57 @@ impl<const L: usize> Batch<L> {
         finished
     }
 
+    /// The tangent vector of `lane` in energy-norm coordinates, and its length.
+    fn weighted_tangent(&self, lane: usize, weights: &[f64; 4]) -> ([f64; 4], f64) {
+        let u: [f64; 4] = std::array::from_fn(|c| self.v[c][lane] * weights[c]);
+        let length = u.iter().map(|x| x * x).sum::<f64>().sqrt();
+        (u, length)
+    }
+
+    /// Renormalises the tangent vector of `lane` when its run has entered the steady window
+    /// or a forcing period has passed since the last time (the plain path's rule).
+    fn renormalise_if_due(&mut self, lane: usize) {
+        let t = self.t[lane];
+        let Some(sums) = self.lanes[lane].as_ref().and_then(|l| l.exponent) else {
+            return;
+        };
+        let entering = sums.window_began.is_none() && t >= sums.window_start;
+        if !(entering || self.renormalise_in[lane] <= 0.0) {
+            return;
+        }
+        let (u, length) = self.weighted_tangent(lane, &sums.weights);
+        for c in 0..4 {
+            self.v[c][lane] = u[c] / length / sums.weights[c];
+        }
+        let log = length.ln();
+        self.renormalise_in[lane] = sums.steps_per_renormalisation;
+        let sums = self.lanes[lane]
+            .as_mut()
+            .and_then(|l| l.exponent.as_mut())
+            .expect("checked above");
+        sums.log_growth_run += log;
+        sums.log_growth_window += log;
+        if entering {
+            // What grew before the window counts for the run only.
+            sums.log_growth_window = 0.0;
+            sums.window_began = Some(t);
+        }
+    }
+
+    /// The largest Lyapunov exponent of `lane` now: over the steady window once it has
+    /// begun, over the run so far before (`None` at `t = 0` or when not finite).
+    fn exponent(&self, lane: usize, sums: &ExponentSums) -> Option<f64> {
+        let t = self.t[lane];
+        let (_, length) = self.weighted_tangent(lane, &sums.weights);
+        let (sum, elapsed) = match sums.window_began {
+            Some(began) if t > began => (sums.log_growth_window, t - began),
+            _ if t > 0.0 => (sums.log_growth_run, t),
+            _ => return None,
+        };
+        let e = (sum + length.ln()) / elapsed;
+        e.is_finite().then_some(e)
+    }
+
     fn state(&self, lane: usize) -> State {
         State::new(
             self.y[0][lane],
@@ -497,6 +607,7 @@ impl<const L: usize> Batch<L> {
                     forcing,
                     &h,
                     &kernel::Turns::of(&params, &h),
+                    None,
                 );
                 let state = State::new(y[0][0], y[1][0], y[2][0], y[3][0]);
                 lane_run.next_k += 1;
@@ -520,7 +631,8 @@ impl<const L: usize> Batch<L> {
                     lane_run.cycle.push((k, state));
                     continue;
                 }
-                if !self.opts.early_stop || lane_run.stop_testing {
+                // The exponent is an average over the whole window: no early stop with it.
+                if !self.opts.early_stop || self.opts.lyapunov || lane_run.stop_testing {
                     continue;
                 }
                 if let Some(p) = lane_run.convergence.push(state) {
@@ -582,7 +694,11 @@ impl<const L: usize> Batch<L> {
         };
         let (sections, early_stop) =
             converged.unwrap_or_else(|| (lane_run.sections.into_sections(), None));
-        let classification = regime::classify(&ending, &sections, a1, a2, None);
+        let lyapunov = lane_run
+            .exponent
+            .as_ref()
+            .and_then(|sums| self.exponent(lane, sums));
+        let classification = regime::classify(&ending, &sections, a1, a2, lyapunov);
         jobs.finish(
             lane_run.key,
             Diagnosis {
@@ -591,7 +707,7 @@ impl<const L: usize> Batch<L> {
                 a2,
                 sections,
                 classification,
-                lyapunov: None,
+                lyapunov,
                 lyapunov_spectrum: None,
                 frequencies: None,
                 spectra: None,
@@ -603,6 +719,7 @@ impl<const L: usize> Batch<L> {
         self.next_section[lane] = f64::INFINITY;
         self.capsize[lane] = f64::INFINITY;
         self.window_pending[lane] = f64::INFINITY;
+        self.renormalise_in[lane] = f64::INFINITY;
         self.dt[lane] = 0.0;
         self.t_end[lane] = 0.0;
         self.t[lane] = 0.0;
@@ -739,7 +856,7 @@ mod tests {
             worst = worst.max(relative);
             assert_eq!(lane.classification, plain.classification);
         }
-        // Measured: 4e-15 relative (the polynomial sin/cos against the C library's).
+        eprintln!("lanes against the plain path, state at T = 100: {worst:e} relative");
         assert!(
             worst < 1e-12,
             "lanes and plain path differ by {worst:e} relative"
@@ -890,6 +1007,46 @@ mod tests {
             periods.push(stop.period);
         }
         assert!(periods.contains(&1) && periods.contains(&2), "{periods:?}");
+    }
+
+    #[test]
+    fn the_lanes_largest_exponent_agrees_with_the_plain_tangent_flow() {
+        let opts = DiagnosticsOptions {
+            lyapunov: true,
+            ..DiagnosticsOptions::default()
+        };
+        // Fig 3 (periodic, λ < 0), fig 5 (chaotic, λ > 0), fig 4, the no-roll response, and a
+        // capsize.
+        let capsizing = RunSpec {
+            initial: State::new(0.0, 0.0, 1.5, 2.0),
+            ..*run(0.51, 0.004, IC_A, 3000.0).spec()
+        }
+        .validate()
+        .unwrap();
+        let runs = [
+            run(0.51, 0.004, IC_A, 3000.0),
+            run(0.47, 0.02, IC_A, 3000.0),
+            run(0.54, 0.008, IC_A, 3000.0),
+            run(0.46, 0.004, IC_B, 3000.0),
+            capsizing,
+        ];
+        let lanes = diagnose_all(&runs, &opts, &Control::default());
+        for (i, (run, lane)) in runs.iter().zip(&lanes).enumerate() {
+            let plain = run.diagnose(&opts, &mut (), None);
+            let lane = lane.as_ref().unwrap();
+            assert!(lane.early_stop.is_none());
+            assert_eq!(lane.classification, plain.classification, "run {i}");
+            let (l, p) = (lane.lyapunov.unwrap(), plain.lyapunov.unwrap());
+            eprintln!("run {i}: exponent {l:e} in lanes, {p:e} on the plain path");
+            if plain.classification.regime == Regime::Chaotic {
+                // The trajectories part after ~10⁻¹⁴ grows: the same chaos, another estimate.
+                assert!(l > 0.0 && (l - p).abs() < 0.3 * p, "run {i}: {l} vs {p}");
+            } else {
+                assert!((l - p).abs() < 1e-9, "run {i}: {l} vs {p}");
+            }
+        }
+        assert!(lanes[0].as_ref().unwrap().lyapunov.unwrap() < -1e-3);
+        assert!(lanes[1].as_ref().unwrap().lyapunov.unwrap() > 1e-3);
     }
 
     #[test]

@@ -46,9 +46,10 @@
 //! After clustering the attractors are renumbered: no-roll attractors first, then by regime,
 //! period and a2, the unsettled class last; ids start at 0.
 //!
-//! **Memory.** Cells run in parallel in blocks of [`BLOCK_CELLS`] in row-major order; each
-//! block is clustered as soon as it is done and only each cell's label and amplitudes are
-//! kept, so a basin's memory is about 64 bytes a cell however long its runs.
+//! **Memory.** Cells run on the ensemble engine in blocks of [`BLOCK_CELLS`] in row-major order
+//! (a cell that ends unsettled is continued in the next free lane); each block is clustered as
+//! soon as it is done and only each cell's label, amplitudes and integrated time are kept, so a
+//! basin's memory is about 72 bytes a cell however long its runs.
 
 use super::{
     settings, Completeness, Control, Estimate, Experiment, ExperimentError, ExperimentResult,

@@ -9,10 +9,14 @@
 //! completeness, title, CSV tables, figure and recording). Adding an experiment means adding
 //! those types; the command line writes any result through one code path.
 //!
-//! Every experiment is a set of independent runs of [`crate::simulation::Run::diagnose`]. They
-//! run in parallel on rayon's current pool and are collected in their planned order, so a
-//! result does not depend on the number of threads. Only parameter continuation (each point
-//! starting from the previous point's final state) is sequential, one pass at a time.
+//! Every experiment is a set of runs diagnosed on the ensemble engine ([`crate::ensemble`]):
+//! eight at a time in SIMD lanes on each of rayon's threads, each ended once its fate is known,
+//! and collected in their planned order. A run's numbers do not depend on the lane, batch or
+//! thread that ran it, so a result does not depend on the number of threads. Parameter
+//! continuation (each point starting from the previous point's final state) is sequential
+//! within a pass; the passes run side by side in lanes. Diagnostics the lanes do not compute
+//! (the four-exponent spectrum, frequency spectra) go through
+//! [`crate::simulation::Run::diagnose`] on rayon instead.
 //!
 //! Each experiment takes a [`Control`]: a stop flag (set by Ctrl-C) and a [`Progress`] sink.
 //! Once the flag is set no new point is started; points whose run was cut short are dropped,
