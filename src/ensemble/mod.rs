@@ -161,17 +161,28 @@ impl Jobs for Queue<'_> {
 pub(crate) fn drive<J: Jobs>(jobs: &mut J, opts: &DiagnosticsOptions, ctl: &Control) {
     #[cfg(target_arch = "x86_64")]
     if kernel::has_avx2() {
-        // SAFETY: the processor has AVX2, checked just above.
+        // SAFETY: the processor has AVX2 and FMA, checked just above.
         unsafe { drive_avx2(jobs, opts, ctl) };
         return;
     }
-    Batch::<LANES>::new(*opts).drive(jobs, ctl);
+    drive_lanes(jobs, opts, ctl);
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 fn drive_avx2<J: Jobs>(jobs: &mut J, opts: &DiagnosticsOptions, ctl: &Control) {
-    Batch::<LANES>::new(*opts).drive(jobs, ctl);
+    drive_lanes(jobs, opts, ctl);
+}
+
+/// The batch with or without tangent vectors: two builds of the loop, so that the plain
+/// model's carries none of the tangent flow's work.
+#[inline(always)]
+fn drive_lanes<J: Jobs>(jobs: &mut J, opts: &DiagnosticsOptions, ctl: &Control) {
+    if opts.lyapunov {
+        Batch::<LANES, true>::new(*opts).drive(jobs, ctl);
+    } else {
+        Batch::<LANES, false>::new(*opts).drive(jobs, ctl);
+    }
 }
 
 /// What the engine keeps of the run in one lane, besides its vector state.
@@ -208,7 +219,7 @@ struct ExponentSums {
 }
 
 /// `L` lanes: the runs in them and their state as vectors.
-struct Batch<const L: usize> {
+struct Batch<const L: usize, const TANGENT: bool> {
     opts: DiagnosticsOptions,
     lanes: [Option<LaneRun>; L],
     params: LaneParams<L>,
@@ -244,7 +255,7 @@ struct Batch<const L: usize> {
     a2: [f64; L],
 }
 
-impl<const L: usize> Batch<L> {
+impl<const L: usize, const TANGENT: bool> Batch<L, TANGENT> {
     fn new(opts: DiagnosticsOptions) -> Self {
         Self {
             opts,
@@ -352,7 +363,7 @@ impl<const L: usize> Batch<L> {
             exponent: None,
         };
         self.renormalise_in[lane] = f64::INFINITY;
-        if self.opts.lyapunov {
+        if TANGENT {
             let p = run.params();
             let weights = [p.omega1, 1.0, p.omega2, 1.0];
             let steps_per_renormalisation = (period / spec.dt).round().max(1.0);
@@ -419,7 +430,7 @@ impl<const L: usize> Batch<L> {
             }
             turns
         };
-        if self.opts.lyapunov {
+        if TANGENT {
             kernel::rk4(
                 &self.params,
                 &mut self.y,
@@ -466,12 +477,14 @@ impl<const L: usize> Batch<L> {
             let aphi = phi.abs() * keep;
             self.a1[i] = self.a1[i].max(ax);
             self.a2[i] = self.a2[i].max(aphi);
-            self.renormalise_in[i] -= 1.0;
-            let fired = !(keep == 1.0)
+            let mut fired = !(keep == 1.0)
                 | (aphi > self.capsize[i])
                 | (self.n[i] >= self.n_end[i])
-                | (self.t[i] >= self.window_pending[i])
-                | (self.renormalise_in[i] <= 0.0);
+                | (self.t[i] >= self.window_pending[i]);
+            if TANGENT {
+                self.renormalise_in[i] -= 1.0;
+                fired |= self.renormalise_in[i] <= 0.0;
+            }
             attention |= u64::from(fired);
         }
         let attention = attention != 0;
@@ -483,7 +496,9 @@ impl<const L: usize> Batch<L> {
             if self.lanes[lane].is_none() {
                 continue;
             }
-            self.renormalise_if_due(lane);
+            if TANGENT {
+                self.renormalise_if_due(lane);
+            }
             let y = self.state(lane);
             let valid = y.iter().all(|v| v.is_finite()) && 1.0 + y[crate::model::X] > 0.0;
             if valid && self.t[lane] >= self.window_pending[lane] {
@@ -632,7 +647,7 @@ impl<const L: usize> Batch<L> {
                     continue;
                 }
                 // The exponent is an average over the whole window: no early stop with it.
-                if !self.opts.early_stop || self.opts.lyapunov || lane_run.stop_testing {
+                if !self.opts.early_stop || TANGENT || lane_run.stop_testing {
                     continue;
                 }
                 if let Some(p) = lane_run.convergence.push(state) {
@@ -818,7 +833,11 @@ mod tests {
             results: vec![None; runs.len()],
             progress: &crate::experiments::NoProgress,
         };
-        Batch::<L>::new(*opts).drive(&mut queue, &Control::default());
+        if opts.lyapunov {
+            Batch::<L, true>::new(*opts).drive(&mut queue, &Control::default());
+        } else {
+            Batch::<L, false>::new(*opts).drive(&mut queue, &Control::default());
+        }
         queue.results
     }
 
