@@ -18,10 +18,10 @@
 //! window [−0.6, 0.6]² holds IC A and IC B and shows both the central no-roll basin and the
 //! interleaved region around it), fig 9's f1 values and c1 range (the OCR lost them: four
 //! forcings from small to large, and c1 from well below to ten times the paper's 0.005) and
-//! fig 9's single IC A. The resolutions keep `paper all` to a few minutes on a 2-core machine
-//! (one run of T = 3000 takes about 30 ms): ≈ 8000 runs in all, most of them in the basins
-//! (whose unsettled cells are run on, see [`super::basin`]). `resolution` in [`preset`]
-//! changes them.
+//! fig 9's single IC A. The resolutions keep `paper all` to about 20 s on a 2-core machine
+//! (on the ensemble engine a run of T = 3000 takes about 4 ms of a core): ≈ 8000 runs in all,
+//! most of them in the basins (whose unsettled cells are run on, see [`super::basin`]).
+//! `resolution` in [`PresetOptions`] changes them; `full_length` turns the early stop off.
 
 use super::basin::BasinSpec;
 use super::bifurcation::BifurcationSpec;
