@@ -133,3 +133,43 @@ fn ctrl_c_keeps_the_finished_points_marked_incomplete() {
     assert!(dir.path().join("recordings/basin.png").exists());
     common::assert_rerun_verifies(&dir.path().join("recordings/basin.rrd"));
 }
+
+#[test]
+fn the_early_stop_ends_converged_runs_and_full_length_runs_every_point_to_t_end() {
+    // Ten times the paper's damping: these runs converge on their orbits long before T.
+    let dir = temp_dir();
+    let sweep = |csv: &std::path::Path, extra: &[&str]| {
+        let mut args = vec![
+            "sweep", "--param", "omega2", "--from", "0.48", "--to", "0.54", "--points", "3",
+            "--c1", "0.05", "--c2", "0.05", "--f1", "0.02", "--csv",
+        ];
+        args.push(csv.to_str().unwrap());
+        args.extend_from_slice(extra);
+        let output = run(&args);
+        assert!(
+            output.status.success(),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        let text = std::fs::read_to_string(csv).unwrap();
+        text.lines()
+            .skip(1)
+            .map(|l| l.split(',').map(str::to_string).collect::<Vec<_>>())
+            .collect::<Vec<_>>()
+    };
+    let early = sweep(&path_in(&dir, "early.csv"), &[]);
+    let full = sweep(&path_in(&dir, "full.csv"), &["--full-length"]);
+    assert_eq!(early.len(), 6);
+    let ended =
+        |rows: &[Vec<String>]| -> Vec<f64> { rows.iter().map(|r| r[6].parse().unwrap()).collect() };
+    assert!(ended(&full).iter().all(|&t| t == 3000.0), "{full:?}");
+    assert!(ended(&early).iter().all(|&t| t < 1500.0), "{early:?}");
+    for (e, f) in early.iter().zip(&full) {
+        // Value, IC, regime and period the same; a1, a2 within 1e-4.
+        assert_eq!((&e[0], &e[1], &e[4], &e[5]), (&f[0], &f[1], &f[4], &f[5]));
+        for column in [2, 3] {
+            let (a, b): (f64, f64) = (e[column].parse().unwrap(), f[column].parse().unwrap());
+            assert!((a - b).abs() < 1e-4, "{e:?} against {f:?}");
+        }
+    }
+}

@@ -7,7 +7,7 @@ mod common;
 
 use common::{
     free_port, interrupt, path_in, peak_memory, pitchroll, read_until, run, run_at_most,
-    signal_group, start_rerun_server, temp_dir, wait_at_most, wait_for_file,
+    signal_group, start_rerun_server, stop_group, temp_dir, wait_at_most, wait_for_file,
 };
 use pitchroll::output::partial_path;
 use std::io::BufReader;
@@ -681,7 +681,7 @@ fn spawn_says_so_when_something_already_listens_on_its_port() {
     let dir = temp_dir();
     let port = free_port();
     let received = path_in(&dir, "received.rrd");
-    let mut server = start_rerun_server(port, Some(&received));
+    let server = start_rerun_server(port, Some(&received));
     let output = run(&[
         "run",
         "--t-end",
@@ -692,8 +692,7 @@ fn spawn_says_so_when_something_already_listens_on_its_port() {
         "--json",
         "-",
     ]);
-    signal_group("-INT", server.id());
-    server.wait().unwrap();
+    stop_group(server);
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(output.status.success(), "{stderr}");
     assert!(

@@ -6,7 +6,9 @@
 
 mod common;
 
-use common::{free_port, interrupt, path_in, run, signal_group, start_rerun_server, temp_dir};
+use common::{
+    free_port, interrupt, path_in, run, signal_group, start_rerun_server, stop_group, temp_dir,
+};
 use std::time::Duration;
 
 #[test]
@@ -14,7 +16,7 @@ fn every_sample_streamed_to_a_grpc_server_arrives() {
     let dir = temp_dir();
     let port = free_port();
     let received = path_in(&dir, "received.rrd");
-    let mut server = start_rerun_server(port, Some(&received));
+    let server = start_rerun_server(port, Some(&received));
     let url = format!("rerun+http://127.0.0.1:{port}/proxy");
     let output = run(&["run", "--t-end", "200", "--connect", &url, "--json", "-"]);
     assert!(
@@ -23,9 +25,8 @@ fn every_sample_streamed_to_a_grpc_server_arrives() {
         String::from_utf8_lossy(&output.stderr)
     );
     let summary: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
-    signal_group("-INT", server.id());
     // The server's exit code on SIGINT is its own business; what it saved is what counts.
-    server.wait().unwrap();
+    stop_group(server);
     let recorded = pitchroll::recording::inspect::read_series(&received)
         .expect("the server saved what it received");
     assert_eq!(
@@ -107,7 +108,7 @@ fn a_viewer_pulls_the_whole_run_from_the_served_grpc_server() {
     // The official viewer in its headless saving mode connects and saves what it is served
     // (bound to 127.0.0.1 like everything here).
     let pulled = path_in(&dir, "pulled.rrd");
-    let mut viewer = common::rerun_cli_group()
+    let viewer = common::rerun_cli_group()
         .arg(format!("rerun+http://127.0.0.1:{port}/proxy"))
         .args([
             "--bind",
@@ -126,8 +127,7 @@ fn a_viewer_pulls_the_whole_run_from_the_served_grpc_server() {
     while count() < 5001 && std::time::Instant::now() < deadline {
         std::thread::sleep(Duration::from_millis(300));
     }
-    signal_group("-INT", viewer.id());
-    viewer.wait().unwrap();
+    stop_group(viewer);
     assert_eq!(
         count(),
         5001,

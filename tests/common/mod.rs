@@ -69,6 +69,25 @@ pub fn signal_group(sig: &str, pid: u32) {
     send(sig, &format!("-{pid}"));
 }
 
+/// Stops a process started in its own group (a `rerun` server or viewer): SIGINT to the group,
+/// then, if it has not exited within 20 s, SIGKILL, so that a test never waits on it forever.
+pub fn stop_group(mut child: std::process::Child) {
+    signal_group("-INT", child.id());
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(20);
+    while child
+        .try_wait()
+        .expect("the child can be waited for")
+        .is_none()
+    {
+        if std::time::Instant::now() > deadline {
+            signal_group("-KILL", child.id());
+            child.wait().expect("the child can be waited for");
+            return;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+}
+
 /// Sends `sig` (`-INT`, `-TERM`, …) to the process `pid`.
 pub fn signal(sig: &str, pid: u32) {
     send(sig, &pid.to_string());
@@ -88,12 +107,21 @@ pub fn rerun_cli_group() -> Command {
     use std::os::unix::process::CommandExt;
     let mut command = rerun_cli();
     command.process_group(0);
+    // A shell starting the tests in the background (`… &`) ignores SIGINT, and an ignored
+    // signal stays ignored across `exec`: the stop by SIGINT would never arrive.
+    // SAFETY: `signal` is async-signal-safe, as a `pre_exec` hook must be.
+    unsafe {
+        command.pre_exec(|| {
+            libc::signal(libc::SIGINT, libc::SIG_DFL);
+            Ok(())
+        });
+    }
     command
 }
 
 /// Starts the official `rerun --serve-grpc` server on 127.0.0.1:`port`, saving what it receives
 /// to `save` if given, and waits until it accepts connections. It runs in a process group of
-/// its own: stop it with [`signal_group`].
+/// its own: stop it with [`stop_group`].
 pub fn start_rerun_server(port: u16, save: Option<&std::path::Path>) -> std::process::Child {
     let mut command = rerun_cli_group();
     command.args([
