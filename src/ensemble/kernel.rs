@@ -115,6 +115,15 @@ impl<const L: usize> Default for LaneParams<L> {
     }
 }
 
+impl LaneParams<1> {
+    /// One lane with a system's parameters.
+    pub fn single(p: &crate::model::Params) -> Self {
+        let mut params = Self::default();
+        params.set(0, p);
+        params
+    }
+}
+
 impl<const L: usize> LaneParams<L> {
     /// Puts a system's parameters into `lane`.
     pub fn set(&mut self, lane: usize, p: &crate::model::Params) {

@@ -63,19 +63,14 @@ const POLL_EVERY: u64 = 256;
 /// Diagnoses every run, on the ensemble engine, in parallel on rayon's current pool; the
 /// result is in the order of `runs`, `None` for runs a stop cut short or skipped.
 ///
-/// Reports every run to `ctl.progress` when it finishes or is skipped. With the Lyapunov
-/// exponent or the spectrum asked for, every run goes through [`Run::diagnose`] instead.
+/// Reports every run to `ctl.progress` when it finishes or is skipped. With the four-exponent
+/// spectrum or the frequency spectrum asked for, every run goes through [`Run::diagnose`]
+/// instead (see [`drive`]).
 pub fn diagnose_all(
     runs: &[Run],
     opts: &DiagnosticsOptions,
     ctl: &Control,
 ) -> Vec<Option<Diagnosis>> {
-    if needs_every_step(opts) {
-        return runs
-            .par_iter()
-            .map(|run| crate::experiments::run_point(run, opts, ctl))
-            .collect();
-    }
     in_chunks(
         runs,
         opts,
@@ -106,9 +101,13 @@ pub(crate) fn in_chunks<'a, T: Sync, J: Jobs, R: Send>(
     collect: impl Fn(J) -> Vec<R> + Sync,
 ) -> Vec<R> {
     let threads = rayon::current_num_threads().max(1);
-    // Enough chunks for the threads to share the work evenly, each long enough that its
-    // lanes stay full but for the last few runs.
-    let chunk = (items.len() / (4 * threads)).clamp(4 * LANES, 256);
+    // In lanes: enough chunks for the threads to share the work evenly, each long enough that
+    // its lanes stay full but for the last few runs. On the plain path: one item a task.
+    let chunk = if needs_every_step(opts) {
+        1
+    } else {
+        (items.len() / (4 * threads)).clamp(4 * LANES, 256)
+    };
     items
         .par_chunks(chunk)
         .flat_map_iter(|chunk| {
@@ -156,9 +155,24 @@ impl Jobs for Queue<'_> {
 }
 
 /// Runs `jobs` to the end on this thread, [`LANES`] at a time, with the AVX2 build of the
-/// loop when the processor has it. Once `ctl.stop` is set, runs in flight are dropped (their
-/// keys never finish) and no run starts.
+/// loop when the processor has it — or, when the options need what the lanes do not compute
+/// (the four-exponent spectrum, the frequency spectrum), one at a time through
+/// [`Run::diagnose`]. Once `ctl.stop` is set, runs in flight are dropped (their keys never
+/// finish) and no run starts.
 pub(crate) fn drive<J: Jobs>(jobs: &mut J, opts: &DiagnosticsOptions, ctl: &Control) {
+    if needs_every_step(opts) {
+        while !ctl.stopped() {
+            let Some((key, run)) = jobs.next() else {
+                return;
+            };
+            let d = run.diagnose(opts, &mut (), ctl.stop);
+            if d.outcome.ending.is_interrupted() {
+                return;
+            }
+            jobs.finish(key, d);
+        }
+        return;
+    }
     #[cfg(target_arch = "x86_64")]
     if kernel::has_avx2() {
         // SAFETY: the processor has AVX2 and FMA, checked just above.
@@ -185,6 +199,14 @@ fn drive_lanes<J: Jobs>(jobs: &mut J, opts: &DiagnosticsOptions, ctl: &Control) 
     }
 }
 
+/// Whether a step `h` is shorter than the run's `dt` (a run's last step may be): a step of
+/// length `dt` to rounding (`t_next − t` differs from `dt` by an ulp of `t`) is not. Tested
+/// where it is used rather than kept in an array: the measured loop is faster so.
+#[inline(always)]
+fn shortened(h: f64, dt: f64) -> bool {
+    (h - dt).abs() > 1e-9 * dt
+}
+
 /// What the engine keeps of the run in one lane, besides its vector state.
 struct LaneRun {
     key: usize,
@@ -194,8 +216,8 @@ struct LaneRun {
     next_k: u64,
     sections: SectionCollector,
     convergence: Convergence,
-    /// Set once the run has converged: the section index and time, and the period.
-    converged: Option<(u64, f64, usize)>,
+    /// Set once the run has converged: the time of the section, and the period.
+    converged: Option<(f64, usize)>,
     /// The sections after convergence (index, state): the converged cycle.
     cycle: Vec<(u64, State)>,
     /// Set when convergence came too late to save anything: the run goes to its end.
@@ -212,7 +234,6 @@ struct LaneRun {
 struct ExponentSums {
     weights: [f64; 4],
     steps_per_renormalisation: f64,
-    window_start: f64,
     window_began: Option<f64>,
     log_growth_run: f64,
     log_growth_window: f64,
@@ -329,8 +350,7 @@ impl<const L: usize, const TANGENT: bool> Batch<L, TANGENT> {
         self.t[lane] = 0.0;
         self.n[lane] = 0.0;
         self.dt[lane] = spec.dt;
-        let mut one = LaneParams::<1>::default();
-        one.set(0, run.params());
+        let one = LaneParams::single(run.params());
         self.turns
             .set_lane(lane, &kernel::Turns::of(&one, &[spec.dt]), 0);
         let (sin_f, cos_f) = kernel::forcing_phase(&one, &[0.0]);
@@ -374,7 +394,6 @@ impl<const L: usize, const TANGENT: bool> Batch<L, TANGENT> {
             lane_run.exponent = Some(ExponentSums {
                 weights,
                 steps_per_renormalisation,
-                window_start,
                 window_began: (window_start <= 0.0).then_some(0.0),
                 log_growth_run: 0.0,
                 log_growth_window: 0.0,
@@ -406,9 +425,7 @@ impl<const L: usize, const TANGENT: bool> Batch<L, TANGENT> {
             t_next[i] = ((self.n[i] + 1.0) * self.dt[i]).min(self.t_end[i]);
             h[i] = t_next[i] - self.t[i];
             section_due |= self.next_section[i] <= t_next[i];
-            // A step of length dt to rounding (t_next − t differs from dt by an ulp of t);
-            // the last step of a run may be shorter.
-            regular &= (h[i] - self.dt[i]).abs() <= 1e-9 * self.dt[i];
+            regular &= !shortened(h[i], self.dt[i]);
         }
         if section_due {
             self.sections(&t_next);
@@ -424,7 +441,7 @@ impl<const L: usize, const TANGENT: bool> Batch<L, TANGENT> {
             let mut turns = self.turns;
             let own = kernel::Turns::of(&self.params, &h);
             for i in 0..L {
-                if (h[i] - self.dt[i]).abs() > 1e-9 * self.dt[i] {
+                if shortened(h[i], self.dt[i]) {
                     turns.set_lane(i, &own, i);
                 }
             }
@@ -455,8 +472,7 @@ impl<const L: usize, const TANGENT: bool> Batch<L, TANGENT> {
         if resync {
             let (fresh_sin, fresh_cos) = kernel::forcing_phase(&self.params, &t_next);
             for i in 0..L {
-                let shortened = (h[i] - self.dt[i]).abs() > 1e-9 * self.dt[i];
-                if shortened || self.resync_in[i] <= 0.0 {
+                if shortened(h[i], self.dt[i]) || self.resync_in[i] <= 0.0 {
                     self.forcing_sin[i] = fresh_sin[i];
                     self.forcing_cos[i] = fresh_cos[i];
                     self.resync_in[i] = RESYNC_EVERY;
@@ -500,19 +516,20 @@ impl<const L: usize, const TANGENT: bool> Batch<L, TANGENT> {
                 self.renormalise_if_due(lane);
             }
             let y = self.state(lane);
-            let valid = y.iter().all(|v| v.is_finite()) && 1.0 + y[crate::model::X] > 0.0;
+            let finite = y.iter().all(|v| v.is_finite());
+            let valid = finite && 1.0 + y[crate::model::X] > 0.0;
             if valid && self.t[lane] >= self.window_pending[lane] {
                 // The first step of the steady window: the amplitudes start again from it.
                 self.window_pending[lane] = f64::INFINITY;
                 self.a1[lane] = y[crate::model::X].abs();
                 self.a2[lane] = y[crate::model::PHI].abs();
             }
-            let ending = if !y.iter().all(|v| v.is_finite()) {
+            let ending = if !finite {
                 Some(Ending::Diverged {
                     t: t_before[lane],
                     why: "the state became non-finite",
                 })
-            } else if 1.0 + y[crate::model::X] <= 0.0 {
+            } else if !valid {
                 Some(Ending::Diverged {
                     t: t_before[lane],
                     why: "the spring length 1 + x reached zero",
@@ -549,10 +566,13 @@ impl<const L: usize, const TANGENT: bool> Batch<L, TANGENT> {
     /// or a forcing period has passed since the last time (the plain path's rule).
     fn renormalise_if_due(&mut self, lane: usize) {
         let t = self.t[lane];
-        let Some(sums) = self.lanes[lane].as_ref().and_then(|l| l.exponent) else {
+        let Some((sums, window_start)) = self.lanes[lane]
+            .as_ref()
+            .and_then(|l| Some((l.exponent?, l.run.steady_start())))
+        else {
             return;
         };
-        let entering = sums.window_began.is_none() && t >= sums.window_start;
+        let entering = sums.window_began.is_none() && t >= window_start;
         if !(entering || self.renormalise_in[lane] <= 0.0) {
             return;
         }
@@ -611,8 +631,7 @@ impl<const L: usize, const TANGENT: bool> Batch<L, TANGENT> {
                 };
                 let t_k = self.next_section[lane];
                 let k = lane_run.next_k;
-                let mut params = LaneParams::<1>::default();
-                params.set(0, lane_run.run.params());
+                let params = LaneParams::single(lane_run.run.params());
                 let mut y: LaneStates<1> = std::array::from_fn(|c| [self.y[c][lane]]);
                 let h = [t_k - self.t[lane]];
                 let forcing = (&[self.forcing_sin[lane]], &[self.forcing_cos[lane]]);
@@ -657,7 +676,7 @@ impl<const L: usize, const TANGENT: bool> Batch<L, TANGENT> {
                     let cycle_end = (k + p as u64) as f64 * lane_run.period;
                     let steps = (cycle_end / self.dt[lane]).ceil() + 1.0;
                     if steps < self.n_end[lane] {
-                        lane_run.converged = Some((k, t_k, p));
+                        lane_run.converged = Some((t_k, p));
                         self.n_end[lane] = steps;
                         self.window_pending[lane] = f64::INFINITY;
                         self.a1[lane] = 0.0;
@@ -695,7 +714,7 @@ impl<const L: usize, const TANGENT: bool> Batch<L, TANGENT> {
         };
         let (a1, a2) = (self.a1[lane], self.a2[lane]);
         let converged = match (lane_run.converged, ending) {
-            (Some((_, converged_at, p)), Ending::Completed) => {
+            (Some((converged_at, p)), Ending::Completed) => {
                 converged_window(&lane_run, p, self.opts.section_limit).map(|sections| {
                     let stop = EarlyStop {
                         converged_at,
@@ -1066,6 +1085,31 @@ mod tests {
         }
         assert!(lanes[0].as_ref().unwrap().lyapunov.unwrap() < -1e-3);
         assert!(lanes[1].as_ref().unwrap().lyapunov.unwrap() > 1e-3);
+    }
+
+    #[test]
+    fn every_job_source_gets_the_diagnostics_the_lanes_do_not_compute() {
+        // The four-exponent spectrum is computed on the plain path: `drive` itself falls back
+        // to it, so a job source driven directly (as a basin's cells are) gets it too.
+        let opts = DiagnosticsOptions {
+            lyapunov: true,
+            lyapunov_spectrum: true,
+            ..full_length()
+        };
+        let runs = [run(0.51, 0.004, IC_A, 600.0), run(0.47, 0.02, IC_A, 600.0)];
+        let mut queue = Queue {
+            runs: &runs,
+            next: 0,
+            results: vec![None; runs.len()],
+            progress: &crate::experiments::NoProgress,
+        };
+        drive(&mut queue, &opts, &Control::default());
+        for (run, d) in runs.iter().zip(&queue.results) {
+            let plain = run.diagnose(&opts, &mut (), None);
+            let d = d.as_ref().unwrap();
+            assert_eq!(d.lyapunov_spectrum, plain.lyapunov_spectrum);
+            assert!(d.lyapunov_spectrum.is_some());
+        }
     }
 
     #[test]

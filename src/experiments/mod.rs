@@ -609,69 +609,34 @@ impl crate::ensemble::Jobs for Passes<'_> {
 }
 
 /// Runs continuation passes side by side, in lanes of the ensemble engine (each pass is
-/// sequential, the passes are independent), or each on its own rayon task through
-/// [`Run::diagnose`] when the options need every step. A pass ends at its last value, or at
-/// a stop: the points before it are kept.
+/// sequential, the passes are independent; on the plain path each pass is a rayon task of its
+/// own, see [`crate::ensemble::drive`]). A pass ends at its last value, or at a stop: the
+/// points before it are kept.
 pub(crate) fn continue_passes(
     passes: &[Pass],
     opts: &crate::analysis::DiagnosticsOptions,
     ctl: &Control,
 ) -> Vec<Vec<PassPoint>> {
-    use rayon::prelude::*;
-    if crate::ensemble::needs_every_step(opts) {
-        return passes
-            .par_iter()
-            .map(|pass| {
-                let mut state = pass.first.initial();
-                let mut points = Vec::with_capacity(pass.values.len());
-                for &value in &pass.values {
-                    let run = pass.first.at(pass.param, value).starting_at(state);
-                    let Some(diagnosis) = run_point(&run, opts, ctl) else {
-                        break;
-                    };
-                    let initial = state;
-                    state =
-                        sweep::continued_state(&diagnosis, pass.first.initial(), pass.roll_seed);
-                    points.push(PassPoint {
-                        value,
-                        initial,
-                        diagnosis,
-                    });
-                }
-                points
-            })
-            .collect();
-    }
-    let mut jobs = Passes(
-        passes
-            .iter()
-            .map(|pass| PassProgress {
-                pass,
-                state: pass.first.initial(),
-                in_flight: false,
-                points: Vec::with_capacity(pass.values.len()),
-            })
-            .collect(),
-        ctl.progress,
-    );
-    crate::ensemble::drive(&mut jobs, opts, ctl);
-    jobs.0.into_iter().map(|p| p.points).collect()
-}
-
-/// Runs one point through [`Run::diagnose`], unless a stop was asked for; `None` if skipped
-/// or cut short. Reports the point to the progress sink either way.
-pub(crate) fn run_point(
-    run: &Run,
-    opts: &crate::analysis::DiagnosticsOptions,
-    ctl: &Control,
-) -> Option<crate::analysis::Diagnosis> {
-    if ctl.stopped() {
-        ctl.progress.point_done();
-        return None;
-    }
-    let d = run.diagnose(opts, &mut (), ctl.stop);
-    ctl.progress.point_done();
-    (!d.outcome.ending.is_interrupted()).then_some(d)
+    crate::ensemble::in_chunks(
+        passes,
+        opts,
+        ctl,
+        |chunk| {
+            Passes(
+                chunk
+                    .iter()
+                    .map(|pass| PassProgress {
+                        pass,
+                        state: pass.first.initial(),
+                        in_flight: false,
+                        points: Vec::with_capacity(pass.values.len()),
+                    })
+                    .collect(),
+                ctl.progress,
+            )
+        },
+        |jobs| jobs.0.into_iter().map(|p| p.points).collect(),
+    )
 }
 
 /// The most stroboscopic sections a diagnosis of `run` keeps.

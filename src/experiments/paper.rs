@@ -108,8 +108,9 @@ pub fn list() -> Vec<PresetInfo> {
         .collect()
 }
 
-/// How the presets are run, beyond their own settings.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// How the presets are run, beyond their own settings. The default: each preset's own
+/// resolution, with the early stop.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct PresetOptions {
     /// If given, replaces each preset's own resolution: values per sweep, family member and
     /// bifurcation diagram, and cells per basin side (time series have none).
@@ -117,16 +118,6 @@ pub struct PresetOptions {
     /// Run every point to `T`, as the paper does, instead of ending runs that have converged
     /// on a periodic orbit (see [`crate::analysis::DiagnosticsOptions::early_stop`]).
     pub full_length: bool,
-}
-
-impl Default for PresetOptions {
-    /// Each preset's own resolution, with the early stop.
-    fn default() -> Self {
-        Self {
-            resolution: None,
-            full_length: false,
-        }
-    }
 }
 
 /// The preset with this id (`fig1a` … `fig11c`), checked, run as `options` say.
