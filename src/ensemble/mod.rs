@@ -65,7 +65,7 @@ const POLL_EVERY: u64 = 256;
 ///
 /// Reports every run to `ctl.progress` when it finishes or is skipped. With the four-exponent
 /// spectrum or the frequency spectrum asked for, every run goes through [`Run::diagnose`]
-/// instead (see [`drive`]).
+/// instead.
 pub fn diagnose_all(
     runs: &[Run],
     opts: &DiagnosticsOptions,
