@@ -25,6 +25,16 @@ fn every_sample_streamed_to_a_grpc_server_arrives() {
         String::from_utf8_lossy(&output.stderr)
     );
     let summary: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+    // The run has handed every sample to the server; the server writes them to its file on
+    // its own time. Stopping it before it has written them would test the server, not us:
+    // wait (at most a minute) for the file to hold what was sent.
+    let sent = summary["samples_logged"].as_u64().unwrap() as usize;
+    let saved =
+        || pitchroll::recording::inspect::read_series(&received).map_or(0, |s| s.steps.len());
+    let deadline = std::time::Instant::now() + Duration::from_secs(60);
+    while saved() < sent && std::time::Instant::now() < deadline {
+        std::thread::sleep(Duration::from_millis(200));
+    }
     // The server's exit code on SIGINT is its own business; what it saved is what counts.
     stop_group(server);
     let recorded = pitchroll::recording::inspect::read_series(&received)
