@@ -1,23 +1,93 @@
 //! The batched RK4 step: `L` trajectories of the pitch–roll model advanced in lockstep, in
 //! structure-of-arrays lanes, with a vectorised `sin`/`cos`.
 //!
-//! Everything here is written on plain `[f64; L]` arrays with branch-free lane loops, which
-//! LLVM turns into SIMD instructions: SSE2 (two lanes per instruction) on any x86-64, AVX2
-//! (four) when the processor has it, detected at run time ([`step`] dispatches). Both give
-//! the same bits: they execute the same IEEE operations in the same order, without fused
-//! multiply-adds (Rust never contracts `a * b + c`), so a trajectory's numbers do not depend
-//! on the machine's vector width, on the lane it runs in, or on its neighbours.
+//! The arithmetic is written once, on the vectors of a [`pulp::Simd`] instruction set: AVX2
+//! with FMA (four lanes per register) when the processor has it, chosen at run time by
+//! [`pulp::Arch`], one lane at a time ([`pulp::Scalar`]) otherwise. The lanes' arrays are
+//! `[f64; L]`; each step loads them one register at a time and runs the whole RK4 step on
+//! that register, so that a step's intermediate values stay in registers. Every instruction
+//! set executes the same IEEE operations in the same order, with fused multiply-adds (a
+//! correctly rounded `f64::mul_add` where the processor has no FMA), so a trajectory's
+//! numbers do not depend on the instruction set, on the lane it runs in, or on its
+//! neighbours.
 //!
 //! The model arithmetic is that of [`crate::model::PitchRoll::derivative`] and
 //! [`crate::integrator::Rk4`], with fused multiply-adds, and `sin φ`, `cos φ` and the forcing
 //! `cos(Ω t)` come from [`sin_cos`] and [`shifted`] instead of the C library: each differs from
 //! the plain path by an ulp or two (the tests measure what that does to a trajectory).
-//! `f64::mul_add` is one rounding on every machine (an FMA instruction where there is one, a
-//! correctly rounded library call elsewhere), so the bits stay the same everywhere.
 
-// Lane loops run over the lane index, which indexes several arrays at once: the form LLVM
-// vectorises.
-#![allow(clippy::needless_range_loop)]
+use pulp::Simd;
+
+/// One register of lanes of the instruction set `S`.
+type V<S> = <S as Simd>::f64s;
+
+/// Register `j` of the lane array `a`.
+#[inline(always)]
+pub(crate) fn load<S: Simd, const L: usize>(a: &[f64; L], j: usize) -> V<S> {
+    S::as_simd_f64s(a).0[j]
+}
+
+/// Writes register `j` of the lane array `a`.
+#[inline(always)]
+pub(crate) fn store<S: Simd, const L: usize>(a: &mut [f64; L], j: usize, v: V<S>) {
+    S::as_mut_simd_f64s(a).0[j] = v;
+}
+
+/// `v` on every lane of a register.
+#[inline(always)]
+fn splat<S: Simd>(s: S, v: f64) -> V<S> {
+    s.splat_f64s(v)
+}
+
+/// `c[0]·z + c[1]` with a fused multiply-add.
+#[inline(always)]
+fn linear<S: Simd>(s: S, c: [f64; 2], z: V<S>) -> V<S> {
+    s.mul_add_f64s(splat(s, c[0]), z, splat(s, c[1]))
+}
+
+/// The polynomials of 3, 4 and 6 coefficients `c` (highest degree first) at `z`, by Estrin's
+/// scheme with fused multiply-adds (`z2` being `z²`): pairs of terms evaluated side by side,
+/// half the latency of Horner's rule, which the step's chain of stages waits on.
+#[inline(always)]
+fn polynomial3<S: Simd>(s: S, c: [f64; 3], z: V<S>, z2: V<S>) -> V<S> {
+    s.mul_add_f64s(splat(s, c[0]), z2, linear(s, [c[1], c[2]], z))
+}
+
+/// See [`polynomial3`].
+#[inline(always)]
+fn polynomial4<S: Simd>(s: S, c: [f64; 4], z: V<S>, z2: V<S>) -> V<S> {
+    s.mul_add_f64s(linear(s, [c[0], c[1]], z), z2, linear(s, [c[2], c[3]], z))
+}
+
+/// See [`polynomial3`].
+#[inline(always)]
+fn polynomial6<S: Simd>(s: S, c: [f64; 6], z: V<S>, z2: V<S>) -> V<S> {
+    s.mul_add_f64s(
+        linear(s, [c[0], c[1]], z),
+        s.mul_f64s(z2, z2),
+        s.mul_add_f64s(linear(s, [c[2], c[3]], z), z2, linear(s, [c[4], c[5]], z)),
+    )
+}
+
+/// Whether bit `b` of each lane's `q` is set.
+#[inline(always)]
+fn bit_set<S: Simd>(s: S, q: S::u64s, b: u64) -> S::m64s {
+    let b = s.splat_u64s(b);
+    s.equal_u64s(s.and_u64s(q, b), b)
+}
+
+/// `v` with its sign flipped on the lanes of `mask`.
+#[inline(always)]
+fn negated_where<S: Simd>(s: S, mask: S::m64s, v: V<S>) -> V<S> {
+    s.xor_f64s(v, s.select_f64s(mask, splat(s, -0.0), splat(s, 0.0)))
+}
+
+/// The registers an array of `L` lanes takes with the instruction set `S`.
+#[inline(always)]
+pub(crate) fn registers<S: Simd, const L: usize>() -> usize {
+    assert_eq!(L % S::F64_LANES, 0, "{L} lanes are not whole registers");
+    L / S::F64_LANES
+}
 
 /// A `sin`/`cos` pair on each lane: Cody–Waite reduction by π/2 into [−π/4, π/4], then the
 /// minimax polynomials of Cephes' `sin.c` (degree 13 for sine, 14 for cosine), then the
@@ -26,7 +96,7 @@
 // The constants keep the digits fdlibm and Cephes publish them with (the same doubles).
 #[allow(clippy::excessive_precision)]
 #[inline(always)]
-pub(crate) fn sin_cos<const L: usize>(x: &[f64; L]) -> ([f64; L], [f64; L]) {
+fn sin_cos_vector<S: Simd>(s: S, x: V<S>) -> (V<S>, V<S>) {
     // 1.5·2⁵²: adding it rounds to an integer held in the low bits of the mantissa.
     const ROUNDER: f64 = 6755399441055744.0;
     const TWO_OVER_PI: f64 = std::f64::consts::FRAC_2_PI;
@@ -51,35 +121,43 @@ pub(crate) fn sin_cos<const L: usize>(x: &[f64; L]) -> ([f64; L], [f64; L]) {
         -1.388_888_888_887_305_641_16e-3,
         4.166_666_666_666_659_292_18e-2,
     ];
+    let shifted = s.mul_add_f64s(x, splat(s, TWO_OVER_PI), splat(s, ROUNDER));
+    let k = s.sub_f64s(shifted, splat(s, ROUNDER));
+    let quadrant = s.transmute_u64s_f64s(shifted);
+    let r = s.negate_mul_add_f64s(
+        k,
+        splat(s, PIO2_3),
+        s.negate_mul_add_f64s(
+            k,
+            splat(s, PIO2_2),
+            s.negate_mul_add_f64s(k, splat(s, PIO2_1), x),
+        ),
+    );
+    let z = s.mul_f64s(r, r);
+    let z2 = s.mul_f64s(z, z);
+    let (ps, pc) = (polynomial6(s, S, z, z2), polynomial6(s, C, z, z2));
+    let sin_r = s.mul_add_f64s(s.mul_f64s(r, z), ps, r);
+    let cos_r = s.mul_add_f64s(z2, pc, s.mul_add_f64s(splat(s, -0.5), z, splat(s, 1.0)));
+    // Odd quadrants swap sine and cosine; quadrants 2, 3 negate the sine, 1, 2 the cosine.
+    let odd = bit_set(s, quadrant, 1);
+    let sin = s.select_f64s(odd, cos_r, sin_r);
+    let cos = s.select_f64s(odd, sin_r, cos_r);
+    let next_quadrant = s.add_u64s(quadrant, s.splat_u64s(1));
+    (
+        negated_where(s, bit_set(s, quadrant, 2), sin),
+        negated_where(s, bit_set(s, next_quadrant, 2), cos),
+    )
+}
+
+/// [`sin_cos_vector`] on every lane of `x`.
+#[inline(always)]
+pub(crate) fn sin_cos<S: Simd, const L: usize>(s: S, x: &[f64; L]) -> ([f64; L], [f64; L]) {
     let mut sin = [0.0; L];
     let mut cos = [0.0; L];
-    for i in 0..L {
-        let shifted = x[i].mul_add(TWO_OVER_PI, ROUNDER);
-        let k = shifted - ROUNDER;
-        let quadrant = shifted.to_bits();
-        let r = (-k).mul_add(PIO2_3, (-k).mul_add(PIO2_2, (-k).mul_add(PIO2_1, x[i])));
-        let z = r * r;
-        let ps = S[0]
-            .mul_add(z, S[1])
-            .mul_add(z, S[2])
-            .mul_add(z, S[3])
-            .mul_add(z, S[4])
-            .mul_add(z, S[5]);
-        let pc = C[0]
-            .mul_add(z, C[1])
-            .mul_add(z, C[2])
-            .mul_add(z, C[3])
-            .mul_add(z, C[4])
-            .mul_add(z, C[5]);
-        let s = (r * z).mul_add(ps, r);
-        let c = (z * z).mul_add(pc, (-0.5f64).mul_add(z, 1.0));
-        // Odd quadrants swap sine and cosine; quadrants 2, 3 negate the sine, 1, 2 the cosine.
-        let swap = 0u64.wrapping_sub(quadrant & 1);
-        let (s, c) = (s.to_bits(), c.to_bits());
-        let sin_bits = ((c & swap) | (s & !swap)) ^ ((quadrant & 2) << 62);
-        let cos_bits = ((s & swap) | (c & !swap)) ^ ((quadrant.wrapping_add(1) & 2) << 62);
-        sin[i] = f64::from_bits(sin_bits);
-        cos[i] = f64::from_bits(cos_bits);
+    for j in 0..registers::<S, L>() {
+        let (sv, cv) = sin_cos_vector(s, load::<S, L>(x, j));
+        store::<S, L>(&mut sin, j, sv);
+        store::<S, L>(&mut cos, j, cv);
     }
     (sin, cos)
 }
@@ -141,161 +219,197 @@ impl<const L: usize> LaneParams<L> {
 /// Lane states: `y[component][lane]`, components in the order of [`crate::model::State`].
 pub(crate) type LaneStates<const L: usize> = [[f64; L]; 4];
 
-/// `ẏ` on every lane, given the forcing `cos(Ω t)` and `sin φ`, `cos φ` of each: the model's right-hand side, operation for operation as
+/// One register of [`LaneParams`].
+#[derive(Clone, Copy)]
+struct ParamsVector<S: Simd> {
+    omega1_sq: V<S>,
+    omega2_sq: V<S>,
+    c1: V<S>,
+    c2: V<S>,
+    f1: V<S>,
+    f2: V<S>,
+}
+
+/// One register of states, or of derivatives.
+type StateVector<S> = [V<S>; 4];
+
+/// `ẏ` on a register of lanes, given the forcing `cos(Ω t)` and `sin φ`, `cos φ` of each: the
+/// model's right-hand side, operation for operation as
 /// [`crate::model::PitchRoll::derivative`].
 #[inline(always)]
-fn derivative<const L: usize>(
-    p: &LaneParams<L>,
-    forcing: &[f64; L],
-    y: &LaneStates<L>,
-    (sin_phi, cos_phi): (&[f64; L], &[f64; L]),
-) -> LaneStates<L> {
-    let mut out = [[0.0; L]; 4];
-    for i in 0..L {
-        let (x, xd, phid) = (y[0][i], y[1][i], y[3][i]);
-        let r = 1.0 + x;
-        // The same sums as the scalar derivative, with fused multiply-adds.
-        let xdd = p.f1[i].mul_add(
-            forcing[i],
-            (-p.c1[i]).mul_add(
-                xd,
-                (-p.omega1_sq[i]).mul_add(
-                    x,
-                    (r * phid).mul_add(phid, p.omega2_sq[i] * (cos_phi[i] - 1.0)),
+fn derivative<S: Simd>(
+    s: S,
+    p: &ParamsVector<S>,
+    forcing: V<S>,
+    y: &StateVector<S>,
+    (sin_phi, cos_phi): (V<S>, V<S>),
+) -> StateVector<S> {
+    let [x, xd, _, phid] = *y;
+    let one = s.splat_f64s(1.0);
+    let r = s.add_f64s(one, x);
+    // The same sums as the scalar derivative, with fused multiply-adds.
+    let xdd = s.mul_add_f64s(
+        p.f1,
+        forcing,
+        s.negate_mul_add_f64s(
+            p.c1,
+            xd,
+            s.negate_mul_add_f64s(
+                p.omega1_sq,
+                x,
+                s.mul_add_f64s(
+                    s.mul_f64s(r, phid),
+                    phid,
+                    s.mul_f64s(p.omega2_sq, s.sub_f64s(cos_phi, one)),
                 ),
             ),
-        );
-        let phidd = p.f2[i].mul_add(
-            forcing[i],
-            (-p.c2[i]).mul_add(
+        ),
+    );
+    // 1/r² does not wait for sin φ: the division overlaps the rest.
+    let inv_r2 = s.div_f64s(one, s.mul_f64s(r, r));
+    let phidd = s.mul_f64s(
+        s.mul_add_f64s(
+            p.f2,
+            forcing,
+            s.negate_mul_add_f64s(
+                p.c2,
                 phid,
-                (-2.0 * r * xd).mul_add(phid, -(p.omega2_sq[i] * r * sin_phi[i])),
+                s.mul_add_f64s(
+                    s.mul_f64s(s.mul_f64s(splat(s, -2.0), r), xd),
+                    phid,
+                    s.neg_f64s(s.mul_f64s(s.mul_f64s(p.omega2_sq, r), sin_phi)),
+                ),
             ),
-        ) / (r * r);
-        out[0][i] = xd;
-        out[1][i] = xdd;
-        out[2][i] = phid;
-        out[3][i] = phidd;
-    }
-    out
+        ),
+        inv_r2,
+    );
+    [xd, xdd, phid, phidd]
 }
 
-/// `J·v` on every lane: the variational (tangent) equations at the state `y` with the forcing
-/// `cos(Ω t)` and `sin φ`, `cos φ` of the state, the Jacobian as
+/// `J·v` on a register of lanes: the variational (tangent) equations at the state `y` with
+/// the forcing `cos(Ω t)` and `sin φ`, `cos φ` of the state, the Jacobian as
 /// [`crate::model::PitchRoll::derivative_and_jacobian`] has it.
 #[inline(always)]
-fn tangent_derivative<const L: usize>(
-    p: &LaneParams<L>,
-    forcing: &[f64; L],
-    y: &LaneStates<L>,
-    (sin_phi, cos_phi): (&[f64; L], &[f64; L]),
-    v: &LaneStates<L>,
-) -> LaneStates<L> {
-    let mut out = [[0.0; L]; 4];
-    for i in 0..L {
-        let (x, xd, phid) = (y[0][i], y[1][i], y[3][i]);
-        let r = 1.0 + x;
-        let inv_r = 1.0 / r;
-        let inv_r2 = inv_r * inv_r;
-        let w2 = p.omega2_sq[i];
-        // ∂φ̈/∂x of φ̈ = f2·F/r² − c2·φ̇/r² − 2·ẋ·φ̇/r − ω2²·sin φ/r.
-        let dphidd_dx = (-2.0 * p.f2[i] * forcing[i] + 2.0 * p.c2[i] * phid) * inv_r2 * inv_r
-            + (2.0 * xd * phid + w2 * sin_phi[i]) * inv_r2;
-        let (v0, v1, v2, v3) = (v[0][i], v[1][i], v[2][i], v[3][i]);
-        out[0][i] = v1;
-        out[1][i] = (phid * phid - p.omega1_sq[i]) * v0 - p.c1[i] * v1 - w2 * sin_phi[i] * v2
-            + 2.0 * r * phid * v3;
-        out[2][i] = v3;
-        out[3][i] = dphidd_dx * v0 - 2.0 * phid * inv_r * v1 - w2 * cos_phi[i] * inv_r * v2
-            + (-p.c2[i] * inv_r2 - 2.0 * xd * inv_r) * v3;
-    }
-    out
+fn tangent_derivative<S: Simd>(
+    s: S,
+    p: &ParamsVector<S>,
+    forcing: V<S>,
+    y: &StateVector<S>,
+    (sin_phi, cos_phi): (V<S>, V<S>),
+    v: &StateVector<S>,
+) -> StateVector<S> {
+    let two = splat(s, 2.0);
+    let [x, xd, _, phid] = *y;
+    let r = s.add_f64s(splat(s, 1.0), x);
+    let inv_r = s.div_f64s(splat(s, 1.0), r);
+    let inv_r2 = s.mul_f64s(inv_r, inv_r);
+    let w2 = p.omega2_sq;
+    // ∂φ̈/∂x of φ̈ = f2·F/r² − c2·φ̇/r² − 2·ẋ·φ̇/r − ω2²·sin φ/r.
+    let dphidd_dx = s.add_f64s(
+        s.mul_f64s(
+            s.mul_f64s(
+                s.add_f64s(
+                    s.mul_f64s(s.mul_f64s(splat(s, -2.0), p.f2), forcing),
+                    s.mul_f64s(s.mul_f64s(two, p.c2), phid),
+                ),
+                inv_r2,
+            ),
+            inv_r,
+        ),
+        s.mul_f64s(
+            s.add_f64s(
+                s.mul_f64s(s.mul_f64s(two, xd), phid),
+                s.mul_f64s(w2, sin_phi),
+            ),
+            inv_r2,
+        ),
+    );
+    let [v0, v1, v2, v3] = *v;
+    let xdd = s.add_f64s(
+        s.sub_f64s(
+            s.sub_f64s(
+                s.mul_f64s(s.sub_f64s(s.mul_f64s(phid, phid), p.omega1_sq), v0),
+                s.mul_f64s(p.c1, v1),
+            ),
+            s.mul_f64s(s.mul_f64s(w2, sin_phi), v2),
+        ),
+        s.mul_f64s(s.mul_f64s(s.mul_f64s(two, r), phid), v3),
+    );
+    let phidd = s.add_f64s(
+        s.sub_f64s(
+            s.sub_f64s(
+                s.mul_f64s(dphidd_dx, v0),
+                s.mul_f64s(s.mul_f64s(s.mul_f64s(two, phid), inv_r), v1),
+            ),
+            s.mul_f64s(s.mul_f64s(s.mul_f64s(w2, cos_phi), inv_r), v2),
+        ),
+        s.mul_f64s(
+            s.sub_f64s(
+                s.mul_f64s(s.neg_f64s(p.c2), inv_r2),
+                s.mul_f64s(s.mul_f64s(two, xd), inv_r),
+            ),
+            v3,
+        ),
+    );
+    [v1, xdd, v3, phidd]
 }
 
-/// `y + k·h` on every lane.
+/// `y + k·h` on a register of lanes.
 #[inline(always)]
-fn displaced<const L: usize>(y: &LaneStates<L>, k: &LaneStates<L>, h: &[f64; L]) -> LaneStates<L> {
-    let mut out = [[0.0; L]; 4];
-    for c in 0..4 {
-        for i in 0..L {
-            out[c][i] = k[c][i].mul_add(h[i], y[c][i]);
-        }
-    }
-    out
+fn displaced<S: Simd>(s: S, y: &StateVector<S>, k: &StateVector<S>, h: V<S>) -> StateVector<S> {
+    [
+        s.mul_add_f64s(k[0], h, y[0]),
+        s.mul_add_f64s(k[1], h, y[1]),
+        s.mul_add_f64s(k[2], h, y[2]),
+        s.mul_add_f64s(k[3], h, y[3]),
+    ]
 }
 
 /// The largest angle step [`shifted`] takes; beyond it a stage computes `sin`/`cos` afresh.
-const SMALL_ANGLE: f64 = 0.1;
+const SMALL_ANGLE: f64 = 0.02;
 
 /// `sin(a + δ)`, `cos(a + δ)` from `sin a`, `cos a` and a small `δ` (|δ| ≤ [`SMALL_ANGLE`]):
-/// the angle-addition formulas with Taylor polynomials of `sin δ` (degree 9) and `cos δ`
-/// (degree 10), whose truncation errors there are below 10⁻¹⁸ — half the work of
-/// [`sin_cos`].
+/// the angle-addition formulas with Taylor polynomials of `sin δ` (degree 7) and `cos δ`
+/// (degree 6), whose truncation errors there are below 10⁻¹⁸ (δ⁹/9! and δ⁸/8!) — a third of
+/// the work of [`sin_cos`]. (A stage's angle step is `h/2·φ̇` or `h·φ̇`: 0.005 at φ̇ = 1 rad/s
+/// with the paper's step.)
 #[inline(always)]
-fn shifted<const L: usize>(
-    (sin_a, cos_a): (&[f64; L], &[f64; L]),
-    delta: &[f64; L],
-) -> ([f64; L], [f64; L]) {
-    let mut sin = [0.0; L];
-    let mut cos = [0.0; L];
-    for i in 0..L {
-        let d = delta[i];
-        let z = d * d;
-        let sin_d = (d * z).mul_add(
-            (1.0 / 362_880.0f64)
-                .mul_add(z, -1.0 / 5040.0)
-                .mul_add(z, 1.0 / 120.0)
-                .mul_add(z, -1.0 / 6.0),
-            d,
-        );
-        let cos_d = (-1.0 / 3_628_800.0f64)
-            .mul_add(z, 1.0 / 40_320.0)
-            .mul_add(z, -1.0 / 720.0)
-            .mul_add(z, 1.0 / 24.0)
-            .mul_add(z, -0.5)
-            .mul_add(z, 1.0);
-        sin[i] = sin_a[i].mul_add(cos_d, cos_a[i] * sin_d);
-        cos[i] = cos_a[i].mul_add(cos_d, -(sin_a[i] * sin_d));
-    }
-    (sin, cos)
+fn shifted<S: Simd>(s: S, (sin_a, cos_a): (V<S>, V<S>), d: V<S>) -> (V<S>, V<S>) {
+    let z = s.mul_f64s(d, d);
+    let z2 = s.mul_f64s(z, z);
+    let sin_d = s.mul_add_f64s(
+        s.mul_f64s(d, z),
+        polynomial3(s, [-1.0 / 5040.0, 1.0 / 120.0, -1.0 / 6.0], z, z2),
+        d,
+    );
+    let cos_d = polynomial4(s, [-1.0 / 720.0, 1.0 / 24.0, -0.5, 1.0], z, z2);
+    (
+        s.mul_add_f64s(sin_a, cos_d, s.mul_f64s(cos_a, sin_d)),
+        s.mul_add_f64s(cos_a, cos_d, s.neg_f64s(s.mul_f64s(sin_a, sin_d))),
+    )
 }
 
-/// `sin`, `cos` of `a + δ` on every lane: by [`shifted`] on the lanes whose `δ` is small,
-/// afresh on the others (a lane's choice depends on its own `δ` alone, so that its numbers do
-/// not depend on its neighbours).
+/// `sin`, `cos` of `a + δ` on a register of lanes: by [`shifted`] on the lanes whose `δ` is
+/// small, afresh on the others (a lane's choice depends on its own `δ` alone, so that its
+/// numbers do not depend on its neighbours).
 #[inline(always)]
-fn sin_cos_near<const L: usize>(
-    a: &[f64; L],
-    (sin_a, cos_a): (&[f64; L], &[f64; L]),
-    delta: &[f64; L],
-) -> ([f64; L], [f64; L]) {
-    let mut all_small = true;
-    for i in 0..L {
-        all_small &= delta[i].abs() <= SMALL_ANGLE;
+fn sin_cos_near<S: Simd>(s: S, a: V<S>, trig: (V<S>, V<S>), delta: V<S>) -> (V<S>, V<S>) {
+    let near = shifted(s, trig, delta);
+    let large = s.greater_than_f64s(s.abs_f64s(delta), s.splat_f64s(SMALL_ANGLE));
+    if s.first_true_m64s(large) == S::F64_LANES {
+        return near;
     }
-    if all_small {
-        return shifted((sin_a, cos_a), delta);
-    }
-    let (mut sin, mut cos) = shifted((sin_a, cos_a), delta);
-    {
-        let mut at = [0.0; L];
-        for i in 0..L {
-            at[i] = a[i] + delta[i];
-        }
-        let (fresh_sin, fresh_cos) = sin_cos(&at);
-        for i in 0..L {
-            if delta[i].abs() > SMALL_ANGLE {
-                sin[i] = fresh_sin[i];
-                cos[i] = fresh_cos[i];
-            }
-        }
-    }
-    (sin, cos)
+    let fresh = sin_cos_vector(s, s.add_f64s(a, delta));
+    (
+        s.select_f64s(large, fresh.0, near.0),
+        s.select_f64s(large, fresh.1, near.1),
+    )
 }
 
 /// `sin` and `cos` of the forcing phase `Ω t` on every lane.
 #[inline(always)]
-pub(crate) fn forcing_phase<const L: usize>(
+pub(crate) fn forcing_phase<S: Simd, const L: usize>(
+    s: S,
     p: &LaneParams<L>,
     t: &[f64; L],
 ) -> ([f64; L], [f64; L]) {
@@ -303,32 +417,7 @@ pub(crate) fn forcing_phase<const L: usize>(
     for i in 0..L {
         phase[i] = p.omega[i] * t[i];
     }
-    sin_cos(&phase)
-}
-
-/// The derivative at the stage state `y + k·step` of an RK4 step from `y`, whose `sin φ`,
-/// `cos φ` are `trig`; with a tangent vector `(v, kv)`, also `J·(v + kv·step)` there.
-#[inline(always)]
-fn stage<const L: usize>(
-    p: &LaneParams<L>,
-    y: &LaneStates<L>,
-    trig: (&[f64; L], &[f64; L]),
-    k: &LaneStates<L>,
-    step: &[f64; L],
-    forcing: &[f64; L],
-    tangent: Option<(&LaneStates<L>, &LaneStates<L>)>,
-) -> (LaneStates<L>, LaneStates<L>) {
-    let at = displaced(y, k, step);
-    let mut delta = [0.0; L];
-    for i in 0..L {
-        delta[i] = k[2][i] * step[i];
-    }
-    let (s, c) = sin_cos_near(&y[2], trig, &delta);
-    let kv = match tangent {
-        Some((v, kv)) => tangent_derivative(p, forcing, &at, (&s, &c), &displaced(v, kv, step)),
-        None => [[0.0; L]; 4],
-    };
-    (derivative(p, forcing, &at, (&s, &c)), kv)
+    sin_cos(s, &phase)
 }
 
 /// `sin` and `cos` of the forcing's advance over half a step and over a whole step, `Ω·h/2`
@@ -342,7 +431,7 @@ pub(crate) struct Turns<const L: usize> {
 impl<const L: usize> Turns<L> {
     /// The turns of steps `h`.
     #[inline(always)]
-    pub fn of(p: &LaneParams<L>, h: &[f64; L]) -> Self {
+    pub fn of<S: Simd>(s: S, p: &LaneParams<L>, h: &[f64; L]) -> Self {
         let mut half = [0.0; L];
         let mut full = [0.0; L];
         for i in 0..L {
@@ -350,8 +439,8 @@ impl<const L: usize> Turns<L> {
             full[i] = p.omega[i] * h[i];
         }
         Self {
-            half: sin_cos(&half),
-            full: sin_cos(&full),
+            half: sin_cos(s, &half),
+            full: sin_cos(s, &full),
         }
     }
 
@@ -376,7 +465,8 @@ impl<const L: usize> Turns<L> {
 /// With `tangent`, the tangent vector `v` is advanced by the same step of the variational
 /// equations `v̇ = J(t, y)·v`, along the stage states of `y`.
 #[inline(always)]
-pub(crate) fn rk4<const L: usize>(
+pub(crate) fn rk4<S: Simd, const L: usize>(
+    s: S,
     p: &LaneParams<L>,
     y: &mut LaneStates<L>,
     (sin_f, cos_f): (&[f64; L], &[f64; L]),
@@ -384,88 +474,287 @@ pub(crate) fn rk4<const L: usize>(
     turns: &Turns<L>,
     tangent: Option<&mut LaneStates<L>>,
 ) {
-    let mut half = [0.0; L];
-    let mut sixth = [0.0; L];
-    for i in 0..L {
-        half[i] = 0.5 * h[i];
-        sixth[i] = h[i] / 6.0;
-    }
-    let mut forcing_half = [0.0; L];
-    let mut forcing_full = [0.0; L];
-    for i in 0..L {
-        let ((sh, ch), (sf, cf)) = (
-            (turns.half.0[i], turns.half.1[i]),
-            (turns.full.0[i], turns.full.1[i]),
-        );
-        forcing_half[i] = cos_f[i].mul_add(ch, -(sin_f[i] * sh));
-        forcing_full[i] = cos_f[i].mul_add(cf, -(sin_f[i] * sf));
-    }
-    let (sin_phi, cos_phi) = sin_cos(&y[2]);
-    let trig = (&sin_phi, &cos_phi);
-    let k1 = derivative(p, cos_f, y, trig);
-    if let Some(v) = tangent {
-        let kv1 = tangent_derivative(p, cos_f, y, trig, v);
-        let (k2, kv2) = stage(p, y, trig, &k1, &half, &forcing_half, Some((v, &kv1)));
-        let (k3, kv3) = stage(p, y, trig, &k2, &half, &forcing_half, Some((v, &kv2)));
-        let (k4, kv4) = stage(p, y, trig, &k3, h, &forcing_full, Some((v, &kv3)));
-        combine(y, [&k1, &k2, &k3, &k4], &sixth);
-        combine(v, [&kv1, &kv2, &kv3, &kv4], &sixth);
-    } else {
-        let (k2, _) = stage(p, y, trig, &k1, &half, &forcing_half, None);
-        let (k3, _) = stage(p, y, trig, &k2, &half, &forcing_half, None);
-        let (k4, _) = stage(p, y, trig, &k3, h, &forcing_full, None);
-        combine(y, [&k1, &k2, &k3, &k4], &sixth);
-    }
+    // The registers in groups of `INTERLEAVED`, stage by stage over a group, so that the
+    // processor has the registers' independent chains of operations to interleave. (A group
+    // past the last register repeats it, without storing.)
+    rk4_interleaved::<S, L, INTERLEAVED>(s, p, y, (sin_f, cos_f), h, turns, tangent);
 }
 
-/// `y += (k1 + 2·k2 + 2·k3 + k4)·h/6` on every lane.
+/// [`rk4`] on groups of `G` registers.
 #[inline(always)]
-fn combine<const L: usize>(
+fn rk4_interleaved<S: Simd, const L: usize, const G: usize>(
+    s: S,
+    p: &LaneParams<L>,
     y: &mut LaneStates<L>,
-    [k1, k2, k3, k4]: [&LaneStates<L>; 4],
-    sixth: &[f64; L],
+    (sin_f, cos_f): (&[f64; L], &[f64; L]),
+    h: &[f64; L],
+    turns: &Turns<L>,
+    mut tangent: Option<&mut LaneStates<L>>,
 ) {
-    for c in 0..4 {
-        for i in 0..L {
-            let slope = (k2[c][i] + k3[c][i]).mul_add(2.0, k1[c][i] + k4[c][i]);
-            y[c][i] = slope.mul_add(sixth[i], y[c][i]);
+    let registers = registers::<S, L>();
+    for first in (0..registers).step_by(G) {
+        let mut starts = [Start::load(s, p, y, (sin_f, cos_f), h, turns, first); G];
+        let mut v = [starts[0].y; G];
+        for g in 0..G {
+            let j = (first + g).min(registers - 1);
+            if g > 0 {
+                starts[g] = Start::load(s, p, y, (sin_f, cos_f), h, turns, j);
+            }
+            if let Some(v_lanes) = tangent.as_deref() {
+                v[g] = load_state::<S, L>(v_lanes, j);
+            }
+        }
+        let mut k = [[starts[0].y; 4]; G];
+        let mut kv = k;
+        for g in 0..G {
+            let start = &starts[g];
+            k[g][0] = derivative(s, &start.params, start.forcing[0], &start.y, start.trig);
+            if tangent.is_some() {
+                kv[g][0] = tangent_derivative(
+                    s,
+                    &start.params,
+                    start.forcing[0],
+                    &start.y,
+                    start.trig,
+                    &v[g],
+                );
+            }
+        }
+        // Written out stage by stage: the measured loop is faster so.
+        next_stage(s, &starts, &mut k, &mut kv, &v, 1, tangent.is_some());
+        next_stage(s, &starts, &mut k, &mut kv, &v, 2, tangent.is_some());
+        next_stage(s, &starts, &mut k, &mut kv, &v, 3, tangent.is_some());
+        for g in 0..G {
+            if first + g >= registers {
+                break;
+            }
+            let (j, sixth) = (first + g, starts[g].sixth);
+            let [k1, k2, k3, k4] = &k[g];
+            store_state::<S, L>(y, j, &combine(s, &starts[g].y, [k1, k2, k3, k4], sixth));
+            if let Some(v_lanes) = tangent.as_deref_mut() {
+                let [k1, k2, k3, k4] = &kv[g];
+                store_state::<S, L>(v_lanes, j, &combine(s, &v[g], [k1, k2, k3, k4], sixth));
+            }
         }
     }
 }
 
-/// Whether this processor runs the AVX2 and FMA build of the engine's loops.
-pub(crate) fn has_avx2() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+/// The derivatives of RK4 stage `stage` (1, 2 or 3) of a group of registers, from those of
+/// the stage before; with `tangent`, those of the tangent vectors too.
+#[inline(always)]
+fn next_stage<S: Simd, const G: usize>(
+    s: S,
+    starts: &[Start<S>; G],
+    k: &mut [[StateVector<S>; 4]; G],
+    kv: &mut [[StateVector<S>; 4]; G],
+    v: &[StateVector<S>; G],
+    stage: usize,
+    tangent: bool,
+) {
+    for g in 0..G {
+        let start = &starts[g];
+        let (step, forcing) = (start.steps[stage], start.forcing[stage]);
+        if tangent {
+            (k[g][stage], kv[g][stage]) = start.stage_with_tangent(
+                s,
+                &k[g][stage - 1],
+                step,
+                forcing,
+                &v[g],
+                &kv[g][stage - 1],
+            );
+        } else {
+            k[g][stage] = start.stage(s, &k[g][stage - 1], step, forcing);
+        }
     }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
+}
+
+/// Registers stepped together (see [`rk4`]): two, measured faster than one (whose stages
+/// wait on each other) and than four (whose values no longer fit the registers).
+const INTERLEAVED: usize = 2;
+
+/// Register `j` of lane states.
+#[inline(always)]
+fn load_state<S: Simd, const L: usize>(y: &LaneStates<L>, j: usize) -> StateVector<S> {
+    [
+        load::<S, L>(&y[0], j),
+        load::<S, L>(&y[1], j),
+        load::<S, L>(&y[2], j),
+        load::<S, L>(&y[3], j),
+    ]
+}
+
+/// Writes register `j` of lane states.
+#[inline(always)]
+fn store_state<S: Simd, const L: usize>(y: &mut LaneStates<L>, j: usize, v: &StateVector<S>) {
+    for c in 0..4 {
+        store::<S, L>(&mut y[c], j, v[c]);
     }
+}
+
+/// A register of lanes at the start of an RK4 step: parameters, state, `sin φ` and `cos φ`,
+/// and the stages' steps and forcings.
+#[derive(Clone, Copy)]
+struct Start<S: Simd> {
+    params: ParamsVector<S>,
+    y: StateVector<S>,
+    trig: (V<S>, V<S>),
+    /// The step from the start to each stage's state (the first unused), and the forcing
+    /// `cos(Ω t)` at each stage's time.
+    steps: [V<S>; 4],
+    forcing: [V<S>; 4],
+    /// `h/6`.
+    sixth: V<S>,
+}
+
+impl<S: Simd> Start<S> {
+    /// Register `j` of the lanes, at the start of a step `h` whose forcing phase has the
+    /// sines and cosines `(sin_f, cos_f)`.
+    #[inline(always)]
+    fn load<const L: usize>(
+        s: S,
+        p: &LaneParams<L>,
+        y: &LaneStates<L>,
+        (sin_f, cos_f): (&[f64; L], &[f64; L]),
+        h: &[f64; L],
+        turns: &Turns<L>,
+        j: usize,
+    ) -> Self {
+        let params = ParamsVector::<S> {
+            omega1_sq: load::<S, L>(&p.omega1_sq, j),
+            omega2_sq: load::<S, L>(&p.omega2_sq, j),
+            c1: load::<S, L>(&p.c1, j),
+            c2: load::<S, L>(&p.c2, j),
+            f1: load::<S, L>(&p.f1, j),
+            f2: load::<S, L>(&p.f2, j),
+        };
+        let (sin_f, cos_f) = (load::<S, L>(sin_f, j), load::<S, L>(cos_f, j));
+        let h = load::<S, L>(h, j);
+        let (sh, ch) = (
+            load::<S, L>(&turns.half.0, j),
+            load::<S, L>(&turns.half.1, j),
+        );
+        let (sf, cf) = (
+            load::<S, L>(&turns.full.0, j),
+            load::<S, L>(&turns.full.1, j),
+        );
+        let half = s.mul_f64s(splat(s, 0.5), h);
+        let forcing_half = s.mul_add_f64s(cos_f, ch, s.neg_f64s(s.mul_f64s(sin_f, sh)));
+        let forcing_full = s.mul_add_f64s(cos_f, cf, s.neg_f64s(s.mul_f64s(sin_f, sf)));
+        let y = load_state::<S, L>(y, j);
+        Self {
+            params,
+            y,
+            trig: sin_cos_vector(s, y[2]),
+            steps: [splat(s, 0.0), half, half, h],
+            forcing: [cos_f, forcing_half, forcing_half, forcing_full],
+            sixth: s.div_f64s(h, splat(s, 6.0)),
+        }
+    }
+
+    /// The derivative at the stage state `y + k·step`, with the forcing `forcing` there.
+    #[inline(always)]
+    fn stage(&self, s: S, k: &StateVector<S>, step: V<S>, forcing: V<S>) -> StateVector<S> {
+        let at = displaced(s, &self.y, k, step);
+        let near = sin_cos_near(s, self.y[2], self.trig, s.mul_f64s(k[2], step));
+        derivative(s, &self.params, forcing, &at, near)
+    }
+
+    /// [`Start::stage`], and `J·(v + kv·step)` at the stage state.
+    #[inline(always)]
+    fn stage_with_tangent(
+        &self,
+        s: S,
+        k: &StateVector<S>,
+        step: V<S>,
+        forcing: V<S>,
+        v: &StateVector<S>,
+        kv: &StateVector<S>,
+    ) -> (StateVector<S>, StateVector<S>) {
+        let at = displaced(s, &self.y, k, step);
+        let near = sin_cos_near(s, self.y[2], self.trig, s.mul_f64s(k[2], step));
+        let stage_v = displaced(s, v, kv, step);
+        (
+            derivative(s, &self.params, forcing, &at, near),
+            tangent_derivative(s, &self.params, forcing, &at, near, &stage_v),
+        )
+    }
+}
+
+/// `y + (k1 + 2·k2 + 2·k3 + k4)·h/6` on a register of lanes, `sixth` being `h/6`.
+#[inline(always)]
+fn combine<S: Simd>(
+    s: S,
+    y: &StateVector<S>,
+    [k1, k2, k3, k4]: [&StateVector<S>; 4],
+    sixth: V<S>,
+) -> StateVector<S> {
+    let mut out = *y;
+    for c in 0..4 {
+        let slope = s.mul_add_f64s(
+            s.add_f64s(k2[c], k3[c]),
+            splat(s, 2.0),
+            s.add_f64s(k1[c], k4[c]),
+        );
+        out[c] = s.mul_add_f64s(slope, sixth, y[c]);
+    }
+    out
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::model::{Params, PitchRoll, State};
+    use pulp::Scalar;
+
+    /// `f` with every instruction set this processor has.
+    fn on_every_instruction_set(
+        mut f: impl FnMut(&str, &dyn Fn(&[f64; 4]) -> ([f64; 4], [f64; 4])),
+    ) {
+        f("scalar", &|x| sin_cos(Scalar, x));
+        #[cfg(target_arch = "x86_64")]
+        if let Some(v3) = pulp::x86::V3::try_new() {
+            struct SinCos<'a>(&'a [f64; 4]);
+            impl pulp::WithSimd for SinCos<'_> {
+                type Output = ([f64; 4], [f64; 4]);
+                #[inline(always)]
+                fn with_simd<S: Simd>(self, s: S) -> Self::Output {
+                    sin_cos(s, self.0)
+                }
+            }
+            f("avx2", &|x| Simd::vectorize(v3, SinCos(x)));
+        }
+    }
 
     #[test]
-    fn sin_cos_is_within_two_ulps_of_the_c_library() {
+    fn sin_cos_is_within_two_ulps_of_the_c_library_with_the_same_bits_everywhere() {
         let mut worst: f64 = 0.0;
         let n = 200_000;
-        for j in 0..n {
-            let x = -40.0 + 80.0 * j as f64 / n as f64;
-            let (s, c) = sin_cos(&[x]);
-            let ulps = |got: f64, want: f64| {
-                (got - want).abs() / f64::EPSILON.max(want.abs() * f64::EPSILON)
-            };
-            worst = worst.max(ulps(s[0], x.sin())).max(ulps(c[0], x.cos()));
+        let ulps =
+            |got: f64, want: f64| (got - want).abs() / f64::EPSILON.max(want.abs() * f64::EPSILON);
+        let scalar: Vec<_> = (0..n / 4)
+            .map(|j| {
+                let x: [f64; 4] =
+                    std::array::from_fn(|i| -40.0 + 80.0 * (4 * j + i) as f64 / n as f64);
+                (x, sin_cos(Scalar, &x))
+            })
+            .collect();
+        for (x, (s, c)) in &scalar {
+            for i in 0..4 {
+                worst = worst
+                    .max(ulps(s[i], x[i].sin()))
+                    .max(ulps(c[i], x[i].cos()));
+            }
         }
         assert!(worst <= 2.0, "worst {worst} ulps");
-        let (s, c) = sin_cos(&[f64::NAN, f64::INFINITY, 0.0, -0.0]);
-        assert!(s[0].is_nan() && c[0].is_nan() && s[1].is_nan() && c[1].is_nan());
-        assert_eq!((s[2], c[2], c[3]), (0.0, 1.0, 1.0));
+        on_every_instruction_set(|name, f| {
+            for (x, want) in &scalar {
+                assert_eq!(&f(x), want, "{name} at {x:?}");
+            }
+            let (s, c) = f(&[f64::NAN, f64::INFINITY, 0.0, -0.0]);
+            assert!(s[0].is_nan() && c[0].is_nan() && s[1].is_nan() && c[1].is_nan());
+            assert_eq!((s[2], c[2], c[3]), (0.0, 1.0, 1.0), "{name}");
+        });
     }
 
     #[test]
@@ -488,13 +777,14 @@ mod tests {
         for n in 0..1000 {
             let t = n as f64 * 0.01;
             crate::integrator::Stepper::step_by(&mut stepper, &system, t, &mut scalar, 0.01);
-            let (sin_f, cos_f) = forcing_phase(&lanes, &[t; 4]);
+            let (sin_f, cos_f) = forcing_phase(Scalar, &lanes, &[t; 4]);
             rk4(
+                Scalar,
                 &lanes,
                 &mut y,
                 (&sin_f, &cos_f),
                 &[0.01; 4],
-                &Turns::of(&lanes, &[0.01; 4]),
+                &Turns::of(Scalar, &lanes, &[0.01; 4]),
                 None,
             );
         }

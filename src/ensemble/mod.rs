@@ -47,6 +47,7 @@ use crate::model::State;
 use crate::simulation::{Ending, Run, RunOutcome, Section, SectionCollector};
 use convergence::Convergence;
 use kernel::{LaneParams, LaneStates};
+use pulp::{Scalar, Simd};
 use rayon::prelude::*;
 
 /// Runs advanced in lockstep by one engine: two AVX2 registers of `f64` per state component
@@ -173,29 +174,27 @@ pub(crate) fn drive<J: Jobs>(jobs: &mut J, opts: &DiagnosticsOptions, ctl: &Cont
         }
         return;
     }
-    #[cfg(target_arch = "x86_64")]
-    if kernel::has_avx2() {
-        // SAFETY: the processor has AVX2 and FMA, checked just above.
-        unsafe { drive_avx2(jobs, opts, ctl) };
-        return;
-    }
-    drive_lanes(jobs, opts, ctl);
+    pulp::Arch::new().dispatch(Lanes { jobs, opts, ctl });
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-fn drive_avx2<J: Jobs>(jobs: &mut J, opts: &DiagnosticsOptions, ctl: &Control) {
-    drive_lanes(jobs, opts, ctl);
+/// The lanes' loop, built for the instruction set [`pulp::Arch`] finds: with or without
+/// tangent vectors, so that the plain model's carries none of the tangent flow's work.
+struct Lanes<'a, J> {
+    jobs: &'a mut J,
+    opts: &'a DiagnosticsOptions,
+    ctl: &'a Control<'a>,
 }
 
-/// The batch with or without tangent vectors: two builds of the loop, so that the plain
-/// model's carries none of the tangent flow's work.
-#[inline(always)]
-fn drive_lanes<J: Jobs>(jobs: &mut J, opts: &DiagnosticsOptions, ctl: &Control) {
-    if opts.lyapunov {
-        Batch::<LANES, true>::new(*opts).drive(jobs, ctl);
-    } else {
-        Batch::<LANES, false>::new(*opts).drive(jobs, ctl);
+impl<J: Jobs> pulp::WithSimd for Lanes<'_, J> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: Simd>(self, simd: S) {
+        if self.opts.lyapunov {
+            Batch::<S, LANES, true>::new(simd, *self.opts).drive(self.jobs, self.ctl);
+        } else {
+            Batch::<S, LANES, false>::new(simd, *self.opts).drive(self.jobs, self.ctl);
+        }
     }
 }
 
@@ -205,6 +204,27 @@ fn drive_lanes<J: Jobs>(jobs: &mut J, opts: &DiagnosticsOptions, ctl: &Control) 
 #[inline(always)]
 fn shortened(h: f64, dt: f64) -> bool {
     (h - dt).abs() > 1e-9 * dt
+}
+
+/// A mask's lanes as all-ones or all-zeros bits, to be or-ed across registers.
+#[inline(always)]
+fn mask_bits<S: Simd>(s: S, mask: S::m64s) -> S::u64s {
+    s.select_u64s(mask, s.splat_u64s(u64::MAX), s.splat_u64s(0))
+}
+
+/// Whether any lane of bits from [`mask_bits`] is set.
+#[inline(always)]
+fn any_set<S: Simd>(s: S, bits: S::u64s) -> bool {
+    s.first_true_m64s(s.equal_u64s(bits, s.splat_u64s(u64::MAX))) < S::F64_LANES
+}
+
+/// [`shortened`] on a register of lanes.
+#[inline(always)]
+fn shortened_mask<S: Simd>(s: S, h: S::f64s, dt: S::f64s) -> S::m64s {
+    s.greater_than_f64s(
+        s.abs_f64s(s.sub_f64s(h, dt)),
+        s.mul_f64s(s.splat_f64s(1e-9), dt),
+    )
 }
 
 /// What the engine keeps of the run in one lane, besides its vector state.
@@ -239,8 +259,9 @@ struct ExponentSums {
     log_growth_window: f64,
 }
 
-/// `L` lanes: the runs in them and their state as vectors.
-struct Batch<const L: usize, const TANGENT: bool> {
+/// `L` lanes: the runs in them and their state as vectors, stepped with the instruction set `S`.
+struct Batch<S: Simd, const L: usize, const TANGENT: bool> {
+    simd: S,
     opts: DiagnosticsOptions,
     lanes: [Option<LaneRun>; L],
     params: LaneParams<L>,
@@ -276,9 +297,10 @@ struct Batch<const L: usize, const TANGENT: bool> {
     a2: [f64; L],
 }
 
-impl<const L: usize, const TANGENT: bool> Batch<L, TANGENT> {
-    fn new(opts: DiagnosticsOptions) -> Self {
+impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
+    fn new(simd: S, opts: DiagnosticsOptions) -> Self {
         Self {
+            simd,
             opts,
             lanes: std::array::from_fn(|_| None),
             params: LaneParams::default(),
@@ -286,7 +308,7 @@ impl<const L: usize, const TANGENT: bool> Batch<L, TANGENT> {
             t: [0.0; L],
             n: [0.0; L],
             dt: [0.0; L],
-            turns: kernel::Turns::of(&LaneParams::default(), &[0.0; L]),
+            turns: kernel::Turns::of(simd, &LaneParams::default(), &[0.0; L]),
             forcing_sin: [0.0; L],
             forcing_cos: [1.0; L],
             resync_in: [RESYNC_EVERY; L],
@@ -352,8 +374,8 @@ impl<const L: usize, const TANGENT: bool> Batch<L, TANGENT> {
         self.dt[lane] = spec.dt;
         let one = LaneParams::single(run.params());
         self.turns
-            .set_lane(lane, &kernel::Turns::of(&one, &[spec.dt]), 0);
-        let (sin_f, cos_f) = kernel::forcing_phase(&one, &[0.0]);
+            .set_lane(lane, &kernel::Turns::of(Scalar, &one, &[spec.dt]), 0);
+        let (sin_f, cos_f) = kernel::forcing_phase(Scalar, &one, &[0.0]);
         self.forcing_sin[lane] = sin_f[0];
         self.forcing_cos[lane] = cos_f[0];
         self.resync_in[lane] = RESYNC_EVERY;
@@ -417,17 +439,32 @@ impl<const L: usize, const TANGENT: bool> Batch<L, TANGENT> {
     /// One lockstep step of every lane; `true` when some lane finished.
     #[inline(always)]
     fn step<J: Jobs>(&mut self, jobs: &mut J) -> bool {
+        // The lanes' bookkeeping, a register at a time (whole-register loads and stores: the
+        // next step's loads then take what this one stored without waiting).
+        let s = self.simd;
+        let ld = kernel::load::<S, L>;
+        let st = kernel::store::<S, L>;
+        let registers = kernel::registers::<S, L>();
         let mut t_next = [0.0; L];
         let mut h = [0.0; L];
-        let mut section_due = false;
-        let mut regular = true;
-        for i in 0..L {
-            t_next[i] = ((self.n[i] + 1.0) * self.dt[i]).min(self.t_end[i]);
-            h[i] = t_next[i] - self.t[i];
-            section_due |= self.next_section[i] <= t_next[i];
-            regular &= !shortened(h[i], self.dt[i]);
+        let mut section_due = s.splat_u64s(0);
+        let mut shortened_any = s.splat_u64s(0);
+        for j in 0..registers {
+            let dt = ld(&self.dt, j);
+            let next = s.min_f64s(
+                s.mul_f64s(s.add_f64s(ld(&self.n, j), s.splat_f64s(1.0)), dt),
+                ld(&self.t_end, j),
+            );
+            let step = s.sub_f64s(next, ld(&self.t, j));
+            st(&mut t_next, j, next);
+            st(&mut h, j, step);
+            let due = s.less_than_or_equal_f64s(ld(&self.next_section, j), next);
+            section_due = s.or_u64s(section_due, mask_bits(s, due));
+            let short = shortened_mask(s, step, dt);
+            shortened_any = s.or_u64s(shortened_any, mask_bits(s, short));
         }
-        if section_due {
+        let regular = !any_set(s, shortened_any);
+        if any_set(s, section_due) {
             self.sections(&t_next);
         }
         let y_before = self.y;
@@ -435,42 +472,63 @@ impl<const L: usize, const TANGENT: bool> Batch<L, TANGENT> {
         // Steps of length dt take their run's turns; a shortened step (a run's last) takes
         // turns of its own, lane by lane, so that no lane's numbers depend on another's.
         let forcing = (&self.forcing_sin, &self.forcing_cos);
+        let own_turns;
         let turns = if regular {
-            self.turns
+            &self.turns
         } else {
             let mut turns = self.turns;
-            let own = kernel::Turns::of(&self.params, &h);
+            let own = kernel::Turns::of(self.simd, &self.params, &h);
             for i in 0..L {
                 if shortened(h[i], self.dt[i]) {
                     turns.set_lane(i, &own, i);
                 }
             }
-            turns
+            own_turns = turns;
+            &own_turns
         };
         if TANGENT {
             kernel::rk4(
+                self.simd,
                 &self.params,
                 &mut self.y,
                 forcing,
                 &h,
-                &turns,
+                turns,
                 Some(&mut self.v),
             );
         } else {
-            kernel::rk4(&self.params, &mut self.y, forcing, &h, &turns, None);
+            kernel::rk4(
+                self.simd,
+                &self.params,
+                &mut self.y,
+                forcing,
+                &h,
+                turns,
+                None,
+            );
         }
         // The forcing phase at the step's end: turned on, or afresh where due.
-        let mut resync = !regular;
-        for i in 0..L {
-            let (s, c) = (self.forcing_sin[i], self.forcing_cos[i]);
-            let (sf, cf) = (turns.full.0[i], turns.full.1[i]);
-            self.forcing_sin[i] = s.mul_add(cf, c * sf);
-            self.forcing_cos[i] = c.mul_add(cf, -(s * sf));
-            self.resync_in[i] -= 1.0;
-            resync |= self.resync_in[i] <= 0.0;
+        let mut resync_due = s.splat_u64s(0);
+        for j in 0..registers {
+            let (sin, cos) = (ld(&self.forcing_sin, j), ld(&self.forcing_cos, j));
+            let (sf, cf) = (ld(&turns.full.0, j), ld(&turns.full.1, j));
+            st(
+                &mut self.forcing_sin,
+                j,
+                s.mul_add_f64s(sin, cf, s.mul_f64s(cos, sf)),
+            );
+            st(
+                &mut self.forcing_cos,
+                j,
+                s.mul_add_f64s(cos, cf, s.neg_f64s(s.mul_f64s(sin, sf))),
+            );
+            let resync_in = s.sub_f64s(ld(&self.resync_in, j), s.splat_f64s(1.0));
+            st(&mut self.resync_in, j, resync_in);
+            let due = s.less_than_or_equal_f64s(resync_in, s.splat_f64s(0.0));
+            resync_due = s.or_u64s(resync_due, mask_bits(s, due));
         }
-        if resync {
-            let (fresh_sin, fresh_cos) = kernel::forcing_phase(&self.params, &t_next);
+        if !regular || any_set(s, resync_due) {
+            let (fresh_sin, fresh_cos) = kernel::forcing_phase(self.simd, &self.params, &t_next);
             for i in 0..L {
                 if shortened(h[i], self.dt[i]) || self.resync_in[i] <= 0.0 {
                     self.forcing_sin[i] = fresh_sin[i];
@@ -480,31 +538,44 @@ impl<const L: usize, const TANGENT: bool> Batch<L, TANGENT> {
             }
         }
         // Branch-free checks of every lane (the scalar pass below runs only when one fires).
-        let mut attention = 0u64;
-        for i in 0..L {
-            self.t[i] = t_next[i];
-            self.n[i] += 1.0;
-            let (x, phi) = (self.y[0][i], self.y[2][i]);
-            let sum = (self.y[0][i] + self.y[1][i]) + (self.y[2][i] + self.y[3][i]);
-            // `sum · 0` is 0 unless a component is infinite or NaN (or they overflow); then
-            // the amplitudes take 0 or NaN, which `max` ignores.
-            let keep = (sum * 0.0 + 1.0) * f64::from(u8::from(1.0 + x > 0.0));
-            let ax = x.abs() * keep;
-            let aphi = phi.abs() * keep;
-            self.a1[i] = self.a1[i].max(ax);
-            self.a2[i] = self.a2[i].max(aphi);
-            let mut fired = !(keep == 1.0)
-                | (aphi > self.capsize[i])
-                | (self.n[i] >= self.n_end[i])
-                | (self.t[i] >= self.window_pending[i]);
+        let mut fired_any = s.splat_u64s(0);
+        for j in 0..registers {
+            let t = ld(&t_next, j);
+            let n = s.add_f64s(ld(&self.n, j), s.splat_f64s(1.0));
+            st(&mut self.t, j, t);
+            st(&mut self.n, j, n);
+            let (x, xd) = (ld(&self.y[0], j), ld(&self.y[1], j));
+            let (phi, phid) = (ld(&self.y[2], j), ld(&self.y[3], j));
+            // `sum · 0` is 0 unless a component is infinite or NaN (or they overflow); such a
+            // state, or one with 1 + x ≤ 0, leaves the amplitudes alone.
+            let sum = s.add_f64s(s.add_f64s(x, xd), s.add_f64s(phi, phid));
+            let finite = s.equal_f64s(s.mul_f64s(sum, s.splat_f64s(0.0)), s.splat_f64s(0.0));
+            let spring = s.greater_than_f64s(s.add_f64s(s.splat_f64s(1.0), x), s.splat_f64s(0.0));
+            let valid = s.and_m64s(finite, spring);
+            let zero = s.splat_f64s(0.0);
+            let ax = s.select_f64s(valid, s.abs_f64s(x), zero);
+            let aphi = s.select_f64s(valid, s.abs_f64s(phi), zero);
+            let (a1, a2) = (ld(&self.a1, j), ld(&self.a2, j));
+            st(&mut self.a1, j, s.max_f64s(ax, a1));
+            st(&mut self.a2, j, s.max_f64s(aphi, a2));
+            let mut fired = s.or_m64s(
+                s.or_m64s(
+                    s.not_m64s(valid),
+                    s.greater_than_f64s(aphi, ld(&self.capsize, j)),
+                ),
+                s.or_m64s(
+                    s.greater_than_or_equal_f64s(n, ld(&self.n_end, j)),
+                    s.greater_than_or_equal_f64s(t, ld(&self.window_pending, j)),
+                ),
+            );
             if TANGENT {
-                self.renormalise_in[i] -= 1.0;
-                fired |= self.renormalise_in[i] <= 0.0;
+                let due = s.sub_f64s(ld(&self.renormalise_in, j), s.splat_f64s(1.0));
+                st(&mut self.renormalise_in, j, due);
+                fired = s.or_m64s(fired, s.less_than_or_equal_f64s(due, zero));
             }
-            attention |= u64::from(fired);
+            fired_any = s.or_u64s(fired_any, mask_bits(s, fired));
         }
-        let attention = attention != 0;
-        if !attention {
+        if !any_set(s, fired_any) {
             return false;
         }
         let mut finished = false;
@@ -636,11 +707,12 @@ impl<const L: usize, const TANGENT: bool> Batch<L, TANGENT> {
                 let h = [t_k - self.t[lane]];
                 let forcing = (&[self.forcing_sin[lane]], &[self.forcing_cos[lane]]);
                 kernel::rk4(
+                    Scalar,
                     &params,
                     &mut y,
                     forcing,
                     &h,
-                    &kernel::Turns::of(&params, &h),
+                    &kernel::Turns::of(Scalar, &params, &h),
                     None,
                 );
                 let state = State::new(y[0][0], y[1][0], y[2][0], y[3][0]);
@@ -843,8 +915,8 @@ mod tests {
         }
     }
 
-    /// Runs `runs` through a batch of `L` lanes compiled for the baseline target (SSE2 on
-    /// x86-64), without the run-time dispatch to AVX2.
+    /// Runs `runs` through a batch of `L` lanes stepped one lane at a time ([`Scalar`]),
+    /// without the run-time dispatch to AVX2.
     fn baseline<const L: usize>(runs: &[Run], opts: &DiagnosticsOptions) -> Vec<Option<Diagnosis>> {
         let mut queue = Queue {
             runs,
@@ -853,9 +925,9 @@ mod tests {
             progress: &crate::experiments::NoProgress,
         };
         if opts.lyapunov {
-            Batch::<L, true>::new(*opts).drive(&mut queue, &Control::default());
+            Batch::<Scalar, L, true>::new(Scalar, *opts).drive(&mut queue, &Control::default());
         } else {
-            Batch::<L, false>::new(*opts).drive(&mut queue, &Control::default());
+            Batch::<Scalar, L, false>::new(Scalar, *opts).drive(&mut queue, &Control::default());
         }
         queue.results
     }
