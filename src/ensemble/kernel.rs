@@ -758,6 +758,24 @@ mod tests {
     }
 
     #[test]
+    fn the_angle_addition_is_exact_to_rounding_up_to_the_small_angle() {
+        let mut worst: f64 = 0.0;
+        for i in 0..=400 {
+            let a = -7.0 + 14.0 * i as f64 / 400.0;
+            for j in 0..=200 {
+                let d = SMALL_ANGLE * (2.0 * j as f64 / 200.0 - 1.0);
+                let (sin, cos) = shifted(Scalar, (a.sin(), a.cos()), d);
+                let want_sin = a.sin() * d.cos() + a.cos() * d.sin();
+                let want_cos = a.cos() * d.cos() - a.sin() * d.sin();
+                worst = worst
+                    .max((sin - want_sin).abs())
+                    .max((cos - want_cos).abs());
+            }
+        }
+        assert!(worst <= 4.0 * f64::EPSILON, "worst {worst:e}");
+    }
+
+    #[test]
     fn one_lane_step_matches_the_scalar_rk4_to_rounding() {
         let params = Params {
             omega2: 0.46,

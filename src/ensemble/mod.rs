@@ -917,7 +917,7 @@ mod tests {
 
     /// Runs `runs` through a batch of `L` lanes stepped one lane at a time ([`Scalar`]),
     /// without the run-time dispatch to AVX2.
-    fn baseline<const L: usize>(runs: &[Run], opts: &DiagnosticsOptions) -> Vec<Option<Diagnosis>> {
+    fn scalar<const L: usize>(runs: &[Run], opts: &DiagnosticsOptions) -> Vec<Option<Diagnosis>> {
         let mut queue = Queue {
             runs,
             next: 0,
@@ -1015,9 +1015,13 @@ mod tests {
             }
         };
         let identity: Vec<usize> = (0..runs.len()).collect();
-        check(baseline::<LANES>(&runs, &opts), &identity, "baseline build");
-        check(baseline::<1>(&runs, &opts), &identity, "one lane");
-        check(baseline::<3>(&runs, &opts), &identity, "three lanes");
+        check(
+            scalar::<LANES>(&runs, &opts),
+            &identity,
+            "scalar instructions",
+        );
+        check(scalar::<1>(&runs, &opts), &identity, "one lane");
+        check(scalar::<3>(&runs, &opts), &identity, "three lanes");
         let reversed: Vec<usize> = identity.iter().rev().copied().collect();
         let shuffled: Vec<Run> = reversed.iter().map(|&i| runs[i]).collect();
         check(
