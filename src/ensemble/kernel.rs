@@ -4,8 +4,9 @@
 //! The arithmetic is written once, on the vectors of a [`pulp::Simd`] instruction set: AVX2
 //! with FMA (four lanes per register) when the processor has it, chosen at run time by
 //! [`pulp::Arch`], one lane at a time ([`pulp::Scalar`]) otherwise. The lanes' arrays are
-//! `[f64; L]`; each step loads them one register at a time and runs the whole RK4 step on
-//! that register, so that a step's intermediate values stay in registers. Every instruction
+//! `[f64; L]`; each step loads them two registers at a time and runs the whole RK4 step on
+//! those, stage by stage, so that a step's intermediate values stay in registers and the two
+//! registers' chains of dependent operations interleave. Every instruction
 //! set executes the same IEEE operations in the same order, with fused multiply-adds (a
 //! correctly rounded `f64::mul_add` where the processor has no FMA), so a trajectory's
 //! numbers do not depend on the instruction set, on the lane it runs in, or on its
@@ -80,6 +81,20 @@ fn bit_set<S: Simd>(s: S, q: S::u64s, b: u64) -> S::m64s {
 #[inline(always)]
 fn negated_where<S: Simd>(s: S, mask: S::m64s, v: V<S>) -> V<S> {
     s.xor_f64s(v, s.select_f64s(mask, splat(s, -0.0), splat(s, 0.0)))
+}
+
+/// `sin(a + b)`, `cos(a + b)` from the sines and cosines of `a` and `b`: the angle-addition
+/// formulas, with fused multiply-adds.
+#[inline(always)]
+pub(crate) fn rotated<S: Simd>(
+    s: S,
+    (sin_a, cos_a): (V<S>, V<S>),
+    (sin_b, cos_b): (V<S>, V<S>),
+) -> (V<S>, V<S>) {
+    (
+        s.mul_add_f64s(sin_a, cos_b, s.mul_f64s(cos_a, sin_b)),
+        s.mul_add_f64s(cos_a, cos_b, s.neg_f64s(s.mul_f64s(sin_a, sin_b))),
+    )
 }
 
 /// The registers an array of `L` lanes takes with the instruction set `S`.
@@ -374,7 +389,7 @@ const SMALL_ANGLE: f64 = 0.02;
 /// the work of [`sin_cos`]. (A stage's angle step is `h/2·φ̇` or `h·φ̇`: 0.005 at φ̇ = 1 rad/s
 /// with the paper's step.)
 #[inline(always)]
-fn shifted<S: Simd>(s: S, (sin_a, cos_a): (V<S>, V<S>), d: V<S>) -> (V<S>, V<S>) {
+fn shifted<S: Simd>(s: S, trig: (V<S>, V<S>), d: V<S>) -> (V<S>, V<S>) {
     let z = s.mul_f64s(d, d);
     let z2 = s.mul_f64s(z, z);
     let sin_d = s.mul_add_f64s(
@@ -383,10 +398,7 @@ fn shifted<S: Simd>(s: S, (sin_a, cos_a): (V<S>, V<S>), d: V<S>) -> (V<S>, V<S>)
         d,
     );
     let cos_d = polynomial4(s, [-1.0 / 720.0, 1.0 / 24.0, -0.5, 1.0], z, z2);
-    (
-        s.mul_add_f64s(sin_a, cos_d, s.mul_f64s(cos_a, sin_d)),
-        s.mul_add_f64s(cos_a, cos_d, s.neg_f64s(s.mul_f64s(sin_a, sin_d))),
-    )
+    rotated(s, trig, (sin_d, cos_d))
 }
 
 /// `sin`, `cos` of `a + δ` on a register of lanes: by [`shifted`] on the lanes whose `δ` is
@@ -472,25 +484,12 @@ pub(crate) fn rk4<S: Simd, const L: usize>(
     (sin_f, cos_f): (&[f64; L], &[f64; L]),
     h: &[f64; L],
     turns: &Turns<L>,
-    tangent: Option<&mut LaneStates<L>>,
-) {
-    // The registers in groups of `INTERLEAVED`, stage by stage over a group, so that the
-    // processor has the registers' independent chains of operations to interleave. (A group
-    // past the last register repeats it, without storing.)
-    rk4_interleaved::<S, L, INTERLEAVED>(s, p, y, (sin_f, cos_f), h, turns, tangent);
-}
-
-/// [`rk4`] on groups of `G` registers.
-#[inline(always)]
-fn rk4_interleaved<S: Simd, const L: usize, const G: usize>(
-    s: S,
-    p: &LaneParams<L>,
-    y: &mut LaneStates<L>,
-    (sin_f, cos_f): (&[f64; L], &[f64; L]),
-    h: &[f64; L],
-    turns: &Turns<L>,
     mut tangent: Option<&mut LaneStates<L>>,
 ) {
+    // The registers in groups of `G`, stage by stage over a group, so that the processor has
+    // the registers' independent chains of operations to interleave. (A group past the last
+    // register repeats it, without storing.)
+    const G: usize = INTERLEAVED;
     let registers = registers::<S, L>();
     for first in (0..registers).step_by(G) {
         let mut starts = [Start::load(s, p, y, (sin_f, cos_f), h, turns, first); G];
@@ -628,36 +627,44 @@ impl<S: Simd> Start<S> {
             f1: load::<S, L>(&p.f1, j),
             f2: load::<S, L>(&p.f2, j),
         };
-        let (sin_f, cos_f) = (load::<S, L>(sin_f, j), load::<S, L>(cos_f, j));
+        let forcing = (load::<S, L>(sin_f, j), load::<S, L>(cos_f, j));
         let h = load::<S, L>(h, j);
-        let (sh, ch) = (
+        let half_turn = (
             load::<S, L>(&turns.half.0, j),
             load::<S, L>(&turns.half.1, j),
         );
-        let (sf, cf) = (
+        let full_turn = (
             load::<S, L>(&turns.full.0, j),
             load::<S, L>(&turns.full.1, j),
         );
         let half = s.mul_f64s(splat(s, 0.5), h);
-        let forcing_half = s.mul_add_f64s(cos_f, ch, s.neg_f64s(s.mul_f64s(sin_f, sh)));
-        let forcing_full = s.mul_add_f64s(cos_f, cf, s.neg_f64s(s.mul_f64s(sin_f, sf)));
+        // Only the cosines are used (the sines' operations are dropped by the compiler).
+        let (_, forcing_half) = rotated(s, forcing, half_turn);
+        let (_, forcing_full) = rotated(s, forcing, full_turn);
         let y = load_state::<S, L>(y, j);
         Self {
             params,
             y,
             trig: sin_cos_vector(s, y[2]),
             steps: [splat(s, 0.0), half, half, h],
-            forcing: [cos_f, forcing_half, forcing_half, forcing_full],
+            forcing: [forcing.1, forcing_half, forcing_half, forcing_full],
             sixth: s.div_f64s(h, splat(s, 6.0)),
         }
+    }
+
+    /// The stage state `y + k·step`, with its `sin φ` and `cos φ`.
+    #[inline(always)]
+    fn stage_state(&self, s: S, k: &StateVector<S>, step: V<S>) -> (StateVector<S>, (V<S>, V<S>)) {
+        let at = displaced(s, &self.y, k, step);
+        let trig = sin_cos_near(s, self.y[2], self.trig, s.mul_f64s(k[2], step));
+        (at, trig)
     }
 
     /// The derivative at the stage state `y + k·step`, with the forcing `forcing` there.
     #[inline(always)]
     fn stage(&self, s: S, k: &StateVector<S>, step: V<S>, forcing: V<S>) -> StateVector<S> {
-        let at = displaced(s, &self.y, k, step);
-        let near = sin_cos_near(s, self.y[2], self.trig, s.mul_f64s(k[2], step));
-        derivative(s, &self.params, forcing, &at, near)
+        let (at, trig) = self.stage_state(s, k, step);
+        derivative(s, &self.params, forcing, &at, trig)
     }
 
     /// [`Start::stage`], and `J·(v + kv·step)` at the stage state.
@@ -671,12 +678,11 @@ impl<S: Simd> Start<S> {
         v: &StateVector<S>,
         kv: &StateVector<S>,
     ) -> (StateVector<S>, StateVector<S>) {
-        let at = displaced(s, &self.y, k, step);
-        let near = sin_cos_near(s, self.y[2], self.trig, s.mul_f64s(k[2], step));
+        let (at, trig) = self.stage_state(s, k, step);
         let stage_v = displaced(s, v, kv, step);
         (
-            derivative(s, &self.params, forcing, &at, near),
-            tangent_derivative(s, &self.params, forcing, &at, near, &stage_v),
+            derivative(s, &self.params, forcing, &at, trig),
+            tangent_derivative(s, &self.params, forcing, &at, trig, &stage_v),
         )
     }
 }

@@ -486,42 +486,26 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
             own_turns = turns;
             &own_turns
         };
-        if TANGENT {
-            kernel::rk4(
-                self.simd,
-                &self.params,
-                &mut self.y,
-                forcing,
-                &h,
-                turns,
-                Some(&mut self.v),
-            );
-        } else {
-            kernel::rk4(
-                self.simd,
-                &self.params,
-                &mut self.y,
-                forcing,
-                &h,
-                turns,
-                None,
-            );
-        }
+        let tangent = if TANGENT { Some(&mut self.v) } else { None };
+        kernel::rk4(
+            self.simd,
+            &self.params,
+            &mut self.y,
+            forcing,
+            &h,
+            turns,
+            tangent,
+        );
         // The forcing phase at the step's end: turned on, or afresh where due.
         let mut resync_due = s.splat_u64s(0);
         for j in 0..registers {
-            let (sin, cos) = (ld(&self.forcing_sin, j), ld(&self.forcing_cos, j));
-            let (sf, cf) = (ld(&turns.full.0, j), ld(&turns.full.1, j));
-            st(
-                &mut self.forcing_sin,
-                j,
-                s.mul_add_f64s(sin, cf, s.mul_f64s(cos, sf)),
+            let (sin, cos) = kernel::rotated(
+                s,
+                (ld(&self.forcing_sin, j), ld(&self.forcing_cos, j)),
+                (ld(&turns.full.0, j), ld(&turns.full.1, j)),
             );
-            st(
-                &mut self.forcing_cos,
-                j,
-                s.mul_add_f64s(cos, cf, s.neg_f64s(s.mul_f64s(sin, sf))),
-            );
+            st(&mut self.forcing_sin, j, sin);
+            st(&mut self.forcing_cos, j, cos);
             let resync_in = s.sub_f64s(ld(&self.resync_in, j), s.splat_f64s(1.0));
             st(&mut self.resync_in, j, resync_in);
             let due = s.less_than_or_equal_f64s(resync_in, s.splat_f64s(0.0));
