@@ -52,7 +52,7 @@ fn sweep_writes_csv_png_and_a_recording() {
 fn experiments_refuse_bad_input_by_name() {
     let dir = temp_dir();
     let csv = path_in(&dir, "x.csv");
-    let cases: [(&[&str], &str); 7] = [
+    let cases: [(&[&str], &str); 8] = [
         (
             &["sweep", "--param", "bogus", "--from", "0.4", "--to", "0.6"],
             "bogus",
@@ -73,6 +73,7 @@ fn experiments_refuse_bad_input_by_name() {
         (&["basin", "--res", "40"], "NxM"),
         (&["basin", "--x-range", "1:0"], "lower to a higher"),
         (&["paper", "fig99"], "fig99"),
+        (&["basin", "--recurrence", "--full-length"], "--full-length"),
     ];
     for (args, needle) in cases {
         let mut args = args.to_vec();

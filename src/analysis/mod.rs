@@ -105,6 +105,10 @@ pub struct Diagnosis {
     /// Set when the ensemble engine ended the run early, on a converged periodic orbit (see
     /// [`DiagnosticsOptions::early_stop`]).
     pub early_stop: Option<EarlyStop>,
+    /// Set when the ensemble engine ended the run on reaching an attractor its job source
+    /// knew ([`crate::ensemble::recurrence`]): that attractor's index. The amplitudes and
+    /// sections are then those of the run so far, not of a steady window.
+    pub reached: Option<usize>,
 }
 
 /// Where a run that the ensemble engine ended early had converged.
@@ -207,6 +211,7 @@ impl Run {
             frequencies,
             spectra,
             early_stop: None,
+            reached: None,
         }
     }
 }

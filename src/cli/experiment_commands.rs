@@ -284,6 +284,11 @@ pub struct BasinArgs {
     /// The initial state whose other two coordinates the plane keeps (default: IC A).
     #[arg(long, value_parser = parse_ic, default_value = "0.2,0.04,0.1,0.02", allow_hyphen_values = true)]
     ic: [f64; 4],
+    /// Label a cell as soon as its sections follow, contracting, a periodic attractor that
+    /// pilot cells (about 256, spread over the grid, run first) found, and end it there: much
+    /// faster at low damping. Labelled cells get the attractor's a1, a2 rather than their own.
+    #[arg(long, conflicts_with = "full_length")]
+    recurrence: bool,
     #[command(flatten)]
     engine: EngineArgs,
     #[command(flatten)]
@@ -393,6 +398,7 @@ pub fn basin(args: &BasinArgs) -> Result<ExitCode, Failure> {
         Axis::new(v.trim(), args.y_range.0, args.y_range.1, args.res.1)?,
     );
     spec.diagnostics.early_stop = !args.engine.full_length;
+    spec.recurrence = args.recurrence;
     let basin = spec.validate()?;
     execute("basin", &basin, &Outputs::from_args(&args.output, "basin"))
 }

@@ -17,6 +17,11 @@
 //!   sections the full-length window would have held (so that the classification, basin
 //!   signatures and bifurcation points come out as they would).
 //!
+//! - **has reached an attractor already found**, when the job source knows some
+//!   ([`recurrence`]: a basin with `--recurrence`): its sections have followed the
+//!   attractor's cycle of points for a few cycles, contracting. Its diagnosis says which
+//!   ([`Diagnosis::reached`]); its amplitudes are the source's to give.
+//!
 //! Runs that are chaotic, quasi-periodic or still drifting at `t_end` run to `t_end` and are
 //! classified as by [`Run::diagnose`].
 //!
@@ -40,6 +45,7 @@
 
 pub mod convergence;
 pub(crate) mod kernel;
+pub mod recurrence;
 
 use crate::analysis::{regime, Diagnosis, DiagnosticsOptions, EarlyStop};
 use crate::experiments::Control;
@@ -49,6 +55,7 @@ use convergence::Convergence;
 use kernel::{LaneParams, LaneStates};
 use pulp::{Scalar, Simd};
 use rayon::prelude::*;
+use recurrence::{KnownAttractors, Recurrence};
 
 /// Runs advanced in lockstep by one engine: two AVX2 registers of `f64` per state component
 /// (measured faster than one: the fused multiply-add chains need the independent work).
@@ -133,6 +140,12 @@ pub(crate) trait Jobs {
     fn next(&mut self) -> Option<(usize, Run)>;
     /// The diagnosis of the run started under `key`.
     fn finish(&mut self, key: usize, diagnosis: Diagnosis);
+    /// The attractors a run is labelled with, and ended, as soon as it reaches one (none by
+    /// default; honoured in lanes without the Lyapunov exponent, whose window average needs
+    /// the whole run).
+    fn known_attractors(&self) -> Option<&KnownAttractors> {
+        None
+    }
 }
 
 /// Independent runs, diagnosed in order of the slice.
@@ -242,6 +255,10 @@ struct LaneRun {
     cycle: Vec<(u64, State)>,
     /// Set when convergence came too late to save anything: the run goes to its end.
     stop_testing: bool,
+    /// The run's sections against the job source's known attractors, and the attractor it
+    /// reached.
+    recurrence: Recurrence,
+    reached: Option<usize>,
     /// With the Lyapunov exponent: Benettin's sums, as [`crate::analysis::lyapunov`] keeps them.
     exponent: Option<ExponentSums>,
 }
@@ -402,6 +419,8 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
             converged: None,
             cycle: Vec::new(),
             stop_testing: false,
+            recurrence: Recurrence::default(),
+            reached: None,
             exponent: None,
         };
         self.renormalise_in[lane] = f64::INFINITY;
@@ -465,7 +484,7 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
         }
         let regular = !any_set(s, shortened_any);
         if any_set(s, section_due) {
-            self.sections(&t_next);
+            self.sections(&t_next, jobs.known_attractors());
         }
         let y_before = self.y;
         let t_before = self.t;
@@ -678,7 +697,7 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
     /// Inlined, so that the one-lane kernel is compiled with the batch's target features (a
     /// separate function would compute its fused multiply-adds in software).
     #[inline(always)]
-    fn sections(&mut self, t_next: &[f64; L]) {
+    fn sections(&mut self, t_next: &[f64; L], known: Option<&KnownAttractors>) {
         for lane in 0..L {
             while self.next_section[lane] <= t_next[lane] {
                 let Some(lane_run) = self.lanes[lane].as_mut() else {
@@ -720,6 +739,14 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
                 if lane_run.converged.is_some() {
                     lane_run.cycle.push((k, state));
                     continue;
+                }
+                if let Some(known) = known.filter(|_| !TANGENT && lane_run.reached.is_none()) {
+                    if let Some(attractor) = lane_run.recurrence.push(&state, known) {
+                        // Reached: the run ends with the step now coming.
+                        lane_run.reached = Some(attractor);
+                        self.n_end[lane] = self.n_end[lane].min(self.n[lane] + 1.0);
+                        continue;
+                    }
                 }
                 // The exponent is an average over the whole window: no early stop with it.
                 if !self.opts.early_stop || TANGENT || lane_run.stop_testing {
@@ -802,6 +829,7 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
                 frequencies: None,
                 spectra: None,
                 early_stop,
+                reached: lane_run.reached.filter(|_| ending == Ending::Completed),
             },
         );
         // The idle lane: parked where it cannot trigger anything.

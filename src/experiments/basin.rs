@@ -43,6 +43,22 @@
 //! form one class, `not settled by t = …`, listed last and drawn light grey, rather than one
 //! "attractor" each (their summary numbers only say where each transient happens to be).
 //!
+//! **Recurrence (`--recurrence`, off by default).** At the paper's damping most of a basin's
+//! time goes into cells creeping onto an attractor already known. With recurrence the basin
+//! first runs about [`PILOT_CELLS`] pilot cells (every `s`-th cell along both axes) as above
+//! and takes their distinct periodic attractors; then every other cell whose stroboscopic
+//! sections follow one of those cycles — each within `tolerance` of the cycle's next point,
+//! for [`RECURRENCE_CYCLES`] whole cycles in a row, ending closer than it began — is labelled
+//! with that attractor and ended there (Attractors.jl's recurrence idea on the sections, in
+//! the engine's lanes: [`crate::ensemble::recurrence`]). A labelled cell takes the first such
+//! pilot cell's signature, regime and period, and the mean a1, a2 (and majority roll
+//! excitation) of the pilot cells on that attractor: its label is the one clustering gives a
+//! cell that stays there, but its a1, a2 are the attractor's, not those its own run would
+//! have measured over the last tenth of T still on its way in (10⁻³–10⁻² off at T = 3000 with
+//! the paper's damping). Cells that reach no pilot attractor run as above. The pilots are
+//! fixed by the grid and a cell's label by its own run, so the result does not depend on the
+//! number of threads either.
+//!
 //! After clustering the attractors are renumbered: no-roll attractors first, then by regime,
 //! period and a2, the unsettled class last; ids start at 0.
 //!
@@ -65,6 +81,13 @@ pub const MAX_PERIOD: usize = 16;
 
 /// Cells run in parallel between two clustering passes (see the module documentation).
 pub const BLOCK_CELLS: usize = 4096;
+
+/// About how many pilot cells a basin with recurrence runs to find its periodic attractors.
+pub const PILOT_CELLS: usize = 256;
+
+/// How many whole cycles of an attractor's points a cell's sections follow before recurrence
+/// labels it (see [`crate::ensemble::recurrence`]).
+pub const RECURRENCE_CYCLES: usize = 10;
 
 /// The most cells along one axis of a basin.
 pub const MAX_CELLS_PER_AXIS: usize = 100_000;
@@ -161,6 +184,10 @@ pub struct BasinSpec {
     /// How many times a cell that has not settled on a periodic orbit is run on for another
     /// `t_end` (see the module documentation).
     pub max_extensions: u32,
+    /// Label a cell with a periodic attractor of the pilot cells as soon as its sections
+    /// reach it, and end it there (see the module documentation); its a1, a2 are then the
+    /// attractor's. Off by default.
+    pub recurrence: bool,
     /// The figure title, if not the default one.
     pub title: Option<String>,
 }
@@ -176,6 +203,7 @@ impl BasinSpec {
             tolerance: 0.01,
             relative_tolerance: 0.1,
             max_extensions: 3,
+            recurrence: false,
             title: None,
         }
     }
@@ -274,6 +302,9 @@ pub struct BasinCell {
     /// The model time integrated for the cell, extensions included: `t_end` per run, less
     /// for a run ended by a capsize or an early stop on a converged periodic orbit.
     pub ended_at: f64,
+    /// `true` when the cell was labelled on reaching a pilot cell's attractor (with
+    /// [`BasinSpec::recurrence`]): its a1, a2 are the attractor's.
+    pub recognised: bool,
 }
 
 /// An attractor found in the basin.
@@ -347,6 +378,7 @@ struct CellRun {
     period: Option<u32>,
     roll_excited: bool,
     extensions: u32,
+    recognised: bool,
 }
 
 /// The smallest period `p ≤ MAX_PERIOD` with which the sections repeat within `tol`.
@@ -354,6 +386,21 @@ pub fn section_period(sections: &[State], tol: f64) -> Option<usize> {
     let n = sections.len();
     (1..=MAX_PERIOD.min(n / 2))
         .find(|&p| (p..n).all(|k| (sections[k] - sections[k - p]).amax() <= tol))
+}
+
+/// The cells a basin with recurrence runs first (see the module documentation): every
+/// `stride`-th cell along both axes, about [`PILOT_CELLS`] of them, row-major indices in
+/// increasing order.
+fn pilot_cells(nu: usize, nv: usize) -> Vec<usize> {
+    let stride = (((nu * nv) as f64 / PILOT_CELLS as f64).sqrt().ceil() as usize).max(1);
+    let offset = stride / 2;
+    let mut cells = Vec::new();
+    for j in (offset.min(nv - 1)..nv).step_by(stride) {
+        for i in (offset.min(nu - 1)..nu).step_by(stride) {
+            cells.push(j * nu + i);
+        }
+    }
+    cells
 }
 
 /// Whether a run is to be continued for another `t_end`: it completed, and its steady sections
@@ -537,6 +584,8 @@ struct Cells<'a> {
     extensions: Vec<u32>,
     results: Vec<Option<CellRun>>,
     progress: &'a dyn super::Progress,
+    /// With [`BasinSpec::recurrence`], outside the pilot cells: the pilot cells' attractors.
+    known: Option<&'a PilotAttractors>,
 }
 
 impl crate::ensemble::Jobs for Cells<'_> {
@@ -555,6 +604,19 @@ impl crate::ensemble::Jobs for Cells<'_> {
 
     fn finish(&mut self, key: usize, d: Diagnosis) {
         let spec = &self.basin.spec;
+        if let (Some(a), Some(known)) = (d.reached, self.known) {
+            let extensions = self.extensions[key];
+            let reference = &known.references[a];
+            self.results[key] = Some(CellRun {
+                signature: reference.signature.clone(),
+                ended_at: f64::from(extensions) * spec.base.t_end + d.outcome.t_last,
+                extensions,
+                recognised: true,
+                ..*reference
+            });
+            self.progress.point_done();
+            return;
+        }
         if self.extensions[key] < spec.max_extensions {
             if let Some(last) = unsettled(&d, spec.tolerance / 10.0) {
                 self.extensions[key] += 1;
@@ -572,8 +634,73 @@ impl crate::ensemble::Jobs for Cells<'_> {
             period: d.classification.period,
             roll_excited: d.classification.roll_excited,
             extensions,
+            recognised: false,
         });
         self.progress.point_done();
+    }
+
+    fn known_attractors(&self) -> Option<&crate::ensemble::recurrence::KnownAttractors> {
+        self.known.map(|k| &k.engine)
+    }
+}
+
+/// The periodic attractors of a basin's pilot cells (see the module documentation), as the
+/// engine labels cells with them and as such a cell's result is then given.
+struct PilotAttractors {
+    engine: crate::ensemble::recurrence::KnownAttractors,
+    /// Per attractor, what a cell labelled with it gets: the signature, regime and period of
+    /// the first pilot cell that reached it, the mean a1, a2 of the pilot cells that did, and
+    /// roll excitation if most of them had it (the rules of the clustering).
+    references: Vec<CellRun>,
+}
+
+impl PilotAttractors {
+    /// The distinct periodic attractors of `runs`, in their order.
+    fn of<'r>(runs: impl Iterator<Item = &'r CellRun>, spec: &BasinSpec) -> Self {
+        let (tol, rel) = (spec.tolerance, spec.relative_tolerance);
+        let mut references: Vec<CellRun> = Vec::new();
+        // Per attractor: pilot cells, of them with roll excited, and the sums of a1, a2.
+        let mut tallies: Vec<(usize, usize, f64, f64)> = Vec::new();
+        for run in runs {
+            if !matches!(run.signature, Signature::Periodic { .. }) {
+                continue;
+            }
+            let found = references
+                .iter()
+                .position(|r| r.signature.matches(&run.signature, tol, rel));
+            let a = found.unwrap_or_else(|| {
+                references.push(CellRun {
+                    signature: run.signature.clone(),
+                    ..*run
+                });
+                tallies.push((0, 0, 0.0, 0.0));
+                references.len() - 1
+            });
+            let t = &mut tallies[a];
+            *t = (
+                t.0 + 1,
+                t.1 + usize::from(run.roll_excited),
+                t.2 + run.a1,
+                t.3 + run.a2,
+            );
+        }
+        let mut cycles_of_points = Vec::new();
+        for (r, &(n, excited, a1, a2)) in references.iter_mut().zip(&tallies) {
+            r.a1 = a1 / n as f64;
+            r.a2 = a2 / n as f64;
+            r.roll_excited = 2 * excited > n;
+            if let Signature::Periodic { points, .. } = &r.signature {
+                cycles_of_points.push(points.clone());
+            }
+        }
+        Self {
+            engine: crate::ensemble::recurrence::KnownAttractors {
+                cycles_of_points,
+                radius: spec.tolerance,
+                cycles: RECURRENCE_CYCLES,
+            },
+            references,
+        }
     }
 }
 
@@ -598,13 +725,13 @@ impl Basin {
     /// next free lane, up to `max_extensions` times.
     fn run_block(
         &self,
-        block: std::ops::Range<usize>,
+        indices: &[usize],
         grid: (&[f64], &[f64]),
+        known: Option<&PilotAttractors>,
         ctl: &Control,
     ) -> Vec<Option<CellRun>> {
-        let indices: Vec<usize> = block.collect();
         crate::ensemble::in_chunks(
-            &indices,
+            indices,
             &self.spec.diagnostics,
             ctl,
             |cells| Cells {
@@ -616,6 +743,7 @@ impl Basin {
                 extensions: vec![0; cells.len()],
                 results: (0..cells.len()).map(|_| None).collect(),
                 progress: ctl.progress,
+                known,
             },
             |cells| {
                 // Cells a stop cut short or left unstarted are reported as done too.
@@ -640,11 +768,35 @@ impl Basin {
             tolerance: spec.tolerance,
             relative_tolerance: spec.relative_tolerance,
         };
+        // With recurrence, the pilot cells first, at full length: their periodic attractors
+        // label the other cells.
+        let pilot = if spec.recurrence {
+            pilot_cells(nu, vs.len())
+        } else {
+            Vec::new()
+        };
+        let mut pilot_runs = self.run_block(&pilot, (&us, &vs), None, &ctl);
+        let known = spec
+            .recurrence
+            .then(|| PilotAttractors::of(pilot_runs.iter().flatten(), spec));
         let mut cells: Vec<BasinCell> = Vec::new();
+        let mut next_pilot = 0;
         for start in (0..planned).step_by(BLOCK_CELLS) {
             let block = start..(start + BLOCK_CELLS).min(planned);
-            let runs = self.run_block(block.clone(), (&us, &vs), &ctl);
-            for (k, run) in block.zip(runs) {
+            let others: Vec<usize> = block
+                .clone()
+                .filter(|k| pilot.binary_search(k).is_err())
+                .collect();
+            let mut runs = self
+                .run_block(&others, (&us, &vs), known.as_ref(), &ctl)
+                .into_iter();
+            for k in block {
+                let run = if pilot.get(next_pilot) == Some(&k) {
+                    next_pilot += 1;
+                    pilot_runs[next_pilot - 1].take()
+                } else {
+                    runs.next().flatten()
+                };
                 let Some(run) = run else { continue };
                 let (i, j) = (k % nu, k / nu);
                 cells.push(BasinCell {
@@ -658,6 +810,7 @@ impl Basin {
                     regime: run.regime,
                     extensions: run.extensions,
                     ended_at: run.ended_at,
+                    recognised: run.recognised,
                 });
             }
         }

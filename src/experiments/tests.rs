@@ -1,7 +1,7 @@
 //! Acceptance tests of the experiments against independent single runs (run in release:
 //! `cargo test --release`; each test takes a few seconds at most).
 
-use super::basin::BasinSpec;
+use super::basin::{BasinResult, BasinSpec};
 use super::bifurcation::BifurcationSpec;
 use super::sweep::{Continuation, SweepResult, SweepSpec};
 use super::{paper, Control, ExperimentResult, FnProgress, NamedIc, ParamRange};
@@ -292,6 +292,65 @@ fn fig2b_basin_cells_match_independent_runs() {
             d.a2
         );
     }
+}
+
+#[test]
+fn recurrence_labels_the_cells_as_the_full_runs_do_in_less_model_time() {
+    let p = Params {
+        omega2: 0.46,
+        omega: 1.04,
+        f1: 0.004,
+        ..Params::default()
+    };
+    let spec = BasinSpec::paper_plane(
+        RunSpec::paper(p, State::from(IC_A)),
+        (-0.6, 0.6),
+        (-0.6, 0.6),
+        24,
+        24,
+    );
+    let recurrence = BasinSpec {
+        recurrence: true,
+        ..spec.clone()
+    };
+    let stop = no_stop();
+    let plain = spec.validate().unwrap().run(Control::new(&stop));
+    let in_pool = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| recurrence.validate().unwrap().run(Control::new(&stop)))
+    };
+    let labelled = in_pool(2);
+    assert_eq!(labelled, in_pool(1), "the thread count changed the result");
+    eprint!("{}{}", plain.summary(), labelled.summary());
+    // 24 × 24 cells, pilots every second cell: 144 pilots, 432 others.
+    let recognised = labelled.cells.iter().filter(|c| c.recognised).count();
+    assert!(recognised > 300, "{recognised} of 432 cells recognised");
+    for (a, b) in plain.cells.iter().zip(&labelled.cells) {
+        assert_eq!(a.attractor, b.attractor, "cell ({}, {})", a.u, a.v);
+        assert!(b.ended_at <= a.ended_at);
+        if b.recognised {
+            let attractor = labelled.attractor(b.attractor);
+            assert_eq!(b.regime, attractor.regime);
+            assert!((b.a2 - a.a2).abs() < 0.01, "cell ({}, {})", a.u, a.v);
+        }
+    }
+    for (a, b) in plain.attractors.iter().zip(&labelled.attractors) {
+        assert_eq!(
+            (a.no_roll, a.regime, a.period, a.cells),
+            (b.no_roll, b.regime, b.period, b.cells)
+        );
+        assert!((a.a2 - b.a2).abs() < 1e-3, "{} vs {}", a.a2, b.a2);
+    }
+    let time = |r: &BasinResult| r.cells.iter().map(|c| c.ended_at).sum::<f64>();
+    assert!(
+        time(&labelled) < 0.7 * time(&plain),
+        "{} against {}",
+        time(&labelled),
+        time(&plain)
+    );
 }
 
 #[test]
