@@ -23,6 +23,7 @@
 #![warn(missing_docs)]
 
 pub mod analysis;
+pub mod continuation;
 #[cfg(feature = "cli")]
 pub mod cli;
 pub mod ensemble;

@@ -65,9 +65,18 @@ pub struct TangentFlow<const D: usize> {
     log_growth_window: [f64; 4],
 }
 
-/// The right-hand side of the extended system: the model and `J·v` for each tangent vector.
-struct TangentField<'a> {
+/// The right-hand side of the extended system: the model and `J·v` for each tangent vector
+/// (with four, whose columns start as the identity, the flow's Jacobian: the monodromy
+/// matrix over a period).
+pub(crate) struct TangentField<'a> {
     system: &'a PitchRoll,
+}
+
+impl<'a> TangentField<'a> {
+    /// The tangent equations of `system`.
+    pub(crate) fn new(system: &'a PitchRoll) -> Self {
+        Self { system }
+    }
 }
 
 impl<const D: usize> VectorField<D> for TangentField<'_> {
