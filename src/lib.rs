@@ -23,9 +23,9 @@
 #![warn(missing_docs)]
 
 pub mod analysis;
-pub mod continuation;
 #[cfg(feature = "cli")]
 pub mod cli;
+pub mod continuation;
 pub mod ensemble;
 pub mod experiments;
 #[cfg(feature = "figures")]

@@ -1,0 +1,827 @@
+//! Pseudo-arclength continuation of periodic orbits in a parameter, with the bifurcations on
+//! the way located and the period-doubled branches followed from their flips.
+//!
+//! ## The method
+//!
+//! A point of a branch is `z = (u, λ)`: the orbit's state `u` at `t ≡ 0 (mod 2π/Ω)` and the
+//! parameter `λ`, solving `F(z) = P^k(u; λ) − u = 0`, whose Jacobian is `[M − I | ∂P^k/∂λ]`
+//! (`M` the monodromy matrix; `∂P^k/∂λ` by central differences). From a point and the unit
+//! tangent `τ` of the branch there (the null vector of the Jacobian), the next point is
+//! predicted at `z + Δs·τ` and corrected by Newton's method on `F(z) = 0` together with
+//! `τ·(z − z_predicted) = 0` (Keller's pseudo-arclength condition), which goes through folds:
+//! the branch turns back in `λ` and the continuation follows it. The step `Δs` grows by half
+//! after a correction of at most three iterations, shrinks by 0.7 after one of more than six
+//! and halves when Newton fails; below [`Settings::min_step`] the branch ends there.
+//!
+//! ## Bifurcations
+//!
+//! Between two consecutive points, a sign change of a test function:
+//!
+//! - **fold** (a real multiplier through +1): the `λ` component of the tangent;
+//! - **flip** (period doubling, a real multiplier through −1): `det(M + I) = ∏(1 + μᵢ)`;
+//! - **Neimark–Sacker** (a complex pair through the unit circle): `∏_{i<j}(μᵢμⱼ − 1)`, kept
+//!   only where a complex pair is then on the unit circle (it also changes sign at a neutral
+//!   saddle, two real multipliers with `μᵢμⱼ = 1`).
+//!
+//! The point is located by bisection in the arclength, each trial point corrected onto the
+//! branch, until the parameter is known to [`LOCATION_TOLERANCE`].
+//!
+//! ## Branch switching
+//!
+//! At a flip of a period-`k` orbit the period-`2k` orbit is born: near the flip its two section
+//! points are `u* ± a·v + …`, `v` the eigenvector of the multiplier −1 (as fixed points of
+//! `P^2k`, a pitchfork). Its branch is continued from `(u*, λ*)` along `(v, 0)`; it ends where
+//! it rejoins a period-`k` orbit (at another flip), leaves the range or capsizes. (Starting
+//! along `−v` gives the same orbit, its section started at the other point.) A flip that ends a
+//! period-`2k` branch already followed starts no new one.
+
+use super::orbit::{floquet_multipliers, PeriodicOrbit, Shooting};
+use crate::model::{ModelError, Param, Params, PitchRoll, State};
+use nalgebra::{Complex, Matrix4, SMatrix, SVector};
+use std::fmt;
+
+/// A point of the continuation space: the orbit's section state and the parameter.
+type Point = SVector<f64, 5>;
+
+/// The parameter is located to this at a bifurcation.
+pub const LOCATION_TOLERANCE: f64 = 1e-7;
+
+/// Newton iterations of one correction.
+const MAX_CORRECTIONS: usize = 10;
+
+/// A period-`2k` orbit is taken as having rejoined a period-`k` one once `|P^k(u) − u|` is
+/// below this.
+const REJOINED: f64 = 1e-6;
+
+/// What to continue and how.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Settings {
+    /// The parameter continued.
+    pub param: Param,
+    /// One end of its range.
+    pub from: f64,
+    /// The other end.
+    pub to: f64,
+    /// The first arclength step, and the smallest and largest the step control takes.
+    pub step: f64,
+    /// See `step`.
+    pub min_step: f64,
+    /// See `step`.
+    pub max_step: f64,
+    /// The most points of one branch.
+    pub max_points: usize,
+    /// Branches are switched onto at flips up to this period (in forcing periods).
+    pub max_period: u32,
+    /// The most branches followed.
+    pub max_branches: usize,
+    /// The runs' time step: orbits are integrated with `⌈T/dt⌉` steps per forcing period.
+    pub dt: f64,
+    /// Orbits whose roll exceeds this angle (radians) end their branch: capsize.
+    pub capsize_angle: f64,
+}
+
+impl Settings {
+    /// The defaults for continuing `param` over `from..to`: a first step of 1 % of the range,
+    /// steps from 10⁻⁶ to 5 % of it, 2000 points a branch, flips up to period 8, 16 branches,
+    /// `dt = 0.01`, capsize at π/2.
+    pub fn new(param: Param, from: f64, to: f64) -> Self {
+        let span = (to - from).abs().max(1e-6);
+        Self {
+            param,
+            from,
+            to,
+            step: 0.01 * span,
+            min_step: 1e-6 * span,
+            max_step: 0.05 * span,
+            max_points: 2000,
+            max_period: 8,
+            max_branches: 16,
+            dt: 0.01,
+            capsize_angle: std::f64::consts::FRAC_PI_2,
+        }
+    }
+
+    fn contains(&self, value: f64) -> bool {
+        let (lo, hi) = (self.from.min(self.to), self.from.max(self.to));
+        (lo..=hi).contains(&value)
+    }
+}
+
+/// One point of a branch.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BranchPoint {
+    /// The parameter's value.
+    pub value: f64,
+    /// The orbit there.
+    pub orbit: PeriodicOrbit,
+}
+
+/// Why a branch ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum BranchEnd {
+    /// It left the parameter's range.
+    LeftRange,
+    /// It rejoined an orbit of half its period, at a flip.
+    Rejoined,
+    /// It came back to its first point: a closed branch.
+    Closed,
+    /// Its roll passed the capsize angle.
+    Capsized,
+    /// Newton did not converge even with the smallest step.
+    Stalled,
+    /// It reached the most points a branch takes.
+    MaxPoints,
+}
+
+impl fmt::Display for BranchEnd {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            BranchEnd::LeftRange => "left the range",
+            BranchEnd::Rejoined => "rejoined the orbit of half its period",
+            BranchEnd::Closed => "closed on itself",
+            BranchEnd::Capsized => "reached the capsize angle",
+            BranchEnd::Stalled => "Newton stalled at the smallest step",
+            BranchEnd::MaxPoints => "reached the most points a branch takes",
+        })
+    }
+}
+
+/// A branch of periodic orbits of one period.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Branch {
+    /// Its index in [`Diagram::branches`].
+    pub id: usize,
+    /// Its period, in forcing periods.
+    pub period: u32,
+    /// Its points, in the order of the arclength.
+    pub points: Vec<BranchPoint>,
+    /// The bifurcation (index in [`Diagram::bifurcations`]) it was switched onto from, if any.
+    pub born_at: Option<usize>,
+    /// How each end ended: the start's side first (`None` for a branch switched onto at a
+    /// flip, which starts there), then the other.
+    pub ends: (Option<BranchEnd>, BranchEnd),
+}
+
+/// The kinds of bifurcation located.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BifurcationKind {
+    /// A real multiplier through +1: the branch turns back.
+    Fold,
+    /// A real multiplier through −1: period doubling.
+    Flip,
+    /// A complex pair through the unit circle: a torus is born.
+    NeimarkSacker,
+}
+
+impl fmt::Display for BifurcationKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            BifurcationKind::Fold => "fold",
+            BifurcationKind::Flip => "flip",
+            BifurcationKind::NeimarkSacker => "neimark-sacker",
+        })
+    }
+}
+
+/// A located bifurcation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Bifurcation {
+    /// Its kind.
+    pub kind: BifurcationKind,
+    /// The parameter's value there.
+    pub value: f64,
+    /// The branch it is on.
+    pub branch: usize,
+    /// That branch's period.
+    pub period: u32,
+    /// The orbit there.
+    pub orbit: PeriodicOrbit,
+}
+
+/// Every branch followed and every bifurcation located.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Diagram {
+    /// What was continued.
+    pub settings: Settings,
+    /// The branches, the starting one first.
+    pub branches: Vec<Branch>,
+    /// The bifurcations, in the order they were found.
+    pub bifurcations: Vec<Bifurcation>,
+}
+
+/// A failure to start the continuation.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum StartError {
+    /// The parameters at the start are invalid.
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    /// No orbit near the start.
+    #[error("no periodic orbit of period {period} near the start: {why}")]
+    NoOrbit {
+        /// The period looked for.
+        period: u32,
+        /// Newton's complaint.
+        why: String,
+    },
+}
+
+/// A corrected point, with what was computed there.
+struct Corrected {
+    z: Point,
+    jacobian: SMatrix<f64, 4, 5>,
+    orbit: PeriodicOrbit,
+    iterations: usize,
+}
+
+/// The continuation of one diagram.
+struct Continuer {
+    base: Params,
+    settings: Settings,
+    shooting: Shooting,
+}
+
+/// The test functions at a point: fold, flip, Neimark–Sacker.
+fn test_functions(orbit: &PeriodicOrbit, tangent: &Point) -> [f64; 3] {
+    let mu = &orbit.multipliers;
+    let flip = mu
+        .iter()
+        .fold(Complex::new(1.0, 0.0), |acc, m| acc * (m + 1.0));
+    let mut ns = Complex::new(1.0, 0.0);
+    for i in 0..4 {
+        for j in i + 1..4 {
+            ns *= mu[i] * mu[j] - 1.0;
+        }
+    }
+    [tangent[4], flip.re, ns.re]
+}
+
+/// Whether the located point is the bifurcation its test function says (see the module
+/// documentation).
+fn confirmed(kind: BifurcationKind, orbit: &PeriodicOrbit) -> bool {
+    match kind {
+        BifurcationKind::Fold => true,
+        BifurcationKind::Flip => orbit
+            .multipliers
+            .iter()
+            .any(|m| m.im.abs() < 1e-6 && (m.re + 1.0).abs() < 1e-3),
+        BifurcationKind::NeimarkSacker => orbit
+            .multipliers
+            .iter()
+            .any(|m| m.im.abs() > 1e-6 && (m.norm() - 1.0).abs() < 1e-3),
+    }
+}
+
+impl Continuer {
+    fn system(&self, value: f64) -> Result<PitchRoll, ModelError> {
+        PitchRoll::new(self.base.with(self.settings.param, value))
+    }
+
+    /// `F(z)` and its Jacobian, with the orbit integration's measurements.
+    fn residual(
+        &self,
+        z: &Point,
+        k: u32,
+    ) -> Result<(State, SMatrix<f64, 4, 5>, PeriodicOrbit), ModelError> {
+        let value = z[4];
+        let u: State = z.fixed_rows::<4>(0).into_owned();
+        crate::model::validate_state(&u)?;
+        let system = self.system(value)?;
+        let image = self.shooting.map(&system, &u, k, true);
+        crate::model::validate_state(&image.state)?;
+        let m = image.jacobian.expect("asked for");
+        let eps = 1e-6 * value.abs().max(1.0);
+        let shifted = |v: f64| -> Result<State, ModelError> {
+            Ok(self.shooting.map(&self.system(v)?, &u, k, false).state)
+        };
+        let d_value = (shifted(value + eps)? - shifted(value - eps)?) / (2.0 * eps);
+        let mut jacobian = SMatrix::<f64, 4, 5>::zeros();
+        jacobian
+            .fixed_view_mut::<4, 4>(0, 0)
+            .copy_from(&(m - Matrix4::identity()));
+        jacobian.fixed_view_mut::<4, 1>(0, 4).copy_from(&d_value);
+        let residual = image.state - u;
+        let orbit = PeriodicOrbit {
+            period: k,
+            point: u,
+            monodromy: m,
+            multipliers: floquet_multipliers(&m),
+            a1: image.a1,
+            a2: image.a2,
+            residual: residual.amax(),
+        };
+        Ok((residual, jacobian, orbit))
+    }
+
+    /// The unit null vector of `jacobian`, on the side of `previous`.
+    fn tangent(jacobian: &SMatrix<f64, 4, 5>, previous: &Point) -> Option<Point> {
+        let mut a = SMatrix::<f64, 5, 5>::zeros();
+        a.fixed_view_mut::<4, 5>(0, 0).copy_from(jacobian);
+        a.fixed_view_mut::<1, 5>(4, 0)
+            .copy_from(&previous.transpose());
+        let t = a.lu().solve(&Point::new(0.0, 0.0, 0.0, 0.0, 1.0))?;
+        let t = t.normalize();
+        (t.iter().all(|v| v.is_finite())).then_some(if t.dot(previous) < 0.0 { -t } else { t })
+    }
+
+    /// Newton's method from `predicted` on `F(z) = 0`, `τ·(z − predicted) = 0`.
+    fn correct(&self, predicted: &Point, tangent: &Point, k: u32) -> Option<Corrected> {
+        let mut z = *predicted;
+        for iterations in 0..=MAX_CORRECTIONS {
+            let (f, jacobian, orbit) = self.residual(&z, k).ok()?;
+            if orbit.residual <= self.shooting.tolerance {
+                return Some(Corrected {
+                    z,
+                    jacobian,
+                    orbit,
+                    iterations,
+                });
+            }
+            let mut a = SMatrix::<f64, 5, 5>::zeros();
+            a.fixed_view_mut::<4, 5>(0, 0).copy_from(&jacobian);
+            a.fixed_view_mut::<1, 5>(4, 0)
+                .copy_from(&tangent.transpose());
+            let g = Point::new(f[0], f[1], f[2], f[3], tangent.dot(&(z - predicted)));
+            z -= a.lu().solve(&g)?;
+        }
+        None
+    }
+
+    /// Locates the bifurcation whose test function `which` changes sign between `a` (with
+    /// tangent `tangent`) and the point `step` along it.
+    fn locate(
+        &self,
+        a: &Point,
+        tangent: &Point,
+        step: f64,
+        k: u32,
+        which: usize,
+    ) -> Option<Corrected> {
+        let test = |c: &Corrected| -> Option<f64> {
+            let t = Self::tangent(&c.jacobian, tangent)?;
+            Some(test_functions(&c.orbit, &t)[which])
+        };
+        let at = |s: f64| self.correct(&(a + tangent * s), tangent, k);
+        let (mut lo, mut hi) = (0.0, step);
+        let mut lo_point = at(lo)?;
+        let mut hi_point = at(hi)?;
+        let lo_sign = test(&lo_point)? > 0.0;
+        for _ in 0..80 {
+            if (hi_point.z[4] - lo_point.z[4]).abs() < LOCATION_TOLERANCE && hi - lo < 1e-3 * step {
+                break;
+            }
+            let mid = 0.5 * (lo + hi);
+            let mid_point = at(mid)?;
+            if (test(&mid_point)? > 0.0) == lo_sign {
+                (lo, lo_point) = (mid, mid_point);
+            } else {
+                (hi, hi_point) = (mid, mid_point);
+            }
+        }
+        at(0.5 * (lo + hi))
+    }
+
+    /// Follows a branch of period `k` from `start` along `tangent` until it ends; the points
+    /// (the start excluded) and the bifurcations passed (kind, located point).
+    fn follow(
+        &self,
+        start: &Corrected,
+        mut tangent: Point,
+        k: u32,
+    ) -> (
+        Vec<BranchPoint>,
+        Vec<(BifurcationKind, Corrected)>,
+        BranchEnd,
+    ) {
+        let s = &self.settings;
+        let mut points = Vec::new();
+        let mut found = Vec::new();
+        let mut step = s.step;
+        let mut z = start.z;
+        let mut tests = test_functions(&start.orbit, &tangent);
+        let end = loop {
+            if points.len() >= s.max_points {
+                break BranchEnd::MaxPoints;
+            }
+            let Some(next) = self.correct(&(z + tangent * step), &tangent, k) else {
+                step *= 0.5;
+                if step < s.min_step {
+                    break BranchEnd::Stalled;
+                }
+                continue;
+            };
+            let Some(next_tangent) = Self::tangent(&next.jacobian, &tangent) else {
+                break BranchEnd::Stalled;
+            };
+            if !s.contains(next.z[4]) {
+                break BranchEnd::LeftRange;
+            }
+            if next.orbit.a2 > s.capsize_angle {
+                break BranchEnd::Capsized;
+            }
+            let next_tests = test_functions(&next.orbit, &next_tangent);
+            for (which, kind) in [
+                BifurcationKind::Fold,
+                BifurcationKind::Flip,
+                BifurcationKind::NeimarkSacker,
+            ]
+            .into_iter()
+            .enumerate()
+            {
+                if (tests[which] > 0.0) != (next_tests[which] > 0.0) {
+                    if let Some(at) = self.locate(&z, &tangent, step, k, which) {
+                        if confirmed(kind, &at.orbit) {
+                            found.push((kind, at));
+                        }
+                    }
+                }
+            }
+            let value = next.z[4];
+            let rejoined = k.is_multiple_of(2) && self.rejoined(&next, k / 2);
+            points.push(BranchPoint {
+                value,
+                orbit: next.orbit.clone(),
+            });
+            if rejoined {
+                break BranchEnd::Rejoined;
+            }
+            if points.len() > 10 && (next.z - start.z).amax() < 0.5 * step {
+                break BranchEnd::Closed;
+            }
+            step = if next.iterations <= 3 {
+                (step * 1.5).min(s.max_step)
+            } else if next.iterations > 6 {
+                (step * 0.7).max(s.min_step)
+            } else {
+                step
+            };
+            (z, tangent, tests) = (next.z, next_tangent, next_tests);
+        };
+        (points, found, end)
+    }
+
+    /// Whether the period-`2h` orbit at `c` is one of period `h`.
+    fn rejoined(&self, c: &Corrected, half: u32) -> bool {
+        let Ok(system) = self.system(c.z[4]) else {
+            return false;
+        };
+        let u: State = c.z.fixed_rows::<4>(0).into_owned();
+        (self.shooting.map(&system, &u, half, false).state - u).amax() < REJOINED
+    }
+}
+
+/// Continues the orbit of period `k` through `point` at the parameter's value `value` (the
+/// orbit converged there first) over the settings' range, both ways, switching onto the
+/// period-doubled branches at its flips.
+pub fn continue_orbit(
+    base: &Params,
+    point: &State,
+    value: f64,
+    k: u32,
+    settings: Settings,
+) -> Result<Diagram, StartError> {
+    let param = settings.param;
+    let longest = match param {
+        Param::Omega => 2.0 * std::f64::consts::PI / settings.from.abs().min(settings.to.abs()),
+        _ => base.forcing_period(),
+    };
+    let system = PitchRoll::new(base.with(param, value))?;
+    let mut shooting = Shooting::for_step(&system, settings.dt);
+    shooting.steps_per_period = ((longest / settings.dt).ceil() as usize).max(1);
+    let continuer = Continuer {
+        base: *base,
+        settings,
+        shooting,
+    };
+    let orbit = shooting
+        .converge(&system, point, k)
+        .map_err(|e| StartError::NoOrbit {
+            period: k,
+            why: e.to_string(),
+        })?;
+    let z0 = Point::new(
+        orbit.point[0],
+        orbit.point[1],
+        orbit.point[2],
+        orbit.point[3],
+        value,
+    );
+    let towards_to = if settings.to >= value { 1.0 } else { -1.0 };
+    let direction = Point::new(0.0, 0.0, 0.0, 0.0, towards_to);
+    let start = continuer
+        .correct(&z0, &direction, k)
+        .ok_or_else(|| StartError::NoOrbit {
+            period: k,
+            why: "the augmented Newton did not converge at the start".into(),
+        })?;
+    let forward =
+        Continuer::tangent(&start.jacobian, &direction).ok_or_else(|| StartError::NoOrbit {
+            period: k,
+            why: "no tangent at the start".into(),
+        })?;
+    let mut diagram = Diagram {
+        settings,
+        branches: Vec::new(),
+        bifurcations: Vec::new(),
+    };
+    // The starting branch, both ways from the start.
+    let (back_points, back_found, back_end) = continuer.follow(&start, -forward, k);
+    let (points, found, end) = continuer.follow(&start, forward, k);
+    let mut all: Vec<BranchPoint> = back_points.into_iter().rev().collect();
+    all.push(BranchPoint {
+        value,
+        orbit: start.orbit.clone(),
+    });
+    all.extend(points);
+    diagram.branches.push(Branch {
+        id: 0,
+        period: k,
+        points: all,
+        born_at: None,
+        ends: (Some(back_end), end),
+    });
+    record(&mut diagram, 0, k, back_found.into_iter().chain(found));
+    // Branch switching at the flips, in the order found, while branches remain to follow.
+    let mut next_flip = 0;
+    while next_flip < diagram.bifurcations.len() && diagram.branches.len() < settings.max_branches {
+        let b = next_flip;
+        next_flip += 1;
+        let flip = &diagram.bifurcations[b];
+        let doubled = 2 * flip.period;
+        if flip.kind != BifurcationKind::Flip || doubled > settings.max_period {
+            continue;
+        }
+        if already_followed(&diagram, flip, doubled) {
+            continue;
+        }
+        let m = flip.orbit.monodromy + Matrix4::identity();
+        let svd = m.svd(false, true);
+        let Some(v_t) = svd.v_t else { continue };
+        let smallest = svd.singular_values.imin();
+        let v = v_t.row(smallest).transpose();
+        let u = flip.orbit.point;
+        let value = flip.value;
+        let z = Point::new(u[0], u[1], u[2], u[3], value);
+        let Ok((_, jacobian, orbit)) = continuer.residual(&z, doubled) else {
+            continue;
+        };
+        let at_flip = Corrected {
+            z,
+            jacobian,
+            orbit,
+            iterations: 0,
+        };
+        let along = Point::new(v[0], v[1], v[2], v[3], 0.0).normalize();
+        let (points, found, end) = continuer.follow(&at_flip, along, doubled);
+        if points.is_empty() {
+            continue;
+        }
+        let id = diagram.branches.len();
+        let mut all = vec![BranchPoint {
+            value,
+            orbit: at_flip.orbit.clone(),
+        }];
+        all.extend(points);
+        diagram.branches.push(Branch {
+            id,
+            period: doubled,
+            points: all,
+            born_at: Some(b),
+            ends: (None, end),
+        });
+        record(&mut diagram, id, doubled, found.into_iter());
+    }
+    Ok(diagram)
+}
+
+/// Adds the bifurcations `found` on branch `branch` of period `k`, by parameter value along
+/// the branch's order of finding.
+fn record(
+    diagram: &mut Diagram,
+    branch: usize,
+    k: u32,
+    found: impl Iterator<Item = (BifurcationKind, Corrected)>,
+) {
+    for (kind, at) in found {
+        diagram.bifurcations.push(Bifurcation {
+            kind,
+            value: at.z[4],
+            branch,
+            period: k,
+            orbit: at.orbit,
+        });
+    }
+}
+
+/// Whether a branch of period `doubled` already ends or starts at `flip`.
+fn already_followed(diagram: &Diagram, flip: &Bifurcation, doubled: u32) -> bool {
+    diagram.branches.iter().any(|b| {
+        b.period == doubled
+            && [b.points.first(), b.points.last()]
+                .into_iter()
+                .flatten()
+                .any(|p| {
+                    (p.value - flip.value).abs() < 1e-4
+                        && (p.orbit.point - flip.orbit.point).amax() < 1e-3
+                })
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::DiagnosticsOptions;
+    use crate::experiments::sweep::{Continuation, SweepSpec};
+    use crate::experiments::{Control, ParamRange};
+    use crate::model::IC_A;
+    use crate::simulation::RunSpec;
+
+    /// Fig 1a's no-roll orbit continued over ω2 from 0.40 to 0.60, with its roll branches.
+    fn fig1a() -> Diagram {
+        let base = Params::default().with(Param::Omega2, 0.40);
+        let settings = Settings::new(Param::Omega2, 0.40, 0.60);
+        continue_orbit(&base, &State::zeros(), 0.40, 1, settings).unwrap()
+    }
+
+    fn flips_on_the_no_roll_branch(d: &Diagram) -> Vec<f64> {
+        d.bifurcations
+            .iter()
+            .filter(|b| b.kind == BifurcationKind::Flip && b.branch == 0)
+            .map(|b| b.value)
+            .collect()
+    }
+
+    #[test]
+    fn the_no_roll_orbit_loses_stability_between_two_flips_each_giving_a_roll_branch() {
+        let d = fig1a();
+        let flips = flips_on_the_no_roll_branch(&d);
+        assert_eq!(flips.len(), 2, "{:?}", d.bifurcations);
+        let no_roll = &d.branches[0];
+        assert_eq!((no_roll.period, no_roll.ends.1), (1, BranchEnd::LeftRange));
+        for p in &no_roll.points {
+            assert_eq!(p.orbit.point[crate::model::PHI], 0.0);
+            let inside = p.value > flips[0] && p.value < flips[1];
+            assert_eq!(p.orbit.stable(), !inside, "ω2 = {}", p.value);
+        }
+        // At each flip a multiplier is at −1 to the location tolerance's effect.
+        for b in &d.bifurcations {
+            let nearest = b
+                .orbit
+                .multipliers
+                .iter()
+                .map(|m| (m + 1.0).norm())
+                .fold(1.0, f64::min);
+            assert!(nearest < 1e-4, "{b:?}");
+        }
+        // Each flip starts a period-2 branch with roll, which grows from zero there.
+        let roll: Vec<&Branch> = d.branches.iter().filter(|b| b.period == 2).collect();
+        assert_eq!(roll.len(), 2);
+        for b in roll {
+            let flip = &d.bifurcations[b.born_at.unwrap()];
+            assert_eq!(b.points[0].value, flip.value);
+            assert!(b.points[1].orbit.a2 > 0.0 && b.points[1].orbit.a2 < 0.05);
+            assert!(b.points.iter().all(|p| p.orbit.residual <= 1e-10));
+        }
+    }
+
+    /// The first value of a continued sweep's pass at which roll is excited.
+    fn first_roll(direction: Continuation, from: f64, to: f64, points: usize) -> f64 {
+        let mut spec = SweepSpec::new(
+            RunSpec::paper(Params::default(), State::from(IC_A)),
+            ParamRange::new(Param::Omega2, from, to, points),
+        );
+        spec.continuation = direction;
+        spec.ics = vec![crate::experiments::NamedIc::new("B", crate::model::IC_B)];
+        let stop = std::sync::atomic::AtomicBool::new(false);
+        let r = spec.validate().unwrap().run(Control::new(&stop));
+        r.rows
+            .iter()
+            .find(|row| row.roll_excited)
+            .map(|row| row.value)
+            .expect("roll somewhere")
+    }
+
+    #[test]
+    fn continued_sweeps_start_rolling_at_the_flips() {
+        let flips = flips_on_the_no_roll_branch(&fig1a());
+        // Up from the no-roll side: the no-roll orbit is followed until it loses stability at
+        // the lower flip, where the sweep jumps onto the roll branch.
+        let spacing = 0.002;
+        let up = first_roll(Continuation::Up, 0.470, 0.510, 21);
+        assert!(
+            up > flips[0] && up <= flips[0] + spacing + 1e-12,
+            "up: {up}, flip {}",
+            flips[0]
+        );
+        // Down from above the band: roll sets in below the upper flip.
+        let down = first_roll(Continuation::Down, 0.530, 0.550, 11);
+        assert!(
+            down < flips[1] && down >= flips[1] - 2.0 * spacing - 1e-12,
+            "down: {down}, flip {}",
+            flips[1]
+        );
+    }
+
+    #[test]
+    fn stable_orbits_are_the_attractors_the_runs_find() {
+        let d = fig1a();
+        let system =
+            |omega2| PitchRoll::new(Params::default().with(Param::Omega2, omega2)).unwrap();
+        // The stable roll branch's orbit at ω2 = 0.46 (fig 2b's parameters), converged there
+        // from the nearest branch point, against a run from IC A.
+        let roll = d
+            .branches
+            .iter()
+            .find(|b| b.period == 2 && b.points.iter().any(|p| p.orbit.stable()))
+            .unwrap();
+        for (omega2, branch) in [(0.46, roll), (0.50, roll), (0.45, &d.branches[0])] {
+            let near = branch
+                .points
+                .iter()
+                .min_by(|a, b| {
+                    (a.value - omega2)
+                        .abs()
+                        .total_cmp(&(b.value - omega2).abs())
+                })
+                .unwrap();
+            let shooting = Shooting::for_step(&system(omega2), 0.01);
+            let orbit = shooting
+                .converge(&system(omega2), &near.orbit.point, branch.period)
+                .unwrap();
+            assert!(orbit.stable());
+            // A run started on the orbit stays on it …
+            let on = RunSpec::paper(Params::default().with(Param::Omega2, omega2), orbit.point)
+                .validate()
+                .unwrap()
+                .diagnose(&DiagnosticsOptions::default(), &mut (), None);
+            assert!(
+                (on.a2 - orbit.a2).abs() < 1e-6,
+                "{} against {}",
+                on.a2,
+                orbit.a2
+            );
+            let second = shooting.map(&system(omega2), &orbit.point, 1, false).state;
+            for section in &on.sections {
+                let off = (section.state - orbit.point)
+                    .amax()
+                    .min((section.state - second).amax());
+                assert!(off < 1e-6, "ω2 = {omega2}: a section {off} off the orbit");
+            }
+            // … and the paper's runs from IC A or B end on it (a2 within 1e-3).
+            let found = [IC_A, crate::model::IC_B].iter().any(|ic| {
+                let d = RunSpec::paper(
+                    Params::default().with(Param::Omega2, omega2),
+                    State::from(*ic),
+                )
+                .validate()
+                .unwrap()
+                .diagnose(&DiagnosticsOptions::default(), &mut (), None);
+                (d.a2 - orbit.a2).abs() < 1e-3
+            });
+            assert!(found, "ω2 = {omega2}: no run ends on a2 = {}", orbit.a2);
+        }
+    }
+
+    #[test]
+    fn the_largest_multiplier_gives_the_largest_lyapunov_exponent() {
+        let d = fig1a();
+        let mut checked = 0;
+        let exponent = |p: &BranchPoint, period: u32| {
+            p.orbit.max_abs_multiplier().ln()
+                / (f64::from(period) * Params::default().forcing_period())
+        };
+        for b in &d.branches {
+            // Stable orbits away from their bifurcations (there the exponent tends to 0 and
+            // any finite average is dominated by how the vector started).
+            let away = |p: &&BranchPoint| p.orbit.stable() && exponent(p, b.period) < -5e-4;
+            for p in b.points.iter().filter(away).step_by(7).take(3) {
+                let params = Params::default().with(Param::Omega2, p.value);
+                let floquet = exponent(p, b.period);
+                let opts = DiagnosticsOptions {
+                    lyapunov: true,
+                    ..DiagnosticsOptions::default()
+                };
+                // Over a long run: at c1 = c2 the pitch and roll multipliers of the no-roll
+                // orbit have nearly the same modulus, and Benettin's vector takes long to
+                // choose between them (over T = 3000 it is 16 % off at ω2 = 0.446).
+                let long = RunSpec {
+                    t_end: 20000.0,
+                    ..RunSpec::paper(params, p.orbit.point)
+                };
+                let benettin = long
+                    .validate()
+                    .unwrap()
+                    .diagnose(&opts, &mut (), None)
+                    .lyapunov
+                    .unwrap();
+                assert!(
+                    (benettin - floquet).abs() <= 0.05 * floquet.abs(),
+                    "ω2 = {}: Benettin {benettin}, Floquet {floquet}",
+                    p.value
+                );
+                checked += 1;
+            }
+        }
+        assert!(checked >= 6);
+    }
+}

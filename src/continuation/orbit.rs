@@ -273,7 +273,10 @@ mod tests {
         let period = p.forcing_period();
         let omega_d = (p.omega1 * p.omega1 - p.c1 * p.c1 / 4.0).sqrt();
         let expected = Complex::from_polar((-p.c1 / 2.0 * period).exp(), omega_d * period);
-        let pitch = orbit.monodromy.fixed_view::<2, 2>(0, 0).complex_eigenvalues();
+        let pitch = orbit
+            .monodromy
+            .fixed_view::<2, 2>(0, 0)
+            .complex_eigenvalues();
         for mu in pitch.iter() {
             let closest = (mu - expected).norm().min((mu - expected.conj()).norm());
             assert!(closest < 1e-9, "{mu} against {expected}");
@@ -305,7 +308,10 @@ mod tests {
         let n = 8 * ((p.forcing_period() / 0.01).ceil() as usize);
         let h = p.forcing_period() / n as f64;
         let mut stepper = Rk4::new(h);
-        let mut columns = [nalgebra::Vector2::new(1.0, 0.0), nalgebra::Vector2::new(0.0, 1.0)];
+        let mut columns = [
+            nalgebra::Vector2::new(1.0, 0.0),
+            nalgebra::Vector2::new(0.0, 1.0),
+        ];
         for y in &mut columns {
             for i in 0..n {
                 stepper.step_by(&field, i as f64 * h, y, h);
@@ -325,9 +331,15 @@ mod tests {
             let roll = orbit.monodromy.fixed_view::<2, 2>(2, 2).into_owned();
             assert!(orbit.monodromy.fixed_view::<2, 2>(2, 0).amax() == 0.0);
             let independent = linearised_roll_monodromy(system.params());
-            let (ours, theirs) = (roll.complex_eigenvalues(), independent.complex_eigenvalues());
+            let (ours, theirs) = (
+                roll.complex_eigenvalues(),
+                independent.complex_eigenvalues(),
+            );
             for mu in ours.iter() {
-                let closest = theirs.iter().map(|nu| (mu - nu).norm()).fold(f64::MAX, f64::min);
+                let closest = theirs
+                    .iter()
+                    .map(|nu| (mu - nu).norm())
+                    .fold(f64::MAX, f64::min);
                 assert!(closest < 1e-7, "ω2 = {omega2}: {mu} against {theirs:?}");
             }
             let unstable = ours.iter().any(|mu| mu.norm() > 1.0);
