@@ -13,7 +13,10 @@
 //!   in the paper, the attractor table as legend, IC A marked;
 //! - bifurcation diagrams ([`draw_bifurcation`]): stroboscopic x (top) and φ (bottom) against
 //!   the parameter, small dots coloured by regime;
-//! - time series ([`draw_timeseries`]): x(t) (top) and φ(t) (bottom).
+//! - time series ([`draw_timeseries`]): x(t) (top) and φ(t) (bottom);
+//! - continuations of periodic orbits ([`draw_orbit_continuation`]): a1 (top) and a2
+//!   (bottom) of every branch against the parameter, stable solid, unstable dashed, colour by
+//!   period, bifurcations marked.
 //!
 //! Each is drawn into memory as a [`Figure`] and written by [`write_png`] through the one
 //! atomic writer of [`crate::output`].
@@ -22,6 +25,7 @@ use crate::analysis::regime::Regime;
 use crate::experiments::basin::{coordinate_symbol, BasinResult};
 use crate::experiments::bifurcation::BifurcationResult;
 use crate::experiments::family::SweepFamilyResult;
+use crate::experiments::orbit_continuation::OrbitContinuationResult;
 use crate::experiments::sweep::{SweepResult, SweepRow};
 use crate::experiments::timeseries::TimeSeriesResult;
 use crate::model::IC_A;
@@ -333,6 +337,9 @@ fn legend_box(area: &Area, x: i32, y: i32, colour: RGBColor, text: &str) -> Draw
     Ok(())
 }
 
+/// A curve of a panel: its points, colour, and whether it is dashed.
+type Line = (Vec<(f64, f64)>, RGBColor, bool);
+
 #[allow(clippy::too_many_arguments)]
 fn panel(
     area: &Area,
@@ -341,7 +348,7 @@ fn panel(
     x_desc: &str,
     y_desc: &str,
     points: &[((f64, f64), Shape, RGBColor, i32)],
-    lines: &[(Vec<(f64, f64)>, RGBColor)],
+    lines: &[Line],
 ) -> DrawResult {
     let mut chart = ChartBuilder::on(area)
         .margin_left(10)
@@ -364,8 +371,17 @@ fn panel(
         .x_label_formatter(&|v| tick(*v))
         .y_label_formatter(&|v| tick(*v))
         .draw()?;
-    for (pts, colour) in lines {
-        chart.draw_series(LineSeries::new(pts.iter().copied(), colour.stroke_width(1)))?;
+    for (pts, colour, dashed) in lines {
+        if *dashed {
+            chart.draw_series(DashedLineSeries::new(
+                pts.iter().copied(),
+                6,
+                5,
+                colour.stroke_width(2),
+            ))?;
+        } else {
+            chart.draw_series(LineSeries::new(pts.iter().copied(), colour.stroke_width(2)))?;
+        }
     }
     let plot = chart.plotting_area();
     for &(c, shape, colour, size) in points {
@@ -492,7 +508,7 @@ fn draw_family_on(root: &Area, result: &SweepFamilyResult, title_text: &str) -> 
             points.push(((row.value, row.a2), regime_shape(row.regime), colour, 4));
             line.push((row.value, row.a2));
         }
-        lines.push((line, colour.mix(0.5).to_rgba().rgb_color()));
+        lines.push((line, colour.mix(0.5).to_rgba().rgb_color(), false));
     }
     panel(
         &area,
@@ -762,7 +778,7 @@ fn draw_timeseries_on(root: &Area, s: &TimeSeriesResult, title_text: &str) -> Dr
             "t",
             y_desc,
             &[],
-            &[(series[k].clone(), colours[k])],
+            &[(series[k].clone(), colours[k], false)],
         )?;
     }
     let period = s
@@ -784,6 +800,124 @@ fn draw_timeseries_on(root: &Area, s: &TimeSeriesResult, title_text: &str) -> Dr
         (30, 8),
         font(18),
     ))?;
+    Ok(())
+}
+
+/// The colour of a branch of period `period`.
+fn period_colour(period: u32) -> RGBColor {
+    match period {
+        1 => RGBColor(20, 90, 200),
+        2 => RGBColor(210, 40, 40),
+        4 => RGBColor(30, 150, 60),
+        8 => RGBColor(150, 60, 180),
+        _ => RGBColor(90, 90, 90),
+    }
+}
+
+/// Draws a continuation of periodic orbits: a1 (top panel) and a2 (bottom panel) of every
+/// branch against the parameter, stable stretches solid and unstable ones dashed, colour by
+/// period; folds ■, flips ●, Neimark–Sacker points ▲.
+pub fn draw_orbit_continuation(
+    result: &OrbitContinuationResult,
+    title_text: &str,
+) -> Result<Figure, FigureError> {
+    render(WIDTH, 1000, |root| {
+        draw_orbit_continuation_on(root, result, title_text)
+    })
+}
+
+fn draw_orbit_continuation_on(
+    root: &Area,
+    result: &OrbitContinuationResult,
+    title_text: &str,
+) -> DrawResult {
+    use crate::continuation::branch::BifurcationKind;
+    root.fill(&WHITE)?;
+    let note = match &result.diagram {
+        Err(why) => Some(format!("no orbit at the start: {why}")),
+        Ok(_) => incomplete_note(&result.completeness),
+    };
+    let rest = title(root, title_text, note.as_deref())?;
+    let (_, h) = rest.dim_in_pixel();
+    let (panels, leg) = rest.split_vertically(h - 70);
+    let areas = panels.split_evenly((2, 1));
+    let s = &result.spec;
+    let (lo, hi) = (s.from.min(s.to), s.from.max(s.to));
+    let xr = padded(lo, hi, 0.02);
+    let mut periods: Vec<u32> = result.branches().iter().map(|b| b.period).collect();
+    periods.sort_unstable();
+    periods.dedup();
+    for (k, area) in areas.iter().enumerate() {
+        let pick = |o: &crate::continuation::orbit::PeriodicOrbit| if k == 0 { o.a1 } else { o.a2 };
+        let mut lines = Vec::new();
+        for b in result.branches() {
+            let colour = period_colour(b.period);
+            // Stretches of one stability, each starting at the previous one's last point.
+            let mut stretch: Vec<(f64, f64)> = Vec::new();
+            let mut stable: Option<bool> = None;
+            for p in &b.points {
+                let here = p.orbit.stable();
+                let point = (p.value, pick(&p.orbit));
+                if let Some(was) = stable.filter(|&was| was != here) {
+                    let last = stretch[stretch.len() - 1];
+                    lines.push((std::mem::replace(&mut stretch, vec![last]), colour, !was));
+                }
+                stretch.push(point);
+                stable = Some(here);
+            }
+            if let Some(stable) = stable {
+                lines.push((stretch, colour, !stable));
+            }
+        }
+        let markers: Vec<((f64, f64), Shape, RGBColor, i32)> = result
+            .bifurcations()
+            .iter()
+            .map(|f| {
+                let shape = match f.kind {
+                    BifurcationKind::Fold => Shape::Block,
+                    BifurcationKind::Flip => Shape::Dot,
+                    BifurcationKind::NeimarkSacker => Shape::Up,
+                };
+                ((f.value, pick(&f.orbit)), shape, RGBColor(0, 0, 0), 5)
+            })
+            .collect();
+        let (_, ymax) = range_of(
+            result
+                .branches()
+                .iter()
+                .flat_map(|b| b.points.iter().map(|p| pick(&p.orbit))),
+        );
+        let ymax = if ymax <= 0.0 { 1e-3 } else { ymax };
+        let y_desc = if k == 0 {
+            "a₁ (pitch, max |x| over the orbit)"
+        } else {
+            "a₂ (roll, max |φ| over the orbit)"
+        };
+        panel(
+            area,
+            xr.clone(),
+            0.0..ymax * 1.08,
+            s.param.symbol(),
+            y_desc,
+            &markers,
+            &lines,
+        )?;
+    }
+    let mut entries: Vec<(Shape, RGBColor, String)> = periods
+        .iter()
+        .map(|&p| {
+            (
+                Shape::Block,
+                period_colour(p),
+                format!("period {p}: stable solid, unstable dashed"),
+            )
+        })
+        .collect();
+    let black = RGBColor(0, 0, 0);
+    entries.push((Shape::Block, black, "fold".into()));
+    entries.push((Shape::Dot, black, "flip (period doubling)".into()));
+    entries.push((Shape::Up, black, "Neimark–Sacker".into()));
+    legend(&leg, &entries)?;
     Ok(())
 }
 

@@ -49,10 +49,75 @@ fn sweep_writes_csv_png_and_a_recording() {
 }
 
 #[test]
+fn continue_writes_the_branches_as_csv_json_png_and_a_recording() {
+    let dir = temp_dir();
+    let [csv, json, png, rrd] =
+        ["c.csv", "c.json", "c.png", "c.rrd"].map(|name| path_in(&dir, name));
+    let output = run(&[
+        "continue",
+        "--param",
+        "omega2",
+        "--from",
+        "0.40",
+        "--to",
+        "0.60",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--json",
+        json.to_str().unwrap(),
+        "--png",
+        png.to_str().unwrap(),
+        "--rrd",
+        rrd.to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    assert!(stdout.contains("flip at ω₂ = 0.50"), "{stdout}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("value,branch,period,a1,a2,stable,max_abs_multiplier,multipliers")
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    // The no-roll branch (0, period 1) and two roll branches (period 2).
+    for (branch, period) in [("0", "1"), ("1", "2"), ("2", "2")] {
+        assert!(
+            rows.iter().any(|r| r[1] == branch && r[2] == period),
+            "{text}"
+        );
+    }
+    assert!(rows.iter().all(|r| r[7].split(';').count() == 4));
+    let bifurcations = std::fs::read_to_string(path_in(&dir, "c.bifurcations.csv")).unwrap();
+    assert_eq!(
+        bifurcations
+            .lines()
+            .filter(|l| l.starts_with("flip,"))
+            .count(),
+        2
+    );
+    let document: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(document["param"], "omega2");
+    assert_eq!(document["branches"].as_array().unwrap().len(), 3);
+    let flip = &document["bifurcations"][0];
+    assert_eq!(flip["kind"], "flip");
+    assert_eq!(flip["period"], 1);
+    assert!((flip["value"].as_f64().unwrap() - 0.501).abs() < 1e-3);
+    assert_eq!(flip["multipliers"].as_array().unwrap().len(), 4);
+    assert!(std::fs::read(&png).unwrap().starts_with(b"\x89PNG"));
+    common::assert_rerun_verifies(&rrd);
+}
+
+#[test]
 fn experiments_refuse_bad_input_by_name() {
     let dir = temp_dir();
     let csv = path_in(&dir, "x.csv");
-    let cases: [(&[&str], &str); 8] = [
+    let cases: [(&[&str], &str); 11] = [
         (
             &["sweep", "--param", "bogus", "--from", "0.4", "--to", "0.6"],
             "bogus",
@@ -74,6 +139,34 @@ fn experiments_refuse_bad_input_by_name() {
         (&["basin", "--x-range", "1:0"], "lower to a higher"),
         (&["paper", "fig99"], "fig99"),
         (&["basin", "--recurrence", "--full-length"], "--full-length"),
+        (
+            &[
+                "continue", "--param", "omega2", "--from", "0.5", "--to", "0.5",
+            ],
+            "--to",
+        ),
+        (
+            &[
+                "continue",
+                "--param",
+                "omega2",
+                "--from",
+                "0.4",
+                "--to",
+                "0.6",
+                "--from-ic",
+                "0.2,0.04,0.1,0.02",
+                "--period",
+                "0",
+            ],
+            "--period",
+        ),
+        (
+            &[
+                "continue", "--param", "omega2", "--from", "0.4", "--to", "0.6", "--period", "2",
+            ],
+            "--from-ic",
+        ),
     ];
     for (args, needle) in cases {
         let mut args = args.to_vec();

@@ -10,6 +10,7 @@ use super::progress::Reporter;
 use super::{parse_ic, IntegrationArgs, ModelArgs, STOP};
 use crate::experiments::basin::{Axis, BasinSpec};
 use crate::experiments::bifurcation::BifurcationSpec;
+use crate::experiments::orbit_continuation::{OrbitContinuationSpec, Start};
 use crate::experiments::paper;
 use crate::experiments::sweep::{Continuation, SweepSpec};
 use crate::experiments::{
@@ -41,6 +42,8 @@ struct Outputs {
     csv: PathBuf,
     png: PathBuf,
     rrd: PathBuf,
+    /// The JSON document of the experiments that write one (`-`: standard output).
+    json: Option<PathBuf>,
 }
 
 impl Outputs {
@@ -50,6 +53,7 @@ impl Outputs {
             csv: args.csv.clone().unwrap_or_else(|| default("csv")),
             png: args.png.clone().unwrap_or_else(|| default("png")),
             rrd: args.rrd.clone().unwrap_or_else(|| default("rrd")),
+            json: None,
         }
     }
 
@@ -59,6 +63,7 @@ impl Outputs {
             csv: dir.join(format!("{id}.csv")),
             png: dir.join(format!("{id}.png")),
             rrd: dir.join(format!("{id}.rrd")),
+            json: None,
         }
     }
 
@@ -77,6 +82,9 @@ impl Outputs {
         }
         files.push(("--png", self.png.clone()));
         files.push(("--rrd", self.rrd.clone()));
+        if let Some(json) = self.json.as_ref().filter(|p| p.as_os_str() != "-") {
+            files.push(("--json", json.clone()));
+        }
         files
     }
 
@@ -180,6 +188,15 @@ fn write_outputs(
     crate::recording::results::write_result(result, &outputs.rrd)
         .map_err(|e| Failure::failed(&e))?;
     written.push(outputs.rrd.clone());
+    if let (Some(path), Some(document)) = (&outputs.json, result.json()) {
+        let text = serde_json::to_string_pretty(&document).map_err(|e| Failure::failed(&e))? + "\n";
+        if path.as_os_str() == "-" {
+            print!("{text}");
+        } else {
+            output::write_text(path, &text).map_err(|e| Failure::failed(&e))?;
+            written.push(path.clone());
+        }
+    }
     Ok(written)
 }
 
@@ -295,6 +312,36 @@ pub struct BasinArgs {
     output: OutputArgs,
 }
 
+/// `pitchroll continue`: periodic orbits continued through a parameter.
+#[derive(Debug, Args)]
+pub struct ContinueArgs {
+    #[command(flatten)]
+    model: ModelArgs,
+    #[command(flatten)]
+    integration: IntegrationArgs,
+    /// The parameter to continue in.
+    #[arg(long, value_enum)]
+    param: Param,
+    /// The value the continuation starts at.
+    #[arg(long, allow_negative_numbers = true)]
+    from: f64,
+    /// The other end of the range.
+    #[arg(long, allow_negative_numbers = true)]
+    to: f64,
+    /// Start from the orbit near where the run from this initial condition x,xdot,phi,phidot
+    /// is at --t-end (default: the no-roll orbit, found by Newton from rest).
+    #[arg(long, value_parser = parse_ic, allow_hyphen_values = true)]
+    from_ic: Option<[f64; 4]>,
+    /// The period of the orbit --from-ic starts from, in forcing periods.
+    #[arg(long, default_value_t = 1, requires = "from_ic")]
+    period: u32,
+    /// The branches and bifurcations as JSON, to this file or `-` for standard output.
+    #[arg(long)]
+    json: Option<PathBuf>,
+    #[command(flatten)]
+    output: OutputArgs,
+}
+
 /// `pitchroll bifurcation`: stroboscopic bifurcation diagrams.
 #[derive(Debug, Args)]
 pub struct BifurcationArgs {
@@ -401,6 +448,25 @@ pub fn basin(args: &BasinArgs) -> Result<ExitCode, Failure> {
     spec.recurrence = args.recurrence;
     let basin = spec.validate()?;
     execute("basin", &basin, &Outputs::from_args(&args.output, "basin"))
+}
+
+/// Runs `pitchroll continue`.
+pub fn continue_orbits(args: &ContinueArgs) -> Result<ExitCode, Failure> {
+    let params = args.model.params();
+    let base = args.integration.spec(params, State::zeros());
+    let mut spec = OrbitContinuationSpec::new(base, args.param, args.from, args.to);
+    if let Some(ic) = args.from_ic {
+        spec.start = Start::FromIc {
+            state: State::from(ic),
+            period: args.period,
+        };
+    }
+    let continuation = spec.validate()?;
+    let outputs = Outputs {
+        json: args.json.clone(),
+        ..Outputs::from_args(&args.output, "continue")
+    };
+    execute("continue", &continuation, &outputs)
 }
 
 /// Runs `pitchroll bifurcation`.

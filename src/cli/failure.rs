@@ -93,6 +93,7 @@ fn scan_flag(setting: ScanSetting) -> &'static str {
         ScanSetting::RecordFrom => "recorded window",
         ScanSetting::Members => "family members",
         ScanSetting::Resolution => "--resolution",
+        ScanSetting::Period => "--period",
     }
 }
 

@@ -39,6 +39,9 @@ enum Command {
     Bifurcation(Box<experiment_commands::BifurcationArgs>),
     /// The paper's panels: `paper --list`, `paper fig1a fig3 …`, `paper all`.
     Paper(experiment_commands::PaperArgs),
+    /// Periodic orbits continued through a parameter, stable and unstable, with their folds,
+    /// flips and Neimark–Sacker points.
+    Continue(Box<experiment_commands::ContinueArgs>),
 }
 
 /// The seven model parameters, by their flag names.
@@ -160,6 +163,7 @@ pub fn main() -> ExitCode {
         Command::Basin(args) => experiment_commands::basin(&args),
         Command::Bifurcation(args) => experiment_commands::bifurcation(&args),
         Command::Paper(args) => experiment_commands::paper(&args),
+        Command::Continue(args) => experiment_commands::continue_orbits(&args),
     };
     match result {
         Ok(code) => code,

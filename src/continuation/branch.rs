@@ -39,6 +39,7 @@ use super::orbit::{floquet_multipliers, PeriodicOrbit, Shooting};
 use crate::model::{ModelError, Param, Params, PitchRoll, State};
 use nalgebra::{Complex, Matrix4, SMatrix, SVector};
 use std::fmt;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// A point of the continuation space: the orbit's section state and the parameter.
 type Point = SVector<f64, 5>;
@@ -129,8 +130,12 @@ pub enum BranchEnd {
     Capsized,
     /// Newton did not converge even with the smallest step.
     Stalled,
+    /// The orbits left the model's domain (the spring length `1 + x` reached zero).
+    LeftDomain,
     /// It reached the most points a branch takes.
     MaxPoints,
+    /// The continuation was stopped (Ctrl-C).
+    Interrupted,
 }
 
 impl fmt::Display for BranchEnd {
@@ -141,7 +146,9 @@ impl fmt::Display for BranchEnd {
             BranchEnd::Closed => "closed on itself",
             BranchEnd::Capsized => "reached the capsize angle",
             BranchEnd::Stalled => "Newton stalled at the smallest step",
+            BranchEnd::LeftDomain => "left the model's domain (1 + x reached 0)",
             BranchEnd::MaxPoints => "reached the most points a branch takes",
+            BranchEnd::Interrupted => "interrupted",
         })
     }
 }
@@ -235,10 +242,11 @@ struct Corrected {
 }
 
 /// The continuation of one diagram.
-struct Continuer {
+struct Continuer<'a> {
     base: Params,
     settings: Settings,
     shooting: Shooting,
+    stop: Option<&'a AtomicBool>,
 }
 
 /// The test functions at a point: fold, flip, Neimark–Sacker.
@@ -272,7 +280,7 @@ fn confirmed(kind: BifurcationKind, orbit: &PeriodicOrbit) -> bool {
     }
 }
 
-impl Continuer {
+impl Continuer<'_> {
     fn system(&self, value: f64) -> Result<PitchRoll, ModelError> {
         PitchRoll::new(self.base.with(self.settings.param, value))
     }
@@ -288,13 +296,19 @@ impl Continuer {
         crate::model::validate_state(&u)?;
         let system = self.system(value)?;
         let image = self.shooting.map(&system, &u, k, true);
-        crate::model::validate_state(&image.state)?;
+        image.check_domain()?;
         let m = image.jacobian.expect("asked for");
         let eps = 1e-6 * value.abs().max(1.0);
         let shifted = |v: f64| -> Result<State, ModelError> {
             Ok(self.shooting.map(&self.system(v)?, &u, k, false).state)
         };
-        let d_value = (shifted(value + eps)? - shifted(value - eps)?) / (2.0 * eps);
+        // Central differences, one-sided at the end of the parameter's domain (f1 = 0, …).
+        let d_value = match (shifted(value + eps), shifted(value - eps)) {
+            (Ok(up), Ok(down)) => (up - down) / (2.0 * eps),
+            (Ok(up), Err(_)) => (up - image.state) / eps,
+            (Err(_), Ok(down)) => (image.state - down) / eps,
+            (Err(e), Err(_)) => return Err(e),
+        };
         let mut jacobian = SMatrix::<f64, 4, 5>::zeros();
         jacobian
             .fixed_view_mut::<4, 4>(0, 0)
@@ -326,11 +340,17 @@ impl Continuer {
 
     /// Newton's method from `predicted` on `F(z) = 0`, `τ·(z − predicted) = 0`.
     fn correct(&self, predicted: &Point, tangent: &Point, k: u32) -> Option<Corrected> {
+        self.try_correct(predicted, tangent, k).ok()
+    }
+
+    /// [`Continuer::correct`], saying whether a failure was Newton's or the model's domain's
+    /// (`true`).
+    fn try_correct(&self, predicted: &Point, tangent: &Point, k: u32) -> Result<Corrected, bool> {
         let mut z = *predicted;
         for iterations in 0..=MAX_CORRECTIONS {
-            let (f, jacobian, orbit) = self.residual(&z, k).ok()?;
+            let (f, jacobian, orbit) = self.residual(&z, k).map_err(|_| true)?;
             if orbit.residual <= self.shooting.tolerance {
-                return Some(Corrected {
+                return Ok(Corrected {
                     z,
                     jacobian,
                     orbit,
@@ -342,9 +362,9 @@ impl Continuer {
             a.fixed_view_mut::<1, 5>(4, 0)
                 .copy_from(&tangent.transpose());
             let g = Point::new(f[0], f[1], f[2], f[3], tangent.dot(&(z - predicted)));
-            z -= a.lu().solve(&g)?;
+            z -= a.lu().solve(&g).ok_or(false)?;
         }
-        None
+        Err(false)
     }
 
     /// Locates the bifurcation whose test function `which` changes sign between `a` (with
@@ -399,21 +419,40 @@ impl Continuer {
         let mut step = s.step;
         let mut z = start.z;
         let mut tests = test_functions(&start.orbit, &tangent);
+        // Whether a correction since the last point failed by leaving the model's domain.
+        let mut domain_failures = false;
         let end = loop {
             if points.len() >= s.max_points {
                 break BranchEnd::MaxPoints;
             }
-            let Some(next) = self.correct(&(z + tangent * step), &tangent, k) else {
-                step *= 0.5;
-                if step < s.min_step {
-                    break BranchEnd::Stalled;
+            if self.stop.is_some_and(|stop| stop.load(Ordering::Relaxed)) {
+                break BranchEnd::Interrupted;
+            }
+            let predicted = z + tangent * step;
+            if !s.contains(predicted[4]) {
+                points.extend(self.at_range_end(&z, &predicted, k));
+                break BranchEnd::LeftRange;
+            }
+            let next = match self.try_correct(&predicted, &tangent, k) {
+                Ok(next) => next,
+                Err(out_of_domain) => {
+                    step *= 0.5;
+                    domain_failures |= out_of_domain;
+                    if step < s.min_step {
+                        break if domain_failures {
+                            BranchEnd::LeftDomain
+                        } else {
+                            BranchEnd::Stalled
+                        };
+                    }
+                    continue;
                 }
-                continue;
             };
             let Some(next_tangent) = Self::tangent(&next.jacobian, &tangent) else {
                 break BranchEnd::Stalled;
             };
             if !s.contains(next.z[4]) {
+                points.extend(self.at_range_end(&z, &next.z, k));
                 break BranchEnd::LeftRange;
             }
             if next.orbit.a2 > s.capsize_angle {
@@ -436,6 +475,7 @@ impl Continuer {
                     }
                 }
             }
+            domain_failures = false;
             let value = next.z[4];
             let rejoined = k.is_multiple_of(2) && self.rejoined(&next, k / 2);
             points.push(BranchPoint {
@@ -460,6 +500,25 @@ impl Continuer {
         (points, found, end)
     }
 
+    /// The branch's point on the end of the range that lies between `inside` and `outside`,
+    /// by Newton at that value from the point interpolated there (none if `inside` is on it
+    /// already, or Newton fails, or the orbit there capsizes).
+    fn at_range_end(&self, inside: &Point, outside: &Point, k: u32) -> Option<BranchPoint> {
+        let s = &self.settings;
+        let (lo, hi) = (s.from.min(s.to), s.from.max(s.to));
+        let end = if outside[4] > hi { hi } else { lo };
+        if (end - inside[4]).abs() <= 1e-12 * end.abs().max(1.0) {
+            return None;
+        }
+        let guess = inside + (outside - inside) * ((end - inside[4]) / (outside[4] - inside[4]));
+        let fixed = Point::new(0.0, 0.0, 0.0, 0.0, 1.0);
+        let last = self.correct(&guess, &fixed, k)?;
+        (last.orbit.a2 <= s.capsize_angle).then(|| BranchPoint {
+            value: last.z[4],
+            orbit: last.orbit,
+        })
+    }
+
     /// Whether the period-`2h` orbit at `c` is one of period `h`.
     fn rejoined(&self, c: &Corrected, half: u32) -> bool {
         let Ok(system) = self.system(c.z[4]) else {
@@ -472,13 +531,15 @@ impl Continuer {
 
 /// Continues the orbit of period `k` through `point` at the parameter's value `value` (the
 /// orbit converged there first) over the settings' range, both ways, switching onto the
-/// period-doubled branches at its flips.
+/// period-doubled branches at its flips. Once `stop` is set, every branch ends where it is
+/// ([`BranchEnd::Interrupted`]).
 pub fn continue_orbit(
     base: &Params,
     point: &State,
     value: f64,
     k: u32,
     settings: Settings,
+    stop: Option<&AtomicBool>,
 ) -> Result<Diagram, StartError> {
     let param = settings.param;
     let longest = match param {
@@ -492,6 +553,7 @@ pub fn continue_orbit(
         base: *base,
         settings,
         shooting,
+        stop,
     };
     let orbit = shooting
         .converge(&system, point, k)
@@ -543,7 +605,10 @@ pub fn continue_orbit(
     record(&mut diagram, 0, k, back_found.into_iter().chain(found));
     // Branch switching at the flips, in the order found, while branches remain to follow.
     let mut next_flip = 0;
-    while next_flip < diagram.bifurcations.len() && diagram.branches.len() < settings.max_branches {
+    while next_flip < diagram.bifurcations.len()
+        && diagram.branches.len() < settings.max_branches
+        && !diagram.interrupted()
+    {
         let b = next_flip;
         next_flip += 1;
         let flip = &diagram.bifurcations[b];
@@ -594,6 +659,15 @@ pub fn continue_orbit(
     Ok(diagram)
 }
 
+impl Diagram {
+    /// Whether a stop cut a branch short.
+    pub fn interrupted(&self) -> bool {
+        self.branches
+            .iter()
+            .any(|b| b.ends.0 == Some(BranchEnd::Interrupted) || b.ends.1 == BranchEnd::Interrupted)
+    }
+}
+
 /// Adds the bifurcations `found` on branch `branch` of period `k`, by parameter value along
 /// the branch's order of finding.
 fn record(
@@ -640,7 +714,7 @@ mod tests {
     fn fig1a() -> Diagram {
         let base = Params::default().with(Param::Omega2, 0.40);
         let settings = Settings::new(Param::Omega2, 0.40, 0.60);
-        continue_orbit(&base, &State::zeros(), 0.40, 1, settings).unwrap()
+        continue_orbit(&base, &State::zeros(), 0.40, 1, settings, None).unwrap()
     }
 
     fn flips_on_the_no_roll_branch(d: &Diagram) -> Vec<f64> {

@@ -58,6 +58,9 @@ pub struct MapImage {
     pub a1: f64,
     /// See `a1`.
     pub a2: f64,
+    /// The smallest spring length `1 + x` at the steps: the orbit is in the model's domain
+    /// only where it is positive.
+    pub shortest_spring: f64,
 }
 
 /// A periodic orbit: a fixed point of `P^k`, its monodromy matrix and Floquet multipliers,
@@ -105,6 +108,23 @@ pub fn floquet_multipliers(m: &Matrix4<f64>) -> [Complex<f64>; 4] {
     out
 }
 
+impl MapImage {
+    /// An error unless the orbit stayed in the model's domain: finite, the spring length
+    /// positive at every step.
+    pub fn check_domain(&self) -> Result<(), ModelError> {
+        validate_state(&self.state)?;
+        if self.shortest_spring > 0.0 {
+            Ok(())
+        } else {
+            Err(ModelError::State {
+                component: X,
+                value: self.shortest_spring - 1.0,
+                allowed: "an orbit whose spring length 1 + x stays positive",
+            })
+        }
+    }
+}
+
 impl Shooting {
     /// Steps per period `⌈T/dt⌉` for the runs' step `dt`, converged to 10⁻¹⁰ in at most 30
     /// iterations.
@@ -124,6 +144,7 @@ impl Shooting {
         let h = period / n as f64;
         let mut stepper = Rk4::new(h);
         let (mut a1, mut a2) = (u[X].abs(), u[PHI].abs());
+        let mut shortest = 1.0 + u[X];
         let steps = n * k as usize;
         if jacobian {
             let mut y = SVector::<f64, 20>::zeros();
@@ -138,6 +159,7 @@ impl Shooting {
                 stepper.step_by(&field, t, &mut y, h);
                 a1 = a1.max(y[X].abs());
                 a2 = a2.max(y[PHI].abs());
+                shortest = shortest.min(1.0 + y[X]);
             }
             let m = Matrix4::from_fn(|r, c| y[4 + 4 * c + r]);
             MapImage {
@@ -145,6 +167,7 @@ impl Shooting {
                 jacobian: Some(m),
                 a1,
                 a2,
+                shortest_spring: shortest,
             }
         } else {
             let mut y = *u;
@@ -153,12 +176,14 @@ impl Shooting {
                 stepper.step_by(system, t, &mut y, h);
                 a1 = a1.max(y[X].abs());
                 a2 = a2.max(y[PHI].abs());
+                shortest = shortest.min(1.0 + y[X]);
             }
             MapImage {
                 state: y,
                 jacobian: None,
                 a1,
                 a2,
+                shortest_spring: shortest,
             }
         }
     }
@@ -175,7 +200,7 @@ impl Shooting {
         for _ in 0..=self.max_iterations {
             validate_state(&u)?;
             let image = self.map(system, &u, k, true);
-            validate_state(&image.state)?;
+            image.check_domain()?;
             let m = image.jacobian.expect("asked for");
             let r = image.state - u;
             residual = r.amax();

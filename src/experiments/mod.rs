@@ -40,6 +40,7 @@
 pub mod basin;
 pub mod bifurcation;
 pub mod family;
+pub mod orbit_continuation;
 pub mod paper;
 pub mod sweep;
 pub mod timeseries;
@@ -81,6 +82,8 @@ pub enum ScanSetting {
     Members,
     /// The resolution of a paper preset.
     Resolution,
+    /// The period of a periodic orbit, in forcing periods.
+    Period,
 }
 
 impl fmt::Display for ScanSetting {
@@ -100,6 +103,7 @@ impl fmt::Display for ScanSetting {
             ScanSetting::RecordFrom => "start of the recorded window",
             ScanSetting::Members => "members of the family",
             ScanSetting::Resolution => "resolution",
+            ScanSetting::Period => "period of the orbit",
         })
     }
 }
@@ -483,6 +487,11 @@ pub trait ExperimentResult: Send + Sync {
     /// The viewer layout of the recording.
     #[cfg(feature = "recording")]
     fn layout(&self) -> crate::recording::blueprint::ExperimentLayout;
+    /// The result as a JSON document, for the experiments that write one (`--json`).
+    #[cfg(feature = "cli")]
+    fn json(&self) -> Option<serde_json::Value> {
+        None
+    }
 }
 
 /// A labelled initial condition.
