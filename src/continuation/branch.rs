@@ -857,6 +857,91 @@ mod tests {
     }
 
     #[test]
+    fn the_roll_branch_turns_back_at_a_fold_in_f1() {
+        // Fig 8's parameters: roll is born subcritically at the no-roll orbit's flip, its
+        // branch turns back at a fold at smaller forcing, then grows stable.
+        let base = Params {
+            omega2: 0.51,
+            omega: 0.96,
+            f1: 0.0,
+            ..Params::default()
+        };
+        let settings = Settings::new(Param::F1, 0.0, 0.03);
+        let d = continue_orbit(&base, &State::zeros(), 0.0, 1, settings, None).unwrap();
+        let folds: Vec<&Bifurcation> = d
+            .bifurcations
+            .iter()
+            .filter(|b| b.kind == BifurcationKind::Fold)
+            .collect();
+        assert_eq!(folds.len(), 1, "{:?}", d.bifurcations);
+        let fold = folds[0];
+        let flip = flips_on_the_no_roll_branch(&d)[0];
+        assert!(fold.value < flip, "fold {} flip {flip}", fold.value);
+        // The branch lies on one side of the fold (to the location tolerance) …
+        let branch = &d.branches[fold.branch];
+        assert!(branch.points.iter().all(|p| p.value >= fold.value - 1e-6));
+        // … and a real multiplier passes through +1 there (|μ − 1| grows like the square
+        // root of the distance to the fold).
+        let nearest = fold.orbit.multipliers.iter().map(|m| (m - 1.0).norm()).fold(1.0, f64::min);
+        assert!(nearest < 1e-2, "{:?}", fold.orbit.multipliers);
+        // The stretch from the flip to the fold is unstable, beyond the fold stable.
+        let before: Vec<&BranchPoint> = branch
+            .points
+            .iter()
+            .take_while(|p| p.value > fold.value + 1e-6)
+            .collect();
+        assert!(!before.is_empty() && before.iter().skip(1).all(|p| !p.orbit.stable()));
+        assert!(branch.points.last().unwrap().orbit.stable());
+    }
+
+    #[test]
+    fn the_roll_branch_loses_stability_to_a_torus_where_the_sweep_is_not_periodic() {
+        // Fig 1d's forcing, f1 = 0.02, over a range that holds the upper flip.
+        let base = Params {
+            f1: 0.02,
+            omega2: 0.40,
+            ..Params::default()
+        };
+        let settings = Settings::new(Param::Omega2, 0.40, 0.70);
+        let d = continue_orbit(&base, &State::zeros(), 0.40, 1, settings, None).unwrap();
+        let ns: Vec<&Bifurcation> = d
+            .bifurcations
+            .iter()
+            .filter(|b| b.kind == BifurcationKind::NeimarkSacker)
+            .collect();
+        assert_eq!(ns.len(), 2, "{:?}", d.bifurcations);
+        for b in &ns {
+            assert_eq!(b.period, 2);
+            let on_circle = b
+                .orbit
+                .multipliers
+                .iter()
+                .filter(|m| m.im.abs() > 1e-6)
+                .map(|m| (m.norm() - 1.0).abs())
+                .fold(1.0, f64::min);
+            assert!(on_circle < 1e-4, "{:?}", b.orbit.multipliers);
+        }
+        let (lo, hi) = (ns[0].value.min(ns[1].value), ns[0].value.max(ns[1].value));
+        // Between them the orbit is unstable through a complex pair outside the circle …
+        let branch = &d.branches[ns[0].branch];
+        for p in branch.points.iter().filter(|p| p.value > lo + 1e-3 && p.value < hi - 1e-3) {
+            assert!(!p.orbit.stable());
+            assert!(p.orbit.multipliers[0].im.abs() > 1e-6, "{:?}", p.orbit.multipliers);
+        }
+        // … and the runs from IC A find no periodic motion there.
+        let mid = 0.5 * (lo + hi);
+        let run = RunSpec::paper(base.with(Param::Omega2, mid), State::from(IC_A))
+            .validate()
+            .unwrap()
+            .diagnose(&DiagnosticsOptions::default(), &mut (), None);
+        assert_ne!(
+            run.classification.regime,
+            crate::analysis::regime::Regime::Periodic,
+            "ω2 = {mid}"
+        );
+    }
+
+    #[test]
     fn the_largest_multiplier_gives_the_largest_lyapunov_exponent() {
         let d = fig1a();
         let mut checked = 0;
