@@ -16,7 +16,7 @@
 //! - time series ([`draw_timeseries`]): x(t) (top) and φ(t) (bottom);
 //! - continuations of periodic orbits ([`draw_orbit_continuation`]): a1 (top) and a2
 //!   (bottom) of every branch against the parameter, stable solid, unstable dashed, colour by
-//!   period, bifurcations marked.
+//!   period, bifurcations marked, and a sweep's points in grey if it has one.
 //!
 //! Each is drawn into memory as a [`Figure`] and written by [`write_png`] through the one
 //! atomic writer of [`crate::output`].
@@ -869,23 +869,30 @@ fn draw_orbit_continuation_on(
                 lines.push((stretch, colour, !stable));
             }
         }
-        let markers: Vec<((f64, f64), Shape, RGBColor, i32)> = result
-            .bifurcations()
-            .iter()
-            .map(|f| {
+        // The sweep's points (if any) under the bifurcations' markers.
+        let grey = RGBColor(140, 140, 140);
+        let sweep_points = result.sweep.iter().flat_map(|sweep| {
+            sweep.rows.iter().map(move |r| {
+                let y = if k == 0 { r.a1 } else { r.a2 };
+                ((r.value, y), ic_shape(&r.ic), grey, 3)
+            })
+        });
+        let markers: Vec<((f64, f64), Shape, RGBColor, i32)> = sweep_points
+            .chain(result.bifurcations().iter().map(|f| {
                 let shape = match f.kind {
                     BifurcationKind::Fold => Shape::Block,
                     BifurcationKind::Flip => Shape::Dot,
                     BifurcationKind::NeimarkSacker => Shape::Up,
                 };
                 ((f.value, pick(&f.orbit)), shape, RGBColor(0, 0, 0), 5)
-            })
+            }))
             .collect();
         let (_, ymax) = range_of(
             result
                 .branches()
                 .iter()
-                .flat_map(|b| b.points.iter().map(|p| pick(&p.orbit))),
+                .flat_map(|b| b.points.iter().map(|p| pick(&p.orbit)))
+                .chain(markers.iter().map(|m| m.0 .1)),
         );
         let ymax = if ymax <= 0.0 { 1e-3 } else { ymax };
         let y_desc = if k == 0 {
@@ -917,6 +924,15 @@ fn draw_orbit_continuation_on(
     entries.push((Shape::Block, black, "fold".into()));
     entries.push((Shape::Dot, black, "flip (period doubling)".into()));
     entries.push((Shape::Up, black, "Neimark–Sacker".into()));
+    if let Some(sweep) = &result.sweep {
+        for label in sweep.labels() {
+            entries.push((
+                ic_shape(&label),
+                RGBColor(140, 140, 140),
+                format!("sweep, {}", ic_legend(&label)),
+            ));
+        }
+    }
     legend(&leg, &entries)?;
     Ok(())
 }

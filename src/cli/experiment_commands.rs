@@ -338,6 +338,10 @@ pub struct ContinueArgs {
     /// The branches and bifurcations as JSON, to this file or `-` for standard output.
     #[arg(long)]
     json: Option<PathBuf>,
+    /// Also run the paper's sweep of the same range (ICs A and B, this many values, T =
+    /// --t-end) and draw its points over the branches (also written as the `sweep` table).
+    #[arg(long, num_args = 0..=1, default_missing_value = "81")]
+    with_sweep: Option<usize>,
     #[command(flatten)]
     output: OutputArgs,
 }
@@ -460,6 +464,14 @@ pub fn continue_orbits(args: &ContinueArgs) -> Result<ExitCode, Failure> {
             state: State::from(ic),
             period: args.period,
         };
+    }
+    if let Some(points) = args.with_sweep {
+        let mut sweep = SweepSpec::new(
+            args.integration.spec(params, State::from(IC_A)),
+            ParamRange::new(args.param, args.from, args.to, points),
+        );
+        sweep.diagnostics.early_stop = true;
+        spec.sweep = Some(sweep);
     }
     let continuation = spec.validate()?;
     let outputs = Outputs {

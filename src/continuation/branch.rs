@@ -50,10 +50,6 @@ pub const LOCATION_TOLERANCE: f64 = 1e-7;
 /// Newton iterations of one correction.
 const MAX_CORRECTIONS: usize = 10;
 
-/// A period-`2k` orbit is taken as having rejoined a period-`k` one once `|P^k(u) − u|` is
-/// below this.
-const REJOINED: f64 = 1e-6;
-
 /// What to continue and how.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Settings {
@@ -421,6 +417,8 @@ impl Continuer<'_> {
         let mut tests = test_functions(&start.orbit, &tangent);
         // Whether a correction since the last point failed by leaving the model's domain.
         let mut domain_failures = false;
+        // For a branch of even period 2h: `P^h(u) − u` at the last point.
+        let mut split = half_period_split(self, start, k);
         let end = loop {
             if points.len() >= s.max_points {
                 break BranchEnd::MaxPoints;
@@ -458,6 +456,16 @@ impl Continuer<'_> {
             if next.orbit.a2 > s.capsize_angle {
                 break BranchEnd::Capsized;
             }
+            // A period-2h branch that passes through an orbit of period h (the pitchfork of
+            // P^2h at a flip) would go on as the same orbit with its section started at the
+            // other point: `P^h(u) − u` turns round. It ends there, at the located crossing.
+            let next_split = half_period_split(self, &next, k);
+            if let (Some(before), Some(after)) = (split, next_split) {
+                if before.dot(&after) < 0.0 {
+                    points.extend(self.locate_rejoin(&z, &tangent, step, k, &before));
+                    break BranchEnd::Rejoined;
+                }
+            }
             let next_tests = test_functions(&next.orbit, &next_tangent);
             for (which, kind) in [
                 BifurcationKind::Fold,
@@ -476,15 +484,11 @@ impl Continuer<'_> {
                 }
             }
             domain_failures = false;
-            let value = next.z[4];
-            let rejoined = k.is_multiple_of(2) && self.rejoined(&next, k / 2);
+            split = next_split;
             points.push(BranchPoint {
-                value,
+                value: next.z[4],
                 orbit: next.orbit.clone(),
             });
-            if rejoined {
-                break BranchEnd::Rejoined;
-            }
             if points.len() > 10 && (next.z - start.z).amax() < 0.5 * step {
                 break BranchEnd::Closed;
             }
@@ -519,14 +523,51 @@ impl Continuer<'_> {
         })
     }
 
-    /// Whether the period-`2h` orbit at `c` is one of period `h`.
-    fn rejoined(&self, c: &Corrected, half: u32) -> bool {
-        let Ok(system) = self.system(c.z[4]) else {
-            return false;
-        };
-        let u: State = c.z.fixed_rows::<4>(0).into_owned();
-        (self.shooting.map(&system, &u, half, false).state - u).amax() < REJOINED
+    /// The point where a period-`k` branch meets an orbit of period `k/2`, between `a` and
+    /// the point `step` along `tangent` (where `P^(k/2)(u) − u` has turned round from
+    /// `before`), located by bisection like a bifurcation.
+    fn locate_rejoin(
+        &self,
+        a: &Point,
+        tangent: &Point,
+        step: f64,
+        k: u32,
+        before: &State,
+    ) -> Option<BranchPoint> {
+        let at = |s: f64| self.correct(&(a + tangent * s), tangent, k);
+        let same_side = |c: &Corrected| half_period_split(self, c, k).map(|d| d.dot(before) > 0.0);
+        let (mut lo, mut hi) = (0.0, step);
+        let mut lo_point = at(lo)?;
+        let mut hi_point = at(hi)?;
+        for _ in 0..80 {
+            if (hi_point.z[4] - lo_point.z[4]).abs() < LOCATION_TOLERANCE {
+                break;
+            }
+            let mid = 0.5 * (lo + hi);
+            let mid_point = at(mid)?;
+            if same_side(&mid_point)? {
+                (lo, lo_point) = (mid, mid_point);
+            } else {
+                (hi, hi_point) = (mid, mid_point);
+            }
+        }
+        Some(BranchPoint {
+            value: lo_point.z[4],
+            orbit: lo_point.orbit,
+        })
     }
+}
+
+/// `P^(k/2)(u) − u` at a point of a branch of even period `k`; `None` for an odd period, or
+/// at an orbit of period `k/2` (the flip a branch starts from), where it has no direction.
+fn half_period_split(continuer: &Continuer<'_>, c: &Corrected, k: u32) -> Option<State> {
+    if !k.is_multiple_of(2) {
+        return None;
+    }
+    let system = continuer.system(c.z[4]).ok()?;
+    let u: State = c.z.fixed_rows::<4>(0).into_owned();
+    let split = continuer.shooting.map(&system, &u, k / 2, false).state - u;
+    (split.amax() > 1e-8).then_some(split)
 }
 
 /// Continues the orbit of period `k` through `point` at the parameter's value `value` (the
@@ -660,6 +701,69 @@ pub fn continue_orbit(
 }
 
 impl Diagram {
+    /// Adds `other`'s branches and bifurcations (a continuation of the same settings from
+    /// another start), renumbered after this one's, leaving out the branches it switched onto
+    /// at flips this diagram has already located (and their bifurcations).
+    pub fn merge(&mut self, other: Diagram) {
+        let known_flip = |f: &Bifurcation| {
+            self.bifurcations.iter().any(|g| {
+                g.kind == BifurcationKind::Flip
+                    && g.period == f.period
+                    && (g.value - f.value).abs() < 1e-6
+            })
+        };
+        // Other's branches kept, and other's bifurcations kept (indices into other's lists).
+        let skipped_branches: Vec<bool> = other
+            .branches
+            .iter()
+            .map(|b| {
+                b.born_at
+                    .is_some_and(|f| known_flip(&other.bifurcations[f]))
+            })
+            .collect();
+        let kept_bifurcations: Vec<bool> = other
+            .bifurcations
+            .iter()
+            .map(|f| {
+                let repeated_flip = f.kind == BifurcationKind::Flip && known_flip(f);
+                !(skipped_branches[f.branch] || repeated_flip)
+            })
+            .collect();
+        let mut branch_id = vec![0; other.branches.len()];
+        let mut next = self.branches.len();
+        for (i, skipped) in skipped_branches.iter().enumerate() {
+            if !skipped {
+                branch_id[i] = next;
+                next += 1;
+            }
+        }
+        let mut bifurcation_id = vec![None; other.bifurcations.len()];
+        let mut next = self.bifurcations.len();
+        for (i, kept) in kept_bifurcations.iter().enumerate() {
+            if *kept {
+                bifurcation_id[i] = Some(next);
+                next += 1;
+            }
+        }
+        for (i, f) in other.bifurcations.into_iter().enumerate() {
+            if kept_bifurcations[i] {
+                self.bifurcations.push(Bifurcation {
+                    branch: branch_id[f.branch],
+                    ..f
+                });
+            }
+        }
+        for (i, b) in other.branches.into_iter().enumerate() {
+            if !skipped_branches[i] {
+                self.branches.push(Branch {
+                    id: branch_id[i],
+                    born_at: b.born_at.and_then(|f| bifurcation_id[f]),
+                    ..b
+                });
+            }
+        }
+    }
+
     /// Whether a stop cut a branch short.
     pub fn interrupted(&self) -> bool {
         self.branches
@@ -882,7 +986,12 @@ mod tests {
         assert!(branch.points.iter().all(|p| p.value >= fold.value - 1e-6));
         // … and a real multiplier passes through +1 there (|μ − 1| grows like the square
         // root of the distance to the fold).
-        let nearest = fold.orbit.multipliers.iter().map(|m| (m - 1.0).norm()).fold(1.0, f64::min);
+        let nearest = fold
+            .orbit
+            .multipliers
+            .iter()
+            .map(|m| (m - 1.0).norm())
+            .fold(1.0, f64::min);
         assert!(nearest < 1e-2, "{:?}", fold.orbit.multipliers);
         // The stretch from the flip to the fold is unstable, beyond the fold stable.
         let before: Vec<&BranchPoint> = branch
@@ -924,9 +1033,17 @@ mod tests {
         let (lo, hi) = (ns[0].value.min(ns[1].value), ns[0].value.max(ns[1].value));
         // Between them the orbit is unstable through a complex pair outside the circle …
         let branch = &d.branches[ns[0].branch];
-        for p in branch.points.iter().filter(|p| p.value > lo + 1e-3 && p.value < hi - 1e-3) {
+        for p in branch
+            .points
+            .iter()
+            .filter(|p| p.value > lo + 1e-3 && p.value < hi - 1e-3)
+        {
             assert!(!p.orbit.stable());
-            assert!(p.orbit.multipliers[0].im.abs() > 1e-6, "{:?}", p.orbit.multipliers);
+            assert!(
+                p.orbit.multipliers[0].im.abs() > 1e-6,
+                "{:?}",
+                p.orbit.multipliers
+            );
         }
         // … and the runs from IC A find no periodic motion there.
         let mid = 0.5 * (lo + hi);

@@ -2,12 +2,19 @@
 //! with their folds, flips and Neimark–Sacker points ([`crate::continuation`]).
 //!
 //! The start is, by default, the **no-roll orbit**: the period-1 orbit Newton finds from rest
-//! (with f2 = 0 it has φ ≡ 0, x the forced linear oscillation). Or an initial condition: its
+//! (with f2 = 0 it has φ ≡ 0, x the forced linear oscillation); when its branch stops short of
+//! the range's other end (near the pitch resonance Ω = ω1 its pitch swing reaches the spring's
+//! length), the no-roll orbit at that end is continued too. Or an initial condition: its
 //! run is integrated for `t_end` (a whole number of forcing periods) and Newton starts from its
 //! last stroboscopic section with the period given. From the start the orbit is continued both
 //! ways over the range, and at every flip onto the period-doubled branch (roll at Ω/2 is born
 //! in a flip of the no-roll orbit).
+//!
+//! With a sweep of the same parameters ([`OrbitContinuationSpec::sweep`]), the brute-force
+//! points are computed too and drawn over the branches: which branch each initial condition
+//! lands on, and where the runs jump.
 
+use super::sweep::{Sweep, SweepResult, SweepSpec};
 use super::{settings, Completeness, Control, Estimate, Experiment, ExperimentError};
 use super::{ExperimentResult, ScanSetting, Table, MAX_PARAMETER_VALUE};
 use crate::continuation::branch::{self, Bifurcation, Branch, Diagram, Settings};
@@ -47,6 +54,9 @@ pub struct OrbitContinuationSpec {
     pub to: f64,
     /// Where it starts.
     pub start: Start,
+    /// A sweep to run beside it and draw over its branches (its range should be the
+    /// continuation's).
+    pub sweep: Option<SweepSpec>,
     /// The figure title, if not the default one.
     pub title: Option<String>,
 }
@@ -55,6 +65,7 @@ pub struct OrbitContinuationSpec {
 #[derive(Debug, Clone, PartialEq)]
 pub struct OrbitContinuation {
     spec: OrbitContinuationSpec,
+    sweep: Option<Sweep>,
 }
 
 /// The branches and bifurcations found.
@@ -64,7 +75,9 @@ pub struct OrbitContinuationResult {
     pub spec: OrbitContinuationSpec,
     /// The branches and bifurcations, or why the start found no orbit.
     pub diagram: Result<Diagram, String>,
-    /// One planned diagram, present unless a stop cut it short.
+    /// The sweep run beside it, if one was asked for.
+    pub sweep: Option<SweepResult>,
+    /// One planned diagram (and the sweep's points), present unless a stop cut them short.
     pub completeness: Completeness,
 }
 
@@ -77,6 +90,7 @@ impl OrbitContinuationSpec {
             from,
             to,
             start: Start::NoRoll,
+            sweep: None,
             title: None,
         }
     }
@@ -121,7 +135,11 @@ impl OrbitContinuationSpec {
             }
             .validate()?;
         }
-        Ok(OrbitContinuation { spec: self.clone() })
+        let sweep = self.sweep.as_ref().map(SweepSpec::validate).transpose()?;
+        Ok(OrbitContinuation {
+            spec: self.clone(),
+            sweep,
+        })
     }
 
     fn start_params(&self) -> crate::model::Params {
@@ -175,7 +193,7 @@ impl OrbitContinuation {
         let spec = &self.spec;
         ctl.progress.add_planned(1);
         let (guess, period) = self.guess();
-        let diagram = branch::continue_orbit(
+        let mut diagram = branch::continue_orbit(
             &spec.start_params(),
             &guess,
             spec.from,
@@ -184,22 +202,50 @@ impl OrbitContinuation {
             ctl.stop,
         )
         .map_err(|e| e.to_string());
+        // A no-roll branch that stops short of the range's other end (at the pitch resonance
+        // its orbit swings the spring through zero length) is continued from there too.
+        if let (Start::NoRoll, Ok(d)) = (spec.start, &mut diagram) {
+            let reached = d.branches[0]
+                .points
+                .iter()
+                .any(|p| (p.value - spec.to).abs() <= 1e-9 * spec.to.abs().max(1.0));
+            if !reached && !d.interrupted() {
+                let at_end = spec.base.params.with(spec.param, spec.to);
+                if let Ok(other) = branch::continue_orbit(
+                    &at_end,
+                    &State::zeros(),
+                    spec.to,
+                    1,
+                    spec.settings(),
+                    ctl.stop,
+                ) {
+                    d.merge(other);
+                }
+            }
+        }
         let complete = diagram.as_ref().map_or(true, |d| !d.interrupted());
         ctl.progress.point_done();
+        let sweep = self.sweep.as_ref().map(|s| s.run(ctl));
+        let mut completeness = Completeness {
+            planned: 1,
+            present: usize::from(complete),
+        };
+        if let Some(s) = &sweep {
+            completeness.planned += s.completeness.planned;
+            completeness.present += s.completeness.present;
+        }
         OrbitContinuationResult {
             spec: spec.clone(),
             diagram,
-            completeness: Completeness {
-                planned: 1,
-                present: usize::from(complete),
-            },
+            sweep,
+            completeness,
         }
     }
 }
 
 impl Experiment for OrbitContinuation {
     fn planned(&self) -> usize {
-        1
+        1 + self.sweep.as_ref().map_or(0, Experiment::planned)
     }
 
     /// At most: every branch to its most points, each point corrected in at most ten
@@ -210,15 +256,23 @@ impl Experiment for OrbitContinuation {
         let per_period = (self.spec.start_params().forcing_period() / s.dt).ceil();
         let per_point = 11.0 * 3.0 * per_period * f64::from(s.max_period);
         let points = (s.max_points * s.max_branches) as f64;
-        Estimate {
+        let own = Estimate {
             runs: 1,
             steps: points * per_point,
             bytes: points * std::mem::size_of::<branch::BranchPoint>() as f64,
+        };
+        match &self.sweep {
+            Some(sweep) => own + sweep.estimate(),
+            None => own,
         }
     }
 
     fn companion_tables(&self) -> &'static [&'static str] {
-        &["bifurcations"]
+        if self.sweep.is_some() {
+            &["bifurcations", "sweep"]
+        } else {
+            &["bifurcations"]
+        }
     }
 
     fn run_boxed(&self, ctl: Control) -> Box<dyn ExperimentResult> {
@@ -494,7 +548,14 @@ impl ExperimentResult for OrbitContinuationResult {
                 ]
             })),
         };
-        vec![points, bifurcations]
+        let mut tables = vec![points, bifurcations];
+        if let Some(sweep) = &self.sweep {
+            tables.extend(sweep.tables().into_iter().take(1).map(|t| Table {
+                companion: Some("sweep"),
+                ..t
+            }));
+        }
+        tables
     }
 
     fn report(&self) -> Option<String> {
@@ -519,5 +580,77 @@ impl ExperimentResult for OrbitContinuationResult {
     #[cfg(feature = "cli")]
     fn json(&self) -> Option<serde_json::Value> {
         serde_json::to_value(OrbitContinuationResult::json(self)).ok()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::continuation::branch::{BifurcationKind, BranchEnd};
+    use crate::model::Params;
+
+    fn fig6(f1: f64) -> OrbitContinuationResult {
+        let params = Params {
+            omega2: 0.51,
+            f1,
+            ..Params::default()
+        };
+        OrbitContinuationSpec::new(
+            RunSpec::paper(params, State::zeros()),
+            Param::Omega,
+            0.90,
+            1.10,
+        )
+        .validate()
+        .unwrap()
+        .run(Control::default())
+    }
+
+    #[test]
+    fn a_roll_branch_that_bridges_two_flips_is_followed_once() {
+        // Fig 6a: the no-roll orbit is unstable between two flips; the roll branch born at
+        // the first turns back at a fold on either side and rejoins the no-roll orbit at the
+        // second flip, which starts no second copy of it.
+        let r = fig6(0.001);
+        let flips: Vec<&Bifurcation> = r
+            .bifurcations()
+            .iter()
+            .filter(|b| b.kind == BifurcationKind::Flip)
+            .collect();
+        assert_eq!(flips.len(), 2, "{}", r.summary());
+        let roll: Vec<&Branch> = r.branches().iter().filter(|b| b.period == 2).collect();
+        assert_eq!(roll.len(), 1, "{}", r.summary());
+        assert_eq!(roll[0].ends.1, BranchEnd::Rejoined);
+        let last = roll[0].points.last().unwrap();
+        assert!(
+            (last.value - flips[1].value).abs() < 1e-6,
+            "{}",
+            r.summary()
+        );
+        let count = |kind| r.bifurcations().iter().filter(|b| b.kind == kind).count();
+        assert_eq!(count(BifurcationKind::Fold), 2, "{}", r.summary());
+        assert_eq!(count(BifurcationKind::NeimarkSacker), 2, "{}", r.summary());
+    }
+
+    #[test]
+    fn a_no_roll_branch_cut_by_the_pitch_resonance_is_continued_from_the_other_end() {
+        // Fig 6c: at f1 = 0.006 the no-roll orbit's pitch swing reaches the spring's length
+        // near Ω = 1; the orbit beyond is continued from Ω = 1.10.
+        let r = fig6(0.006);
+        let no_roll: Vec<&Branch> = r.branches().iter().filter(|b| b.period == 1).collect();
+        assert_eq!(no_roll.len(), 2, "{}", r.summary());
+        let covers = |b: &Branch, v: f64| b.points.iter().any(|p| (p.value - v).abs() < 1e-12);
+        assert!(covers(no_roll[0], 0.90) && covers(no_roll[1], 1.10));
+        assert_eq!(no_roll[1].ends.0, Some(BranchEnd::LeftDomain));
+        for b in r.branches() {
+            assert_eq!(r.branches()[b.id].id, b.id);
+            if let Some(f) = b.born_at {
+                assert_eq!(r.bifurcations()[f].kind, BifurcationKind::Flip);
+                assert_eq!(
+                    r.branches()[r.bifurcations()[f].branch].period * 2,
+                    b.period
+                );
+            }
+        }
     }
 }

@@ -15,7 +15,8 @@
 //!   stretch of branch `b` along which the parameter moves one way and the stability stays
 //!   the same (named e.g. `branch 1, period 2, stable`; unstable stretches drawn thinner and
 //!   lighter), on the parameter's timeline; `continuation/bifurcations/a1` and `…/a2`, one
-//!   point per bifurcation; `continuation/table`, a markdown table of the bifurcations;
+//!   point per bifurcation; `continuation/table`, a markdown table of the bifurcations; with a
+//!   sweep beside it, the sweep's curves as a sweep recording has them;
 //! - single runs: `series/x`, `series/phi` on `t`, as `pitchroll run` writes them;
 //! - every recording: `summary`, a markdown document with the title and how complete it is.
 
@@ -415,6 +416,9 @@ pub(crate) fn log_orbit_continuation(
             .collect();
         scalar_series(rec, &path, timeline, &points)?;
     }
+    if let Some(sweep) = &r.sweep {
+        log_sweep(rec, sweep, "")?;
+    }
     let sym = r.spec.param.symbol();
     let mut table = format!(
         "# Bifurcations\n\n| # | kind | {sym} | branch | period | a2 | multipliers |\n|---|---|---|---|---|---|---|\n"
@@ -448,11 +452,17 @@ pub(crate) fn log_orbit_continuation(
 pub(crate) fn orbit_continuation_layout(r: &OrbitContinuationResult) -> ExperimentLayout {
     let param = r.spec.param;
     let stretches = continuation_stretches(r);
+    let labels = r
+        .sweep
+        .as_ref()
+        .map(SweepResult::labels)
+        .unwrap_or_default();
     let each = |what: &str| -> Vec<String> {
         stretches
             .iter()
             .map(|(entity, ..)| format!("{entity}/{what}"))
             .chain([format!("continuation/bifurcations/{what}")])
+            .chain(labels.iter().map(|label| format!("sweep/{label}/{what}")))
             .collect()
     };
     ExperimentLayout {
