@@ -803,6 +803,34 @@ fn draw_timeseries_on(root: &Area, s: &TimeSeriesResult, title_text: &str) -> Dr
     Ok(())
 }
 
+/// The parts of a polyline with `lo ≤ x ≤ hi`, cut where it crosses them.
+fn clipped(points: &[(f64, f64)], lo: f64, hi: f64) -> Vec<Vec<(f64, f64)>> {
+    let inside = |p: &(f64, f64)| (lo..=hi).contains(&p.0);
+    let cut =
+        |a: (f64, f64), b: (f64, f64), x: f64| (x, a.1 + (b.1 - a.1) * (x - a.0) / (b.0 - a.0));
+    let mut parts: Vec<Vec<(f64, f64)>> = Vec::new();
+    let mut part: Vec<(f64, f64)> = Vec::new();
+    for (i, &p) in points.iter().enumerate() {
+        let previous = i.checked_sub(1).map(|j| points[j]);
+        match (previous, inside(&p)) {
+            (Some(a), true) if !inside(&a) => {
+                part.push(cut(a, p, if a.0 < lo { lo } else { hi }));
+                part.push(p);
+            }
+            (_, true) => part.push(p),
+            (Some(a), false) if inside(&a) => {
+                part.push(cut(a, p, if p.0 < lo { lo } else { hi }));
+                parts.push(std::mem::take(&mut part));
+            }
+            _ => {}
+        }
+    }
+    if !part.is_empty() {
+        parts.push(part);
+    }
+    parts
+}
+
 /// The colour of a branch of period `period`.
 fn period_colour(period: u32) -> RGBColor {
     match period {
@@ -887,11 +915,24 @@ fn draw_orbit_continuation_on(
                 ((f.value, pick(&f.orbit)), shape, RGBColor(0, 0, 0), 5)
             }))
             .collect();
+        // Branches are followed beyond the range (see the continuation's settings); the
+        // panel shows the range.
+        let inside = |v: f64| (lo..=hi).contains(&v);
+        let lines: Vec<Line> = lines
+            .into_iter()
+            .flat_map(|(points, colour, dashed)| {
+                clipped(&points, lo, hi)
+                    .into_iter()
+                    .map(move |part| (part, colour, dashed))
+            })
+            .collect();
+        let markers: Vec<_> = markers.into_iter().filter(|m| inside(m.0 .0)).collect();
         let (_, ymax) = range_of(
             result
                 .branches()
                 .iter()
-                .flat_map(|b| b.points.iter().map(|p| pick(&p.orbit)))
+                .flat_map(|b| b.points.iter().filter(|p| inside(p.value)))
+                .map(|p| pick(&p.orbit))
                 .chain(markers.iter().map(|m| m.0 .1)),
         );
         let ymax = if ymax <= 0.0 { 1e-3 } else { ymax };
@@ -939,6 +980,21 @@ fn draw_orbit_continuation_on(
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn a_polyline_is_cut_where_it_leaves_the_range() {
+        let parts = super::clipped(
+            &[(-1.0, 0.0), (1.0, 2.0), (2.0, 2.0), (4.0, 0.0), (5.0, 1.0)],
+            0.0,
+            3.0,
+        );
+        assert_eq!(
+            parts,
+            vec![vec![(0.0, 1.0), (1.0, 2.0), (2.0, 2.0), (3.0, 1.0)]]
+        );
+        assert_eq!(super::clipped(&[(1.0, 1.0), (2.0, 2.0)], 0.0, 3.0).len(), 1);
+        assert!(super::clipped(&[(4.0, 1.0), (5.0, 2.0)], 0.0, 3.0).is_empty());
+    }
+
     use super::*;
 
     #[test]

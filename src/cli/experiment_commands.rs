@@ -382,6 +382,11 @@ pub struct PaperArgs {
     /// preset's own (coarser is faster).
     #[arg(long)]
     resolution: Option<usize>,
+    /// The response curves (fig1a–d, fig6a–d; `all` means those eight) with their periodic
+    /// orbits continued, stable and unstable, and the runs drawn over them: written as
+    /// ID-continuation.{csv,png,rrd}.
+    #[arg(long)]
+    continuation: bool,
     #[command(flatten)]
     engine: EngineArgs,
 }
@@ -513,7 +518,11 @@ pub fn paper(args: &PaperArgs) -> Result<ExitCode, Failure> {
         );
     }
     let ids: Vec<&str> = if args.ids.iter().any(|id| id == "all") {
-        paper::IDS.to_vec()
+        if args.continuation {
+            paper::WITH_CONTINUATION.to_vec()
+        } else {
+            paper::IDS.to_vec()
+        }
     } else {
         args.ids.iter().map(String::as_str).collect()
     };
@@ -523,12 +532,13 @@ pub fn paper(args: &PaperArgs) -> Result<ExitCode, Failure> {
             let options = paper::PresetOptions {
                 resolution: args.resolution,
                 full_length: args.engine.full_length,
+                continuation: args.continuation,
             };
             paper::preset(id, &options)
         })
         .collect::<Result<Vec<_>, _>>()?;
     for preset in &presets {
-        Outputs::in_dir(&args.out, preset.id).check(preset.experiment.as_ref())?;
+        Outputs::in_dir(&args.out, &preset.output_name()).check(preset.experiment.as_ref())?;
     }
     let estimates: Vec<Estimate> = presets.iter().map(|p| p.estimate()).collect();
     let available = available_memory();
@@ -557,7 +567,7 @@ pub fn paper(args: &PaperArgs) -> Result<ExitCode, Failure> {
     for preset in &presets {
         reporter.set_label(preset.id);
         let done = preset.run(Control::new(&STOP).with_progress(&progress));
-        let outputs = Outputs::in_dir(&args.out, preset.id);
+        let outputs = Outputs::in_dir(&args.out, &preset.output_name());
         write_outputs(done.result.as_ref(), &outputs)?;
         let completeness = done.result.completeness();
         overall = overall + completeness;

@@ -153,7 +153,7 @@ impl From<ExperimentError> for Failure {
                 value,
                 allowed,
             } => format!("invalid {} {value}: {allowed}", scan_flag(*setting)),
-            ExperimentError::UnknownPreset(_) => e.to_string(),
+            ExperimentError::UnknownPreset(_) | ExperimentError::NoContinuation(_) => e.to_string(),
         })
     }
 }

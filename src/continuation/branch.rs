@@ -75,12 +75,16 @@ pub struct Settings {
     pub dt: f64,
     /// Orbits whose roll exceeds this angle (radians) end their branch: capsize.
     pub capsize_angle: f64,
+    /// How far beyond each end of the range branches are followed, as a fraction of its
+    /// span: a branch that leaves the range and turns back at a fold close outside comes back
+    /// in (the stable roll branches of the paper's fig 6 do).
+    pub margin: f64,
 }
 
 impl Settings {
     /// The defaults for continuing `param` over `from..to`: a first step of 1 % of the range,
     /// steps from 10⁻⁶ to 5 % of it, 2000 points a branch, flips up to period 8, 16 branches,
-    /// `dt = 0.01`, capsize at π/2.
+    /// `dt = 0.01`, capsize at π/2, branches followed to half the span beyond each end.
     pub fn new(param: Param, from: f64, to: f64) -> Self {
         let span = (to - from).abs().max(1e-6);
         Self {
@@ -95,12 +99,20 @@ impl Settings {
             max_branches: 16,
             dt: 0.01,
             capsize_angle: std::f64::consts::FRAC_PI_2,
+            margin: 0.5,
         }
     }
 
-    fn contains(&self, value: f64) -> bool {
+    /// The range branches are followed over: the range with its margins, on each side
+    /// where the parameters there are valid (no negative f1 below f1 = 0, …).
+    pub fn followed(&self, base: &Params) -> (f64, f64) {
         let (lo, hi) = (self.from.min(self.to), self.from.max(self.to));
-        (lo..=hi).contains(&value)
+        let extra = self.margin * (hi - lo);
+        let valid = |v: f64| PitchRoll::new(base.with(self.param, v)).is_ok();
+        (
+            if valid(lo - extra) { lo - extra } else { lo },
+            if valid(hi + extra) { hi + extra } else { hi },
+        )
     }
 }
 
@@ -241,6 +253,8 @@ struct Corrected {
 struct Continuer<'a> {
     base: Params,
     settings: Settings,
+    /// [`Settings::followed`].
+    bounds: (f64, f64),
     shooting: Shooting,
     stop: Option<&'a AtomicBool>,
 }
@@ -277,6 +291,10 @@ fn confirmed(kind: BifurcationKind, orbit: &PeriodicOrbit) -> bool {
 }
 
 impl Continuer<'_> {
+    fn contains(&self, value: f64) -> bool {
+        (self.bounds.0..=self.bounds.1).contains(&value)
+    }
+
     fn system(&self, value: f64) -> Result<PitchRoll, ModelError> {
         PitchRoll::new(self.base.with(self.settings.param, value))
     }
@@ -319,6 +337,7 @@ impl Continuer<'_> {
             a1: image.a1,
             a2: image.a2,
             residual: residual.amax(),
+            shortest_spring: image.shortest_spring,
         };
         Ok((residual, jacobian, orbit))
     }
@@ -427,7 +446,7 @@ impl Continuer<'_> {
                 break BranchEnd::Interrupted;
             }
             let predicted = z + tangent * step;
-            if !s.contains(predicted[4]) {
+            if !self.contains(predicted[4]) {
                 points.extend(self.at_range_end(&z, &predicted, k));
                 break BranchEnd::LeftRange;
             }
@@ -437,7 +456,11 @@ impl Continuer<'_> {
                     step *= 0.5;
                     domain_failures |= out_of_domain;
                     if step < s.min_step {
-                        break if domain_failures {
+                        // Newton fails near the singularity even before an orbit crosses it.
+                        let last = points
+                            .last()
+                            .map_or(&start.orbit, |p: &BranchPoint| &p.orbit);
+                        break if domain_failures || last.shortest_spring < 0.1 {
                             BranchEnd::LeftDomain
                         } else {
                             BranchEnd::Stalled
@@ -449,7 +472,7 @@ impl Continuer<'_> {
             let Some(next_tangent) = Self::tangent(&next.jacobian, &tangent) else {
                 break BranchEnd::Stalled;
             };
-            if !s.contains(next.z[4]) {
+            if !self.contains(next.z[4]) {
                 points.extend(self.at_range_end(&z, &next.z, k));
                 break BranchEnd::LeftRange;
             }
@@ -508,8 +531,7 @@ impl Continuer<'_> {
     /// by Newton at that value from the point interpolated there (none if `inside` is on it
     /// already, or Newton fails, or the orbit there capsizes).
     fn at_range_end(&self, inside: &Point, outside: &Point, k: u32) -> Option<BranchPoint> {
-        let s = &self.settings;
-        let (lo, hi) = (s.from.min(s.to), s.from.max(s.to));
+        let (lo, hi) = self.bounds;
         let end = if outside[4] > hi { hi } else { lo };
         if (end - inside[4]).abs() <= 1e-12 * end.abs().max(1.0) {
             return None;
@@ -517,7 +539,7 @@ impl Continuer<'_> {
         let guess = inside + (outside - inside) * ((end - inside[4]) / (outside[4] - inside[4]));
         let fixed = Point::new(0.0, 0.0, 0.0, 0.0, 1.0);
         let last = self.correct(&guess, &fixed, k)?;
-        (last.orbit.a2 <= s.capsize_angle).then(|| BranchPoint {
+        (last.orbit.a2 <= self.settings.capsize_angle).then(|| BranchPoint {
             value: last.z[4],
             orbit: last.orbit,
         })
@@ -584,7 +606,11 @@ pub fn continue_orbit(
 ) -> Result<Diagram, StartError> {
     let param = settings.param;
     let longest = match param {
-        Param::Omega => 2.0 * std::f64::consts::PI / settings.from.abs().min(settings.to.abs()),
+        Param::Omega => {
+            let (lo, hi) = settings.followed(base);
+            let slowest = lo.abs().min(hi.abs()).max(1e-3 * (hi - lo).abs());
+            2.0 * std::f64::consts::PI / slowest
+        }
         _ => base.forcing_period(),
     };
     let system = PitchRoll::new(base.with(param, value))?;
@@ -593,6 +619,7 @@ pub fn continue_orbit(
     let continuer = Continuer {
         base: *base,
         settings,
+        bounds: settings.followed(base),
         shooting,
         stop,
     };

@@ -82,6 +82,9 @@ pub struct PeriodicOrbit {
     pub a2: f64,
     /// The max-norm of `P^k(u) − u` at `point`.
     pub residual: f64,
+    /// The shortest spring length `1 + x` over the orbit: how close it comes to the model's
+    /// singularity at `x = −1`.
+    pub shortest_spring: f64,
 }
 
 impl PeriodicOrbit {
@@ -213,6 +216,7 @@ impl Shooting {
                     a1: image.a1,
                     a2: image.a2,
                     residual,
+                    shortest_spring: image.shortest_spring,
                 });
             }
             let step = (m - Matrix4::identity())
@@ -225,22 +229,6 @@ impl Shooting {
             iterations: self.max_iterations,
             residual,
         })
-    }
-
-    /// The orbit of period `k` at `u`, already a fixed point to the tolerance: its monodromy,
-    /// multipliers and amplitudes.
-    pub fn orbit_at(&self, system: &PitchRoll, u: &State, k: u32) -> PeriodicOrbit {
-        let image = self.map(system, u, k, true);
-        let m = image.jacobian.expect("asked for");
-        PeriodicOrbit {
-            period: k,
-            point: *u,
-            monodromy: m,
-            multipliers: floquet_multipliers(&m),
-            a1: image.a1,
-            a2: image.a2,
-            residual: (image.state - u).amax(),
-        }
     }
 }
 

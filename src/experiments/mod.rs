@@ -127,6 +127,9 @@ pub enum ExperimentError {
     /// No preset has this id.
     #[error("unknown preset {0:?} (see `paper --list`)")]
     UnknownPreset(String),
+    /// The preset has no continuation variant.
+    #[error("{0} has no continuation: only fig1a–d and fig6a–d, the response curves, do")]
+    NoContinuation(String),
 }
 
 impl From<ModelError> for ExperimentError {

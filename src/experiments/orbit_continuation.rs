@@ -205,10 +205,11 @@ impl OrbitContinuation {
         // A no-roll branch that stops short of the range's other end (at the pitch resonance
         // its orbit swings the spring through zero length) is continued from there too.
         if let (Start::NoRoll, Ok(d)) = (spec.start, &mut diagram) {
+            let towards = (spec.to - spec.from).signum();
             let reached = d.branches[0]
                 .points
                 .iter()
-                .any(|p| (p.value - spec.to).abs() <= 1e-9 * spec.to.abs().max(1.0));
+                .any(|p| (p.value - spec.to) * towards >= -1e-9 * spec.to.abs().max(1.0));
             if !reached && !d.interrupted() {
                 let at_end = spec.base.params.with(spec.param, spec.to);
                 if let Ok(other) = branch::continue_orbit(
@@ -639,9 +640,26 @@ mod tests {
         let r = fig6(0.006);
         let no_roll: Vec<&Branch> = r.branches().iter().filter(|b| b.period == 1).collect();
         assert_eq!(no_roll.len(), 2, "{}", r.summary());
-        let covers = |b: &Branch, v: f64| b.points.iter().any(|p| (p.value - v).abs() < 1e-12);
-        assert!(covers(no_roll[0], 0.90) && covers(no_roll[1], 1.10));
-        assert_eq!(no_roll[1].ends.0, Some(BranchEnd::LeftDomain));
+        let span = |b: &Branch| {
+            b.points
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                    (lo.min(p.value), hi.max(p.value))
+                })
+        };
+        let (first, second) = (span(no_roll[0]), span(no_roll[1]));
+        assert!(first.0 <= 0.90 && first.1 < 1.0, "{first:?}");
+        assert!(second.1 >= 1.10 && second.0 > 1.0, "{second:?}");
+        // Each stops short of the resonance, where its pitch swing nears the spring's length
+        // and the orbits grow violently unstable.
+        for b in &no_roll {
+            let near = b
+                .points
+                .iter()
+                .min_by(|p, q| (p.value - 1.0).abs().total_cmp(&(q.value - 1.0).abs()))
+                .unwrap();
+            assert!(near.orbit.a1 > 0.9, "{}", near.orbit.a1);
+        }
         for b in r.branches() {
             assert_eq!(r.branches()[b.id].id, b.id);
             if let Some(f) = b.born_at {

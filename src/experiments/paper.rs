@@ -26,6 +26,7 @@
 use super::basin::BasinSpec;
 use super::bifurcation::BifurcationSpec;
 use super::family::SweepFamilySpec;
+use super::orbit_continuation::OrbitContinuationSpec;
 use super::sweep::SweepSpec;
 use super::timeseries::TimeSeriesSpec;
 use super::{
@@ -49,6 +50,8 @@ pub struct PresetInfo {
 pub struct Preset {
     /// The id (`fig1a`, …).
     pub id: &'static str,
+    /// Whether it is the panel's continuation variant ([`PresetOptions::continuation`]).
+    pub continuation: bool,
     /// One line for `paper --list`.
     pub description: String,
     /// What to compute.
@@ -118,7 +121,17 @@ pub struct PresetOptions {
     /// Run every point to `T`, as the paper does, instead of ending runs that have converged
     /// on a periodic orbit (see [`crate::analysis::DiagnosticsOptions::early_stop`]).
     pub full_length: bool,
+    /// The response curves' variant (figs 1 and 6, [`WITH_CONTINUATION`]): the periodic
+    /// orbits continued over the panel's range from the no-roll orbit, stable and unstable,
+    /// with the panel's runs drawn over them.
+    pub continuation: bool,
 }
+
+/// The presets with a continuation variant: the response curves in ω2 and Ω of the paper's
+/// resonance (figs 1 and 6).
+pub const WITH_CONTINUATION: [&str; 8] = [
+    "fig1a", "fig1b", "fig1c", "fig1d", "fig6a", "fig6b", "fig6c", "fig6d",
+];
 
 /// The preset with this id (`fig1a` … `fig11c`), checked, run as `options` say.
 pub fn preset(id: &str, options: &PresetOptions) -> Result<Preset, ExperimentError> {
@@ -136,9 +149,13 @@ pub fn preset(id: &str, options: &PresetOptions) -> Result<Preset, ExperimentErr
             ));
         }
     }
+    if options.continuation && !WITH_CONTINUATION.contains(&id) {
+        return Err(ExperimentError::NoContinuation(id.to_string()));
+    }
     let (description, experiment) = table(id, options)?;
     Ok(Preset {
         id,
+        continuation: options.continuation,
         description,
         experiment,
     })
@@ -160,14 +177,32 @@ fn table(
     let letter = letter.map(String::from).unwrap_or_default();
     let points = |default: usize| options.resolution.unwrap_or(default);
     let tail = "T = 3000, ICs A (•) and B (○)";
-    let sweep = |p: Params, param: Param, from: f64, to: f64, title: String| {
+    let sweep_spec = |p: Params, param: Param, from: f64, to: f64, title: String| {
         let mut spec = SweepSpec::new(
             paper_run(p),
             ParamRange::new(param, from, to, points(SWEEP_POINTS)),
         );
         spec.title = Some(title);
         spec.diagnostics.early_stop = early_stop;
-        spec.validate()
+        spec
+    };
+    let sweep = |p: Params, param: Param, from: f64, to: f64, title: String| {
+        sweep_spec(p, param, from, to, title).validate()
+    };
+    // Figs 1 and 6: the sweep, or (with `continuation`) the continuation with the sweep.
+    let response = |p: Params, param: Param, from: f64, to: f64, title: String| {
+        if !options.continuation {
+            return Ok(boxed(sweep(p, param, from, to, title)?));
+        }
+        let (panel, rest) = title.split_once(": ").unwrap_or(("", &title));
+        let (_, fixed) = rest.split_once(" — ").unwrap_or(("", rest));
+        let mut spec = OrbitContinuationSpec::new(paper_run(p.with(param, from)), param, from, to);
+        spec.title = Some(format!(
+            "{panel}: periodic orbits continued in {}, the paper's runs in grey — {fixed}",
+            param.symbol()
+        ));
+        spec.sweep = Some(sweep_spec(p, param, from, to, title));
+        Ok::<_, ExperimentError>(boxed(spec.validate()?))
     };
     let (w2, om, f1n, c1n, c2n) = (Param::Omega2, Param::Omega, Param::F1, Param::C1, Param::C2);
     Ok(match fig.as_str() {
@@ -176,7 +211,7 @@ fn table(
             let p = params(0.5, 1.04, f1, 0.005);
             (
                 format!("a1, a2 vs {w2} in [0.40, 0.60], {om} = 1.04, {f1n} = {f1}, ICs A and B"),
-                boxed(sweep(
+                response(
                     p,
                     Param::Omega2,
                     0.40,
@@ -185,7 +220,7 @@ fn table(
                         "Fig. 1{letter}: a₁, a₂ vs ω₂ — {}; {tail}",
                         p.except(&[Param::Omega2])
                     ),
-                )?),
+                )?,
             )
         }
         "2" => {
@@ -238,7 +273,7 @@ fn table(
             let p = params(0.51, 1.0, f1, 0.005);
             (
                 format!("a1, a2 vs {om} in [0.90, 1.10], {w2} = 0.51, {f1n} = {f1}, ICs A and B"),
-                boxed(sweep(
+                response(
                     p,
                     Param::Omega,
                     0.90,
@@ -247,7 +282,7 @@ fn table(
                         "Fig. 6{letter}: a₁, a₂ vs Ω — {}; {tail}",
                         p.except(&[Param::Omega])
                     ),
-                )?),
+                )?,
             )
         }
         "8" => {
@@ -341,6 +376,16 @@ fn table(
 }
 
 impl Preset {
+    /// The stem of its output files: the id, with `-continuation` for the continuation
+    /// variant.
+    pub fn output_name(&self) -> String {
+        if self.continuation {
+            format!("{}-continuation", self.id)
+        } else {
+            self.id.to_owned()
+        }
+    }
+
     /// Number of runs planned.
     pub fn planned(&self) -> usize {
         self.experiment.planned()
