@@ -4,8 +4,9 @@
 //! The modules follow the data's path: [`model`] (the equations) → [`integrator`] (time
 //! steppers) → [`simulation`] (one run and its observers) → [`analysis`] (amplitudes, regime,
 //! Lyapunov exponents, spectra) → [`ensemble`] (many runs side by side in SIMD lanes, each
-//! ended once its fate is known) → [`experiments`] (sweeps, basins, bifurcation diagrams, the
-//! paper's presets) → [`output`] (files written atomically) and, behind cargo features,
+//! ended once its fate is known) → [`continuation`] (periodic orbits, their stability and
+//! bifurcations, followed through a parameter) → [`experiments`] (sweeps, basins, bifurcation
+//! diagrams, continuations, the paper's presets) → [`output`] (files written atomically) and, behind cargo features,
 //! `figures` (PNGs), `recording` (Rerun: streaming a run, experiment recordings, reading back)
 //! and `cli` (the command line). Without default features the crate is the core alone, with
 //! none of the viewer stack.

@@ -117,7 +117,7 @@ fn continue_writes_the_branches_as_csv_json_png_and_a_recording() {
 fn experiments_refuse_bad_input_by_name() {
     let dir = temp_dir();
     let csv = path_in(&dir, "x.csv");
-    let cases: [(&[&str], &str); 11] = [
+    let cases: [(&[&str], &str); 12] = [
         (
             &["sweep", "--param", "bogus", "--from", "0.4", "--to", "0.6"],
             "bogus",
@@ -166,6 +166,20 @@ fn experiments_refuse_bad_input_by_name() {
                 "continue", "--param", "omega2", "--from", "0.4", "--to", "0.6", "--period", "2",
             ],
             "--from-ic",
+        ),
+        (
+            &[
+                "continue",
+                "--param",
+                "omega2",
+                "--from",
+                "0.4",
+                "--to",
+                "0.6",
+                "--with-sweep",
+                "0",
+            ],
+            "--with-sweep",
         ),
     ];
     for (args, needle) in cases {

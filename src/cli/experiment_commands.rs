@@ -471,6 +471,12 @@ pub fn continue_orbits(args: &ContinueArgs) -> Result<ExitCode, Failure> {
         };
     }
     if let Some(points) = args.with_sweep {
+        if !(1..=crate::experiments::MAX_POINTS).contains(&points) {
+            return Err(Failure::refused(format!(
+                "invalid --with-sweep {points}: must be from 1 to {} values",
+                crate::experiments::MAX_POINTS
+            )));
+        }
         let mut sweep = SweepSpec::new(
             args.integration.spec(params, State::from(IC_A)),
             ParamRange::new(args.param, args.from, args.to, points),
