@@ -889,6 +889,41 @@ mod tests {
         }
     }
 
+    #[test]
+    fn the_flips_are_located_to_a_millionth_of_the_parameter() {
+        // Independently: the no-roll orbit converged at fixed ω2, and the ω2 where the
+        // roll block's real multiplier passes −1 found by bisection to 1e-10.
+        let roll_multiplier = |omega2: f64| {
+            let system = PitchRoll::new(Params::default().with(Param::Omega2, omega2)).unwrap();
+            let orbit = Shooting::for_step(&system, 0.01)
+                .converge(&system, &State::zeros(), 1)
+                .unwrap();
+            let roll = orbit.monodromy.fixed_view::<2, 2>(2, 2).into_owned();
+            roll.complex_eigenvalues()
+                .iter()
+                .filter(|m| m.im == 0.0)
+                .map(|m| m.re)
+                .fold(f64::INFINITY, f64::min)
+        };
+        let flips = flips_on_the_no_roll_branch(&fig1a());
+        for (flip, (mut lo, mut hi)) in flips.iter().zip([(0.49, 0.51), (0.53, 0.55)]) {
+            let lo_below = roll_multiplier(lo) < -1.0;
+            assert_ne!(lo_below, roll_multiplier(hi) < -1.0);
+            while hi - lo > 1e-10 {
+                let mid = 0.5 * (lo + hi);
+                if (roll_multiplier(mid) < -1.0) == lo_below {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            assert!(
+                (flip - lo).abs() < 1e-6,
+                "flip at {flip}, independently {lo}"
+            );
+        }
+    }
+
     /// The first value of a continued sweep's pass at which roll is excited.
     fn first_roll(direction: Continuation, from: f64, to: f64, points: usize) -> f64 {
         let mut spec = SweepSpec::new(
@@ -972,18 +1007,20 @@ mod tests {
                     .min((section.state - second).amax());
                 assert!(off < 1e-6, "ω2 = {omega2}: a section {off} off the orbit");
             }
-            // … and the paper's runs from IC A or B end on it (a2 within 1e-3).
-            let found = [IC_A, crate::model::IC_B].iter().any(|ic| {
-                let d = RunSpec::paper(
-                    Params::default().with(Param::Omega2, omega2),
-                    State::from(*ic),
-                )
-                .validate()
-                .unwrap()
-                .diagnose(&DiagnosticsOptions::default(), &mut (), None);
-                (d.a2 - orbit.a2).abs() < 1e-3
-            });
-            assert!(found, "ω2 = {omega2}: no run ends on a2 = {}", orbit.a2);
+            // … and the sweep's runs from IC A or B at that value end on it (a2 within 1e-3).
+            let sweep = SweepSpec::new(
+                RunSpec::paper(Params::default(), State::from(IC_A)),
+                ParamRange::new(Param::Omega2, omega2, omega2, 1),
+            );
+            let stop = std::sync::atomic::AtomicBool::new(false);
+            let rows = sweep.validate().unwrap().run(Control::new(&stop)).rows;
+            assert_eq!(rows.len(), 2);
+            let found = rows.iter().any(|r| (r.a2 - orbit.a2).abs() < 1e-3);
+            assert!(
+                found,
+                "ω2 = {omega2}: no sweep run ends on a2 = {}: {rows:?}",
+                orbit.a2
+            );
         }
     }
 
