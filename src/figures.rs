@@ -14,6 +14,8 @@
 //! - bifurcation diagrams ([`draw_bifurcation`]): stroboscopic x (top) and φ (bottom) against
 //!   the parameter, small dots coloured by regime;
 //! - time series ([`draw_timeseries`]): x(t) (top) and φ(t) (bottom);
+//! - atlases ([`draw_atlas`]): per initial condition, the regime map (periodic motion by
+//!   period) and a2 (and the Lyapunov exponent) as heat maps with colour bars;
 //! - continuations of periodic orbits ([`draw_orbit_continuation`]): a1 (top) and a2
 //!   (bottom) of every branch against the parameter, stable solid, unstable dashed, colour by
 //!   period, bifurcations marked, and a sweep's points in grey if it has one.
@@ -22,6 +24,7 @@
 //! atomic writer of [`crate::output`].
 
 use crate::analysis::regime::Regime;
+use crate::experiments::atlas::{AtlasCell, AtlasResult};
 use crate::experiments::basin::{coordinate_symbol, BasinResult};
 use crate::experiments::bifurcation::BifurcationResult;
 use crate::experiments::family::SweepFamilyResult;
@@ -800,6 +803,172 @@ fn draw_timeseries_on(root: &Area, s: &TimeSeriesResult, title_text: &str) -> Dr
         (30, 8),
         font(18),
     ))?;
+    Ok(())
+}
+
+/// The classes of an atlas cell's motion, in legend order: periodic motion by period
+/// (period 1, below the roll tongue, light blue; period 2, roll at Ω/2, dark blue; period 4,
+/// yellow; others, pink), then the other regimes in their usual colours.
+pub const ATLAS_CLASSES: [(RGBColor, &str); 9] = [
+    (RGBColor(160, 200, 240), "periodic, period 1"),
+    (RGBColor(40, 80, 190), "periodic, period 2"),
+    (RGBColor(245, 215, 60), "periodic, period 4"),
+    (RGBColor(220, 130, 200), "periodic, other period"),
+    (RGBColor(30, 150, 60), "quasi-periodic"),
+    (RGBColor(215, 40, 40), "chaotic"),
+    (RGBColor(240, 140, 0), "transient"),
+    (RGBColor(0, 0, 0), "capsized"),
+    (RGBColor(140, 140, 140), "diverged"),
+];
+
+/// The class of an atlas cell's motion: its index in the legend order, colour and name.
+pub fn atlas_class(cell: &AtlasCell) -> (usize, RGBColor, &'static str) {
+    let k = match (cell.regime, cell.period) {
+        (Regime::Periodic, Some(1)) => 0,
+        (Regime::Periodic, Some(2)) => 1,
+        (Regime::Periodic, Some(4)) => 2,
+        (Regime::Periodic, _) => 3,
+        (Regime::QuasiPeriodic, _) => 4,
+        (Regime::Chaotic, _) => 5,
+        (Regime::Transient, _) => 6,
+        (Regime::Capsized, _) => 7,
+        (Regime::Diverged, _) => 8,
+    };
+    (k, ATLAS_CLASSES[k].0, ATLAS_CLASSES[k].1)
+}
+
+/// A value in `0..=1` on the viridis scale (its five anchor colours, linearly between): the
+/// heat maps' colours, in the figures and the recordings.
+pub fn heat_colour(t: f64) -> RGBColor {
+    const ANCHORS: [(f64, f64, f64); 5] = [
+        (68.0, 1.0, 84.0),
+        (59.0, 82.0, 139.0),
+        (33.0, 145.0, 140.0),
+        (94.0, 201.0, 98.0),
+        (253.0, 231.0, 37.0),
+    ];
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let f = t * 4.0;
+    let k = (f.floor() as usize).min(3);
+    let w = f - k as f64;
+    let (a, b) = (ANCHORS[k], ANCHORS[k + 1]);
+    let mix = |x: f64, y: f64| (x + (y - x) * w).round() as u8;
+    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
+}
+
+/// Draws an atlas: for each initial condition a row of panels — the regime map, a2 as a heat
+/// map, and the largest Lyapunov exponent as one when it was computed — with the axes in the
+/// parameters' symbols and colour bars.
+pub fn draw_atlas(result: &AtlasResult, title_text: &str) -> Result<Figure, FigureError> {
+    let rows = result.labels().len().max(1) as u32;
+    let panels = if result.spec.diagnostics.lyapunov {
+        3
+    } else {
+        2
+    };
+    render(560 * panels, 120 + 520 * rows, |root| {
+        draw_atlas_on(root, result, title_text, panels)
+    })
+}
+
+fn draw_atlas_on(root: &Area, result: &AtlasResult, title_text: &str, panels: u32) -> DrawResult {
+    root.fill(&WHITE)?;
+    let note = incomplete_note(&result.completeness);
+    let rest = title(root, title_text, note.as_deref())?;
+    let labels = result.labels();
+    let rows = rest.split_evenly((labels.len().max(1), 1));
+    let s = &result.spec;
+    let (dx, dy) = (s.x.spacing_or(1.0), s.y.spacing_or(1.0));
+    let range = |r: &crate::experiments::ParamRange, d: f64| {
+        (r.from.min(r.to) - d.abs() / 2.0)..(r.from.max(r.to) + d.abs() / 2.0)
+    };
+    let (xr, yr) = (range(&s.x, dx), range(&s.y, dy));
+    for (row, label) in rows.iter().zip(&labels) {
+        let cells: Vec<&AtlasCell> = result.of(label).collect();
+        let areas = row.split_evenly((1, panels as usize));
+        // The quantity of each panel: the regime's class, a2, λ.
+        for (k, area) in areas.iter().enumerate() {
+            let (map, bar) = area.split_horizontally(area.dim_in_pixel().0 - 90);
+            let (caption, values): (String, Vec<f64>) = match k {
+                0 => (format!("IC {label}: regime"), Vec::new()),
+                1 => (
+                    format!("IC {label}: a₂ = max |φ|"),
+                    cells.iter().map(|c| c.a2).collect(),
+                ),
+                _ => (
+                    format!("IC {label}: largest Lyapunov exponent"),
+                    cells
+                        .iter()
+                        .map(|c| c.lyapunov.unwrap_or(f64::NAN))
+                        .collect(),
+                ),
+            };
+            let (lo, hi) = range_of(values.iter().copied());
+            let (lo, hi) = if lo < hi { (lo, hi) } else { (lo, lo + 1e-9) };
+            let mut chart = ChartBuilder::on(&map)
+                .caption(caption, font(18))
+                .margin(8)
+                .x_label_area_size(45)
+                .y_label_area_size(70)
+                .build_cartesian_2d(xr.clone(), yr.clone())?;
+            chart
+                .configure_mesh()
+                .disable_mesh()
+                .x_desc(s.x.param.symbol())
+                .y_desc(s.y.param.symbol())
+                .x_label_formatter(&|v| tick(*v))
+                .y_label_formatter(&|v| tick(*v))
+                .label_style(font(14))
+                .axis_desc_style(font(18))
+                .draw()?;
+            chart.draw_series(cells.iter().enumerate().map(|(n, c)| {
+                let colour = if k == 0 {
+                    atlas_class(c).1
+                } else {
+                    heat_colour((values[n] - lo) / (hi - lo))
+                };
+                let (hx, hy) = (dx.abs() / 2.0, dy.abs() / 2.0);
+                Rectangle::new(
+                    [(c.x - hx, c.y - hy), (c.x + hx, c.y + hy)],
+                    colour.filled(),
+                )
+            }))?;
+            if k == 0 {
+                // The classes present, as the bar's legend.
+                let mut present: Vec<usize> = cells.iter().map(|c| atlas_class(c).0).collect();
+                present.sort_unstable();
+                present.dedup();
+                for (n, (colour, name)) in present.iter().map(|&k| ATLAS_CLASSES[k]).enumerate() {
+                    let y = 40 + 22 * n as i32;
+                    bar.draw(&Rectangle::new([(2, y), (16, y + 14)], colour.filled()))?;
+                    bar.draw(&Text::new(
+                        name.replace("periodic, ", ""),
+                        (20, y),
+                        font(12),
+                    ))?;
+                }
+            } else {
+                // The colour bar, lo at the bottom.
+                let (_, h) = bar.dim_in_pixel();
+                let (top, bottom) = (40i32, h as i32 - 50);
+                for py in top..bottom {
+                    let t = f64::from(bottom - py) / f64::from(bottom - top);
+                    bar.draw(&Rectangle::new(
+                        [(4, py), (22, py + 1)],
+                        heat_colour(t).filled(),
+                    ))?;
+                }
+                for (t, y) in [(0.0, bottom), (0.5, (top + bottom) / 2), (1.0, top)] {
+                    let v = lo + t * (hi - lo);
+                    bar.draw(&Text::new(tick(v), (26, y - 6), font(12)))?;
+                }
+            }
+        }
+    }
     Ok(())
 }
 

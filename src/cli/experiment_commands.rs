@@ -8,6 +8,7 @@
 use super::failure::{Failure, INTERRUPTED};
 use super::progress::Reporter;
 use super::{parse_ic, IntegrationArgs, ModelArgs, STOP};
+use crate::experiments::atlas::AtlasSpec;
 use crate::experiments::basin::{Axis, BasinSpec};
 use crate::experiments::bifurcation::BifurcationSpec;
 use crate::experiments::orbit_continuation::{OrbitContinuationSpec, Start};
@@ -279,6 +280,45 @@ pub struct SweepArgs {
     output: OutputArgs,
 }
 
+/// `pitchroll atlas`: regimes and amplitudes over a grid of two parameters.
+#[derive(Debug, Args)]
+pub struct AtlasArgs {
+    #[command(flatten)]
+    model: ModelArgs,
+    #[command(flatten)]
+    integration: IntegrationArgs,
+    /// The horizontal axis, param:from:to:points (e.g. omega2:0.40:0.60:81).
+    #[arg(long, allow_hyphen_values = true)]
+    x: ParamRange,
+    /// The vertical axis, param:from:to:points (e.g. f1:0.0:0.03:61).
+    #[arg(long, allow_hyphen_values = true)]
+    y: ParamRange,
+    /// An initial condition x,xdot,phi,phidot; repeat for several (default: the paper's A and
+    /// B). They are labelled A, B, C, … in the outputs.
+    #[arg(long, value_parser = parse_ic, allow_hyphen_values = true)]
+    ic: Vec<[f64; 4]>,
+    /// `rows`: each cell from its left neighbour's final state (a continued sweep per row and
+    /// IC); default: every cell from the IC.
+    #[arg(long, value_enum, default_value = "none")]
+    continuation: AtlasContinuation,
+    /// Also compute the largest Lyapunov exponent of every cell.
+    #[arg(long)]
+    lyapunov: bool,
+    #[command(flatten)]
+    engine: EngineArgs,
+    #[command(flatten)]
+    output: OutputArgs,
+}
+
+/// How an atlas's cells start.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum AtlasContinuation {
+    /// Every cell from the initial condition.
+    None,
+    /// Along each row, every cell from its left neighbour's final state.
+    Rows,
+}
+
 /// `pitchroll basin`: basins of attraction on a plane of initial conditions.
 #[derive(Debug, Args)]
 pub struct BasinArgs {
@@ -435,6 +475,22 @@ pub fn sweep(args: &SweepArgs) -> Result<ExitCode, Failure> {
     spec.diagnostics.early_stop = !args.engine.full_length;
     let sweep = spec.validate()?;
     execute("sweep", &sweep, &Outputs::from_args(&args.output, "sweep"))
+}
+
+/// Runs `pitchroll atlas`.
+pub fn atlas(args: &AtlasArgs) -> Result<ExitCode, Failure> {
+    let base = args
+        .integration
+        .spec(args.model.params(), State::from(IC_A));
+    let mut spec = AtlasSpec::new(base, args.x, args.y);
+    if !args.ic.is_empty() {
+        spec.ics = NamedIc::labelled(&args.ic);
+    }
+    spec.continued_rows = args.continuation == AtlasContinuation::Rows;
+    spec.diagnostics.lyapunov = args.lyapunov;
+    spec.diagnostics.early_stop = !args.engine.full_length;
+    let atlas = spec.validate()?;
+    execute("atlas", &atlas, &Outputs::from_args(&args.output, "atlas"))
 }
 
 /// Runs `pitchroll basin`.

@@ -94,6 +94,7 @@ fn scan_flag(setting: ScanSetting) -> &'static str {
         ScanSetting::Members => "family members",
         ScanSetting::Resolution => "--resolution",
         ScanSetting::Period => "--period",
+        ScanSetting::Axes => "--x and --y",
     }
 }
 

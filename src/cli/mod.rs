@@ -35,6 +35,8 @@ enum Command {
     Sweep(Box<experiment_commands::SweepArgs>),
     /// Basins of attraction on a plane of initial conditions.
     Basin(Box<experiment_commands::BasinArgs>),
+    /// Regimes and amplitudes over a grid of two parameters, from each initial condition.
+    Atlas(Box<experiment_commands::AtlasArgs>),
     /// Stroboscopic bifurcation diagrams: x and φ at t = k·2π/Ω against a parameter.
     Bifurcation(Box<experiment_commands::BifurcationArgs>),
     /// The paper's panels: `paper --list`, `paper fig1a fig3 …`, `paper all`.
@@ -161,6 +163,7 @@ pub fn main() -> ExitCode {
         Command::Inspect(args) => run_command::inspect(&args),
         Command::Sweep(args) => experiment_commands::sweep(&args),
         Command::Basin(args) => experiment_commands::basin(&args),
+        Command::Atlas(args) => experiment_commands::atlas(&args),
         Command::Bifurcation(args) => experiment_commands::bifurcation(&args),
         Command::Paper(args) => experiment_commands::paper(&args),
         Command::Continue(args) => experiment_commands::continue_orbits(&args),

@@ -37,6 +37,7 @@
 //! # Ok::<(), pitchroll::experiments::ExperimentError>(())
 //! ```
 
+pub mod atlas;
 pub mod basin;
 pub mod bifurcation;
 pub mod family;
@@ -84,6 +85,8 @@ pub enum ScanSetting {
     Resolution,
     /// The period of a periodic orbit, in forcing periods.
     Period,
+    /// The two axes of an atlas.
+    Axes,
 }
 
 impl fmt::Display for ScanSetting {
@@ -104,6 +107,7 @@ impl fmt::Display for ScanSetting {
             ScanSetting::Members => "members of the family",
             ScanSetting::Resolution => "resolution",
             ScanSetting::Period => "period of the orbit",
+            ScanSetting::Axes => "axes of the atlas",
         })
     }
 }
@@ -183,6 +187,15 @@ impl ParamRange {
     /// The values, in the order `from` → `to` (see [`linspace`]).
     pub fn values(&self) -> Vec<f64> {
         linspace(self.from, self.to, self.points)
+    }
+
+    /// The step between consecutive values, or `single` for a range of one value.
+    pub fn spacing_or(&self, single: f64) -> f64 {
+        if self.points > 1 {
+            (self.to - self.from) / (self.points - 1) as f64
+        } else {
+            single
+        }
     }
 
     /// Checks the range on its own and the runs of `base` at both ends (every value between

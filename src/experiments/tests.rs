@@ -650,3 +650,80 @@ fn cells_that_have_not_settled_form_one_class_not_one_attractor_each() {
         settled.summary()
     );
 }
+
+/// A small atlas over (ω2, f1) at fig 1a's Ω, T = 600.
+fn small_atlas(continued_rows: bool) -> super::atlas::AtlasResult {
+    let base = RunSpec {
+        t_end: 600.0,
+        ..RunSpec::paper(fig1a_params(), State::from(IC_A))
+    };
+    let mut spec = super::atlas::AtlasSpec::new(
+        base,
+        ParamRange::new(Param::Omega2, 0.44, 0.56, 7),
+        ParamRange::new(Param::F1, 0.002, 0.02, 4),
+    );
+    spec.continued_rows = continued_rows;
+    spec.validate().unwrap().run(Control::default())
+}
+
+#[test]
+fn an_atlas_column_is_the_sweep_of_its_parameter() {
+    let atlas = small_atlas(false);
+    assert_eq!(atlas.cells.len(), 7 * 4 * 2);
+    assert!(atlas.completeness.is_complete());
+    // The column at ω2 = 0.50 (i = 3) against the sweep of f1 there.
+    let base = RunSpec {
+        t_end: 600.0,
+        ..RunSpec::paper(fig1a_params().with(Param::Omega2, 0.50), State::from(IC_A))
+    };
+    let sweep = SweepSpec::new(base, ParamRange::new(Param::F1, 0.002, 0.02, 4))
+        .validate()
+        .unwrap()
+        .run(Control::default());
+    for row in &sweep.rows {
+        let cell = atlas
+            .cells
+            .iter()
+            .find(|c| c.i == 3 && c.ic == row.ic && c.y == row.value)
+            .unwrap();
+        assert_eq!(cell.x, 0.5);
+        assert_eq!(
+            (cell.a1, cell.a2, cell.regime, cell.period),
+            (row.a1, row.a2, row.regime, row.period),
+            "f1 = {}, IC {}",
+            row.value,
+            row.ic
+        );
+    }
+}
+
+#[test]
+fn a_continued_atlas_row_is_the_continued_sweep() {
+    let atlas = small_atlas(true);
+    assert_eq!(atlas.cells.len(), 7 * 4 * 2);
+    // Row f1 = 0.008 (j = 1) from IC A against `sweep --continuation up` there.
+    let base = RunSpec {
+        t_end: 600.0,
+        ..RunSpec::paper(fig1a_params().with(Param::F1, 0.008), State::from(IC_A))
+    };
+    let mut spec = SweepSpec::new(base, ParamRange::new(Param::Omega2, 0.44, 0.56, 7));
+    spec.continuation = Continuation::Up;
+    spec.ics = vec![NamedIc::new("A", IC_A)];
+    let sweep = spec.validate().unwrap().run(Control::default());
+    assert_eq!(sweep.rows.len(), 7);
+    let row: Vec<_> = atlas
+        .cells
+        .iter()
+        .filter(|c| c.j == 1 && c.ic == "A")
+        .collect();
+    for (cell, point) in row.iter().zip(&sweep.rows) {
+        assert_eq!(cell.x, point.value);
+        assert_eq!(
+            (cell.a1, cell.a2, cell.regime, cell.period),
+            (point.a1, point.a2, point.regime, point.period)
+        );
+    }
+    // Continued and independent rows differ somewhere (the continuation is not a no-op).
+    let independent = small_atlas(false);
+    assert_ne!(atlas.cells, independent.cells);
+}

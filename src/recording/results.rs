@@ -9,6 +9,10 @@
 //! - basins: `basin/map`, a segmentation image (one pixel per cell, v increasing upwards)
 //!   with an annotation context naming and colouring the attractors (the no-roll one
 //!   yellow), and `basin/attractors`, a markdown table;
+//! - atlases: per initial condition `atlas/<ic>/regime`, a segmentation image (one pixel per
+//!   cell, the vertical parameter increasing upwards) with an annotation context naming the
+//!   regimes (periodic motion by period), and `atlas/<ic>/a2`, the roll amplitude as an RGB
+//!   heat map (viridis, its range in the summary); `atlas/legend`, a markdown note;
 //! - bifurcation diagrams: `bifurcation/x` and `bifurcation/phi`, one scalar per stroboscopic
 //!   point on the parameter's timeline, drawn as points;
 //! - continuations of periodic orbits: `continuation/branch<b>/<n>/a1` and `…/a2`, the `n`-th
@@ -23,6 +27,7 @@
 use super::blueprint::{send_experiment_layout, ExperimentLayout, ExperimentView};
 use super::logger::{time_to_nanos, TIME};
 use super::{paths, Recording, RecordingError, Sinks};
+use crate::experiments::atlas::AtlasResult;
 use crate::experiments::basin::BasinResult;
 use crate::experiments::bifurcation::BifurcationResult;
 use crate::experiments::orbit_continuation::OrbitContinuationResult;
@@ -481,5 +486,97 @@ pub(crate) fn orbit_continuation_layout(r: &OrbitContinuationResult) -> Experime
                 origin: "continuation/table".to_owned(),
             },
         ],
+    }
+}
+
+/// Logs an atlas's maps, one pair per initial condition.
+pub(crate) fn log_atlas(rec: &RecordingStream, r: &AtlasResult) -> RecordingStreamResult<()> {
+    let (width, height) = (r.spec.x.points, r.spec.y.points);
+    // The segmentation classes: the figure's atlas classes, numbered from 1.
+    let class_of = |c: &crate::experiments::atlas::AtlasCell| crate::figures::atlas_class(c).0;
+    let mut note = String::from("# Atlas\n\n");
+    for label in r.labels() {
+        let mut ids = vec![0u8; width * height];
+        let mut heat = vec![0u8; 3 * width * height];
+        let cells: Vec<_> = r.of(label).collect();
+        let (lo, hi) = cells
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), c| {
+                (lo.min(c.a2), hi.max(c.a2))
+            });
+        let span = if hi > lo { hi - lo } else { 1.0 };
+        for c in &cells {
+            // Row 0 of the image is the top: the largest y.
+            let pixel = (height - 1 - c.j) * width + c.i;
+            ids[pixel] = (class_of(c) + 1) as u8;
+            let colour = crate::figures::heat_colour((c.a2 - lo) / span);
+            heat[3 * pixel..3 * pixel + 3].copy_from_slice(&[colour.0, colour.1, colour.2]);
+        }
+        let format = rerun::components::ImageFormat::segmentation(
+            [width as u32, height as u32],
+            rerun::datatypes::ChannelDatatype::U8,
+        );
+        rec.log_static(
+            format!("atlas/{label}/regime"),
+            &rerun::SegmentationImage::new(ids, format),
+        )?;
+        rec.log_static(
+            format!("atlas/{label}/a2"),
+            &rerun::Image::from_rgb24(heat, [width as u32, height as u32]),
+        )?;
+        note.push_str(&format!(
+            "IC {label}: a2 from {lo:.4} (dark) to {hi:.4} (yellow).\n\n"
+        ));
+    }
+    let descriptions: Vec<rerun::datatypes::AnnotationInfo> = crate::figures::ATLAS_CLASSES
+        .iter()
+        .enumerate()
+        .map(|(k, (colour, name))| rerun::datatypes::AnnotationInfo {
+            id: (k + 1) as u16,
+            label: Some((*name).into()),
+            color: Some(rerun::datatypes::Rgba32::from_rgb(
+                colour.0, colour.1, colour.2,
+            )),
+        })
+        .collect();
+    rec.log_static("atlas", &rerun::AnnotationContext::new(descriptions))?;
+    let s = &r.spec;
+    note.push_str(&format!(
+        "{} from {} to {} ({} cells, left to right); {} from {} to {} ({} cells, upwards).\n",
+        s.x.param.symbol(),
+        s.x.from,
+        s.x.to,
+        width,
+        s.y.param.symbol(),
+        s.y.from,
+        s.y.to,
+        height
+    ));
+    rec.log_static(
+        "atlas/legend",
+        &rerun::TextDocument::new(note).with_media_type(rerun::MediaType::markdown()),
+    )
+}
+
+/// The layout of an atlas: each IC's regime map and a2 map, and the legend.
+pub(crate) fn atlas_layout(r: &AtlasResult) -> ExperimentLayout {
+    let mut views: Vec<ExperimentView> = Vec::new();
+    for label in r.labels() {
+        views.push(ExperimentView::Image {
+            name: format!("IC {label}: regime"),
+            origin: format!("atlas/{label}/regime"),
+        });
+        views.push(ExperimentView::Image {
+            name: format!("IC {label}: a2"),
+            origin: format!("atlas/{label}/a2"),
+        });
+    }
+    views.push(ExperimentView::Document {
+        name: "Legend".to_owned(),
+        origin: "atlas/legend".to_owned(),
+    });
+    ExperimentLayout {
+        timeline: TIME.to_owned(),
+        views,
     }
 }

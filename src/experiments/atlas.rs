@@ -1,0 +1,345 @@
+//! Parameter atlases: the regime, period and amplitudes over a grid of two parameters (for
+//! example ω2 × f1: where roll is excited, where the motion is chaotic), from each initial
+//! condition.
+//!
+//! Every cell is a run of the paper's protocol at its two parameter values, diagnosed on the
+//! ensemble engine as a sweep's points are: a column of the atlas is the sweep of its
+//! parameter at that value of the other, point for point. With continued rows
+//! ([`AtlasSpec::continued_rows`]) each row is a continuation pass along the horizontal
+//! parameter, each cell started from its left neighbour's final state, as `sweep
+//! --continuation up` does (the rows run side by side).
+
+use super::{
+    settings, Completeness, Control, Estimate, Experiment, ExperimentError, ExperimentResult,
+    NamedIc, ParamRange, Pass, ScanSetting, Table,
+};
+use crate::analysis::regime::Regime;
+use crate::analysis::{Diagnosis, DiagnosticsOptions};
+use crate::simulation::{Run, RunSpec};
+
+/// What an atlas computes, unchecked; [`AtlasSpec::validate`] checks it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AtlasSpec {
+    /// Parameters and run settings; the two axes' parameters are set per cell.
+    pub base: RunSpec,
+    /// The horizontal axis: a parameter and its values.
+    pub x: ParamRange,
+    /// The vertical axis.
+    pub y: ParamRange,
+    /// The initial conditions (every cell of an independent atlas runs from each; a
+    /// continued row starts from each).
+    pub ics: Vec<NamedIc>,
+    /// Continue along each row: every cell from its left neighbour's final state.
+    pub continued_rows: bool,
+    /// Extra diagnostics (the largest Lyapunov exponent).
+    pub diagnostics: DiagnosticsOptions,
+    /// The figure title, if not the default one.
+    pub title: Option<String>,
+}
+
+/// A checked atlas, ready to run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Atlas {
+    spec: AtlasSpec,
+    /// The run from each IC at the base parameters.
+    starts: Vec<Run>,
+}
+
+/// One cell of an atlas, from one initial condition.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AtlasCell {
+    /// The horizontal parameter's value.
+    pub x: f64,
+    /// The vertical parameter's value.
+    pub y: f64,
+    /// Column index.
+    pub i: usize,
+    /// Row index.
+    pub j: usize,
+    /// The initial condition's label.
+    pub ic: String,
+    /// Pitch amplitude over the steady window.
+    pub a1: f64,
+    /// Roll amplitude over the steady window.
+    pub a2: f64,
+    /// The regime of the steady motion.
+    pub regime: Regime,
+    /// The period, in forcing periods, of periodic motion.
+    pub period: Option<u32>,
+    /// Whether roll is excited.
+    pub roll_excited: bool,
+    /// The largest Lyapunov exponent, when asked for.
+    pub lyapunov: Option<f64>,
+}
+
+/// The cells of an atlas.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AtlasResult {
+    /// What was computed.
+    pub spec: AtlasSpec,
+    /// The cells present: by IC, then row (j), then column (i).
+    pub cells: Vec<AtlasCell>,
+    /// Planned and present cells.
+    pub completeness: Completeness,
+}
+
+impl AtlasSpec {
+    /// An atlas over `x × y` from ICs A and B, independent cells.
+    pub fn new(base: RunSpec, x: ParamRange, y: ParamRange) -> Self {
+        Self {
+            base,
+            x,
+            y,
+            ics: NamedIc::paper(),
+            continued_rows: false,
+            diagnostics: DiagnosticsOptions::default(),
+            title: None,
+        }
+    }
+
+    /// Checks the axes (two different parameters, valid runs at the four corners) and the
+    /// initial conditions.
+    pub fn validate(&self) -> Result<Atlas, ExperimentError> {
+        if self.x.param == self.y.param {
+            return Err(ExperimentError::setting(
+                ScanSetting::Axes,
+                format!("{} and {}", self.x.param, self.y.param),
+                "the two axes need two different parameters",
+            ));
+        }
+        self.x.check(&self.base)?;
+        self.y.check(&self.base)?;
+        for x in [self.x.from, self.x.to] {
+            for y in [self.y.from, self.y.to] {
+                RunSpec {
+                    params: self.base.params.with(self.x.param, x).with(self.y.param, y),
+                    ..self.base
+                }
+                .validate()?;
+            }
+        }
+        if self.ics.is_empty() {
+            return Err(ExperimentError::setting(
+                ScanSetting::InitialConditions,
+                "(none)",
+                "an atlas needs at least one initial condition",
+            ));
+        }
+        let starts = self
+            .ics
+            .iter()
+            .map(|ic| {
+                RunSpec {
+                    initial: ic.state,
+                    ..self.base
+                }
+                .validate()
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Atlas {
+            spec: self.clone(),
+            starts,
+        })
+    }
+}
+
+impl AtlasCell {
+    fn new(spec: &AtlasSpec, (i, j): (usize, usize), ic: usize, d: &Diagnosis) -> Self {
+        Self {
+            x: spec.x.values()[i],
+            y: spec.y.values()[j],
+            i,
+            j,
+            ic: spec.ics[ic].label.clone(),
+            a1: d.a1,
+            a2: d.a2,
+            regime: d.classification.regime,
+            period: d.classification.period,
+            roll_excited: d.classification.roll_excited,
+            lyapunov: d.lyapunov,
+        }
+    }
+}
+
+impl Atlas {
+    /// What it computes.
+    pub fn spec(&self) -> &AtlasSpec {
+        &self.spec
+    }
+
+    /// The run of cell `(i, j)` from IC `ic`.
+    pub fn run_at(&self, i: usize, j: usize, ic: usize) -> Run {
+        let s = &self.spec;
+        self.starts[ic]
+            .at(s.x.param, s.x.values()[i])
+            .at(s.y.param, s.y.values()[j])
+    }
+
+    /// Runs it on rayon's current pool, on the ensemble engine.
+    pub fn run(&self, ctl: Control) -> AtlasResult {
+        let s = &self.spec;
+        let (nx, ny, nic) = (s.x.points, s.y.points, s.ics.len());
+        let planned = nx * ny * nic;
+        ctl.progress.add_planned(planned as u64);
+        let cells: Vec<AtlasCell> = if s.continued_rows {
+            let passes: Vec<Pass> = (0..nic)
+                .flat_map(|ic| (0..ny).map(move |j| (ic, j)))
+                .map(|(ic, j)| Pass {
+                    first: self.starts[ic].at(s.y.param, s.y.values()[j]),
+                    param: s.x.param,
+                    values: s.x.values(),
+                    roll_seed: ROLL_SEED,
+                })
+                .collect();
+            // Rows in blocks of about `BLOCK_RUNS` cells, for the same reason as below.
+            let per_block = (BLOCK_RUNS / nx).max(1);
+            let mut cells = Vec::with_capacity(planned);
+            for (b, block) in passes.chunks(per_block).enumerate() {
+                let done = super::continue_passes(block, &s.diagnostics, &ctl);
+                cells.extend(done.into_iter().enumerate().flat_map(|(k, points)| {
+                    let n = b * per_block + k;
+                    let (ic, j) = (n / ny, n % ny);
+                    points
+                        .into_iter()
+                        .enumerate()
+                        .map(move |(i, p)| AtlasCell::new(s, (i, j), ic, &p.diagnosis))
+                }));
+            }
+            cells
+        } else {
+            // In blocks, each block's diagnoses reduced to cells as soon as it is done: the
+            // memory is the cells', not the runs' sections.
+            let index = |n: usize| (n % nx, (n / nx) % ny, n / (nx * ny));
+            let mut cells = Vec::with_capacity(planned);
+            for start in (0..planned).step_by(BLOCK_RUNS) {
+                let block = start..(start + BLOCK_RUNS).min(planned);
+                let runs: Vec<Run> = block
+                    .clone()
+                    .map(|n| {
+                        let (i, j, ic) = index(n);
+                        self.run_at(i, j, ic)
+                    })
+                    .collect();
+                let done = crate::ensemble::diagnose_all(&runs, &s.diagnostics, &ctl);
+                cells.extend(block.zip(done).filter_map(|(n, d)| {
+                    let (i, j, ic) = index(n);
+                    d.map(|d| AtlasCell::new(s, (i, j), ic, &d))
+                }));
+            }
+            cells
+        };
+        let present = cells.len();
+        AtlasResult {
+            spec: s.clone(),
+            cells,
+            completeness: Completeness { planned, present },
+        }
+    }
+}
+
+/// Runs diagnosed between two reductions to cells (see [`Atlas::run`]).
+pub const BLOCK_RUNS: usize = 4096;
+
+/// The roll seed of a continued row: as `sweep --continuation`'s default.
+const ROLL_SEED: f64 = 1e-3;
+
+impl Experiment for Atlas {
+    fn planned(&self) -> usize {
+        self.spec.x.points * self.spec.y.points * self.spec.ics.len()
+    }
+
+    fn estimate(&self) -> Estimate {
+        let runs = self.planned() as u64;
+        Estimate {
+            runs,
+            steps: runs as f64 * self.starts[0].steps() as f64,
+            bytes: runs as f64 * std::mem::size_of::<AtlasCell>() as f64
+                + rayon::current_num_threads() as f64
+                    * super::diagnosis_bytes(&self.spec.diagnostics, &self.starts[0]),
+        }
+    }
+
+    fn run_boxed(&self, ctl: Control) -> Box<dyn ExperimentResult> {
+        Box::new(self.run(ctl))
+    }
+}
+
+impl AtlasResult {
+    /// The labels of the ICs, in the spec's order.
+    pub fn labels(&self) -> Vec<&str> {
+        self.spec.ics.iter().map(|ic| ic.label.as_str()).collect()
+    }
+
+    /// The cells of one IC.
+    pub fn of<'a>(&'a self, ic: &'a str) -> impl Iterator<Item = &'a AtlasCell> + 'a {
+        self.cells.iter().filter(move |c| c.ic == ic)
+    }
+}
+
+impl ExperimentResult for AtlasResult {
+    fn completeness(&self) -> Completeness {
+        self.completeness
+    }
+
+    fn title(&self) -> String {
+        let s = &self.spec;
+        s.title.clone().unwrap_or_else(|| {
+            format!(
+                "atlas of the regimes over ({}, {}){} — {}; {}",
+                s.x.param.symbol(),
+                s.y.param.symbol(),
+                if s.continued_rows {
+                    ", rows continued"
+                } else {
+                    ""
+                },
+                s.base.params.except(&[s.x.param, s.y.param]),
+                settings(&s.base)
+            )
+        })
+    }
+
+    /// `x,y,ic,a1,a2,regime,period[,lyapunov]`, a row per cell and IC.
+    fn tables(&self) -> Vec<Table<'_>> {
+        use crate::output::{number, optional};
+        let lyapunov = self.spec.diagnostics.lyapunov;
+        let mut header = vec!["x", "y", "ic", "a1", "a2", "regime", "period"];
+        if lyapunov {
+            header.push("lyapunov");
+        }
+        vec![Table {
+            companion: None,
+            header,
+            rows: Box::new(self.cells.iter().map(move |c| {
+                let mut row = vec![
+                    number(c.x),
+                    number(c.y),
+                    c.ic.clone(),
+                    number(c.a1),
+                    number(c.a2),
+                    c.regime.to_string(),
+                    optional(c.period),
+                ];
+                if lyapunov {
+                    row.push(c.lyapunov.map_or_else(String::new, number));
+                }
+                row
+            })),
+        }]
+    }
+
+    #[cfg(feature = "figures")]
+    fn figure(&self) -> Result<crate::figures::Figure, crate::figures::FigureError> {
+        crate::figures::draw_atlas(self, &self.title())
+    }
+
+    #[cfg(feature = "recording")]
+    fn record(&self, rec: &rerun::RecordingStream) -> rerun::RecordingStreamResult<()> {
+        crate::recording::results::log_atlas(rec, self)
+    }
+
+    #[cfg(feature = "recording")]
+    fn layout(&self) -> crate::recording::blueprint::ExperimentLayout {
+        crate::recording::results::atlas_layout(self)
+    }
+}
