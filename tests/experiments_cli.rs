@@ -114,10 +114,42 @@ fn continue_writes_the_branches_as_csv_json_png_and_a_recording() {
 }
 
 #[test]
+fn atlas_writes_the_grid_as_csv_png_and_a_recording() {
+    let dir = temp_dir();
+    let [csv, png, rrd] = ["a.csv", "a.png", "a.rrd"].map(|name| path_in(&dir, name));
+    let output = run(&[
+        "atlas",
+        "--x",
+        "omega2:0.44:0.52:3",
+        "--y",
+        "f1:0.002:0.008:2",
+        "--t-end",
+        "300",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--png",
+        png.to_str().unwrap(),
+        "--rrd",
+        rrd.to_str().unwrap(),
+    ]);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("x,y,ic,a1,a2,regime,period"));
+    assert_eq!(lines.count(), 3 * 2 * 2, "3 × 2 cells × ICs A and B");
+    assert!(std::fs::read(&png).unwrap().starts_with(b"\x89PNG"));
+    common::assert_rerun_verifies(&rrd);
+}
+
+#[test]
 fn experiments_refuse_bad_input_by_name() {
     let dir = temp_dir();
     let csv = path_in(&dir, "x.csv");
-    let cases: [(&[&str], &str); 12] = [
+    let cases: [(&[&str], &str); 13] = [
         (
             &["sweep", "--param", "bogus", "--from", "0.4", "--to", "0.6"],
             "bogus",
@@ -180,6 +212,10 @@ fn experiments_refuse_bad_input_by_name() {
                 "0",
             ],
             "--with-sweep",
+        ),
+        (
+            &["atlas", "--x", "f1:0:0.01:3", "--y", "f1:0:0.02:3"],
+            "--x and --y",
         ),
     ];
     for (args, needle) in cases {
