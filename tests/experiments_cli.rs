@@ -146,6 +146,48 @@ fn atlas_writes_the_grid_as_csv_png_and_a_recording() {
 }
 
 #[test]
+fn integrity_writes_the_erosion_curves() {
+    let dir = temp_dir();
+    let [csv, png, rrd] = ["i.csv", "i.png", "i.rrd"].map(|name| path_in(&dir, name));
+    let output = run(&[
+        "integrity",
+        "--omega2",
+        "0.46",
+        "--param",
+        "f1",
+        "--from",
+        "0.004",
+        "--to",
+        "0.02",
+        "--points",
+        "3",
+        "--res",
+        "6x6",
+        "--t-end",
+        "300",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--png",
+        png.to_str().unwrap(),
+        "--rrd",
+        rrd.to_str().unwrap(),
+    ]);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("value,safe_fraction,gim,lim,if"));
+    let first: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(&first[2..], ["1", "1", "1"], "{text}");
+    assert_eq!(lines.count(), 2);
+    assert!(std::fs::read(&png).unwrap().starts_with(b"\x89PNG"));
+    common::assert_rerun_verifies(&rrd);
+}
+
+#[test]
 fn experiments_refuse_bad_input_by_name() {
     let dir = temp_dir();
     let csv = path_in(&dir, "x.csv");

@@ -11,6 +11,7 @@ use super::{parse_ic, IntegrationArgs, ModelArgs, STOP};
 use crate::experiments::atlas::AtlasSpec;
 use crate::experiments::basin::{Axis, BasinSpec};
 use crate::experiments::bifurcation::BifurcationSpec;
+use crate::experiments::integrity::IntegritySpec;
 use crate::experiments::orbit_continuation::{OrbitContinuationSpec, Start};
 use crate::experiments::paper;
 use crate::experiments::sweep::{Continuation, SweepSpec};
@@ -310,6 +311,36 @@ pub struct AtlasArgs {
     output: OutputArgs,
 }
 
+/// `pitchroll integrity`: the erosion of the safe basin against a parameter.
+#[derive(Debug, Args)]
+pub struct IntegrityArgs {
+    #[command(flatten)]
+    model: ModelArgs,
+    #[command(flatten)]
+    integration: IntegrationArgs,
+    #[command(flatten)]
+    range: RangeArgs,
+    /// The plane of initial conditions: two of x, xdot, phi, phidot (horizontal, vertical).
+    #[arg(long, default_value = "x,phi")]
+    plane: String,
+    /// Range of the horizontal coordinate, a:b.
+    #[arg(long, default_value = "-0.6:0.6", allow_hyphen_values = true, value_parser = parse_range)]
+    x_range: (f64, f64),
+    /// Range of the vertical coordinate, c:d.
+    #[arg(long, default_value = "-0.6:0.6", allow_hyphen_values = true, value_parser = parse_range)]
+    y_range: (f64, f64),
+    /// Grid resolution NxM of each basin.
+    #[arg(long, default_value = "40x40", value_parser = parse_resolution)]
+    res: (usize, usize),
+    /// The initial state whose other two coordinates the plane keeps (default: IC A).
+    #[arg(long, value_parser = parse_ic, default_value = "0.2,0.04,0.1,0.02", allow_hyphen_values = true)]
+    ic: [f64; 4],
+    #[command(flatten)]
+    engine: EngineArgs,
+    #[command(flatten)]
+    output: OutputArgs,
+}
+
 /// How an atlas's cells start.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum AtlasContinuation {
@@ -493,22 +524,50 @@ pub fn atlas(args: &AtlasArgs) -> Result<ExitCode, Failure> {
     execute("atlas", &atlas, &Outputs::from_args(&args.output, "atlas"))
 }
 
-/// Runs `pitchroll basin`.
-pub fn basin(args: &BasinArgs) -> Result<ExitCode, Failure> {
-    let (u, v) = args.plane.split_once(',').ok_or_else(|| {
+/// The basin of `--plane`, `--x-range`, `--y-range`, `--res` from `base`.
+fn basin_spec(
+    base: crate::simulation::RunSpec,
+    plane: &str,
+    (x_range, y_range): ((f64, f64), (f64, f64)),
+    res: (usize, usize),
+) -> Result<BasinSpec, Failure> {
+    let (u, v) = plane.split_once(',').ok_or_else(|| {
         format!(
-            "invalid --plane {:?}: expected two of x, xdot, phi, phidot separated by a comma, e.g. x,phi",
-            args.plane
+            "invalid --plane {plane:?}: expected two of x, xdot, phi, phidot separated by a comma, e.g. x,phi"
         )
     })?;
+    Ok(BasinSpec::new(
+        base,
+        Axis::new(u.trim(), x_range.0, x_range.1, res.0)?,
+        Axis::new(v.trim(), y_range.0, y_range.1, res.1)?,
+    ))
+}
+
+/// Runs `pitchroll integrity`.
+pub fn integrity(args: &IntegrityArgs) -> Result<ExitCode, Failure> {
+    let base = args.integration.spec_capsizing_at(
+        args.model.params(),
+        State::from(args.ic),
+        crate::experiments::integrity::CAPSIZE_ANGLE.to_degrees(),
+    );
+    let mut basin = basin_spec(base, &args.plane, (args.x_range, args.y_range), args.res)?;
+    basin.diagnostics.early_stop = !args.engine.full_length;
+    let mut spec = IntegritySpec::new(basin, args.range.range(21));
+    spec.basin.base.capsize_angle = base.capsize_angle;
+    let integrity = spec.validate()?;
+    execute(
+        "integrity",
+        &integrity,
+        &Outputs::from_args(&args.output, "integrity"),
+    )
+}
+
+/// Runs `pitchroll basin`.
+pub fn basin(args: &BasinArgs) -> Result<ExitCode, Failure> {
     let base = args
         .integration
         .spec(args.model.params(), State::from(args.ic));
-    let mut spec = BasinSpec::new(
-        base,
-        Axis::new(u.trim(), args.x_range.0, args.x_range.1, args.res.0)?,
-        Axis::new(v.trim(), args.y_range.0, args.y_range.1, args.res.1)?,
-    );
+    let mut spec = basin_spec(base, &args.plane, (args.x_range, args.y_range), args.res)?;
     spec.diagnostics.early_stop = !args.engine.full_length;
     spec.recurrence = args.recurrence;
     let basin = spec.validate()?;

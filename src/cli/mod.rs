@@ -37,6 +37,9 @@ enum Command {
     Basin(Box<experiment_commands::BasinArgs>),
     /// Regimes and amplitudes over a grid of two parameters, from each initial condition.
     Atlas(Box<experiment_commands::AtlasArgs>),
+    /// Safe-basin integrity: how the non-capsizing part of a basin erodes as a parameter
+    /// grows (safe fraction, GIM, LIM, IF).
+    Integrity(Box<experiment_commands::IntegrityArgs>),
     /// Stroboscopic bifurcation diagrams: x and φ at t = k·2π/Ω against a parameter.
     Bifurcation(Box<experiment_commands::BifurcationArgs>),
     /// The paper's panels: `paper --list`, `paper fig1a fig3 …`, `paper all`.
@@ -99,21 +102,29 @@ pub struct IntegrationArgs {
     /// Fraction of the run, at its end, that is the steady-state window.
     #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
     pub steady_fraction: f64,
-    /// A roll angle beyond this many degrees is a capsize and stops the run.
-    #[arg(long, default_value_t = 90.0, allow_negative_numbers = true)]
-    pub capsize_angle: f64,
+    /// A roll angle beyond this many degrees is a capsize and stops the run (default 90°;
+    /// for `integrity` 40°, the roll angle the IMO's second-generation intact stability
+    /// criteria judge parametric roll by).
+    #[arg(long, allow_negative_numbers = true)]
+    pub capsize_angle: Option<f64>,
 }
 
 impl IntegrationArgs {
-    /// The run specification for these parameters and initial state.
+    /// The run specification for these parameters and initial state (capsize at 90° unless
+    /// `--capsize-angle` says otherwise).
     pub fn spec(&self, params: Params, initial: State) -> RunSpec {
+        self.spec_capsizing_at(params, initial, 90.0)
+    }
+
+    /// [`IntegrationArgs::spec`] with `degrees` as the capsize angle's default.
+    pub fn spec_capsizing_at(&self, params: Params, initial: State, degrees: f64) -> RunSpec {
         RunSpec {
             params,
             initial,
             t_end: self.t_end,
             dt: self.dt,
             steady_fraction: self.steady_fraction,
-            capsize_angle: self.capsize_angle.to_radians(),
+            capsize_angle: self.capsize_angle.unwrap_or(degrees).to_radians(),
         }
     }
 }
@@ -164,6 +175,7 @@ pub fn main() -> ExitCode {
         Command::Sweep(args) => experiment_commands::sweep(&args),
         Command::Basin(args) => experiment_commands::basin(&args),
         Command::Atlas(args) => experiment_commands::atlas(&args),
+        Command::Integrity(args) => experiment_commands::integrity(&args),
         Command::Bifurcation(args) => experiment_commands::bifurcation(&args),
         Command::Paper(args) => experiment_commands::paper(&args),
         Command::Continue(args) => experiment_commands::continue_orbits(&args),

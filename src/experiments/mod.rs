@@ -41,6 +41,7 @@ pub mod atlas;
 pub mod basin;
 pub mod bifurcation;
 pub mod family;
+pub mod integrity;
 pub mod orbit_continuation;
 pub mod paper;
 pub mod sweep;

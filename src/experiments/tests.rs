@@ -5,6 +5,7 @@ use super::basin::{BasinResult, BasinSpec};
 use super::bifurcation::BifurcationSpec;
 use super::sweep::{Continuation, SweepResult, SweepSpec};
 use super::{paper, Control, ExperimentResult, FnProgress, NamedIc, ParamRange};
+use crate::analysis::regime::Regime;
 use crate::analysis::DiagnosticsOptions;
 use crate::model::{Param, Params, State, IC_A, IC_B};
 use crate::output::write_csv;
@@ -726,4 +727,92 @@ fn a_continued_atlas_row_is_the_continued_sweep() {
     // Continued and independent rows differ somewhere (the continuation is not a no-op).
     let independent = small_atlas(false);
     assert_ne!(atlas.cells, independent.cells);
+}
+
+/// Fig 2b's plane with capsize at 40°, `n × n` cells, T = 300.
+fn capsize_plane(n: usize) -> BasinSpec {
+    let p = Params {
+        omega2: 0.46,
+        ..fig1a_params()
+    };
+    let mut spec = BasinSpec::paper_plane(
+        RunSpec {
+            t_end: 300.0,
+            ..RunSpec::paper(p, State::from(IC_A))
+        },
+        (-0.6, 0.6),
+        (-0.6, 0.6),
+        n,
+        n,
+    );
+    spec.base.capsize_angle = super::integrity::CAPSIZE_ANGLE;
+    spec
+}
+
+#[test]
+fn the_safe_fraction_is_the_basins_share_of_cells_that_do_not_capsize() {
+    let spec = super::integrity::IntegritySpec::new(
+        capsize_plane(12),
+        ParamRange::new(Param::F1, 0.004, 0.02, 3),
+    );
+    let r = spec.validate().unwrap().run(Control::default());
+    assert_eq!(r.points.len(), 3);
+    for p in &r.points {
+        let mut basin = capsize_plane(12);
+        basin.base.params = basin.base.params.with(Param::F1, p.value);
+        let b = basin.validate().unwrap().run(Control::default());
+        let safe = b
+            .cells
+            .iter()
+            .filter(|c| !matches!(c.regime, Regime::Capsized | Regime::Diverged))
+            .count();
+        assert_eq!(
+            p.safe_fraction,
+            safe as f64 / b.cells.len() as f64,
+            "f1 = {}",
+            p.value
+        );
+    }
+    // Forcing erodes the safe basin here, and the measures start at 1.
+    assert!(r.points[2].safe_fraction < r.points[0].safe_fraction);
+    assert_eq!(
+        (
+            r.points[0].gim,
+            r.points[0].lim,
+            r.points[0].integrity_factor
+        ),
+        (1.0, 1.0, 1.0)
+    );
+}
+
+#[test]
+fn integrity_measures_do_not_depend_on_the_resolution_beyond_a_cell() {
+    let at = |n: usize| {
+        super::integrity::IntegritySpec::new(
+            capsize_plane(n),
+            ParamRange::new(Param::F1, 0.008, 0.008, 1),
+        )
+        .validate()
+        .unwrap()
+        .run(Control::default())
+        .points
+        .remove(0)
+        .raw
+    };
+    let (coarse, fine) = (at(15), at(30));
+    // A cell of the coarse grid, in scaled coordinates, and its diagonal.
+    let cell = 1.0 / 14.0;
+    let diagonal = cell * std::f64::consts::SQRT_2;
+    assert!(
+        (coarse.safe_fraction - fine.safe_fraction).abs() < 0.1,
+        "{coarse:?} {fine:?}"
+    );
+    assert!(
+        (coarse.integrity_factor - fine.integrity_factor).abs() <= diagonal,
+        "{coarse:?} {fine:?}"
+    );
+    assert!(
+        (coarse.lim - fine.lim).abs() <= diagonal,
+        "{coarse:?} {fine:?}"
+    );
 }

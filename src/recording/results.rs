@@ -13,6 +13,10 @@
 //!   cell, the vertical parameter increasing upwards) with an annotation context naming the
 //!   regimes (periodic motion by period), and `atlas/<ic>/a2`, the roll amplitude as an RGB
 //!   heat map (viridis, its range in the summary); `atlas/legend`, a markdown note;
+//! - integrity studies: `integrity/safe_fraction`, `integrity/gim`, `integrity/lim` and
+//!   `integrity/if` on the parameter's timeline, and `integrity/map`, each value's basin as an
+//!   RGB image (capsizing cells black) at that value of the timeline, so that the erosion
+//!   plays as the timeline does;
 //! - bifurcation diagrams: `bifurcation/x` and `bifurcation/phi`, one scalar per stroboscopic
 //!   point on the parameter's timeline, drawn as points;
 //! - continuations of periodic orbits: `continuation/branch<b>/<n>/a1` and `…/a2`, the `n`-th
@@ -30,6 +34,7 @@ use super::{paths, Recording, RecordingError, Sinks};
 use crate::experiments::atlas::AtlasResult;
 use crate::experiments::basin::BasinResult;
 use crate::experiments::bifurcation::BifurcationResult;
+use crate::experiments::integrity::IntegrityResult;
 use crate::experiments::orbit_continuation::OrbitContinuationResult;
 use crate::experiments::sweep::SweepResult;
 use crate::experiments::timeseries::TimeSeriesResult;
@@ -578,5 +583,70 @@ pub(crate) fn atlas_layout(r: &AtlasResult) -> ExperimentLayout {
     ExperimentLayout {
         timeline: TIME.to_owned(),
         views,
+    }
+}
+
+/// Logs an integrity study: its curves and every value's basin map on the parameter's
+/// timeline.
+pub(crate) fn log_integrity(
+    rec: &RecordingStream,
+    r: &IntegrityResult,
+) -> RecordingStreamResult<()> {
+    let timeline = r.spec.range.param;
+
+    for (name, _, read) in crate::experiments::integrity::MEASURE_NAMES {
+        let points: Vec<(f64, f64)> = r
+            .points
+            .iter()
+            .map(|p| (p.value, read(p)))
+            .filter(|(_, y)| y.is_finite())
+            .collect();
+        scalar_series(rec, &format!("integrity/{name}"), timeline, &points)?;
+    }
+    for p in &r.points {
+        let b = &p.basin;
+        let (nu, nv) = (b.spec.u.points, b.spec.v.points);
+        let colours = b.attractor_colours();
+        let mut rgb = vec![0u8; 3 * nu * nv];
+        for c in &b.cells {
+            let capsized = matches!(
+                b.attractors[c.attractor].regime,
+                crate::analysis::regime::Regime::Capsized
+                    | crate::analysis::regime::Regime::Diverged
+            );
+            let colour = if capsized {
+                [0, 0, 0]
+            } else {
+                colours[c.attractor]
+            };
+            let pixel = (nv - 1 - c.j) * nu + c.i;
+            rgb[3 * pixel..3 * pixel + 3].copy_from_slice(&colour);
+        }
+        rec.set_time_sequence(timeline.name(), parameter_tick(p.value));
+        rec.log(
+            "integrity/map",
+            &rerun::Image::from_rgb24(rgb, [nu as u32, nv as u32]),
+        )?;
+    }
+    rec.reset_time();
+    Ok(())
+}
+
+/// The layout of an integrity study: the erosion curves and the basin map, on the
+/// parameter's timeline.
+pub(crate) fn integrity_layout(param: Param) -> ExperimentLayout {
+    ExperimentLayout {
+        timeline: param.name().to_owned(),
+        views: vec![
+            series_view(
+                &format!("safe fraction, GIM, LIM, IF against {param}"),
+                &crate::experiments::integrity::MEASURE_NAMES
+                    .map(|(name, ..)| format!("integrity/{name}")),
+            ),
+            ExperimentView::Image {
+                name: "The basin at the cursor's value (capsize black)".to_owned(),
+                origin: "integrity/map".to_owned(),
+            },
+        ],
     }
 }
