@@ -223,6 +223,13 @@ impl Integrity {
     /// Runs the basins one value after another (each on every core) and measures them.
     pub fn run(&self, ctl: Control) -> IntegrityResult {
         let values = self.spec.range.values();
+        // Every basin's cells announced at once, so that the progress counts the whole study.
+        ctl.progress.add_planned(Experiment::planned(self) as u64);
+        let progress = super::Preannounced(ctl.progress);
+        let ctl = Control {
+            progress: &progress,
+            ..ctl
+        };
         let mut points: Vec<IntegrityPoint> = Vec::new();
         let mut first: Option<Measures> = None;
         let mut completeness = Completeness {

@@ -12,7 +12,8 @@
 //! - atlases: per initial condition `atlas/<ic>/regime`, a segmentation image (one pixel per
 //!   cell, the vertical parameter increasing upwards) with an annotation context naming the
 //!   regimes (periodic motion by period), and `atlas/<ic>/a2`, the roll amplitude as an RGB
-//!   heat map (viridis, its range in the summary); `atlas/legend`, a markdown note;
+//!   heat map (viridis, its range in the legend); `atlas/legend`, a markdown note with the
+//!   table of how many cells each kind of motion has;
 //! - integrity studies: `integrity/safe_fraction`, `integrity/gim`, `integrity/lim` and
 //!   `integrity/if` on the parameter's timeline, and `integrity/map`, each value's basin as an
 //!   RGB image (capsizing cells black) at that value of the timeline, so that the erosion
@@ -545,9 +546,30 @@ pub(crate) fn log_atlas(rec: &RecordingStream, r: &AtlasResult) -> RecordingStre
         })
         .collect();
     rec.log_static("atlas", &rerun::AnnotationContext::new(descriptions))?;
+    // The table: the cells of each class, per IC.
+    let labels = r.labels();
+    note.push_str(&format!(
+        "| motion | {} |\n|---|{}\n",
+        labels
+            .iter()
+            .map(|l| format!("cells from IC {l}"))
+            .collect::<Vec<_>>()
+            .join(" | "),
+        "---|".repeat(labels.len())
+    ));
+    for (k, (_, name)) in crate::figures::ATLAS_CLASSES.iter().enumerate() {
+        let counts: Vec<usize> = labels
+            .iter()
+            .map(|l| r.of(l).filter(|c| class_of(c) == k).count())
+            .collect();
+        if counts.iter().any(|&n| n > 0) {
+            let cells: Vec<String> = counts.iter().map(usize::to_string).collect();
+            note.push_str(&format!("| {name} | {} |\n", cells.join(" | ")));
+        }
+    }
     let s = &r.spec;
     note.push_str(&format!(
-        "{} from {} to {} ({} cells, left to right); {} from {} to {} ({} cells, upwards).\n",
+        "\n{} from {} to {} ({} cells, left to right); {} from {} to {} ({} cells, upwards).\n",
         s.x.param.symbol(),
         s.x.from,
         s.x.to,
