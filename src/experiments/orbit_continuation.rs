@@ -608,6 +608,34 @@ mod tests {
     }
 
     #[test]
+    fn a_stop_ends_the_branches_and_marks_the_result_incomplete() {
+        let params = Params {
+            omega2: 0.40,
+            ..Params::default()
+        };
+        let stop = std::sync::atomic::AtomicBool::new(true);
+        let r = OrbitContinuationSpec::new(
+            RunSpec::paper(params, State::zeros()),
+            Param::Omega2,
+            0.40,
+            0.60,
+        )
+        .validate()
+        .unwrap()
+        .run(Control::new(&stop));
+        assert!(!r.completeness.is_complete());
+        let d = r.diagram.as_ref().unwrap();
+        assert!(d.interrupted());
+        // The start is kept; nothing was followed from it, and no branch was switched onto.
+        assert_eq!(d.branches.len(), 1);
+        assert_eq!(d.branches[0].points.len(), 1);
+        assert_eq!(
+            d.branches[0].ends,
+            (Some(BranchEnd::Interrupted), BranchEnd::Interrupted)
+        );
+    }
+
+    #[test]
     fn a_roll_branch_that_bridges_two_flips_is_followed_once() {
         // Fig 6a: the no-roll orbit is unstable between two flips; the roll branch born at
         // the first turns back at a fold on either side and rejoins the no-roll orbit at the
