@@ -623,12 +623,16 @@ pub fn continue_orbit(
         shooting,
         stop,
     };
-    let orbit = shooting
+    let found = shooting
         .converge(&system, point, k)
         .map_err(|e| StartError::NoOrbit {
             period: k,
             why: e.to_string(),
         })?;
+    // An orbit of a smaller period is continued as such (its flips then switch onto the
+    // right periods).
+    let k = shooting.minimal_period(&system, &found.point, k);
+    let orbit = found;
     let z0 = Point::new(
         orbit.point[0],
         orbit.point[1],

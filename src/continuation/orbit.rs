@@ -191,6 +191,15 @@ impl Shooting {
         }
     }
 
+    /// The smallest period `d` (a divisor of `k`) with which the orbit of period `k` through
+    /// `u` repeats, to within 10⁻⁸ (a fixed point of `P` is one of `P^k` too).
+    pub fn minimal_period(&self, system: &PitchRoll, u: &State, k: u32) -> u32 {
+        (1..k)
+            .filter(|d| k.is_multiple_of(*d))
+            .find(|&d| (self.map(system, u, d, false).state - u).amax() < 1e-8)
+            .unwrap_or(k)
+    }
+
     /// The orbit of period `k` near `guess`, by Newton's method on `P^k(u) − u = 0`.
     pub fn converge(
         &self,
@@ -273,6 +282,33 @@ mod tests {
         assert!(orbit.residual <= 1e-10);
         assert!((orbit.a1 - system.linear_pitch_amplitude()).abs() < 1e-6);
         assert_eq!(orbit.a2, 0.0);
+    }
+
+    #[test]
+    fn an_orbit_found_as_period_k_has_its_minimal_period() {
+        // The no-roll orbit is a fixed point of P, so of P² and P³ too.
+        let system = fig1a(0.40);
+        let shooting = Shooting::for_step(&system, 0.01);
+        for k in [2, 3, 4] {
+            let orbit = shooting.converge(&system, &State::zeros(), k).unwrap();
+            assert_eq!(shooting.minimal_period(&system, &orbit.point, k), 1);
+        }
+        // The roll orbit IC A reaches at ω2 = 0.46 has period 2, also looked for as period 4.
+        let system = fig1a(0.46);
+        let shooting = Shooting::for_step(&system, 0.01);
+        let run =
+            crate::simulation::RunSpec::paper(*system.params(), State::from(crate::model::IC_A))
+                .validate()
+                .unwrap()
+                .diagnose(
+                    &crate::analysis::DiagnosticsOptions::default(),
+                    &mut (),
+                    None,
+                );
+        let last = run.sections.last().unwrap().state;
+        let orbit = shooting.converge(&system, &last, 4).unwrap();
+        assert!(orbit.a2 > 0.2, "{}", orbit.a2);
+        assert_eq!(shooting.minimal_period(&system, &orbit.point, 4), 2);
     }
 
     #[test]
