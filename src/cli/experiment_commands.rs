@@ -320,6 +320,17 @@ pub struct IntegrityArgs {
     integration: IntegrationArgs,
     #[command(flatten)]
     range: RangeArgs,
+    #[command(flatten)]
+    plane: PlaneArgs,
+    #[command(flatten)]
+    engine: EngineArgs,
+    #[command(flatten)]
+    output: OutputArgs,
+}
+
+/// A basin's plane of initial conditions and its grid (`basin`, `integrity`).
+#[derive(Debug, Args)]
+pub struct PlaneArgs {
     /// The plane of initial conditions: two of x, xdot, phi, phidot (horizontal, vertical).
     #[arg(long, default_value = "x,phi")]
     plane: String,
@@ -329,16 +340,34 @@ pub struct IntegrityArgs {
     /// Range of the vertical coordinate, c:d.
     #[arg(long, default_value = "-0.6:0.6", allow_hyphen_values = true, value_parser = parse_range)]
     y_range: (f64, f64),
-    /// Grid resolution NxM of each basin.
+    /// Grid resolution NxM (N cells across, M up).
     #[arg(long, default_value = "40x40", value_parser = parse_resolution)]
     res: (usize, usize),
     /// The initial state whose other two coordinates the plane keeps (default: IC A).
     #[arg(long, value_parser = parse_ic, default_value = "0.2,0.04,0.1,0.02", allow_hyphen_values = true)]
     ic: [f64; 4],
-    #[command(flatten)]
-    engine: EngineArgs,
-    #[command(flatten)]
-    output: OutputArgs,
+}
+
+impl PlaneArgs {
+    /// The basin of this plane and grid, from `base` (whose initial state is replaced by
+    /// `--ic`).
+    fn basin(&self, base: crate::simulation::RunSpec) -> Result<BasinSpec, Failure> {
+        let plane = &self.plane;
+        let (u, v) = plane.split_once(',').ok_or_else(|| {
+            format!(
+                "invalid --plane {plane:?}: expected two of x, xdot, phi, phidot separated by a comma, e.g. x,phi"
+            )
+        })?;
+        let base = crate::simulation::RunSpec {
+            initial: State::from(self.ic),
+            ..base
+        };
+        Ok(BasinSpec::new(
+            base,
+            Axis::new(u.trim(), self.x_range.0, self.x_range.1, self.res.0)?,
+            Axis::new(v.trim(), self.y_range.0, self.y_range.1, self.res.1)?,
+        ))
+    }
 }
 
 /// How an atlas's cells start.
@@ -357,21 +386,8 @@ pub struct BasinArgs {
     model: ModelArgs,
     #[command(flatten)]
     integration: IntegrationArgs,
-    /// The plane of initial conditions: two of x, xdot, phi, phidot (horizontal, vertical).
-    #[arg(long, default_value = "x,phi")]
-    plane: String,
-    /// Range of the horizontal coordinate, a:b.
-    #[arg(long, default_value = "-0.6:0.6", allow_hyphen_values = true, value_parser = parse_range)]
-    x_range: (f64, f64),
-    /// Range of the vertical coordinate, c:d.
-    #[arg(long, default_value = "-0.6:0.6", allow_hyphen_values = true, value_parser = parse_range)]
-    y_range: (f64, f64),
-    /// Grid resolution NxM (N cells across, M up).
-    #[arg(long, default_value = "40x40", value_parser = parse_resolution)]
-    res: (usize, usize),
-    /// The initial state whose other two coordinates the plane keeps (default: IC A).
-    #[arg(long, value_parser = parse_ic, default_value = "0.2,0.04,0.1,0.02", allow_hyphen_values = true)]
-    ic: [f64; 4],
+    #[command(flatten)]
+    plane: PlaneArgs,
     /// Label a cell as soon as its sections follow, contracting, a periodic attractor that
     /// pilot cells (about 256, spread over the grid, run first) found, and end it there: much
     /// faster at low damping. Labelled cells get the attractor's a1, a2 rather than their own.
@@ -524,33 +540,14 @@ pub fn atlas(args: &AtlasArgs) -> Result<ExitCode, Failure> {
     execute("atlas", &atlas, &Outputs::from_args(&args.output, "atlas"))
 }
 
-/// The basin of `--plane`, `--x-range`, `--y-range`, `--res` from `base`.
-fn basin_spec(
-    base: crate::simulation::RunSpec,
-    plane: &str,
-    (x_range, y_range): ((f64, f64), (f64, f64)),
-    res: (usize, usize),
-) -> Result<BasinSpec, Failure> {
-    let (u, v) = plane.split_once(',').ok_or_else(|| {
-        format!(
-            "invalid --plane {plane:?}: expected two of x, xdot, phi, phidot separated by a comma, e.g. x,phi"
-        )
-    })?;
-    Ok(BasinSpec::new(
-        base,
-        Axis::new(u.trim(), x_range.0, x_range.1, res.0)?,
-        Axis::new(v.trim(), y_range.0, y_range.1, res.1)?,
-    ))
-}
-
 /// Runs `pitchroll integrity`.
 pub fn integrity(args: &IntegrityArgs) -> Result<ExitCode, Failure> {
     let base = args.integration.spec_capsizing_at(
         args.model.params(),
-        State::from(args.ic),
+        State::from(IC_A),
         crate::experiments::integrity::CAPSIZE_ANGLE.to_degrees(),
     );
-    let mut basin = basin_spec(base, &args.plane, (args.x_range, args.y_range), args.res)?;
+    let mut basin = args.plane.basin(base)?;
     basin.diagnostics.early_stop = !args.engine.full_length;
     let mut spec = IntegritySpec::new(basin, args.range.range(21));
     spec.basin.base.capsize_angle = base.capsize_angle;
@@ -566,8 +563,8 @@ pub fn integrity(args: &IntegrityArgs) -> Result<ExitCode, Failure> {
 pub fn basin(args: &BasinArgs) -> Result<ExitCode, Failure> {
     let base = args
         .integration
-        .spec(args.model.params(), State::from(args.ic));
-    let mut spec = basin_spec(base, &args.plane, (args.x_range, args.y_range), args.res)?;
+        .spec(args.model.params(), State::from(IC_A));
+    let mut spec = args.plane.basin(base)?;
     spec.diagnostics.early_stop = !args.engine.full_length;
     spec.recurrence = args.recurrence;
     let basin = spec.validate()?;

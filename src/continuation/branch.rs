@@ -35,7 +35,7 @@
 //! along `−v` gives the same orbit, its section started at the other point.) A flip that ends a
 //! period-`2k` branch already followed starts no new one.
 
-use super::orbit::{floquet_multipliers, PeriodicOrbit, Shooting};
+use super::orbit::{PeriodicOrbit, Shooting};
 use crate::model::{ModelError, Param, Params, PitchRoll, State};
 use nalgebra::{Complex, Matrix4, SMatrix, SVector};
 use std::fmt;
@@ -329,16 +329,7 @@ impl Continuer<'_> {
             .copy_from(&(m - Matrix4::identity()));
         jacobian.fixed_view_mut::<4, 1>(0, 4).copy_from(&d_value);
         let residual = image.state - u;
-        let orbit = PeriodicOrbit {
-            period: k,
-            point: u,
-            monodromy: m,
-            multipliers: floquet_multipliers(&m),
-            a1: image.a1,
-            a2: image.a2,
-            residual: residual.amax(),
-            shortest_spring: image.shortest_spring,
-        };
+        let orbit = PeriodicOrbit::from_image(k, u, &image);
         Ok((residual, jacobian, orbit))
     }
 

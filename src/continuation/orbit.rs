@@ -88,6 +88,24 @@ pub struct PeriodicOrbit {
 }
 
 impl PeriodicOrbit {
+    /// The orbit of period `k` through `u`, from the integration of `P^k(u)` with its
+    /// monodromy matrix.
+    pub fn from_image(k: u32, u: State, image: &MapImage) -> Self {
+        let m = image
+            .jacobian
+            .expect("the map's Jacobian is needed for an orbit");
+        Self {
+            period: k,
+            point: u,
+            monodromy: m,
+            multipliers: floquet_multipliers(&m),
+            a1: image.a1,
+            a2: image.a2,
+            residual: (image.state - u).amax(),
+            shortest_spring: image.shortest_spring,
+        }
+    }
+
     /// The largest modulus of its multipliers.
     pub fn max_abs_multiplier(&self) -> f64 {
         self.multipliers[0].norm()
@@ -217,16 +235,7 @@ impl Shooting {
             let r = image.state - u;
             residual = r.amax();
             if residual <= self.tolerance {
-                return Ok(PeriodicOrbit {
-                    period: k,
-                    point: u,
-                    monodromy: m,
-                    multipliers: floquet_multipliers(&m),
-                    a1: image.a1,
-                    a2: image.a2,
-                    residual,
-                    shortest_spring: image.shortest_spring,
-                });
+                return Ok(PeriodicOrbit::from_image(k, u, &image));
             }
             let step = (m - Matrix4::identity())
                 .lu()

@@ -16,7 +16,7 @@
 
 use super::sweep::{Sweep, SweepResult, SweepSpec};
 use super::{settings, Completeness, Control, Estimate, Experiment, ExperimentError};
-use super::{ExperimentResult, ScanSetting, Table, MAX_PARAMETER_VALUE};
+use super::{ExperimentResult, ParamRange, ScanSetting, Table};
 use crate::continuation::branch::{self, Bifurcation, Branch, Diagram, Settings};
 use crate::integrator::{Rk4, Stepper};
 use crate::model::{Param, PitchRoll, State};
@@ -97,15 +97,6 @@ impl OrbitContinuationSpec {
 
     /// Checks the range, the start and the parameters at both ends.
     pub fn validate(&self) -> Result<OrbitContinuation, ExperimentError> {
-        for (setting, value) in [(ScanSetting::From, self.from), (ScanSetting::To, self.to)] {
-            if !(value.is_finite() && value.abs() <= MAX_PARAMETER_VALUE) {
-                return Err(ExperimentError::setting(
-                    setting,
-                    crate::output::number(value),
-                    format!("must be a finite number of magnitude at most {MAX_PARAMETER_VALUE:e}"),
-                ));
-            }
-        }
         if self.from == self.to {
             return Err(ExperimentError::setting(
                 ScanSetting::To,
@@ -113,13 +104,8 @@ impl OrbitContinuationSpec {
                 "must differ from the first value: a continuation needs a range",
             ));
         }
-        for value in [self.from, self.to] {
-            RunSpec {
-                params: self.base.params.with(self.param, value),
-                ..self.base
-            }
-            .validate()?;
-        }
+        // The ends as a range's: finite, bounded, valid runs at both.
+        ParamRange::new(self.param, self.from, self.to, 2).check(&self.base)?;
         if let Start::FromIc { state, period } = self.start {
             if !(1..=MAX_START_PERIOD).contains(&period) {
                 return Err(ExperimentError::setting(
