@@ -26,7 +26,7 @@
 //! atomic writer of [`crate::output`].
 
 use crate::analysis::regime::Regime;
-use crate::experiments::atlas::{AtlasCell, AtlasResult};
+use crate::experiments::atlas::{AtlasCell, AtlasResult, MOTION_CLASSES};
 use crate::experiments::basin::{coordinate_symbol, BasinResult};
 use crate::experiments::bifurcation::BifurcationResult;
 use crate::experiments::family::SweepFamilyResult;
@@ -809,58 +809,9 @@ fn draw_timeseries_on(root: &Area, s: &TimeSeriesResult, title_text: &str) -> Dr
     Ok(())
 }
 
-/// The classes of an atlas cell's motion, in legend order: periodic motion by period
-/// (period 1, below the roll tongue, light blue; period 2, roll at Ω/2, dark blue; period 4,
-/// yellow; others, pink), then the other regimes in their usual colours.
-pub const ATLAS_CLASSES: [(RGBColor, &str); 9] = [
-    (RGBColor(160, 200, 240), "periodic, period 1"),
-    (RGBColor(40, 80, 190), "periodic, period 2"),
-    (RGBColor(245, 215, 60), "periodic, period 4"),
-    (RGBColor(220, 130, 200), "periodic, other period"),
-    (RGBColor(30, 150, 60), "quasi-periodic"),
-    (RGBColor(215, 40, 40), "chaotic"),
-    (RGBColor(240, 140, 0), "transient"),
-    (RGBColor(0, 0, 0), "capsized"),
-    (RGBColor(140, 140, 140), "diverged"),
-];
-
-/// The class of an atlas cell's motion: its index in the legend order, colour and name.
-pub fn atlas_class(cell: &AtlasCell) -> (usize, RGBColor, &'static str) {
-    let k = match (cell.regime, cell.period) {
-        (Regime::Periodic, Some(1)) => 0,
-        (Regime::Periodic, Some(2)) => 1,
-        (Regime::Periodic, Some(4)) => 2,
-        (Regime::Periodic, _) => 3,
-        (Regime::QuasiPeriodic, _) => 4,
-        (Regime::Chaotic, _) => 5,
-        (Regime::Transient, _) => 6,
-        (Regime::Capsized, _) => 7,
-        (Regime::Diverged, _) => 8,
-    };
-    (k, ATLAS_CLASSES[k].0, ATLAS_CLASSES[k].1)
-}
-
-/// A value in `0..=1` on the viridis scale (its five anchor colours, linearly between): the
-/// heat maps' colours, in the figures and the recordings.
-pub fn heat_colour(t: f64) -> RGBColor {
-    const ANCHORS: [(f64, f64, f64); 5] = [
-        (68.0, 1.0, 84.0),
-        (59.0, 82.0, 139.0),
-        (33.0, 145.0, 140.0),
-        (94.0, 201.0, 98.0),
-        (253.0, 231.0, 37.0),
-    ];
-    let t = if t.is_finite() {
-        t.clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    let f = t * 4.0;
-    let k = (f.floor() as usize).min(3);
-    let w = f - k as f64;
-    let (a, b) = (ANCHORS[k], ANCHORS[k + 1]);
-    let mix = |x: f64, y: f64| (x + (y - x) * w).round() as u8;
-    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
+/// An RGB colour of [`crate::palette`] (or the experiments' own) as plotters' colour.
+fn rgb([r, g, b]: [u8; 3]) -> RGBColor {
+    RGBColor(r, g, b)
 }
 
 /// Draws an atlas: for each initial condition a row of panels — the regime map, a2 as a heat
@@ -930,9 +881,9 @@ fn draw_atlas_on(root: &Area, result: &AtlasResult, title_text: &str, panels: u3
                 .draw()?;
             chart.draw_series(cells.iter().enumerate().map(|(n, c)| {
                 let colour = if k == 0 {
-                    atlas_class(c).1
+                    rgb(MOTION_CLASSES[c.class()].0)
                 } else {
-                    heat_colour((values[n] - lo) / (hi - lo))
+                    rgb(crate::palette::heat((values[n] - lo) / (hi - lo)))
                 };
                 let (hx, hy) = (dx.abs() / 2.0, dy.abs() / 2.0);
                 Rectangle::new(
@@ -942,12 +893,15 @@ fn draw_atlas_on(root: &Area, result: &AtlasResult, title_text: &str, panels: u3
             }))?;
             if k == 0 {
                 // The classes present, as the bar's legend.
-                let mut present: Vec<usize> = cells.iter().map(|c| atlas_class(c).0).collect();
+                let mut present: Vec<usize> = cells.iter().map(|c| c.class()).collect();
                 present.sort_unstable();
                 present.dedup();
-                for (n, (colour, name)) in present.iter().map(|&k| ATLAS_CLASSES[k]).enumerate() {
+                for (n, (colour, name)) in present.iter().map(|&k| MOTION_CLASSES[k]).enumerate() {
                     let y = 40 + 22 * n as i32;
-                    bar.draw(&Rectangle::new([(2, y), (16, y + 14)], colour.filled()))?;
+                    bar.draw(&Rectangle::new(
+                        [(2, y), (16, y + 14)],
+                        rgb(colour).filled(),
+                    ))?;
                     bar.draw(&Text::new(
                         name.replace("periodic, ", ""),
                         (20, y),
@@ -962,7 +916,7 @@ fn draw_atlas_on(root: &Area, result: &AtlasResult, title_text: &str, panels: u3
                     let t = f64::from(bottom - py) / f64::from(bottom - top);
                     bar.draw(&Rectangle::new(
                         [(4, py), (22, py + 1)],
-                        heat_colour(t).filled(),
+                        rgb(crate::palette::heat(t)).filled(),
                     ))?;
                 }
                 for (t, y) in [(0.0, bottom), (0.5, (top + bottom) / 2), (1.0, top)] {
@@ -1107,17 +1061,6 @@ fn clipped(points: &[(f64, f64)], lo: f64, hi: f64) -> Vec<Vec<(f64, f64)>> {
     parts
 }
 
-/// The colour of a branch of period `period`.
-fn period_colour(period: u32) -> RGBColor {
-    match period {
-        1 => RGBColor(20, 90, 200),
-        2 => RGBColor(210, 40, 40),
-        4 => RGBColor(30, 150, 60),
-        8 => RGBColor(150, 60, 180),
-        _ => RGBColor(90, 90, 90),
-    }
-}
-
 /// Draws a continuation of periodic orbits: a1 (top panel) and a2 (bottom panel) of every
 /// branch against the parameter, stable stretches solid and unstable ones dashed, colour by
 /// period; folds ■, flips ●, Neimark–Sacker points ▲.
@@ -1155,7 +1098,7 @@ fn draw_orbit_continuation_on(
         let pick = |o: &crate::continuation::orbit::PeriodicOrbit| if k == 0 { o.a1 } else { o.a2 };
         let mut lines = Vec::new();
         for b in result.branches() {
-            let colour = period_colour(b.period);
+            let colour = rgb(crate::palette::period(b.period));
             // Stretches of one stability, each starting at the previous one's last point.
             let mut stretch: Vec<(f64, f64)> = Vec::new();
             let mut stable: Option<bool> = None;
@@ -1232,7 +1175,7 @@ fn draw_orbit_continuation_on(
         .map(|&p| {
             (
                 Shape::Block,
-                period_colour(p),
+                rgb(crate::palette::period(p)),
                 format!("period {p}: stable solid, unstable dashed"),
             )
         })

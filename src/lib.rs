@@ -34,6 +34,7 @@ pub mod figures;
 pub mod integrator;
 pub mod model;
 pub mod output;
+pub mod palette;
 #[cfg(feature = "recording")]
 pub mod recording;
 pub mod simulation;

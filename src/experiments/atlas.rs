@@ -143,7 +143,37 @@ impl AtlasSpec {
     }
 }
 
+/// The kinds of motion an atlas tells apart, in legend order, with their colours: periodic
+/// motion by period (period 1, below the roll tongue, light blue; period 2, roll at Ω/2,
+/// dark blue; period 4, yellow; others, pink), then the other regimes in their usual colours.
+pub const MOTION_CLASSES: [([u8; 3], &str); 9] = [
+    ([160, 200, 240], "periodic, period 1"),
+    ([40, 80, 190], "periodic, period 2"),
+    ([245, 215, 60], "periodic, period 4"),
+    ([220, 130, 200], "periodic, other period"),
+    ([30, 150, 60], "quasi-periodic"),
+    ([215, 40, 40], "chaotic"),
+    ([240, 140, 0], "transient"),
+    ([0, 0, 0], "capsized"),
+    ([140, 140, 140], "diverged"),
+];
+
 impl AtlasCell {
+    /// The kind of its motion: an index into [`MOTION_CLASSES`].
+    pub fn class(&self) -> usize {
+        match (self.regime, self.period) {
+            (Regime::Periodic, Some(1)) => 0,
+            (Regime::Periodic, Some(2)) => 1,
+            (Regime::Periodic, Some(4)) => 2,
+            (Regime::Periodic, _) => 3,
+            (Regime::QuasiPeriodic, _) => 4,
+            (Regime::Chaotic, _) => 5,
+            (Regime::Transient, _) => 6,
+            (Regime::Capsized, _) => 7,
+            (Regime::Diverged, _) => 8,
+        }
+    }
+
     fn new(spec: &AtlasSpec, (i, j): (usize, usize), ic: usize, d: &Diagnosis) -> Self {
         Self {
             x: spec.x.values()[i],

@@ -380,12 +380,7 @@ pub(crate) fn log_orbit_continuation(
             .and_then(|id| id.parse().ok())
             .unwrap_or(0);
         let b = &r.branches()[branch];
-        let colour = match b.period {
-            1 => [20, 90, 200],
-            2 => [210, 40, 40],
-            4 => [30, 150, 60],
-            _ => [150, 60, 180],
-        };
+        let colour = crate::palette::period(b.period);
         let [red, green, blue] = if stable {
             colour
         } else {
@@ -499,7 +494,7 @@ pub(crate) fn orbit_continuation_layout(r: &OrbitContinuationResult) -> Experime
 pub(crate) fn log_atlas(rec: &RecordingStream, r: &AtlasResult) -> RecordingStreamResult<()> {
     let (width, height) = (r.spec.x.points, r.spec.y.points);
     // The segmentation classes: the figure's atlas classes, numbered from 1.
-    let class_of = |c: &crate::experiments::atlas::AtlasCell| crate::figures::atlas_class(c).0;
+    let class_of = crate::experiments::atlas::AtlasCell::class;
     let mut note = String::from("# Atlas\n\n");
     for label in r.labels() {
         let mut ids = vec![0u8; width * height];
@@ -515,8 +510,8 @@ pub(crate) fn log_atlas(rec: &RecordingStream, r: &AtlasResult) -> RecordingStre
             // Row 0 of the image is the top: the largest y.
             let pixel = (height - 1 - c.j) * width + c.i;
             ids[pixel] = (class_of(c) + 1) as u8;
-            let colour = crate::figures::heat_colour((c.a2 - lo) / span);
-            heat[3 * pixel..3 * pixel + 3].copy_from_slice(&[colour.0, colour.1, colour.2]);
+            let colour = crate::palette::heat((c.a2 - lo) / span);
+            heat[3 * pixel..3 * pixel + 3].copy_from_slice(&colour);
         }
         let format = rerun::components::ImageFormat::segmentation(
             [width as u32, height as u32],
@@ -534,17 +529,18 @@ pub(crate) fn log_atlas(rec: &RecordingStream, r: &AtlasResult) -> RecordingStre
             "IC {label}: a2 from {lo:.4} (dark) to {hi:.4} (yellow).\n\n"
         ));
     }
-    let descriptions: Vec<rerun::datatypes::AnnotationInfo> = crate::figures::ATLAS_CLASSES
-        .iter()
-        .enumerate()
-        .map(|(k, (colour, name))| rerun::datatypes::AnnotationInfo {
-            id: (k + 1) as u16,
-            label: Some((*name).into()),
-            color: Some(rerun::datatypes::Rgba32::from_rgb(
-                colour.0, colour.1, colour.2,
-            )),
-        })
-        .collect();
+    let descriptions: Vec<rerun::datatypes::AnnotationInfo> =
+        crate::experiments::atlas::MOTION_CLASSES
+            .iter()
+            .enumerate()
+            .map(|(k, (colour, name))| rerun::datatypes::AnnotationInfo {
+                id: (k + 1) as u16,
+                label: Some((*name).into()),
+                color: Some(rerun::datatypes::Rgba32::from_rgb(
+                    colour[0], colour[1], colour[2],
+                )),
+            })
+            .collect();
     rec.log_static("atlas", &rerun::AnnotationContext::new(descriptions))?;
     // The table: the cells of each class, per IC.
     let labels = r.labels();
@@ -557,7 +553,7 @@ pub(crate) fn log_atlas(rec: &RecordingStream, r: &AtlasResult) -> RecordingStre
             .join(" | "),
         "---|".repeat(labels.len())
     ));
-    for (k, (_, name)) in crate::figures::ATLAS_CLASSES.iter().enumerate() {
+    for (k, (_, name)) in crate::experiments::atlas::MOTION_CLASSES.iter().enumerate() {
         let counts: Vec<usize> = labels
             .iter()
             .map(|l| r.of(l).filter(|c| class_of(c) == k).count())
