@@ -668,10 +668,7 @@ pub fn paper(args: &PaperArgs) -> Result<ExitCode, Failure> {
             "use a smaller --resolution",
         )?;
     }
-    let total = estimates
-        .into_iter()
-        .reduce(|a, b| a + b)
-        .expect("at least one preset");
+    let total: Estimate = estimates.into_iter().sum();
     eprintln!("paper: {} preset(s), {total}", presets.len());
     let reporter = Reporter::new("paper");
     crate::experiments::Progress::add_planned(&reporter, total.runs);

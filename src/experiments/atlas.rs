@@ -218,7 +218,7 @@ impl Atlas {
                     first: self.starts[ic].at(s.y.param, s.y.values()[j]),
                     param: s.x.param,
                     values: s.x.values(),
-                    roll_seed: ROLL_SEED,
+                    roll_seed: super::ROLL_SEED,
                 })
                 .collect();
             // Rows in blocks of about `BLOCK_RUNS` cells, for the same reason as below.
@@ -269,9 +269,6 @@ impl Atlas {
 
 /// Runs diagnosed between two reductions to cells (see [`Atlas::run`]).
 pub const BLOCK_RUNS: usize = 4096;
-
-/// The roll seed of a continued row: as `sweep --continuation`'s default.
-const ROLL_SEED: f64 = 1e-3;
 
 impl Experiment for Atlas {
     fn planned(&self) -> usize {

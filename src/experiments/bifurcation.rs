@@ -44,7 +44,7 @@ impl BifurcationSpec {
             range,
             ic: NamedIc::new("A", IC_A),
             continuation: false,
-            roll_seed: 1e-3,
+            roll_seed: super::ROLL_SEED,
             early_stop: true,
             title: None,
         }

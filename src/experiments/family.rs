@@ -70,13 +70,7 @@ impl SweepFamily {
             .par_iter()
             .map(|(v, s)| (*v, s.run(ctl)))
             .collect();
-        let completeness = members.iter().map(|(_, r)| r.completeness).fold(
-            Completeness {
-                planned: 0,
-                present: 0,
-            },
-            |a, b| a + b,
-        );
+        let completeness = members.iter().map(|(_, r)| r.completeness).sum();
         SweepFamilyResult {
             family: self.family,
             param: self.param,
@@ -93,14 +87,7 @@ impl Experiment for SweepFamily {
     }
 
     fn estimate(&self) -> Estimate {
-        self.members.iter().map(|(_, s)| s.estimate()).fold(
-            Estimate {
-                runs: 0,
-                steps: 0.0,
-                bytes: 0.0,
-            },
-            |a, b| a + b,
-        )
+        self.members.iter().map(|(_, s)| s.estimate()).sum()
     }
 
     fn run_boxed(&self, ctl: Control) -> Box<dyn ExperimentResult> {

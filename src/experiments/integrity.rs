@@ -138,10 +138,8 @@ pub fn measures(nu: usize, nv: usize, safe: &[bool], attractor: &[(f64, f64)]) -
     let lim = attractor
         .iter()
         .map(|&p| clearance(p))
-        .fold(
-            f64::NAN,
-            |acc: f64, d| if acc.is_nan() { d } else { acc.min(d) },
-        );
+        .reduce(f64::min)
+        .unwrap_or(f64::NAN);
     Measures {
         safe_fraction: n_safe as f64 / safe.len().max(1) as f64,
         safe_area: n_safe as f64 * cell_area,
@@ -276,14 +274,7 @@ impl Experiment for Integrity {
     }
 
     fn estimate(&self) -> Estimate {
-        self.basins.iter().map(|b| b.estimate()).fold(
-            Estimate {
-                runs: 0,
-                steps: 0.0,
-                bytes: 0.0,
-            },
-            |a, b| a + b,
-        )
+        self.basins.iter().map(|b| b.estimate()).sum()
     }
 
     fn run_boxed(&self, ctl: Control) -> Box<dyn ExperimentResult> {

@@ -397,6 +397,18 @@ impl std::ops::Add for Completeness {
     }
 }
 
+impl std::iter::Sum for Completeness {
+    fn sum<I: Iterator<Item = Completeness>>(iter: I) -> Completeness {
+        iter.fold(
+            Completeness {
+                planned: 0,
+                present: 0,
+            },
+            |a, b| a + b,
+        )
+    }
+}
+
 impl fmt::Display for Completeness {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         if self.is_complete() {
@@ -427,6 +439,19 @@ impl std::ops::Add for Estimate {
             steps: self.steps + other.steps,
             bytes: self.bytes + other.bytes,
         }
+    }
+}
+
+impl std::iter::Sum for Estimate {
+    fn sum<I: Iterator<Item = Estimate>>(iter: I) -> Estimate {
+        iter.fold(
+            Estimate {
+                runs: 0,
+                steps: 0.0,
+                bytes: 0.0,
+            },
+            |a, b| a + b,
+        )
     }
 }
 
@@ -572,6 +597,10 @@ pub fn linspace(from: f64, to: f64, n: usize) -> Vec<f64> {
 pub(crate) fn settings(spec: &RunSpec) -> String {
     format!("T = {}, dt = {}", spec.t_end, spec.dt)
 }
+
+/// The roll angle (rad) a continued state whose roll has died out is given, by default (see
+/// [`sweep::SweepSpec::roll_seed`]).
+pub const ROLL_SEED: f64 = 1e-3;
 
 /// One pass of parameter continuation: `values` in order, the first point from `first`'s
 /// initial state, every further point from the previous point's last stroboscopic section

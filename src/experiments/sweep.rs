@@ -102,7 +102,7 @@ impl SweepSpec {
             ics: NamedIc::paper(),
             diagnostics: DiagnosticsOptions::default(),
             continuation: Continuation::None,
-            roll_seed: 1e-3,
+            roll_seed: super::ROLL_SEED,
             title: None,
         }
     }

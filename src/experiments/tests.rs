@@ -33,6 +33,25 @@ fn fig1a_params() -> Params {
     }
 }
 
+/// Fig 2b's basin (ω2 = 0.46, f1 = 0.004, Ω = 1.04) over (x(0), φ(0)) ∈ [−0.6, 0.6]², `n × m`
+/// cells, runs of `t_end`.
+fn fig2b_plane(t_end: f64, n: usize, m: usize) -> BasinSpec {
+    let p = Params {
+        omega2: 0.46,
+        ..fig1a_params()
+    };
+    BasinSpec::paper_plane(
+        RunSpec {
+            t_end,
+            ..RunSpec::paper(p, State::from(IC_A))
+        },
+        (-0.6, 0.6),
+        (-0.6, 0.6),
+        n,
+        m,
+    )
+}
+
 fn no_stop() -> AtomicBool {
     AtomicBool::new(false)
 }
@@ -229,19 +248,7 @@ fn fig1a_continuation_jumps_at_different_omega2_up_and_down() {
 #[test]
 fn fig2b_basin_cells_match_independent_runs() {
     let stop = no_stop();
-    let p = Params {
-        omega2: 0.46,
-        omega: 1.04,
-        f1: 0.004,
-        ..Params::default()
-    };
-    let spec = BasinSpec::paper_plane(
-        RunSpec::paper(p, State::from(IC_A)),
-        (-0.6, 0.6),
-        (-0.6, 0.6),
-        6,
-        6,
-    );
+    let spec = fig2b_plane(3000.0, 6, 6);
     let r = spec.validate().unwrap().run(Control::new(&stop));
     eprint!("fig2b 6x6:\n{}", r.summary());
     assert!(r.completeness.is_complete());
@@ -297,19 +304,7 @@ fn fig2b_basin_cells_match_independent_runs() {
 
 #[test]
 fn recurrence_labels_the_cells_as_the_full_runs_do_in_less_model_time() {
-    let p = Params {
-        omega2: 0.46,
-        omega: 1.04,
-        f1: 0.004,
-        ..Params::default()
-    };
-    let spec = BasinSpec::paper_plane(
-        RunSpec::paper(p, State::from(IC_A)),
-        (-0.6, 0.6),
-        (-0.6, 0.6),
-        24,
-        24,
-    );
+    let spec = fig2b_plane(3000.0, 24, 24);
     let recurrence = BasinSpec {
         recurrence: true,
         ..spec.clone()
@@ -422,21 +417,10 @@ fn results_do_not_depend_on_the_thread_count() {
             let mut both = small_sweep();
             both.continuation = Continuation::Both;
             let both = both.validate().unwrap().run(Control::new(&stop));
-            let p = Params {
-                omega2: 0.46,
-                ..fig1a_params()
-            };
-            let basin = BasinSpec::paper_plane(
-                RunSpec {
-                    t_end: 600.0,
-                    ..RunSpec::paper(p, State::from(IC_A))
-                },
-                (-0.6, 0.6),
-                (-0.6, 0.6),
-                4,
-                3,
-            );
-            let basin = basin.validate().unwrap().run(Control::new(&stop));
+            let basin = fig2b_plane(600.0, 4, 3)
+                .validate()
+                .unwrap()
+                .run(Control::new(&stop));
             (sweep, both, basin)
         })
     };
@@ -609,21 +593,10 @@ fn a_tiny_preset_runs_and_writes() {
 #[test]
 fn cells_that_have_not_settled_form_one_class_not_one_attractor_each() {
     // At T = 20 no cell of the fig 2b plane has settled, even after three extensions.
-    let p = Params {
-        omega2: 0.46,
-        ..fig1a_params()
-    };
-    let spec = BasinSpec::paper_plane(
-        RunSpec {
-            t_end: 20.0,
-            ..RunSpec::paper(p, State::from(IC_A))
-        },
-        (-0.6, 0.6),
-        (-0.6, 0.6),
-        8,
-        8,
-    );
-    let r = spec.validate().unwrap().run(Control::default());
+    let r = fig2b_plane(20.0, 8, 8)
+        .validate()
+        .unwrap()
+        .run(Control::default());
     assert_eq!(r.attractors.len(), 1, "{}", r.summary());
     let unsettled = &r.attractors[0];
     assert!(!unsettled.settled && !unsettled.no_roll);
@@ -635,16 +608,10 @@ fn cells_that_have_not_settled_form_one_class_not_one_attractor_each() {
     );
     assert_eq!(r.attractor_colours()[0], [200, 200, 200]);
     // Settled cells keep their attractors, and the unsettled class (if any) comes last.
-    let settled = BasinSpec::paper_plane(
-        RunSpec::paper(p, State::from(IC_A)),
-        (-0.6, 0.6),
-        (-0.6, 0.6),
-        3,
-        3,
-    )
-    .validate()
-    .unwrap()
-    .run(Control::default());
+    let settled = fig2b_plane(3000.0, 3, 3)
+        .validate()
+        .unwrap()
+        .run(Control::default());
     assert!(
         settled.attractors.iter().all(|a| a.settled),
         "{}",
@@ -731,20 +698,7 @@ fn a_continued_atlas_row_is_the_continued_sweep() {
 
 /// Fig 2b's plane with capsize at 40°, `n × n` cells, T = 300.
 fn capsize_plane(n: usize) -> BasinSpec {
-    let p = Params {
-        omega2: 0.46,
-        ..fig1a_params()
-    };
-    let mut spec = BasinSpec::paper_plane(
-        RunSpec {
-            t_end: 300.0,
-            ..RunSpec::paper(p, State::from(IC_A))
-        },
-        (-0.6, 0.6),
-        (-0.6, 0.6),
-        n,
-        n,
-    );
+    let mut spec = fig2b_plane(300.0, n, n);
     spec.base.capsize_angle = super::integrity::CAPSIZE_ANGLE;
     spec
 }
