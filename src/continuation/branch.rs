@@ -249,6 +249,16 @@ struct Corrected {
     iterations: usize,
 }
 
+impl Corrected {
+    /// The branch point it is.
+    fn point(&self) -> BranchPoint {
+        BranchPoint {
+            value: self.z[4],
+            orbit: self.orbit.clone(),
+        }
+    }
+}
+
 /// The continuation of one diagram.
 struct Continuer<'a> {
     base: Params,
@@ -373,6 +383,38 @@ impl Continuer<'_> {
         Err(false)
     }
 
+    /// Bisects in the arclength between `a` (with tangent `tangent`) and the point `step`
+    /// along it, each trial point corrected onto the branch, for where `side` changes from
+    /// its value at `a`; until the parameter is known to [`LOCATION_TOLERANCE`] (and, with
+    /// `arclength`, the step to that fraction of `step`). The last bracket `(lo, hi)` and the
+    /// point at `lo`.
+    fn bisect(
+        &self,
+        (a, tangent, step, k): (&Point, &Point, f64, u32),
+        arclength: Option<f64>,
+        side: impl Fn(&Corrected) -> Option<bool>,
+    ) -> Option<(f64, f64, Corrected)> {
+        let at = |s: f64| self.correct(&(a + tangent * s), tangent, k);
+        let (mut lo, mut hi) = (0.0, step);
+        let mut lo_point = at(lo)?;
+        let mut hi_point = at(hi)?;
+        let start = side(&lo_point)?;
+        for _ in 0..80 {
+            let narrow = arclength.is_none_or(|fraction| hi - lo < fraction * step);
+            if (hi_point.z[4] - lo_point.z[4]).abs() < LOCATION_TOLERANCE && narrow {
+                break;
+            }
+            let mid = 0.5 * (lo + hi);
+            let mid_point = at(mid)?;
+            if side(&mid_point)? == start {
+                (lo, lo_point) = (mid, mid_point);
+            } else {
+                (hi, hi_point) = (mid, mid_point);
+            }
+        }
+        Some((lo, hi, lo_point))
+    }
+
     /// Locates the bifurcation whose test function `which` changes sign between `a` (with
     /// tangent `tangent`) and the point `step` along it.
     fn locate(
@@ -383,28 +425,12 @@ impl Continuer<'_> {
         k: u32,
         which: usize,
     ) -> Option<Corrected> {
-        let test = |c: &Corrected| -> Option<f64> {
+        // The parameter hardly moves near a fold: the arclength is narrowed too.
+        let (lo, hi, _) = self.bisect((a, tangent, step, k), Some(1e-3), |c| {
             let t = Self::tangent(&c.jacobian, tangent)?;
-            Some(test_functions(&c.orbit, &t)[which])
-        };
-        let at = |s: f64| self.correct(&(a + tangent * s), tangent, k);
-        let (mut lo, mut hi) = (0.0, step);
-        let mut lo_point = at(lo)?;
-        let mut hi_point = at(hi)?;
-        let lo_sign = test(&lo_point)? > 0.0;
-        for _ in 0..80 {
-            if (hi_point.z[4] - lo_point.z[4]).abs() < LOCATION_TOLERANCE && hi - lo < 1e-3 * step {
-                break;
-            }
-            let mid = 0.5 * (lo + hi);
-            let mid_point = at(mid)?;
-            if (test(&mid_point)? > 0.0) == lo_sign {
-                (lo, lo_point) = (mid, mid_point);
-            } else {
-                (hi, hi_point) = (mid, mid_point);
-            }
-        }
-        at(0.5 * (lo + hi))
+            Some(test_functions(&c.orbit, &t)[which] > 0.0)
+        })?;
+        self.correct(&(a + tangent * (0.5 * (lo + hi))), tangent, k)
     }
 
     /// Follows a branch of period `k` from `start` along `tangent` until it ends; the points
@@ -499,10 +525,7 @@ impl Continuer<'_> {
             }
             domain_failures = false;
             split = next_split;
-            points.push(BranchPoint {
-                value: next.z[4],
-                orbit: next.orbit.clone(),
-            });
+            points.push(next.point());
             if points.len() > 10 && (next.z - start.z).amax() < 0.5 * step {
                 break BranchEnd::Closed;
             }
@@ -530,15 +553,12 @@ impl Continuer<'_> {
         let guess = inside + (outside - inside) * ((end - inside[4]) / (outside[4] - inside[4]));
         let fixed = Point::new(0.0, 0.0, 0.0, 0.0, 1.0);
         let last = self.correct(&guess, &fixed, k)?;
-        (last.orbit.a2 <= self.settings.capsize_angle).then(|| BranchPoint {
-            value: last.z[4],
-            orbit: last.orbit,
-        })
+        (last.orbit.a2 <= self.settings.capsize_angle).then(|| last.point())
     }
 
     /// The point where a period-`k` branch meets an orbit of period `k/2`, between `a` and
     /// the point `step` along `tangent` (where `P^(k/2)(u) − u` has turned round from
-    /// `before`), located by bisection like a bifurcation.
+    /// `before`), located by [`Continuer::bisect`] like a bifurcation.
     fn locate_rejoin(
         &self,
         a: &Point,
@@ -547,27 +567,10 @@ impl Continuer<'_> {
         k: u32,
         before: &State,
     ) -> Option<BranchPoint> {
-        let at = |s: f64| self.correct(&(a + tangent * s), tangent, k);
-        let same_side = |c: &Corrected| half_period_split(self, c, k).map(|d| d.dot(before) > 0.0);
-        let (mut lo, mut hi) = (0.0, step);
-        let mut lo_point = at(lo)?;
-        let mut hi_point = at(hi)?;
-        for _ in 0..80 {
-            if (hi_point.z[4] - lo_point.z[4]).abs() < LOCATION_TOLERANCE {
-                break;
-            }
-            let mid = 0.5 * (lo + hi);
-            let mid_point = at(mid)?;
-            if same_side(&mid_point)? {
-                (lo, lo_point) = (mid, mid_point);
-            } else {
-                (hi, hi_point) = (mid, mid_point);
-            }
-        }
-        Some(BranchPoint {
-            value: lo_point.z[4],
-            orbit: lo_point.orbit,
-        })
+        let (_, _, last) = self.bisect((a, tangent, step, k), None, |c| {
+            half_period_split(self, c, k).map(|d| d.dot(before) > 0.0)
+        })?;
+        Some(last.point())
     }
 }
 
@@ -653,10 +656,7 @@ pub fn continue_orbit(
     let (back_points, back_found, back_end) = continuer.follow(&start, -forward, k);
     let (points, found, end) = continuer.follow(&start, forward, k);
     let mut all: Vec<BranchPoint> = back_points.into_iter().rev().collect();
-    all.push(BranchPoint {
-        value,
-        orbit: start.orbit.clone(),
-    });
+    all.push(start.point());
     all.extend(points);
     diagram.branches.push(Branch {
         id: 0,
@@ -705,10 +705,7 @@ pub fn continue_orbit(
             continue;
         }
         let id = diagram.branches.len();
-        let mut all = vec![BranchPoint {
-            value,
-            orbit: at_flip.orbit.clone(),
-        }];
+        let mut all = vec![at_flip.point()];
         all.extend(points);
         diagram.branches.push(Branch {
             id,
