@@ -43,6 +43,9 @@ pub struct Atlas {
     spec: AtlasSpec,
     /// The run from each IC at the base parameters.
     starts: Vec<Run>,
+    /// The two axes' values.
+    xs: Vec<f64>,
+    ys: Vec<f64>,
 }
 
 /// One cell of an atlas, from one initial condition.
@@ -139,6 +142,8 @@ impl AtlasSpec {
         Ok(Atlas {
             spec: self.clone(),
             starts,
+            xs: self.x.values(),
+            ys: self.y.values(),
         })
     }
 }
@@ -174,13 +179,13 @@ impl AtlasCell {
         }
     }
 
-    fn new(spec: &AtlasSpec, (i, j): (usize, usize), ic: usize, d: &Diagnosis) -> Self {
+    fn new(atlas: &Atlas, (i, j): (usize, usize), ic: usize, d: &Diagnosis) -> Self {
         Self {
-            x: spec.x.values()[i],
-            y: spec.y.values()[j],
+            x: atlas.xs[i],
+            y: atlas.ys[j],
             i,
             j,
-            ic: spec.ics[ic].label.clone(),
+            ic: atlas.spec.ics[ic].label.clone(),
             a1: d.a1,
             a2: d.a2,
             regime: d.classification.regime,
@@ -201,8 +206,8 @@ impl Atlas {
     pub fn run_at(&self, i: usize, j: usize, ic: usize) -> Run {
         let s = &self.spec;
         self.starts[ic]
-            .at(s.x.param, s.x.values()[i])
-            .at(s.y.param, s.y.values()[j])
+            .at(s.x.param, self.xs[i])
+            .at(s.y.param, self.ys[j])
     }
 
     /// Runs it on rayon's current pool, on the ensemble engine.
@@ -215,9 +220,9 @@ impl Atlas {
             let passes: Vec<Pass> = (0..nic)
                 .flat_map(|ic| (0..ny).map(move |j| (ic, j)))
                 .map(|(ic, j)| Pass {
-                    first: self.starts[ic].at(s.y.param, s.y.values()[j]),
+                    first: self.starts[ic].at(s.y.param, self.ys[j]),
                     param: s.x.param,
-                    values: s.x.values(),
+                    values: self.xs.clone(),
                     roll_seed: super::ROLL_SEED,
                 })
                 .collect();
@@ -232,7 +237,7 @@ impl Atlas {
                     points
                         .into_iter()
                         .enumerate()
-                        .map(move |(i, p)| AtlasCell::new(s, (i, j), ic, &p.diagnosis))
+                        .map(move |(i, p)| AtlasCell::new(self, (i, j), ic, &p.diagnosis))
                 }));
             }
             cells
@@ -253,7 +258,7 @@ impl Atlas {
                 let done = crate::ensemble::diagnose_all(&runs, &s.diagnostics, &ctl);
                 cells.extend(block.zip(done).filter_map(|(n, d)| {
                     let (i, j, ic) = index(n);
-                    d.map(|d| AtlasCell::new(s, (i, j), ic, &d))
+                    d.map(|d| AtlasCell::new(self, (i, j), ic, &d))
                 }));
             }
             cells
