@@ -57,7 +57,9 @@ pub const IC_B: [f64; 4] = [0.02, -0.04, 0.03, 0.02];
 ///
 /// The only way a parameter is named: its [`Param::name`] is what files, recordings and the
 /// command line call it (`omega2`), its [`Param::symbol`] what figures show (`ω₂`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize,
+)]
 #[serde(rename_all = "lowercase")]
 #[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum Param {

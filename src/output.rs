@@ -38,7 +38,7 @@ pub struct OutputError {
 }
 
 impl OutputError {
-    fn new(path: &Path, source: io::Error) -> Self {
+    pub(crate) fn new(path: &Path, source: io::Error) -> Self {
         Self {
             path: path.to_owned(),
             source,
@@ -250,8 +250,22 @@ pub fn write_text(path: &Path, text: &str) -> Result<(), OutputError> {
 /// An incomplete experiment's file starts with a comment line `# incomplete: 37 of 120
 /// points` (read the files with `#` as the comment character, pandas: `comment="#"`).
 pub fn write_csv(path: &Path, completeness: Completeness, table: Table) -> Result<(), OutputError> {
+    write_annotated_csv(path, &[], completeness, table)
+}
+
+/// [`write_csv`] with `notes` first, each as a `# ` comment line (a shard's part says which
+/// part of which experiment it is).
+pub fn write_annotated_csv(
+    path: &Path,
+    notes: &[String],
+    completeness: Completeness,
+    table: Table,
+) -> Result<(), OutputError> {
     let mut file = AtomicFile::create(path)?;
     let err = |e| OutputError::new(path, e);
+    for note in notes {
+        writeln!(file, "# {note}").map_err(err)?;
+    }
     if !completeness.is_complete() {
         writeln!(
             file,

@@ -32,7 +32,7 @@ pub const MAX_T_END: f64 = 1e9;
 pub const MAX_STEPS: f64 = 1e12;
 
 /// Everything that defines one run, unchecked. [`RunSpec::validate`] turns it into a [`Run`].
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RunSpec {
     /// The model's parameters.
     pub params: Params,
@@ -335,14 +335,14 @@ impl Run {
             if !y_next.iter().all(|v| v.is_finite()) {
                 ending = Ending::Diverged {
                     t,
-                    why: "the state became non-finite",
+                    why: Divergence::NonFinite,
                 };
                 break;
             }
             if 1.0 + y_next[X] <= 0.0 {
                 ending = Ending::Diverged {
                     t,
-                    why: "the spring length 1 + x reached zero",
+                    why: Divergence::SpringCollapsed,
                 };
                 break;
             }
@@ -364,8 +364,28 @@ impl Run {
     }
 }
 
+/// What made a run leave the model's domain (written as the words of its [`fmt::Display`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum Divergence {
+    /// A coordinate became infinite or NaN.
+    #[serde(rename = "the state became non-finite")]
+    NonFinite,
+    /// The spring length `1 + x` reached zero.
+    #[serde(rename = "the spring length 1 + x reached zero")]
+    SpringCollapsed,
+}
+
+impl fmt::Display for Divergence {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Divergence::NonFinite => "the state became non-finite",
+            Divergence::SpringCollapsed => "the spring length 1 + x reached zero",
+        })
+    }
+}
+
 /// Why a run ended.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case", tag = "reason")]
 pub enum Ending {
     /// The run reached `t_end`.
@@ -380,8 +400,8 @@ pub enum Ending {
     Diverged {
         /// Time of the last valid state.
         t: f64,
-        /// What went wrong, in words.
-        why: &'static str,
+        /// What went wrong.
+        why: Divergence,
     },
     /// The run was asked to stop (Ctrl-C, or an observer) at time `t`.
     Interrupted {

@@ -40,7 +40,7 @@ use std::sync::atomic::AtomicBool;
 pub const SECTION_LIMIT: usize = 1024;
 
 /// Which of the costlier diagnostics to compute, and how much to keep.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct DiagnosticsOptions {
     /// The largest Lyapunov exponent, by Benettin's method on the tangent equations (the cost
     /// against the plain run is measured in BENCHMARKS.md).

@@ -65,7 +65,7 @@ pub const CURVE_THICKNESS: f64 = 0.3;
 const NEIGHBOURS: usize = 5;
 
 /// The kind of motion.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Regime {
     /// The sections repeat with some period (in forcing periods).
@@ -396,7 +396,7 @@ mod tests {
         assert!(capsized.roll_excited);
         let diverged = Ending::Diverged {
             t: 1.0,
-            why: "the spring length 1 + x reached zero",
+            why: crate::simulation::Divergence::SpringCollapsed,
         };
         assert_eq!(
             classify(&diverged, &s, 0.1, 0.0, None).regime,

@@ -14,6 +14,7 @@ use crate::experiments::bifurcation::BifurcationSpec;
 use crate::experiments::integrity::IntegritySpec;
 use crate::experiments::orbit_continuation::{OrbitContinuationSpec, Start};
 use crate::experiments::paper;
+use crate::experiments::shard::{self, Divisible, Shard};
 use crate::experiments::sweep::{Continuation, SweepSpec};
 use crate::experiments::{
     human_bytes, Completeness, Control, Estimate, Experiment, ExperimentResult, NamedIc,
@@ -172,6 +173,131 @@ fn execute(
     Ok(finish(result.completeness(), &written))
 }
 
+/// Runs a divisible experiment whole ([`execute`]), or only `shard` of it, written as a part.
+fn execute_divisible<E: Divisible>(
+    label: &str,
+    experiment: &E,
+    outputs: &Outputs,
+    shard: Option<Shard>,
+) -> Result<ExitCode, Failure> {
+    let Some(shard) = shard else {
+        return execute(label, experiment, outputs);
+    };
+    let files = PartFiles::new(&outputs.csv, shard);
+    files.check(experiment)?;
+    let estimate = experiment.estimate();
+    let units = shard.units(Divisible::units(experiment));
+    let points: usize = units.iter().map(|&u| experiment.unit_points(u)).sum();
+    let share = points as f64 / Experiment::planned(experiment).max(1) as f64;
+    check_memory(
+        label,
+        estimate,
+        available_memory(),
+        "use fewer points, cells or a shorter run",
+    )?;
+    eprintln!(
+        "{label}, shard {shard}: {} of {} units, {points} runs, {:.2e} RK4 steps",
+        units.len(),
+        Divisible::units(experiment),
+        estimate.steps * share
+    );
+    let reporter = Reporter::new(label);
+    let control = Control::new(&STOP).with_progress(&reporter);
+    let run = shard::run_shard(experiment, shard, &control);
+    reporter.finish();
+    let header = run.header.clone();
+    run.write(&files.part).map_err(|e| Failure::failed(&e))?;
+    let result = run.into_result(experiment);
+    let mut written = Vec::new();
+    for table in result.tables() {
+        let path = match table.companion {
+            None => files.csv.clone(),
+            Some(name) => output::companion_path(&files.csv, name),
+        };
+        output::write_annotated_csv(&path, &header.csv_comments(), header.completeness, table)
+            .map_err(|e| Failure::failed(&e))?;
+        written.push(path);
+    }
+    crate::recording::results::write_result(result.as_ref(), &files.rrd, Some(&header))
+        .map_err(|e| Failure::failed(&e))?;
+    written.push(files.rrd.clone());
+    written.push(files.part.clone());
+    Ok(finish(header.completeness, &written))
+}
+
+/// The files of a shard's part, beside the experiment's CSV: `NAME.shard-K-of-N.{csv,rrd,part}`.
+struct PartFiles {
+    csv: PathBuf,
+    rrd: PathBuf,
+    part: PathBuf,
+}
+
+impl PartFiles {
+    fn new(csv: &Path, shard: Shard) -> Self {
+        let stem = csv.with_extension("");
+        let named = |ext: &str| {
+            let mut name = stem.as_os_str().to_owned();
+            name.push(format!(".shard-{}-of-{}.{ext}", shard.index, shard.count));
+            PathBuf::from(name)
+        };
+        Self {
+            csv: named("csv"),
+            rrd: named("rrd"),
+            part: named("part"),
+        }
+    }
+
+    /// Checks, before any work, that every file of the part can be written.
+    fn check(&self, experiment: &dyn Experiment) -> Result<(), Failure> {
+        let mut files = vec![self.csv.clone(), self.rrd.clone(), self.part.clone()];
+        for companion in experiment.companion_tables() {
+            files.push(output::companion_path(&self.csv, companion));
+        }
+        for path in &files {
+            output::check_writable(path).map_err(|e| {
+                Failure::refused(format!(
+                    "invalid --csv for a shard: {}",
+                    super::failure::chain(&e)
+                ))
+            })?;
+        }
+        Ok(())
+    }
+}
+
+/// Runs `pitchroll merge`.
+pub fn merge(args: &MergeArgs) -> Result<ExitCode, Failure> {
+    let parts = shard::check_parts(&args.parts, args.allow_missing)
+        .map_err(|e| Failure::refused(super::failure::chain(&e)))?;
+    let experiment = parts
+        .spec
+        .validate()
+        .map_err(|e| Failure::refused(format!("the parts' spec is not valid: {e}")))?;
+    let prefix = args.out.as_os_str().to_string_lossy();
+    let outputs = Outputs {
+        csv: PathBuf::from(format!("{prefix}.csv")),
+        png: PathBuf::from(format!("{prefix}.png")),
+        rrd: PathBuf::from(format!("{prefix}.rrd")),
+        json: None,
+    };
+    outputs.check(experiment.as_ref())?;
+    eprintln!(
+        "merge: {} part(s) of {} shard(s) of a {}",
+        parts.parts.len(),
+        parts.count,
+        parts.spec.kind()
+    );
+    if let Some(missing) = &parts.missing {
+        eprintln!("warning: {missing}");
+    }
+    let result = shard::merge(&parts).map_err(|e| Failure::refused(super::failure::chain(&e)))?;
+    let written = write_outputs(result.as_ref(), &outputs)?;
+    if let Some(report) = result.report() {
+        print!("{report}");
+    }
+    Ok(finish(result.completeness(), &written))
+}
+
 /// Writes a result's CSV tables, figure and recording; the paths written.
 fn write_outputs(
     result: &dyn ExperimentResult,
@@ -187,7 +313,7 @@ fn write_outputs(
     let figure = result.figure().map_err(|e| Failure::failed(&e))?;
     crate::figures::write_png(&figure, &outputs.png).map_err(|e| Failure::failed(&e))?;
     written.push(outputs.png.clone());
-    crate::recording::results::write_result(result, &outputs.rrd)
+    crate::recording::results::write_result(result, &outputs.rrd, None)
         .map_err(|e| Failure::failed(&e))?;
     written.push(outputs.rrd.clone());
     if let (Some(path), Some(document)) = (&outputs.json, result.json()) {
@@ -255,6 +381,33 @@ pub struct EngineArgs {
     full_length: bool,
 }
 
+/// Which part of an experiment this process computes.
+#[derive(Debug, Args)]
+pub struct ShardArgs {
+    /// Compute only shard K of N (K from 0 to N-1: a Slurm array's
+    /// $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT), every N-th point, and write it as a
+    /// part: NAME.shard-K-of-N.{csv,rrd,part} beside --csv's NAME.csv (no figure). `pitchroll
+    /// merge` makes the parts the experiment's outputs.
+    #[arg(long)]
+    shard: Option<Shard>,
+}
+
+/// `pitchroll merge`: parts of sharded experiments merged into the experiment's outputs.
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// The parts (`*.part` files written with --shard), or folders of them.
+    #[arg(required = true)]
+    parts: Vec<PathBuf>,
+    /// The outputs: PREFIX.csv, PREFIX.png, PREFIX.rrd (and the basin's
+    /// PREFIX.attractors.csv).
+    #[arg(long)]
+    out: PathBuf,
+    /// Merge the parts there are when shards are missing or were interrupted; the outputs are
+    /// then marked incomplete.
+    #[arg(long)]
+    allow_missing: bool,
+}
+
 /// `pitchroll sweep`: frequency-response curves.
 #[derive(Debug, Args)]
 pub struct SweepArgs {
@@ -277,6 +430,8 @@ pub struct SweepArgs {
     lyapunov: bool,
     #[command(flatten)]
     engine: EngineArgs,
+    #[command(flatten)]
+    shard: ShardArgs,
     #[command(flatten)]
     output: OutputArgs,
 }
@@ -308,6 +463,8 @@ pub struct AtlasArgs {
     #[command(flatten)]
     engine: EngineArgs,
     #[command(flatten)]
+    shard: ShardArgs,
+    #[command(flatten)]
     output: OutputArgs,
 }
 
@@ -324,6 +481,8 @@ pub struct IntegrityArgs {
     plane: PlaneArgs,
     #[command(flatten)]
     engine: EngineArgs,
+    #[command(flatten)]
+    shard: ShardArgs,
     #[command(flatten)]
     output: OutputArgs,
 }
@@ -396,6 +555,8 @@ pub struct BasinArgs {
     #[command(flatten)]
     engine: EngineArgs,
     #[command(flatten)]
+    shard: ShardArgs,
+    #[command(flatten)]
     output: OutputArgs,
 }
 
@@ -450,6 +611,8 @@ pub struct BifurcationArgs {
     continuation: bool,
     #[command(flatten)]
     engine: EngineArgs,
+    #[command(flatten)]
+    shard: ShardArgs,
     #[command(flatten)]
     output: OutputArgs,
 }
@@ -521,7 +684,12 @@ pub fn sweep(args: &SweepArgs) -> Result<ExitCode, Failure> {
     spec.diagnostics.lyapunov = args.lyapunov;
     spec.diagnostics.early_stop = !args.engine.full_length;
     let sweep = spec.validate()?;
-    execute("sweep", &sweep, &Outputs::from_args(&args.output, "sweep"))
+    execute_divisible(
+        "sweep",
+        &sweep,
+        &Outputs::from_args(&args.output, "sweep"),
+        args.shard.shard,
+    )
 }
 
 /// Runs `pitchroll atlas`.
@@ -537,7 +705,12 @@ pub fn atlas(args: &AtlasArgs) -> Result<ExitCode, Failure> {
     spec.diagnostics.lyapunov = args.lyapunov;
     spec.diagnostics.early_stop = !args.engine.full_length;
     let atlas = spec.validate()?;
-    execute("atlas", &atlas, &Outputs::from_args(&args.output, "atlas"))
+    execute_divisible(
+        "atlas",
+        &atlas,
+        &Outputs::from_args(&args.output, "atlas"),
+        args.shard.shard,
+    )
 }
 
 /// Runs `pitchroll integrity`.
@@ -552,10 +725,11 @@ pub fn integrity(args: &IntegrityArgs) -> Result<ExitCode, Failure> {
     let mut spec = IntegritySpec::new(basin, args.range.range(21));
     spec.basin.base.capsize_angle = base.capsize_angle;
     let integrity = spec.validate()?;
-    execute(
+    execute_divisible(
         "integrity",
         &integrity,
         &Outputs::from_args(&args.output, "integrity"),
+        args.shard.shard,
     )
 }
 
@@ -568,7 +742,12 @@ pub fn basin(args: &BasinArgs) -> Result<ExitCode, Failure> {
     spec.diagnostics.early_stop = !args.engine.full_length;
     spec.recurrence = args.recurrence;
     let basin = spec.validate()?;
-    execute("basin", &basin, &Outputs::from_args(&args.output, "basin"))
+    execute_divisible(
+        "basin",
+        &basin,
+        &Outputs::from_args(&args.output, "basin"),
+        args.shard.shard,
+    )
 }
 
 /// Runs `pitchroll continue`.
@@ -614,10 +793,11 @@ pub fn bifurcation(args: &BifurcationArgs) -> Result<ExitCode, Failure> {
     spec.continuation = args.continuation;
     spec.early_stop = !args.engine.full_length;
     let diagram = spec.validate()?;
-    execute(
+    execute_divisible(
         "bifurcation",
         &diagram,
         &Outputs::from_args(&args.output, "bifurcation"),
+        args.shard.shard,
     )
 }
 

@@ -47,6 +47,9 @@ enum Command {
     /// Periodic orbits continued through a parameter, stable and unstable, with their folds,
     /// flips and Neimark–Sacker points.
     Continue(Box<experiment_commands::ContinueArgs>),
+    /// The parts of an experiment run in shards (`--shard K/N`) merged into its CSV, PNG and
+    /// recording, exactly as one process writes them.
+    Merge(experiment_commands::MergeArgs),
 }
 
 /// The seven model parameters, by their flag names.
@@ -179,6 +182,7 @@ pub fn main() -> ExitCode {
         Command::Bifurcation(args) => experiment_commands::bifurcation(&args),
         Command::Paper(args) => experiment_commands::paper(&args),
         Command::Continue(args) => experiment_commands::continue_orbits(&args),
+        Command::Merge(args) => experiment_commands::merge(&args),
     };
     match result {
         Ok(code) => code,

@@ -601,12 +601,12 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
             let ending = if !finite {
                 Some(Ending::Diverged {
                     t: t_before[lane],
-                    why: "the state became non-finite",
+                    why: crate::simulation::Divergence::NonFinite,
                 })
             } else if !valid {
                 Some(Ending::Diverged {
                     t: t_before[lane],
-                    why: "the spring length 1 + x reached zero",
+                    why: crate::simulation::Divergence::SpringCollapsed,
                 })
             } else if y[crate::model::PHI].abs() > self.capsize[lane] {
                 Some(Ending::Capsized { t: self.t[lane] })

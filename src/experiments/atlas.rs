@@ -9,6 +9,7 @@
 //! parameter, each cell started from its left neighbour's final state, as `sweep
 //! --continuation up` does (the rows run side by side).
 
+use super::shard::{Divisible, ExperimentSpec};
 use super::{
     settings, Completeness, Control, Estimate, Experiment, ExperimentError, ExperimentResult,
     NamedIc, ParamRange, Pass, ScanSetting, Table,
@@ -18,7 +19,7 @@ use crate::analysis::{Diagnosis, DiagnosticsOptions};
 use crate::simulation::{Run, RunSpec};
 
 /// What an atlas computes, unchecked; [`AtlasSpec::validate`] checks it.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct AtlasSpec {
     /// Parameters and run settings; the two axes' parameters are set per cell.
     pub base: RunSpec,
@@ -49,7 +50,7 @@ pub struct Atlas {
 }
 
 /// One cell of an atlas, from one initial condition.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct AtlasCell {
     /// The horizontal parameter's value.
     pub x: f64,
@@ -212,63 +213,124 @@ impl Atlas {
 
     /// Runs it on rayon's current pool, on the ensemble engine.
     pub fn run(&self, ctl: Control) -> AtlasResult {
+        let units = (0..Divisible::units(self)).collect();
+        self.result(&mut self.run_units(units, &ctl))
+    }
+
+    /// The atlas from its units' cells, in unit order.
+    fn result(&self, units: &mut dyn Iterator<Item = Option<Vec<AtlasCell>>>) -> AtlasResult {
+        let cells: Vec<AtlasCell> = units.flatten().flatten().collect();
+        AtlasResult {
+            spec: self.spec.clone(),
+            completeness: Completeness {
+                planned: Experiment::planned(self),
+                present: cells.len(),
+            },
+            cells,
+        }
+    }
+}
+
+/// The units of an independent atlas are its cells (by IC, then row, then column); those of
+/// a continued one its rows (by IC, then row), each a continuation pass.
+impl Divisible for Atlas {
+    type Unit = Vec<AtlasCell>;
+
+    fn specification(&self) -> ExperimentSpec {
+        ExperimentSpec::Atlas(self.spec.clone())
+    }
+
+    fn units(&self) -> usize {
+        let rows = self.spec.y.points * self.spec.ics.len();
+        if self.spec.continued_rows {
+            rows
+        } else {
+            rows * self.spec.x.points
+        }
+    }
+
+    fn unit_points(&self, _unit: usize) -> usize {
+        if self.spec.continued_rows {
+            self.spec.x.points
+        } else {
+            1
+        }
+    }
+
+    fn points_in(&self, unit: &Vec<AtlasCell>) -> usize {
+        unit.len()
+    }
+
+    fn run_units<'a>(
+        &'a self,
+        units: Vec<usize>,
+        ctl: &'a Control<'a>,
+    ) -> Box<dyn Iterator<Item = Option<Vec<AtlasCell>>> + 'a> {
         let s = &self.spec;
-        let (nx, ny, nic) = (s.x.points, s.y.points, s.ics.len());
-        let planned = nx * ny * nic;
+        let (nx, ny) = (s.x.points, s.y.points);
+        let planned: usize = units.iter().map(|&u| self.unit_points(u)).sum();
         ctl.progress.add_planned(planned as u64);
-        let cells: Vec<AtlasCell> = if s.continued_rows {
-            let passes: Vec<Pass> = (0..nic)
-                .flat_map(|ic| (0..ny).map(move |j| (ic, j)))
-                .map(|(ic, j)| Pass {
-                    first: self.starts[ic].at(s.y.param, self.ys[j]),
-                    param: s.x.param,
-                    values: self.xs.clone(),
-                    roll_seed: super::ROLL_SEED,
-                })
-                .collect();
+        if s.continued_rows {
             // Rows in blocks of about `BLOCK_RUNS` cells, for the same reason as below.
             let per_block = (BLOCK_RUNS / nx).max(1);
-            let mut cells = Vec::with_capacity(planned);
-            for (b, block) in passes.chunks(per_block).enumerate() {
-                let done = super::continue_passes(block, &s.diagnostics, &ctl);
-                cells.extend(done.into_iter().enumerate().flat_map(|(k, points)| {
-                    let n = b * per_block + k;
-                    let (ic, j) = (n / ny, n % ny);
-                    points
-                        .into_iter()
-                        .enumerate()
-                        .map(move |(i, p)| AtlasCell::new(self, (i, j), ic, &p.diagnosis))
-                }));
-            }
-            cells
-        } else {
-            // In blocks, each block's diagnoses reduced to cells as soon as it is done: the
-            // memory is the cells', not the runs' sections.
-            let index = |n: usize| (n % nx, (n / nx) % ny, n / (nx * ny));
-            let mut cells = Vec::with_capacity(planned);
-            for start in (0..planned).step_by(BLOCK_RUNS) {
-                let block = start..(start + BLOCK_RUNS).min(planned);
-                let runs: Vec<Run> = block
-                    .clone()
-                    .map(|n| {
-                        let (i, j, ic) = index(n);
-                        self.run_at(i, j, ic)
+            let blocks = (0..units.len()).step_by(per_block);
+            return Box::new(blocks.flat_map(move |start| {
+                let rows = &units[start..(start + per_block).min(units.len())];
+                let passes: Vec<Pass> = rows
+                    .iter()
+                    .map(|&row| Pass {
+                        first: self.starts[row / ny].at(s.y.param, self.ys[row % ny]),
+                        param: s.x.param,
+                        values: self.xs.clone(),
+                        roll_seed: super::ROLL_SEED,
                     })
                     .collect();
-                let done = crate::ensemble::diagnose_all(&runs, &s.diagnostics, &ctl);
-                cells.extend(block.zip(done).filter_map(|(n, d)| {
-                    let (i, j, ic) = index(n);
-                    d.map(|d| AtlasCell::new(self, (i, j), ic, &d))
-                }));
-            }
-            cells
-        };
-        let present = cells.len();
-        AtlasResult {
-            spec: s.clone(),
-            cells,
-            completeness: Completeness { planned, present },
+                let done = super::continue_passes(&passes, &s.diagnostics, ctl);
+                rows.iter()
+                    .zip(done)
+                    .map(|(&row, points)| {
+                        let (ic, j) = (row / ny, row % ny);
+                        (!points.is_empty()).then(|| {
+                            points
+                                .into_iter()
+                                .enumerate()
+                                .map(|(i, p)| AtlasCell::new(self, (i, j), ic, &p.diagnosis))
+                                .collect()
+                        })
+                    })
+                    .collect::<Vec<_>>()
+            }));
         }
+        // In blocks, each block's diagnoses reduced to cells as soon as it is done: the
+        // memory is the cells', not the runs' sections.
+        let index = move |n: usize| (n % nx, (n / nx) % ny, n / (nx * ny));
+        let blocks = (0..units.len()).step_by(BLOCK_RUNS);
+        Box::new(blocks.flat_map(move |start| {
+            let block = &units[start..(start + BLOCK_RUNS).min(units.len())];
+            let runs: Vec<Run> = block
+                .iter()
+                .map(|&n| {
+                    let (i, j, ic) = index(n);
+                    self.run_at(i, j, ic)
+                })
+                .collect();
+            let done = crate::ensemble::diagnose_all(&runs, &s.diagnostics, ctl);
+            block
+                .iter()
+                .zip(done)
+                .map(|(&n, d)| {
+                    let (i, j, ic) = index(n);
+                    d.map(|d| vec![AtlasCell::new(self, (i, j), ic, &d)])
+                })
+                .collect::<Vec<_>>()
+        }))
+    }
+
+    fn assemble(
+        &self,
+        units: &mut dyn Iterator<Item = Option<Vec<AtlasCell>>>,
+    ) -> Box<dyn ExperimentResult> {
+        Box::new(self.result(units))
     }
 }
 

@@ -67,6 +67,7 @@
 //! soon as it is done and only each cell's label, amplitudes and integrated time are kept, so a
 //! basin's memory is about 72 bytes a cell however long its runs.
 
+use super::shard::{Divisible, ExperimentSpec};
 use super::{
     settings, Completeness, Control, Estimate, Experiment, ExperimentError, ExperimentResult,
     ScanSetting, Table,
@@ -93,7 +94,7 @@ pub const RECURRENCE_CYCLES: usize = 10;
 pub const MAX_CELLS_PER_AXIS: usize = 100_000;
 
 /// One axis of the plane of initial conditions.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Axis {
     /// Index of the state coordinate (see [`crate::model::STATE_NAMES`]: 0 = x, 1 = ẋ, 2 = φ,
     /// 3 = φ̇).
@@ -167,7 +168,7 @@ impl Axis {
 }
 
 /// What a basin computes, unchecked; [`BasinSpec::validate`] makes it a [`Basin`].
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct BasinSpec {
     /// Parameters and run settings; `base.initial` gives the two coordinates not in the plane.
     pub base: RunSpec,
@@ -351,7 +352,7 @@ pub struct BasinResult {
     pub completeness: Completeness,
 }
 
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 enum Signature {
     Periodic {
         period: usize,
@@ -368,8 +369,10 @@ enum Signature {
     Diverged,
 }
 
-/// What a basin keeps of one cell's run until it is clustered.
-struct CellRun {
+/// What a basin keeps of one cell's run until it is clustered: its signature (see the module
+/// documentation), amplitudes, regime and integrated time. The unit of a sharded basin.
+#[derive(Debug, serde::Serialize, serde::Deserialize)]
+pub struct CellRun {
     signature: Signature,
     ended_at: f64,
     a1: f64,
@@ -758,9 +761,66 @@ impl Basin {
     /// Runs the basin on rayon's current thread pool: cells in parallel, block by block,
     /// clustered in row-major order, so the result does not depend on the number of threads.
     pub fn run(&self, ctl: Control) -> BasinResult {
+        let cells = (0..self.planned()).collect();
+        self.result(&mut self.cell_runs(cells, &ctl, true))
+    }
+
+    /// Runs the cells `cells` (increasing row-major indices), block by block as the iterator
+    /// is consumed; with recurrence, every pilot cell first (those not among `cells` too:
+    /// their attractors label the others). Announces the runs to `ctl.progress` if
+    /// `announce`.
+    pub(crate) fn cell_runs<'a>(
+        &'a self,
+        cells: Vec<usize>,
+        ctl: &'a Control<'a>,
+        announce: bool,
+    ) -> impl Iterator<Item = Option<CellRun>> + 'a {
+        let spec = &self.spec;
+        let (us, vs) = (spec.u.values(), spec.v.values());
+        // With recurrence, the pilot cells first, at full length: their periodic attractors
+        // label the other cells.
+        let pilot = if spec.recurrence {
+            pilot_cells(us.len(), vs.len())
+        } else {
+            Vec::new()
+        };
+        if announce {
+            let others = pilot
+                .iter()
+                .filter(|k| cells.binary_search(k).is_err())
+                .count();
+            ctl.progress.add_planned((cells.len() + others) as u64);
+        }
+        let mut pilot_runs = self.run_block(&pilot, (&us, &vs), None, ctl);
+        let known = spec
+            .recurrence
+            .then(|| PilotAttractors::of(pilot_runs.iter().flatten(), spec));
+        let blocks = (0..cells.len()).step_by(BLOCK_CELLS);
+        blocks.flat_map(move |start| {
+            let block = &cells[start..(start + BLOCK_CELLS).min(cells.len())];
+            let others: Vec<usize> = block
+                .iter()
+                .copied()
+                .filter(|k| pilot.binary_search(k).is_err())
+                .collect();
+            let mut runs = self
+                .run_block(&others, (&us, &vs), known.as_ref(), ctl)
+                .into_iter();
+            block
+                .iter()
+                .map(|k| match pilot.binary_search(k) {
+                    Ok(p) => pilot_runs[p].take(),
+                    Err(_) => runs.next().flatten(),
+                })
+                .collect::<Vec<_>>()
+        })
+    }
+
+    /// The basin from every cell's run, in row-major order (`None`: missing): the cells
+    /// clustered in that order, the attractors renumbered.
+    pub(crate) fn result(&self, runs: &mut dyn Iterator<Item = Option<CellRun>>) -> BasinResult {
         let spec = &self.spec;
         let planned = self.planned();
-        ctl.progress.add_planned(planned as u64);
         let (us, vs) = (spec.u.values(), spec.v.values());
         let nu = us.len();
         let mut clustering = Clustering {
@@ -768,51 +828,23 @@ impl Basin {
             tolerance: spec.tolerance,
             relative_tolerance: spec.relative_tolerance,
         };
-        // With recurrence, the pilot cells first, at full length: their periodic attractors
-        // label the other cells.
-        let pilot = if spec.recurrence {
-            pilot_cells(nu, vs.len())
-        } else {
-            Vec::new()
-        };
-        let mut pilot_runs = self.run_block(&pilot, (&us, &vs), None, &ctl);
-        let known = spec
-            .recurrence
-            .then(|| PilotAttractors::of(pilot_runs.iter().flatten(), spec));
         let mut cells: Vec<BasinCell> = Vec::new();
-        let mut next_pilot = 0;
-        for start in (0..planned).step_by(BLOCK_CELLS) {
-            let block = start..(start + BLOCK_CELLS).min(planned);
-            let others: Vec<usize> = block
-                .clone()
-                .filter(|k| pilot.binary_search(k).is_err())
-                .collect();
-            let mut runs = self
-                .run_block(&others, (&us, &vs), known.as_ref(), &ctl)
-                .into_iter();
-            for k in block {
-                let run = if pilot.get(next_pilot) == Some(&k) {
-                    next_pilot += 1;
-                    pilot_runs[next_pilot - 1].take()
-                } else {
-                    runs.next().flatten()
-                };
-                let Some(run) = run else { continue };
-                let (i, j) = (k % nu, k / nu);
-                cells.push(BasinCell {
-                    u: us[i],
-                    v: vs[j],
-                    i,
-                    j,
-                    attractor: clustering.label(&run),
-                    a2: run.a2,
-                    a1: run.a1,
-                    regime: run.regime,
-                    extensions: run.extensions,
-                    ended_at: run.ended_at,
-                    recognised: run.recognised,
-                });
-            }
+        for (k, run) in runs.enumerate() {
+            let Some(run) = run else { continue };
+            let (i, j) = (k % nu, k / nu);
+            cells.push(BasinCell {
+                u: us[i],
+                v: vs[j],
+                i,
+                j,
+                attractor: clustering.label(&run),
+                a2: run.a2,
+                a1: run.a1,
+                regime: run.regime,
+                extensions: run.extensions,
+                ended_at: run.ended_at,
+                recognised: run.recognised,
+            });
         }
         let clusters = clustering.clusters;
 
@@ -939,6 +971,42 @@ impl Experiment for Basin {
 
     fn run_boxed(&self, ctl: Control) -> Box<dyn ExperimentResult> {
         Box::new(self.run(ctl))
+    }
+}
+
+/// A basin's units are its cells, row-major.
+impl Divisible for Basin {
+    type Unit = CellRun;
+
+    fn specification(&self) -> ExperimentSpec {
+        ExperimentSpec::Basin(self.spec.clone())
+    }
+
+    fn units(&self) -> usize {
+        self.planned()
+    }
+
+    fn unit_points(&self, _unit: usize) -> usize {
+        1
+    }
+
+    fn points_in(&self, _unit: &CellRun) -> usize {
+        1
+    }
+
+    fn run_units<'a>(
+        &'a self,
+        units: Vec<usize>,
+        ctl: &'a Control<'a>,
+    ) -> Box<dyn Iterator<Item = Option<CellRun>> + 'a> {
+        Box::new(self.cell_runs(units, ctl, true))
+    }
+
+    fn assemble(
+        &self,
+        units: &mut dyn Iterator<Item = Option<CellRun>>,
+    ) -> Box<dyn ExperimentResult> {
+        Box::new(self.result(units))
     }
 }
 

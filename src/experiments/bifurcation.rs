@@ -5,6 +5,7 @@
 //! `continuation` each value starts from the previous value's last stroboscopic section
 //! (sequential, see [`super::sweep`] for the details, including the roll seed).
 
+use super::shard::{Divisible, ExperimentSpec};
 use super::{
     continue_passes, diagnosis_bytes, settings, Completeness, Control, Estimate, Experiment,
     ExperimentError, ExperimentResult, NamedIc, ParamRange, Pass, Table,
@@ -16,7 +17,7 @@ use crate::simulation::{Run, RunSpec};
 
 /// What a bifurcation diagram computes, unchecked; [`BifurcationSpec::validate`] makes it a
 /// [`Bifurcation`].
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct BifurcationSpec {
     /// Parameters and run settings; the varied parameter is overwritten, `base.initial` unused.
     pub base: RunSpec,
@@ -96,39 +97,97 @@ impl Bifurcation {
 
     /// Runs the diagram on rayon's current pool.
     pub fn run(&self, ctl: Control) -> BifurcationResult {
+        let units = (0..Divisible::units(self)).collect();
+        self.result(&mut self.run_units(units, &ctl))
+    }
+
+    /// The diagram from its units' columns, in unit order.
+    fn result(
+        &self,
+        units: &mut dyn Iterator<Item = Option<Vec<BifurcationColumn>>>,
+    ) -> BifurcationResult {
+        let columns: Vec<BifurcationColumn> = units.flatten().flatten().collect();
+        BifurcationResult {
+            spec: self.spec.clone(),
+            completeness: Completeness {
+                planned: self.spec.range.points,
+                present: columns.len(),
+            },
+            columns,
+        }
+    }
+}
+
+/// Every value is a unit of an independent diagram; a continued diagram is one pass, one
+/// unit.
+impl Divisible for Bifurcation {
+    type Unit = Vec<BifurcationColumn>;
+
+    fn specification(&self) -> ExperimentSpec {
+        ExperimentSpec::Bifurcation(self.spec.clone())
+    }
+
+    fn units(&self) -> usize {
+        if self.spec.continuation {
+            1
+        } else {
+            self.spec.range.points
+        }
+    }
+
+    fn unit_points(&self, _unit: usize) -> usize {
+        if self.spec.continuation {
+            self.spec.range.points
+        } else {
+            1
+        }
+    }
+
+    fn points_in(&self, unit: &Vec<BifurcationColumn>) -> usize {
+        unit.len()
+    }
+
+    fn run_units<'a>(
+        &'a self,
+        units: Vec<usize>,
+        ctl: &'a Control<'a>,
+    ) -> Box<dyn Iterator<Item = Option<Vec<BifurcationColumn>>> + 'a> {
         let spec = &self.spec;
-        let planned = spec.range.points;
+        let planned: usize = units.iter().map(|&u| self.unit_points(u)).sum();
         ctl.progress.add_planned(planned as u64);
         let values = spec.range.values();
         let opts = self.options();
-        let columns: Vec<BifurcationColumn> = if spec.continuation {
+        if spec.continuation {
+            if units.is_empty() {
+                return Box::new(std::iter::empty());
+            }
             let pass = Pass {
                 first: self.start,
                 param: spec.range.param,
                 values,
                 roll_seed: spec.roll_seed,
             };
-            continue_passes(&[pass], &opts, &ctl)
+            let columns: Vec<BifurcationColumn> = continue_passes(&[pass], &opts, ctl)
                 .remove(0)
                 .iter()
                 .map(|p| column(p.value, &p.diagnosis))
-                .collect()
-        } else {
-            let runs: Vec<Run> = values.iter().map(|&v| self.run_at(v)).collect();
-            crate::ensemble::diagnose_all(&runs, &opts, &ctl)
-                .iter()
-                .zip(&values)
-                .filter_map(|(d, &v)| d.as_ref().map(|d| column(v, d)))
-                .collect()
-        };
-        BifurcationResult {
-            spec: spec.clone(),
-            completeness: Completeness {
-                planned,
-                present: columns.len(),
-            },
-            columns,
+                .collect();
+            return Box::new(std::iter::once((!columns.is_empty()).then_some(columns)));
         }
+        let runs: Vec<Run> = units.iter().map(|&u| self.run_at(values[u])).collect();
+        let done = crate::ensemble::diagnose_all(&runs, &opts, ctl);
+        Box::new(
+            done.into_iter()
+                .zip(units)
+                .map(move |(d, u)| d.map(|d| vec![column(values[u], &d)])),
+        )
+    }
+
+    fn assemble(
+        &self,
+        units: &mut dyn Iterator<Item = Option<Vec<BifurcationColumn>>>,
+    ) -> Box<dyn ExperimentResult> {
+        Box::new(self.result(units))
     }
 }
 
@@ -156,7 +215,7 @@ impl Experiment for Bifurcation {
 }
 
 /// The stroboscopic points of one parameter value.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct BifurcationColumn {
     /// The parameter value.
     pub value: f64,

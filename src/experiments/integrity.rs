@@ -24,7 +24,8 @@
 //! with no capsizing cell in the window, LIM and IF are bounded by the window (the distance to
 //! its edge).
 
-use super::basin::{Basin, BasinResult, BasinSpec};
+use super::basin::{Basin, BasinResult, BasinSpec, CellRun};
+use super::shard::{Divisible, ExperimentSpec};
 use super::{
     settings, Completeness, Control, Estimate, Experiment, ExperimentError, ExperimentResult,
     ParamRange, Table,
@@ -35,7 +36,7 @@ use crate::analysis::regime::Regime;
 pub const CAPSIZE_ANGLE: f64 = 40.0 * std::f64::consts::PI / 180.0;
 
 /// What an integrity study computes, unchecked; [`IntegritySpec::validate`] checks it.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct IntegritySpec {
     /// The basin at every value (its plane, ranges, resolution; its runs' capsize angle is the
     /// absorbing one).
@@ -220,27 +221,30 @@ impl Integrity {
 
     /// Runs the basins one value after another (each on every core) and measures them.
     pub fn run(&self, ctl: Control) -> IntegrityResult {
-        let values = self.spec.range.values();
-        // Every basin's cells announced at once, so that the progress counts the whole study.
-        ctl.progress.add_planned(Experiment::planned(self) as u64);
-        let progress = super::Preannounced(ctl.progress);
-        let ctl = Control {
-            progress: &progress,
-            ..ctl
-        };
+        let units = (0..Divisible::units(self)).collect();
+        self.result(&mut self.run_units(units, &ctl))
+    }
+
+    /// Cells per basin (every value's basin has the same grid).
+    fn cells(&self) -> usize {
+        self.basins[0].planned()
+    }
+
+    /// The study from every cell's run, value after value, in row-major order within each.
+    fn result(&self, units: &mut dyn Iterator<Item = Option<CellRun>>) -> IntegrityResult {
+        let cells = self.cells();
         let mut points: Vec<IntegrityPoint> = Vec::new();
         let mut first: Option<Measures> = None;
         let mut completeness = Completeness {
             planned: 0,
             present: 0,
         };
-        for (value, basin) in values.into_iter().zip(&self.basins) {
-            if ctl.stopped() {
-                completeness.planned += basin.planned();
+        for (&value, basin) in self.spec.range.values().iter().zip(&self.basins) {
+            let result = basin.result(&mut (&mut *units).take(cells));
+            completeness = completeness + result.completeness;
+            if result.completeness.present == 0 {
                 continue;
             }
-            let result = basin.run(ctl);
-            completeness = completeness + result.completeness;
             let (safe, attractor) = safe_cells(&result);
             let raw = measures(
                 result.spec.u.points,
@@ -265,6 +269,58 @@ impl Integrity {
             points,
             completeness,
         }
+    }
+}
+
+/// An integrity study's units are its basins' cells: value after value, row-major within
+/// each basin.
+impl Divisible for Integrity {
+    type Unit = CellRun;
+
+    fn specification(&self) -> ExperimentSpec {
+        ExperimentSpec::Integrity(self.spec.clone())
+    }
+
+    fn units(&self) -> usize {
+        self.basins.len() * self.cells()
+    }
+
+    fn unit_points(&self, _unit: usize) -> usize {
+        1
+    }
+
+    fn points_in(&self, _unit: &CellRun) -> usize {
+        1
+    }
+
+    fn run_units<'a>(
+        &'a self,
+        units: Vec<usize>,
+        ctl: &'a Control<'a>,
+    ) -> Box<dyn Iterator<Item = Option<CellRun>> + 'a> {
+        // Every basin's cells announced at once, so that the progress counts the whole study.
+        ctl.progress.add_planned(units.len() as u64);
+        let cells = self.cells();
+        let mut by_value: Vec<(usize, Vec<usize>)> = Vec::new();
+        for u in units {
+            let (value, cell) = (u / cells, u % cells);
+            match by_value.last_mut() {
+                Some((v, list)) if *v == value => list.push(cell),
+                _ => by_value.push((value, vec![cell])),
+            }
+        }
+        Box::new(
+            by_value
+                .into_iter()
+                .flat_map(move |(value, list)| self.basins[value].cell_runs(list, ctl, false)),
+        )
+    }
+
+    fn assemble(
+        &self,
+        units: &mut dyn Iterator<Item = Option<CellRun>>,
+    ) -> Box<dyn ExperimentResult> {
+        Box::new(self.result(units))
     }
 }
 

@@ -44,6 +44,7 @@ pub mod family;
 pub mod integrity;
 pub mod orbit_continuation;
 pub mod paper;
+pub mod shard;
 pub mod sweep;
 pub mod timeseries;
 
@@ -162,7 +163,7 @@ pub const MAX_PARAMETER_VALUE: f64 = 1e12;
 
 /// One parameter scanned over evenly spaced values: what sweeps, bifurcation diagrams and
 /// every later scan share. Written `param:from:to:points` (`omega2:0.40:0.60:81`).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ParamRange {
     /// The parameter varied.
     pub param: Param,
@@ -372,7 +373,7 @@ impl<'a> Control<'a> {
 }
 
 /// How much of an experiment's plan is in its result.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Completeness {
     /// Points (runs) the experiment planned.
     pub planned: usize,
@@ -537,7 +538,7 @@ pub trait ExperimentResult: Send + Sync {
 }
 
 /// A labelled initial condition.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct NamedIc {
     /// The label used in output (`A`, `B`, …).
     pub label: String,

@@ -18,6 +18,7 @@
 //!     φ = ±roll_seed before the next point;
 //!   * after a capsized or diverged point the pass restarts from the first initial condition.
 
+use super::shard::{Divisible, ExperimentSpec};
 use super::{
     continue_passes, diagnosis_bytes, settings, Completeness, Control, Estimate, Experiment,
     ExperimentError, ExperimentResult, NamedIc, ParamRange, Pass, ScanSetting, Table,
@@ -30,7 +31,7 @@ use std::fmt;
 use std::str::FromStr;
 
 /// How the points of a sweep get their initial state.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 #[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum Continuation {
@@ -72,7 +73,7 @@ impl FromStr for Continuation {
 }
 
 /// What a sweep computes, unchecked; [`SweepSpec::validate`] makes it a [`Sweep`].
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SweepSpec {
     /// The run settings and parameters of every point; the varied parameter is overwritten
     /// and `base.initial` is not used (the initial states come from `ics`).
@@ -176,71 +177,125 @@ impl Sweep {
     /// Announces its planned points to `ctl.progress` and reports each finished one. Once
     /// `ctl.stop` is set no point starts; the result holds the points that finished.
     pub fn run(&self, ctl: Control) -> SweepResult {
-        let planned = self.planned();
-        ctl.progress.add_planned(planned as u64);
-        let values = self.values();
-        let spec = &self.spec;
-        let rows: Vec<SweepRow> = match spec.continuation {
-            Continuation::None => {
-                let n_ic = spec.ics.len();
-                let runs: Vec<Run> = (0..values.len() * n_ic)
-                    .map(|i| self.run_at(values[i / n_ic], i % n_ic))
-                    .collect();
-                crate::ensemble::diagnose_all(&runs, &spec.diagnostics, &ctl)
-                    .into_iter()
-                    .enumerate()
-                    .filter_map(|(i, d)| {
-                        let (v, ic) = (values[i / n_ic], i % n_ic);
-                        d.map(|d| SweepRow::new(v, &spec.ics[ic].label, runs[i].initial(), &d))
-                    })
-                    .collect()
-            }
-            Continuation::Up => self.continuation(&values, &[true], &ctl),
-            Continuation::Down => self.continuation(&values, &[false], &ctl),
-            Continuation::Both => self.continuation(&values, &[true, false], &ctl),
-        };
-        let completeness = Completeness {
-            planned,
-            present: rows.len(),
-        };
-        SweepResult {
-            spec: self.spec.clone(),
-            rows,
-            completeness,
+        let units = (0..Divisible::units(self)).collect();
+        self.result(&mut self.run_units(units, &ctl))
+    }
+
+    /// The passes of a continued sweep, by unit: up (`true`) or down.
+    fn directions(&self) -> &'static [bool] {
+        match self.spec.continuation {
+            Continuation::None => &[],
+            Continuation::Up => &[true],
+            Continuation::Down => &[false],
+            Continuation::Both => &[true, false],
         }
     }
 
-    /// The continuation passes, up (`true`) or down, side by side; their rows pass after
-    /// pass.
-    fn continuation(&self, values: &[f64], directions: &[bool], ctl: &Control) -> Vec<SweepRow> {
-        let mut increasing = values.to_vec();
-        increasing.sort_by(f64::total_cmp);
-        let passes: Vec<Pass> = directions
-            .iter()
-            .map(|&up| {
-                let mut values = increasing.clone();
-                if !up {
-                    values.reverse();
-                }
-                Pass {
-                    first: self.starts[0],
-                    param: self.spec.range.param,
-                    values,
-                    roll_seed: self.spec.roll_seed,
-                }
-            })
-            .collect();
-        let done = continue_passes(&passes, &self.spec.diagnostics, ctl);
-        directions
-            .iter()
-            .zip(done)
-            .flat_map(|(&up, points)| {
+    /// The sweep's result from its units' rows, in unit order.
+    fn result(&self, units: &mut dyn Iterator<Item = Option<Vec<SweepRow>>>) -> SweepResult {
+        let rows: Vec<SweepRow> = units.flatten().flatten().collect();
+        SweepResult {
+            spec: self.spec.clone(),
+            completeness: Completeness {
+                planned: self.planned(),
+                present: rows.len(),
+            },
+            rows,
+        }
+    }
+}
+
+/// The runs of an independent sweep are its units (value-major: every IC at the first value,
+/// then at the next); a continued sweep's units are its passes (up before down).
+impl Divisible for Sweep {
+    type Unit = Vec<SweepRow>;
+
+    fn specification(&self) -> ExperimentSpec {
+        ExperimentSpec::Sweep(self.spec.clone())
+    }
+
+    fn units(&self) -> usize {
+        match self.spec.continuation {
+            Continuation::None => self.spec.range.points * self.spec.ics.len(),
+            _ => self.directions().len(),
+        }
+    }
+
+    fn unit_points(&self, _unit: usize) -> usize {
+        match self.spec.continuation {
+            Continuation::None => 1,
+            _ => self.spec.range.points,
+        }
+    }
+
+    fn points_in(&self, unit: &Vec<SweepRow>) -> usize {
+        unit.len()
+    }
+
+    fn run_units<'a>(
+        &'a self,
+        units: Vec<usize>,
+        ctl: &'a Control<'a>,
+    ) -> Box<dyn Iterator<Item = Option<Vec<SweepRow>>> + 'a> {
+        let planned: usize = units.iter().map(|&u| self.unit_points(u)).sum();
+        ctl.progress.add_planned(planned as u64);
+        let values = self.values();
+        let spec = &self.spec;
+        if spec.continuation != Continuation::None {
+            let mut increasing = values;
+            increasing.sort_by(f64::total_cmp);
+            let directions: Vec<bool> = units.iter().map(|&u| self.directions()[u]).collect();
+            let passes: Vec<Pass> = directions
+                .iter()
+                .map(|&up| {
+                    let mut values = increasing.clone();
+                    if !up {
+                        values.reverse();
+                    }
+                    Pass {
+                        first: self.starts[0],
+                        param: spec.range.param,
+                        values,
+                        roll_seed: spec.roll_seed,
+                    }
+                })
+                .collect();
+            let done = continue_passes(&passes, &spec.diagnostics, ctl);
+            return Box::new(directions.into_iter().zip(done).map(|(up, points)| {
                 let label = if up { "up" } else { "down" };
-                points
-                    .into_iter()
-                    .map(move |p| SweepRow::new(p.value, label, p.initial, &p.diagnosis))
-            })
-            .collect()
+                (!points.is_empty()).then(|| {
+                    points
+                        .into_iter()
+                        .map(|p| SweepRow::new(p.value, label, p.initial, &p.diagnosis))
+                        .collect()
+                })
+            }));
+        }
+        // In blocks, each block's diagnoses reduced to rows as soon as it is done.
+        let n_ic = spec.ics.len();
+        let blocks = (0..units.len()).step_by(super::atlas::BLOCK_RUNS);
+        Box::new(blocks.flat_map(move |start| {
+            let block = &units[start..(start + super::atlas::BLOCK_RUNS).min(units.len())];
+            let runs: Vec<Run> = block
+                .iter()
+                .map(|&u| self.run_at(values[u / n_ic], u % n_ic))
+                .collect();
+            crate::ensemble::diagnose_all(&runs, &spec.diagnostics, ctl)
+                .into_iter()
+                .zip(block.iter().zip(&runs))
+                .map(|(d, (&u, run))| {
+                    let label = &spec.ics[u % n_ic].label;
+                    d.map(|d| vec![SweepRow::new(values[u / n_ic], label, run.initial(), &d)])
+                })
+                .collect::<Vec<_>>()
+        }))
+    }
+
+    fn assemble(
+        &self,
+        units: &mut dyn Iterator<Item = Option<Vec<SweepRow>>>,
+    ) -> Box<dyn ExperimentResult> {
+        Box::new(self.result(units))
     }
 }
 
@@ -267,7 +322,7 @@ impl Experiment for Sweep {
 }
 
 /// One point of a sweep.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SweepRow {
     /// The parameter value.
     pub value: f64,

@@ -37,6 +37,7 @@ use crate::experiments::basin::BasinResult;
 use crate::experiments::bifurcation::BifurcationResult;
 use crate::experiments::integrity::IntegrityResult;
 use crate::experiments::orbit_continuation::OrbitContinuationResult;
+use crate::experiments::shard::PartHeader;
 use crate::experiments::sweep::SweepResult;
 use crate::experiments::timeseries::TimeSeriesResult;
 use crate::experiments::{Completeness, ExperimentResult};
@@ -220,11 +221,19 @@ fn log_summary(
     rec: &RecordingStream,
     title: &str,
     completeness: Completeness,
+    part: Option<&PartHeader>,
 ) -> RecordingStreamResult<()> {
-    let status = if completeness.is_complete() {
-        completeness.to_string()
-    } else {
-        format!("**{completeness}** (interrupted)")
+    let status = match part {
+        Some(h) if h.completeness.is_complete() => {
+            format!("{}\n\n```json\n{}\n```", h.describe(), h.spec)
+        }
+        Some(h) => format!(
+            "**{}** (interrupted)\n\n```json\n{}\n```",
+            h.describe(),
+            h.spec
+        ),
+        None if completeness.is_complete() => completeness.to_string(),
+        None => format!("**{completeness}** (interrupted)"),
     };
     rec.log_static(
         paths::SUMMARY,
@@ -234,8 +243,13 @@ fn log_summary(
 }
 
 /// Writes an experiment's result to an `.rrd` file (under a temporary name until complete):
-/// its layout, its summary, and its data.
-pub fn write_result(result: &dyn ExperimentResult, path: &Path) -> Result<(), RecordingError> {
+/// its layout, its summary, and its data. The result of one shard's units (`part`) says so in
+/// its summary, with the experiment's full spec and its hash.
+pub fn write_result(
+    result: &dyn ExperimentResult,
+    path: &Path,
+    part: Option<&PartHeader>,
+) -> Result<(), RecordingError> {
     let sinks = Sinks {
         rrd: Some(path.to_owned()),
         ..Sinks::default()
@@ -244,7 +258,7 @@ pub fn write_result(result: &dyn ExperimentResult, path: &Path) -> Result<(), Re
     let recording = Recording::open(&sinks, &title)?;
     let rec = &recording.stream;
     send_experiment_layout(rec, &result.layout())?;
-    log_summary(rec, &title, result.completeness())?;
+    log_summary(rec, &title, result.completeness(), part)?;
     result.record(rec)?;
     recording.finish().into_result()
 }

@@ -1,0 +1,57 @@
+#!/usr/bin/env bash
+# One shard of a pitchroll experiment, as one task of a Slurm job array.
+#
+#   sbatch --array=0-$((N - 1)) scripts/slurm/shards.sbatch EXPERIMENT ARGS... --csv DIR/NAME.csv
+#
+# Task K of the N runs `pitchroll EXPERIMENT ARGS... --shard K/N`, which writes
+# DIR/NAME.shard-K-of-N.csv, .rrd and .part; `pitchroll merge` (scripts/slurm/merge.sbatch)
+# joins them afterwards. EXPERIMENT is one of sweep, basin, bifurcation, atlas, integrity.
+# scripts/slurm/submit.sh does all of this, merge included, in one command.
+#
+# The array must be 0-(N-1), every index once (a limit such as --array=0-99%10 is fine).
+# To rerun only some shards of an N-shard run, say which N they belong to:
+#   PITCHROLL_SHARD_COUNT=N sbatch --array=3,7 scripts/slurm/shards.sbatch ...
+#
+# The binary is $PITCHROLL if set, else `pitchroll` on PATH. sbatch passes the submitting
+# shell's environment on to the job, so set PITCHROLL (or PATH) before submitting.
+#
+# The #SBATCH lines below are defaults; options given to sbatch override them. There is no
+# CPU count here: ask for what your cluster and the experiment merit, e.g.
+# --cpus-per-task=8, and pitchroll's thread pool (RAYON_NUM_THREADS) follows it.
+#SBATCH --job-name=pitchroll-shard
+#SBATCH --output=slurm-%A_%a.out
+set -euo pipefail
+
+if [ -z "${SLURM_ARRAY_TASK_ID:-}" ] || [ -z "${SLURM_ARRAY_TASK_COUNT:-}" ]; then
+  echo "shards.sbatch: not a job-array task; submit with sbatch --array=0-(N-1)" >&2
+  exit 2
+fi
+if [ "$#" -lt 1 ]; then
+  echo "shards.sbatch: usage: sbatch --array=0-(N-1) shards.sbatch EXPERIMENT ARGS..." >&2
+  exit 2
+fi
+
+shard="$SLURM_ARRAY_TASK_ID"
+if [ -n "${PITCHROLL_SHARD_COUNT:-}" ]; then
+  count="$PITCHROLL_SHARD_COUNT"
+else
+  count="$SLURM_ARRAY_TASK_COUNT"
+  # With --array=1-3 or 0-8:2 the task ids would not be the shards 0..N-1 of N.
+  if [ "${SLURM_ARRAY_TASK_MIN:-0}" != 0 ] || [ "${SLURM_ARRAY_TASK_MAX:-}" != $((count - 1)) ]; then
+    echo "shards.sbatch: the array is ${SLURM_ARRAY_TASK_MIN:-?}-${SLURM_ARRAY_TASK_MAX:-?}" \
+      "with $count tasks; it must be 0-$((count - 1)) (or set PITCHROLL_SHARD_COUNT)" >&2
+    exit 2
+  fi
+fi
+if ! [[ "$count" =~ ^[1-9][0-9]*$ ]] || [ "$shard" -ge "$count" ]; then
+  echo "shards.sbatch: shard $shard of '$count' is out of range" >&2
+  exit 2
+fi
+
+# Only when the job asked for CPUs: otherwise pitchroll picks its own thread count.
+if [ -n "${SLURM_CPUS_PER_TASK:-}" ]; then
+  export RAYON_NUM_THREADS="$SLURM_CPUS_PER_TASK"
+fi
+
+echo "shards.sbatch: job ${SLURM_ARRAY_JOB_ID:-?}_$shard on $(hostname): shard $shard/$count" >&2
+exec "${PITCHROLL:-pitchroll}" "$@" --shard "$shard/$count"

@@ -1,0 +1,599 @@
+//! Experiments split into shards that run apart (the tasks of a Slurm job array, say) and are
+//! merged back into exactly the result of one process.
+//!
+//! An experiment's work is a sequence of independent **units** ([`Divisible`]): the runs of an
+//! independent sweep, atlas or bifurcation diagram, the cells of a basin, the (value, cell)
+//! pairs of an integrity study, or the passes of a continued sweep or atlas (a pass is
+//! sequential, so it is one unit). Shard `K` of `N` ([`Shard`]) takes the units `K`, `K + N`,
+//! `K + 2N`, …: interleaved, so that cheap and costly regions of a grid spread evenly over the
+//! shards, and fixed by `K` and `N` alone, so that shards need no coordination.
+//!
+//! A shard writes a **part** ([`ShardRun::write`]): a header — the experiment's full
+//! specification as JSON, its SHA-256 ([`ExperimentSpec::hash`]), the pitchroll version, `K`,
+//! `N`, how many points the shard planned and has — followed by its units, CBOR-encoded (exact
+//! numbers, NaN included). Each unit's numbers are those a single process computes for it: a
+//! run does not depend on the lane, batch or thread that ran it.
+//!
+//! [`merge`] reads the parts one by one into one slot per unit (its memory is the units', not
+//! the parts'), checks that they come from one specification and one version and together
+//! cover every unit exactly once — naming the shards missing or given twice, and the parts
+//! that were cut short — and assembles the result as the experiment itself does after
+//! running every unit: the same code, so the same CSV rows, figure and recording. With
+//! `allow_missing`, what is there is merged and the result says how many points it lacks.
+
+use super::atlas::AtlasSpec;
+use super::basin::BasinSpec;
+use super::bifurcation::BifurcationSpec;
+use super::integrity::IntegritySpec;
+use super::sweep::SweepSpec;
+use super::{Completeness, Control, Experiment, ExperimentError, ExperimentResult};
+use crate::output::{AtomicFile, OutputError};
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+use std::fmt;
+use std::io::{BufReader, Write};
+use std::path::{Path, PathBuf};
+use std::str::FromStr;
+
+/// The most shards an experiment may be split into.
+pub const MAX_SHARDS: usize = 1_000_000;
+
+/// What the first field of every part says it is.
+pub const PART_FORMAT: &str = "pitchroll part 1";
+
+/// Shard `index` of `count` (`index` from 0 to `count − 1`), written `K/N`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    /// `K`, from 0.
+    pub index: usize,
+    /// `N`.
+    pub count: usize,
+}
+
+impl Shard {
+    /// The units of an experiment of `total` units that this shard computes: `K`, `K + N`, …
+    pub fn units(&self, total: usize) -> Vec<usize> {
+        (self.index..total).step_by(self.count).collect()
+    }
+}
+
+impl fmt::Display for Shard {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+impl FromStr for Shard {
+    type Err = String;
+
+    /// Reads `K/N` with `0 ≤ K < N ≤` [`MAX_SHARDS`] (Slurm's `$SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT`
+    /// for an array `0-(N-1)`).
+    fn from_str(text: &str) -> Result<Self, String> {
+        let (k, n) = text
+            .split_once('/')
+            .ok_or_else(|| format!("expected K/N (shard K of N, K from 0), got {text:?}"))?;
+        let count = |s: &str| {
+            s.trim()
+                .parse::<usize>()
+                .map_err(|_| format!("{s:?} is not a whole number (in {text:?})"))
+        };
+        let (index, count) = (count(k)?, count(n)?);
+        if !(1..=MAX_SHARDS).contains(&count) {
+            return Err(format!(
+                "the number of shards {count} must be from 1 to {MAX_SHARDS} (in {text:?})"
+            ));
+        }
+        if index >= count {
+            return Err(format!(
+                "shard {index} of {count} does not exist: shards are numbered 0 to {} (in {text:?})",
+                count - 1
+            ));
+        }
+        Ok(Self { index, count })
+    }
+}
+
+/// The specification of any experiment that can be sharded, as its parts carry it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "experiment", content = "spec", rename_all = "lowercase")]
+pub enum ExperimentSpec {
+    /// `pitchroll sweep`.
+    Sweep(SweepSpec),
+    /// `pitchroll basin`.
+    Basin(BasinSpec),
+    /// `pitchroll bifurcation`.
+    Bifurcation(BifurcationSpec),
+    /// `pitchroll atlas`.
+    Atlas(AtlasSpec),
+    /// `pitchroll integrity`.
+    Integrity(IntegritySpec),
+}
+
+impl ExperimentSpec {
+    /// The specification as JSON: what parts carry and what [`ExperimentSpec::hash`] hashes.
+    pub fn json(&self) -> String {
+        serde_json::to_string(self).expect("a specification is plain data")
+    }
+
+    /// The SHA-256 of [`ExperimentSpec::json`] and the pitchroll version, in hex: equal for two
+    /// shards exactly when they belong to one experiment of one version.
+    pub fn hash(&self) -> String {
+        use sha2::{Digest, Sha256};
+        let mut hasher = Sha256::new();
+        hasher.update(env!("CARGO_PKG_VERSION").as_bytes());
+        hasher.update([0]);
+        hasher.update(self.json().as_bytes());
+        hasher
+            .finalize()
+            .iter()
+            .map(|b| format!("{b:02x}"))
+            .collect()
+    }
+
+    /// Checks the specification into its experiment.
+    pub fn validate(&self) -> Result<Box<dyn Experiment>, ExperimentError> {
+        Ok(match self {
+            ExperimentSpec::Sweep(s) => Box::new(s.validate()?),
+            ExperimentSpec::Basin(s) => Box::new(s.validate()?),
+            ExperimentSpec::Bifurcation(s) => Box::new(s.validate()?),
+            ExperimentSpec::Atlas(s) => Box::new(s.validate()?),
+            ExperimentSpec::Integrity(s) => Box::new(s.validate()?),
+        })
+    }
+
+    /// The experiment's command-line name (`sweep`, `basin`, …).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            ExperimentSpec::Sweep(_) => "sweep",
+            ExperimentSpec::Basin(_) => "basin",
+            ExperimentSpec::Bifurcation(_) => "bifurcation",
+            ExperimentSpec::Atlas(_) => "atlas",
+            ExperimentSpec::Integrity(_) => "integrity",
+        }
+    }
+}
+
+/// An experiment whose work is a sequence of independent units, each computed alone exactly as
+/// when the whole experiment runs (see the module documentation).
+pub trait Divisible: Experiment {
+    /// What one unit's work leaves for the result.
+    type Unit: Serialize + DeserializeOwned + Send;
+
+    /// The specification, for the parts.
+    fn specification(&self) -> ExperimentSpec;
+
+    /// How many units the experiment has.
+    fn units(&self) -> usize;
+
+    /// How many of the experiment's planned points (runs) unit `unit` holds.
+    fn unit_points(&self, unit: usize) -> usize;
+
+    /// How many points a unit's outcome holds (fewer than planned for a continuation pass a
+    /// stop cut short).
+    fn points_in(&self, unit: &Self::Unit) -> usize;
+
+    /// Runs the units `units` (increasing indices), announcing their points to `ctl.progress`;
+    /// an iterator yielding each unit's outcome in order (`None` for a unit a stop left
+    /// undone), computed as it is consumed (block by block, so that memory stays bounded).
+    fn run_units<'a>(
+        &'a self,
+        units: Vec<usize>,
+        ctl: &'a Control<'a>,
+    ) -> Box<dyn Iterator<Item = Option<Self::Unit>> + 'a>;
+
+    /// The result from every unit's outcome, in unit order (`None`: missing).
+    fn assemble(
+        &self,
+        units: &mut dyn Iterator<Item = Option<Self::Unit>>,
+    ) -> Box<dyn ExperimentResult>;
+}
+
+/// The header of a part.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PartHeader {
+    /// [`PART_FORMAT`].
+    pub format: String,
+    /// The pitchroll version that wrote it.
+    pub version: String,
+    /// [`ExperimentSpec::json`].
+    pub spec: String,
+    /// [`ExperimentSpec::hash`].
+    pub spec_hash: String,
+    /// Which shard.
+    pub shard: Shard,
+    /// The experiment's units, all shards together.
+    pub units: usize,
+    /// The shard's points: planned, and present (fewer when the shard was interrupted).
+    pub completeness: Completeness,
+    /// The units the part holds.
+    pub units_present: usize,
+}
+
+impl PartHeader {
+    /// `part 3/8 of the atlas sha256:ab12… (pitchroll 0.1.0): 125 of 125 points`.
+    pub fn describe(&self) -> String {
+        format!(
+            "part {} of the experiment with spec sha256:{} (pitchroll {}): {} of {} points",
+            self.shard,
+            self.spec_hash,
+            self.version,
+            self.completeness.present,
+            self.completeness.planned
+        )
+    }
+
+    /// The header's lines as comments for the part's CSV table (`# …`).
+    pub fn csv_comments(&self) -> Vec<String> {
+        vec![self.describe(), format!("spec: {}", self.spec)]
+    }
+}
+
+/// A shard's units, computed.
+pub struct ShardRun<U> {
+    /// What its part says of it.
+    pub header: PartHeader,
+    indices: Vec<usize>,
+    units: Vec<Option<U>>,
+}
+
+/// Runs shard `shard` of `experiment`.
+pub fn run_shard<E: Divisible>(experiment: &E, shard: Shard, ctl: &Control) -> ShardRun<E::Unit> {
+    let spec = experiment.specification();
+    let indices = shard.units(experiment.units());
+    let units: Vec<Option<E::Unit>> = experiment.run_units(indices.clone(), ctl).collect();
+    let planned = indices.iter().map(|&u| experiment.unit_points(u)).sum();
+    let present = units
+        .iter()
+        .flatten()
+        .map(|u| experiment.points_in(u))
+        .sum();
+    let header = PartHeader {
+        format: PART_FORMAT.to_owned(),
+        version: env!("CARGO_PKG_VERSION").to_owned(),
+        spec: spec.json(),
+        spec_hash: spec.hash(),
+        shard,
+        units: experiment.units(),
+        completeness: Completeness { planned, present },
+        units_present: units.iter().flatten().count(),
+    };
+    ShardRun {
+        header,
+        indices,
+        units,
+    }
+}
+
+impl<U: Serialize> ShardRun<U> {
+    /// The shard's own result: the experiment assembled from this shard's units alone (the
+    /// others missing), for the part's CSV table and recording.
+    pub fn into_result<E: Divisible<Unit = U>>(self, experiment: &E) -> Box<dyn ExperimentResult> {
+        let mut slots = self.indices.into_iter().zip(self.units).peekable();
+        let mut all = (0..experiment.units()).map(|u| match slots.peek() {
+            Some((i, _)) if *i == u => slots.next().and_then(|(_, unit)| unit),
+            _ => None,
+        });
+        experiment.assemble(&mut all)
+    }
+
+    /// Writes the part to `path` (under a temporary name until complete).
+    pub fn write(&self, path: &Path) -> Result<(), OutputError> {
+        let mut file = AtomicFile::create(path)?;
+        let err = |e: ciborium::ser::Error<std::io::Error>| {
+            OutputError::new(path, std::io::Error::other(e.to_string()))
+        };
+        ciborium::into_writer(&self.header, &mut file).map_err(err)?;
+        for (index, unit) in self.indices.iter().zip(&self.units) {
+            if let Some(unit) = unit {
+                ciborium::into_writer(&(index, unit), &mut file).map_err(err)?;
+            }
+        }
+        file.flush().map_err(|e| OutputError::new(path, e))?;
+        file.commit()
+    }
+}
+
+/// Why parts cannot be merged.
+#[derive(Debug, thiserror::Error)]
+pub enum MergeError {
+    /// No part was given (or the folder holds none).
+    #[error("no parts to merge{0}")]
+    NoParts(String),
+    /// A part cannot be read.
+    #[error("cannot read {}: {source}", path.display())]
+    Io {
+        /// The part.
+        path: PathBuf,
+        /// Why not.
+        source: std::io::Error,
+    },
+    /// A file is not a part, or is damaged.
+    #[error("{} is not a whole pitchroll part: {why}", path.display())]
+    NotAPart {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        why: String,
+    },
+    /// Parts of two experiments (or versions, or splits).
+    #[error("{} and {} are not parts of one experiment: {why}", first.display(), other.display())]
+    Mismatch {
+        /// A part of the first experiment.
+        first: PathBuf,
+        /// A part that differs.
+        other: PathBuf,
+        /// How.
+        why: String,
+    },
+    /// One shard given twice.
+    #[error("shard {shard} is given twice: {} and {}", first.display(), second.display())]
+    Duplicate {
+        /// The shard.
+        shard: Shard,
+        /// Its first part.
+        first: PathBuf,
+        /// Its second part.
+        second: PathBuf,
+    },
+    /// Shards are missing, or parts are incomplete (without `allow_missing`).
+    #[error(
+        "{0}; merge what is there with --allow-missing (the outputs are then marked incomplete)"
+    )]
+    Missing(String),
+    /// The parts' specification is not a valid experiment (a part of another version?).
+    #[error("the parts' specification is not valid: {0}")]
+    Spec(#[from] ExperimentError),
+}
+
+/// Parts, checked to belong together, with the experiment they are parts of.
+pub struct Parts {
+    /// The experiment.
+    pub spec: ExperimentSpec,
+    /// The parts, with their headers, by shard.
+    pub parts: Vec<(PathBuf, PartHeader)>,
+    /// How many shards the experiment was split into.
+    pub count: usize,
+    /// What is missing, in words (`None`: nothing).
+    pub missing: Option<String>,
+}
+
+fn open(path: &Path) -> Result<BufReader<std::fs::File>, MergeError> {
+    std::fs::File::open(path)
+        .map(BufReader::new)
+        .map_err(|source| MergeError::Io {
+            path: path.to_owned(),
+            source,
+        })
+}
+
+fn read_header(path: &Path) -> Result<(PartHeader, BufReader<std::fs::File>), MergeError> {
+    let mut reader = open(path)?;
+    let not_a_part = |why: String| MergeError::NotAPart {
+        path: path.to_owned(),
+        why,
+    };
+    let header: PartHeader = ciborium::from_reader(&mut reader)
+        .map_err(|e| not_a_part(format!("no part header ({e})")))?;
+    if header.format != PART_FORMAT {
+        return Err(not_a_part(format!(
+            "its format is {:?}, not {PART_FORMAT:?}",
+            header.format
+        )));
+    }
+    Ok((header, reader))
+}
+
+/// The parts in `paths`: files, or folders whose `*.part` files are taken.
+pub fn expand(paths: &[PathBuf]) -> Result<Vec<PathBuf>, MergeError> {
+    let mut files = Vec::new();
+    for path in paths {
+        if path.is_dir() {
+            let entries = std::fs::read_dir(path).map_err(|source| MergeError::Io {
+                path: path.clone(),
+                source,
+            })?;
+            let mut found: Vec<PathBuf> = entries
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| p.extension().is_some_and(|e| e == "part") && p.is_file())
+                .collect();
+            if found.is_empty() {
+                return Err(MergeError::NoParts(format!(
+                    ": {} holds no *.part file",
+                    path.display()
+                )));
+            }
+            found.sort();
+            files.extend(found);
+        } else {
+            files.push(path.clone());
+        }
+    }
+    if files.is_empty() {
+        return Err(MergeError::NoParts(String::new()));
+    }
+    Ok(files)
+}
+
+/// Reads the parts' headers and checks that they belong together, cover every shard once and
+/// are whole (or, with `allow_missing`, says what is missing).
+pub fn check_parts(paths: &[PathBuf], allow_missing: bool) -> Result<Parts, MergeError> {
+    let mut parts: Vec<(PathBuf, PartHeader)> = Vec::new();
+    for path in expand(paths)? {
+        let (header, _) = read_header(&path)?;
+        if let Some((first, h)) = parts.first() {
+            let mismatch = |why: String| MergeError::Mismatch {
+                first: first.clone(),
+                other: path.clone(),
+                why,
+            };
+            if h.version != header.version {
+                return Err(mismatch(format!(
+                    "written by pitchroll {} and {}",
+                    h.version, header.version
+                )));
+            }
+            if h.spec_hash != header.spec_hash {
+                return Err(mismatch(format!(
+                    "their specs differ (sha256 {} and {})",
+                    h.spec_hash, header.spec_hash
+                )));
+            }
+            if h.shard.count != header.shard.count {
+                return Err(mismatch(format!(
+                    "split into {} and {} shards",
+                    h.shard.count, header.shard.count
+                )));
+            }
+        }
+        if let Some((first, _)) = parts.iter().find(|(_, h)| h.shard == header.shard) {
+            return Err(MergeError::Duplicate {
+                shard: header.shard,
+                first: first.clone(),
+                second: path,
+            });
+        }
+        parts.push((path, header));
+    }
+    parts.sort_by_key(|(_, h)| h.shard.index);
+    let first = &parts[0].1;
+    let spec: ExperimentSpec =
+        serde_json::from_str(&first.spec).map_err(|e| MergeError::NotAPart {
+            path: parts[0].0.clone(),
+            why: format!("its spec does not read ({e})"),
+        })?;
+    if spec.hash() != first.spec_hash {
+        return Err(MergeError::NotAPart {
+            path: parts[0].0.clone(),
+            why: "its spec does not have its hash (written by another version?)".into(),
+        });
+    }
+    let count = first.shard.count;
+    let mut problems = Vec::new();
+    let absent: Vec<String> = (0..count)
+        .filter(|k| parts.iter().all(|(_, h)| h.shard.index != *k))
+        .map(|k| k.to_string())
+        .collect();
+    if !absent.is_empty() {
+        problems.push(format!(
+            "{} of the {count} shards are missing: {}",
+            absent.len(),
+            abbreviate(&absent)
+        ));
+    }
+    for (path, h) in &parts {
+        if !h.completeness.is_complete() {
+            problems.push(format!(
+                "{} is incomplete (its shard was interrupted): {} of {} points",
+                path.display(),
+                h.completeness.present,
+                h.completeness.planned
+            ));
+        }
+    }
+    let missing = (!problems.is_empty()).then(|| problems.join("; "));
+    if let (Some(missing), false) = (&missing, allow_missing) {
+        return Err(MergeError::Missing(missing.clone()));
+    }
+    Ok(Parts {
+        spec,
+        parts,
+        count,
+        missing,
+    })
+}
+
+/// `0, 1, 2, … (and 97 more)`.
+fn abbreviate(items: &[String]) -> String {
+    const SHOWN: usize = 20;
+    let mut text = items[..items.len().min(SHOWN)].join(", ");
+    if items.len() > SHOWN {
+        text.push_str(&format!(" (and {} more)", items.len() - SHOWN));
+    }
+    text
+}
+
+/// The result the checked `parts` together make: the experiment is rebuilt from their spec
+/// and assembled from their units (see the module documentation).
+pub fn merge(parts: &Parts) -> Result<Box<dyn ExperimentResult>, MergeError> {
+    match &parts.spec {
+        ExperimentSpec::Sweep(s) => assemble_parts(&s.validate()?, parts),
+        ExperimentSpec::Basin(s) => assemble_parts(&s.validate()?, parts),
+        ExperimentSpec::Bifurcation(s) => assemble_parts(&s.validate()?, parts),
+        ExperimentSpec::Atlas(s) => assemble_parts(&s.validate()?, parts),
+        ExperimentSpec::Integrity(s) => assemble_parts(&s.validate()?, parts),
+    }
+}
+
+fn assemble_parts<E: Divisible>(
+    experiment: &E,
+    parts: &Parts,
+) -> Result<Box<dyn ExperimentResult>, MergeError> {
+    let total = experiment.units();
+    let mut slots: Vec<Option<E::Unit>> = (0..total).map(|_| None).collect();
+    for (path, expected) in &parts.parts {
+        let (header, mut reader) = read_header(path)?;
+        let damaged = |why: String| MergeError::NotAPart {
+            path: path.clone(),
+            why,
+        };
+        if header != *expected {
+            return Err(damaged("it changed while being merged".into()));
+        }
+        if header.units != total {
+            return Err(damaged(format!(
+                "it counts {} units, its spec {total}",
+                header.units
+            )));
+        }
+        for _ in 0..header.units_present {
+            let (index, unit): (usize, E::Unit) = ciborium::from_reader(&mut reader)
+                .map_err(|e| damaged(format!("a unit does not read ({e})")))?;
+            if index >= total || index % header.shard.count != header.shard.index {
+                return Err(damaged(format!(
+                    "it holds unit {index}, which is not shard {}'s",
+                    header.shard
+                )));
+            }
+            if slots[index].replace(unit).is_some() {
+                return Err(damaged(format!("it holds unit {index} twice")));
+            }
+        }
+        let mut rest = [0u8; 1];
+        if std::io::Read::read(&mut reader, &mut rest).map_err(|source| MergeError::Io {
+            path: path.clone(),
+            source,
+        })? != 0
+        {
+            return Err(damaged("data follows its last unit".into()));
+        }
+    }
+    Ok(experiment.assemble(&mut slots.into_iter()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shards_read_and_interleave() {
+        let s: Shard = "2/5".parse().unwrap();
+        assert_eq!(s, Shard { index: 2, count: 5 });
+        assert_eq!(s.to_string(), "2/5");
+        assert_eq!(s.units(13), vec![2, 7, 12]);
+        let mut all: Vec<usize> = (0..5)
+            .flat_map(|k| Shard { index: k, count: 5 }.units(13))
+            .collect();
+        all.sort();
+        assert_eq!(all, (0..13).collect::<Vec<_>>());
+        for (bad, needle) in [
+            ("5/5", "numbered 0 to 4"),
+            ("0/0", "from 1"),
+            ("1", "K/N"),
+            ("a/3", "whole number"),
+            ("-1/3", "whole number"),
+        ] {
+            let e = bad.parse::<Shard>().unwrap_err();
+            assert!(e.contains(needle), "{bad}: {e}");
+        }
+    }
+}
