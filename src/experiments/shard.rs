@@ -4,9 +4,10 @@
 //! An experiment's work is a sequence of independent **units** ([`Divisible`]): the runs of an
 //! independent sweep, atlas or bifurcation diagram, the cells of a basin, the (value, cell)
 //! pairs of an integrity study, or the passes of a continued sweep or atlas (a pass is
-//! sequential, so it is one unit). Shard `K` of `N` ([`Shard`]) takes the units `K`, `K + N`,
-//! `K + 2N`, …: interleaved, so that cheap and costly regions of a grid spread evenly over the
-//! shards, and fixed by `K` and `N` alone, so that shards need no coordination.
+//! sequential, so it is one unit). Shard `K` of `N` ([`Shard`]) takes the units at positions
+//! `K`, `K + N`, `K + 2N`, … of a fixed scrambled order of the units ([`Shard::units`]): interleaved,
+//! so that cheap and costly regions of a grid spread evenly over the shards, and fixed by `K`
+//! and `N` alone, so that shards need no coordination.
 //!
 //! A shard writes a **part** ([`ShardRun::write`]): a header — the experiment's full
 //! specification as JSON, its SHA-256 ([`ExperimentSpec::hash`]), the pitchroll version, `K`,
@@ -51,9 +52,45 @@ pub struct Shard {
 }
 
 impl Shard {
-    /// The units of an experiment of `total` units that this shard computes: `K`, `K + N`, …
+    /// The units of an experiment of `total` units that this shard computes, in increasing
+    /// order: those at positions `K`, `K + N`, `K + 2N`, … of the spread order, a fixed
+    /// pseudo-random permutation of the units (a four-round Feistel network with the
+    /// SplitMix64 finaliser as round function, on the smallest power of four at least
+    /// `total`, cycle-walked into `0..total`). So the shards' sizes differ by one at most, and
+    /// every shard samples the whole grid evenly whatever `N` is: plain interleaving would
+    /// give each shard a few columns of a grid whose width `N` divides, and the columns of a
+    /// parameter grid differ in cost.
     pub fn units(&self, total: usize) -> Vec<usize> {
-        (self.index..total).step_by(self.count).collect()
+        let mut units: Vec<usize> = (self.index..total)
+            .step_by(self.count)
+            .map(|p| spread(p as u64, total as u64) as usize)
+            .collect();
+        units.sort_unstable();
+        units
+    }
+}
+
+/// The unit at position `p < total` of the spread order (see [`Shard::units`]).
+fn spread(p: u64, total: u64) -> u64 {
+    fn mix(mut z: u64) -> u64 {
+        z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    let bits = 64 - (total.max(2) - 1).leading_zeros();
+    let half = bits.div_ceil(2);
+    let mask = (1u64 << half) - 1;
+    let mut x = p;
+    loop {
+        let (mut left, mut right) = (x >> half, x & mask);
+        for round in 0..4u64 {
+            (left, right) = (right, left ^ (mix(right ^ (round << 60)) & mask));
+        }
+        x = (left << half) | right;
+        if x < total {
+            return x;
+        }
     }
 }
 
@@ -545,10 +582,11 @@ fn assemble_parts<E: Divisible>(
                 header.units
             )));
         }
+        let expected_units = header.shard.units(total);
         for _ in 0..header.units_present {
             let (index, unit): (usize, E::Unit) = ciborium::from_reader(&mut reader)
                 .map_err(|e| damaged(format!("a unit does not read ({e})")))?;
-            if index >= total || index % header.shard.count != header.shard.index {
+            if expected_units.binary_search(&index).is_err() {
                 return Err(damaged(format!(
                     "it holds unit {index}, which is not shard {}'s",
                     header.shard
@@ -575,16 +613,38 @@ mod tests {
     use super::*;
 
     #[test]
-    fn shards_read_and_interleave() {
+    fn shards_partition_the_units_and_sample_the_whole_grid() {
         let s: Shard = "2/5".parse().unwrap();
         assert_eq!(s, Shard { index: 2, count: 5 });
         assert_eq!(s.to_string(), "2/5");
-        assert_eq!(s.units(13), vec![2, 7, 12]);
-        let mut all: Vec<usize> = (0..5)
-            .flat_map(|k| Shard { index: k, count: 5 }.units(13))
-            .collect();
-        all.sort();
-        assert_eq!(all, (0..13).collect::<Vec<_>>());
+        for total in [0, 1, 2, 3, 13, 100, 1000, 4096, 10_000] {
+            for count in [1, 2, 3, 7, 10, 100, 2500] {
+                let mut all: Vec<usize> = (0..count)
+                    .flat_map(|index| Shard { index, count }.units(total))
+                    .collect();
+                let sizes: Vec<usize> = (0..count)
+                    .map(|index| Shard { index, count }.units(total).len())
+                    .collect();
+                // Balanced: sizes differ by one at most.
+                assert!(sizes.iter().max().unwrap() - sizes.iter().min().unwrap() <= 1);
+                all.sort_unstable();
+                assert_eq!(all, (0..total).collect::<Vec<_>>(), "{total} in {count}");
+            }
+        }
+        // A 100 × 100 grid in 100 shards: plain interleaving would give each shard one column;
+        // every shard here holds cells of at least 30 columns and 30 rows, spread over the grid.
+        for index in [0, 1, 37, 99] {
+            let cells = Shard { index, count: 100 }.units(10_000);
+            let columns: std::collections::BTreeSet<usize> =
+                cells.iter().map(|k| k % 100).collect();
+            let rows: std::collections::BTreeSet<usize> = cells.iter().map(|k| k / 100).collect();
+            assert!(
+                columns.len() >= 30 && rows.len() >= 30,
+                "{index}: {columns:?} {rows:?}"
+            );
+            let mean_column = cells.iter().map(|k| (k % 100) as f64).sum::<f64>() / 100.0;
+            assert!((mean_column - 49.5).abs() < 10.0, "{index}: {mean_column}");
+        }
         for (bad, needle) in [
             ("5/5", "numbered 0 to 4"),
             ("0/0", "from 1"),

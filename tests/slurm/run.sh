@@ -10,8 +10,10 @@
 # `submit.sh --wait` fail rather than hang or succeed, and that a bad N is refused.
 #
 # PITCHROLL defaults to the release build in $CARGO_TARGET_DIR (or ~/.cache/pitchroll-target).
-# Needs root and the packages slurm-wlm and munge. The cluster's state goes into the test's
-# temporary directory unless PITCHROLL_SLURM_DIR says otherwise; it is kept on failure.
+# Needs root and the packages slurm-wlm and munge, and the ports 16817 and 16818 free. The
+# cluster's state goes into the test's temporary directory (kept on failure) unless
+# PITCHROLL_SLURM_DIR says otherwise; either way the cluster is stopped at the end.
+# PITCHROLL_SLURM_SHARDS (3) sets the number of shards per experiment.
 set -euo pipefail
 
 repo="$(cd "$(dirname "$0")/../.." && pwd)"
@@ -81,8 +83,11 @@ check_experiment() {
   count="$(find "$dir/$name.parts" -name "$name.shard-*-of-$shards.part" | wc -l)"
   [ "$count" -eq "$shards" ] ||
     fail "$dir" "$name: $count shard .part files in $dir/$name.parts, not $shards"
-  if ! cmp <(LC_ALL=C sort "$dir/single.csv") <(LC_ALL=C sort "$dir/$name.csv"); then
-    diff <(LC_ALL=C sort "$dir/single.csv") <(LC_ALL=C sort "$dir/$name.csv") | head -n 20 >&2 || true
+  # Rows in any order: the shards' rows are merged in an order of the merge's choosing.
+  LC_ALL=C sort "$dir/single.csv" >"$dir/single.sorted.csv"
+  LC_ALL=C sort "$dir/$name.csv" >"$dir/$name.sorted.csv"
+  if ! cmp "$dir/single.sorted.csv" "$dir/$name.sorted.csv"; then
+    diff "$dir/single.sorted.csv" "$dir/$name.sorted.csv" | head -n 20 >&2 || true
     fail "$dir" "$name: the merged rows differ from the single run's"
   fi
   for ext in png rrd; do
