@@ -3,7 +3,7 @@
 #
 #   scripts/slurm/submit.sh [--wait] N OUT_PREFIX EXPERIMENT ARGS...
 #
-# e.g.  scripts/slurm/submit.sh 64 results/basin-fine basin --resolution 2048
+# e.g.  scripts/slurm/submit.sh 64 results/basin-fine basin --omega2 0.46 --res 1000x1000
 #
 # submits
 #   1. a job array of N tasks (scripts/slurm/shards.sbatch), task K running

@@ -185,21 +185,26 @@ fn execute_divisible<E: Divisible>(
     };
     let files = PartFiles::new(&outputs.csv, shard);
     files.check(experiment)?;
-    let estimate = experiment.estimate();
+    let whole = experiment.estimate();
     let units = shard.units(Divisible::units(experiment));
     let points: usize = units.iter().map(|&u| experiment.unit_points(u)).sum();
+    // The shard's share of the work and of the result.
     let share = points as f64 / Experiment::planned(experiment).max(1) as f64;
+    let estimate = Estimate {
+        runs: points as u64,
+        steps: whole.steps * share,
+        bytes: whole.bytes * share,
+    };
     check_memory(
-        label,
+        &format!("{label}, shard {shard}"),
         estimate,
         available_memory(),
-        "use fewer points, cells or a shorter run",
+        "use more shards, fewer points or cells, or a shorter run",
     )?;
     eprintln!(
-        "{label}, shard {shard}: {} of {} units, {points} runs, {:.2e} RK4 steps",
+        "{label}, shard {shard}: {} of {} units, {estimate}",
         units.len(),
         Divisible::units(experiment),
-        estimate.steps * share
     );
     let reporter = Reporter::new(label);
     let control = Control::new(&STOP).with_progress(&reporter);
@@ -281,8 +286,14 @@ pub fn merge(args: &MergeArgs) -> Result<ExitCode, Failure> {
         json: None,
     };
     outputs.check(experiment.as_ref())?;
+    check_memory(
+        "merge",
+        experiment.estimate(),
+        available_memory(),
+        "the merged result does not fit this machine; merge on a larger one",
+    )?;
     eprintln!(
-        "merge: {} part(s) of {} shard(s) of a {}",
+        "merge: {} part(s) of {} shard(s) of the {}",
         parts.parts.len(),
         parts.count,
         parts.spec.kind()

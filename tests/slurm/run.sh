@@ -5,8 +5,8 @@
 #
 # Starts scripts/slurm/local-cluster.sh (and always stops it again on exit), then for each
 # experiment checks that scripts/slurm/submit.sh, sharding it into a job array and merging
-# the shards in a dependent job, gives what one process gives: the same CSV rows (sorted,
-# byte for byte), and a PNG and a recording. Then it checks that a failing shard makes
+# the shards in a dependent job, gives what one process gives: the same CSV tables and PNG,
+# byte for byte, and a recording. Then it checks that a failing shard makes
 # `submit.sh --wait` fail rather than hang or succeed, and that a bad N is refused.
 #
 # PITCHROLL defaults to the release build in $CARGO_TARGET_DIR (or ~/.cache/pitchroll-target).
@@ -67,7 +67,7 @@ fail() {
 # check_experiment NAME ARGS...: `pitchroll ARGS...` in one process, and sharded over the
 # cluster in $shards jobs, must give the same rows, and both a PNG and a recording.
 check_experiment() {
-  local name="$1" dir started ext count
+  local name="$1" dir started ext count single table
   shift
   dir="$tmp/$name"
   mkdir -p "$dir"
@@ -83,17 +83,22 @@ check_experiment() {
   count="$(find "$dir/$name.parts" -name "$name.shard-*-of-$shards.part" | wc -l)"
   [ "$count" -eq "$shards" ] ||
     fail "$dir" "$name: $count shard .part files in $dir/$name.parts, not $shards"
-  # Rows in any order: the shards' rows are merged in an order of the merge's choosing.
-  LC_ALL=C sort "$dir/single.csv" >"$dir/single.sorted.csv"
-  LC_ALL=C sort "$dir/$name.csv" >"$dir/$name.sorted.csv"
-  if ! cmp "$dir/single.sorted.csv" "$dir/$name.sorted.csv"; then
-    diff "$dir/single.sorted.csv" "$dir/$name.sorted.csv" | head -n 20 >&2 || true
-    fail "$dir" "$name: the merged rows differ from the single run's"
-  fi
-  for ext in png rrd; do
-    [ -s "$dir/$name.$ext" ] || fail "$dir" "$name: the merge wrote no $dir/$name.$ext"
+  # Every table the single run wrote (NAME.csv, and companions such as the basin's
+  # NAME.attractors.csv) must be the same merged, byte for byte (rows in the same order too),
+  # and so must the figure.
+  for single in "$dir"/single.csv "$dir"/single.*.csv; do
+    [ -f "$single" ] || continue
+    table="${single#"$dir/single"}" # .csv, .attractors.csv
+    [ -f "$dir/$name$table" ] || fail "$dir" "$name: the merge wrote no $dir/$name$table"
+    if ! cmp "$single" "$dir/$name$table"; then
+      diff "$single" "$dir/$name$table" | head -n 20 >&2 || true
+      fail "$dir" "$name: $dir/$name$table differs from the single run's"
+    fi
   done
-  echo "   same rows as one process ($(wc -l <"$dir/$name.csv") lines); png and rrd written"
+  cmp "$dir/single.png" "$dir/$name.png" ||
+    fail "$dir" "$name: the merged figure differs from the single run's"
+  [ -s "$dir/$name.rrd" ] || fail "$dir" "$name: the merge wrote no $dir/$name.rrd"
+  echo "   the same tables ($(wc -l <"$dir/$name.csv") lines) and figure as one process; rrd written"
 }
 
 # A shard that fails must cancel the merge, and submit.sh --wait must say so, not hang.
@@ -127,6 +132,9 @@ echo "cluster up in $((SECONDS - started)) s ($(sinfo --version))"
 check_bad_counts_are_refused
 # The experiments and their sizes: small, so that each takes seconds.
 check_experiment sweep sweep --param omega2 --from 0.44 --to 0.52 --points 5 --t-end 600
+check_experiment basin basin --res 6x6 --omega2 0.46 --t-end 300
 check_experiment atlas atlas --x omega2:0.44:0.52:3 --y f1:0.002:0.008:2 --t-end 300
+check_experiment bifurcation bifurcation --param f1 --from 0 --to 0.02 --points 7 --t-end 300
+check_experiment integrity integrity --omega2 0.46 --param f1 --from 0.004 --to 0.03 --points 3 --res 5x5 --t-end 300
 check_failure_is_reported
 echo "slurm test: passed"
