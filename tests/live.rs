@@ -9,6 +9,7 @@ mod common;
 use common::{
     free_port, interrupt, path_in, run, signal_group, start_rerun_server, stop_group, temp_dir,
 };
+use std::path::Path;
 use std::time::Duration;
 
 #[test]
@@ -149,4 +150,156 @@ fn a_viewer_pulls_the_whole_run_from_the_served_grpc_server() {
         status.success(),
         "pitchroll --serve ends cleanly on Ctrl-C after the run"
     );
+}
+
+/// Waits (at most a minute) until `ready` holds of the server's saved file, then stops it.
+fn stop_when(server: std::process::Child, ready: impl Fn() -> bool) {
+    let deadline = std::time::Instant::now() + Duration::from_secs(60);
+    while !ready() && std::time::Instant::now() < deadline {
+        std::thread::sleep(Duration::from_millis(200));
+    }
+    stop_group(server);
+}
+
+#[test]
+fn a_basin_and_a_sweep_stream_live_as_their_points_finish_and_end_as_their_files() {
+    use pitchroll::recording::inspect::{segmentation_images, text_documents};
+    let dir = temp_dir();
+    let at = |name: &str| path_in(&dir, name).to_str().unwrap().to_owned();
+    // The basin, to a server saving what it receives.
+    let port = free_port();
+    let received = path_in(&dir, "basin-live.rrd");
+    let server = start_rerun_server(port, Some(&received));
+    let url = format!("rerun+http://127.0.0.1:{port}/proxy");
+    let (csv, png, rrd) = (at("basin.csv"), at("basin.png"), at("basin.rrd"));
+    let output = run(&[
+        "basin",
+        "--omega2",
+        "0.46",
+        "--res",
+        "24x24",
+        "--t-end",
+        "3000",
+        "--connect",
+        &url,
+        "--csv",
+        &csv,
+        "--png",
+        &png,
+        "--rrd",
+        &rrd,
+    ]);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let cells = 24 * 24;
+    let complete = || {
+        segmentation_images(&received, "basin/map")
+            .is_ok_and(|images| images.last().is_some_and(|i| i.cells == Some(cells)))
+    };
+    stop_when(server, complete);
+    let live = segmentation_images(&received, "basin/map").unwrap();
+    let file = segmentation_images(Path::new(&rrd), "basin/map").unwrap();
+    // The file: one map, the whole basin, as without a viewer.
+    assert_eq!(file.len(), 1);
+    assert_eq!(file[0].cells, Some(cells));
+    // Live: the map filled in — at least two updates before the whole — and ended as the file.
+    let partial: Vec<_> = live.iter().filter(|i| i.cells < Some(cells)).collect();
+    assert!(partial.len() >= 2, "{} updates", partial.len());
+    assert!(partial.windows(2).all(|w| w[0].cells < w[1].cells));
+    assert!(
+        partial[0].value != file[0].value,
+        "the first update is not yet the whole basin"
+    );
+    assert_eq!(live.last(), file.last(), "the final map is the file's");
+    let table = |path: &Path| text_documents(path, "basin/attractors").unwrap().pop();
+    assert_eq!(
+        table(&received),
+        table(Path::new(&rrd)),
+        "the final table is the file's"
+    );
+    let summary = |path: &Path| text_documents(path, "summary").unwrap().pop().unwrap();
+    assert!(summary(&received).value.contains("complete: 576 points"));
+
+    // The sweep, to another server: its file is written as without a viewer.
+    let port = free_port();
+    let received = path_in(&dir, "sweep-live.rrd");
+    let server = start_rerun_server(port, Some(&received));
+    let url = format!("rerun+http://127.0.0.1:{port}/proxy");
+    let (csv, png, rrd) = (at("sweep.csv"), at("sweep.png"), at("sweep.rrd"));
+    let args = [
+        "sweep", "--param", "omega2", "--from", "0.44", "--to", "0.56", "--points", "41",
+        "--t-end", "1500",
+    ];
+    let output = run(&[
+        &args[..],
+        &[
+            "--connect",
+            &url,
+            "--csv",
+            &csv,
+            "--png",
+            &png,
+            "--rrd",
+            &rrd,
+        ],
+    ]
+    .concat());
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let (plain_csv, plain_png) = (at("plain.csv"), at("plain.png"));
+    let plain = run(&[
+        &args[..],
+        &[
+            "--csv",
+            &plain_csv,
+            "--png",
+            &plain_png,
+            "--rrd",
+            &at("plain.rrd"),
+        ],
+    ]
+    .concat());
+    assert!(plain.status.success());
+    assert_eq!(
+        std::fs::read(&csv).unwrap(),
+        std::fs::read(&plain_csv).unwrap()
+    );
+    assert_eq!(
+        std::fs::read(&png).unwrap(),
+        std::fs::read(&plain_png).unwrap()
+    );
+    let done = || {
+        text_documents(&received, "summary").is_ok_and(|s| {
+            s.last()
+                .is_some_and(|s| s.value.contains("complete: 82 points"))
+        })
+    };
+    stop_when(server, done);
+    assert!(done(), "the sweep's final summary arrived");
+}
+
+#[test]
+fn an_experiment_with_no_viewer_listening_is_refused_before_any_work() {
+    let dir = temp_dir();
+    let csv = path_in(&dir, "b.csv");
+    let url = format!("rerun+http://127.0.0.1:{}/proxy", free_port());
+    let output = run(&[
+        "basin",
+        "--res",
+        "8x8",
+        "--connect",
+        &url,
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert_eq!(output.status.code(), Some(2), "{output:?}");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(stderr.contains("127.0.0.1"), "{stderr}");
+    assert!(!csv.exists(), "nothing written");
 }

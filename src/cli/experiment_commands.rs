@@ -7,7 +7,7 @@
 
 use super::failure::{Failure, INTERRUPTED};
 use super::progress::Reporter;
-use super::{parse_ic, IntegrationArgs, ModelArgs, STOP};
+use super::{parse_ic, IntegrationArgs, ModelArgs, ViewerArgs, STOP};
 use crate::experiments::atlas::AtlasSpec;
 use crate::experiments::basin::{Axis, BasinSpec};
 use crate::experiments::bifurcation::BifurcationSpec;
@@ -22,6 +22,7 @@ use crate::experiments::{
 };
 use crate::model::{Param, State, IC_A};
 use crate::output;
+use crate::recording::results;
 use clap::Args;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -173,16 +174,27 @@ fn execute(
     Ok(finish(result.completeness(), &written))
 }
 
-/// Runs a divisible experiment whole ([`execute`]), or only `shard` of it, written as a part.
+/// Runs a divisible experiment whole ([`execute`]), streamed live to `viewer` too
+/// ([`execute_live`]), or only `shard` of it, written as a part.
 fn execute_divisible<E: Divisible>(
     label: &str,
     experiment: &E,
     outputs: &Outputs,
     shard: Option<Shard>,
+    viewer: &ViewerArgs,
 ) -> Result<ExitCode, Failure> {
     let Some(shard) = shard else {
+        if viewer.any() {
+            return execute_live(label, experiment, outputs, viewer);
+        }
         return execute(label, experiment, outputs);
     };
+    if viewer.any() {
+        return Err(Failure::refused(
+            "--shard writes a part for `pitchroll merge` and streams nothing: watch the merged \
+             recording, or run without --shard to watch the experiment live",
+        ));
+    }
     let files = PartFiles::new(&outputs.csv, shard);
     files.check(experiment)?;
     let whole = experiment.estimate();
@@ -228,6 +240,123 @@ fn execute_divisible<E: Divisible>(
     written.push(files.rrd.clone());
     written.push(files.part.clone());
     Ok(finish(header.completeness, &written))
+}
+
+/// How often at most a live experiment re-logs its points.
+const LIVE_INTERVAL: std::time::Duration = std::time::Duration::from_millis(100);
+
+/// Runs an experiment as [`execute`] does — the same files, byte for byte — and streams it
+/// live to `viewer` as its points finish: the layout first, then, at most every
+/// [`LIVE_INTERVAL`] (and never more than a fifth of the time, for a large result that is slow
+/// to assemble), its result so far with the progress in its summary, and at the end the
+/// whole result. The runs go in small blocks, so that the points arrive steadily.
+fn execute_live<E: Divisible>(
+    label: &str,
+    experiment: &E,
+    outputs: &Outputs,
+    viewer: &ViewerArgs,
+) -> Result<ExitCode, Failure> {
+    use std::time::{Duration, Instant};
+    outputs.check(experiment)?;
+    check_cost(label, experiment)?;
+    let total = Divisible::units(experiment);
+    let assemble = |units: &mut dyn Iterator<Item = Option<E::Unit>>| {
+        let mut padded = units.chain(std::iter::repeat_with(|| None)).take(total);
+        experiment.assemble(&mut padded)
+    };
+    let empty = assemble(&mut std::iter::empty());
+    let recording = crate::recording::Recording::open(&viewer.sinks(None), &empty.title())?;
+    for notice in &recording.notices {
+        eprintln!("note: {notice}");
+    }
+    if let Some(url) = &recording.served_url {
+        eprintln!("serving on {url} — watch with: rerun --connect {url}");
+    }
+    let live = &recording.stream;
+    let warn = |e: rerun::RecordingStreamError| eprintln!("warning: the live stream failed: {e}");
+    results::start_live(live, empty.as_ref()).unwrap_or_else(warn);
+    let reporter = Reporter::new(label);
+    let block = 16 * rayon::current_num_threads();
+    let control = Control::new(&STOP)
+        .with_progress(&reporter)
+        .with_blocks(block);
+    let planned = Experiment::planned(experiment);
+    let started = Instant::now();
+    let (mut last, mut pause) = (Instant::now(), LIVE_INTERVAL);
+    let mut done: Vec<Option<E::Unit>> = Vec::with_capacity(total);
+    for unit in experiment.run_units((0..total).collect(), &control) {
+        done.push(unit);
+        if last.elapsed() >= pause && done.len() < total {
+            let logging = Instant::now();
+            let partial = assemble(&mut done.iter().cloned());
+            let present = partial.completeness().present;
+            let elapsed = started.elapsed().as_secs_f64();
+            let eta = elapsed * (planned.saturating_sub(present)) as f64 / present.max(1) as f64;
+            let progress = format!(
+                "{present} of {planned} points ({:.0} %), {elapsed:.0} s, ETA {eta:.0} s",
+                100.0 * present as f64 / planned.max(1) as f64
+            );
+            results::log_live(live, partial.as_ref(), &progress).unwrap_or_else(warn);
+            last = Instant::now();
+            pause = LIVE_INTERVAL
+                .max(5 * logging.elapsed())
+                .min(Duration::from_secs(10));
+        }
+    }
+    reporter.finish();
+    let result = assemble(&mut done.into_iter());
+    let written = write_outputs(result.as_ref(), outputs)?;
+    results::finish_live(live, result.as_ref()).unwrap_or_else(warn);
+    if let Some(report) = result.report() {
+        print!("{report}");
+    }
+    if let Some(url) = &recording.served_url {
+        if !STOP.load(std::sync::atomic::Ordering::SeqCst) {
+            eprintln!("{label} finished; still serving on {url} — press Ctrl-C to stop");
+            while !STOP.load(std::sync::atomic::Ordering::SeqCst) {
+                std::thread::sleep(Duration::from_millis(50));
+            }
+        }
+    }
+    for warning in recording.finish().warnings {
+        eprintln!("warning: {warning}");
+    }
+    Ok(finish(result.completeness(), &written))
+}
+
+/// Runs an experiment as [`execute`] does and streams its result to `viewer` when it is done
+/// (for `continue`, whose branches take a second or so): the viewer is connected to before
+/// any work, so that nothing listening is refused at once.
+fn execute_streamed(
+    label: &str,
+    experiment: &dyn Experiment,
+    outputs: &Outputs,
+    viewer: &ViewerArgs,
+) -> Result<ExitCode, Failure> {
+    outputs.check(experiment)?;
+    check_cost(label, experiment)?;
+    let recording = crate::recording::Recording::open(&viewer.sinks(None), label)?;
+    for notice in &recording.notices {
+        eprintln!("note: {notice}");
+    }
+    let reporter = Reporter::new(label);
+    let result = experiment.run_boxed(Control::new(&STOP).with_progress(&reporter));
+    reporter.finish();
+    let written = write_outputs(result.as_ref(), outputs)?;
+    let live = &recording.stream;
+    results::start_live(live, result.as_ref())
+        .and_then(|()| results::finish_live(live, result.as_ref()))
+        .unwrap_or_else(|e| eprintln!("warning: the live stream failed: {e}"));
+    if let Some(url) = &recording.served_url {
+        eprintln!("{label} finished; serving on {url} — press Ctrl-C to stop");
+        while !STOP.load(std::sync::atomic::Ordering::SeqCst) {
+            std::thread::sleep(std::time::Duration::from_millis(50));
+        }
+    }
+    for warning in recording.finish().warnings {
+        eprintln!("warning: {warning}");
+    }
+    Ok(finish(result.completeness(), &written))
 }
 
 /// The files of a shard's part, beside the experiment's CSV: `NAME.shard-K-of-N.{csv,rrd,part}`.
@@ -442,6 +571,8 @@ pub struct SweepArgs {
     #[command(flatten)]
     engine: EngineArgs,
     #[command(flatten)]
+    viewer: ViewerArgs,
+    #[command(flatten)]
     shard: ShardArgs,
     #[command(flatten)]
     output: OutputArgs,
@@ -474,6 +605,8 @@ pub struct AtlasArgs {
     #[command(flatten)]
     engine: EngineArgs,
     #[command(flatten)]
+    viewer: ViewerArgs,
+    #[command(flatten)]
     shard: ShardArgs,
     #[command(flatten)]
     output: OutputArgs,
@@ -492,6 +625,8 @@ pub struct IntegrityArgs {
     plane: PlaneArgs,
     #[command(flatten)]
     engine: EngineArgs,
+    #[command(flatten)]
+    viewer: ViewerArgs,
     #[command(flatten)]
     shard: ShardArgs,
     #[command(flatten)]
@@ -566,6 +701,8 @@ pub struct BasinArgs {
     #[command(flatten)]
     engine: EngineArgs,
     #[command(flatten)]
+    viewer: ViewerArgs,
+    #[command(flatten)]
     shard: ShardArgs,
     #[command(flatten)]
     output: OutputArgs,
@@ -602,6 +739,8 @@ pub struct ContinueArgs {
     #[arg(long, num_args = 0..=1, default_missing_value = "81")]
     with_sweep: Option<usize>,
     #[command(flatten)]
+    viewer: ViewerArgs,
+    #[command(flatten)]
     output: OutputArgs,
 }
 
@@ -622,6 +761,8 @@ pub struct BifurcationArgs {
     continuation: bool,
     #[command(flatten)]
     engine: EngineArgs,
+    #[command(flatten)]
+    viewer: ViewerArgs,
     #[command(flatten)]
     shard: ShardArgs,
     #[command(flatten)]
@@ -700,6 +841,7 @@ pub fn sweep(args: &SweepArgs) -> Result<ExitCode, Failure> {
         &sweep,
         &Outputs::from_args(&args.output, "sweep"),
         args.shard.shard,
+        &args.viewer,
     )
 }
 
@@ -721,6 +863,7 @@ pub fn atlas(args: &AtlasArgs) -> Result<ExitCode, Failure> {
         &atlas,
         &Outputs::from_args(&args.output, "atlas"),
         args.shard.shard,
+        &args.viewer,
     )
 }
 
@@ -741,6 +884,7 @@ pub fn integrity(args: &IntegrityArgs) -> Result<ExitCode, Failure> {
         &integrity,
         &Outputs::from_args(&args.output, "integrity"),
         args.shard.shard,
+        &args.viewer,
     )
 }
 
@@ -758,6 +902,7 @@ pub fn basin(args: &BasinArgs) -> Result<ExitCode, Failure> {
         &basin,
         &Outputs::from_args(&args.output, "basin"),
         args.shard.shard,
+        &args.viewer,
     )
 }
 
@@ -791,6 +936,9 @@ pub fn continue_orbits(args: &ContinueArgs) -> Result<ExitCode, Failure> {
         json: args.json.clone(),
         ..Outputs::from_args(&args.output, "continue")
     };
+    if args.viewer.any() {
+        return execute_streamed("continue", &continuation, &outputs, &args.viewer);
+    }
     execute("continue", &continuation, &outputs)
 }
 
@@ -809,6 +957,7 @@ pub fn bifurcation(args: &BifurcationArgs) -> Result<ExitCode, Failure> {
         &diagram,
         &Outputs::from_args(&args.output, "bifurcation"),
         args.shard.shard,
+        &args.viewer,
     )
 }
 

@@ -132,6 +132,44 @@ impl IntegrationArgs {
     }
 }
 
+/// The viewers a run or an experiment streams to, live, besides its file.
+#[derive(Debug, Clone, Args)]
+pub struct ViewerArgs {
+    /// Stream to a running Rerun viewer or server.
+    #[arg(long, num_args = 0..=1, default_missing_value = crate::recording::DEFAULT_CONNECT_URL, value_name = "URL")]
+    pub connect: Option<String>,
+    /// Start a local Rerun viewer (the `rerun` command), bound to 127.0.0.1, and stream to it.
+    #[arg(long)]
+    pub spawn: bool,
+    /// Port of the viewer `--spawn` starts (or finds already running).
+    #[arg(long, default_value_t = 9876, value_parser = clap::value_parser!(u16).range(1..))]
+    pub spawn_port: u16,
+    /// Host a gRPC server on 127.0.0.1 that viewers connect to; its URL is printed. At the end
+    /// the server keeps serving until Ctrl-C.
+    #[arg(long)]
+    pub serve: bool,
+    /// Port of the `--serve` server (0: any free port, printed).
+    #[arg(long, default_value_t = 9876)]
+    pub serve_port: u16,
+}
+
+impl ViewerArgs {
+    /// Whether any viewer is asked for.
+    pub fn any(&self) -> bool {
+        self.connect.is_some() || self.spawn || self.serve
+    }
+
+    /// The sinks: these viewers, and the file `rrd`.
+    pub fn sinks(&self, rrd: Option<std::path::PathBuf>) -> crate::recording::Sinks {
+        crate::recording::Sinks {
+            rrd,
+            connect: self.connect.clone(),
+            spawn: self.spawn.then_some(self.spawn_port),
+            serve: self.serve.then_some(self.serve_port),
+        }
+    }
+}
+
 /// Parses `x,xdot,phi,phidot` into an initial state.
 pub fn parse_ic(text: &str) -> Result<[f64; 4], String> {
     let values: Vec<&str> = text.split(',').map(str::trim).collect();

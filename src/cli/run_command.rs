@@ -2,14 +2,14 @@
 //! back).
 
 use super::failure::{Failure, INTERRUPTED};
-use super::{parse_ic, IntegrationArgs, ModelArgs, STOP};
+use super::{parse_ic, IntegrationArgs, ModelArgs, ViewerArgs, STOP};
 use crate::analysis::DiagnosticsOptions;
 use crate::model::State;
 use crate::output;
 use crate::recording::inspect::inspect as inspect_file;
 use crate::recording::scene::SceneScale;
 use crate::recording::streaming::{RunSummary, StreamSpec};
-use crate::recording::{Recording, Sinks, DEFAULT_CONNECT_URL};
+use crate::recording::Recording;
 use crate::simulation::Ending;
 use clap::Args;
 use std::io::Write;
@@ -31,22 +31,8 @@ pub struct RunArgs {
     /// recordings/run.rrd).
     #[arg(long)]
     rrd: Option<PathBuf>,
-    /// Stream to a running Rerun viewer or server.
-    #[arg(long, num_args = 0..=1, default_missing_value = DEFAULT_CONNECT_URL, value_name = "URL")]
-    connect: Option<String>,
-    /// Start a local Rerun viewer (the `rerun` command), bound to 127.0.0.1, and stream to it.
-    #[arg(long)]
-    spawn: bool,
-    /// Port of the viewer `--spawn` starts (or finds already running).
-    #[arg(long, default_value_t = 9876, value_parser = clap::value_parser!(u16).range(1..))]
-    spawn_port: u16,
-    /// Host a gRPC server on 127.0.0.1 that viewers connect to; its URL is printed. After the
-    /// run the server keeps serving until Ctrl-C.
-    #[arg(long)]
-    serve: bool,
-    /// Port of the `--serve` server (0: any free port, printed).
-    #[arg(long, default_value_t = 9876)]
-    serve_port: u16,
+    #[command(flatten)]
+    viewer: ViewerArgs,
     /// Log every Nth step (the initial state is always logged).
     #[arg(long, default_value_t = 1)]
     log_every: u64,
@@ -104,16 +90,12 @@ pub fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
         trail: args.trail,
     };
     let streamed = spec.validate()?;
-    let named_sink = args.rrd.is_some() || args.connect.is_some() || args.spawn || args.serve;
-    let sinks = Sinks {
-        rrd: args
-            .rrd
+    let named_sink = args.rrd.is_some() || args.viewer.any();
+    let sinks = args.viewer.sinks(
+        args.rrd
             .clone()
             .or_else(|| (!named_sink).then(|| PathBuf::from("recordings/run.rrd"))),
-        connect: args.connect.clone(),
-        spawn: args.spawn.then_some(args.spawn_port),
-        serve: args.serve.then_some(args.serve_port),
-    };
+    );
     let json_file = args.json.as_ref().filter(|p| p.as_os_str() != "-");
     if let Some(path) = json_file {
         if sinks.rrd.as_deref() == Some(path.as_path()) {

@@ -271,8 +271,8 @@ impl Divisible for Atlas {
         let planned: usize = units.iter().map(|&u| self.unit_points(u)).sum();
         ctl.progress.add_planned(planned as u64);
         if s.continued_rows {
-            // Rows in blocks of about `BLOCK_RUNS` cells, for the same reason as below.
-            let per_block = (BLOCK_RUNS / nx).max(1);
+            // Rows in blocks of about `ctl.block` cells, for the same reason as below.
+            let per_block = (ctl.block / nx).max(1);
             let blocks = (0..units.len()).step_by(per_block);
             return Box::new(blocks.flat_map(move |start| {
                 let rows = &units[start..(start + per_block).min(units.len())];
@@ -304,9 +304,10 @@ impl Divisible for Atlas {
         // In blocks, each block's diagnoses reduced to cells as soon as it is done: the
         // memory is the cells', not the runs' sections.
         let index = move |n: usize| (n % nx, (n / nx) % ny, n / (nx * ny));
-        let blocks = (0..units.len()).step_by(BLOCK_RUNS);
+        let block = ctl.block;
+        let blocks = (0..units.len()).step_by(block);
         Box::new(blocks.flat_map(move |start| {
-            let block = &units[start..(start + BLOCK_RUNS).min(units.len())];
+            let block = &units[start..(start + block).min(units.len())];
             let runs: Vec<Run> = block
                 .iter()
                 .map(|&n| {
@@ -333,9 +334,6 @@ impl Divisible for Atlas {
         Box::new(self.result(units))
     }
 }
-
-/// Runs diagnosed between two reductions to cells (see [`Atlas::run`]).
-pub const BLOCK_RUNS: usize = 4096;
 
 impl Experiment for Atlas {
     fn planned(&self) -> usize {

@@ -62,7 +62,7 @@
 //! After clustering the attractors are renumbered: no-roll attractors first, then by regime,
 //! period and a2, the unsettled class last; ids start at 0.
 //!
-//! **Memory.** Cells run on the ensemble engine in blocks of [`BLOCK_CELLS`] in row-major order
+//! **Memory.** Cells run on the ensemble engine in blocks of [`super::BLOCK_RUNS`] in row-major order
 //! (a cell that ends unsettled is continued in the next free lane); each block is clustered as
 //! soon as it is done and only each cell's label, amplitudes and integrated time are kept, so a
 //! basin's memory is about 72 bytes a cell however long its runs.
@@ -79,9 +79,6 @@ use crate::simulation::{Ending, Run, RunSpec};
 
 /// The longest period (in forcing periods) the basin signature looks for.
 pub const MAX_PERIOD: usize = 16;
-
-/// Cells run in parallel between two clustering passes (see the module documentation).
-pub const BLOCK_CELLS: usize = 4096;
 
 /// About how many pilot cells a basin with recurrence runs to find its periodic attractors.
 pub const PILOT_CELLS: usize = 256;
@@ -371,7 +368,7 @@ enum Signature {
 
 /// What a basin keeps of one cell's run until it is clustered: its signature (see the module
 /// documentation), amplitudes, regime and integrated time. The unit of a sharded basin.
-#[derive(Debug, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct CellRun {
     signature: Signature,
     ended_at: f64,
@@ -795,9 +792,10 @@ impl Basin {
         let known = spec
             .recurrence
             .then(|| PilotAttractors::of(pilot_runs.iter().flatten(), spec));
-        let blocks = (0..cells.len()).step_by(BLOCK_CELLS);
+        let block = ctl.block;
+        let blocks = (0..cells.len()).step_by(block);
         blocks.flat_map(move |start| {
-            let block = &cells[start..(start + BLOCK_CELLS).min(cells.len())];
+            let block = &cells[start..(start + block).min(cells.len())];
             let others: Vec<usize> = block
                 .iter()
                 .copied()
@@ -954,7 +952,7 @@ impl Experiment for Basin {
         let cells = self.planned() as f64;
         let steps_per_run = self.run.steps() as f64;
         let threads = rayon::current_num_threads() as f64;
-        let in_flight = BLOCK_CELLS as f64
+        let in_flight = super::BLOCK_RUNS as f64
             * (std::mem::size_of::<Option<CellRun>>() + MAX_PERIOD * std::mem::size_of::<State>())
                 as f64
             + threads * super::diagnosis_bytes(&self.spec.diagnostics, &self.run);

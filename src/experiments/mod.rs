@@ -333,21 +333,32 @@ impl Progress for Preannounced<'_> {
     }
 }
 
-/// How an experiment is steered from outside: an optional stop flag and a progress sink.
+/// Runs diagnosed between two reductions of their diagnoses to an experiment's points (cells,
+/// rows), unless [`Control::with_blocks`] says otherwise: the memory in flight is a block's.
+pub const BLOCK_RUNS: usize = 4096;
+
+/// How an experiment is steered from outside: an optional stop flag, a progress sink, and the
+/// size of the blocks in which its runs are diagnosed.
 #[derive(Clone, Copy)]
 pub struct Control<'a> {
     /// Once set (Ctrl-C), no new point starts and running points are cut short.
     pub stop: Option<&'a AtomicBool>,
     /// Where progress goes.
     pub progress: &'a dyn Progress,
+    /// Runs per block (default [`BLOCK_RUNS`]). A divisible experiment's units come out of
+    /// [`shard::Divisible::run_units`] block by block: smaller blocks show a live experiment
+    /// filling in more often, at some cost in throughput (a block waits for its slowest run).
+    /// The results do not depend on it.
+    pub block: usize,
 }
 
 impl Default for Control<'_> {
-    /// No stop flag, no progress.
+    /// No stop flag, no progress, blocks of [`BLOCK_RUNS`].
     fn default() -> Self {
         Self {
             stop: None,
             progress: &NoProgress,
+            block: BLOCK_RUNS,
         }
     }
 }
@@ -357,13 +368,21 @@ impl<'a> Control<'a> {
     pub fn new(stop: &'a AtomicBool) -> Self {
         Self {
             stop: Some(stop),
-            progress: &NoProgress,
+            ..Self::default()
         }
     }
 
     /// The same control reporting to `progress`.
     pub fn with_progress(self, progress: &'a dyn Progress) -> Self {
         Self { progress, ..self }
+    }
+
+    /// The same control with blocks of `block` runs (at least one).
+    pub fn with_blocks(self, block: usize) -> Self {
+        Self {
+            block: block.max(1),
+            ..self
+        }
     }
 
     /// `true` once a stop was asked for.

@@ -194,7 +194,7 @@ impl ExperimentSpec {
 /// when the whole experiment runs (see the module documentation).
 pub trait Divisible: Experiment {
     /// What one unit's work leaves for the result.
-    type Unit: Serialize + DeserializeOwned + Send;
+    type Unit: Serialize + DeserializeOwned + Send + Clone;
 
     /// The specification, for the parts.
     fn specification(&self) -> ExperimentSpec;

@@ -273,9 +273,10 @@ impl Divisible for Sweep {
         }
         // In blocks, each block's diagnoses reduced to rows as soon as it is done.
         let n_ic = spec.ics.len();
-        let blocks = (0..units.len()).step_by(super::atlas::BLOCK_RUNS);
+        let block = ctl.block;
+        let blocks = (0..units.len()).step_by(block);
         Box::new(blocks.flat_map(move |start| {
-            let block = &units[start..(start + super::atlas::BLOCK_RUNS).min(units.len())];
+            let block = &units[start..(start + block).min(units.len())];
             let runs: Vec<Run> = block
                 .iter()
                 .map(|&u| self.run_at(values[u / n_ic], u % n_ic))

@@ -7,6 +7,7 @@
 
 use super::logger::{STEP, TIME};
 use super::paths;
+use super::results::CELLS;
 use rerun::dataframe::external::re_chunk_store::{ChunkStore, ChunkStoreConfig};
 use rerun::external::re_log_types::StoreKind;
 use rerun::TimelineName;
@@ -172,6 +173,74 @@ fn series_of(store: &ChunkStore, path: &Path) -> Result<RecordedSeries, InspectE
         series.values[i] = rows.into_iter().map(|r| r.value).collect();
     }
     Ok(series)
+}
+
+/// A value logged at an entity of an experiment recording, with the [`CELLS`] index it was
+/// logged at (`None`: static, or logged on no such timeline).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Logged<T> {
+    /// The number of cells present when it was logged.
+    pub cells: Option<i64>,
+    /// The value.
+    pub value: T,
+}
+
+/// The rows of `component` logged at `entity` (e.g. `basin/map`), sorted by their [`CELLS`]
+/// index (static rows first), each row's pieces in one value.
+fn logged<S, T>(
+    path: &Path,
+    entity: &str,
+    component: rerun::ComponentIdentifier,
+    join: impl Fn(S::Item<'_>) -> T,
+) -> Result<Vec<Logged<T>>, InspectError>
+where
+    S: rerun::dataframe::external::re_chunk_store::external::re_chunk::ChunkComponentSlicer,
+{
+    let store = load(path)?;
+    let cells = TimelineName::from_static_str(CELLS);
+    let mut rows = Vec::new();
+    for chunk in store.iter_physical_chunks() {
+        if chunk.entity_path().to_string() != format!("/{entity}") {
+            continue;
+        }
+        let index: Vec<Option<i64>> = match chunk.timelines().get(&cells) {
+            Some(t) => t.times_raw().iter().map(|&v| Some(v)).collect(),
+            None => vec![None; chunk.num_rows()],
+        };
+        for (cells, value) in index.into_iter().zip(chunk.iter_slices::<S>(component)) {
+            rows.push(Logged {
+                cells,
+                value: join(value),
+            });
+        }
+    }
+    rows.sort_by_key(|r| r.cells);
+    Ok(rows)
+}
+
+/// The pixel buffers of the segmentation images logged at `entity` (e.g. `basin/map`), in the
+/// order of their [`CELLS`] index: a live experiment's map as it filled in.
+pub fn segmentation_images(
+    path: &Path,
+    entity: &str,
+) -> Result<Vec<Logged<Vec<u8>>>, InspectError> {
+    logged::<&[u8], _>(
+        path,
+        entity,
+        rerun::SegmentationImage::descriptor_buffer().component,
+        |pieces| pieces.iter().flat_map(|b| b.iter().copied()).collect(),
+    )
+}
+
+/// The texts of the text documents logged at `entity` (e.g. `basin/attractors`), in the
+/// order of their [`CELLS`] index.
+pub fn text_documents(path: &Path, entity: &str) -> Result<Vec<Logged<String>>, InspectError> {
+    logged::<String, _>(
+        path,
+        entity,
+        rerun::TextDocument::descriptor_text().component,
+        |pieces| pieces.iter().map(|s| s.as_str()).collect(),
+    )
 }
 
 /// Lists the entities of a recording and recomputes a1 and a2 from its series over the last

@@ -139,7 +139,8 @@ pub(crate) fn log_basin(rec: &RecordingStream, r: &BasinResult) -> RecordingStre
         })
         .collect();
     rec.log_static("basin", &rerun::AnnotationContext::new(descriptions))?;
-    rec.log_static(
+    rec.set_time_sequence(CELLS, r.completeness.present as i64);
+    rec.log(
         "basin/map",
         &rerun::SegmentationImage::new(
             classes,
@@ -170,9 +171,81 @@ pub(crate) fn log_basin(rec: &RecordingStream, r: &BasinResult) -> RecordingStre
             100.0 * a.fraction
         ));
     }
-    rec.log_static(
+    let (u, v) = (r.spec.u.name(), r.spec.v.name());
+    log_cell_labels(
+        rec,
+        "basin/cells",
+        (width, height),
+        r.cells.iter().map(|c| {
+            let a = &r.attractors[c.attractor];
+            (
+                (c.i, c.j),
+                colours[a.id],
+                format!(
+                    "{u} = {}, {v} = {}: #{} {}",
+                    short(c.u),
+                    short(c.v),
+                    a.id,
+                    a.description
+                ),
+            )
+        }),
+    )?;
+    rec.log(
         "basin/attractors",
         &rerun::TextDocument::new(table).with_media_type(rerun::MediaType::markdown()),
+    )
+}
+
+/// The timeline of the experiments whose data is not against a parameter (basins, atlases):
+/// the number of cells present when the data was logged. A file holds one row, at the
+/// experiment's end; a live experiment's images fill in along it.
+pub const CELLS: &str = "cells";
+
+/// The most cells whose values [`log_cell_labels`] labels (beyond, the labels would outweigh
+/// the map).
+pub const MAX_LABELLED_CELLS: usize = 250_000;
+
+/// A grid value for people: six decimals at most, trailing zeros dropped (`0.020690`, `-0.6`).
+fn short(v: f64) -> String {
+    let text = format!("{v:.6}");
+    let text = text.trim_end_matches('0').trim_end_matches('.');
+    if text == "-0" {
+        "0".to_owned()
+    } else {
+        text.to_owned()
+    }
+}
+
+/// Logs the cells of a `width × height` map (cell `(i, j)` drawn at column `i`, row `j` from
+/// the bottom) as points over the map's pixels, each in its pixel's colour and with a label
+/// saying the cell's values: hovering a cell then shows them, not the pixel's indices. Maps of
+/// more than [`MAX_LABELLED_CELLS`] cells get no points.
+fn log_cell_labels(
+    rec: &RecordingStream,
+    path: &str,
+    (width, height): (usize, usize),
+    cells: impl ExactSizeIterator<Item = ((usize, usize), [u8; 3], String)>,
+) -> RecordingStreamResult<()> {
+    if width * height > MAX_LABELLED_CELLS {
+        return Ok(());
+    }
+    let mut positions = Vec::with_capacity(cells.len());
+    let mut colours = Vec::with_capacity(cells.len());
+    let mut labels = Vec::with_capacity(cells.len());
+    for ((i, j), [red, green, blue], label) in cells {
+        // Pixel (i, height − 1 − j) spans [i, i + 1) × [row, row + 1): its centre.
+        positions.push([i as f32 + 0.5, (height - 1 - j) as f32 + 0.5]);
+        colours.push(rerun::components::Color::from_rgb(red, green, blue));
+        labels.push(label);
+    }
+    rec.log(
+        path,
+        &rerun::Points2D::new(positions)
+            .with_radii([0.5])
+            .with_colors(colours)
+            .with_labels(labels)
+            .with_show_labels(false),
     )
 }
 
@@ -263,6 +336,44 @@ pub fn write_result(
     recording.finish().into_result()
 }
 
+/// Starts a live experiment's stream with its layout (that of `empty`, its result before any
+/// point) and a summary saying it has started.
+pub fn start_live(
+    rec: &RecordingStream,
+    empty: &dyn ExperimentResult,
+) -> RecordingStreamResult<()> {
+    send_experiment_layout(rec, &empty.layout())?;
+    log_running(rec, &empty.title(), "starting")
+}
+
+/// Logs a live experiment's points so far (`partial`, its result with the points not yet run
+/// missing), and its progress in its summary.
+pub fn log_live(
+    rec: &RecordingStream,
+    partial: &dyn ExperimentResult,
+    progress: &str,
+) -> RecordingStreamResult<()> {
+    log_running(rec, &partial.title(), progress)?;
+    partial.record(rec)
+}
+
+/// Ends a live experiment's stream with its result, as its file has it.
+pub fn finish_live(
+    rec: &RecordingStream,
+    result: &dyn ExperimentResult,
+) -> RecordingStreamResult<()> {
+    log_summary(rec, &result.title(), result.completeness(), None)?;
+    result.record(rec)
+}
+
+fn log_running(rec: &RecordingStream, title: &str, progress: &str) -> RecordingStreamResult<()> {
+    rec.log_static(
+        paths::SUMMARY,
+        &rerun::TextDocument::new(format!("# {title}\n\n**running**: {progress}\n"))
+            .with_media_type(rerun::MediaType::markdown()),
+    )
+}
+
 fn series_view(name: &str, entities: &[String]) -> ExperimentView {
     ExperimentView::Series {
         name: name.to_owned(),
@@ -312,7 +423,7 @@ pub(crate) fn bifurcation_layout(param: Param) -> ExperimentLayout {
 /// The layout of a basin: the map and the attractor table.
 pub(crate) fn basin_layout() -> ExperimentLayout {
     ExperimentLayout {
-        timeline: TIME.to_owned(),
+        timeline: CELLS.to_owned(),
         views: vec![
             ExperimentView::Image {
                 name: "Basins of attraction".to_owned(),
@@ -531,14 +642,45 @@ pub(crate) fn log_atlas(rec: &RecordingStream, r: &AtlasResult) -> RecordingStre
             [width as u32, height as u32],
             rerun::datatypes::ChannelDatatype::U8,
         );
-        rec.log_static(
+        rec.set_time_sequence(CELLS, r.completeness.present as i64);
+        rec.log(
             format!("atlas/{label}/regime"),
             &rerun::SegmentationImage::new(ids, format),
         )?;
-        rec.log_static(
+        rec.log(
             format!("atlas/{label}/a2"),
             &rerun::Image::from_rgb24(heat, [width as u32, height as u32]),
         )?;
+        let (x, y) = (r.spec.x.param.name(), r.spec.y.param.name());
+        for what in ["regime", "a2"] {
+            log_cell_labels(
+                rec,
+                &format!("atlas/{label}/{what}/cells"),
+                (width, height),
+                cells.iter().map(|c| {
+                    let period = c
+                        .period
+                        .map_or_else(String::new, |p| format!(", period {p}"));
+                    let colour = if what == "regime" {
+                        crate::experiments::atlas::MOTION_CLASSES[class_of(c)].0
+                    } else {
+                        crate::palette::heat((c.a2 - lo) / span)
+                    };
+                    (
+                        (c.i, c.j),
+                        colour,
+                        format!(
+                            "{x} = {}, {y} = {}: {}{period}, a1 = {:.4}, a2 = {:.4}",
+                            short(c.x),
+                            short(c.y),
+                            c.regime,
+                            c.a1,
+                            c.a2
+                        ),
+                    )
+                }),
+            )?;
+        }
         note.push_str(&format!(
             "IC {label}: a2 from {lo:.4} (dark) to {hi:.4} (yellow).\n\n"
         ));
@@ -589,7 +731,7 @@ pub(crate) fn log_atlas(rec: &RecordingStream, r: &AtlasResult) -> RecordingStre
         s.y.to,
         height
     ));
-    rec.log_static(
+    rec.log(
         "atlas/legend",
         &rerun::TextDocument::new(note).with_media_type(rerun::MediaType::markdown()),
     )
@@ -613,7 +755,7 @@ pub(crate) fn atlas_layout(r: &AtlasResult) -> ExperimentLayout {
         origin: "atlas/legend".to_owned(),
     });
     ExperimentLayout {
-        timeline: TIME.to_owned(),
+        timeline: CELLS.to_owned(),
         views,
     }
 }
