@@ -403,11 +403,12 @@ fn a_basin_keeps_only_a_label_per_cell() {
         assert!(status.success(), "basin --res {res}: {status:?}");
         peak
     };
-    let small = measure("100x100");
-    let large = measure("300x300");
-    let per_cell = (large as f64 - small as f64) / 80_000.0;
+    // Both beyond the 200 × 200 cells whose values the recording labels (a constant cost).
+    let small = measure("250x250");
+    let large = measure("400x400");
+    let per_cell = (large as f64 - small as f64) / (160_000.0 - 62_500.0);
     eprintln!(
-        "basin peak memory: {:.1} MB at 100x100, {:.1} MB at 300x300: {per_cell:.0} bytes a cell",
+        "basin peak memory: {:.1} MB at 250x250, {:.1} MB at 400x400: {per_cell:.0} bytes a cell",
         small as f64 / 1e6,
         large as f64 / 1e6
     );

@@ -126,20 +126,19 @@ pub(crate) fn log_basin(rec: &RecordingStream, r: &BasinResult) -> RecordingStre
         classes[(height - 1 - cell.j) * width + cell.i] = class_of(cell.attractor);
     }
     let colours = r.attractor_colours();
-    let descriptions: Vec<rerun::datatypes::AnnotationInfo> = r
-        .attractors
-        .iter()
-        .map(|a| {
+    let descriptions: Vec<rerun::datatypes::AnnotationInfo> = std::iter::once(not_computed())
+        .chain(r.attractors.iter().map(|a| {
             let [red, green, blue] = colours[a.id];
             rerun::datatypes::AnnotationInfo {
                 id: u16::from(class_of(a.id)),
                 label: Some(format!("#{} {}", a.id, a.description).into()),
                 color: Some(rerun::datatypes::Rgba32::from_rgb(red, green, blue)),
             }
-        })
+        }))
         .collect();
-    rec.log_static("basin", &rerun::AnnotationContext::new(descriptions))?;
+    // On the timeline with the map: a live basin's attractors change as it fills in.
     rec.set_time_sequence(CELLS, r.completeness.present as i64);
+    rec.log("basin", &rerun::AnnotationContext::new(descriptions))?;
     rec.log(
         "basin/map",
         &rerun::SegmentationImage::new(
@@ -197,14 +196,24 @@ pub(crate) fn log_basin(rec: &RecordingStream, r: &BasinResult) -> RecordingStre
     )
 }
 
+/// Class 0 of a map: a cell not (yet) computed, dark grey.
+fn not_computed() -> rerun::datatypes::AnnotationInfo {
+    rerun::datatypes::AnnotationInfo {
+        id: 0,
+        label: Some("not computed (yet)".into()),
+        color: Some(rerun::datatypes::Rgba32::from_rgb(45, 45, 45)),
+    }
+}
+
 /// The timeline of the experiments whose data is not against a parameter (basins, atlases):
 /// the number of cells present when the data was logged. A file holds one row, at the
 /// experiment's end; a live experiment's images fill in along it.
 pub const CELLS: &str = "cells";
 
-/// The most cells whose values [`log_cell_labels`] labels (beyond, the labels would outweigh
-/// the map).
-pub const MAX_LABELLED_CELLS: usize = 250_000;
+/// The most cells whose values [`log_cell_labels`] labels: 200 × 200. The labels cost about
+/// 500 bytes a cell while the recording is written; beyond, the map alone, so that a large
+/// basin's memory stays that of its result.
+pub const MAX_LABELLED_CELLS: usize = 40_000;
 
 /// A grid value for people: six decimals at most, trailing zeros dropped (`0.020690`, `-0.6`).
 fn short(v: f64) -> String {
@@ -685,19 +694,21 @@ pub(crate) fn log_atlas(rec: &RecordingStream, r: &AtlasResult) -> RecordingStre
             "IC {label}: a2 from {lo:.4} (dark) to {hi:.4} (yellow).\n\n"
         ));
     }
-    let descriptions: Vec<rerun::datatypes::AnnotationInfo> =
-        crate::experiments::atlas::MOTION_CLASSES
-            .iter()
-            .enumerate()
-            .map(|(k, (colour, name))| rerun::datatypes::AnnotationInfo {
-                id: (k + 1) as u16,
-                label: Some((*name).into()),
-                color: Some(rerun::datatypes::Rgba32::from_rgb(
-                    colour[0], colour[1], colour[2],
-                )),
-            })
-            .collect();
-    rec.log_static("atlas", &rerun::AnnotationContext::new(descriptions))?;
+    let descriptions: Vec<rerun::datatypes::AnnotationInfo> = std::iter::once(not_computed())
+        .chain(
+            crate::experiments::atlas::MOTION_CLASSES
+                .iter()
+                .enumerate()
+                .map(|(k, (colour, name))| rerun::datatypes::AnnotationInfo {
+                    id: (k + 1) as u16,
+                    label: Some((*name).into()),
+                    color: Some(rerun::datatypes::Rgba32::from_rgb(
+                        colour[0], colour[1], colour[2],
+                    )),
+                }),
+        )
+        .collect();
+    rec.log("atlas", &rerun::AnnotationContext::new(descriptions))?;
     // The table: the cells of each class, per IC.
     let labels = r.labels();
     note.push_str(&format!(
