@@ -258,8 +258,20 @@ fn execute_live<E: Divisible>(
 ) -> Result<ExitCode, Failure> {
     use std::time::{Duration, Instant};
     outputs.check(experiment)?;
-    check_cost(label, experiment)?;
     let total = Divisible::units(experiment);
+    // Live, every unit is kept until the end, and copied for each update.
+    let whole = experiment.estimate();
+    let estimate = Estimate {
+        bytes: whole.bytes + 2.0 * (total * std::mem::size_of::<E::Unit>()) as f64,
+        ..whole
+    };
+    check_memory(
+        label,
+        estimate,
+        available_memory(),
+        "use fewer points, cells or a shorter run, or run it without streaming it live",
+    )?;
+    eprintln!("{label}: {estimate}");
     let assemble = |units: &mut dyn Iterator<Item = Option<E::Unit>>| {
         let mut padded = units.chain(std::iter::repeat_with(|| None)).take(total);
         experiment.assemble(&mut padded)

@@ -285,14 +285,6 @@ impl Divisible for Integrity {
         self.basins.len() * self.cells()
     }
 
-    fn unit_points(&self, _unit: usize) -> usize {
-        1
-    }
-
-    fn points_in(&self, _unit: &CellRun) -> usize {
-        1
-    }
-
     fn run_units<'a>(
         &'a self,
         units: Vec<usize>,

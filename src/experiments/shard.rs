@@ -202,12 +202,17 @@ pub trait Divisible: Experiment {
     /// How many units the experiment has.
     fn units(&self) -> usize;
 
-    /// How many of the experiment's planned points (runs) unit `unit` holds.
-    fn unit_points(&self, unit: usize) -> usize;
+    /// How many of the experiment's planned points (runs) unit `unit` holds (one, unless
+    /// the units are continuation passes).
+    fn unit_points(&self, _unit: usize) -> usize {
+        1
+    }
 
     /// How many points a unit's outcome holds (fewer than planned for a continuation pass a
     /// stop cut short).
-    fn points_in(&self, unit: &Self::Unit) -> usize;
+    fn points_in(&self, _unit: &Self::Unit) -> usize {
+        1
+    }
 
     /// Runs the units `units` (increasing indices), announcing their points to `ctl.progress`;
     /// an iterator yielding each unit's outcome in order (`None` for a unit a stop left
