@@ -14,7 +14,8 @@
 //! positive length); the right-hand side is singular at `x = −1`.
 //!
 //! The seven parameters are named by [`Param`] and held by [`Params`]; [`PitchRoll`] is the
-//! system with a validated set of them.
+//! system with a validated set of them, and [`RampedPitchRoll`] the system with one of them
+//! drifting linearly in time (a [`Ramp`]). Both are [`ForcedSystem`]s: what a run integrates.
 //!
 //! ```
 //! use pitchroll::model::{Param, Params, PitchRoll, State};
@@ -394,8 +395,14 @@ impl PitchRoll {
     /// The time derivative `ẏ = (ẋ, ẍ, φ̇, φ̈)` of the state at time `t`.
     #[inline]
     pub fn derivative(&self, t: f64, y: &State) -> State {
-        let forcing = (self.params.omega * t).cos();
-        self.derivative_from(y, forcing, y[PHI].sin_cos())
+        self.derivative_at_phase(self.params.omega * t, y)
+    }
+
+    /// The derivative when the forcing's phase is `phase` (`Ω t` at fixed Ω): the forcing
+    /// terms are `f·cos(phase)`.
+    #[inline]
+    fn derivative_at_phase(&self, phase: f64, y: &State) -> State {
+        self.derivative_from(y, phase.cos(), y[PHI].sin_cos())
     }
 
     /// The derivative given `cos(Ω t)` and `(sin φ, cos φ)`, shared by
@@ -425,8 +432,14 @@ impl PitchRoll {
     /// [`PitchRoll::derivative`].
     #[inline]
     pub fn derivative_and_jacobian(&self, t: f64, y: &State) -> (State, Matrix4<f64>) {
+        self.derivative_and_jacobian_at_phase(self.params.omega * t, y)
+    }
+
+    /// [`PitchRoll::derivative_and_jacobian`] when the forcing's phase is `phase`.
+    #[inline]
+    fn derivative_and_jacobian_at_phase(&self, phase: f64, y: &State) -> (State, Matrix4<f64>) {
         let p = &self.params;
-        let forcing = (p.omega * t).cos();
+        let forcing = phase.cos();
         let (sin_phi, cos_phi) = y[PHI].sin_cos();
         let derivative = self.derivative_from(y, forcing, (sin_phi, cos_phi));
         let (x, xd, phid) = (y[X], y[X_DOT], y[PHI_DOT]);
@@ -473,6 +486,199 @@ impl VectorField<4> for PitchRoll {
     #[inline]
     fn eval(&self, t: f64, y: &State) -> State {
         self.derivative(t, y)
+    }
+}
+
+/// The model as a run integrates it: the right-hand side and its Jacobian at each time, the
+/// parameters in force then, and the times of the stroboscopic sections, where the forcing's
+/// phase θ passes a whole number of cycles (θ = 2πk).
+///
+/// [`PitchRoll`] holds its parameters fixed (θ = Ω t, sections at t = k·2π/Ω);
+/// [`RampedPitchRoll`] lets one of them drift.
+pub trait ForcedSystem: VectorField<4> {
+    /// The parameters in force at time `t`.
+    fn params_at(&self, t: f64) -> Params;
+
+    /// The derivative and the Jacobian `∂ẏ/∂y` at time `t`, as
+    /// [`PitchRoll::derivative_and_jacobian`] gives them.
+    fn derivative_and_jacobian(&self, t: f64, y: &State) -> (State, Matrix4<f64>);
+
+    /// The time of the `k`-th stroboscopic section, where θ = 2πk (`+∞` if θ never gets
+    /// there).
+    fn section_time(&self, k: u64) -> f64;
+}
+
+impl ForcedSystem for PitchRoll {
+    fn params_at(&self, _t: f64) -> Params {
+        self.params
+    }
+
+    #[inline]
+    fn derivative_and_jacobian(&self, t: f64, y: &State) -> (State, Matrix4<f64>) {
+        PitchRoll::derivative_and_jacobian(self, t, y)
+    }
+
+    /// `k · 2π/Ω`.
+    fn section_time(&self, k: u64) -> f64 {
+        k as f64 * self.params.forcing_period()
+    }
+}
+
+/// One parameter drifting linearly over a run: `from` at `t = 0`, `to` at the run's end.
+/// Written `param:from:to` (`f1:0:0.03`), as `pitchroll run --ramp` takes it.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Ramp {
+    /// The parameter that drifts.
+    pub param: Param,
+    /// Its value at `t = 0`.
+    pub from: f64,
+    /// Its value at the end of the run.
+    pub to: f64,
+}
+
+impl fmt::Display for Ramp {
+    /// `f1:0:0.03`, the form [`Ramp::from_str`] reads.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}:{}:{}", self.param, self.from, self.to)
+    }
+}
+
+impl FromStr for Ramp {
+    type Err = String;
+
+    /// Reads `param:from:to`, e.g. `f1:0:0.03`, the parameter by its [`Param::name`].
+    fn from_str(text: &str) -> Result<Self, String> {
+        let parts: Vec<&str> = text.split(':').map(str::trim).collect();
+        let [param, from, to] = parts[..] else {
+            return Err(format!(
+                "expected param:from:to (e.g. f1:0:0.03), got {text:?}"
+            ));
+        };
+        let number = |s: &str| {
+            s.parse::<f64>()
+                .map_err(|_| format!("{s:?} is not a number (in {text:?})"))
+        };
+        Ok(Self {
+            param: param.parse().map_err(|e: UnknownParam| e.to_string())?,
+            from: number(from)?,
+            to: number(to)?,
+        })
+    }
+}
+
+/// The pitch–roll system with one parameter drifting linearly in time (quasi-statically, when
+/// the drift is slow against the motion): `p(t) = from + (to − from)·t/T` over a run of
+/// length `T`, the other six fixed.
+///
+/// A drifting forcing frequency drifts the forcing's phase: the forcing is `f·cos θ(t)` with
+/// `θ(t) = ∫₀ᵗ Ω dt = Ω₀·t + ½·(Ω₁ − Ω₀)/T·t²`, integrated exactly — not `cos(Ω(t)·t)`,
+/// whose instantaneous frequency `Ω(t) + Ω̇·t` would drift twice as far as Ω. Its
+/// stroboscopic sections are where θ = 2πk. Every other parameter leaves the phase at `Ω t`
+/// and the sections at `t = k·2π/Ω`.
+///
+/// A ramp whose two ends are equal is the fixed system bit for bit: the same operations on
+/// the same numbers.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RampedPitchRoll {
+    /// The system at `t = 0`, the drifting parameter at `ramp.from`.
+    start: PitchRoll,
+    ramp: Ramp,
+    /// The drift per unit of time, `(to − from)/T`.
+    rate: f64,
+}
+
+impl RampedPitchRoll {
+    /// `params` with `ramp.param` drifting from `ramp.from` at `t = 0` to `ramp.to` at
+    /// `duration` (> 0). Both ends must have been checked: every value between them is then
+    /// valid (each parameter's domain is an interval).
+    pub(crate) fn new(params: Params, ramp: Ramp, duration: f64) -> Self {
+        debug_assert!(duration > 0.0 && ramp.param.domain().contains(ramp.from));
+        debug_assert!(ramp.param.domain().contains(ramp.to));
+        Self {
+            start: PitchRoll {
+                params: params.with(ramp.param, ramp.from),
+            },
+            ramp,
+            rate: (ramp.to - ramp.from) / duration,
+        }
+    }
+
+    /// The ramp.
+    pub fn ramp(&self) -> &Ramp {
+        &self.ramp
+    }
+
+    /// The drift of the parameter per unit of time, `(to − from)/T`.
+    pub fn rate(&self) -> f64 {
+        self.rate
+    }
+
+    /// The drifting parameter's value at time `t` (kept between the ramp's two ends).
+    #[inline]
+    pub fn value_at(&self, t: f64) -> f64 {
+        let (low, high) = (
+            self.ramp.from.min(self.ramp.to),
+            self.ramp.from.max(self.ramp.to),
+        );
+        (self.ramp.from + self.rate * t).clamp(low, high)
+    }
+
+    /// The forcing's phase θ at time `t`: `Ω₀·t + ½·rate·t²` when Ω drifts, `Ω t` otherwise.
+    #[inline]
+    pub fn forcing_phase(&self, t: f64) -> f64 {
+        match self.ramp.param {
+            Param::Omega => self.ramp.from * t + 0.5 * self.rate * t * t,
+            _ => self.start.params.omega * t,
+        }
+    }
+
+    /// The system with the parameters in force at `t`.
+    #[inline]
+    fn system_at(&self, t: f64) -> PitchRoll {
+        self.start.with_checked(self.ramp.param, self.value_at(t))
+    }
+
+    /// The time derivative `ẏ = (ẋ, ẍ, φ̇, φ̈)` of the state at time `t`, with the parameters
+    /// and the forcing's phase of that time.
+    #[inline]
+    pub fn derivative(&self, t: f64, y: &State) -> State {
+        self.system_at(t)
+            .derivative_at_phase(self.forcing_phase(t), y)
+    }
+}
+
+impl VectorField<4> for RampedPitchRoll {
+    #[inline]
+    fn eval(&self, t: f64, y: &State) -> State {
+        self.derivative(t, y)
+    }
+}
+
+impl ForcedSystem for RampedPitchRoll {
+    fn params_at(&self, t: f64) -> Params {
+        *self.system_at(t).params()
+    }
+
+    #[inline]
+    fn derivative_and_jacobian(&self, t: f64, y: &State) -> (State, Matrix4<f64>) {
+        self.system_at(t)
+            .derivative_and_jacobian_at_phase(self.forcing_phase(t), y)
+    }
+
+    /// With Ω drifting, the root of `Ω₀·t + ½·rate·t² = 2πk`: `t = 2·2πk / (Ω₀ + Ω(t))`, where
+    /// `Ω(t)² = Ω₀² + 2·rate·2πk` (`+∞` when Ω, falling, would reach zero first); otherwise
+    /// `k · 2π/Ω`.
+    fn section_time(&self, k: u64) -> f64 {
+        if self.ramp.param != Param::Omega || self.rate == 0.0 {
+            return self.start.section_time(k);
+        }
+        let phase = TAU * k as f64;
+        let omega0 = self.ramp.from;
+        let squared = omega0 * omega0 + 2.0 * self.rate * phase;
+        if squared < 0.0 {
+            return f64::INFINITY;
+        }
+        2.0 * phase / (omega0 + squared.sqrt())
     }
 }
 

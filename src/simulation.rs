@@ -2,6 +2,10 @@
 //! initial condition to `t_end`, reporting every step and every stroboscopic section to an
 //! [`Observer`], and stopping early on capsize, divergence or a request to stop.
 //!
+//! A run holds its parameters fixed ([`RunSpec::validate`]) or lets one of them drift
+//! linearly over the run ([`RunSpec::ramped`]: a `Run<RampedPitchRoll>`, see
+//! [`RampedPitchRoll`]); both integrate, report and diagnose themselves the same way.
+//!
 //! ```
 //! use pitchroll::model::{Params, State, IC_A, X};
 //! use pitchroll::simulation::RunSpec;
@@ -18,7 +22,10 @@
 //! ```
 
 use crate::integrator::{Rk4, Stepper};
-use crate::model::{validate_state, ModelError, Param, Params, PitchRoll, State, PHI, X};
+use crate::model::{
+    validate_state, ForcedSystem, ModelError, Param, Params, PitchRoll, Ramp, RampedPitchRoll,
+    State, PHI, X,
+};
 use std::collections::VecDeque;
 use std::fmt;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -87,6 +94,17 @@ pub enum SpecError {
         value: f64,
         /// What is allowed, in words.
         allowed: String,
+    },
+    /// One end of a ramp gives no valid run: the drifting parameter's value is outside its
+    /// domain there, or the step does not resolve the forcing there.
+    #[error("ramp {ramp} at {} = {}: {source}", ramp.param, crate::output::number(*value))]
+    Ramp {
+        /// The ramp.
+        ramp: Ramp,
+        /// The value at that end.
+        value: f64,
+        /// What is wrong there.
+        source: Box<SpecError>,
     },
 }
 
@@ -183,29 +201,65 @@ impl RunSpec {
             system,
         })
     }
+
+    /// The run with `ramp.param` drifting linearly from `ramp.from` at `t = 0` to `ramp.to`
+    /// at `t_end` instead of held at its value in `params`, checked like
+    /// [`RunSpec::validate`] at both ends of the ramp: every value between two valid ends is
+    /// valid, and Ω, linear in time, is largest at one of them, so the step resolves the
+    /// forcing all along.
+    ///
+    /// A drifting value outside its domain, and the end where the step does not resolve the
+    /// forcing, are a [`SpecError::Ramp`]; any other error is the run's own, at the ramp's
+    /// start. The run's [`RunSpec::params`] are those at `t = 0`.
+    pub fn ramped(&self, ramp: Ramp) -> Result<Run<RampedPitchRoll>, SpecError> {
+        let at = |value| RunSpec {
+            params: self.params.with(ramp.param, value),
+            ..*self
+        };
+        let blame = |value| {
+            move |source: SpecError| SpecError::Ramp {
+                ramp,
+                value,
+                source: Box::new(source),
+            }
+        };
+        for value in [ramp.from, ramp.to] {
+            ramp.param
+                .check(value)
+                .map_err(|e| blame(value)(e.into()))?;
+        }
+        let start = at(ramp.from).validate()?;
+        // Only the step against the forcing can fail here: all else is the start's.
+        at(ramp.to).validate().map_err(blame(ramp.to))?;
+        Ok(Run {
+            spec: start.spec,
+            system: RampedPitchRoll::new(self.params, ramp, self.t_end),
+        })
+    }
 }
 
-/// A checked run: what [`RunSpec::validate`] returns. It integrates itself
-/// ([`Run::simulate`]) and diagnoses itself ([`Run::diagnose`]).
+/// A checked run: what [`RunSpec::validate`] returns (`Run<PitchRoll>`, its parameters
+/// fixed) or [`RunSpec::ramped`] (`Run<RampedPitchRoll>`, one of them drifting). It
+/// integrates itself ([`Run::simulate`]) and diagnoses itself ([`Run::diagnose`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Run {
+pub struct Run<S = PitchRoll> {
     spec: RunSpec,
-    system: PitchRoll,
+    system: S,
 }
 
-impl Run {
+impl<S> Run<S> {
     /// The specification.
     pub fn spec(&self) -> &RunSpec {
         &self.spec
     }
 
-    /// The model's parameters.
+    /// The model's parameters (with a ramp: at `t = 0`).
     pub fn params(&self) -> &Params {
-        self.system.params()
+        &self.spec.params
     }
 
     /// The system integrated.
-    pub fn system(&self) -> &PitchRoll {
+    pub fn system(&self) -> &S {
         &self.system
     }
 
@@ -229,16 +283,18 @@ impl Run {
     pub fn time_of_step(&self, n: u64) -> f64 {
         (n as f64 * self.spec.dt).min(self.spec.t_end)
     }
+}
 
+impl<S: Copy> Run<S> {
     /// The same run from another initial state, which is checked.
-    pub fn with_initial(&self, initial: State) -> Result<Run, ModelError> {
+    pub fn with_initial(&self, initial: State) -> Result<Run<S>, ModelError> {
         validate_state(&initial)?;
         Ok(self.starting_at(initial))
     }
 
     /// The same run from `initial`, a state that a run of the model produced or that lies in
     /// a region of initial states already checked (finite, `1 + x > 0`: both convex).
-    pub(crate) fn starting_at(&self, initial: State) -> Run {
+    pub(crate) fn starting_at(&self, initial: State) -> Run<S> {
         Run {
             spec: RunSpec {
                 initial,
@@ -247,7 +303,9 @@ impl Run {
             system: self.system,
         }
     }
+}
 
+impl Run {
     /// The same run with `param` set to `value`, a value of a range whose two ends were
     /// checked against this run (each parameter's domain is an interval, so every value
     /// between valid ends is valid).
@@ -261,9 +319,11 @@ impl Run {
             system,
         }
     }
+}
 
+impl<S: ForcedSystem + Copy> Run<S> {
     /// The plain model's flow at the initial state.
-    pub(crate) fn model_flow(&self) -> ModelFlow {
+    pub(crate) fn model_flow(&self) -> ModelFlow<S> {
         ModelFlow {
             system: self.system,
             stepper: Rk4::new(self.spec.dt),
@@ -292,7 +352,6 @@ impl Run {
         stop: Option<&AtomicBool>,
     ) -> RunOutcome {
         let spec = &self.spec;
-        let period = spec.params.forcing_period();
         let total = self.steps();
         let stopped = || stop.is_some_and(|s| s.load(Ordering::Relaxed));
         let mut y = flow.state();
@@ -315,7 +374,7 @@ impl Run {
             let t_next = self.time_of_step(n);
             // Sections that fall inside this step, landed on exactly from the step's start.
             loop {
-                let t_k = next_k as f64 * period;
+                let t_k = self.system.section_time(next_k);
                 if t_k > t_next || t_k > spec.t_end {
                     break;
                 }
@@ -434,13 +493,13 @@ impl Ending {
     }
 }
 
-/// A stroboscopic sample: the state at `t = k · 2π/Ω`, a point of the Poincaré section of the
-/// forced system.
+/// A stroboscopic sample: the state where the forcing's phase is `2πk` (at `t = k · 2π/Ω`
+/// when Ω is fixed), a point of the Poincaré section of the forced system.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Section {
     /// The number of forcing periods elapsed.
     pub k: u64,
-    /// The sample time `k · 2π/Ω`.
+    /// The sample time (`k · 2π/Ω` when Ω is fixed, see [`ForcedSystem::section_time`]).
     pub t: f64,
     /// The state at that time.
     pub state: State,
@@ -457,8 +516,8 @@ pub trait Observer {
     /// Called for the initial state (step 0) and after every step with a valid state.
     fn on_step(&mut self, _step: u64, _t: f64, _y: &State) {}
 
-    /// Called once per forcing period, with the state at exactly `t = k · 2π/Ω`, before the
-    /// step that passes that time is reported.
+    /// Called once per forcing period, with the state at exactly the section's time (`t = k ·
+    /// 2π/Ω` when Ω is fixed), before the step that passes that time is reported.
     fn on_section(&mut self, _section: &Section) {}
 
     /// Asked every few hundred steps; returning `false` ends the run as interrupted.
@@ -511,13 +570,13 @@ pub trait Flow {
 
 /// The plain model advanced by the paper's [`Rk4`].
 #[derive(Debug, Clone)]
-pub struct ModelFlow {
-    system: PitchRoll,
+pub struct ModelFlow<S = PitchRoll> {
+    system: S,
     stepper: Rk4,
     y: State,
 }
 
-impl Flow for ModelFlow {
+impl<S: ForcedSystem> Flow for ModelFlow<S> {
     fn state(&self) -> State {
         self.y
     }

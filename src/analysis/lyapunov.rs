@@ -30,7 +30,7 @@
 //! as the damping exponent itself).
 
 use crate::integrator::{Rk4, Stepper, VectorField};
-use crate::model::{Params, PitchRoll, State};
+use crate::model::{ForcedSystem, Params, PitchRoll, State};
 use crate::simulation::{Flow, Run};
 use nalgebra::{SVector, Vector4};
 
@@ -44,10 +44,11 @@ pub type ExponentSpectrumFlow = TangentFlow<20>;
 /// components `0..4` are the model state, components `4 + 4j .. 8 + 4j` tangent vector `j`.
 ///
 /// `D` must be 8 (one tangent vector, [`LargestExponentFlow`]) or 20 (four,
-/// [`ExponentSpectrumFlow`]); other multiples of four from 8 to 20 also work.
+/// [`ExponentSpectrumFlow`]); other multiples of four from 8 to 20 also work. `S` is the
+/// system integrated: the model at fixed parameters, or with one drifting.
 #[derive(Debug, Clone)]
-pub struct TangentFlow<const D: usize> {
-    system: PitchRoll,
+pub struct TangentFlow<const D: usize, S = PitchRoll> {
+    system: S,
     stepper: Rk4,
     y: SVector<f64, D>,
     /// Time of the current state.
@@ -68,18 +69,18 @@ pub struct TangentFlow<const D: usize> {
 /// The right-hand side of the extended system: the model and `J·v` for each tangent vector
 /// (with four, whose columns start as the identity, the flow's Jacobian: the monodromy
 /// matrix over a period).
-pub(crate) struct TangentField<'a> {
-    system: &'a PitchRoll,
+pub(crate) struct TangentField<'a, S = PitchRoll> {
+    system: &'a S,
 }
 
-impl<'a> TangentField<'a> {
+impl<'a, S> TangentField<'a, S> {
     /// The tangent equations of `system`.
-    pub(crate) fn new(system: &'a PitchRoll) -> Self {
+    pub(crate) fn new(system: &'a S) -> Self {
         Self { system }
     }
 }
 
-impl<const D: usize> VectorField<D> for TangentField<'_> {
+impl<const D: usize, S: ForcedSystem> VectorField<D> for TangentField<'_, S> {
     #[inline]
     fn eval(&self, t: f64, y: &SVector<f64, D>) -> SVector<f64, D> {
         let base: State = y.fixed_rows::<4>(0).into_owned();
@@ -95,7 +96,7 @@ impl<const D: usize> VectorField<D> for TangentField<'_> {
     }
 }
 
-impl<const D: usize> TangentFlow<D> {
+impl<const D: usize, S: ForcedSystem + Copy> TangentFlow<D, S> {
     /// Number of tangent vectors carried.
     const VECTORS: usize = {
         assert!(
@@ -110,7 +111,7 @@ impl<const D: usize> TangentFlow<D> {
     /// The tangent vectors start orthonormal in the energy norm: for one vector the
     /// direction `(1, 1, 1, 1)` (every component disturbed), for several the coordinate
     /// directions `x, ẋ, φ, φ̇` in turn.
-    pub(crate) fn for_run(run: &Run) -> Self {
+    pub(crate) fn for_run(run: &Run<S>) -> Self {
         let vectors = Self::VECTORS;
         let spec = run.spec();
         let weights = energy_weights(run.params());
@@ -203,7 +204,7 @@ impl<const D: usize> TangentFlow<D> {
     }
 }
 
-impl ExponentSpectrumFlow {
+impl<S: ForcedSystem + Copy> TangentFlow<20, S> {
     /// The four Lyapunov exponents, largest first, per unit of model time, averaged like
     /// [`TangentFlow::largest_exponent`]. Their sum is the average of the divergence of the
     /// flow (the trace of the Jacobian), `−c1 − c2/(1+x)² − 2ẋ/(1+x)`.
@@ -212,7 +213,7 @@ impl ExponentSpectrumFlow {
     }
 }
 
-impl<const D: usize> Flow for TangentFlow<D> {
+impl<const D: usize, S: ForcedSystem + Copy> Flow for TangentFlow<D, S> {
     fn state(&self) -> State {
         self.y.fixed_rows::<4>(0).into_owned()
     }

@@ -26,11 +26,11 @@ pub mod lyapunov;
 pub mod regime;
 pub mod spectrum;
 
-use crate::model::State;
+use crate::model::{ForcedSystem, State};
 use crate::simulation::{
     Flow, Observer, Run, RunOutcome, Section, SectionCollector, SteadyAmplitudes,
 };
-use lyapunov::{ExponentSpectrumFlow, LargestExponentFlow};
+use lyapunov::TangentFlow;
 use spectrum::SteadySignal;
 use std::sync::atomic::AtomicBool;
 
@@ -144,7 +144,7 @@ impl Observer for WindowRecorder {
     }
 }
 
-impl Run {
+impl<S: ForcedSystem + Copy> Run<S> {
     /// Integrates the run with the flow the options need — the plain model, or the model with
     /// one or four tangent vectors — feeding `observer` every step and section as
     /// [`Run::simulate`] does, and returns the diagnosis.
@@ -152,6 +152,7 @@ impl Run {
     /// `stop` is polled as in [`Run::simulate`]; an interrupted run is diagnosed on what exists
     /// of its window. When the run capsized or diverged, the amplitudes and the exponent are
     /// over what exists of the window, or of the run if it ended before the window began.
+    /// The spectra reach up to 3Ω, Ω as at the end of the run (where the window is).
     pub fn diagnose<O: Observer + ?Sized>(
         &self,
         opts: &DiagnosticsOptions,
@@ -169,12 +170,12 @@ impl Run {
         };
         let mut observers = (observer, &mut recorder);
         let (outcome, lyapunov, lyapunov_spectrum) = if opts.lyapunov_spectrum {
-            let mut flow = ExponentSpectrumFlow::for_run(self);
+            let mut flow = TangentFlow::<20, S>::for_run(self);
             let outcome = self.integrate(&mut flow, &mut observers, stop);
             let exponents = flow.spectrum();
             (outcome, exponents.map(|e| e[0]), exponents)
         } else if opts.lyapunov {
-            let mut flow = LargestExponentFlow::for_run(self);
+            let mut flow = TangentFlow::<8, S>::for_run(self);
             let outcome = self.integrate(&mut flow, &mut observers, stop);
             (outcome, flow.running_exponent(), None)
         } else {
@@ -195,7 +196,9 @@ impl Run {
         );
         let analysed = recorder
             .signal
-            .and_then(|signal| signal.analyse(3.0 * self.params().omega));
+            .and_then(|signal| {
+                signal.analyse(3.0 * self.system().params_at(self.spec().t_end).omega)
+            });
         let (frequencies, spectra) = match analysed {
             Some((frequencies, spectra)) => (Some(frequencies), Some(spectra)),
             None => (None, None),

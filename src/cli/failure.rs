@@ -130,6 +130,32 @@ fn spec_message(e: &SpecError) -> String {
             run_flag(*setting),
             crate::output::number(*value)
         ),
+        SpecError::Ramp {
+            ramp,
+            value,
+            source,
+        } => {
+            let why = match source.as_ref() {
+                SpecError::Model(ModelError::Parameter { param, value }) => format!(
+                    "{param} = {} {}",
+                    crate::output::number(*value),
+                    param.domain().describe()
+                ),
+                SpecError::Setting {
+                    setting,
+                    value: setting_value,
+                    allowed,
+                } => format!(
+                    "at {} = {}, {} = {} {allowed}",
+                    ramp.param,
+                    crate::output::number(*value),
+                    run_flag(*setting),
+                    crate::output::number(*setting_value)
+                ),
+                other => spec_message(other),
+            };
+            format!("invalid --ramp {ramp}: {why}")
+        }
     }
 }
 
