@@ -112,6 +112,7 @@ fn standard_run(c: &mut Criterion) {
     let file = dir.path().join("run.rrd");
     let streamed = StreamSpec {
         run: spec,
+        ramp: None,
         diagnostics: DiagnosticsOptions {
             spectrum: true,
             ..DiagnosticsOptions::default()

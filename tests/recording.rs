@@ -29,6 +29,7 @@ fn options(t_end: f64, log_every: u64) -> StreamSpec {
             t_end,
             ..RunSpec::paper(Params::default(), State::from(IC_A))
         },
+        ramp: None,
         diagnostics: DiagnosticsOptions::default(),
         log_every,
         realtime: None,

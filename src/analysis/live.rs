@@ -24,6 +24,7 @@ use super::regime::{self, Classification, Regime};
 use crate::model::{State, PHI, X};
 use crate::simulation::{Ending, Observer, Run, Section};
 use std::collections::VecDeque;
+use std::fmt;
 
 /// Number of recent sections the running verdict looks at.
 pub const WINDOW_SECTIONS: usize = 48;
@@ -71,6 +72,43 @@ pub enum Event {
     },
 }
 
+impl Event {
+    /// When it happened.
+    pub fn t(&self) -> f64 {
+        match *self {
+            Event::RollSwitchedOn { t, .. }
+            | Event::RollSwitchedOff { t }
+            | Event::Settled { t, .. }
+            | Event::Capsized { t, .. } => t,
+        }
+    }
+}
+
+impl fmt::Display for Event {
+    /// What happened, in words: `roll mode switched on: |φ| reached 0.0123 rad over the last
+    /// forcing period`, `motion settled into periodic with period 2 at t = 1234.5`, ….
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Event::RollSwitchedOn { amplitude, .. } => write!(
+                f,
+                "roll mode switched on: |φ| reached {amplitude:.4} rad over the last forcing period"
+            ),
+            Event::RollSwitchedOff { .. } => f.write_str(
+                "roll mode switched off: |φ| stayed small over the recent forcing periods",
+            ),
+            Event::Settled { t, regime, period } => {
+                let period = period.map_or(String::new(), |k| format!(" with period {k}"));
+                write!(f, "motion settled into {regime}{period} at t = {t:.1}")
+            }
+            Event::Capsized { t, phi } => write!(
+                f,
+                "capsized: roll angle {:.1}° at t = {t:.3}",
+                phi.to_degrees()
+            ),
+        }
+    }
+}
+
 /// The running state of the monitor at the newest section.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Snapshot {
@@ -110,7 +148,7 @@ pub struct LiveMonitor {
 
 impl LiveMonitor {
     /// A monitor for `run` (it needs the capsize angle).
-    pub fn new(run: &Run) -> Self {
+    pub fn new<S>(run: &Run<S>) -> Self {
         Self {
             capsize_angle: run.spec().capsize_angle,
             sections: VecDeque::with_capacity(WINDOW_SECTIONS + 1),

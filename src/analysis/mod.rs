@@ -194,11 +194,9 @@ impl<S: ForcedSystem + Copy> Run<S> {
             amplitudes.a2,
             lyapunov,
         );
-        let analysed = recorder
-            .signal
-            .and_then(|signal| {
-                signal.analyse(3.0 * self.system().params_at(self.spec().t_end).omega)
-            });
+        let analysed = recorder.signal.and_then(|signal| {
+            signal.analyse(3.0 * self.system().params_at(self.spec().t_end).omega)
+        });
         let (frequencies, spectra) = match analysed {
             Some((frequencies, spectra)) => (Some(frequencies), Some(spectra)),
             None => (None, None),

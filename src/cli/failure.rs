@@ -201,6 +201,7 @@ impl From<crate::recording::streaming::StreamError> for Failure {
                     StreamSetting::Realtime => "--realtime",
                     StreamSetting::Trail => "--trail",
                     StreamSetting::PitchScale => "--pitch-scale",
+                    StreamSetting::Ramp => "--ramp",
                 };
                 Self::refused(format!("invalid {flag} = {value}: {allowed}"))
             }

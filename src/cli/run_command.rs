@@ -4,7 +4,7 @@
 use super::failure::{Failure, INTERRUPTED};
 use super::{parse_ic, IntegrationArgs, ModelArgs, STOP};
 use crate::analysis::DiagnosticsOptions;
-use crate::model::State;
+use crate::model::{Ramp, State};
 use crate::output;
 use crate::recording::inspect::inspect as inspect_file;
 use crate::recording::scene::SceneScale;
@@ -27,6 +27,12 @@ pub struct RunArgs {
     /// Initial condition x,xdot,phi,phidot (default: the paper's IC A).
     #[arg(long, value_parser = parse_ic, default_value = "0.2,0.04,0.1,0.02", allow_hyphen_values = true)]
     ic: [f64; 4],
+    /// Drift one parameter linearly over the run: PARAM (omega1, omega2, c1, c2, f1, f2 or
+    /// omega) from FROM at t = 0 to TO at --t-end, e.g. f1:0:0.03. It overrides that
+    /// parameter's own flag (--f1, …). A drifting omega drifts the forcing's phase θ = ∫Ω dt:
+    /// the forcing is cos θ and the sections are at θ = 2πk.
+    #[arg(long, value_name = "PARAM:FROM:TO", allow_hyphen_values = true)]
+    ramp: Option<Ramp>,
     /// Write the recording to this `.rrd` file (default, when no sink is named:
     /// recordings/run.rrd).
     #[arg(long)]
@@ -90,6 +96,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
         run: args
             .integration
             .spec(args.model.params(), State::from(args.ic)),
+        ramp: args.ramp,
         diagnostics: DiagnosticsOptions {
             lyapunov: args.lyapunov || args.lyapunov_spectrum,
             lyapunov_spectrum: args.lyapunov_spectrum,
@@ -210,6 +217,21 @@ fn summary_lines(summary: &RunSummary) -> String {
         "{}: {} steps, {} samples logged\n",
         summary.ending, summary.steps, summary.samples_logged
     ));
+    if let Some(report) = &summary.ramp {
+        let Ramp { param, from, to } = report.ramp;
+        text.push_str(&format!(
+            "ramp: {param} from {from} at t = 0 to {to} at t = {}; events:\n",
+            summary.t_end
+        ));
+        for e in &report.events {
+            text.push_str(&format!(
+                "  t = {:.1}, {param} = {:.6}: {}\n",
+                e.event.t(),
+                e.param_value,
+                e.event
+            ));
+        }
+    }
     if let Some(path) = &summary.recording {
         text.push_str(&format!("recording: {}\n", path.display()));
     }

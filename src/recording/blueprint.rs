@@ -1,12 +1,15 @@
 //! The viewer layout sent with every run: opening a recording shows the time series, both
 //! phase portraits with a recent-trail window, the Poincaré points, the diagnostics and the 3D
-//! scene, without any clicking.
+//! scene, without any clicking. A run with a ramp adds its dynamic bifurcation diagram and
+//! opens on the drifting parameter's timeline (when the parameter rises: see
+//! [`send_run_layout`]).
 //!
 //! The layout is written as blueprint archetypes by hand rather than through
 //! `rerun::blueprint::Blueprint`, because the recent-trail window of the phase portraits is a
 //! per-view `VisibleTimeRanges` property, which that builder does not expose in 0.36.
 
 use super::{paths, scene, APPLICATION_ID};
+use crate::model::RampedPitchRoll;
 use rerun::blueprint::components::{
     ColumnShare, ContainerKind, IncludedContent, LinkAxis, PanelState, PlayState, QueryExpression,
     RootContainer, RowShare, TimelineName, ViewClass,
@@ -74,6 +77,19 @@ fn series(name: &str, entities: &[&str]) -> Node {
     }
 }
 
+/// Scalars of `entities` against the time panel's timeline, everything up to the cursor, the
+/// axis zoomed out to the whole timeline.
+fn diagram(name: &str, entities: &[&str]) -> Node {
+    Node::View {
+        class: "TimeSeries",
+        name: name.to_owned(),
+        origin: "/".to_owned(),
+        contents: entities.iter().map(|e| format!("+ /{e}")).collect(),
+        window: Window::UpToCursor,
+        eye: None,
+    }
+}
+
 fn container(kind: ContainerKind, children: Vec<Node>, shares: &[f32]) -> Node {
     Node::Container {
         kind,
@@ -84,8 +100,10 @@ fn container(kind: ContainerKind, children: Vec<Node>, shares: &[f32]) -> Node {
 
 /// The layout of a `pitchroll run` recording. `trail` is the length, in model time units, of
 /// the recent history the phase portraits show behind the time cursor; `exponent` says whether
-/// the run computes the running Lyapunov exponent (its tab then comes first).
-fn run_layout(trail: f64, exponent: bool) -> Node {
+/// the run computes the running Lyapunov exponent (its tab then comes first); with a `ramp`,
+/// the dynamic bifurcation diagram heads the right-hand column and the drifting parameter has
+/// a tab of its own.
+fn run_layout(trail: f64, exponent: bool, ramp: Option<&RampedPitchRoll>) -> Node {
     use ContainerKind::{Horizontal, Tabs, Vertical};
     let mut diagnostics = Vec::with_capacity(4);
     if exponent {
@@ -116,6 +134,13 @@ fn run_layout(trail: f64, exponent: bool) -> Node {
             Window::Default,
         ),
     ]);
+    let param = ramp.map(|r| r.ramp().param);
+    if let Some(param) = param {
+        diagnostics.push(series(
+            &format!("Drifting {param}(t)"),
+            &[&paths::parameter_series(param)],
+        ));
+    }
     let left = container(
         Vertical,
         vec![
@@ -186,8 +211,40 @@ fn run_layout(trail: f64, exponent: bool) -> Node {
         ],
         &[1.6, 1.0],
     );
-    let right = container(Vertical, vec![phase, poincare, bottom], &[1.0, 1.0, 1.2]);
+    let right = match param {
+        None => container(Vertical, vec![phase, poincare, bottom], &[1.0, 1.0, 1.2]),
+        Some(param) => {
+            let drift = container(
+                Horizontal,
+                vec![
+                    diagram(
+                        &format!("x at t = k·2π/Ω against {param}"),
+                        &[paths::RAMP_X],
+                    ),
+                    diagram(
+                        &format!("φ at t = k·2π/Ω against {param}"),
+                        &[paths::RAMP_PHI],
+                    ),
+                ],
+                &[],
+            );
+            container(
+                Vertical,
+                vec![drift, phase, poincare, bottom],
+                &[1.2, 1.0, 1.0, 1.2],
+            )
+        }
+    };
     container(Horizontal, vec![left, right], &[1.0, 1.6])
+}
+
+/// A timeline of a layout, and how many of its ticks one unit of model time spans: 10⁹ for
+/// `t` (nanoseconds), the drift in millionths per unit for a ramped parameter's (negative when
+/// the parameter falls: its timeline then runs against time).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Clock<'a> {
+    timeline: &'a str,
+    ticks_per_unit: f64,
 }
 
 /// Deterministic ids for the layout's views and containers.
@@ -200,27 +257,40 @@ impl Ids {
     }
 }
 
-fn time_range(window: Window) -> Option<TimeRange> {
-    let at_cursor = TimeRangeBoundary::CursorRelative(TimeInt(0));
-    match window {
-        Window::Default => None,
-        Window::Trail(trail) => Some(TimeRange {
-            start: TimeRangeBoundary::CursorRelative(TimeInt(-(trail * 1e9).round() as i64)),
-            end: at_cursor,
-        }),
-        Window::UpToCursor => Some(TimeRange {
-            start: TimeRangeBoundary::Infinite,
-            end: at_cursor,
-        }),
-    }
+/// The range of `clock`'s timeline that `window` shows.
+fn time_range(window: Window, clock: Clock) -> Option<TimeRange> {
+    let now = TimeRangeBoundary::CursorRelative(TimeInt(0));
+    let forwards = clock.ticks_per_unit >= 0.0;
+    // The end of the range in the past of model time: before the cursor on a timeline that
+    // runs with time, after it on one that runs against it.
+    let past = match window {
+        Window::Default => return None,
+        Window::Trail(trail) => {
+            let ticks = (trail * clock.ticks_per_unit.abs()).round() as i64;
+            TimeRangeBoundary::CursorRelative(TimeInt(if forwards { -ticks } else { ticks }))
+        }
+        Window::UpToCursor => TimeRangeBoundary::Infinite,
+    };
+    Some(if forwards {
+        TimeRange {
+            start: past,
+            end: now,
+        }
+    } else {
+        TimeRange {
+            start: now,
+            end: past,
+        }
+    })
 }
 
-/// Logs `node` into the blueprint stream; returns its blueprint entity path and its id.
+/// Logs `node` into the blueprint stream, its views' time windows on each of `clocks`;
+/// returns its blueprint entity path and its id.
 fn log_node(
     bp: &RecordingStream,
     node: &Node,
     ids: &mut Ids,
-    timeline: &str,
+    clocks: &[Clock],
 ) -> RecordingStreamResult<(String, uuid::Uuid)> {
     match node {
         Node::View {
@@ -252,13 +322,18 @@ fn log_node(
                     .with_display_name(Name(name.clone().into()))
                     .with_space_origin(origin.as_str()),
             )?;
-            if let Some(range) = time_range(*window) {
-                let ranges = [rerun::blueprint::components::VisibleTimeRange(
-                    VisibleTimeRange {
-                        timeline: timeline.into(),
-                        range,
-                    },
-                )];
+            let ranges: Vec<_> = clocks
+                .iter()
+                .filter_map(|&clock| {
+                    time_range(*window, clock).map(|range| {
+                        rerun::blueprint::components::VisibleTimeRange(VisibleTimeRange {
+                            timeline: clock.timeline.into(),
+                            range,
+                        })
+                    })
+                })
+                .collect();
+            if !ranges.is_empty() {
                 bp.log(
                     format!("{path}/VisibleTimeRanges"),
                     &VisibleTimeRanges::new(ranges),
@@ -285,9 +360,7 @@ fn log_node(
             let path = format!("container/{id}");
             let mut child_paths = Vec::with_capacity(children.len());
             for child in children {
-                child_paths.push(IncludedContent(
-                    log_node(bp, child, ids, timeline)?.0.into(),
-                ));
+                child_paths.push(IncludedContent(log_node(bp, child, ids, clocks)?.0.into()));
             }
             let mut arch = ContainerBlueprint::new(*kind).with_contents(child_paths);
             if !shares.is_empty() {
@@ -305,13 +378,36 @@ fn log_node(
 }
 
 /// Sends the layout of a `pitchroll run` recording to `rec`, made active and default.
-/// `exponent`: whether the run computes the running Lyapunov exponent.
+/// `exponent`: whether the run computes the running Lyapunov exponent; `ramp`: the run's
+/// system when a parameter drifts.
+///
+/// The time panel shows `t`, or, when a ramped parameter rises, the parameter's timeline, so
+/// that the time series and the dynamic bifurcation diagram are drawn against it as the
+/// viewer follows the newest data (a falling parameter's newest data is at its timeline's
+/// low end, which the viewer does not follow: its run opens on `t`). The phase portraits'
+/// trail and the views up to the cursor are set on both timelines.
 pub fn send_run_layout(
     rec: &RecordingStream,
     trail: f64,
     exponent: bool,
+    ramp: Option<&RampedPitchRoll>,
 ) -> RecordingStreamResult<()> {
-    send_layout(rec, &run_layout(trail, exponent), super::logger::TIME)
+    let time = Clock {
+        timeline: super::logger::TIME,
+        ticks_per_unit: 1e9,
+    };
+    let mut clocks = vec![time];
+    if let Some(ramp) = ramp {
+        clocks.push(Clock {
+            timeline: ramp.ramp().param.name(),
+            ticks_per_unit: ramp.rate() * 1e6,
+        });
+    }
+    let shown = match clocks.get(1) {
+        Some(parameter) if parameter.ticks_per_unit > 0.0 => parameter.timeline,
+        _ => time.timeline,
+    };
+    send_layout(rec, &run_layout(trail, exponent, ramp), &clocks, shown)
 }
 
 /// A view of an experiment's recording.
@@ -383,19 +479,29 @@ pub fn send_experiment_layout(
         ],
         &[4.0, 1.0],
     );
-    send_layout(rec, &root, timeline)
+    let clock = Clock {
+        timeline,
+        ticks_per_unit: 1.0,
+    };
+    send_layout(rec, &root, &[clock], timeline)
 }
 
-/// Sends `root` as the viewport, with the time panel on `timeline` following the newest data
-/// (live, the view keeps up; replayed, it opens at the end), the side panels collapsed.
-fn send_layout(rec: &RecordingStream, root: &Node, timeline: &str) -> RecordingStreamResult<()> {
+/// Sends `root` as the viewport, its views' time windows on `clocks`, with the time panel on
+/// `shown` following the newest data (live, the view keeps up; replayed, it opens at the end),
+/// the side panels collapsed.
+fn send_layout(
+    rec: &RecordingStream,
+    root: &Node,
+    clocks: &[Clock],
+    shown: &str,
+) -> RecordingStreamResult<()> {
     let (bp, storage) = rerun::RecordingStreamBuilder::new(APPLICATION_ID)
         .recording_id(rerun::external::re_log_types::RecordingId::random())
         .blueprint()
         .memory()?;
     bp.set_time_sequence("blueprint", 0);
     let mut ids = Ids(0);
-    let (_, root_id) = log_node(&bp, root, &mut ids, timeline)?;
+    let (_, root_id) = log_node(&bp, root, &mut ids, clocks)?;
     bp.log(
         "viewport",
         &ViewportBlueprint::new()
@@ -406,7 +512,7 @@ fn send_layout(rec: &RecordingStream, root: &Node, timeline: &str) -> RecordingS
     bp.log(
         "time_panel",
         &TimePanelBlueprint::new()
-            .with_timeline(TimelineName(timeline.into()))
+            .with_timeline(TimelineName(shown.into()))
             .with_play_state(PlayState::Following),
     )?;
     for panel in ["blueprint_panel", "selection_panel"] {

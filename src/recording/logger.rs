@@ -3,13 +3,21 @@
 //! Every block becomes one `send_columns` call per entity (logging in columns is about 40×
 //! faster than row by row, and gives smaller files). The layout the logger writes is the
 //! recording's contract, documented in README.md and in [`crate::recording::paths`].
+//!
+//! A run with a ramp carries one more timeline on everything it logs over time: the drifting
+//! parameter's, named after it and holding its value in millionths as the experiments'
+//! recordings do, so that the viewer can show any view against the parameter. It also logs
+//! the parameter itself (`series/<param>`) and the sections' x and φ as scalars
+//! ([`paths::RAMP_X`], [`paths::RAMP_PHI`]): against that timeline, a dynamic bifurcation
+//! diagram.
 
 use super::paths;
+use super::results::parameter_tick;
 use super::scene::{self, SceneScale};
 use crate::analysis::live::{Event, Snapshot};
 use crate::analysis::regime::Classification;
 use crate::analysis::spectrum::Spectra;
-use crate::model::{State, PHI, PHI_DOT, X, X_DOT};
+use crate::model::{RampedPitchRoll, State, PHI, PHI_DOT, X, X_DOT};
 use crate::simulation::Section;
 use rerun::{RecordingStream, RecordingStreamResult, TimeColumn};
 
@@ -74,12 +82,37 @@ impl SampleBlock {
 pub struct Logger {
     rec: RecordingStream,
     scale: SceneScale,
+    ramp: Option<RampedPitchRoll>,
 }
 
 impl Logger {
     /// A logger writing to `rec`, drawing the 3D scene with `scale`.
     pub fn new(rec: RecordingStream, scale: SceneScale) -> Self {
-        Self { rec, scale }
+        Self {
+            rec,
+            scale,
+            ramp: None,
+        }
+    }
+
+    /// The logger of a run whose system is `ramp`: everything logged over time also goes on
+    /// the drifting parameter's timeline, with the parameter and the sections against it.
+    pub fn with_ramp(self, ramp: RampedPitchRoll) -> Self {
+        Self {
+            ramp: Some(ramp),
+            ..self
+        }
+    }
+
+    /// `base` with, for a run with a ramp, the parameter's timeline at `times`.
+    fn with_parameter(&self, mut base: Vec<TimeColumn>, times: &[f64]) -> Vec<TimeColumn> {
+        if let Some(ramp) = &self.ramp {
+            base.push(TimeColumn::new_sequence(
+                ramp.ramp().param.name(),
+                times.iter().map(|&t| parameter_tick(ramp.value_at(t))),
+            ));
+        }
+        base
     }
 
     /// The stream logged into.
@@ -173,6 +206,28 @@ impl Logger {
                     .with_colors([rerun::Color::from_rgb(255, 210, 60)]),
             )?;
         }
+        if let Some(ramp) = &self.ramp {
+            let param = ramp.ramp().param;
+            rec.log_static(
+                paths::parameter_series(param),
+                &rerun::SeriesLines::new()
+                    .with_names([format!("{} ({})", param.symbol(), param.meaning())])
+                    .with_colors([rerun::Color::from_rgb(44, 160, 44)]),
+            )?;
+            for (path, name, [r, g, b]) in [
+                (paths::RAMP_X, "x at the sections", [31, 119, 180]),
+                (paths::RAMP_PHI, "φ at the sections", [214, 39, 40]),
+            ] {
+                rec.log_static(
+                    path,
+                    &rerun::SeriesPoints::new()
+                        .with_names([name])
+                        .with_colors([rerun::Color::from_rgb(r, g, b)])
+                        .with_markers([rerun::components::MarkerShape::Circle])
+                        .with_marker_sizes([1.5]),
+                )?;
+            }
+        }
         Ok(())
     }
 
@@ -192,17 +247,27 @@ impl Logger {
             .iter()
             .map(|(t, c)| (*t, describe_guess(c), rerun::TextLogLevel::DEBUG));
         self.log_texts(paths::REGIME_GUESS, texts)?;
-        let events = block.events.iter().map(|e| describe_event(e));
+        let events = block
+            .events
+            .iter()
+            .map(|e| describe_event(e, self.ramp.as_ref()));
         self.log_texts(paths::EVENTS, events)?;
         Ok(())
     }
 
     fn log_snapshots(&self, snapshots: &[Snapshot]) -> RecordingStreamResult<()> {
         let rec = &self.rec;
-        let timelines = [
-            TimeColumn::new_duration_nanos(TIME, snapshots.iter().map(|s| time_to_nanos(s.t))),
-            TimeColumn::new_sequence(paths::PERIOD_TIMELINE, snapshots.iter().map(|s| s.k as i64)),
-        ];
+        let times: Vec<f64> = snapshots.iter().map(|s| s.t).collect();
+        let timelines = self.with_parameter(
+            vec![
+                TimeColumn::new_duration_nanos(TIME, times.iter().map(|&t| time_to_nanos(t))),
+                TimeColumn::new_sequence(
+                    paths::PERIOD_TIMELINE,
+                    snapshots.iter().map(|s| s.k as i64),
+                ),
+            ],
+            &times,
+        );
         for (path, values) in [
             (
                 paths::SECTION_STEP,
@@ -228,18 +293,22 @@ impl Logger {
             .filter_map(|s| s.exponent.map(|e| (s, e)))
             .collect();
         if !with_exponent.is_empty() {
+            let times: Vec<f64> = with_exponent.iter().map(|(s, _)| s.t).collect();
             rec.send_columns(
                 paths::LYAPUNOV,
-                [
-                    TimeColumn::new_duration_nanos(
-                        TIME,
-                        with_exponent.iter().map(|(s, _)| time_to_nanos(s.t)),
-                    ),
-                    TimeColumn::new_sequence(
-                        paths::PERIOD_TIMELINE,
-                        with_exponent.iter().map(|(s, _)| s.k as i64),
-                    ),
-                ],
+                self.with_parameter(
+                    vec![
+                        TimeColumn::new_duration_nanos(
+                            TIME,
+                            times.iter().map(|&t| time_to_nanos(t)),
+                        ),
+                        TimeColumn::new_sequence(
+                            paths::PERIOD_TIMELINE,
+                            with_exponent.iter().map(|(s, _)| s.k as i64),
+                        ),
+                    ],
+                    &times,
+                ),
                 rerun::Scalars::new(with_exponent.iter().map(|(_, e)| *e))
                     .columns_of_unit_batches()?,
             )?;
@@ -254,7 +323,7 @@ impl Logger {
     ) -> RecordingStreamResult<()> {
         let (mut times, mut bodies, mut levels) = (Vec::new(), Vec::new(), Vec::new());
         for (t, text, level) in texts {
-            times.push(time_to_nanos(t));
+            times.push(t);
             bodies.push(text);
             levels.push(level);
         }
@@ -263,7 +332,13 @@ impl Logger {
         }
         self.rec.send_columns(
             path,
-            [TimeColumn::new_duration_nanos(TIME, times)],
+            self.with_parameter(
+                vec![TimeColumn::new_duration_nanos(
+                    TIME,
+                    times.iter().map(|&t| time_to_nanos(t)),
+                )],
+                &times,
+            ),
             rerun::TextLog::update_fields()
                 .with_many_text(bodies)
                 .with_many_level(levels)
@@ -288,17 +363,28 @@ impl Logger {
         Ok(())
     }
 
-    fn timelines(steps: &[u64], times: &[f64]) -> [TimeColumn; 2] {
-        [
-            TimeColumn::new_duration_nanos(TIME, times.iter().map(|&t| time_to_nanos(t))),
-            TimeColumn::new_sequence(STEP, steps.iter().map(|&s| s as i64)),
-        ]
+    fn timelines(&self, steps: &[u64], times: &[f64]) -> Vec<TimeColumn> {
+        self.with_parameter(
+            vec![
+                TimeColumn::new_duration_nanos(TIME, times.iter().map(|&t| time_to_nanos(t))),
+                TimeColumn::new_sequence(STEP, steps.iter().map(|&s| s as i64)),
+            ],
+            times,
+        )
     }
 
     fn log_samples(&self, block: &SampleBlock) -> RecordingStreamResult<()> {
         let rec = &self.rec;
         let states = &block.states;
-        let timelines = Self::timelines(&block.steps, &block.times);
+        let timelines = self.timelines(&block.steps, &block.times);
+        if let Some(ramp) = &self.ramp {
+            rec.send_columns(
+                paths::parameter_series(ramp.ramp().param),
+                timelines.clone(),
+                rerun::Scalars::new(block.times.iter().map(|&t| ramp.value_at(t)))
+                    .columns_of_unit_batches()?,
+            )?;
+        }
         let component = |i: usize| states.iter().map(move |y| y[i]);
         for (path, index) in [
             (paths::SERIES_X, X),
@@ -380,10 +466,23 @@ impl Logger {
         let rec = &self.rec;
         let steps: Vec<u64> = sections.iter().map(|s| s.k).collect();
         let times: Vec<f64> = sections.iter().map(|s| s.t).collect();
-        let timelines = [
-            TimeColumn::new_duration_nanos(TIME, times.iter().map(|&t| time_to_nanos(t))),
-            TimeColumn::new_sequence(paths::PERIOD_TIMELINE, steps.iter().map(|&k| k as i64)),
-        ];
+        let timelines = self.with_parameter(
+            vec![
+                TimeColumn::new_duration_nanos(TIME, times.iter().map(|&t| time_to_nanos(t))),
+                TimeColumn::new_sequence(paths::PERIOD_TIMELINE, steps.iter().map(|&k| k as i64)),
+            ],
+            &times,
+        );
+        if self.ramp.is_some() {
+            for (path, index) in [(paths::RAMP_X, X), (paths::RAMP_PHI, PHI)] {
+                rec.send_columns(
+                    path,
+                    timelines.clone(),
+                    rerun::Scalars::new(sections.iter().map(|s| s.state[index]))
+                        .columns_of_unit_batches()?,
+                )?;
+            }
+        }
         for (path, a, b) in [
             (paths::POINCARE_PITCH, X, X_DOT),
             (paths::POINCARE_ROLL, PHI, PHI_DOT),
@@ -422,30 +521,24 @@ fn describe_guess(c: &Classification) -> String {
     format!("running verdict: {}{period} ({roll})", c.regime)
 }
 
-fn describe_event(event: &Event) -> (f64, String, &'static str) {
-    match *event {
-        Event::RollSwitchedOn { t, amplitude } => (
-            t,
-            format!("roll mode switched on: |φ| reached {amplitude:.4} rad over the last forcing period"),
-            rerun::TextLogLevel::WARN,
-        ),
-        Event::RollSwitchedOff { t } => (
-            t,
-            "roll mode switched off: |φ| stayed small over the recent forcing periods".to_owned(),
-            rerun::TextLogLevel::INFO,
-        ),
-        Event::Settled { t, regime, period } => {
-            let period = period.map_or(String::new(), |k| format!(" with period {k}"));
-            (
-                t,
-                format!("motion settled into {regime}{period} at t = {t:.1}"),
-                rerun::TextLogLevel::INFO,
-            )
-        }
-        Event::Capsized { t, phi } => (
-            t,
-            format!("capsized: roll angle {:.1}° at t = {t:.3}", phi.to_degrees()),
-            rerun::TextLogLevel::ERROR,
-        ),
-    }
+/// The event's time, text and level; with a ramp, the text ends with the drifting
+/// parameter's value then (`… (f1 = 0.004123)`).
+fn describe_event(event: &Event, ramp: Option<&RampedPitchRoll>) -> (f64, String, &'static str) {
+    let level = match event {
+        Event::RollSwitchedOn { .. } => rerun::TextLogLevel::WARN,
+        Event::RollSwitchedOff { .. } | Event::Settled { .. } => rerun::TextLogLevel::INFO,
+        Event::Capsized { .. } => rerun::TextLogLevel::ERROR,
+    };
+    let t = event.t();
+    let text = match ramp {
+        Some(ramp) => format!("{event} ({})", parameter_value(ramp, t)),
+        None => event.to_string(),
+    };
+    (t, text, level)
+}
+
+/// `f1 = 0.004123`: the drifting parameter's value at `t`, to the millionths its timeline
+/// counts.
+pub fn parameter_value(ramp: &RampedPitchRoll, t: f64) -> String {
+    format!("{} = {:.6}", ramp.ramp().param, ramp.value_at(t))
 }

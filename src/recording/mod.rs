@@ -64,6 +64,17 @@ pub mod paths {
     pub const PERIOD_TIMELINE: &str = "period";
     /// The four series, in state order (x, ẋ, φ, φ̇).
     pub const SERIES: [&str; 4] = [SERIES_X, SERIES_X_DOT, SERIES_PHI, SERIES_PHI_DOT];
+    /// With a ramp: x at each stroboscopic section (scalar), for the dynamic bifurcation
+    /// diagram against the drifting parameter's timeline.
+    pub const RAMP_X: &str = "poincare/ramp/x";
+    /// With a ramp: φ at each stroboscopic section (scalar), for the dynamic bifurcation
+    /// diagram against the drifting parameter's timeline.
+    pub const RAMP_PHI: &str = "poincare/ramp/phi";
+
+    /// With a ramp: the drifting parameter's value (scalar, every logged step), `series/f1`.
+    pub fn parameter_series(param: crate::model::Param) -> String {
+        format!("series/{param}")
+    }
 }
 
 /// The application id under which pitchroll's recordings appear in the viewer.

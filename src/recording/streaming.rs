@@ -7,15 +7,21 @@
 //! logged, and the summary says it was interrupted. Memory does not grow with the run: blocks
 //! are sent when they hold [`BLOCK_SAMPLES`] samples or [`BLOCK_SECTIONS`] sections, and the
 //! diagnosis keeps bounded windows.
+//!
+//! With a ramp ([`StreamSpec::ramp`]) one parameter drifts over the run
+//! ([`crate::model::RampedPitchRoll`]); the recording has it on a timeline of its own with
+//! the dynamic bifurcation diagram (see [`super::logger`]), and the summary gives the live
+//! monitor's events with the parameter's value at each.
 
 use super::logger::{Logger, SampleBlock};
 use super::scene::SceneScale;
 use super::viewer::ViewerReport;
 use super::{blueprint, Recording, RecordingError};
-use crate::analysis::live::LiveMonitor;
+use crate::analysis::live::{Event, LiveMonitor};
 use crate::analysis::regime::Classification;
 use crate::analysis::{Diagnosis, DiagnosticsOptions};
-use crate::model::{Params, State};
+use crate::experiments::MAX_PARAMETER_VALUE;
+use crate::model::{ForcedSystem, Params, Ramp, RampedPitchRoll, State};
 use crate::simulation::{Ending, Observer, Run, RunSpec, Section, SpecError, MAX_T_END};
 use crossbeam_channel::{bounded, Sender};
 use std::fmt;
@@ -38,6 +44,9 @@ pub const MIN_REALTIME: f64 = 1e-6;
 pub struct StreamSpec {
     /// The run itself.
     pub run: RunSpec,
+    /// A parameter drifting linearly over the run, from its `from` at `t = 0` to its `to` at
+    /// `t_end`, instead of held at its value in `run.params` (see [`RunSpec::ramped`]).
+    pub ramp: Option<Ramp>,
     /// Which diagnostics to compute.
     pub diagnostics: DiagnosticsOptions,
     /// Log every Nth step (the initial state is always logged).
@@ -61,6 +70,8 @@ pub enum StreamSetting {
     Trail,
     /// The 3D view's pitch scale.
     PitchScale,
+    /// The drifting parameter's ramp.
+    Ramp,
 }
 
 impl fmt::Display for StreamSetting {
@@ -70,6 +81,7 @@ impl fmt::Display for StreamSetting {
             StreamSetting::Realtime => "pace in time units per second",
             StreamSetting::Trail => "phase-portrait trail in time units",
             StreamSetting::PitchScale => "pitch scale in degrees per unit of x",
+            StreamSetting::Ramp => "ramp",
         })
     }
 }
@@ -96,15 +108,38 @@ pub enum StreamError {
 }
 
 impl StreamSpec {
-    /// Checks the run and the stream's own settings, and returns the streamed run.
+    /// Checks the run (with its ramp, at both ends: [`RunSpec::ramped`]) and the stream's
+    /// own settings, and returns the streamed run. A ramp's two values must also fit the
+    /// recording's parameter timeline, which counts millionths in an `i64`.
     pub fn validate(&self) -> Result<StreamedRun, StreamError> {
-        let run = self.run.validate()?;
         let setting = |setting, value: String, allowed: String| {
             Err(StreamError::Setting {
                 setting,
                 value,
                 allowed,
             })
+        };
+        let (run, ramped) = match self.ramp {
+            None => (self.run.validate()?, None),
+            Some(ramp) => {
+                if ![ramp.from, ramp.to]
+                    .iter()
+                    .all(|v| v.is_finite() && v.abs() <= MAX_PARAMETER_VALUE)
+                {
+                    return setting(
+                        StreamSetting::Ramp,
+                        ramp.to_string(),
+                        format!(
+                            "both values must be finite numbers of magnitude at most \
+                             {MAX_PARAMETER_VALUE:e} (the recording's parameter timeline \
+                             counts millionths)"
+                        ),
+                    );
+                }
+                let ramped = self.run.ramped(ramp)?;
+                // The same run at the ramp's start, held there (checked by `ramped`).
+                (ramped.spec().validate()?, Some(ramped))
+            }
         };
         if self.log_every == 0 {
             return setting(
@@ -141,7 +176,11 @@ impl StreamSpec {
                     .into(),
             );
         }
-        Ok(StreamedRun { spec: *self, run })
+        Ok(StreamedRun {
+            spec: *self,
+            run,
+            ramped,
+        })
     }
 }
 
@@ -149,7 +188,10 @@ impl StreamSpec {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StreamedRun {
     spec: StreamSpec,
+    /// The run at fixed parameters (with a ramp: held at the ramp's start).
     run: Run,
+    /// The run with its parameter drifting, with a ramp.
+    ramped: Option<Run<RampedPitchRoll>>,
 }
 
 /// The summary of a run: what `--json` prints and what the recording's `summary` holds.
@@ -189,8 +231,12 @@ pub struct RunSummary {
     pub log_every: u64,
     /// Fraction of the run that is the steady-state window.
     pub steady_fraction: f64,
-    /// The model parameters.
+    /// The model parameters (with a ramp: at `t = 0`).
     pub params: Params,
+    /// With a ramp: the drifting parameter, its two ends, and the live monitor's events with
+    /// the parameter's value at each (absent without one).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ramp: Option<RampReport>,
     /// The initial condition (x, ẋ, φ, φ̇).
     pub ic: [f64; 4],
     /// The `.rrd` file written, if any.
@@ -204,9 +250,45 @@ pub struct RunSummary {
     pub viewers: Vec<ViewerReport>,
 }
 
+/// What a run with a ramp reports about it: `{"param": "f1", "from": 0, "to": 0.03,
+/// "events": […]}`.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct RampReport {
+    /// The drifting parameter and its two ends.
+    #[serde(flatten)]
+    pub ramp: Ramp,
+    /// The live monitor's events, oldest first.
+    pub events: Vec<RampEvent>,
+}
+
+/// A live-monitor event of a run with a ramp, and the drifting parameter's value when it
+/// happened: `{"event": "roll-switched-on", "t": …, "amplitude": …, "param_value": …}`.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct RampEvent {
+    /// The event, with its own fields.
+    #[serde(flatten)]
+    pub event: Event,
+    /// The drifting parameter's value at the event's time.
+    pub param_value: f64,
+}
+
+impl RampReport {
+    fn new(system: &RampedPitchRoll, events: &[Event]) -> Self {
+        Self {
+            ramp: *system.ramp(),
+            events: events
+                .iter()
+                .map(|&event| RampEvent {
+                    event,
+                    param_value: system.value_at(event.t()),
+                })
+                .collect(),
+        }
+    }
+}
+
 impl RunSummary {
-    fn new(streamed: &StreamedRun, diagnosis: &Diagnosis, counts: (u64, u64)) -> Self {
-        let spec = streamed.run.spec();
+    fn new(spec: &RunSpec, log_every: u64, diagnosis: &Diagnosis, counts: (u64, u64)) -> Self {
         Self {
             a1: diagnosis.a1,
             a2: diagnosis.a2,
@@ -223,9 +305,10 @@ impl RunSummary {
             steps: diagnosis.outcome.steps,
             samples_logged: counts.0,
             sections_logged: counts.1,
-            log_every: streamed.spec.log_every,
+            log_every,
             steady_fraction: spec.steady_fraction,
             params: spec.params,
+            ramp: None,
             ic: spec.initial.into(),
             recording: None,
             served_url: None,
@@ -242,7 +325,7 @@ impl RunSummary {
             _ => format!("**{}**", self.ending),
         };
         let [x, xd, phi, phid] = self.ic;
-        format!(
+        let mut text = format!(
             "# pitchroll run\n\n\
              **Parameters:** {}\n\n\
              | setting | value |\n|---|---|\n\
@@ -268,7 +351,25 @@ impl RunSummary {
             self.steps,
             self.samples_logged,
             self.log_every,
-        )
+        );
+        if let Some(report) = &self.ramp {
+            let Ramp { param, from, to } = report.ramp;
+            text.push_str(&format!(
+                "\n**Ramp:** {} drifts from {from} at t = 0 to {to} at t = {}; the parameters \
+                 above are those at t = 0.\n\n| t | {param} | event |\n|---|---|---|\n",
+                param.symbol(),
+                self.t_end,
+            ));
+            for e in &report.events {
+                text.push_str(&format!(
+                    "| {:.1} | {:.6} | {} |\n",
+                    e.event.t(),
+                    e.param_value,
+                    e.event
+                ));
+            }
+        }
+        text
     }
 }
 
@@ -277,6 +378,8 @@ impl RunSummary {
 struct BlockSender<'a> {
     tx: Sender<SampleBlock>,
     monitor: LiveMonitor,
+    /// Every event so far, for the summary of a run with a ramp.
+    history: Option<Vec<Event>>,
     last_guess: Option<Classification>,
     block: SampleBlock,
     log_every: u64,
@@ -325,6 +428,15 @@ impl Pacer<'_> {
 }
 
 impl BlockSender<'_> {
+    /// Moves the monitor's new events into the block (and the history, if kept).
+    fn take_events(&mut self) {
+        let events = self.monitor.drain_events();
+        if let Some(history) = &mut self.history {
+            history.extend_from_slice(&events);
+        }
+        self.block.events.extend(events);
+    }
+
     fn send(&mut self) {
         if self.block.is_empty() || self.disconnected {
             return;
@@ -377,7 +489,7 @@ impl Observer for BlockSender<'_> {
                     .push((snapshot.t, snapshot.classification));
             }
         }
-        self.block.events.extend(self.monitor.drain_events());
+        self.take_events();
         if self.block.sections.len() >= BLOCK_SECTIONS {
             self.send();
         }
@@ -389,9 +501,15 @@ impl Observer for BlockSender<'_> {
 }
 
 impl StreamedRun {
-    /// The run.
+    /// The run at fixed parameters; with a ramp, the run held at the ramp's start (what
+    /// [`StreamedRun::record`] integrates is then [`StreamedRun::ramped`]).
     pub fn run(&self) -> &Run {
         &self.run
+    }
+
+    /// The run with its parameter drifting, with a ramp.
+    pub fn ramped(&self) -> Option<&Run<RampedPitchRoll>> {
+        self.ramped.as_ref()
     }
 
     /// The specification.
@@ -399,9 +517,19 @@ impl StreamedRun {
         &self.spec
     }
 
-    /// The name the recording carries in the viewer: its main parameters.
+    /// The name the recording carries in the viewer: its main parameters (and its ramp,
+    /// `pitchroll f1:0:0.03, ω₁ = 1, …`).
     pub fn recording_name(&self) -> String {
-        format!("pitchroll {}", self.run.params())
+        match &self.ramped {
+            None => format!("pitchroll {}", self.run.params()),
+            Some(ramped) => {
+                let ramp = ramped.system().ramp();
+                format!(
+                    "pitchroll {ramp}, {}",
+                    ramped.params().except(&[ramp.param])
+                )
+            }
+        }
     }
 
     /// Integrates, diagnoses and records the run into `recording`; returns its summary.
@@ -416,18 +544,37 @@ impl StreamedRun {
         stop: Option<&AtomicBool>,
         warn: &(dyn Fn(String) + Sync),
     ) -> Result<RunSummary, StreamError> {
+        match &self.ramped {
+            None => self.record_run(&self.run, None, recording, stop, warn),
+            Some(ramped) => self.record_run(ramped, Some(ramped.system()), recording, stop, warn),
+        }
+    }
+
+    /// [`StreamedRun::record`] of `run`, whose system is `ramp` when a parameter drifts.
+    fn record_run<S: ForcedSystem + Copy + Sync>(
+        &self,
+        run: &Run<S>,
+        ramp: Option<&RampedPitchRoll>,
+        recording: &Recording,
+        stop: Option<&AtomicBool>,
+        warn: &(dyn Fn(String) + Sync),
+    ) -> Result<RunSummary, StreamError> {
         let viewers = recording.viewers();
-        let logger = Logger::new(recording.stream.clone(), self.spec.scene);
+        let mut logger = Logger::new(recording.stream.clone(), self.spec.scene);
+        if let Some(ramp) = ramp {
+            logger = logger.with_ramp(*ramp);
+        }
         blueprint::send_run_layout(
             logger.stream(),
             self.spec.trail,
             self.spec.diagnostics.lyapunov,
+            ramp,
         )
         .map_err(RecordingError::from)?;
         logger.log_static_scene().map_err(RecordingError::from)?;
 
         let (tx, rx) = bounded::<SampleBlock>(CHANNEL_BLOCKS);
-        let (diagnosis, counts, logged) = std::thread::scope(|scope| {
+        let (diagnosis, counts, history, logged) = std::thread::scope(|scope| {
             let logger_thread = scope.spawn(move || -> Result<Logger, RecordingError> {
                 for block in rx {
                     logger.log_block(&block)?;
@@ -445,7 +592,8 @@ impl StreamedRun {
                 .spawn_scoped(scope, move || {
                     let mut sender = BlockSender {
                         tx,
-                        monitor: LiveMonitor::new(&self.run),
+                        monitor: LiveMonitor::new(run),
+                        history: ramp.map(|_| Vec::new()),
                         last_guess: None,
                         block: SampleBlock::with_capacity(BLOCK_SAMPLES),
                         log_every: self.spec.log_every,
@@ -459,23 +607,27 @@ impl StreamedRun {
                         samples: 0,
                         sections: 0,
                     };
-                    let diagnosis = self.run.diagnose(&self.spec.diagnostics, &mut sender, stop);
+                    let diagnosis = run.diagnose(&self.spec.diagnostics, &mut sender, stop);
                     // A capsize on the last step is seen by on_step after the last section.
-                    sender.block.events.extend(sender.monitor.drain_events());
+                    sender.take_events();
                     sender.send();
-                    (diagnosis, (sender.samples, sender.sections))
+                    let counts = (sender.samples, sender.sections);
+                    (diagnosis, counts, sender.history)
                 })
                 .expect("the simulation thread can be spawned");
-            let (diagnosis, counts) = simulation
+            let (diagnosis, counts, history) = simulation
                 .join()
                 .expect("the simulation thread does not panic");
             let logged = logger_thread
                 .join()
                 .expect("the logger thread does not panic");
-            (diagnosis, counts, logged)
+            (diagnosis, counts, history, logged)
         });
         let logger = logged?;
-        let mut summary = RunSummary::new(self, &diagnosis, counts);
+        let mut summary = RunSummary::new(run.spec(), self.spec.log_every, &diagnosis, counts);
+        if let (Some(ramp), Some(history)) = (ramp, history) {
+            summary.ramp = Some(RampReport::new(ramp, &history));
+        }
         summary.recording = recording.file_path().map(PathBuf::from);
         summary.served_url = recording.served_url.clone();
         logger
