@@ -715,6 +715,84 @@ mod tests {
     }
 
     #[test]
+    fn the_ramped_field_is_the_model_at_the_parameters_and_phase_of_each_time() {
+        let params = Params {
+            f2: 0.01,
+            ..Params::default()
+        };
+        let y = State::new(0.13, -0.07, 0.4, 0.21);
+        for ramp in [
+            Ramp {
+                param: Param::Omega2,
+                from: 0.4,
+                to: 0.6,
+            },
+            Ramp {
+                param: Param::Omega,
+                from: 0.9,
+                to: 1.2,
+            },
+        ] {
+            let ramped = RampedPitchRoll::new(params, ramp, 100.0);
+            for t in [0.0, 37.5, 100.0] {
+                let value = ramp.from + (ramp.to - ramp.from) * t / 100.0;
+                assert!((ramped.value_at(t) - value).abs() < 1e-15);
+                let frozen = PitchRoll::new(params.with(ramp.param, value)).unwrap();
+                let phase = ramped.forcing_phase(t);
+                let expected = frozen.derivative_at_phase(phase, &y);
+                assert!(
+                    (ramped.derivative(t, &y) - expected).norm() < 1e-14,
+                    "{ramp} at {t}"
+                );
+                // The phase's rate is the forcing frequency in force.
+                let h = 1e-4;
+                let rate = (ramped.forcing_phase(t + h) - ramped.forcing_phase(t - h)) / (2.0 * h);
+                assert!(
+                    (rate - ramped.params_at(t).omega).abs() < 1e-9,
+                    "{ramp} at {t}"
+                );
+                // The Jacobian is that of the derivative at this time.
+                let (derivative, jacobian) = ForcedSystem::derivative_and_jacobian(&ramped, t, &y);
+                assert_eq!(derivative, ramped.derivative(t, &y));
+                for j in 0..4 {
+                    let mut up = y;
+                    let mut down = y;
+                    up[j] += 1e-6;
+                    down[j] -= 1e-6;
+                    let column = (ramped.derivative(t, &up) - ramped.derivative(t, &down)) / 2e-6;
+                    assert!(
+                        (jacobian.column(j) - column).norm() < 1e-8,
+                        "{ramp}: column {j}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_ramp_reads_and_writes_as_param_from_to() {
+        let ramp: Ramp = "f1:0:0.03".parse().unwrap();
+        assert_eq!(
+            ramp,
+            Ramp {
+                param: Param::F1,
+                from: 0.0,
+                to: 0.03
+            }
+        );
+        assert_eq!(ramp.to_string(), "f1:0:0.03");
+        for (bad, needle) in [
+            ("f1:0", "expected param:from:to"),
+            ("f1:0:0.03:5", "expected param:from:to"),
+            ("f9:0:1", "unknown parameter \"f9\""),
+            ("omega:one:2", "\"one\" is not a number"),
+        ] {
+            let e = bad.parse::<Ramp>().unwrap_err();
+            assert!(e.contains(needle), "{bad}: {e}");
+        }
+    }
+
+    #[test]
     fn rejects_bad_parameters_by_name() {
         let bad = Params {
             omega2: -0.5,

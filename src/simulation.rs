@@ -821,4 +821,161 @@ mod tests {
         };
         bad(fast_forcing, "forcing period");
     }
+
+    /// Every step and section of a run, as it reports them.
+    #[derive(Default)]
+    struct Everything {
+        steps: Vec<(u64, f64, State)>,
+        sections: Vec<Section>,
+    }
+
+    impl Observer for Everything {
+        fn on_step(&mut self, step: u64, t: f64, y: &State) {
+            self.steps.push((step, t, *y));
+        }
+        fn on_section(&mut self, section: &Section) {
+            self.sections.push(*section);
+        }
+    }
+
+    fn everything<S: ForcedSystem + Copy>(run: &Run<S>) -> (RunOutcome, Everything) {
+        let mut seen = Everything::default();
+        let outcome = run.simulate(&mut seen, None);
+        (outcome, seen)
+    }
+
+    #[test]
+    fn a_ramp_that_stays_put_is_the_fixed_run_bit_for_bit() {
+        let base = spec(200.0);
+        let (fixed_outcome, fixed) = everything(&base.validate().unwrap());
+        for param in Param::ALL {
+            let value = base.params.get(param);
+            let ramp = Ramp {
+                param,
+                from: value,
+                to: value,
+            };
+            let (outcome, ramped) = everything(&base.ramped(ramp).unwrap());
+            assert_eq!(outcome, fixed_outcome, "{ramp}");
+            assert_eq!(ramped.steps, fixed.steps, "{ramp}: the steps differ");
+            assert_eq!(
+                ramped.sections, fixed.sections,
+                "{ramp}: the sections differ"
+            );
+        }
+    }
+
+    #[test]
+    fn a_ramp_drifts_its_parameter_from_one_end_to_the_other() {
+        let ramp = Ramp {
+            param: Param::F1,
+            from: 0.0,
+            to: 0.03,
+        };
+        let run = spec(300.0).ramped(ramp).unwrap();
+        let system = run.system();
+        assert_eq!(
+            run.params().f1,
+            0.0,
+            "the run's parameters are those at t = 0"
+        );
+        assert_eq!(system.value_at(0.0), 0.0);
+        assert!((system.value_at(150.0) - 0.015).abs() < 1e-15);
+        assert!((system.value_at(300.0) - 0.03).abs() < 1e-15);
+        assert_eq!(system.params_at(300.0).f1, system.value_at(300.0));
+        assert_eq!(system.params_at(300.0).omega2, run.params().omega2);
+        // The forcing's phase is Ω t: only a drifting Ω changes the sections.
+        let (_, seen) = everything(&run);
+        let period = run.params().forcing_period();
+        for section in &seen.sections {
+            assert_eq!(section.t, section.k as f64 * period);
+        }
+    }
+
+    #[test]
+    fn a_drifting_forcing_frequency_has_its_sections_where_the_phase_is_whole_cycles() {
+        for (from, to) in [(0.9, 1.2), (1.2, 0.9)] {
+            let ramp = Ramp {
+                param: Param::Omega,
+                from,
+                to,
+            };
+            let run = spec(500.0).ramped(ramp).unwrap();
+            let system = run.system();
+            let (_, seen) = everything(&run);
+            let cycles = system.forcing_phase(500.0) / std::f64::consts::TAU;
+            assert_eq!(seen.sections.len(), cycles.floor() as usize + 1, "{ramp}");
+            for section in &seen.sections {
+                let phase = system.forcing_phase(section.t);
+                let whole = std::f64::consts::TAU * section.k as f64;
+                assert!(
+                    (phase - whole).abs() < 1e-12 * whole.max(1.0),
+                    "{ramp}: section {} at θ = {phase}, not {whole}",
+                    section.k
+                );
+            }
+            // Between two sections the forcing frequency is that of the ramp in between.
+            let (a, b) = (seen.sections[10].t, seen.sections[11].t);
+            let mean = std::f64::consts::TAU / (b - a);
+            assert!(
+                (mean - system.value_at(0.5 * (a + b))).abs() < 1e-9,
+                "{ramp}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_ramp_is_refused_by_its_bad_end() {
+        let ramp = |param, from, to| Ramp { param, from, to };
+        let refused = |spec: RunSpec, ramp: Ramp, value: f64, needle: &str| {
+            let e = spec.ramped(ramp).unwrap_err();
+            assert!(
+                matches!(&e, SpecError::Ramp { ramp: r, value: v, .. }
+                    if r.param == ramp.param && v.total_cmp(&value).is_eq()),
+                "{ramp}: {e:?}"
+            );
+            let text = e.to_string();
+            assert!(text.contains(needle), "{text} should mention {needle}");
+        };
+        refused(
+            spec(10.0),
+            ramp(Param::Omega2, 0.5, -0.1),
+            -0.1,
+            "omega2 = -0.1 must be a finite number > 0",
+        );
+        refused(
+            spec(10.0),
+            ramp(Param::F1, -0.001, 0.01),
+            -0.001,
+            "f1 = -0.001 must be a finite number >= 0",
+        );
+        refused(spec(10.0), ramp(Param::C2, 0.0, f64::NAN), f64::NAN, "c2");
+        // The step must resolve the forcing at the ramp's fastest Ω.
+        refused(
+            spec(10.0),
+            ramp(Param::Omega, 1.0, 400.0),
+            400.0,
+            "half the forcing period",
+        );
+        // The ramp overrides the parameter's own value; the run's own errors stay its own.
+        let bad_f1 = RunSpec {
+            params: Params {
+                f1: -1.0,
+                ..Params::default()
+            },
+            ..spec(10.0)
+        };
+        assert!(bad_f1.ramped(ramp(Param::F1, 0.0, 0.01)).is_ok());
+        let e = spec(-1.0).ramped(ramp(Param::F1, 0.0, 0.01)).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                SpecError::Setting {
+                    setting: RunSetting::TEnd,
+                    ..
+                }
+            ),
+            "{e:?}"
+        );
+    }
 }

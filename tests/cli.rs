@@ -329,3 +329,156 @@ fn outputs_that_are_not_regular_files_are_refused_not_replaced() {
     let meta = std::fs::symlink_metadata(&fifo).unwrap();
     assert!(!meta.is_file(), "the pipe is still a pipe");
 }
+
+#[test]
+fn a_bad_ramp_is_refused_by_name_before_any_work() {
+    for (ramp, needle) in [
+        ("omega2:0.5:-0.1", "invalid --ramp omega2:0.5:-0.1: omega2 = -0.1 must be a finite number > 0"),
+        ("f1:-0.01:0.03", "invalid --ramp f1:-0.01:0.03: f1 = -0.01 must be a finite number >= 0"),
+        ("omega:1:400", "invalid --ramp omega:1:400: at omega = 400, --dt = 0.01 must be at most half the forcing period"),
+        ("f1:0:1e13", "invalid --ramp = f1:0:10000000000000: both values must be finite numbers of magnitude at most 1e12"),
+        ("f9:0:1", "unknown parameter \"f9\""),
+        ("f1:0", "expected param:from:to"),
+        ("f1:0:x", "\"x\" is not a number"),
+    ] {
+        refused(&["--ramp", ramp], needle);
+        let output = run(&["run", "--t-end", "10", "--ramp", ramp]);
+        assert_eq!(output.status.code(), Some(2), "--ramp {ramp}");
+    }
+}
+
+#[test]
+fn a_ramp_is_recorded_against_its_parameter() {
+    use pitchroll::recording::inspect::inspect;
+    use rerun::dataframe::external::re_chunk_store::{ChunkStore, ChunkStoreConfig};
+    use rerun::TimelineName;
+
+    let dir = temp_dir();
+    let rrd = path_in(&dir, "ramp.rrd");
+    let output = run(&[
+        "run",
+        "--ramp",
+        "f1:0:0.03",
+        "--f1",
+        "0.5",
+        "--omega2",
+        "0.51",
+        "--omega",
+        "0.96",
+        "--t-end",
+        "3000",
+        "--log-every",
+        "10",
+        "--json",
+        "-",
+        "--rrd",
+        rrd.to_str().unwrap(),
+    ]);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let summary: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+    assert_eq!(summary["params"]["f1"], 0.0, "the ramp overrides --f1");
+    let ramp = &summary["ramp"];
+    assert_eq!(
+        (&ramp["param"], &ramp["from"], &ramp["to"]),
+        (&"f1".into(), &0.0.into(), &0.03.into())
+    );
+    let events = ramp["events"].as_array().unwrap();
+    assert!(!events.is_empty(), "{summary}");
+    for e in events {
+        let t = e["t"].as_f64().unwrap();
+        let value = e["param_value"].as_f64().unwrap();
+        assert!((value - 0.03 * t / 3000.0).abs() < 1e-12, "{e}");
+        assert!(e["event"].is_string(), "{e}");
+    }
+
+    let report = inspect(&rrd, 0.1).unwrap();
+    let rows = |path: &str| {
+        report
+            .entities
+            .iter()
+            .find(|e| e.path == path)
+            .map(|e| e.rows)
+    };
+    assert_eq!(rows("/series/f1"), summary["samples_logged"].as_u64());
+    for path in ["/poincare/ramp/x", "/poincare/ramp/phi"] {
+        assert_eq!(rows(path), summary["sections_logged"].as_u64(), "{path}");
+    }
+    // Everything logged over time carries the parameter's timeline, in millionths.
+    let file = std::fs::File::open(&rrd).unwrap();
+    let stores = ChunkStore::from_rrd_reader(
+        &ChunkStoreConfig::COMPACTION_DISABLED,
+        &mut std::io::BufReader::new(file),
+    )
+    .unwrap();
+    let store = stores
+        .into_values()
+        .find(|s| {
+            s.iter_physical_chunks()
+                .any(|c| c.entity_path().to_string() == "/series/f1")
+        })
+        .unwrap();
+    let (t_name, f1_name) = (
+        TimelineName::from_static_str("t"),
+        TimelineName::from_static_str("f1"),
+    );
+    let mut checked = std::collections::BTreeSet::new();
+    for chunk in store.iter_physical_chunks().filter(|c| !c.is_static()) {
+        let path = chunk.entity_path().to_string();
+        let t = chunk
+            .timelines()
+            .get(&t_name)
+            .unwrap_or_else(|| panic!("{path} has no t"));
+        let f1 = chunk
+            .timelines()
+            .get(&f1_name)
+            .unwrap_or_else(|| panic!("{path} has no f1"));
+        for (&nanos, &tick) in t.times_raw().iter().zip(f1.times_raw()) {
+            let expected = (0.03 * (nanos as f64 * 1e-9) / 3000.0 * 1e6).round() as i64;
+            assert!(
+                (tick - expected).abs() <= 1,
+                "{path}: f1 tick {tick} at t = {nanos} ns"
+            );
+        }
+        checked.insert(path);
+    }
+    for path in [
+        "/series/x",
+        "/poincare/ramp/x",
+        "/world/ship",
+        "/events",
+        "/diagnostics/section_step",
+    ] {
+        assert!(
+            checked.contains(path),
+            "{path} not on the f1 timeline: {checked:?}"
+        );
+    }
+    assert_rerun_verifies(&rrd);
+
+    // The terminal report names the parameter's value at each event.
+    let output = run(&[
+        "run",
+        "--ramp",
+        "f1:0:0.03",
+        "--omega2",
+        "0.51",
+        "--omega",
+        "0.96",
+        "--t-end",
+        "3000",
+        "--log-every",
+        "100",
+        "--rrd",
+        rrd.to_str().unwrap(),
+    ]);
+    let text = String::from_utf8_lossy(&output.stdout);
+    assert!(
+        text.contains("ramp: f1 from 0 at t = 0 to 0.03 at t = 3000; events:"),
+        "{text}"
+    );
+    assert!(text.contains(", f1 = 0.0"), "{text}");
+}

@@ -3,7 +3,7 @@
 //! damping alone, and the linear (semi-trivial) response amplitude.
 
 use pitchroll::integrator::{Rk4, Stepper};
-use pitchroll::model::{Params, PitchRoll, State, IC_A, PHI, X};
+use pitchroll::model::{Params, PitchRoll, Ramp, State, IC_A, PHI, X};
 use pitchroll::simulation::{Observer, RunSpec, SectionCollector, SteadyAmplitudes};
 
 fn integrate(system: &PitchRoll, y0: State, t_end: f64, dt: f64) -> State {
@@ -35,6 +35,46 @@ fn rk4_converges_at_fourth_order_on_the_model() {
             (13.0..19.0).contains(&ratio),
             "halving dt divided the error by {ratio} (errors {e1:e}, {e2:e}, {e3:e}); fourth order gives ≈ 16"
         );
+    }
+}
+
+#[test]
+fn rk4_converges_at_fourth_order_on_a_ramped_model() {
+    // Fast ramps, so that the field changes within a step: RK4 is fourth order only if each
+    // stage sees the parameters (and the forcing's phase) of its own time.
+    let base = RunSpec {
+        t_end: 20.0,
+        ..RunSpec::paper(
+            Params {
+                f1: 0.02,
+                ..Params::default()
+            },
+            State::from(IC_A),
+        )
+    };
+    for ramp in ["omega:0.6:1.6", "omega2:0.3:0.7", "f1:0:0.2"] {
+        let run = base.ramped(ramp.parse::<Ramp>().unwrap()).unwrap();
+        let system = run.system();
+        let y0 = State::from([0.2, 0.04, 0.6, 0.1]);
+        let integrate = |dt: f64| {
+            let n = (20.0 / dt).round() as u64;
+            let mut stepper = Rk4::new(dt);
+            let mut y = y0;
+            for i in 0..n {
+                stepper.step(system, i as f64 * dt, &mut y);
+            }
+            y
+        };
+        let reference = integrate(0.2 / 64.0);
+        let error = |dt: f64| (integrate(dt) - reference).norm();
+        let (e1, e2, e3) = (error(0.2), error(0.1), error(0.05));
+        for (coarse, fine) in [(e1, e2), (e2, e3)] {
+            let ratio = coarse / fine;
+            assert!(
+                (13.0..19.0).contains(&ratio),
+                "{ramp}: halving dt divided the error by {ratio} (errors {e1:e}, {e2:e}, {e3:e}); fourth order gives ≈ 16"
+            );
+        }
     }
 }
 

@@ -332,6 +332,29 @@ mod tests {
     }
 
     #[test]
+    fn a_ramp_that_stays_put_is_diagnosed_as_the_fixed_run_exponents_and_all() {
+        let spec = RunSpec {
+            t_end: 300.0,
+            ..*paper_run(0.47, 0.02, IC_A).spec()
+        };
+        let opts = DiagnosticsOptions {
+            lyapunov_spectrum: true,
+            ..everything()
+        };
+        let fixed = diagnosed(&spec.validate().unwrap(), &opts);
+        for param in [crate::model::Param::F1, crate::model::Param::Omega] {
+            let value = spec.params.get(param);
+            let ramp = crate::model::Ramp {
+                param,
+                from: value,
+                to: value,
+            };
+            let ramped = spec.ramped(ramp).unwrap().diagnose(&opts, &mut (), None);
+            assert_eq!(ramped, fixed, "{ramp}");
+        }
+    }
+
+    #[test]
     fn the_callers_observer_sees_every_step_and_section() {
         #[derive(Default)]
         struct Count {
