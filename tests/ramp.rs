@@ -132,7 +132,6 @@ fn below_the_flip_a_slow_ramp_lies_on_the_static_diagram() {
         worst = worst.max((x - orbit.x_at(f1)).abs());
         assert!(phi.abs() < 1e-3, "roll {phi} at f1 = {f1}");
     }
-    eprintln!("worst {worst}");
     assert!(
         worst < 1e-3,
         "the ramp's x is {worst} off the no-roll orbit's"
@@ -147,7 +146,7 @@ fn below_the_flip_a_slow_ramp_lies_on_the_static_diagram() {
     .validate()
     .unwrap()
     .run(Control::default());
-    let mut compared = 0;
+    let (mut compared, mut worst_static): (usize, f64) = (0, 0.0);
     for column in &diagram.columns {
         let quiet = column.points.iter().all(|p| p.1.abs() < 1e-3);
         if !quiet || column.value < below[0].0 || column.value > orbit.flip - 5e-4 {
@@ -162,6 +161,7 @@ fn below_the_flip_a_slow_ramp_lies_on_the_static_diagram() {
             })
             .unwrap();
         for &(x, _) in &column.points {
+            worst_static = worst_static.max((x - nearest.1).abs());
             assert!(
                 (x - nearest.1).abs() < 1e-3,
                 "at f1 = {}: static x = {x}, ramp x = {} (at f1 = {})",
@@ -175,6 +175,15 @@ fn below_the_flip_a_slow_ramp_lies_on_the_static_diagram() {
     assert!(
         compared >= 4,
         "only {compared} roll-free values of the static diagram"
+    );
+    eprintln!(
+        "f1 ramp over {t_end}: {} sections with f1 from {:.6} to {:.6} within {worst:.1e} of the \
+         no-roll orbit's x (flip at {:.7}); within {worst_static:.1e} of the static diagram's \
+         at its {compared} roll-free values there",
+        below.len(),
+        below[0].0,
+        below[below.len() - 1].0,
+        orbit.flip
     );
 }
 
@@ -191,6 +200,10 @@ fn the_roll_switches_on_past_the_flip_the_later_the_faster_the_ramp_crosses_it()
             roll_onset(&run).expect("the roll switches on").1
         })
         .collect();
+    eprintln!(
+        "from a roll of 1e-6 at the flip: roll on at f1 = {onsets:?} for ramps over 2000, \
+         10000, 50000"
+    );
     assert!(
         onsets.windows(2).all(|w| w[0] > w[1]) && onsets[2] > orbit.flip + 1e-4,
         "roll onsets at f1 = {onsets:?} for ramps over 2000, 10000, 50000 (flip at {})",
@@ -210,6 +223,7 @@ fn from_far_below_the_delay_does_not_vanish_as_the_ramp_slows() {
             roll_onset(&run).expect("the roll switches off, then on").1
         })
         .collect();
+    eprintln!("from f1 = 0, IC A: roll on at f1 = {onsets:?} for ramps over 50000, 100000");
     for &onset in &onsets {
         assert!(
             onset > flip + 1e-3,

@@ -9,7 +9,7 @@
 //! per-view `VisibleTimeRanges` property, which that builder does not expose in 0.36.
 
 use super::{paths, scene, APPLICATION_ID};
-use crate::model::RampedPitchRoll;
+use crate::model::{Param, RampedPitchRoll};
 use rerun::blueprint::components::{
     ColumnShare, ContainerKind, IncludedContent, LinkAxis, PanelState, PlayState, QueryExpression,
     RootContainer, RowShare, TimelineName, ViewClass,
@@ -135,6 +135,11 @@ fn run_layout(trail: f64, exponent: bool, ramp: Option<&RampedPitchRoll>) -> Nod
         ),
     ]);
     let param = ramp.map(|r| r.ramp().param);
+    // Where the sections are: the forcing's phase θ = 2πk, which a drifting Ω drifts.
+    let sections = match param {
+        Some(Param::Omega) => "θ = 2πk",
+        _ => "t = k·2π/Ω",
+    };
     if let Some(param) = param {
         diagnostics.push(series(
             &format!("Drifting {param}(t)"),
@@ -176,13 +181,13 @@ fn run_layout(trail: f64, exponent: bool, ramp: Option<&RampedPitchRoll>) -> Nod
         vec![
             view(
                 "2D",
-                "Poincaré section, pitch (x, ẋ) at t = k·2π/Ω",
+                &format!("Poincaré section, pitch (x, ẋ) at {sections}"),
                 paths::POINCARE_PITCH,
                 Window::UpToCursor,
             ),
             view(
                 "2D",
-                "Poincaré section, roll (φ, φ̇) at t = k·2π/Ω",
+                &format!("Poincaré section, roll (φ, φ̇) at {sections}"),
                 paths::POINCARE_ROLL,
                 Window::UpToCursor,
             ),
@@ -218,11 +223,11 @@ fn run_layout(trail: f64, exponent: bool, ramp: Option<&RampedPitchRoll>) -> Nod
                 Horizontal,
                 vec![
                     diagram(
-                        &format!("x at t = k·2π/Ω against {param}"),
+                        &format!("x at {sections} against {param}"),
                         &[paths::RAMP_X],
                     ),
                     diagram(
-                        &format!("φ at t = k·2π/Ω against {param}"),
+                        &format!("φ at {sections} against {param}"),
                         &[paths::RAMP_PHI],
                     ),
                 ],
