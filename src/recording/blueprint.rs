@@ -236,7 +236,7 @@ fn run_layout(trail: f64, exponent: bool, ramp: Option<&RampedPitchRoll>) -> Nod
             container(
                 Vertical,
                 vec![drift, phase, poincare, bottom],
-                &[1.2, 1.0, 1.0, 1.2],
+                &[1.5, 0.9, 0.9, 1.1],
             )
         }
     };
