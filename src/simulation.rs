@@ -208,9 +208,9 @@ impl RunSpec {
     /// valid, and Ω, linear in time, is largest at one of them, so the step resolves the
     /// forcing all along.
     ///
-    /// A drifting value outside its domain, and the end where the step does not resolve the
-    /// forcing, are a [`SpecError::Ramp`]; any other error is the run's own, at the ramp's
-    /// start. The run's [`RunSpec::params`] are those at `t = 0`.
+    /// A drifting value outside its domain, and a step that resolves the forcing at the
+    /// ramp's slower end but not at its faster one, are a [`SpecError::Ramp`]; any other
+    /// error is the run's own. The run's [`RunSpec::params`] are those at `t = 0`.
     pub fn ramped(&self, ramp: Ramp) -> Result<Run<RampedPitchRoll>, SpecError> {
         let at = |value| RunSpec {
             params: self.params.with(ramp.param, value),
@@ -228,11 +228,16 @@ impl RunSpec {
                 .check(value)
                 .map_err(|e| blame(value)(e.into()))?;
         }
-        let start = at(ramp.from).validate()?;
-        // Only the step against the forcing can fail here: all else is the start's.
-        at(ramp.to).validate().map_err(blame(ramp.to))?;
+        // The end with the slower forcing first: what fails there fails all along the ramp.
+        let (slower, faster) = match ramp.param {
+            Param::Omega if ramp.to < ramp.from => (ramp.to, ramp.from),
+            _ => (ramp.from, ramp.to),
+        };
+        at(slower).validate()?;
+        // Only the step against the forcing can fail here: all else is as at the other end.
+        at(faster).validate().map_err(blame(faster))?;
         Ok(Run {
-            spec: start.spec,
+            spec: at(ramp.from),
             system: RampedPitchRoll::new(self.params, ramp, self.t_end),
         })
     }
@@ -954,6 +959,12 @@ mod tests {
         refused(
             spec(10.0),
             ramp(Param::Omega, 1.0, 400.0),
+            400.0,
+            "half the forcing period",
+        );
+        refused(
+            spec(10.0),
+            ramp(Param::Omega, 400.0, 1.0),
             400.0,
             "half the forcing period",
         );

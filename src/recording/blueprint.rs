@@ -77,14 +77,17 @@ fn series(name: &str, entities: &[&str]) -> Node {
     }
 }
 
-/// Scalars of `entities` against the time panel's timeline, everything up to the cursor, the
-/// axis zoomed out to the whole timeline.
-fn diagram(name: &str, entities: &[&str]) -> Node {
+/// Scalars of `entities` against the time panel's timeline (an experiment's parameter, a
+/// ramp's), everything up to the cursor, the axis zoomed out to the whole timeline.
+fn diagram<E: AsRef<str>>(name: &str, entities: &[E]) -> Node {
     Node::View {
         class: "TimeSeries",
         name: name.to_owned(),
         origin: "/".to_owned(),
-        contents: entities.iter().map(|e| format!("+ /{e}")).collect(),
+        contents: entities
+            .iter()
+            .map(|e| format!("+ /{}", e.as_ref()))
+            .collect(),
         window: Window::UpToCursor,
         eye: None,
     }
@@ -462,14 +465,7 @@ pub fn send_experiment_layout(
         .views
         .iter()
         .map(|v| match v {
-            ExperimentView::Series { name, entities } => Node::View {
-                class: "TimeSeries",
-                name: name.clone(),
-                origin: "/".to_owned(),
-                contents: entities.iter().map(|e| format!("+ /{e}")).collect(),
-                window: Window::UpToCursor,
-                eye: None,
-            },
+            ExperimentView::Series { name, entities } => diagram(name, entities),
             ExperimentView::Image { name, origin } => view("2D", name, origin, Window::Default),
             ExperimentView::Document { name, origin } => {
                 view("TextDocument", name, origin, Window::Default)
