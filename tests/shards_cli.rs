@@ -72,9 +72,11 @@ fn sharded_equals_single(dir: &Path, args: &[&str], count: usize, tables: &[&str
     );
 }
 
-/// Every chunk of a recording as `rerun rrd print -vv` shows it, with the ids that differ
-/// between any two recordings (recording, chunk and row ids) blanked, in sorted order (the
-/// order in which the chunks of different entities reach the file is the batcher's).
+/// Every item of a recording as `rerun rrd print -vv` shows it (a store's info, a chunk, the
+/// blueprint's activation: each starts on a line that starts with a capital letter), with the
+/// ids that differ between any two recordings (recording, chunk and row ids) blanked, in
+/// sorted order: the order in which the chunks of different entities reach the file is the
+/// batcher's, and where the blueprint's items fall among the recording's is the sinks' timing.
 fn recording_contents(path: &Path) -> Vec<String> {
     let output = common::rerun_cli()
         .args(["rrd", "print", "-vv"])
@@ -97,12 +99,19 @@ fn recording_contents(path: &Path) -> Vec<String> {
         blanked.push_str("ID");
     }
     blanked.push_str(rest);
-    let mut chunks: Vec<String> = blanked
-        .split("\nChunk(")
-        .map(|chunk| chunk.trim().to_owned())
-        .collect();
-    chunks.sort();
-    chunks
+    let mut items: Vec<String> = Vec::new();
+    for line in blanked.lines() {
+        if items.is_empty() || line.starts_with(|c: char| c.is_ascii_uppercase()) {
+            items.push(String::new());
+        }
+        if let Some(item) = items.last_mut() {
+            item.push_str(line);
+            item.push('\n');
+        }
+    }
+    let mut items: Vec<String> = items.iter().map(|item| item.trim().to_owned()).collect();
+    items.sort();
+    items
 }
 
 #[test]
