@@ -2,6 +2,10 @@
 //! initial condition to `t_end`, reporting every step and every stroboscopic section to an
 //! [`Observer`], and stopping early on capsize, divergence or a request to stop.
 //!
+//! A run holds its parameters fixed ([`RunSpec::validate`]) or lets one of them drift
+//! linearly over the run ([`RunSpec::ramped`]: a `Run<RampedPitchRoll>`, see
+//! [`RampedPitchRoll`]); both integrate, report and diagnose themselves the same way.
+//!
 //! ```
 //! use pitchroll::model::{Params, State, IC_A, X};
 //! use pitchroll::simulation::RunSpec;
@@ -18,7 +22,10 @@
 //! ```
 
 use crate::integrator::{Rk4, Stepper};
-use crate::model::{validate_state, ModelError, Param, Params, PitchRoll, State, PHI, X};
+use crate::model::{
+    validate_state, ForcedSystem, ModelError, Param, Params, PitchRoll, Ramp, RampedPitchRoll,
+    State, PHI, X,
+};
 use std::collections::VecDeque;
 use std::fmt;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -87,6 +94,17 @@ pub enum SpecError {
         value: f64,
         /// What is allowed, in words.
         allowed: String,
+    },
+    /// One end of a ramp gives no valid run: the drifting parameter's value is outside its
+    /// domain there, or the step does not resolve the forcing there.
+    #[error("ramp {ramp} at {} = {}: {source}", ramp.param, crate::output::number(*value))]
+    Ramp {
+        /// The ramp.
+        ramp: Ramp,
+        /// The value at that end.
+        value: f64,
+        /// What is wrong there.
+        source: Box<SpecError>,
     },
 }
 
@@ -183,29 +201,70 @@ impl RunSpec {
             system,
         })
     }
+
+    /// The run with `ramp.param` drifting linearly from `ramp.from` at `t = 0` to `ramp.to`
+    /// at `t_end` instead of held at its value in `params`, checked like
+    /// [`RunSpec::validate`] at both ends of the ramp: every value between two valid ends is
+    /// valid, and Ω, linear in time, is largest at one of them, so the step resolves the
+    /// forcing all along.
+    ///
+    /// A drifting value outside its domain, and a step that resolves the forcing at the
+    /// ramp's slower end but not at its faster one, are a [`SpecError::Ramp`]; any other
+    /// error is the run's own. The run's [`RunSpec::params`] are those at `t = 0`.
+    pub fn ramped(&self, ramp: Ramp) -> Result<Run<RampedPitchRoll>, SpecError> {
+        let at = |value| RunSpec {
+            params: self.params.with(ramp.param, value),
+            ..*self
+        };
+        let blame = |value| {
+            move |source: SpecError| SpecError::Ramp {
+                ramp,
+                value,
+                source: Box::new(source),
+            }
+        };
+        for value in [ramp.from, ramp.to] {
+            ramp.param
+                .check(value)
+                .map_err(|e| blame(value)(e.into()))?;
+        }
+        // The end with the slower forcing first: what fails there fails all along the ramp.
+        let (slower, faster) = match ramp.param {
+            Param::Omega if ramp.to < ramp.from => (ramp.to, ramp.from),
+            _ => (ramp.from, ramp.to),
+        };
+        at(slower).validate()?;
+        // Only the step against the forcing can fail here: all else is as at the other end.
+        at(faster).validate().map_err(blame(faster))?;
+        Ok(Run {
+            spec: at(ramp.from),
+            system: RampedPitchRoll::new(self.params, ramp, self.t_end),
+        })
+    }
 }
 
-/// A checked run: what [`RunSpec::validate`] returns. It integrates itself
-/// ([`Run::simulate`]) and diagnoses itself ([`Run::diagnose`]).
+/// A checked run: what [`RunSpec::validate`] returns (`Run<PitchRoll>`, its parameters
+/// fixed) or [`RunSpec::ramped`] (`Run<RampedPitchRoll>`, one of them drifting). It
+/// integrates itself ([`Run::simulate`]) and diagnoses itself ([`Run::diagnose`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Run {
+pub struct Run<S = PitchRoll> {
     spec: RunSpec,
-    system: PitchRoll,
+    system: S,
 }
 
-impl Run {
+impl<S> Run<S> {
     /// The specification.
     pub fn spec(&self) -> &RunSpec {
         &self.spec
     }
 
-    /// The model's parameters.
+    /// The model's parameters (with a ramp: at `t = 0`).
     pub fn params(&self) -> &Params {
-        self.system.params()
+        &self.spec.params
     }
 
     /// The system integrated.
-    pub fn system(&self) -> &PitchRoll {
+    pub fn system(&self) -> &S {
         &self.system
     }
 
@@ -229,16 +288,18 @@ impl Run {
     pub fn time_of_step(&self, n: u64) -> f64 {
         (n as f64 * self.spec.dt).min(self.spec.t_end)
     }
+}
 
+impl<S: Copy> Run<S> {
     /// The same run from another initial state, which is checked.
-    pub fn with_initial(&self, initial: State) -> Result<Run, ModelError> {
+    pub fn with_initial(&self, initial: State) -> Result<Run<S>, ModelError> {
         validate_state(&initial)?;
         Ok(self.starting_at(initial))
     }
 
     /// The same run from `initial`, a state that a run of the model produced or that lies in
     /// a region of initial states already checked (finite, `1 + x > 0`: both convex).
-    pub(crate) fn starting_at(&self, initial: State) -> Run {
+    pub(crate) fn starting_at(&self, initial: State) -> Run<S> {
         Run {
             spec: RunSpec {
                 initial,
@@ -247,7 +308,9 @@ impl Run {
             system: self.system,
         }
     }
+}
 
+impl Run {
     /// The same run with `param` set to `value`, a value of a range whose two ends were
     /// checked against this run (each parameter's domain is an interval, so every value
     /// between valid ends is valid).
@@ -261,9 +324,11 @@ impl Run {
             system,
         }
     }
+}
 
+impl<S: ForcedSystem + Copy> Run<S> {
     /// The plain model's flow at the initial state.
-    pub(crate) fn model_flow(&self) -> ModelFlow {
+    pub(crate) fn model_flow(&self) -> ModelFlow<S> {
         ModelFlow {
             system: self.system,
             stepper: Rk4::new(self.spec.dt),
@@ -292,7 +357,6 @@ impl Run {
         stop: Option<&AtomicBool>,
     ) -> RunOutcome {
         let spec = &self.spec;
-        let period = spec.params.forcing_period();
         let total = self.steps();
         let stopped = || stop.is_some_and(|s| s.load(Ordering::Relaxed));
         let mut y = flow.state();
@@ -315,7 +379,7 @@ impl Run {
             let t_next = self.time_of_step(n);
             // Sections that fall inside this step, landed on exactly from the step's start.
             loop {
-                let t_k = next_k as f64 * period;
+                let t_k = self.system.section_time(next_k);
                 if t_k > t_next || t_k > spec.t_end {
                     break;
                 }
@@ -434,13 +498,13 @@ impl Ending {
     }
 }
 
-/// A stroboscopic sample: the state at `t = k · 2π/Ω`, a point of the Poincaré section of the
-/// forced system.
+/// A stroboscopic sample: the state where the forcing's phase is `2πk` (at `t = k · 2π/Ω`
+/// when Ω is fixed), a point of the Poincaré section of the forced system.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Section {
     /// The number of forcing periods elapsed.
     pub k: u64,
-    /// The sample time `k · 2π/Ω`.
+    /// The sample time (`k · 2π/Ω` when Ω is fixed, see [`ForcedSystem::section_time`]).
     pub t: f64,
     /// The state at that time.
     pub state: State,
@@ -457,8 +521,8 @@ pub trait Observer {
     /// Called for the initial state (step 0) and after every step with a valid state.
     fn on_step(&mut self, _step: u64, _t: f64, _y: &State) {}
 
-    /// Called once per forcing period, with the state at exactly `t = k · 2π/Ω`, before the
-    /// step that passes that time is reported.
+    /// Called once per forcing period, with the state at exactly the section's time (`t = k ·
+    /// 2π/Ω` when Ω is fixed), before the step that passes that time is reported.
     fn on_section(&mut self, _section: &Section) {}
 
     /// Asked every few hundred steps; returning `false` ends the run as interrupted.
@@ -511,13 +575,13 @@ pub trait Flow {
 
 /// The plain model advanced by the paper's [`Rk4`].
 #[derive(Debug, Clone)]
-pub struct ModelFlow {
-    system: PitchRoll,
+pub struct ModelFlow<S = PitchRoll> {
+    system: S,
     stepper: Rk4,
     y: State,
 }
 
-impl Flow for ModelFlow {
+impl<S: ForcedSystem> Flow for ModelFlow<S> {
     fn state(&self) -> State {
         self.y
     }
@@ -761,5 +825,168 @@ mod tests {
             ..spec(1.0)
         };
         bad(fast_forcing, "forcing period");
+    }
+
+    /// Every step and section of a run, as it reports them.
+    #[derive(Default)]
+    struct Everything {
+        steps: Vec<(u64, f64, State)>,
+        sections: Vec<Section>,
+    }
+
+    impl Observer for Everything {
+        fn on_step(&mut self, step: u64, t: f64, y: &State) {
+            self.steps.push((step, t, *y));
+        }
+        fn on_section(&mut self, section: &Section) {
+            self.sections.push(*section);
+        }
+    }
+
+    fn everything<S: ForcedSystem + Copy>(run: &Run<S>) -> (RunOutcome, Everything) {
+        let mut seen = Everything::default();
+        let outcome = run.simulate(&mut seen, None);
+        (outcome, seen)
+    }
+
+    #[test]
+    fn a_ramp_that_stays_put_is_the_fixed_run_bit_for_bit() {
+        let base = spec(200.0);
+        let (fixed_outcome, fixed) = everything(&base.validate().unwrap());
+        for param in Param::ALL {
+            let value = base.params.get(param);
+            let ramp = Ramp {
+                param,
+                from: value,
+                to: value,
+            };
+            let (outcome, ramped) = everything(&base.ramped(ramp).unwrap());
+            assert_eq!(outcome, fixed_outcome, "{ramp}");
+            assert_eq!(ramped.steps, fixed.steps, "{ramp}: the steps differ");
+            assert_eq!(
+                ramped.sections, fixed.sections,
+                "{ramp}: the sections differ"
+            );
+        }
+    }
+
+    #[test]
+    fn a_ramp_drifts_its_parameter_from_one_end_to_the_other() {
+        let ramp = Ramp {
+            param: Param::F1,
+            from: 0.0,
+            to: 0.03,
+        };
+        let run = spec(300.0).ramped(ramp).unwrap();
+        let system = run.system();
+        assert_eq!(
+            run.params().f1,
+            0.0,
+            "the run's parameters are those at t = 0"
+        );
+        assert_eq!(system.value_at(0.0), 0.0);
+        assert!((system.value_at(150.0) - 0.015).abs() < 1e-15);
+        assert!((system.value_at(300.0) - 0.03).abs() < 1e-15);
+        assert_eq!(system.params_at(300.0).f1, system.value_at(300.0));
+        assert_eq!(system.params_at(300.0).omega2, run.params().omega2);
+        // The forcing's phase is Ω t: only a drifting Ω changes the sections.
+        let (_, seen) = everything(&run);
+        let period = run.params().forcing_period();
+        for section in &seen.sections {
+            assert_eq!(section.t, section.k as f64 * period);
+        }
+    }
+
+    #[test]
+    fn a_drifting_forcing_frequency_has_its_sections_where_the_phase_is_whole_cycles() {
+        for (from, to) in [(0.9, 1.2), (1.2, 0.9)] {
+            let ramp = Ramp {
+                param: Param::Omega,
+                from,
+                to,
+            };
+            let run = spec(500.0).ramped(ramp).unwrap();
+            let system = run.system();
+            let (_, seen) = everything(&run);
+            let cycles = system.forcing_phase(500.0) / std::f64::consts::TAU;
+            assert_eq!(seen.sections.len(), cycles.floor() as usize + 1, "{ramp}");
+            for section in &seen.sections {
+                let phase = system.forcing_phase(section.t);
+                let whole = std::f64::consts::TAU * section.k as f64;
+                assert!(
+                    (phase - whole).abs() < 1e-12 * whole.max(1.0),
+                    "{ramp}: section {} at θ = {phase}, not {whole}",
+                    section.k
+                );
+            }
+            // Between two sections the forcing frequency is that of the ramp in between.
+            let (a, b) = (seen.sections[10].t, seen.sections[11].t);
+            let mean = std::f64::consts::TAU / (b - a);
+            assert!(
+                (mean - system.value_at(0.5 * (a + b))).abs() < 1e-9,
+                "{ramp}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_ramp_is_refused_by_its_bad_end() {
+        let ramp = |param, from, to| Ramp { param, from, to };
+        let refused = |spec: RunSpec, ramp: Ramp, value: f64, needle: &str| {
+            let e = spec.ramped(ramp).unwrap_err();
+            assert!(
+                matches!(&e, SpecError::Ramp { ramp: r, value: v, .. }
+                    if r.param == ramp.param && v.total_cmp(&value).is_eq()),
+                "{ramp}: {e:?}"
+            );
+            let text = e.to_string();
+            assert!(text.contains(needle), "{text} should mention {needle}");
+        };
+        refused(
+            spec(10.0),
+            ramp(Param::Omega2, 0.5, -0.1),
+            -0.1,
+            "omega2 = -0.1 must be a finite number > 0",
+        );
+        refused(
+            spec(10.0),
+            ramp(Param::F1, -0.001, 0.01),
+            -0.001,
+            "f1 = -0.001 must be a finite number >= 0",
+        );
+        refused(spec(10.0), ramp(Param::C2, 0.0, f64::NAN), f64::NAN, "c2");
+        // The step must resolve the forcing at the ramp's fastest Ω.
+        refused(
+            spec(10.0),
+            ramp(Param::Omega, 1.0, 400.0),
+            400.0,
+            "half the forcing period",
+        );
+        refused(
+            spec(10.0),
+            ramp(Param::Omega, 400.0, 1.0),
+            400.0,
+            "half the forcing period",
+        );
+        // The ramp overrides the parameter's own value; the run's own errors stay its own.
+        let bad_f1 = RunSpec {
+            params: Params {
+                f1: -1.0,
+                ..Params::default()
+            },
+            ..spec(10.0)
+        };
+        assert!(bad_f1.ramped(ramp(Param::F1, 0.0, 0.01)).is_ok());
+        let e = spec(-1.0).ramped(ramp(Param::F1, 0.0, 0.01)).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                SpecError::Setting {
+                    setting: RunSetting::TEnd,
+                    ..
+                }
+            ),
+            "{e:?}"
+        );
     }
 }

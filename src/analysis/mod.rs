@@ -26,11 +26,11 @@ pub mod lyapunov;
 pub mod regime;
 pub mod spectrum;
 
-use crate::model::State;
+use crate::model::{ForcedSystem, State};
 use crate::simulation::{
     Flow, Observer, Run, RunOutcome, Section, SectionCollector, SteadyAmplitudes,
 };
-use lyapunov::{ExponentSpectrumFlow, LargestExponentFlow};
+use lyapunov::TangentFlow;
 use spectrum::SteadySignal;
 use std::sync::atomic::AtomicBool;
 
@@ -144,7 +144,7 @@ impl Observer for WindowRecorder {
     }
 }
 
-impl Run {
+impl<S: ForcedSystem + Copy> Run<S> {
     /// Integrates the run with the flow the options need — the plain model, or the model with
     /// one or four tangent vectors — feeding `observer` every step and section as
     /// [`Run::simulate`] does, and returns the diagnosis.
@@ -152,6 +152,7 @@ impl Run {
     /// `stop` is polled as in [`Run::simulate`]; an interrupted run is diagnosed on what exists
     /// of its window. When the run capsized or diverged, the amplitudes and the exponent are
     /// over what exists of the window, or of the run if it ended before the window began.
+    /// The spectra reach up to 3Ω, Ω as at the end of the run (where the window is).
     pub fn diagnose<O: Observer + ?Sized>(
         &self,
         opts: &DiagnosticsOptions,
@@ -169,12 +170,12 @@ impl Run {
         };
         let mut observers = (observer, &mut recorder);
         let (outcome, lyapunov, lyapunov_spectrum) = if opts.lyapunov_spectrum {
-            let mut flow = ExponentSpectrumFlow::for_run(self);
+            let mut flow = TangentFlow::<20, S>::for_run(self);
             let outcome = self.integrate(&mut flow, &mut observers, stop);
             let exponents = flow.spectrum();
             (outcome, exponents.map(|e| e[0]), exponents)
         } else if opts.lyapunov {
-            let mut flow = LargestExponentFlow::for_run(self);
+            let mut flow = TangentFlow::<8, S>::for_run(self);
             let outcome = self.integrate(&mut flow, &mut observers, stop);
             (outcome, flow.running_exponent(), None)
         } else {
@@ -193,9 +194,9 @@ impl Run {
             amplitudes.a2,
             lyapunov,
         );
-        let analysed = recorder
-            .signal
-            .and_then(|signal| signal.analyse(3.0 * self.params().omega));
+        let analysed = recorder.signal.and_then(|signal| {
+            signal.analyse(3.0 * self.system().params_at(self.spec().t_end).omega)
+        });
         let (frequencies, spectra) = match analysed {
             Some((frequencies, spectra)) => (Some(frequencies), Some(spectra)),
             None => (None, None),
@@ -328,6 +329,29 @@ mod tests {
         assert!(d.lyapunov_spectrum.unwrap().iter().all(|e| e.is_finite()));
         assert_eq!(d.lyapunov, d.lyapunov_spectrum.map(|e| e[0]));
         assert!(d.frequencies.is_none());
+    }
+
+    #[test]
+    fn a_ramp_that_stays_put_is_diagnosed_as_the_fixed_run_exponents_and_all() {
+        let spec = RunSpec {
+            t_end: 300.0,
+            ..*paper_run(0.47, 0.02, IC_A).spec()
+        };
+        let opts = DiagnosticsOptions {
+            lyapunov_spectrum: true,
+            ..everything()
+        };
+        let fixed = diagnosed(&spec.validate().unwrap(), &opts);
+        for param in [crate::model::Param::F1, crate::model::Param::Omega] {
+            let value = spec.params.get(param);
+            let ramp = crate::model::Ramp {
+                param,
+                from: value,
+                to: value,
+            };
+            let ramped = spec.ramped(ramp).unwrap().diagnose(&opts, &mut (), None);
+            assert_eq!(ramped, fixed, "{ramp}");
+        }
     }
 
     #[test]
