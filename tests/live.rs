@@ -303,3 +303,52 @@ fn an_experiment_with_no_viewer_listening_is_refused_before_any_work() {
     assert!(stderr.contains("127.0.0.1"), "{stderr}");
     assert!(!csv.exists(), "nothing written");
 }
+
+#[test]
+fn a_continuation_streams_its_branches_as_they_are_followed() {
+    use pitchroll::recording::inspect::{rows_logged, text_documents};
+    let dir = temp_dir();
+    let port = free_port();
+    let received = path_in(&dir, "continue-live.rrd");
+    let server = start_rerun_server(port, Some(&received));
+    let url = format!("rerun+http://127.0.0.1:{port}/proxy");
+    let rrd = path_in(&dir, "c.rrd");
+    let [csv, png] = ["c.csv", "c.png"].map(|n| path_in(&dir, n).to_str().unwrap().to_owned());
+    let output = run(&[
+        "continue",
+        "--param",
+        "omega2",
+        "--from",
+        "0.40",
+        "--to",
+        "0.60",
+        "--connect",
+        &url,
+        "--csv",
+        &csv,
+        "--png",
+        &png,
+        "--rrd",
+        rrd.to_str().unwrap(),
+    ]);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let done = || {
+        text_documents(&received, "summary")
+            .is_ok_and(|s| s.last().is_some_and(|s| s.value.contains("complete")))
+    };
+    stop_when(server, done);
+    assert!(done(), "the final summary arrived");
+    // The first branch went to the viewer when it was followed, and again with the rest.
+    let entity = "continuation/branch0/0/a2";
+    let in_file = rows_logged(&rrd, entity).unwrap();
+    let streamed = rows_logged(&received, entity).unwrap();
+    assert!(in_file > 10, "{in_file} rows");
+    assert!(
+        streamed >= 2 * in_file,
+        "{streamed} rows streamed, {in_file} in the file"
+    );
+}

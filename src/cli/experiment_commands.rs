@@ -12,7 +12,7 @@ use crate::experiments::atlas::AtlasSpec;
 use crate::experiments::basin::{Axis, BasinSpec};
 use crate::experiments::bifurcation::BifurcationSpec;
 use crate::experiments::integrity::IntegritySpec;
-use crate::experiments::orbit_continuation::{OrbitContinuationSpec, Start};
+use crate::experiments::orbit_continuation::{OrbitContinuation, OrbitContinuationSpec, Start};
 use crate::experiments::paper;
 use crate::experiments::shard::{self, Divisible, Shard};
 use crate::experiments::sweep::{Continuation, SweepSpec};
@@ -336,31 +336,51 @@ fn execute_live<E: Divisible>(
     Ok(finish(result.completeness(), &written))
 }
 
-/// Runs an experiment as [`execute`] does and streams its result to `viewer` when it is done
-/// (for `continue`, whose branches take a second or so): the viewer is connected to before
-/// any work, so that nothing listening is refused at once.
-fn execute_streamed(
-    label: &str,
-    experiment: &dyn Experiment,
+/// Runs a continuation as [`execute`] does — the same files — and streams it live to
+/// `viewer`: the viewer is connected to before any work (nothing listening is refused at
+/// once), the diagram is re-logged, with its layout, each time a branch has been followed to
+/// its end (at most every [`LIVE_INTERVAL`]), and the whole result is streamed at the end.
+fn execute_continuation_live(
+    continuation: &OrbitContinuation,
     outputs: &Outputs,
     viewer: &ViewerArgs,
 ) -> Result<ExitCode, Failure> {
-    outputs.check(experiment)?;
-    check_cost(label, experiment)?;
+    let label = "continue";
+    outputs.check(continuation)?;
+    check_cost(label, continuation)?;
     let recording = crate::recording::Recording::open(&viewer.sinks(None), label)?;
     for notice in &recording.notices {
         eprintln!("note: {notice}");
     }
-    let reporter = Reporter::new(label);
-    let result = experiment.run_boxed(Control::new(&STOP).with_progress(&reporter));
-    reporter.finish();
-    let written = write_outputs(result.as_ref(), outputs)?;
-    let live = &recording.stream;
-    results::start_live(live, result.as_ref())
-        .and_then(|()| results::finish_live(live, result.as_ref()))
-        .unwrap_or_else(|e| eprintln!("warning: the live stream failed: {e}"));
     if let Some(url) = &recording.served_url {
-        eprintln!("{label} finished; serving on {url} — press Ctrl-C to stop");
+        eprintln!("serving on {url} — watch with: rerun --connect {url}");
+    }
+    let live = &recording.stream;
+    let warn = |e: rerun::RecordingStreamError| eprintln!("warning: the live stream failed: {e}");
+    let reporter = Reporter::new(label);
+    let mut last: Option<std::time::Instant> = None;
+    let mut branches = 0;
+    let result = continuation.run_observed(
+        Control::new(&STOP).with_progress(&reporter),
+        &mut |partial| {
+            branches += 1;
+            if last.is_some_and(|t| t.elapsed() < LIVE_INTERVAL) {
+                return;
+            }
+            let progress = format!("{branches} branch(es) followed");
+            results::start_live(live, partial)
+                .and_then(|()| results::log_live(live, partial, &progress))
+                .unwrap_or_else(warn);
+            last = Some(std::time::Instant::now());
+        },
+    );
+    reporter.finish();
+    let written = write_outputs(&result, outputs)?;
+    results::start_live(live, &result)
+        .and_then(|()| results::finish_live(live, &result))
+        .unwrap_or_else(warn);
+    if let Some(url) = &recording.served_url {
+        eprintln!("{label} finished; still serving on {url} — press Ctrl-C to stop");
         while !STOP.load(std::sync::atomic::Ordering::SeqCst) {
             std::thread::sleep(std::time::Duration::from_millis(50));
         }
@@ -949,7 +969,7 @@ pub fn continue_orbits(args: &ContinueArgs) -> Result<ExitCode, Failure> {
         ..Outputs::from_args(&args.output, "continue")
     };
     if args.viewer.any() {
-        return execute_streamed("continue", &continuation, &outputs, &args.viewer);
+        return execute_continuation_live(&continuation, &outputs, &args.viewer);
     }
     execute("continue", &continuation, &outputs)
 }

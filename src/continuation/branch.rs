@@ -598,6 +598,20 @@ pub fn continue_orbit(
     settings: Settings,
     stop: Option<&AtomicBool>,
 ) -> Result<Diagram, StartError> {
+    continue_orbit_observed(base, point, value, k, settings, stop, &mut |_| {})
+}
+
+/// [`continue_orbit`], showing `on_branch` the diagram each time a branch has been followed
+/// to its end (a live view of the diagram growing).
+pub fn continue_orbit_observed(
+    base: &Params,
+    point: &State,
+    value: f64,
+    k: u32,
+    settings: Settings,
+    stop: Option<&AtomicBool>,
+    on_branch: &mut dyn FnMut(&Diagram),
+) -> Result<Diagram, StartError> {
     let param = settings.param;
     let longest = match param {
         Param::Omega => {
@@ -666,6 +680,7 @@ pub fn continue_orbit(
         ends: (Some(back_end), end),
     });
     record(&mut diagram, 0, k, back_found.into_iter().chain(found));
+    on_branch(&diagram);
     // Branch switching at the flips, in the order found, while branches remain to follow.
     let mut next_flip = 0;
     while next_flip < diagram.bifurcations.len()
@@ -715,6 +730,7 @@ pub fn continue_orbit(
             ends: (None, end),
         });
         record(&mut diagram, id, doubled, found.into_iter());
+        on_branch(&diagram);
     }
     Ok(diagram)
 }

@@ -176,16 +176,36 @@ impl OrbitContinuation {
 
     /// Runs it (on this thread: the continuation is sequential).
     pub fn run(&self, ctl: Control) -> OrbitContinuationResult {
+        self.run_observed(ctl, &mut |_| {})
+    }
+
+    /// [`OrbitContinuation::run`], showing `on_branch` the result so far (its branches, no
+    /// sweep yet) each time a branch has been followed to its end.
+    pub fn run_observed(
+        &self,
+        ctl: Control,
+        on_branch: &mut dyn FnMut(&OrbitContinuationResult),
+    ) -> OrbitContinuationResult {
         let spec = &self.spec;
         ctl.progress.add_planned(1);
         let (guess, period) = self.guess();
-        let mut diagram = branch::continue_orbit(
+        let partial = |diagram: &branch::Diagram| OrbitContinuationResult {
+            spec: spec.clone(),
+            diagram: Ok(diagram.clone()),
+            sweep: None,
+            completeness: Completeness {
+                planned: Experiment::planned(self),
+                present: 0,
+            },
+        };
+        let mut diagram = branch::continue_orbit_observed(
             &spec.start_params(),
             &guess,
             spec.from,
             period,
             spec.settings(),
             ctl.stop,
+            &mut |d| on_branch(&partial(d)),
         )
         .map_err(|e| e.to_string());
         // A no-roll branch that stops short of the range's other end (at the pitch resonance
@@ -198,13 +218,19 @@ impl OrbitContinuation {
                 .any(|p| (p.value - spec.to) * towards >= -1e-9 * spec.to.abs().max(1.0));
             if !reached && !d.interrupted() {
                 let at_end = spec.base.params.with(spec.param, spec.to);
-                if let Ok(other) = branch::continue_orbit(
+                let first = d.clone();
+                if let Ok(other) = branch::continue_orbit_observed(
                     &at_end,
                     &State::zeros(),
                     spec.to,
                     1,
                     spec.settings(),
                     ctl.stop,
+                    &mut |other| {
+                        let mut both = first.clone();
+                        both.merge(other.clone());
+                        on_branch(&partial(&both));
+                    },
                 ) {
                     d.merge(other);
                 }

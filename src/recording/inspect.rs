@@ -243,6 +243,17 @@ pub fn text_documents(path: &Path, entity: &str) -> Result<Vec<Logged<String>>, 
     )
 }
 
+/// How many rows were logged at `entity` on a timeline (static rows not counted): a live
+/// experiment re-logs its points as they grow, a file holds each once.
+pub fn rows_logged(path: &Path, entity: &str) -> Result<usize, InspectError> {
+    let store = load(path)?;
+    Ok(store
+        .iter_physical_chunks()
+        .filter(|c| !c.is_static() && c.entity_path().to_string() == format!("/{entity}"))
+        .map(|c| c.num_rows())
+        .sum())
+}
+
 /// Lists the entities of a recording and recomputes a1 and a2 from its series over the last
 /// `steady_fraction` of the recorded time span.
 pub fn inspect(path: &Path, steady_fraction: f64) -> Result<Inspection, InspectError> {
