@@ -286,6 +286,15 @@ pub fn write_annotated_csv(
     file.commit()
 }
 
+/// The path of a result's table: the main CSV `main` itself (`companion` `None`), or its
+/// companion (see [`companion_path`]).
+pub fn table_path(main: &Path, companion: Option<&str>) -> PathBuf {
+    match companion {
+        None => main.to_owned(),
+        Some(name) => companion_path(main, name),
+    }
+}
+
 /// The path of a companion table beside a main CSV: `basin.csv` → `basin.attractors.csv`.
 pub fn companion_path(main: &Path, companion: &str) -> PathBuf {
     main.with_extension(format!("{companion}.csv"))

@@ -61,21 +61,28 @@ impl Outputs {
         }
     }
 
-    /// `DIR/ID.csv`, `DIR/ID.png`, `DIR/ID.rrd`.
-    fn in_dir(dir: &Path, id: &str) -> Self {
+    /// `PREFIX.csv`, `PREFIX.png`, `PREFIX.rrd`.
+    fn prefixed(prefix: &Path) -> Self {
+        let with = |ext: &str| {
+            let mut name = prefix.as_os_str().to_owned();
+            name.push(format!(".{ext}"));
+            PathBuf::from(name)
+        };
         Self {
-            csv: dir.join(format!("{id}.csv")),
-            png: dir.join(format!("{id}.png")),
-            rrd: dir.join(format!("{id}.rrd")),
+            csv: with("csv"),
+            png: with("png"),
+            rrd: with("rrd"),
             json: None,
         }
     }
 
+    /// `DIR/ID.csv`, `DIR/ID.png`, `DIR/ID.rrd`.
+    fn in_dir(dir: &Path, id: &str) -> Self {
+        Self::prefixed(&dir.join(id))
+    }
+
     fn csv_for(&self, companion: Option<&str>) -> PathBuf {
-        match companion {
-            None => self.csv.clone(),
-            Some(name) => output::companion_path(&self.csv, name),
-        }
+        output::table_path(&self.csv, companion)
     }
 
     /// Every file the experiment will write, with the flag that names it.
@@ -141,19 +148,16 @@ fn check_memory(
     Ok(())
 }
 
-/// Refuses, before any work, an experiment that cannot fit this machine's memory; prints what
-/// it will cost otherwise.
-fn check_cost(label: &str, experiment: &dyn Experiment) -> Result<(), Failure> {
-    let estimate = experiment.estimate();
-    check_memory(
-        label,
-        estimate,
-        available_memory(),
-        "use fewer points, cells or a shorter run",
-    )?;
+/// Refuses, before any work, what would need more of this machine's memory than it has (by
+/// `estimate`, with `advice` in the message); prints what it will cost otherwise.
+fn check_cost(label: &str, estimate: Estimate, advice: &str) -> Result<(), Failure> {
+    check_memory(label, estimate, available_memory(), advice)?;
     eprintln!("{label}: {estimate}");
     Ok(())
 }
+
+/// The advice of a refusal for memory.
+const SMALLER: &str = "use fewer points, cells or a shorter run";
 
 /// Runs an experiment and writes its outputs: the one code path behind every experiment
 /// command.
@@ -163,15 +167,12 @@ fn execute(
     outputs: &Outputs,
 ) -> Result<ExitCode, Failure> {
     outputs.check(experiment)?;
-    check_cost(label, experiment)?;
+    check_cost(label, experiment.estimate(), SMALLER)?;
     let reporter = Reporter::new(label);
     let result = experiment.run_boxed(Control::new(&STOP).with_progress(&reporter));
     reporter.finish();
     let written = write_outputs(result.as_ref(), outputs)?;
-    if let Some(report) = result.report() {
-        print!("{report}");
-    }
-    Ok(finish(result.completeness(), &written))
+    Ok(conclude(result.as_ref(), &written))
 }
 
 /// Runs a divisible experiment whole ([`execute`]), streamed live to `viewer` too
@@ -207,17 +208,12 @@ fn execute_divisible<E: Divisible>(
         steps: whole.steps * share,
         bytes: whole.bytes * share,
     };
-    check_memory(
-        &format!("{label}, shard {shard}"),
+    let of_units = format!("{} of {} units", units.len(), Divisible::units(experiment));
+    check_cost(
+        &format!("{label}, shard {shard}: {of_units}"),
         estimate,
-        available_memory(),
         "use more shards, fewer points or cells, or a shorter run",
     )?;
-    eprintln!(
-        "{label}, shard {shard}: {} of {} units, {estimate}",
-        units.len(),
-        Divisible::units(experiment),
-    );
     let reporter = Reporter::new(label);
     let control = Control::new(&STOP).with_progress(&reporter);
     let run = shard::run_shard(experiment, shard, &control);
@@ -227,10 +223,7 @@ fn execute_divisible<E: Divisible>(
     let result = run.into_result(experiment);
     let mut written = Vec::new();
     for table in result.tables() {
-        let path = match table.companion {
-            None => files.csv.clone(),
-            Some(name) => output::companion_path(&files.csv, name),
-        };
+        let path = output::table_path(&files.csv, table.companion);
         output::write_annotated_csv(&path, &header.csv_comments(), header.completeness, table)
             .map_err(|e| Failure::failed(&e))?;
         written.push(path);
@@ -265,25 +258,17 @@ fn execute_live<E: Divisible>(
         bytes: whole.bytes + 2.0 * (total * std::mem::size_of::<E::Unit>()) as f64,
         ..whole
     };
-    check_memory(
+    check_cost(
         label,
         estimate,
-        available_memory(),
         "use fewer points, cells or a shorter run, or run it without streaming it live",
     )?;
-    eprintln!("{label}: {estimate}");
     let assemble = |units: &mut dyn Iterator<Item = Option<E::Unit>>| {
         let mut padded = units.chain(std::iter::repeat_with(|| None)).take(total);
         experiment.assemble(&mut padded)
     };
     let empty = assemble(&mut std::iter::empty());
-    let recording = crate::recording::Recording::open(&viewer.sinks(None), &empty.title())?;
-    for notice in &recording.notices {
-        eprintln!("note: {notice}");
-    }
-    if let Some(url) = &recording.served_url {
-        eprintln!("serving on {url} — watch with: rerun --connect {url}");
-    }
+    let recording = super::open_recording(&viewer.sinks(None), &empty.title())?;
     let live = &recording.stream;
     let warn = |e: rerun::RecordingStreamError| eprintln!("warning: the live stream failed: {e}");
     results::start_live(live, empty.as_ref()).unwrap_or_else(warn);
@@ -319,21 +304,8 @@ fn execute_live<E: Divisible>(
     let result = assemble(&mut done.into_iter());
     let written = write_outputs(result.as_ref(), outputs)?;
     results::finish_live(live, result.as_ref()).unwrap_or_else(warn);
-    if let Some(report) = result.report() {
-        print!("{report}");
-    }
-    if let Some(url) = &recording.served_url {
-        if !STOP.load(std::sync::atomic::Ordering::SeqCst) {
-            eprintln!("{label} finished; still serving on {url} — press Ctrl-C to stop");
-            while !STOP.load(std::sync::atomic::Ordering::SeqCst) {
-                std::thread::sleep(Duration::from_millis(50));
-            }
-        }
-    }
-    for warning in recording.finish().warnings {
-        eprintln!("warning: {warning}");
-    }
-    Ok(finish(result.completeness(), &written))
+    close_live(recording, label);
+    Ok(conclude(result.as_ref(), &written))
 }
 
 /// Runs a continuation as [`execute`] does — the same files — and streams it live to
@@ -347,14 +319,8 @@ fn execute_continuation_live(
 ) -> Result<ExitCode, Failure> {
     let label = "continue";
     outputs.check(continuation)?;
-    check_cost(label, continuation)?;
-    let recording = crate::recording::Recording::open(&viewer.sinks(None), label)?;
-    for notice in &recording.notices {
-        eprintln!("note: {notice}");
-    }
-    if let Some(url) = &recording.served_url {
-        eprintln!("serving on {url} — watch with: rerun --connect {url}");
-    }
+    check_cost(label, continuation.estimate(), SMALLER)?;
+    let recording = super::open_recording(&viewer.sinks(None), label)?;
     let live = &recording.stream;
     let warn = |e: rerun::RecordingStreamError| eprintln!("warning: the live stream failed: {e}");
     let reporter = Reporter::new(label);
@@ -379,16 +345,8 @@ fn execute_continuation_live(
     results::start_live(live, &result)
         .and_then(|()| results::finish_live(live, &result))
         .unwrap_or_else(warn);
-    if let Some(url) = &recording.served_url {
-        eprintln!("{label} finished; still serving on {url} — press Ctrl-C to stop");
-        while !STOP.load(std::sync::atomic::Ordering::SeqCst) {
-            std::thread::sleep(std::time::Duration::from_millis(50));
-        }
-    }
-    for warning in recording.finish().warnings {
-        eprintln!("warning: {warning}");
-    }
-    Ok(finish(result.completeness(), &written))
+    close_live(recording, label);
+    Ok(conclude(&result, &written))
 }
 
 /// The files of a shard's part, beside the experiment's CSV: `NAME.shard-K-of-N.{csv,rrd,part}`.
@@ -439,13 +397,7 @@ pub fn merge(args: &MergeArgs) -> Result<ExitCode, Failure> {
         .spec
         .validate()
         .map_err(|e| Failure::refused(format!("the parts' spec is not valid: {e}")))?;
-    let prefix = args.out.as_os_str().to_string_lossy();
-    let outputs = Outputs {
-        csv: PathBuf::from(format!("{prefix}.csv")),
-        png: PathBuf::from(format!("{prefix}.png")),
-        rrd: PathBuf::from(format!("{prefix}.rrd")),
-        json: None,
-    };
+    let outputs = Outputs::prefixed(&args.out);
     outputs.check(experiment.as_ref())?;
     check_memory(
         "merge",
@@ -464,10 +416,7 @@ pub fn merge(args: &MergeArgs) -> Result<ExitCode, Failure> {
     }
     let result = shard::merge(&parts).map_err(|e| Failure::refused(super::failure::chain(&e)))?;
     let written = write_outputs(result.as_ref(), &outputs)?;
-    if let Some(report) = result.report() {
-        print!("{report}");
-    }
-    Ok(finish(result.completeness(), &written))
+    Ok(conclude(result.as_ref(), &written))
 }
 
 /// Writes a result's CSV tables, figure and recording; the paths written.
@@ -498,6 +447,23 @@ fn write_outputs(
         }
     }
     Ok(written)
+}
+
+/// Prints a result's report (the basin's attractors), then [`finish`]es.
+fn conclude(result: &dyn ExperimentResult, written: &[PathBuf]) -> ExitCode {
+    if let Some(report) = result.report() {
+        print!("{report}");
+    }
+    finish(result.completeness(), written)
+}
+
+/// Ends a live experiment's stream: serves on until Ctrl-C if it is served, then closes the
+/// viewers, with a warning for each that went away.
+fn close_live(recording: crate::recording::Recording, label: &str) {
+    super::serve_until_stopped(&recording, label);
+    for warning in recording.finish().warnings {
+        eprintln!("warning: {warning}");
+    }
 }
 
 /// Reports the outputs written and how complete they are; the exit code.

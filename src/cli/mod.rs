@@ -170,6 +170,35 @@ impl ViewerArgs {
     }
 }
 
+/// Opens the recording's sinks (`name` is the recording's name) and says what opening them
+/// found: notices, and the URL of a served stream.
+fn open_recording(
+    sinks: &crate::recording::Sinks,
+    name: &str,
+) -> Result<crate::recording::Recording, Failure> {
+    let recording = crate::recording::Recording::open(sinks, name)?;
+    for notice in &recording.notices {
+        eprintln!("note: {notice}");
+    }
+    if let Some(url) = &recording.served_url {
+        eprintln!("serving on {url} — watch with: rerun --connect {url}");
+    }
+    Ok(recording)
+}
+
+/// With a served stream, once `label`'s work is done: keeps serving until Ctrl-C (unless it
+/// was given already).
+fn serve_until_stopped(recording: &crate::recording::Recording, label: &str) {
+    if let Some(url) = &recording.served_url {
+        if !STOP.load(Ordering::SeqCst) {
+            eprintln!("{label} finished; still serving on {url} — press Ctrl-C to stop");
+            while !STOP.load(Ordering::SeqCst) {
+                std::thread::sleep(std::time::Duration::from_millis(50));
+            }
+        }
+    }
+}
+
 /// Parses `x,xdot,phi,phidot` into an initial state.
 pub fn parse_ic(text: &str) -> Result<[f64; 4], String> {
     let values: Vec<&str> = text.split(',').map(str::trim).collect();

@@ -9,13 +9,11 @@ use crate::output;
 use crate::recording::inspect::inspect as inspect_file;
 use crate::recording::scene::SceneScale;
 use crate::recording::streaming::{RunSummary, StreamSpec};
-use crate::recording::Recording;
 use crate::simulation::Ending;
 use clap::Args;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::sync::atomic::Ordering;
 
 /// `pitchroll run`.
 #[derive(Debug, Args)]
@@ -115,26 +113,13 @@ pub fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
             Failure::refused(format!("invalid --json: {}", super::failure::chain(&e)))
         })?;
     }
-    let recording = Recording::open(&sinks, &streamed.recording_name())?;
-    for notice in &recording.notices {
-        eprintln!("note: {notice}");
-    }
-    if let Some(url) = &recording.served_url {
-        eprintln!("serving on {url} — watch with: rerun --connect {url}");
-    }
+    let recording = super::open_recording(&sinks, &streamed.recording_name())?;
     let mut summary = streamed
         .record(&recording, Some(&STOP), &|warning| {
             eprintln!("warning: {warning}")
         })
         .map_err(Failure::from)?;
-    if let Some(url) = &recording.served_url {
-        if !STOP.load(Ordering::SeqCst) {
-            eprintln!("run finished; still serving on {url} — press Ctrl-C to stop");
-            while !STOP.load(Ordering::SeqCst) {
-                std::thread::sleep(std::time::Duration::from_millis(50));
-            }
-        }
-    }
+    super::serve_until_stopped(&recording, "run");
     let finished = recording.finish();
     for warning in &finished.warnings {
         eprintln!("warning: {warning}");

@@ -301,30 +301,20 @@ impl Divisible for Atlas {
                     .collect::<Vec<_>>()
             }));
         }
-        // In blocks, each block's diagnoses reduced to cells as soon as it is done: the
-        // memory is the cells', not the runs' sections.
         let index = move |n: usize| (n % nx, (n / nx) % ny, n / (nx * ny));
-        let block = ctl.block;
-        let blocks = (0..units.len()).step_by(block);
-        Box::new(blocks.flat_map(move |start| {
-            let block = &units[start..(start + block).min(units.len())];
-            let runs: Vec<Run> = block
-                .iter()
-                .map(|&n| {
-                    let (i, j, ic) = index(n);
-                    self.run_at(i, j, ic)
-                })
-                .collect();
-            let done = crate::ensemble::diagnose_all(&runs, &s.diagnostics, ctl);
-            block
-                .iter()
-                .zip(done)
-                .map(|(&n, d)| {
-                    let (i, j, ic) = index(n);
-                    d.map(|d| vec![AtlasCell::new(self, (i, j), ic, &d)])
-                })
-                .collect::<Vec<_>>()
-        }))
+        super::diagnosed_in_blocks(
+            units,
+            s.diagnostics,
+            ctl,
+            move |n| {
+                let (i, j, ic) = index(n);
+                self.run_at(i, j, ic)
+            },
+            move |n, _, d| {
+                let (i, j, ic) = index(n);
+                vec![AtlasCell::new(self, (i, j), ic, d)]
+            },
+        )
     }
 
     fn assemble(

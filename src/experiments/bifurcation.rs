@@ -174,17 +174,13 @@ impl Divisible for Bifurcation {
                 .collect();
             return Box::new(std::iter::once((!columns.is_empty()).then_some(columns)));
         }
-        let block = ctl.block;
-        let blocks = (0..units.len()).step_by(block);
-        Box::new(blocks.flat_map(move |start| {
-            let block = &units[start..(start + block).min(units.len())];
-            let runs: Vec<Run> = block.iter().map(|&u| self.run_at(values[u])).collect();
-            crate::ensemble::diagnose_all(&runs, &opts, ctl)
-                .into_iter()
-                .zip(block)
-                .map(|(d, &u)| d.map(|d| vec![column(values[u], &d)]))
-                .collect::<Vec<_>>()
-        }))
+        super::diagnosed_in_blocks(
+            units,
+            opts,
+            ctl,
+            move |u| self.run_at(values[u]),
+            move |_, run, d| vec![column(run.params().get(spec.range.param), d)],
+        )
     }
 
     fn assemble(

@@ -714,6 +714,30 @@ pub(crate) fn continue_passes(
     )
 }
 
+/// The runs of `units` (`run_of` gives each unit's run), diagnosed with `opts` on the ensemble
+/// engine block by block (blocks of [`Control::block`]) as the iterator is consumed, each
+/// reduced by `unit_of` to what its unit keeps as soon as its block is done: the memory in
+/// flight is a block's diagnoses, not every run's. `None` for a run a stop left undone.
+pub(crate) fn diagnosed_in_blocks<'a, U: 'a>(
+    units: Vec<usize>,
+    opts: crate::analysis::DiagnosticsOptions,
+    ctl: &'a Control<'a>,
+    run_of: impl Fn(usize) -> Run + 'a,
+    unit_of: impl Fn(usize, &Run, &crate::analysis::Diagnosis) -> U + 'a,
+) -> Box<dyn Iterator<Item = Option<U>> + 'a> {
+    let block = ctl.block;
+    let blocks = (0..units.len()).step_by(block);
+    Box::new(blocks.flat_map(move |start| {
+        let block = &units[start..(start + block).min(units.len())];
+        let runs: Vec<Run> = block.iter().map(|&u| run_of(u)).collect();
+        crate::ensemble::diagnose_all(&runs, &opts, ctl)
+            .into_iter()
+            .zip(block.iter().zip(&runs))
+            .map(|(d, (&u, run))| d.map(|d| unit_of(u, run, &d)))
+            .collect::<Vec<_>>()
+    }))
+}
+
 /// The most stroboscopic sections a diagnosis of `run` keeps.
 pub(crate) fn kept_sections(opts: &crate::analysis::DiagnosticsOptions, run: &Run) -> f64 {
     (run.spec().t_end * run.spec().steady_fraction / run.params().forcing_period())

@@ -460,6 +460,8 @@ pub fn expand(paths: &[PathBuf]) -> Result<Vec<PathBuf>, MergeError> {
 /// are whole (or, with `allow_missing`, says what is missing).
 pub fn check_parts(paths: &[PathBuf], allow_missing: bool) -> Result<Parts, MergeError> {
     let mut parts: Vec<(PathBuf, PartHeader)> = Vec::new();
+    // The part of each shard index seen, by its position in `parts`.
+    let mut seen: std::collections::HashMap<usize, usize> = std::collections::HashMap::new();
     for path in expand(paths)? {
         let (header, _) = read_header(&path)?;
         if let Some((first, h)) = parts.first() {
@@ -487,13 +489,14 @@ pub fn check_parts(paths: &[PathBuf], allow_missing: bool) -> Result<Parts, Merg
                 )));
             }
         }
-        if let Some((first, _)) = parts.iter().find(|(_, h)| h.shard == header.shard) {
+        if let Some(&at) = seen.get(&header.shard.index) {
             return Err(MergeError::Duplicate {
                 shard: header.shard,
-                first: first.clone(),
+                first: parts[at].0.clone(),
                 second: path,
             });
         }
+        seen.insert(header.shard.index, parts.len());
         parts.push((path, header));
     }
     parts.sort_by_key(|(_, h)| h.shard.index);
@@ -512,7 +515,7 @@ pub fn check_parts(paths: &[PathBuf], allow_missing: bool) -> Result<Parts, Merg
     let count = first.shard.count;
     let mut problems = Vec::new();
     let absent: Vec<String> = (0..count)
-        .filter(|k| parts.iter().all(|(_, h)| h.shard.index != *k))
+        .filter(|k| !seen.contains_key(k))
         .map(|k| k.to_string())
         .collect();
     if !absent.is_empty() {

@@ -271,25 +271,22 @@ impl Divisible for Sweep {
                 })
             }));
         }
-        // In blocks, each block's diagnoses reduced to rows as soon as it is done.
         let n_ic = spec.ics.len();
-        let block = ctl.block;
-        let blocks = (0..units.len()).step_by(block);
-        Box::new(blocks.flat_map(move |start| {
-            let block = &units[start..(start + block).min(units.len())];
-            let runs: Vec<Run> = block
-                .iter()
-                .map(|&u| self.run_at(values[u / n_ic], u % n_ic))
-                .collect();
-            crate::ensemble::diagnose_all(&runs, &spec.diagnostics, ctl)
-                .into_iter()
-                .zip(block.iter().zip(&runs))
-                .map(|(d, (&u, run))| {
-                    let label = &spec.ics[u % n_ic].label;
-                    d.map(|d| vec![SweepRow::new(values[u / n_ic], label, run.initial(), &d)])
-                })
-                .collect::<Vec<_>>()
-        }))
+        super::diagnosed_in_blocks(
+            units,
+            spec.diagnostics,
+            ctl,
+            move |u| self.run_at(values[u / n_ic], u % n_ic),
+            move |u, run, d| {
+                let value = run.params().get(spec.range.param);
+                vec![SweepRow::new(
+                    value,
+                    &spec.ics[u % n_ic].label,
+                    run.initial(),
+                    d,
+                )]
+            },
+        )
     }
 
     fn assemble(
