@@ -14,18 +14,20 @@
 //!   and in a serial loop.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use pitchroll::analysis::live::LiveMonitor;
-use pitchroll::analysis::DiagnosticsOptions;
-use pitchroll::ensemble::diagnose_all;
+use pitchroll::analysis::LiveMonitor;
+use pitchroll::diagnose_all;
 use pitchroll::experiments::sweep::SweepSpec;
-use pitchroll::experiments::{Control, ParamRange};
-use pitchroll::integrator::{Rk4, Stepper};
-use pitchroll::model::{Param, Params, PitchRoll, State, IC_A, IC_B};
-use pitchroll::recording::logger::{Logger, SampleBlock};
-use pitchroll::recording::scene::SceneScale;
-use pitchroll::recording::streaming::{StreamSpec, BLOCK_SAMPLES};
+use pitchroll::experiments::Experiment;
+use pitchroll::experiments::ParamRange;
+use pitchroll::recording::SceneScale;
+use pitchroll::recording::{Logger, SampleBlock};
 use pitchroll::recording::{Recording, Sinks};
-use pitchroll::simulation::{Observer, Run, RunSpec};
+use pitchroll::recording::{StreamSpec, BLOCK_SAMPLES};
+use pitchroll::Control;
+use pitchroll::DiagnosticsOptions;
+use pitchroll::{Observer, Run, RunSpec};
+use pitchroll::{Param, Params, PitchRoll, State, IC_A, IC_B};
+use pitchroll::{Rk4, Stepper};
 use rayon::prelude::*;
 use std::hint::black_box;
 use std::time::Duration;
@@ -276,7 +278,7 @@ fn sweep(c: &mut Criterion) {
     group.bench_function("plain_serial", |b| {
         b.iter(|| {
             let mut rows = Vec::new();
-            for value in sweep.values() {
+            for &value in sweep.values() {
                 for ic in 0..sweep.spec().ics.len() {
                     let run = sweep.run_at(value, ic);
                     rows.push(run.diagnose(&sweep.spec().diagnostics, &mut (), None).a2);

@@ -6,8 +6,8 @@
 //! cargo run --release --example fig3
 //! ```
 
-use pitchroll::analysis::regime::Regime;
-use pitchroll::model::X;
+use pitchroll::Regime;
+use pitchroll::X;
 use pitchroll::{DiagnosticsOptions, Params, RunSpec, State, IC_A};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

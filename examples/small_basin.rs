@@ -8,7 +8,8 @@
 //! ```
 
 use pitchroll::experiments::basin::BasinSpec;
-use pitchroll::experiments::{Control, ExperimentResult, FnProgress};
+use pitchroll::experiments::{Experiment, ExperimentResult};
+use pitchroll::{Control, FnProgress};
 use pitchroll::{Params, RunSpec, State, IC_A};
 use std::path::PathBuf;
 
@@ -37,9 +38,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for table in result.tables() {
         let path = match table.companion {
             None => csv.clone(),
-            Some(name) => pitchroll::output::companion_path(&csv, name),
+            Some(name) => pitchroll::companion_path(&csv, name),
         };
-        pitchroll::output::write_csv(&path, result.completeness(), table)?;
+        pitchroll::write_csv(&path, result.completeness(), table)?;
         println!("wrote {}", path.display());
     }
     Ok(())

@@ -1,15 +1,18 @@
 //! pitchroll: the pitch–roll spring-pendulum ship model, integrated, diagnosed, streamed to
 //! Rerun and recorded.
 //!
-//! The modules follow the data's path: [`model`] (the equations) → [`integrator`] (time
-//! steppers) → [`simulation`] (one run and its observers) → [`analysis`] (amplitudes, regime,
-//! Lyapunov exponents, spectra) → [`ensemble`] (many runs side by side in SIMD lanes, each
-//! ended once its fate is known) → [`continuation`] (periodic orbits, their stability and
-//! bifurcations, followed through a parameter) → [`experiments`] (sweeps, basins, bifurcation
-//! diagrams, continuations, the paper's presets) → [`output`] (files written atomically) and, behind cargo features,
-//! `figures` (PNGs), `recording` (Rerun: streaming a run, experiment recordings, reading back)
-//! and `cli` (the command line). Without default features the crate is the core alone, with
-//! none of the viewer stack.
+//! The crate follows the data's path: the model's equations ([`PitchRoll`], [`Params`],
+//! [`State`]) → time steppers ([`Rk4`]) → one run and its observers ([`RunSpec`], [`Run`],
+//! [`Observer`]) → its diagnosis ([`analysis`]: amplitudes, regime, Lyapunov exponents,
+//! spectra, the live monitor) → many runs side by side in SIMD lanes ([`diagnose_all`], each
+//! ended once its fate is known) → periodic orbits and their bifurcations followed through a
+//! parameter ([`continuation`]) → the experiments, one module and folder per kind
+//! ([`experiments`], the paper's presets among them) → files written atomically ([`AtomicFile`], [`write_csv`]) and, behind cargo
+//! features, the toolkits the experiments draw and record themselves with: `figures` (PNGs)
+//! and `recording` (Rerun: streaming a run, experiment recordings, reading back). How work is
+//! steered and what it costs ([`Control`], [`Progress`], [`Completeness`], [`Estimate`]) is
+//! shared by every layer. Without default features the crate is the core alone, with none of
+//! the viewer stack.
 //!
 //! ```
 //! use pitchroll::{DiagnosticsOptions, Params, RunSpec, State, IC_A};
@@ -18,28 +21,48 @@
 //! let run = RunSpec::paper(Params::default(), State::from(IC_A)).validate()?;
 //! let diagnosis = run.diagnose(&DiagnosticsOptions::default(), &mut (), None);
 //! println!("a1 = {:.4}, a2 = {:.4}: {}", diagnosis.a1, diagnosis.a2, diagnosis.classification.regime);
-//! # Ok::<(), pitchroll::simulation::SpecError>(())
+//! # Ok::<(), pitchroll::SpecError>(())
 //! ```
 
 #![warn(missing_docs)]
 
 pub mod analysis;
 #[cfg(feature = "cli")]
-pub mod cli;
+mod cli;
 pub mod continuation;
-pub mod ensemble;
+mod ensemble;
 pub mod experiments;
 #[cfg(feature = "figures")]
 pub mod figures;
-pub mod integrator;
-pub mod model;
-pub mod output;
-pub mod palette;
+mod integrator;
+mod model;
+mod output;
+#[cfg(any(feature = "figures", feature = "recording"))]
+mod palette;
 #[cfg(feature = "recording")]
 pub mod recording;
-pub mod simulation;
+mod simulation;
+mod work;
 
-pub use analysis::{Diagnosis, DiagnosticsOptions};
-pub use experiments::{Control, Experiment, ExperimentResult, ParamRange};
-pub use model::{Param, Params, PitchRoll, State, IC_A, IC_B};
-pub use simulation::{Observer, Run, RunSpec};
+pub use analysis::{Diagnosis, DiagnosticsOptions, EarlyStop, Regime, SECTION_LIMIT};
+#[cfg(feature = "cli")]
+pub use cli::main as command_line;
+pub use ensemble::{diagnose_all, LANES};
+pub use integrator::{Rk4, Stepper, VectorField};
+pub use model::{
+    validate_state, Domain, ForcedSystem, ModelError, Param, Params, PitchRoll, Ramp,
+    RampedPitchRoll, State, UnknownParam, IC_A, IC_B, MAX_PARAMETER_VALUE, PHI, PHI_DOT,
+    STATE_NAMES, X, X_DOT,
+};
+pub use output::{
+    check_writable, companion_path, ensure_regular_file, partial_path, remove_temporaries,
+    table_path, write_annotated_csv, write_csv, write_text, AtomicFile, OutputError,
+};
+pub use simulation::{
+    Divergence, Ending, Flow, ModelFlow, Observer, Run, RunOutcome, RunSetting, RunSpec, Section,
+    SectionCollector, SpecError, SteadyAmplitudes, MAX_STEPS, MAX_T_END,
+};
+pub use work::{
+    human_bytes, number, optional, Completeness, Control, Estimate, FnProgress, NoProgress,
+    Preannounced, Progress, Table, BLOCK_RUNS,
+};

@@ -1,5 +1,5 @@
 //! `pitchroll`: see `pitchroll --help`.
 
 fn main() -> std::process::ExitCode {
-    pitchroll::cli::main()
+    pitchroll::command_line()
 }

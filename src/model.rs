@@ -18,14 +18,14 @@
 //! drifting linearly in time (a [`Ramp`]). Both are [`ForcedSystem`]s: what a run integrates.
 //!
 //! ```
-//! use pitchroll::model::{Param, Params, PitchRoll, State};
+//! use pitchroll::{Param, Params, PitchRoll, State};
 //!
 //! let params = Params::default().with(Param::Omega2, 0.46);
 //! assert_eq!(params.get(Param::Omega2), 0.46);
 //! let system = PitchRoll::new(params)?;
 //! let rate = system.derivative(0.0, &State::new(0.2, 0.04, 0.1, 0.02));
 //! assert_eq!(rate[0], 0.04); // ẋ
-//! # Ok::<(), pitchroll::model::ModelError>(())
+//! # Ok::<(), pitchroll::ModelError>(())
 //! ```
 
 use crate::integrator::VectorField;
@@ -53,6 +53,11 @@ pub const STATE_NAMES: [&str; 4] = ["x", "xdot", "phi", "phidot"];
 pub const IC_A: [f64; 4] = [0.2, 0.04, 0.1, 0.02];
 /// Initial condition B of the paper, `(0.02, −0.04, 0.03, 0.02)` (circles in its figures).
 pub const IC_B: [f64; 4] = [0.02, -0.04, 0.03, 0.02];
+
+/// The largest magnitude of a parameter value that is scanned or drifted (by an experiment's
+/// range or a run's ramp): recordings plot such values on a timeline of the value in
+/// millionths, held in an `i64`.
+pub const MAX_PARAMETER_VALUE: f64 = 1e12;
 
 /// One of the model's seven parameters.
 ///
@@ -212,7 +217,7 @@ impl FromStr for Param {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ModelError {
     /// A parameter is NaN, infinite, or outside its [`Domain`].
-    #[error("parameter {param} = {} {}", crate::output::number(*value), param.domain().describe())]
+    #[error("parameter {param} = {} {}", crate::work::number(*value), param.domain().describe())]
     Parameter {
         /// The parameter.
         param: Param,
@@ -220,7 +225,7 @@ pub enum ModelError {
         value: f64,
     },
     /// A state component is NaN or infinite, or the spring length `1 + x` is not positive.
-    #[error("initial state {} = {}: {allowed}", STATE_NAMES[*component], crate::output::number(*value))]
+    #[error("initial state {} = {}: {allowed}", STATE_NAMES[*component], crate::work::number(*value))]
     State {
         /// Index of the state component (see [`STATE_NAMES`]).
         component: usize,

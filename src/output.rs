@@ -11,7 +11,7 @@
 //! use std::io::Write;
 //! let dir = tempfile::tempdir()?;
 //! let path = dir.path().join("hello.txt");
-//! let mut file = pitchroll::output::AtomicFile::create(&path)?;
+//! let mut file = pitchroll::AtomicFile::create(&path)?;
 //! writeln!(file, "hello")?;
 //! assert!(!path.exists()); // not yet: it is still `hello.txt.partial`
 //! file.commit()?;
@@ -19,7 +19,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-use crate::experiments::{Completeness, Table};
+use crate::work::{Completeness, Table};
 use std::collections::BTreeSet;
 use std::fs::{File, OpenOptions};
 use std::io::{self, BufWriter, Write};
@@ -300,43 +300,9 @@ pub fn companion_path(main: &Path, companion: &str) -> PathBuf {
     main.with_extension(format!("{companion}.csv"))
 }
 
-/// A number as CSV writes it: Rust's shortest round-trip form, in exponent notation for very
-/// small or large magnitudes (so that 1.2e-6 is not written as 0.0000012).
-pub fn number(v: f64) -> String {
-    if v != 0.0 && v.is_finite() && !(1e-4..1e15).contains(&v.abs()) {
-        format!("{v:e}")
-    } else {
-        format!("{v}")
-    }
-}
-
-/// An optional value as CSV writes it: empty when absent.
-pub fn optional<T: ToString>(v: Option<T>) -> String {
-    v.map(|v| v.to_string()).unwrap_or_default()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn numbers_round_trip_compactly() {
-        for v in [
-            0.0,
-            0.45,
-            -0.2785,
-            1.2082203589828588e-6,
-            3000.0,
-            1e-300,
-            -7.5e20,
-        ] {
-            let s = number(v);
-            assert_eq!(s.parse::<f64>().unwrap(), v, "{s}");
-            assert!(s.len() <= 24, "{s}");
-        }
-        assert_eq!(number(0.45), "0.45");
-        assert_eq!(number(1.5e-6), "1.5e-6");
-    }
 
     #[test]
     fn an_uncommitted_file_leaves_nothing() {

@@ -7,8 +7,7 @@
 //! [`RampedPitchRoll`]); both integrate, report and diagnose themselves the same way.
 //!
 //! ```
-//! use pitchroll::model::{Params, State, IC_A, X};
-//! use pitchroll::simulation::RunSpec;
+//! use pitchroll::{Params, RunSpec, State, IC_A, X};
 //!
 //! let run = RunSpec { t_end: 100.0, ..RunSpec::paper(Params::default(), State::from(IC_A)) }
 //!     .validate()?;
@@ -18,7 +17,7 @@
 //! assert!(outcome.ending.is_complete());
 //! assert_eq!(outcome.steps, run.steps());
 //! assert!(largest_x >= 0.2);
-//! # Ok::<(), pitchroll::simulation::SpecError>(())
+//! # Ok::<(), pitchroll::SpecError>(())
 //! ```
 
 use crate::integrator::{Rk4, Stepper};
@@ -86,7 +85,7 @@ pub enum SpecError {
     #[error(transparent)]
     Model(#[from] ModelError),
     /// A setting of the run itself is invalid.
-    #[error("{setting} = {} {allowed}", crate::output::number(*value))]
+    #[error("{setting} = {} {allowed}", crate::work::number(*value))]
     Setting {
         /// The setting.
         setting: RunSetting,
@@ -97,7 +96,7 @@ pub enum SpecError {
     },
     /// One end of a ramp gives no valid run: the drifting parameter's value is outside its
     /// domain there, or the step does not resolve the forcing there.
-    #[error("ramp {ramp} at {} = {}: {source}", ramp.param, crate::output::number(*value))]
+    #[error("ramp {ramp} at {} = {}: {source}", ramp.param, crate::work::number(*value))]
     Ramp {
         /// The ramp.
         ramp: Ramp,
@@ -159,7 +158,7 @@ impl RunSpec {
             self.dt <= self.t_end,
             format!(
                 "must not exceed the end time t_end = {}",
-                crate::output::number(self.t_end)
+                crate::work::number(self.t_end)
             ),
         )?;
         let steps = (self.t_end / self.dt).ceil();
@@ -169,7 +168,7 @@ impl RunSpec {
             steps <= MAX_STEPS,
             format!(
                 "gives {steps:.3e} steps to t_end = {}; at most {MAX_STEPS:e} are allowed",
-                crate::output::number(self.t_end)
+                crate::work::number(self.t_end)
             ),
         )?;
         let period = self.params.forcing_period();
@@ -180,8 +179,8 @@ impl RunSpec {
             format!(
                 "must be at most half the forcing period 2π/Ω = {} (Ω = {}), so that \
                  the step resolves the forcing",
-                crate::output::number(period),
-                crate::output::number(self.params.omega)
+                crate::work::number(period),
+                crate::work::number(self.params.omega)
             ),
         )?;
         setting(

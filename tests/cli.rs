@@ -246,7 +246,7 @@ fn ctrl_c_in_a_realtime_run_keeps_everything_simulated() {
     assert_eq!(summary["ending"]["reason"], "interrupted");
     let t = summary["ending"]["t"].as_f64().unwrap();
     assert!(t > 20.0 && t < 200.0, "stopped at t = {t}");
-    let recorded = pitchroll::recording::inspect::read_series(&rrd).unwrap();
+    let recorded = pitchroll::recording::read_series(&rrd).unwrap();
     assert_eq!(
         recorded.steps.len() as u64,
         summary["samples_logged"].as_u64().unwrap()
@@ -349,7 +349,7 @@ fn a_bad_ramp_is_refused_by_name_before_any_work() {
 
 #[test]
 fn a_ramp_is_recorded_against_its_parameter() {
-    use pitchroll::recording::inspect::inspect;
+    use pitchroll::recording::inspect;
     use rerun::dataframe::external::re_chunk_store::{ChunkStore, ChunkStoreConfig};
     use rerun::TimelineName;
 

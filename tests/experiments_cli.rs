@@ -43,7 +43,7 @@ fn sweep_writes_csv_png_and_a_recording() {
     assert_eq!(lines.count(), 10, "5 values × ICs A and B");
     assert!(std::fs::read(&png).unwrap().starts_with(b"\x89PNG"));
     common::assert_rerun_verifies(&rrd);
-    let report = pitchroll::recording::inspect::inspect(&rrd, 0.1);
+    let report = pitchroll::recording::inspect(&rrd, 0.1);
     // Not a run recording: inspect says so rather than inventing series.
     assert!(report.is_err());
 }
@@ -280,7 +280,7 @@ fn paper_list_names_every_panel() {
     let output = run(&["paper", "--list"]);
     assert!(output.status.success());
     let text = String::from_utf8_lossy(&output.stdout);
-    for id in pitchroll::experiments::paper::IDS {
+    for id in pitchroll::experiments::paper::ids() {
         assert!(
             text.lines().any(|l| l.starts_with(id)),
             "{id} missing from:\n{text}"

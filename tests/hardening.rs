@@ -9,7 +9,7 @@ use common::{
     free_port, interrupt, path_in, peak_memory, pitchroll, read_until, run, run_at_most,
     signal_group, start_rerun_server, stop_group, temp_dir, wait_at_most, wait_for_file,
 };
-use pitchroll::output::partial_path;
+use pitchroll::partial_path;
 use std::io::BufReader;
 use std::path::Path;
 use std::process::{Child, Stdio};
@@ -167,7 +167,7 @@ fn a_viewer_that_goes_away_is_named_once_with_the_model_time_and_the_file_keeps_
         viewer["messages_not_delivered"].as_u64().unwrap() > 0,
         "{summary}"
     );
-    let recorded = pitchroll::recording::inspect::read_series(&rrd).unwrap();
+    let recorded = pitchroll::recording::read_series(&rrd).unwrap();
     assert_eq!(recorded.steps.len(), 30_001, "the file holds the whole run");
     common::assert_rerun_verifies(&rrd);
 }
@@ -203,7 +203,7 @@ fn a_stalled_viewer_never_makes_the_run_or_its_end_hang() {
     assert!(stderr.contains("went away"), "{stderr}");
     let summary = json(&json_path);
     assert!(summary["viewers"][0]["lost"].is_string(), "{summary}");
-    let recorded = pitchroll::recording::inspect::read_series(&rrd).unwrap();
+    let recorded = pitchroll::recording::read_series(&rrd).unwrap();
     assert_eq!(
         recorded.steps.len(),
         300_001,

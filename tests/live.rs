@@ -30,16 +30,15 @@ fn every_sample_streamed_to_a_grpc_server_arrives() {
     // its own time. Stopping it before it has written them would test the server, not us:
     // wait (at most a minute) for the file to hold what was sent.
     let sent = summary["samples_logged"].as_u64().unwrap() as usize;
-    let saved =
-        || pitchroll::recording::inspect::read_series(&received).map_or(0, |s| s.steps.len());
+    let saved = || pitchroll::recording::read_series(&received).map_or(0, |s| s.steps.len());
     let deadline = std::time::Instant::now() + Duration::from_secs(60);
     while saved() < sent && std::time::Instant::now() < deadline {
         std::thread::sleep(Duration::from_millis(200));
     }
     // The server's exit code on SIGINT is its own business; what it saved is what counts.
     stop_group(server);
-    let recorded = pitchroll::recording::inspect::read_series(&received)
-        .expect("the server saved what it received");
+    let recorded =
+        pitchroll::recording::read_series(&received).expect("the server saved what it received");
     assert_eq!(
         recorded.steps.len() as u64,
         summary["samples_logged"].as_u64().unwrap(),
@@ -81,7 +80,7 @@ fn a_viewer_that_goes_away_costs_the_file_nothing() {
     assert!(output.status.success());
     let summary: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
     assert_eq!(summary["ending"]["reason"], "completed");
-    let recorded = pitchroll::recording::inspect::read_series(&rrd).unwrap();
+    let recorded = pitchroll::recording::read_series(&rrd).unwrap();
     assert_eq!(recorded.steps.len(), 15_001, "the file holds the whole run");
     common::assert_rerun_verifies(&rrd);
 }
@@ -133,7 +132,7 @@ fn a_viewer_pulls_the_whole_run_from_the_served_grpc_server() {
         .stderr(std::process::Stdio::null())
         .spawn()
         .unwrap();
-    let count = || pitchroll::recording::inspect::read_series(&pulled).map_or(0, |s| s.steps.len());
+    let count = || pitchroll::recording::read_series(&pulled).map_or(0, |s| s.steps.len());
     let deadline = std::time::Instant::now() + Duration::from_secs(60);
     while count() < 5001 && std::time::Instant::now() < deadline {
         std::thread::sleep(Duration::from_millis(300));
@@ -163,7 +162,7 @@ fn stop_when(server: std::process::Child, ready: impl Fn() -> bool) {
 
 #[test]
 fn a_basin_and_a_sweep_stream_live_as_their_points_finish_and_end_as_their_files() {
-    use pitchroll::recording::inspect::{segmentation_images, text_documents};
+    use pitchroll::recording::{segmentation_images, text_documents};
     let dir = temp_dir();
     let at = |name: &str| path_in(&dir, name).to_str().unwrap().to_owned();
     // The basin, to a server saving what it receives.
@@ -306,7 +305,7 @@ fn an_experiment_with_no_viewer_listening_is_refused_before_any_work() {
 
 #[test]
 fn a_continuation_streams_its_branches_as_they_are_followed() {
-    use pitchroll::recording::inspect::{rows_logged, text_documents};
+    use pitchroll::recording::{rows_logged, text_documents};
     let dir = temp_dir();
     let port = free_port();
     let received = path_in(&dir, "continue-live.rrd");

@@ -2,9 +2,9 @@
 //! equations themselves, energy conservation without damping and forcing, energy decay with
 //! damping alone, and the linear (semi-trivial) response amplitude.
 
-use pitchroll::integrator::{Rk4, Stepper};
-use pitchroll::model::{Params, PitchRoll, Ramp, State, IC_A, PHI, X};
-use pitchroll::simulation::{Observer, RunSpec, SectionCollector, SteadyAmplitudes};
+use pitchroll::{Observer, RunSpec, SectionCollector, SteadyAmplitudes};
+use pitchroll::{Params, PitchRoll, Ramp, State, IC_A, PHI, X};
+use pitchroll::{Rk4, Stepper};
 
 fn integrate(system: &PitchRoll, y0: State, t_end: f64, dt: f64) -> State {
     let n = (t_end / dt).round() as u64;

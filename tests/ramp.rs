@@ -3,15 +3,16 @@
 //! sections lie on the static diagram's; past it the roll switches on late — a delayed
 //! bifurcation — the later the faster the ramp crosses the flip from a given roll.
 
-use pitchroll::analysis::live::{Event, LiveMonitor};
-use pitchroll::analysis::DiagnosticsOptions;
-use pitchroll::continuation::branch::BifurcationKind;
+use pitchroll::analysis::{Event, LiveMonitor};
+use pitchroll::continuation::BifurcationKind;
 use pitchroll::experiments::bifurcation::BifurcationSpec;
-use pitchroll::experiments::orbit_continuation::OrbitContinuationSpec;
-use pitchroll::experiments::{Control, ParamRange};
-use pitchroll::model::{Param, Params, Ramp, RampedPitchRoll, State, IC_A, PHI, X};
-use pitchroll::simulation::{Run, RunSpec, SectionCollector};
-use pitchroll::ExperimentResult;
+use pitchroll::experiments::orbits::OrbitContinuationSpec;
+use pitchroll::experiments::ParamRange;
+use pitchroll::experiments::{Experiment, ExperimentResult};
+use pitchroll::Control;
+use pitchroll::DiagnosticsOptions;
+use pitchroll::{Param, Params, Ramp, RampedPitchRoll, State, IC_A, PHI, X};
+use pitchroll::{Run, RunSpec, SectionCollector};
 
 /// Fig 8's parameters, f1 = 0 (the preset `fig8`).
 fn fig8() -> Params {

@@ -4,14 +4,14 @@
 mod common;
 
 use common::{assert_rerun_verifies, path_in, temp_dir};
-use pitchroll::analysis::DiagnosticsOptions;
-use pitchroll::model::{Params, State, IC_A};
-use pitchroll::output::partial_path;
-use pitchroll::recording::inspect::{inspect, read_series};
-use pitchroll::recording::scene::SceneScale;
-use pitchroll::recording::streaming::StreamSpec;
+use pitchroll::partial_path;
+use pitchroll::recording::SceneScale;
+use pitchroll::recording::StreamSpec;
+use pitchroll::recording::{inspect, read_series};
 use pitchroll::recording::{Recording, Sinks};
-use pitchroll::simulation::{Ending, Observer, RunSpec};
+use pitchroll::DiagnosticsOptions;
+use pitchroll::{Ending, Observer, RunSpec};
+use pitchroll::{Params, State, IC_A};
 use std::sync::atomic::AtomicBool;
 
 #[derive(Default)]

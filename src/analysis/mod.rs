@@ -7,9 +7,8 @@
 //! How each measure works and how its tolerances were calibrated: `docs/CALIBRATION.md`.
 //!
 //! ```
-//! use pitchroll::analysis::{regime::Regime, DiagnosticsOptions};
-//! use pitchroll::model::{Params, State, IC_A};
-//! use pitchroll::simulation::RunSpec;
+//! use pitchroll::analysis::{DiagnosticsOptions, Regime};
+//! use pitchroll::{Params, RunSpec, State, IC_A};
 //!
 //! // The paper's fig 3: periodic roll at half the excitation frequency.
 //! let run = RunSpec::paper(Params::default(), State::from(IC_A)).validate()?;
@@ -18,20 +17,26 @@
 //! assert_eq!(d.classification.regime, Regime::Periodic);
 //! assert_eq!(d.classification.period, Some(2));
 //! assert!(d.lyapunov.unwrap() < 0.0);
-//! # Ok::<(), pitchroll::simulation::SpecError>(())
+//! # Ok::<(), pitchroll::SpecError>(())
 //! ```
 
-pub mod live;
-pub mod lyapunov;
-pub mod regime;
-pub mod spectrum;
+pub(crate) mod live;
+pub(crate) mod lyapunov;
+pub(crate) mod regime;
+pub(crate) mod spectrum;
+
+pub use live::{Event, LiveMonitor, Snapshot, CONFIRM_SECTIONS, WINDOW_SECTIONS};
+pub use lyapunov::{ExponentSpectrumFlow, LargestExponentFlow, TangentFlow};
+pub use regime::{
+    classify, thickness, Classification, Regime, SectionMeasures, CURVE_THICKNESS, DRIFT_RATE,
+    MIN_SECTIONS, NEAR_RETURN, NEUTRAL_EXPONENT, PERIODIC_TOLERANCE, QUIET_AMPLITUDE,
+};
+pub use spectrum::{Frequencies, Spectra, SteadySignal, MAX_BYTES, MIN_SAMPLES, SEGMENT};
 
 use crate::model::{ForcedSystem, State};
 use crate::simulation::{
     Flow, Observer, Run, RunOutcome, Section, SectionCollector, SteadyAmplitudes,
 };
-use lyapunov::TangentFlow;
-use spectrum::SteadySignal;
 use std::sync::atomic::AtomicBool;
 
 /// How many of the steady window's most recent sections a diagnosis keeps by default (and
@@ -53,7 +58,7 @@ pub struct DiagnosticsOptions {
     /// How many of the steady window's most recent sections to keep and classify.
     pub section_limit: usize,
     /// End a run once it has converged on a periodic orbit, after measuring one cycle of it
-    /// (on by default). Honoured by the ensemble engine ([`crate::ensemble`]), on which the
+    /// (on by default). Honoured by the ensemble engine ([`crate::diagnose_all`]), on which the
     /// experiments run; [`Run::diagnose`], the plain path that reports every step, always
     /// runs to `t_end`.
     pub early_stop: bool,
@@ -106,7 +111,7 @@ pub struct Diagnosis {
     /// [`DiagnosticsOptions::early_stop`]).
     pub early_stop: Option<EarlyStop>,
     /// Set when the ensemble engine ended the run on reaching an attractor its job source
-    /// knew ([`crate::ensemble::recurrence`]): that attractor's index. The amplitudes and
+    /// knew (a basin's recurrence): that attractor's index. The amplitudes and
     /// sections are then those of the run so far, not of a steady window.
     pub reached: Option<usize>,
 }

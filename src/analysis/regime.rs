@@ -34,7 +34,7 @@ use std::fmt;
 
 /// Below this amplitude (radians for φ, spring extensions for x) a mode counts as at rest: the
 /// roll amplitude `a2` decides [`Classification::roll_excited`], a signal whose largest
-/// deviation from its mean is smaller has frequency 0 in [`super::spectrum`], and sections
+/// deviation from its mean is smaller has frequency 0 in its spectrum ([`crate::analysis::Frequencies`]), and sections
 /// closer than this always count as the same point. Roll that has died out still decays from
 /// its initial value at about the damping rate: after T = 3000 it is of order 10⁻⁴, while
 /// excited roll has a2 ≥ 0.06 (see `docs/CALIBRATION.md`).

@@ -42,14 +42,6 @@ impl Failure {
             code: FAILED,
         }
     }
-
-    /// A failure during the work, described in words.
-    pub fn failed_with(message: impl Into<String>) -> Self {
-        Self {
-            message: message.into(),
-            code: FAILED,
-        }
-    }
 }
 
 /// `error: cause: its cause: …` on one line.
@@ -103,7 +95,7 @@ fn model_message(e: &ModelError) -> String {
         ModelError::Parameter { param, value } => format!(
             "invalid --{} = {}: {}",
             param.name(),
-            crate::output::number(*value),
+            crate::work::number(*value),
             param.domain().describe()
         ),
         ModelError::State {
@@ -113,7 +105,7 @@ fn model_message(e: &ModelError) -> String {
         } => format!(
             "invalid initial state (--ic): {} = {}: {allowed}",
             STATE_NAMES[*component],
-            crate::output::number(*value)
+            crate::work::number(*value)
         ),
     }
 }
@@ -128,7 +120,7 @@ fn spec_message(e: &SpecError) -> String {
         } => format!(
             "invalid {} = {}: {allowed}",
             run_flag(*setting),
-            crate::output::number(*value)
+            crate::work::number(*value)
         ),
         SpecError::Ramp {
             ramp,
@@ -138,7 +130,7 @@ fn spec_message(e: &SpecError) -> String {
             let why = match source.as_ref() {
                 SpecError::Model(ModelError::Parameter { param, value }) => format!(
                     "{param} = {} {}",
-                    crate::output::number(*value),
+                    crate::work::number(*value),
                     param.domain().describe()
                 ),
                 SpecError::Setting {
@@ -148,9 +140,9 @@ fn spec_message(e: &SpecError) -> String {
                 } => format!(
                     "at {} = {}, {} = {} {allowed}",
                     ramp.param,
-                    crate::output::number(*value),
+                    crate::work::number(*value),
                     run_flag(*setting),
-                    crate::output::number(*setting_value)
+                    crate::work::number(*setting_value)
                 ),
                 other => spec_message(other),
             };
@@ -186,9 +178,9 @@ impl From<ExperimentError> for Failure {
 }
 
 #[cfg(feature = "recording")]
-impl From<crate::recording::streaming::StreamError> for Failure {
-    fn from(e: crate::recording::streaming::StreamError) -> Self {
-        use crate::recording::streaming::{StreamError, StreamSetting};
+impl From<crate::recording::StreamError> for Failure {
+    fn from(e: crate::recording::StreamError) -> Self {
+        use crate::recording::{StreamError, StreamSetting};
         match &e {
             StreamError::Run(spec) => Self::refused(spec_message(spec)),
             StreamError::Setting {
@@ -226,7 +218,7 @@ refused_with_chain!(crate::output::OutputError, std::io::Error);
 #[cfg(feature = "recording")]
 refused_with_chain!(
     crate::recording::RecordingError,
-    crate::recording::inspect::InspectError
+    crate::recording::InspectError
 );
 #[cfg(feature = "figures")]
 refused_with_chain!(crate::figures::FigureError);

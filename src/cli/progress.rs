@@ -2,7 +2,7 @@
 //! error is a terminal, otherwise plain lines (`basin: 12/900 runs, 3 s, ETA 4 min`) at the
 //! first finished point and then at most every few seconds, for logs and batch systems.
 
-use crate::experiments::Progress;
+use crate::work::Progress;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::sync::atomic::{AtomicU64, Ordering};

@@ -1,23 +1,25 @@
 //! `pitchroll run` (one run streamed to Rerun) and `pitchroll inspect` (a recording read
 //! back).
 
+use super::execute::Execute;
 use super::failure::{Failure, INTERRUPTED};
-use super::{parse_ic, IntegrationArgs, ModelArgs, ViewerArgs, STOP};
+use super::options::{parse_ic, IntegrationArgs, ModelArgs, ViewerArgs};
+use super::STOP;
 use crate::analysis::DiagnosticsOptions;
 use crate::model::{Ramp, State};
 use crate::output;
-use crate::recording::inspect::inspect as inspect_file;
+use crate::recording::inspect as inspect_file;
 use crate::recording::scene::SceneScale;
-use crate::recording::streaming::{RunSummary, StreamSpec};
+use crate::recording::{RunSummary, StreamSpec};
 use crate::simulation::Ending;
 use clap::Args;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-/// `pitchroll run`.
+/// Integrate one run and stream it to Rerun (a file, a viewer, or a server).
 #[derive(Debug, Args)]
-pub struct RunArgs {
+pub(crate) struct RunCommand {
     #[command(flatten)]
     model: ModelArgs,
     #[command(flatten)]
@@ -61,9 +63,9 @@ pub struct RunArgs {
     trail: f64,
 }
 
-/// `pitchroll inspect`.
+/// Read a recording back without a viewer: entities, row counts, time ranges, a1 and a2.
 #[derive(Debug, Args)]
-pub struct InspectArgs {
+pub(crate) struct InspectCommand {
     /// The `.rrd` file to read.
     file: PathBuf,
     /// Print the report as JSON.
@@ -74,8 +76,20 @@ pub struct InspectArgs {
     steady_fraction: f64,
 }
 
+impl Execute for RunCommand {
+    fn execute(&self) -> Result<ExitCode, Failure> {
+        run(self)
+    }
+}
+
+impl Execute for InspectCommand {
+    fn execute(&self) -> Result<ExitCode, Failure> {
+        inspect(self)
+    }
+}
+
 /// Runs `pitchroll run`.
-pub fn run(args: &RunArgs) -> Result<ExitCode, Failure> {
+fn run(args: &RunCommand) -> Result<ExitCode, Failure> {
     let spec = StreamSpec {
         run: args
             .integration
@@ -228,7 +242,7 @@ fn summary_lines(summary: &RunSummary) -> String {
 }
 
 /// Runs `pitchroll inspect`.
-pub fn inspect(args: &InspectArgs) -> Result<ExitCode, Failure> {
+fn inspect(args: &InspectCommand) -> Result<ExitCode, Failure> {
     if !(args.steady_fraction > 0.0 && args.steady_fraction <= 1.0) {
         return Err(format!(
             "invalid --steady-fraction = {}: must lie in (0, 1]",

@@ -844,8 +844,6 @@ fn already_followed(diagram: &Diagram, flip: &Bifurcation, doubled: u32) -> bool
 mod tests {
     use super::*;
     use crate::analysis::DiagnosticsOptions;
-    use crate::experiments::sweep::{Continuation, SweepSpec};
-    use crate::experiments::{Control, ParamRange};
     use crate::model::IC_A;
     use crate::simulation::RunSpec;
 
@@ -928,106 +926,6 @@ mod tests {
             assert!(
                 (flip - lo).abs() < 1e-6,
                 "flip at {flip}, independently {lo}"
-            );
-        }
-    }
-
-    /// The first value of a continued sweep's pass at which roll is excited.
-    fn first_roll(direction: Continuation, from: f64, to: f64, points: usize) -> f64 {
-        let mut spec = SweepSpec::new(
-            RunSpec::paper(Params::default(), State::from(IC_A)),
-            ParamRange::new(Param::Omega2, from, to, points),
-        );
-        spec.continuation = direction;
-        spec.ics = vec![crate::experiments::NamedIc::new("B", crate::model::IC_B)];
-        let stop = std::sync::atomic::AtomicBool::new(false);
-        let r = spec.validate().unwrap().run(Control::new(&stop));
-        r.rows
-            .iter()
-            .find(|row| row.roll_excited)
-            .map(|row| row.value)
-            .expect("roll somewhere")
-    }
-
-    #[test]
-    fn continued_sweeps_start_rolling_at_the_flips() {
-        let flips = flips_on_the_no_roll_branch(&fig1a());
-        // Up from the no-roll side: the no-roll orbit is followed until it loses stability at
-        // the lower flip, where the sweep jumps onto the roll branch.
-        let spacing = 0.002;
-        let up = first_roll(Continuation::Up, 0.470, 0.510, 21);
-        assert!(
-            up > flips[0] && up <= flips[0] + spacing + 1e-12,
-            "up: {up}, flip {}",
-            flips[0]
-        );
-        // Down from above the band: roll sets in below the upper flip.
-        let down = first_roll(Continuation::Down, 0.530, 0.550, 11);
-        assert!(
-            down < flips[1] && down >= flips[1] - 2.0 * spacing - 1e-12,
-            "down: {down}, flip {}",
-            flips[1]
-        );
-    }
-
-    #[test]
-    fn stable_orbits_are_the_attractors_the_runs_find() {
-        let d = fig1a();
-        let system =
-            |omega2| PitchRoll::new(Params::default().with(Param::Omega2, omega2)).unwrap();
-        // The stable roll branch's orbit at ω2 = 0.46 (fig 2b's parameters), converged there
-        // from the nearest branch point, against a run from IC A.
-        let roll = d
-            .branches
-            .iter()
-            .find(|b| b.period == 2 && b.points.iter().any(|p| p.orbit.stable()))
-            .unwrap();
-        for (omega2, branch) in [(0.46, roll), (0.50, roll), (0.45, &d.branches[0])] {
-            let near = branch
-                .points
-                .iter()
-                .min_by(|a, b| {
-                    (a.value - omega2)
-                        .abs()
-                        .total_cmp(&(b.value - omega2).abs())
-                })
-                .unwrap();
-            let shooting = Shooting::for_step(&system(omega2), 0.01);
-            let orbit = shooting
-                .converge(&system(omega2), &near.orbit.point, branch.period)
-                .unwrap();
-            assert!(orbit.stable());
-            // A run started on the orbit stays on it …
-            let on = RunSpec::paper(Params::default().with(Param::Omega2, omega2), orbit.point)
-                .validate()
-                .unwrap()
-                .diagnose(&DiagnosticsOptions::default(), &mut (), None);
-            assert!(
-                (on.a2 - orbit.a2).abs() < 1e-6,
-                "{} against {}",
-                on.a2,
-                orbit.a2
-            );
-            let second = shooting.map(&system(omega2), &orbit.point, 1, false).state;
-            for section in &on.sections {
-                let off = (section.state - orbit.point)
-                    .amax()
-                    .min((section.state - second).amax());
-                assert!(off < 1e-6, "ω2 = {omega2}: a section {off} off the orbit");
-            }
-            // … and the sweep's runs from IC A or B at that value end on it (a2 within 1e-3).
-            let sweep = SweepSpec::new(
-                RunSpec::paper(Params::default(), State::from(IC_A)),
-                ParamRange::new(Param::Omega2, omega2, omega2, 1),
-            );
-            let stop = std::sync::atomic::AtomicBool::new(false);
-            let rows = sweep.validate().unwrap().run(Control::new(&stop)).rows;
-            assert_eq!(rows.len(), 2);
-            let found = rows.iter().any(|r| (r.a2 - orbit.a2).abs() < 1e-3);
-            assert!(
-                found,
-                "ω2 = {omega2}: no sweep run ends on a2 = {}: {rows:?}",
-                orbit.a2
             );
         }
     }

@@ -22,8 +22,8 @@
 use crate::model::State;
 use std::collections::VecDeque;
 
-/// The longest period looked for, in forcing periods (the basin signature's bound too).
-pub const MAX_PERIOD: usize = crate::experiments::basin::MAX_PERIOD;
+/// The longest period looked for, in forcing periods (the bound of a basin's signatures too).
+pub const MAX_PERIOD: usize = 16;
 
 /// Sections per block of the contraction test, at least.
 pub const BLOCK: usize = 8;

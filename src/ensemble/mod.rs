@@ -43,14 +43,14 @@
 // vectorises.
 #![allow(clippy::needless_range_loop)]
 
-pub mod convergence;
+pub(crate) mod convergence;
 pub(crate) mod kernel;
-pub mod recurrence;
+pub(crate) mod recurrence;
 
 use crate::analysis::{regime, Diagnosis, DiagnosticsOptions, EarlyStop};
-use crate::experiments::Control;
 use crate::model::State;
 use crate::simulation::{Ending, Run, RunOutcome, Section, SectionCollector};
+use crate::work::{Control, Progress};
 use convergence::Convergence;
 use kernel::{LaneParams, LaneStates};
 use pulp::{Scalar, Simd};
@@ -153,7 +153,7 @@ struct Queue<'a> {
     runs: &'a [Run],
     next: usize,
     results: Vec<Option<Diagnosis>>,
-    progress: &'a dyn crate::experiments::Progress,
+    progress: &'a dyn Progress,
 }
 
 impl Jobs for Queue<'_> {
@@ -934,7 +934,7 @@ mod tests {
             runs,
             next: 0,
             results: vec![None; runs.len()],
-            progress: &crate::experiments::NoProgress,
+            progress: &crate::work::NoProgress,
         };
         if opts.lyapunov {
             Batch::<Scalar, L, true>::new(Scalar, *opts).drive(&mut queue, &Control::default());
@@ -1189,7 +1189,7 @@ mod tests {
             runs: &runs,
             next: 0,
             results: vec![None; runs.len()],
-            progress: &crate::experiments::NoProgress,
+            progress: &crate::work::NoProgress,
         };
         drive(&mut queue, &opts, &Control::default());
         for (run, d) in runs.iter().zip(&queue.results) {

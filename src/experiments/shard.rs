@@ -2,9 +2,8 @@
 //! merged back into exactly the result of one process.
 //!
 //! An experiment's work is a sequence of independent **units** ([`Divisible`]): the runs of an
-//! independent sweep, atlas or bifurcation diagram, the cells of a basin, the (value, cell)
-//! pairs of an integrity study, or the passes of a continued sweep or atlas (a pass is
-//! sequential, so it is one unit). Shard `K` of `N` ([`Shard`]) takes the units at positions
+//! experiment made of independent runs, the cells of a basin, or the passes of one that tracks
+//! its attractors through a parameter (a pass is sequential, so it is one unit). Shard `K` of `N` ([`Shard`]) takes the units at positions
 //! `K`, `K + N`, `K + 2N`, … of a fixed scrambled order of the units ([`Shard::units`]): interleaved,
 //! so that cheap and costly regions of a grid spread evenly over the shards, and fixed by `K`
 //! and `N` alone, so that shards need no coordination.
@@ -22,13 +21,9 @@
 //! running every unit: the same code, so the same CSV rows, figure and recording. With
 //! `allow_missing`, what is there is merged and the result says how many points it lacks.
 
-use super::atlas::AtlasSpec;
-use super::basin::BasinSpec;
-use super::bifurcation::BifurcationSpec;
-use super::integrity::IntegritySpec;
-use super::sweep::SweepSpec;
-use super::{Completeness, Control, Experiment, ExperimentError, ExperimentResult};
+use super::{Experiment, ExperimentError, ExperimentResult, ExperimentSpec};
 use crate::output::{AtomicFile, OutputError};
+use crate::work::{Completeness, Control};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -130,22 +125,6 @@ impl FromStr for Shard {
     }
 }
 
-/// The specification of any experiment that can be sharded, as its parts carry it.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "experiment", content = "spec", rename_all = "lowercase")]
-pub enum ExperimentSpec {
-    /// `pitchroll sweep`.
-    Sweep(SweepSpec),
-    /// `pitchroll basin`.
-    Basin(BasinSpec),
-    /// `pitchroll bifurcation`.
-    Bifurcation(BifurcationSpec),
-    /// `pitchroll atlas`.
-    Atlas(AtlasSpec),
-    /// `pitchroll integrity`.
-    Integrity(IntegritySpec),
-}
-
 impl ExperimentSpec {
     /// The specification as JSON: what parts carry and what [`ExperimentSpec::hash`] hashes.
     pub fn json(&self) -> String {
@@ -165,28 +144,6 @@ impl ExperimentSpec {
             .iter()
             .map(|b| format!("{b:02x}"))
             .collect()
-    }
-
-    /// Checks the specification into its experiment.
-    pub fn validate(&self) -> Result<Box<dyn Experiment>, ExperimentError> {
-        Ok(match self {
-            ExperimentSpec::Sweep(s) => Box::new(s.validate()?),
-            ExperimentSpec::Basin(s) => Box::new(s.validate()?),
-            ExperimentSpec::Bifurcation(s) => Box::new(s.validate()?),
-            ExperimentSpec::Atlas(s) => Box::new(s.validate()?),
-            ExperimentSpec::Integrity(s) => Box::new(s.validate()?),
-        })
-    }
-
-    /// The experiment's command-line name (`sweep`, `basin`, …).
-    pub fn kind(&self) -> &'static str {
-        match self {
-            ExperimentSpec::Sweep(_) => "sweep",
-            ExperimentSpec::Basin(_) => "basin",
-            ExperimentSpec::Bifurcation(_) => "bifurcation",
-            ExperimentSpec::Atlas(_) => "atlas",
-            ExperimentSpec::Integrity(_) => "integrity",
-        }
     }
 }
 
@@ -224,10 +181,14 @@ pub trait Divisible: Experiment {
     ) -> Box<dyn Iterator<Item = Option<Self::Unit>> + 'a>;
 
     /// The result from every unit's outcome, in unit order (`None`: missing).
-    fn assemble(
-        &self,
-        units: &mut dyn Iterator<Item = Option<Self::Unit>>,
-    ) -> Box<dyn ExperimentResult>;
+    fn assemble(&self, units: &mut dyn Iterator<Item = Option<Self::Unit>>) -> Self::Result;
+}
+
+/// Runs every unit of `experiment` and assembles its result: what a divisible experiment's
+/// [`Experiment::run`] is, so that one process and a merge of parts go through the same code.
+pub(crate) fn run_whole<E: Divisible>(experiment: &E, ctl: Control) -> E::Result {
+    let units = (0..experiment.units()).collect();
+    experiment.assemble(&mut experiment.run_units(units, &ctl))
 }
 
 /// The header of a part.
@@ -262,6 +223,20 @@ impl PartHeader {
             self.completeness.present,
             self.completeness.planned
         )
+    }
+
+    /// What the part's recording says of it in its summary: which part of which experiment,
+    /// with the experiment's full specification.
+    pub fn status(&self) -> String {
+        if self.completeness.is_complete() {
+            format!("{}\n\n```json\n{}\n```", self.describe(), self.spec)
+        } else {
+            format!(
+                "**{}** (interrupted)\n\n```json\n{}\n```",
+                self.describe(),
+                self.spec
+            )
+        }
     }
 
     /// The header's lines as comments for the part's CSV table (`# …`).
@@ -309,7 +284,7 @@ pub fn run_shard<E: Divisible>(experiment: &E, shard: Shard, ctl: &Control) -> S
 impl<U: Serialize> ShardRun<U> {
     /// The shard's own result: the experiment assembled from this shard's units alone (the
     /// others missing), for the part's CSV table and recording.
-    pub fn into_result<E: Divisible<Unit = U>>(self, experiment: &E) -> Box<dyn ExperimentResult> {
+    pub fn into_result<E: Divisible<Unit = U>>(self, experiment: &E) -> E::Result {
         let mut slots = self.indices.into_iter().zip(self.units).peekable();
         let mut all = (0..experiment.units()).map(|u| match slots.peek() {
             Some((i, _)) if *i == u => slots.next().and_then(|(_, unit)| unit),
@@ -560,16 +535,11 @@ fn abbreviate(items: &[String]) -> String {
 /// The result the checked `parts` together make: the experiment is rebuilt from their spec
 /// and assembled from their units (see the module documentation).
 pub fn merge(parts: &Parts) -> Result<Box<dyn ExperimentResult>, MergeError> {
-    match &parts.spec {
-        ExperimentSpec::Sweep(s) => assemble_parts(&s.validate()?, parts),
-        ExperimentSpec::Basin(s) => assemble_parts(&s.validate()?, parts),
-        ExperimentSpec::Bifurcation(s) => assemble_parts(&s.validate()?, parts),
-        ExperimentSpec::Atlas(s) => assemble_parts(&s.validate()?, parts),
-        ExperimentSpec::Integrity(s) => assemble_parts(&s.validate()?, parts),
-    }
+    parts.spec.merge(parts)
 }
 
-fn assemble_parts<E: Divisible>(
+/// The result of `experiment` assembled from the units of `parts`, read one part at a time.
+pub(crate) fn assemble_parts<E: Divisible>(
     experiment: &E,
     parts: &Parts,
 ) -> Result<Box<dyn ExperimentResult>, MergeError> {
@@ -613,7 +583,7 @@ fn assemble_parts<E: Divisible>(
             return Err(damaged("data follows its last unit".into()));
         }
     }
-    Ok(experiment.assemble(&mut slots.into_iter()))
+    Ok(Box::new(experiment.assemble(&mut slots.into_iter())))
 }
 
 #[cfg(test)]

@@ -407,7 +407,7 @@ pub fn send_run_layout(
     let mut clocks = vec![time];
     if let Some(ramp) = ramp {
         clocks.push(Clock {
-            timeline: ramp.ramp().param.name(),
+            timeline: super::results::parameter_timeline(ramp.ramp().param).as_str(),
             ticks_per_unit: ramp.rate() * 1e6,
         });
     }

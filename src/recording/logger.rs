@@ -12,7 +12,7 @@
 //! diagram.
 
 use super::paths;
-use super::results::parameter_tick;
+use super::results::{parameter_tick, parameter_timeline};
 use super::scene::{self, SceneScale};
 use crate::analysis::live::{Event, Snapshot};
 use crate::analysis::regime::Classification;
@@ -108,7 +108,7 @@ impl Logger {
     fn with_parameter(&self, mut base: Vec<TimeColumn>, times: &[f64]) -> Vec<TimeColumn> {
         if let Some(ramp) = &self.ramp {
             base.push(TimeColumn::new_sequence(
-                ramp.ramp().param.name(),
+                parameter_timeline(ramp.ramp().param),
                 times.iter().map(|&t| parameter_tick(ramp.value_at(t))),
             ));
         }

@@ -3,17 +3,36 @@
 //!
 //! A run opens a [`RecordingStream`] on the sinks the user named ([`Sinks`]): an `.rrd` file,
 //! a running viewer or server (`--connect`), a viewer started for the purpose (`--spawn`), or a
-//! gRPC server hosted by the process itself (`--serve`). The [`logger::Logger`] writes the
-//! layout of [`paths`]; [`blueprint`] arranges the viewer; [`inspect`] reads a file back.
+//! gRPC server hosted by the process itself (`--serve`). The [`Logger`] writes the layout of
+//! [`paths`]; [`send_run_layout`] arranges the viewer; [`inspect`] reads a file back. Each
+//! experiment's result records itself ([`Record`]) with the toolkit of experiment recordings:
+//! [`write_recording`], the live summaries, the parameters' timelines, labelled maps.
 
-pub mod blueprint;
-pub mod inspect;
-pub mod logger;
-pub mod results;
+pub(crate) mod blueprint;
+mod inspect;
+pub(crate) mod logger;
+pub(crate) mod results;
 mod rrd_file;
-pub mod scene;
-pub mod streaming;
-pub mod viewer;
+pub(crate) mod scene;
+mod streaming;
+mod viewer;
+
+pub use blueprint::{send_run_layout, ExperimentLayout, ExperimentView};
+pub use inspect::{
+    inspect, read_series, rows_logged, segmentation_images, text_documents, EntityStats,
+    InspectError, Inspection, Logged, RecordedSeries,
+};
+pub use logger::{time_to_nanos, Logger, SampleBlock, STEP, TIME};
+pub use results::{
+    completeness_status, log_running, log_summary, parameter_tick, parameter_timeline,
+    write_recording, Record, CELLS, MAX_LABELLED_CELLS,
+};
+pub use scene::SceneScale;
+pub use streaming::{
+    RampEvent, RampReport, RunSummary, StreamError, StreamSetting, StreamSpec, StreamedRun,
+    BLOCK_SAMPLES, BLOCK_SECTIONS, CHANNEL_BLOCKS, MIN_REALTIME,
+};
+pub use viewer::{ViewerHealth, ViewerReport, CONNECT_TIMEOUT, FLUSH_TIMEOUT, STALL_TIMEOUT};
 
 use crate::output::{AtomicFile, OutputError};
 use rerun::external::re_log_encoding::EncodeError;
@@ -22,7 +41,7 @@ use rerun::RecordingStream;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Duration;
-use viewer::{ViewerHealth, ViewerReport, ViewerSink};
+use viewer::ViewerSink;
 
 /// Entity paths of a recording: the contract that users query (see README.md).
 pub mod paths {

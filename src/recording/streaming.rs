@@ -20,7 +20,7 @@ use super::{blueprint, Recording, RecordingError};
 use crate::analysis::live::{Event, LiveMonitor};
 use crate::analysis::regime::Classification;
 use crate::analysis::{Diagnosis, DiagnosticsOptions};
-use crate::experiments::MAX_PARAMETER_VALUE;
+use crate::model::MAX_PARAMETER_VALUE;
 use crate::model::{ForcedSystem, Params, Ramp, RampedPitchRoll, State};
 use crate::simulation::{Ending, Observer, Run, RunSpec, Section, SpecError, MAX_T_END};
 use crossbeam_channel::{bounded, Sender};
@@ -152,7 +152,7 @@ impl StreamSpec {
             if !(rate.is_finite() && (MIN_REALTIME..=MAX_T_END).contains(&rate)) {
                 return setting(
                     StreamSetting::Realtime,
-                    crate::output::number(rate),
+                    crate::work::number(rate),
                     format!(
                         "must be a finite number of time units per second from {MIN_REALTIME:e} to {:e}",
                         MAX_T_END
@@ -163,7 +163,7 @@ impl StreamSpec {
         if !(self.trail.is_finite() && self.trail > 0.0 && self.trail <= MAX_T_END) {
             return setting(
                 StreamSetting::Trail,
-                crate::output::number(self.trail),
+                crate::work::number(self.trail),
                 format!("must be a finite number of time units > 0 and at most {MAX_T_END:e}"),
             );
         }
@@ -171,7 +171,7 @@ impl StreamSpec {
         if !(pitch.is_finite() && pitch.abs() <= 3600.0) {
             return setting(
                 StreamSetting::PitchScale,
-                crate::output::number(pitch),
+                crate::work::number(pitch),
                 "must be a finite number of degrees per unit of x, at most 3600 in magnitude"
                     .into(),
             );

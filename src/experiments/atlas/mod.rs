@@ -4,19 +4,26 @@
 //!
 //! Every cell is a run of the paper's protocol at its two parameter values, diagnosed on the
 //! ensemble engine as a sweep's points are: a column of the atlas is the sweep of its
-//! parameter at that value of the other, point for point. With continued rows
-//! ([`AtlasSpec::continued_rows`]) each row is a continuation pass along the horizontal
-//! parameter, each cell started from its left neighbour's final state, as `sweep
-//! --continuation up` does (the rows run side by side).
+//! parameter at that value of the other, point for point. With tracked rows
+//! ([`AtlasSpec::tracked_rows`]) each row is a tracking pass along the horizontal parameter,
+//! each cell started from its left neighbour's final state, as `sweep --continuation up` does
+//! (the rows run side by side).
 
-use super::shard::{Divisible, ExperimentSpec};
-use super::{
-    settings, Completeness, Control, Estimate, Experiment, ExperimentError, ExperimentResult,
-    NamedIc, ParamRange, Pass, ScanSetting, Table,
-};
+#[cfg(feature = "cli")]
+pub(crate) mod command;
+#[cfg(feature = "figures")]
+mod figure;
+#[cfg(feature = "recording")]
+mod recording;
+
+use super::runs::{run_points, RunPoints, Schedule};
+use super::tracking::{Pass, PassPoint, ROLL_SEED};
+use super::ScanSetting;
+use super::{settings, ExperimentError, ExperimentResult, ExperimentSpec, NamedIc, ParamRange};
 use crate::analysis::regime::Regime;
 use crate::analysis::{Diagnosis, DiagnosticsOptions};
 use crate::simulation::{Run, RunSpec};
+use crate::work::{number, optional, Completeness, Table};
 
 /// What an atlas computes, unchecked; [`AtlasSpec::validate`] checks it.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -28,10 +35,11 @@ pub struct AtlasSpec {
     /// The vertical axis.
     pub y: ParamRange,
     /// The initial conditions (every cell of an independent atlas runs from each; a
-    /// continued row starts from each).
+    /// tracked row starts from each).
     pub ics: Vec<NamedIc>,
-    /// Continue along each row: every cell from its left neighbour's final state.
-    pub continued_rows: bool,
+    /// Track the attractor along each row: every cell from its left neighbour's final state.
+    #[serde(rename = "continued_rows")]
+    pub tracked_rows: bool,
     /// Extra diagnostics (the largest Lyapunov exponent).
     pub diagnostics: DiagnosticsOptions,
     /// The figure title, if not the default one.
@@ -95,7 +103,7 @@ impl AtlasSpec {
             x,
             y,
             ics: NamedIc::paper(),
-            continued_rows: false,
+            tracked_rows: false,
             diagnostics: DiagnosticsOptions::default(),
             title: None,
         }
@@ -211,138 +219,79 @@ impl Atlas {
             .at(s.y.param, self.ys[j])
     }
 
-    /// Runs it on rayon's current pool, on the ensemble engine.
-    pub fn run(&self, ctl: Control) -> AtlasResult {
-        let units = (0..Divisible::units(self)).collect();
-        self.result(&mut self.run_units(units, &ctl))
-    }
-
-    /// The atlas from its units' cells, in unit order.
-    fn result(&self, units: &mut dyn Iterator<Item = Option<Vec<AtlasCell>>>) -> AtlasResult {
-        let cells: Vec<AtlasCell> = units.flatten().flatten().collect();
-        AtlasResult {
-            spec: self.spec.clone(),
-            completeness: Completeness {
-                planned: Experiment::planned(self),
-                present: cells.len(),
-            },
-            cells,
-        }
+    /// Column, row and IC of independent run `index` (by IC, then row, then column).
+    fn cell_of(&self, index: usize) -> (usize, usize, usize) {
+        let (nx, ny) = (self.spec.x.points, self.spec.y.points);
+        (index % nx, (index / nx) % ny, index / (nx * ny))
     }
 }
 
-/// The units of an independent atlas are its cells (by IC, then row, then column); those of
-/// a continued one its rows (by IC, then row), each a continuation pass.
-impl Divisible for Atlas {
-    type Unit = Vec<AtlasCell>;
+run_points!(Atlas, AtlasCell, AtlasResult);
+
+/// The runs of an independent atlas are its cells (by IC, then row, then column); the passes
+/// of one with tracked rows its rows (by IC, then row).
+impl RunPoints for Atlas {
+    type Point = AtlasCell;
+    type Result = AtlasResult;
 
     fn specification(&self) -> ExperimentSpec {
         ExperimentSpec::Atlas(self.spec.clone())
     }
 
-    fn units(&self) -> usize {
-        let rows = self.spec.y.points * self.spec.ics.len();
-        if self.spec.continued_rows {
-            rows
-        } else {
-            rows * self.spec.x.points
-        }
-    }
-
-    fn unit_points(&self, _unit: usize) -> usize {
-        if self.spec.continued_rows {
-            self.spec.x.points
-        } else {
-            1
-        }
-    }
-
-    fn points_in(&self, unit: &Vec<AtlasCell>) -> usize {
-        unit.len()
-    }
-
-    fn run_units<'a>(
-        &'a self,
-        units: Vec<usize>,
-        ctl: &'a Control<'a>,
-    ) -> Box<dyn Iterator<Item = Option<Vec<AtlasCell>>> + 'a> {
+    fn schedule(&self) -> Schedule {
         let s = &self.spec;
-        let (nx, ny) = (s.x.points, s.y.points);
-        let planned: usize = units.iter().map(|&u| self.unit_points(u)).sum();
-        ctl.progress.add_planned(planned as u64);
-        if s.continued_rows {
-            // Rows in blocks of about `ctl.block` cells, for the same reason as below.
-            let per_block = (ctl.block / nx).max(1);
-            let blocks = (0..units.len()).step_by(per_block);
-            return Box::new(blocks.flat_map(move |start| {
-                let rows = &units[start..(start + per_block).min(units.len())];
-                let passes: Vec<Pass> = rows
-                    .iter()
-                    .map(|&row| Pass {
-                        first: self.starts[row / ny].at(s.y.param, self.ys[row % ny]),
-                        param: s.x.param,
-                        values: self.xs.clone(),
-                        roll_seed: super::ROLL_SEED,
-                    })
-                    .collect();
-                let done = super::continue_passes(&passes, &s.diagnostics, ctl);
-                rows.iter()
-                    .zip(done)
-                    .map(|(&row, points)| {
-                        let (ic, j) = (row / ny, row % ny);
-                        (!points.is_empty()).then(|| {
-                            points
-                                .into_iter()
-                                .enumerate()
-                                .map(|(i, p)| AtlasCell::new(self, (i, j), ic, &p.diagnosis))
-                                .collect()
-                        })
-                    })
-                    .collect::<Vec<_>>()
-            }));
-        }
-        let index = move |n: usize| (n % nx, (n / nx) % ny, n / (nx * ny));
-        super::diagnosed_in_blocks(
-            units,
-            s.diagnostics,
-            ctl,
-            move |n| {
-                let (i, j, ic) = index(n);
-                self.run_at(i, j, ic)
-            },
-            move |n, _, d| {
-                let (i, j, ic) = index(n);
-                vec![AtlasCell::new(self, (i, j), ic, d)]
-            },
-        )
-    }
-
-    fn assemble(
-        &self,
-        units: &mut dyn Iterator<Item = Option<Vec<AtlasCell>>>,
-    ) -> Box<dyn ExperimentResult> {
-        Box::new(self.result(units))
-    }
-}
-
-impl Experiment for Atlas {
-    fn planned(&self) -> usize {
-        self.spec.x.points * self.spec.y.points * self.spec.ics.len()
-    }
-
-    fn estimate(&self) -> Estimate {
-        let runs = self.planned() as u64;
-        Estimate {
-            runs,
-            steps: runs as f64 * self.starts[0].steps() as f64,
-            bytes: runs as f64 * std::mem::size_of::<AtlasCell>() as f64
-                + rayon::current_num_threads() as f64
-                    * super::diagnosis_bytes(&self.spec.diagnostics, &self.starts[0]),
+        let rows = s.y.points * s.ics.len();
+        if s.tracked_rows {
+            Schedule::Passes {
+                passes: rows,
+                length: s.x.points,
+            }
+        } else {
+            Schedule::Independent {
+                runs: rows * s.x.points,
+            }
         }
     }
 
-    fn run_boxed(&self, ctl: Control) -> Box<dyn ExperimentResult> {
-        Box::new(self.run(ctl))
+    fn diagnostics(&self) -> DiagnosticsOptions {
+        self.spec.diagnostics
+    }
+
+    fn typical_run(&self) -> &Run {
+        &self.starts[0]
+    }
+
+    fn run_of(&self, index: usize) -> Run {
+        let (i, j, ic) = self.cell_of(index);
+        self.run_at(i, j, ic)
+    }
+
+    fn point_of(&self, index: usize, _run: &Run, diagnosis: &Diagnosis) -> AtlasCell {
+        let (i, j, ic) = self.cell_of(index);
+        AtlasCell::new(self, (i, j), ic, diagnosis)
+    }
+
+    fn pass(&self, row: usize) -> Pass {
+        let s = &self.spec;
+        Pass {
+            first: self.starts[row / s.y.points].at(s.y.param, self.ys[row % s.y.points]),
+            param: s.x.param,
+            values: self.xs.clone(),
+            roll_seed: ROLL_SEED,
+        }
+    }
+
+    fn pass_point(&self, row: usize, i: usize, point: &PassPoint) -> AtlasCell {
+        let ny = self.spec.y.points;
+        AtlasCell::new(self, (i, row % ny), row / ny, &point.diagnosis)
+    }
+
+    fn assemble(&self, cells: Vec<AtlasCell>, completeness: Completeness) -> AtlasResult {
+        AtlasResult {
+            spec: self.spec.clone(),
+            cells,
+            completeness,
+        }
     }
 }
 
@@ -370,7 +319,7 @@ impl ExperimentResult for AtlasResult {
                 "atlas of the regimes over ({}, {}){} — {}; {}",
                 s.x.param.symbol(),
                 s.y.param.symbol(),
-                if s.continued_rows {
+                if s.tracked_rows {
                     ", rows continued"
                 } else {
                     ""
@@ -383,7 +332,6 @@ impl ExperimentResult for AtlasResult {
 
     /// `x,y,ic,a1,a2,regime,period[,lyapunov]`, a row per cell and IC.
     fn tables(&self) -> Vec<Table<'_>> {
-        use crate::output::{number, optional};
         let lyapunov = self.spec.diagnostics.lyapunov;
         let mut header = vec!["x", "y", "ic", "a1", "a2", "regime", "period"];
         if lyapunov {
@@ -408,20 +356,5 @@ impl ExperimentResult for AtlasResult {
                 row
             })),
         }]
-    }
-
-    #[cfg(feature = "figures")]
-    fn figure(&self) -> Result<crate::figures::Figure, crate::figures::FigureError> {
-        crate::figures::draw_atlas(self, &self.title())
-    }
-
-    #[cfg(feature = "recording")]
-    fn record(&self, rec: &rerun::RecordingStream) -> rerun::RecordingStreamResult<()> {
-        crate::recording::results::log_atlas(rec, self)
-    }
-
-    #[cfg(feature = "recording")]
-    fn layout(&self) -> crate::recording::blueprint::ExperimentLayout {
-        crate::recording::results::atlas_layout(self)
     }
 }

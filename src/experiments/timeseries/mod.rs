@@ -1,12 +1,18 @@
 //! A single run recorded as a time series x(t), φ(t) (the paper's figures 3, 4, 5 and 7),
 //! with its diagnosis.
 
-use super::{Completeness, Control, Estimate, Experiment, ExperimentError, ExperimentResult};
-use super::{ScanSetting, Table};
+#[cfg(feature = "figures")]
+mod figure;
+#[cfg(feature = "recording")]
+mod recording;
+
+use super::runs::diagnosis_bytes;
+use super::{settings, Experiment, ExperimentError, ExperimentResult, Plan, ScanSetting};
 use crate::analysis::regime::Regime;
 use crate::analysis::DiagnosticsOptions;
 use crate::model::{State, PHI, X};
 use crate::simulation::{Ending, Observer, Run, RunSpec};
+use crate::work::{number, Completeness, Control, Estimate, Table};
 
 /// What a time-series run records, unchecked; [`TimeSeriesSpec::validate`] makes it a
 /// [`TimeSeries`].
@@ -133,10 +139,14 @@ impl TimeSeries {
         let kept = self.spec.run.t_end - self.spec.record_from.max(0.0);
         (kept / self.spec.run.dt / self.every_steps() as f64).ceil() + 1.0
     }
+}
+
+impl Experiment for TimeSeries {
+    type Result = TimeSeriesResult;
 
     /// Runs and records the time series. An interrupted run keeps what it recorded and is
     /// marked incomplete.
-    pub fn run(&self, ctl: Control) -> TimeSeriesResult {
+    fn run(&self, ctl: Control) -> TimeSeriesResult {
         ctl.progress.add_planned(1);
         let mut rec = Recorder {
             from: self.spec.record_from,
@@ -189,7 +199,7 @@ impl TimeSeries {
     }
 }
 
-impl Experiment for TimeSeries {
+impl Plan for TimeSeries {
     fn planned(&self) -> usize {
         1
     }
@@ -199,12 +209,8 @@ impl Experiment for TimeSeries {
             runs: 1,
             steps: self.run.steps() as f64,
             bytes: self.samples() * (8.0 + std::mem::size_of::<State>() as f64)
-                + super::diagnosis_bytes(&self.spec.diagnostics, &self.run),
+                + diagnosis_bytes(&self.spec.diagnostics, &self.run),
         }
-    }
-
-    fn run_boxed(&self, ctl: Control) -> Box<dyn ExperimentResult> {
-        Box::new(self.run(ctl))
     }
 }
 
@@ -216,17 +222,12 @@ impl ExperimentResult for TimeSeriesResult {
     fn title(&self) -> String {
         let run = &self.spec.run;
         self.spec.title.clone().unwrap_or_else(|| {
-            format!(
-                "time series x(t), φ(t) — {}; {}",
-                run.params,
-                super::settings(run)
-            )
+            format!("time series x(t), φ(t) — {}; {}", run.params, settings(run))
         })
     }
 
     /// `t,x,xdot,phi,phidot`.
     fn tables(&self) -> Vec<Table<'_>> {
-        use crate::output::number;
         vec![Table {
             companion: None,
             header: vec!["t", "x", "xdot", "phi", "phidot"],
@@ -240,20 +241,5 @@ impl ExperimentResult for TimeSeriesResult {
                 ]
             })),
         }]
-    }
-
-    #[cfg(feature = "figures")]
-    fn figure(&self) -> Result<crate::figures::Figure, crate::figures::FigureError> {
-        crate::figures::draw_timeseries(self, &self.title())
-    }
-
-    #[cfg(feature = "recording")]
-    fn record(&self, rec: &rerun::RecordingStream) -> rerun::RecordingStreamResult<()> {
-        crate::recording::results::log_timeseries(rec, self)
-    }
-
-    #[cfg(feature = "recording")]
-    fn layout(&self) -> crate::recording::blueprint::ExperimentLayout {
-        crate::recording::results::timeseries_layout()
     }
 }

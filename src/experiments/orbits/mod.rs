@@ -12,15 +12,28 @@
 //!
 //! With a sweep of the same parameters ([`OrbitContinuationSpec::sweep`]), the brute-force
 //! points are computed too and drawn over the branches: which branch each initial condition
-//! lands on, and where the runs jump.
 
+#[cfg(feature = "cli")]
+pub(crate) mod command;
+#[cfg(feature = "figures")]
+mod figure;
+mod json;
+#[cfg(feature = "recording")]
+mod recording;
+#[cfg(test)]
+mod tests;
+
+pub use json::{JsonBifurcation, JsonBranch, JsonDiagram, JsonPoint};
+
+use super::live::{Watchable, LIVE_INTERVAL};
 use super::sweep::{Sweep, SweepResult, SweepSpec};
-use super::{settings, Completeness, Control, Estimate, Experiment, ExperimentError};
-use super::{ExperimentResult, ParamRange, ScanSetting, Table};
+use super::ScanSetting;
+use super::{settings, Experiment, ExperimentError, ExperimentResult, ParamRange, Plan};
 use crate::continuation::branch::{self, Bifurcation, Branch, Diagram, Settings};
 use crate::integrator::{Rk4, Stepper};
 use crate::model::{Param, PitchRoll, State};
 use crate::simulation::RunSpec;
+use crate::work::{Completeness, Control, Estimate, Table};
 use nalgebra::Complex;
 
 /// The longest period an orbit is looked for with, in forcing periods.
@@ -100,7 +113,7 @@ impl OrbitContinuationSpec {
         if self.from == self.to {
             return Err(ExperimentError::setting(
                 ScanSetting::To,
-                crate::output::number(self.to),
+                crate::work::number(self.to),
                 "must differ from the first value: a continuation needs a range",
             ));
         }
@@ -125,6 +138,28 @@ impl OrbitContinuationSpec {
         Ok(OrbitContinuation {
             spec: self.clone(),
             sweep,
+        })
+    }
+
+    /// The title of its result.
+    pub fn title(&self) -> String {
+        let s = self;
+        s.title.clone().unwrap_or_else(|| {
+            let start = match s.start {
+                Start::NoRoll => "from the no-roll orbit".to_owned(),
+                Start::FromIc { state, period } => format!(
+                    "from the period-{period} orbit reached from ({}, {}, {}, {})",
+                    state[0], state[1], state[2], state[3]
+                ),
+            };
+            format!(
+                "periodic orbits continued in {} over [{}, {}], {start} — {}; {}",
+                s.param.symbol(),
+                s.from,
+                s.to,
+                s.base.params.except(&[s.param]),
+                settings(&s.base),
+            )
         })
     }
 
@@ -194,7 +229,7 @@ impl OrbitContinuation {
             diagram: Ok(diagram.clone()),
             sweep: None,
             completeness: Completeness {
-                planned: Experiment::planned(self),
+                planned: self.planned(),
                 present: 0,
             },
         };
@@ -256,9 +291,9 @@ impl OrbitContinuation {
     }
 }
 
-impl Experiment for OrbitContinuation {
+impl Plan for OrbitContinuation {
     fn planned(&self) -> usize {
-        1 + self.sweep.as_ref().map_or(0, Experiment::planned)
+        1 + self.sweep.as_ref().map_or(0, Plan::planned)
     }
 
     /// At most: every branch to its most points, each point corrected in at most ten
@@ -287,15 +322,44 @@ impl Experiment for OrbitContinuation {
             &["bifurcations"]
         }
     }
+}
 
-    fn run_boxed(&self, ctl: Control) -> Box<dyn ExperimentResult> {
-        Box::new(self.run(ctl))
+impl Experiment for OrbitContinuation {
+    type Result = OrbitContinuationResult;
+
+    fn run(&self, ctl: Control) -> OrbitContinuationResult {
+        self.run_observed(ctl, &mut |_| {})
+    }
+}
+
+/// Live, the diagram so far each time a branch has been followed to its end (at most every
+/// [`LIVE_INTERVAL`]): a branch takes a fraction of a second.
+impl Watchable for OrbitContinuation {
+    fn run_watched(
+        &self,
+        ctl: Control,
+        watch: &mut dyn FnMut(&OrbitContinuationResult, &str),
+    ) -> OrbitContinuationResult {
+        let mut last: Option<std::time::Instant> = None;
+        let mut branches = 0;
+        self.run_observed(ctl, &mut |partial| {
+            branches += 1;
+            if last.is_some_and(|t| t.elapsed() < LIVE_INTERVAL) {
+                return;
+            }
+            watch(partial, &format!("{branches} branch(es) followed"));
+            last = Some(std::time::Instant::now());
+        })
+    }
+
+    fn title(&self) -> String {
+        self.spec.title()
     }
 }
 
 /// A multiplier as `re`, `re+imi` or `re-imi`.
 fn complex(m: &Complex<f64>) -> String {
-    use crate::output::number;
+    use crate::work::number;
     if m.im == 0.0 {
         number(m.re)
     } else if m.im > 0.0 {
@@ -355,130 +419,6 @@ impl OrbitContinuationResult {
         }
         out
     }
-
-    /// The result as the JSON document of `--json`: the parameter, the branches with their
-    /// points, the bifurcations.
-    pub fn json(&self) -> JsonDiagram {
-        let pair = |m: &Complex<f64>| [m.re, m.im];
-        JsonDiagram {
-            param: self.spec.param.name(),
-            from: self.spec.from,
-            to: self.spec.to,
-            complete: self.completeness.is_complete(),
-            error: self.diagram.as_ref().err().cloned(),
-            branches: self
-                .branches()
-                .iter()
-                .map(|b| JsonBranch {
-                    id: b.id,
-                    period: b.period,
-                    born_at: b.born_at,
-                    ends: [b.ends.0.map(|e| e.to_string()), Some(b.ends.1.to_string())],
-                    points: b
-                        .points
-                        .iter()
-                        .map(|p| JsonPoint {
-                            value: p.value,
-                            state: p.orbit.point.into(),
-                            a1: p.orbit.a1,
-                            a2: p.orbit.a2,
-                            stable: p.orbit.stable(),
-                            max_abs_multiplier: p.orbit.max_abs_multiplier(),
-                            multipliers: p.orbit.multipliers.map(|m| pair(&m)),
-                        })
-                        .collect(),
-                })
-                .collect(),
-            bifurcations: self
-                .bifurcations()
-                .iter()
-                .map(|f| JsonBifurcation {
-                    kind: f.kind,
-                    value: f.value,
-                    branch: f.branch,
-                    period: f.period,
-                    state: f.orbit.point.into(),
-                    a1: f.orbit.a1,
-                    a2: f.orbit.a2,
-                    multipliers: f.orbit.multipliers.map(|m| pair(&m)),
-                })
-                .collect(),
-        }
-    }
-}
-
-/// `--json`'s document (see [`OrbitContinuationResult::json`]).
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct JsonDiagram {
-    /// The parameter's name.
-    pub param: &'static str,
-    /// The start's end of the range.
-    pub from: f64,
-    /// The other end.
-    pub to: f64,
-    /// `false` when a stop cut the continuation short.
-    pub complete: bool,
-    /// Why the start found no orbit, if it did not.
-    pub error: Option<String>,
-    /// The branches.
-    pub branches: Vec<JsonBranch>,
-    /// The bifurcations.
-    pub bifurcations: Vec<JsonBifurcation>,
-}
-
-/// A branch in [`JsonDiagram`].
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct JsonBranch {
-    /// Its index.
-    pub id: usize,
-    /// Its period, in forcing periods.
-    pub period: u32,
-    /// The bifurcation it was switched onto from.
-    pub born_at: Option<usize>,
-    /// How its two ends ended (the first `null` for a branch that starts at a flip).
-    pub ends: [Option<String>; 2],
-    /// Its points, in the order of the arclength.
-    pub points: Vec<JsonPoint>,
-}
-
-/// A branch point in [`JsonBranch`].
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct JsonPoint {
-    /// The parameter's value.
-    pub value: f64,
-    /// The orbit's state `(x, ẋ, φ, φ̇)` at `t ≡ 0 (mod 2π/Ω)`.
-    pub state: [f64; 4],
-    /// Pitch amplitude over the orbit.
-    pub a1: f64,
-    /// Roll amplitude over the orbit.
-    pub a2: f64,
-    /// Every multiplier inside the unit circle.
-    pub stable: bool,
-    /// The largest modulus of the multipliers.
-    pub max_abs_multiplier: f64,
-    /// The Floquet multipliers `[re, im]`, largest modulus first.
-    pub multipliers: [[f64; 2]; 4],
-}
-
-/// A bifurcation in [`JsonDiagram`].
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct JsonBifurcation {
-    /// `fold`, `flip` or `neimark-sacker`.
-    pub kind: branch::BifurcationKind,
-    /// The parameter's value there.
-    pub value: f64,
-    /// The branch it is on.
-    pub branch: usize,
-    /// That branch's period.
-    pub period: u32,
-    /// The orbit's state there.
-    pub state: [f64; 4],
-    /// Pitch amplitude of the orbit there.
-    pub a1: f64,
-    /// Roll amplitude of the orbit there.
-    pub a2: f64,
-    /// The Floquet multipliers `[re, im]`.
-    pub multipliers: [[f64; 2]; 4],
 }
 
 impl ExperimentResult for OrbitContinuationResult {
@@ -487,30 +427,13 @@ impl ExperimentResult for OrbitContinuationResult {
     }
 
     fn title(&self) -> String {
-        let s = &self.spec;
-        s.title.clone().unwrap_or_else(|| {
-            let start = match s.start {
-                Start::NoRoll => "from the no-roll orbit".to_owned(),
-                Start::FromIc { state, period } => format!(
-                    "from the period-{period} orbit reached from ({}, {}, {}, {})",
-                    state[0], state[1], state[2], state[3]
-                ),
-            };
-            format!(
-                "periodic orbits continued in {} over [{}, {}], {start} — {}; {}",
-                s.param.symbol(),
-                s.from,
-                s.to,
-                s.base.params.except(&[s.param]),
-                settings(&s.base),
-            )
-        })
+        self.spec.title()
     }
 
     /// `value,branch,period,a1,a2,stable,max_abs_multiplier,multipliers`, a row per branch
     /// point, and the companion `bifurcations`: `kind,value,branch,period,a1,a2,multipliers`.
     fn tables(&self) -> Vec<Table<'_>> {
-        use crate::output::number;
+        use crate::work::number;
         let points = Table {
             companion: None,
             header: vec![
@@ -575,140 +498,7 @@ impl ExperimentResult for OrbitContinuationResult {
         Some(self.summary())
     }
 
-    #[cfg(feature = "figures")]
-    fn figure(&self) -> Result<crate::figures::Figure, crate::figures::FigureError> {
-        crate::figures::draw_orbit_continuation(self, &self.title())
-    }
-
-    #[cfg(feature = "recording")]
-    fn record(&self, rec: &rerun::RecordingStream) -> rerun::RecordingStreamResult<()> {
-        crate::recording::results::log_orbit_continuation(rec, self)
-    }
-
-    #[cfg(feature = "recording")]
-    fn layout(&self) -> crate::recording::blueprint::ExperimentLayout {
-        crate::recording::results::orbit_continuation_layout(self)
-    }
-
-    #[cfg(feature = "cli")]
     fn json(&self) -> Option<serde_json::Value> {
         serde_json::to_value(OrbitContinuationResult::json(self)).ok()
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::continuation::branch::{BifurcationKind, BranchEnd};
-    use crate::model::Params;
-
-    fn fig6(f1: f64) -> OrbitContinuationResult {
-        let params = Params {
-            omega2: 0.51,
-            f1,
-            ..Params::default()
-        };
-        OrbitContinuationSpec::new(
-            RunSpec::paper(params, State::zeros()),
-            Param::Omega,
-            0.90,
-            1.10,
-        )
-        .validate()
-        .unwrap()
-        .run(Control::default())
-    }
-
-    #[test]
-    fn a_stop_ends_the_branches_and_marks_the_result_incomplete() {
-        let params = Params {
-            omega2: 0.40,
-            ..Params::default()
-        };
-        let stop = std::sync::atomic::AtomicBool::new(true);
-        let r = OrbitContinuationSpec::new(
-            RunSpec::paper(params, State::zeros()),
-            Param::Omega2,
-            0.40,
-            0.60,
-        )
-        .validate()
-        .unwrap()
-        .run(Control::new(&stop));
-        assert!(!r.completeness.is_complete());
-        let d = r.diagram.as_ref().unwrap();
-        assert!(d.interrupted());
-        // The start is kept; nothing was followed from it, and no branch was switched onto.
-        assert_eq!(d.branches.len(), 1);
-        assert_eq!(d.branches[0].points.len(), 1);
-        assert_eq!(
-            d.branches[0].ends,
-            (Some(BranchEnd::Interrupted), BranchEnd::Interrupted)
-        );
-    }
-
-    #[test]
-    fn a_roll_branch_that_bridges_two_flips_is_followed_once() {
-        // Fig 6a: the no-roll orbit is unstable between two flips; the roll branch born at
-        // the first turns back at a fold on either side and rejoins the no-roll orbit at the
-        // second flip, which starts no second copy of it.
-        let r = fig6(0.001);
-        let flips: Vec<&Bifurcation> = r
-            .bifurcations()
-            .iter()
-            .filter(|b| b.kind == BifurcationKind::Flip)
-            .collect();
-        assert_eq!(flips.len(), 2, "{}", r.summary());
-        let roll: Vec<&Branch> = r.branches().iter().filter(|b| b.period == 2).collect();
-        assert_eq!(roll.len(), 1, "{}", r.summary());
-        assert_eq!(roll[0].ends.1, BranchEnd::Rejoined);
-        let last = roll[0].points.last().unwrap();
-        assert!(
-            (last.value - flips[1].value).abs() < 1e-6,
-            "{}",
-            r.summary()
-        );
-        let count = |kind| r.bifurcations().iter().filter(|b| b.kind == kind).count();
-        assert_eq!(count(BifurcationKind::Fold), 2, "{}", r.summary());
-        assert_eq!(count(BifurcationKind::NeimarkSacker), 2, "{}", r.summary());
-    }
-
-    #[test]
-    fn a_no_roll_branch_cut_by_the_pitch_resonance_is_continued_from_the_other_end() {
-        // Fig 6c: at f1 = 0.006 the no-roll orbit's pitch swing reaches the spring's length
-        // near Ω = 1; the orbit beyond is continued from Ω = 1.10.
-        let r = fig6(0.006);
-        let no_roll: Vec<&Branch> = r.branches().iter().filter(|b| b.period == 1).collect();
-        assert_eq!(no_roll.len(), 2, "{}", r.summary());
-        let span = |b: &Branch| {
-            b.points
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-                    (lo.min(p.value), hi.max(p.value))
-                })
-        };
-        let (first, second) = (span(no_roll[0]), span(no_roll[1]));
-        assert!(first.0 <= 0.90 && first.1 < 1.0, "{first:?}");
-        assert!(second.1 >= 1.10 && second.0 > 1.0, "{second:?}");
-        // Each stops short of the resonance, where its pitch swing nears the spring's length
-        // and the orbits grow violently unstable.
-        for b in &no_roll {
-            let near = b
-                .points
-                .iter()
-                .min_by(|p, q| (p.value - 1.0).abs().total_cmp(&(q.value - 1.0).abs()))
-                .unwrap();
-            assert!(near.orbit.a1 > 0.9, "{}", near.orbit.a1);
-        }
-        for b in r.branches() {
-            assert_eq!(r.branches()[b.id].id, b.id);
-            if let Some(f) = b.born_at {
-                assert_eq!(r.bifurcations()[f].kind, BifurcationKind::Flip);
-                assert_eq!(
-                    r.branches()[r.bifurcations()[f].branch].period * 2,
-                    b.period
-                );
-            }
-        }
     }
 }

@@ -1,24 +1,18 @@
-//! Acceptance tests of the experiments against independent single runs (run in release:
-//! `cargo test --release`; each test takes a few seconds at most).
+//! The experiments against independent single runs and against each other, through the
+//! library's API (run in release: `cargo test --release`; each test takes a few seconds at
+//! most): a sweep's band edges and jumps against fresh runs, a basin's cells against long runs,
+//! recurrence against full runs, fig 8's diagram, results independent of the thread count, an
+//! atlas's columns and tracked rows against sweeps, the integrity measures against the basins.
 
-use super::basin::{BasinResult, BasinSpec};
-use super::bifurcation::BifurcationSpec;
-use super::sweep::{Continuation, SweepResult, SweepSpec};
-use super::{paper, Control, ExperimentResult, FnProgress, NamedIc, ParamRange};
-use crate::analysis::regime::Regime;
-use crate::analysis::DiagnosticsOptions;
-use crate::model::{Param, Params, State, IC_A, IC_B};
-use crate::output::write_csv;
-use crate::simulation::RunSpec;
-use paper::PresetOptions;
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-
-fn resolution(resolution: Option<usize>) -> PresetOptions {
-    PresetOptions {
-        resolution,
-        ..PresetOptions::default()
-    }
-}
+use pitchroll::experiments::atlas::{AtlasResult, AtlasSpec};
+use pitchroll::experiments::basin::{BasinResult, BasinSpec};
+use pitchroll::experiments::bifurcation::BifurcationSpec;
+use pitchroll::experiments::integrity::{IntegritySpec, CAPSIZE_ANGLE};
+use pitchroll::experiments::sweep::{SweepResult, SweepSpec, Tracking};
+use pitchroll::experiments::{Experiment, NamedIc, ParamRange};
+use pitchroll::{diagnose_all, Control, DiagnosticsOptions, Regime};
+use pitchroll::{Param, Params, RunSpec, State, IC_A, IC_B};
+use std::sync::atomic::AtomicBool;
 
 /// Roll counts as excited above this amplitude (the no-roll attractor has a2 ≈ 1e-4 after
 /// T = 3000, the roll branch of fig 1a a2 ≥ 0.04).
@@ -162,7 +156,7 @@ fn fig1a_band_edges_match_independent_runs() {
     )
     .validate()
     .unwrap();
-    let engine = crate::ensemble::diagnose_all(
+    let engine = diagnose_all(
         &[fresh],
         &DiagnosticsOptions::default(),
         &Control::default(),
@@ -172,13 +166,13 @@ fn fig1a_band_edges_match_independent_runs() {
 }
 
 #[test]
-fn fig1a_continuation_jumps_at_different_omega2_up_and_down() {
+fn fig1a_tracked_up_and_down_jumps_at_different_omega2() {
     let stop = no_stop();
     let mut spec = SweepSpec::new(
         RunSpec::paper(fig1a_params(), State::from(IC_A)),
         ParamRange::new(Param::Omega2, 0.40, 0.60, 41),
     );
-    spec.continuation = Continuation::Both;
+    spec.tracking = Tracking::Both;
     let r = spec.validate().unwrap().run(Control::new(&stop));
     assert_eq!(r.completeness.planned, 82);
     assert!(r.completeness.is_complete());
@@ -211,7 +205,7 @@ fn fig1a_continuation_jumps_at_different_omega2_up_and_down() {
         .map(|p| p.0)
         .fold(f64::MAX, f64::min);
     eprintln!(
-        "continuation: up jumps onto roll at {up_on}; down: roll from {down_on} down to {down_low}"
+        "tracking: up jumps onto roll at {up_on}; down: roll from {down_on} down to {down_low}"
     );
     assert!(
         down_on > up_on + 0.02,
@@ -415,7 +409,7 @@ fn results_do_not_depend_on_the_thread_count() {
         pool.install(|| {
             let sweep = small_sweep().validate().unwrap().run(Control::new(&stop));
             let mut both = small_sweep();
-            both.continuation = Continuation::Both;
+            both.tracking = Tracking::Both;
             let both = both.validate().unwrap().run(Control::new(&stop));
             let basin = fig2b_plane(600.0, 4, 3)
                 .validate()
@@ -432,205 +426,18 @@ fn results_do_not_depend_on_the_thread_count() {
     assert_eq!(one.2.attractors, two.2.attractors);
 }
 
-#[test]
-fn progress_counts_every_planned_point() {
-    let stop = no_stop();
-    let done = AtomicU64::new(0);
-    let progress = FnProgress::new(|d, planned| {
-        assert!(d <= planned);
-        done.store(d, Ordering::Relaxed);
-    });
-    let r = small_sweep()
-        .validate()
-        .unwrap()
-        .run(Control::new(&stop).with_progress(&progress));
-    assert_eq!(done.load(Ordering::Relaxed), 18);
-    assert_eq!(r.rows.len(), 18);
-    // Rows are ordered by value, then IC.
-    let labels: Vec<&str> = r.rows.iter().take(4).map(|x| x.ic.as_str()).collect();
-    assert_eq!(labels, ["A", "B", "A", "B"]);
-}
-
-#[test]
-fn a_stop_returns_what_finished_and_marks_the_csv() {
-    // Stopped before it starts: nothing runs, the result and the CSV say so.
-    let stop = AtomicBool::new(true);
-    let r = small_sweep().validate().unwrap().run(Control::new(&stop));
-    assert_eq!(r.rows.len(), 0);
-    assert!(!r.completeness.is_complete());
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("s.csv");
-    write_csv(&path, r.completeness, r.table()).unwrap();
-    let text = std::fs::read_to_string(&path).unwrap();
-    assert!(
-        text.starts_with("# incomplete: 0 of 18 points\nvalue,ic,a1,a2,regime,period,ended_at\n"),
-        "{text}"
-    );
-
-    // Stopped part-way (from the progress callback after 5 points): fewer points, in order.
-    let stop = AtomicBool::new(false);
-    let progress = FnProgress::new(|d, _| {
-        if d >= 5 {
-            stop.store(true, Ordering::Relaxed);
-        }
-    });
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(2)
-        .build()
-        .unwrap();
-    let sweep = small_sweep().validate().unwrap();
-    let r = pool.install(|| sweep.run(Control::new(&stop).with_progress(&progress)));
-    let c = r.completeness;
-    assert!(c.present >= 4 && c.present < 18, "{c}");
-    assert_eq!(c.present, r.rows.len());
-    let full = sweep.run(Control::new(&no_stop()));
-    for row in &r.rows {
-        assert!(
-            full.rows.contains(row),
-            "a finished point equals the full run's"
-        );
-    }
-    // No leftover temporary files.
-    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
-}
-
-#[test]
-fn csv_columns_are_exact() {
-    let stop = no_stop();
-    let dir = tempfile::tempdir().unwrap();
-    let mut spec = small_sweep();
-    spec.range.points = 2;
-    spec.ics = vec![NamedIc::new("A", IC_A)];
-    spec.diagnostics.lyapunov = true;
-    let r = spec.validate().unwrap().run(Control::new(&stop));
-    let path = dir.path().join("l.csv");
-    write_csv(&path, r.completeness, r.table()).unwrap();
-    let text = std::fs::read_to_string(&path).unwrap();
-    let mut lines = text.lines();
-    assert_eq!(
-        lines.next(),
-        Some("value,ic,a1,a2,regime,period,lyapunov,ended_at")
-    );
-    let first: Vec<&str> = lines.next().unwrap().split(',').collect();
-    assert_eq!(first.len(), 8);
-    assert_eq!(first[0], "0.45");
-    assert_eq!(first[1], "A");
-    assert!(first[6].parse::<f64>().is_ok(), "{first:?}");
-    assert_eq!(first[7].parse::<f64>(), Ok(spec.base.t_end), "{first:?}");
-
-    let p = Params {
-        omega2: 0.46,
-        ..fig1a_params()
-    };
-    let b = BasinSpec::paper_plane(
-        RunSpec {
-            t_end: 300.0,
-            ..RunSpec::paper(p, State::from(IC_A))
-        },
-        (-0.1, 0.1),
-        (-0.1, 0.1),
-        2,
-        2,
-    );
-    let br = b.validate().unwrap().run(Control::new(&stop));
-    let path = dir.path().join("b.csv");
-    let grid = br.tables().into_iter().next().unwrap();
-    write_csv(&path, br.completeness, grid).unwrap();
-    let text = std::fs::read_to_string(&path).unwrap();
-    assert!(
-        text.starts_with("u,v,attractor,a2,regime,ended_at\n-0.1,-0.1,"),
-        "{text}"
-    );
-    assert_eq!(text.lines().count(), 5);
-}
-
-#[test]
-fn presets_are_all_valid_and_listed() {
-    let list = paper::list();
-    assert_eq!(list.len(), 25);
-    assert_eq!(list[0].id, "fig1a");
-    let mut total = 0;
-    for info in &list {
-        let p = paper::preset(info.id, &PresetOptions::default()).unwrap();
-        assert!(!info.description.is_empty());
-        let title = p
-            .experiment
-            .run_boxed(Control::new(&AtomicBool::new(true)))
-            .title();
-        assert!(title.contains("—"), "title has parameters: {title}");
-        total += p.planned();
-    }
-    assert!(total > 5000 && total < 12000, "{total} runs in `paper all`");
-    assert!(paper::preset("fig12", &PresetOptions::default()).is_err());
-    let p = paper::preset("fig2b", &resolution(Some(3))).unwrap();
-    assert_eq!(p.planned(), 9);
-    assert!(paper::preset("fig2b", &resolution(Some(1))).is_err());
-}
-
-#[test]
-fn a_tiny_preset_runs_and_writes() {
-    let stop = no_stop();
-    let p = paper::preset("fig9a", &resolution(Some(2))).unwrap();
-    let r = p.run(Control::new(&stop)).result;
-    assert_eq!(r.completeness().planned, 8);
-    assert!(r.completeness().is_complete());
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("fig9a.csv");
-    let tables = r.tables();
-    assert_eq!(tables.len(), 1);
-    for table in tables {
-        write_csv(&path, r.completeness(), table).unwrap();
-    }
-    let text = std::fs::read_to_string(&path).unwrap();
-    assert_eq!(text.lines().count(), 9);
-    assert!(text.contains(",A f1=0.02,"), "{text}");
-    let png = dir.path().join("fig9a.png");
-    crate::figures::write_png(&r.figure().unwrap(), &png).unwrap();
-    let bytes = std::fs::read(&png).unwrap();
-    assert_eq!(&bytes[1..4], b"PNG");
-}
-
-#[test]
-fn cells_that_have_not_settled_form_one_class_not_one_attractor_each() {
-    // At T = 20 no cell of the fig 2b plane has settled, even after three extensions.
-    let r = fig2b_plane(20.0, 8, 8)
-        .validate()
-        .unwrap()
-        .run(Control::default());
-    assert_eq!(r.attractors.len(), 1, "{}", r.summary());
-    let unsettled = &r.attractors[0];
-    assert!(!unsettled.settled && !unsettled.no_roll);
-    assert_eq!(unsettled.cells, 64);
-    assert!(
-        unsettled.description.contains("not settled by t = 80"),
-        "{}",
-        unsettled.description
-    );
-    assert_eq!(r.attractor_colours()[0], [200, 200, 200]);
-    // Settled cells keep their attractors, and the unsettled class (if any) comes last.
-    let settled = fig2b_plane(3000.0, 3, 3)
-        .validate()
-        .unwrap()
-        .run(Control::default());
-    assert!(
-        settled.attractors.iter().all(|a| a.settled),
-        "{}",
-        settled.summary()
-    );
-}
-
 /// A small atlas over (ω2, f1) at fig 1a's Ω, T = 600.
-fn small_atlas(continued_rows: bool) -> super::atlas::AtlasResult {
+fn small_atlas(tracked_rows: bool) -> AtlasResult {
     let base = RunSpec {
         t_end: 600.0,
         ..RunSpec::paper(fig1a_params(), State::from(IC_A))
     };
-    let mut spec = super::atlas::AtlasSpec::new(
+    let mut spec = AtlasSpec::new(
         base,
         ParamRange::new(Param::Omega2, 0.44, 0.56, 7),
         ParamRange::new(Param::F1, 0.002, 0.02, 4),
     );
-    spec.continued_rows = continued_rows;
+    spec.tracked_rows = tracked_rows;
     spec.validate().unwrap().run(Control::default())
 }
 
@@ -666,7 +473,7 @@ fn an_atlas_column_is_the_sweep_of_its_parameter() {
 }
 
 #[test]
-fn a_continued_atlas_row_is_the_continued_sweep() {
+fn a_tracked_atlas_row_is_the_tracked_sweep() {
     let atlas = small_atlas(true);
     assert_eq!(atlas.cells.len(), 7 * 4 * 2);
     // Row f1 = 0.008 (j = 1) from IC A against `sweep --continuation up` there.
@@ -675,7 +482,7 @@ fn a_continued_atlas_row_is_the_continued_sweep() {
         ..RunSpec::paper(fig1a_params().with(Param::F1, 0.008), State::from(IC_A))
     };
     let mut spec = SweepSpec::new(base, ParamRange::new(Param::Omega2, 0.44, 0.56, 7));
-    spec.continuation = Continuation::Up;
+    spec.tracking = Tracking::Up;
     spec.ics = vec![NamedIc::new("A", IC_A)];
     let sweep = spec.validate().unwrap().run(Control::default());
     assert_eq!(sweep.rows.len(), 7);
@@ -691,7 +498,7 @@ fn a_continued_atlas_row_is_the_continued_sweep() {
             (point.a1, point.a2, point.regime, point.period)
         );
     }
-    // Continued and independent rows differ somewhere (the continuation is not a no-op).
+    // Tracked and independent rows differ somewhere (the tracking is not a no-op).
     let independent = small_atlas(false);
     assert_ne!(atlas.cells, independent.cells);
 }
@@ -699,13 +506,13 @@ fn a_continued_atlas_row_is_the_continued_sweep() {
 /// Fig 2b's plane with capsize at 40°, `n × n` cells, T = 300.
 fn capsize_plane(n: usize) -> BasinSpec {
     let mut spec = fig2b_plane(300.0, n, n);
-    spec.base.capsize_angle = super::integrity::CAPSIZE_ANGLE;
+    spec.base.capsize_angle = CAPSIZE_ANGLE;
     spec
 }
 
 #[test]
 fn the_safe_fraction_is_the_basins_share_of_cells_that_do_not_capsize() {
-    let spec = super::integrity::IntegritySpec::new(
+    let spec = IntegritySpec::new(
         capsize_plane(12),
         ParamRange::new(Param::F1, 0.004, 0.02, 3),
     );
@@ -742,7 +549,7 @@ fn the_safe_fraction_is_the_basins_share_of_cells_that_do_not_capsize() {
 #[test]
 fn integrity_measures_do_not_depend_on_the_resolution_beyond_a_cell() {
     let at = |n: usize| {
-        super::integrity::IntegritySpec::new(
+        IntegritySpec::new(
             capsize_plane(n),
             ParamRange::new(Param::F1, 0.008, 0.008, 1),
         )
@@ -769,194 +576,4 @@ fn integrity_measures_do_not_depend_on_the_resolution_beyond_a_cell() {
         (coarse.lim - fine.lim).abs() <= diagonal,
         "{coarse:?} {fine:?}"
     );
-}
-
-// ---------------------------------------------------------------------------------------------
-// Shards: every experiment split into N parts and merged equals the single process.
-
-mod shards {
-    use super::*;
-    use crate::experiments::atlas::AtlasSpec;
-    use crate::experiments::integrity::IntegritySpec;
-    use crate::experiments::shard::{self, Divisible, MergeError, Shard};
-    use crate::experiments::Experiment;
-    use std::path::PathBuf;
-
-    /// Every table of a result, as the CSV writes it, with its completeness and title.
-    fn written(r: &dyn ExperimentResult) -> (String, String, Vec<Vec<Vec<String>>>) {
-        let tables = r
-            .tables()
-            .into_iter()
-            .map(|t| {
-                std::iter::once(t.header.iter().map(|h| h.to_string()).collect())
-                    .chain(t.rows)
-                    .collect()
-            })
-            .collect();
-        (r.completeness().to_string(), r.title(), tables)
-    }
-
-    /// Writes the `count` parts of `experiment` into `dir`; their paths.
-    fn write_parts<E: Divisible>(
-        experiment: &E,
-        count: usize,
-        dir: &std::path::Path,
-    ) -> Vec<PathBuf> {
-        (0..count)
-            .map(|index| {
-                let run = shard::run_shard(experiment, Shard { index, count }, &Control::default());
-                let path = dir.join(format!("p{index}.part"));
-                run.write(&path).unwrap();
-                path
-            })
-            .collect()
-    }
-
-    /// Checks that `experiment` split into each of `counts` shards merges into exactly its
-    /// single-process result; returns that result's tables.
-    fn merges_exactly<E: Divisible>(experiment: &E, counts: &[usize]) -> Vec<Vec<Vec<String>>> {
-        let whole = experiment.run_boxed(Control::default());
-        let expected = written(whole.as_ref());
-        assert!(whole.completeness().is_complete());
-        for &count in counts {
-            let dir = tempfile::tempdir().unwrap();
-            let paths = write_parts(experiment, count, dir.path());
-            // Given in any order, or as their folder.
-            let mut reversed = paths.clone();
-            reversed.reverse();
-            for given in [reversed, vec![dir.path().to_owned()]] {
-                let parts = shard::check_parts(&given, false).unwrap();
-                assert_eq!(parts.count, count);
-                let merged = shard::merge(&parts).unwrap();
-                assert_eq!(written(merged.as_ref()), expected, "{count} shards");
-            }
-        }
-        expected.2
-    }
-
-    fn short(mut spec: RunSpec, t_end: f64) -> RunSpec {
-        spec.t_end = t_end;
-        spec
-    }
-
-    #[test]
-    fn sweeps_merge_exactly_independent_and_continued() {
-        let base = short(RunSpec::paper(fig1a_params(), State::from(IC_A)), 400.0);
-        let mut spec = SweepSpec::new(base, ParamRange::new(Param::Omega2, 0.46, 0.56, 11));
-        let tables = merges_exactly(&spec.validate().unwrap(), &[1, 3, 7, 40]);
-        assert_eq!(tables[0].len(), 1 + 22);
-        spec.continuation = Continuation::Both;
-        // Two passes: with three shards one of them has nothing to do.
-        let tables = merges_exactly(&spec.validate().unwrap(), &[2, 3]);
-        assert_eq!(tables[0].len(), 1 + 22);
-    }
-
-    #[test]
-    fn basins_merge_exactly_with_and_without_recurrence() {
-        let mut spec = fig2b_plane(600.0, 20, 20);
-        let tables = merges_exactly(&spec.validate().unwrap(), &[3]);
-        // More than one attractor, so that the clustering order matters.
-        assert!(tables[1].len() > 2, "{:?}", tables[1]);
-        spec.recurrence = true;
-        let recurrent = merges_exactly(&spec.validate().unwrap(), &[4]);
-        // Recurrence did end cells early (the shards ran the pilot cells too).
-        let integrated = |t: &[Vec<String>]| -> f64 {
-            t[1..].iter().map(|r| r[5].parse::<f64>().unwrap()).sum()
-        };
-        assert!(
-            integrated(&recurrent[0]) < 0.9 * integrated(&tables[0]),
-            "{} against {}",
-            integrated(&recurrent[0]),
-            integrated(&tables[0])
-        );
-    }
-
-    #[test]
-    fn bifurcation_diagrams_merge_exactly_independent_and_continued() {
-        let base = short(RunSpec::paper(fig1a_params(), State::from(IC_A)), 400.0);
-        let mut spec = BifurcationSpec::new(base, ParamRange::new(Param::F1, 0.002, 0.02, 9));
-        merges_exactly(&spec.validate().unwrap(), &[2, 5]);
-        spec.continuation = true;
-        merges_exactly(&spec.validate().unwrap(), &[1, 3]);
-    }
-
-    #[test]
-    fn atlases_merge_exactly_independent_and_with_continued_rows() {
-        let base = short(RunSpec::paper(fig1a_params(), State::from(IC_A)), 400.0);
-        let mut spec = AtlasSpec::new(
-            base,
-            ParamRange::new(Param::Omega2, 0.46, 0.56, 5),
-            ParamRange::new(Param::F1, 0.004, 0.012, 3),
-        );
-        merges_exactly(&spec.validate().unwrap(), &[4]);
-        spec.continued_rows = true;
-        merges_exactly(&spec.validate().unwrap(), &[4]);
-    }
-
-    #[test]
-    fn integrity_studies_merge_exactly() {
-        let spec = IntegritySpec::new(
-            fig2b_plane(300.0, 8, 8),
-            ParamRange::new(Param::F1, 0.004, 0.05, 3),
-        );
-        let study = spec.validate().unwrap();
-        assert_eq!(Divisible::units(&study), 3 * 64);
-        merges_exactly(&study, &[5]);
-    }
-
-    #[test]
-    fn merging_refuses_missing_repeated_foreign_and_interrupted_parts() {
-        let base = short(RunSpec::paper(fig1a_params(), State::from(IC_A)), 300.0);
-        let spec = SweepSpec::new(base, ParamRange::new(Param::Omega2, 0.46, 0.56, 6));
-        let sweep = spec.validate().unwrap();
-        let dir = tempfile::tempdir().unwrap();
-        let paths = write_parts(&sweep, 4, dir.path());
-        let refusal = |given: &[PathBuf]| match shard::check_parts(given, false) {
-            Err(e) => e,
-            Ok(_) => panic!("{given:?} merged"),
-        };
-        // Missing shards are named.
-        let e = refusal(&paths[..2]);
-        assert!(matches!(e, MergeError::Missing(_)), "{e}");
-        assert!(
-            e.to_string()
-                .contains("2 of the 4 shards are missing: 2, 3"),
-            "{e}"
-        );
-        // A shard given twice.
-        let copy = dir.path().join("copy.part");
-        std::fs::copy(&paths[1], &copy).unwrap();
-        let e = refusal(&[paths.clone(), vec![copy]].concat());
-        assert!(e.to_string().contains("shard 1/4 is given twice"), "{e}");
-        // A part of another experiment.
-        let mut other = spec.clone();
-        other.base.t_end = 310.0;
-        let foreign = tempfile::tempdir().unwrap();
-        let foreign_parts = write_parts(&other.validate().unwrap(), 4, foreign.path());
-        let e = refusal(&[&paths[..3], &foreign_parts[3..]].concat());
-        assert!(e.to_string().contains("specs differ"), "{e}");
-        // Not a part at all.
-        let junk = dir.path().join("junk.part");
-        std::fs::write(&junk, "value,ic\n").unwrap();
-        let e = refusal(&[junk]);
-        assert!(matches!(e, MergeError::NotAPart { .. }), "{e}");
-        // An interrupted shard leaves a part that is refused, or merged as incomplete when
-        // asked.
-        let stop = AtomicBool::new(true);
-        let cut = shard::run_shard(&sweep, Shard { index: 3, count: 4 }, &Control::new(&stop));
-        assert!(!cut.header.completeness.is_complete(), "{:?}", cut.header);
-        let cut_path = dir.path().join("p3.part");
-        std::fs::remove_file(&cut_path).unwrap();
-        cut.write(&cut_path).unwrap();
-        let e = refusal(&paths);
-        assert!(e.to_string().contains("p3.part is incomplete"), "{e}");
-        let parts = shard::check_parts(&paths[..3], true).unwrap();
-        assert!(parts.missing.as_deref().unwrap().contains("missing: 3"));
-        let merged = shard::merge(&parts).unwrap();
-        let expected: usize = (0..3)
-            .map(|k| Shard { index: k, count: 4 }.units(12).len())
-            .sum();
-        assert_eq!(merged.completeness().present, expected);
-        assert_eq!(merged.completeness().planned, Experiment::planned(&sweep));
-    }
 }

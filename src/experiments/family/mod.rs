@@ -1,12 +1,15 @@
 //! A family of sweeps over the same parameter range that differ in one more parameter (the
 //! paper's fig 9: roll amplitude against c1, one curve per f1).
 
+#[cfg(feature = "figures")]
+mod figure;
+#[cfg(feature = "recording")]
+mod recording;
+
 use super::sweep::{Sweep, SweepResult, SweepSpec};
-use super::{
-    Completeness, Control, Estimate, Experiment, ExperimentError, ExperimentResult, ScanSetting,
-    Table,
-};
+use super::{Experiment, ExperimentError, ExperimentResult, Plan, ScanSetting};
 use crate::model::Param;
+use crate::work::{Completeness, Control, Estimate, Table};
 use rayon::prelude::*;
 
 /// What a family computes, unchecked; [`SweepFamilySpec::validate`] makes it a
@@ -62,9 +65,21 @@ pub struct SweepFamily {
     title: String,
 }
 
-impl SweepFamily {
+impl Plan for SweepFamily {
+    fn planned(&self) -> usize {
+        self.members.iter().map(|(_, s)| s.planned()).sum()
+    }
+
+    fn estimate(&self) -> Estimate {
+        self.members.iter().map(|(_, s)| s.estimate()).sum()
+    }
+}
+
+impl Experiment for SweepFamily {
+    type Result = SweepFamilyResult;
+
     /// Runs every member's points as one parallel batch; the results in member order.
-    pub fn run(&self, ctl: Control) -> SweepFamilyResult {
+    fn run(&self, ctl: Control) -> SweepFamilyResult {
         let members: Vec<(f64, SweepResult)> = self
             .members
             .par_iter()
@@ -78,20 +93,6 @@ impl SweepFamily {
             title: self.title.clone(),
             completeness,
         }
-    }
-}
-
-impl Experiment for SweepFamily {
-    fn planned(&self) -> usize {
-        self.members.iter().map(|(_, s)| s.planned()).sum()
-    }
-
-    fn estimate(&self) -> Estimate {
-        self.members.iter().map(|(_, s)| s.estimate()).sum()
-    }
-
-    fn run_boxed(&self, ctl: Control) -> Box<dyn ExperimentResult> {
-        Box::new(self.run(ctl))
     }
 }
 
@@ -135,28 +136,5 @@ impl ExperimentResult for SweepFamilyResult {
         let mut table = first.table();
         table.rows = Box::new(self.members.iter().flat_map(|(_, r)| r.table().rows));
         vec![table]
-    }
-
-    #[cfg(feature = "figures")]
-    fn figure(&self) -> Result<crate::figures::Figure, crate::figures::FigureError> {
-        crate::figures::draw_sweep_family(self, &self.title)
-    }
-
-    #[cfg(feature = "recording")]
-    fn record(&self, rec: &rerun::RecordingStream) -> rerun::RecordingStreamResult<()> {
-        for (value, r) in &self.members {
-            crate::recording::results::log_sweep(rec, r, &self.member_prefix(*value))?;
-        }
-        Ok(())
-    }
-
-    #[cfg(feature = "recording")]
-    fn layout(&self) -> crate::recording::blueprint::ExperimentLayout {
-        let sweeps: Vec<(String, &SweepResult)> = self
-            .members
-            .iter()
-            .map(|(value, r)| (self.member_prefix(*value), r))
-            .collect();
-        crate::recording::results::sweep_layout(self.param, &sweeps)
     }
 }

@@ -1,0 +1,181 @@
+//! The one path every experiment command takes. A command ([`ExperimentCommand`]) only says
+//! which experiment its flags make; this module checks its outputs and its cost before any
+//! work, and runs it whole ([`run`]: streamed live to the viewers it names, if any) or one
+//! shard of it ([`run_shard`]), writing every output through the library's writers. Ctrl-C
+//! stops starting new points and keeps what finished, marked as incomplete in every output.
+
+use super::failure::{Failure, INTERRUPTED};
+use super::files::{check, check_cost, outputs, SMALLER};
+use super::options::{ExperimentOptions, ViewerArgs};
+use super::progress::Reporter;
+use super::{open_recording, serve_until_stopped, STOP};
+use crate::experiments::live::{stream, Watchable};
+use crate::experiments::shard::{run_shard as compute_shard, Divisible, Shard};
+use crate::experiments::{ExperimentResult, Outputs, PartFiles};
+use crate::work::{Completeness, Control, Estimate};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// What a command does with its flags.
+pub(crate) trait Execute {
+    /// Runs the command; the process's exit code.
+    fn execute(&self) -> Result<ExitCode, Failure>;
+}
+
+/// A command that runs a divisible experiment: its name (and that of its default outputs,
+/// `recordings/<name>.*`), its shared options, and the experiment its flags make.
+pub(crate) trait ExperimentCommand {
+    /// The command's name.
+    const NAME: &'static str;
+    /// The experiment it runs.
+    type Experiment: Divisible + Watchable;
+    /// The options every experiment command takes.
+    fn options(&self) -> &ExperimentOptions;
+    /// The experiment, checked.
+    fn experiment(&self) -> Result<Self::Experiment, Failure>;
+}
+
+impl<C: ExperimentCommand> Execute for C {
+    fn execute(&self) -> Result<ExitCode, Failure> {
+        let experiment = self.experiment()?;
+        let options = self.options();
+        let files = outputs(&options.output, C::NAME);
+        match options.shard.shard {
+            None => run(C::NAME, &experiment, &files, false, &options.viewer),
+            Some(_) if options.viewer.any() => Err(Failure::refused(
+                "--shard writes a part for `pitchroll merge` and streams nothing: watch the \
+                 merged recording, or run without --shard to watch the experiment live",
+            )),
+            Some(shard) => run_shard(C::NAME, &experiment, shard, &files),
+        }
+    }
+}
+
+/// Runs an experiment and writes its outputs (and its JSON document on standard output if
+/// `json_to_stdout`); streamed live to `viewer` as its points finish when it names any viewer
+/// ([`run_live`]).
+pub(crate) fn run<E: Watchable>(
+    label: &str,
+    experiment: &E,
+    outputs: &Outputs,
+    json_to_stdout: bool,
+    viewer: &ViewerArgs,
+) -> Result<ExitCode, Failure> {
+    check(outputs, experiment)?;
+    if viewer.any() {
+        return run_live(label, experiment, outputs, json_to_stdout, viewer);
+    }
+    check_cost(label, experiment.estimate(), SMALLER)?;
+    let reporter = Reporter::new(label);
+    let result = experiment.run(Control::new(&STOP).with_progress(&reporter));
+    reporter.finish();
+    let written = write(&result, outputs, json_to_stdout)?;
+    Ok(conclude(&result, &written))
+}
+
+/// Runs an experiment as [`run`] does — the same files, byte for byte — streamed to `viewer`
+/// as it goes: the viewers are connected to before any work (nothing listening is refused at
+/// once), and given its results so far and at the end the whole result; a served stream is
+/// kept until Ctrl-C.
+fn run_live<E: Watchable>(
+    label: &str,
+    experiment: &E,
+    outputs: &Outputs,
+    json_to_stdout: bool,
+    viewer: &ViewerArgs,
+) -> Result<ExitCode, Failure> {
+    check_cost(
+        label,
+        experiment.watched_estimate(),
+        "use fewer points, cells or a shorter run, or run it without streaming it live",
+    )?;
+    let recording = open_recording(&viewer.sinks(None), &experiment.title())?;
+    let reporter = Reporter::new(label);
+    let control = Control::new(&STOP).with_progress(&reporter);
+    let result = stream(experiment, &recording.stream, control, &mut |e| {
+        eprintln!("warning: the live stream failed: {e}")
+    });
+    reporter.finish();
+    let written = write(&result, outputs, json_to_stdout)?;
+    serve_until_stopped(&recording, label);
+    for warning in recording.finish().warnings {
+        eprintln!("warning: {warning}");
+    }
+    Ok(conclude(&result, &written))
+}
+
+/// Runs shard `shard` of `experiment` and writes its part beside the experiment's CSV.
+fn run_shard<E: Divisible>(
+    label: &str,
+    experiment: &E,
+    shard: Shard,
+    outputs: &Outputs,
+) -> Result<ExitCode, Failure> {
+    let files = PartFiles::new(&outputs.csv, shard);
+    files.check(experiment).map_err(|e| {
+        Failure::refused(format!(
+            "invalid --csv for a shard: {}",
+            super::failure::chain(&e)
+        ))
+    })?;
+    let whole = experiment.estimate();
+    let units = shard.units(experiment.units());
+    let points: usize = units.iter().map(|&u| experiment.unit_points(u)).sum();
+    // The shard's share of the work and of the result.
+    let share = points as f64 / experiment.planned().max(1) as f64;
+    let estimate = Estimate {
+        runs: points as u64,
+        steps: whole.steps * share,
+        bytes: whole.bytes * share,
+    };
+    let of_units = format!("{} of {} units", units.len(), experiment.units());
+    check_cost(
+        &format!("{label}, shard {shard}: {of_units}"),
+        estimate,
+        "use more shards, fewer points or cells, or a shorter run",
+    )?;
+    let reporter = Reporter::new(label);
+    let control = Control::new(&STOP).with_progress(&reporter);
+    let run = compute_shard(experiment, shard, &control);
+    reporter.finish();
+    let (header, written) = files
+        .write(experiment, run)
+        .map_err(|e| Failure::failed(&e))?;
+    Ok(finish(header.completeness, &written))
+}
+
+/// Writes a result's outputs (its JSON document to standard output if `json_to_stdout`); the
+/// paths written.
+pub(crate) fn write(
+    result: &dyn ExperimentResult,
+    outputs: &Outputs,
+    json_to_stdout: bool,
+) -> Result<Vec<PathBuf>, Failure> {
+    let written = outputs.write(result).map_err(|e| Failure::failed(&e))?;
+    if let (true, Some(document)) = (json_to_stdout, result.json()) {
+        let text = serde_json::to_string_pretty(&document).map_err(|e| Failure::failed(&e))?;
+        println!("{text}");
+    }
+    Ok(written)
+}
+
+/// Prints a result's report (a basin's attractors), then [`finish`]es.
+pub(crate) fn conclude(result: &dyn ExperimentResult, written: &[PathBuf]) -> ExitCode {
+    if let Some(report) = result.report() {
+        print!("{report}");
+    }
+    finish(result.completeness(), written)
+}
+
+/// Reports the outputs written and how complete they are; the exit code.
+pub(crate) fn finish(completeness: Completeness, written: &[PathBuf]) -> ExitCode {
+    for path in written {
+        println!("wrote {}", path.display());
+    }
+    if completeness.is_complete() {
+        ExitCode::SUCCESS
+    } else {
+        eprintln!("interrupted: the outputs hold {completeness} and are marked incomplete");
+        ExitCode::from(INTERRUPTED)
+    }
+}

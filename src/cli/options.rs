@@ -1,0 +1,261 @@
+//! The options the commands share: the model's parameters, how runs are integrated, the
+//! viewers, and the options every experiment command takes ([`ExperimentOptions`]: where its
+//! outputs go, which shard, which viewers, how its runs end); the parsers of their values.
+
+use crate::experiments::shard::Shard;
+use crate::experiments::ParamRange;
+use crate::model::{Param, Params, State};
+use crate::simulation::RunSpec;
+use clap::Args;
+use std::path::PathBuf;
+
+/// The seven model parameters, by their flag names.
+#[derive(Debug, Clone, Args)]
+pub(crate) struct ModelArgs {
+    /// Natural frequency of pitch, ω1.
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    pub omega1: f64,
+    /// Natural frequency of roll, ω2 (internal resonance at ω1 = 2·ω2).
+    #[arg(long, default_value_t = 0.51, allow_negative_numbers = true)]
+    pub omega2: f64,
+    /// Linear damping of pitch, c1.
+    #[arg(long, default_value_t = 0.005, allow_negative_numbers = true)]
+    pub c1: f64,
+    /// Linear damping of roll, c2.
+    #[arg(long, default_value_t = 0.005, allow_negative_numbers = true)]
+    pub c2: f64,
+    /// Forcing amplitude on pitch, f1.
+    #[arg(long, default_value_t = 0.004, allow_negative_numbers = true)]
+    pub f1: f64,
+    /// Forcing amplitude on roll, f2.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub f2: f64,
+    /// Excitation (encounter) frequency, Ω.
+    #[arg(long, default_value_t = 1.04, allow_negative_numbers = true)]
+    pub omega: f64,
+}
+
+impl ModelArgs {
+    /// The parameters as the model takes them.
+    pub(crate) fn params(&self) -> Params {
+        Params {
+            omega1: self.omega1,
+            omega2: self.omega2,
+            c1: self.c1,
+            c2: self.c2,
+            f1: self.f1,
+            f2: self.f2,
+            omega: self.omega,
+        }
+    }
+}
+
+/// How long, how finely, and over which window a run is integrated and measured.
+#[derive(Debug, Clone, Args)]
+pub(crate) struct IntegrationArgs {
+    /// End time of each run (model time units).
+    #[arg(long, default_value_t = 3000.0, allow_negative_numbers = true)]
+    pub t_end: f64,
+    /// RK4 step length.
+    #[arg(long, default_value_t = 0.01, allow_negative_numbers = true)]
+    pub dt: f64,
+    /// Fraction of the run, at its end, that is the steady-state window.
+    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
+    pub steady_fraction: f64,
+    /// A roll angle beyond this many degrees is a capsize and stops the run (default 90°, or
+    /// the experiment's own where it judges capsize otherwise: its help says so).
+    #[arg(long, allow_negative_numbers = true)]
+    pub capsize_angle: Option<f64>,
+}
+
+impl IntegrationArgs {
+    /// The run specification for these parameters and initial state (capsize at 90° unless
+    /// `--capsize-angle` says otherwise).
+    pub(crate) fn spec(&self, params: Params, initial: State) -> RunSpec {
+        self.spec_capsizing_at(params, initial, 90.0)
+    }
+
+    /// [`IntegrationArgs::spec`] with `degrees` as the capsize angle's default.
+    pub(crate) fn spec_capsizing_at(
+        &self,
+        params: Params,
+        initial: State,
+        degrees: f64,
+    ) -> RunSpec {
+        RunSpec {
+            params,
+            initial,
+            t_end: self.t_end,
+            dt: self.dt,
+            steady_fraction: self.steady_fraction,
+            capsize_angle: self.capsize_angle.unwrap_or(degrees).to_radians(),
+        }
+    }
+}
+
+/// The viewers a run or an experiment streams to, live, besides its file.
+#[derive(Debug, Clone, Args)]
+pub(crate) struct ViewerArgs {
+    /// Stream to a running Rerun viewer or server.
+    #[arg(long, num_args = 0..=1, default_missing_value = crate::recording::DEFAULT_CONNECT_URL, value_name = "URL")]
+    pub connect: Option<String>,
+    /// Start a local Rerun viewer (the `rerun` command), bound to 127.0.0.1, and stream to it.
+    #[arg(long)]
+    pub spawn: bool,
+    /// Port of the viewer `--spawn` starts (or finds already running).
+    #[arg(long, default_value_t = 9876, value_parser = clap::value_parser!(u16).range(1..))]
+    pub spawn_port: u16,
+    /// Host a gRPC server on 127.0.0.1 that viewers connect to; its URL is printed. At the end
+    /// the server keeps serving until Ctrl-C.
+    #[arg(long)]
+    pub serve: bool,
+    /// Port of the `--serve` server (0: any free port, printed).
+    #[arg(long, default_value_t = 9876)]
+    pub serve_port: u16,
+}
+
+impl ViewerArgs {
+    /// Whether any viewer is asked for.
+    pub(crate) fn any(&self) -> bool {
+        self.connect.is_some() || self.spawn || self.serve
+    }
+
+    /// The sinks: these viewers, and the file `rrd`.
+    pub(crate) fn sinks(&self, rrd: Option<std::path::PathBuf>) -> crate::recording::Sinks {
+        crate::recording::Sinks {
+            rrd,
+            connect: self.connect.clone(),
+            spawn: self.spawn.then_some(self.spawn_port),
+            serve: self.serve.then_some(self.serve_port),
+        }
+    }
+}
+
+/// Where an experiment's CSV, PNG and recording go.
+#[derive(Debug, Args)]
+pub(crate) struct OutputArgs {
+    /// The data as CSV (default: recordings/<command>.csv).
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+    /// The figure as PNG (default: recordings/<command>.png).
+    #[arg(long)]
+    pub png: Option<PathBuf>,
+    /// The Rerun recording (default: recordings/<command>.rrd).
+    #[arg(long)]
+    pub rrd: Option<PathBuf>,
+}
+
+/// The parameter a scan varies, and its values.
+#[derive(Debug, Args)]
+pub(crate) struct RangeArgs {
+    /// The parameter to vary.
+    #[arg(long, value_enum)]
+    pub param: Param,
+    /// First value of the parameter.
+    #[arg(long, allow_negative_numbers = true)]
+    pub from: f64,
+    /// Last value of the parameter.
+    #[arg(long, allow_negative_numbers = true)]
+    pub to: f64,
+    /// Number of values, both ends included (default: 81 for a sweep, 121 for a bifurcation
+    /// diagram).
+    #[arg(long)]
+    pub points: Option<usize>,
+}
+
+impl RangeArgs {
+    /// The range, with `points` values unless `--points` says otherwise.
+    pub(crate) fn range(&self, points: usize) -> ParamRange {
+        ParamRange::new(
+            self.param,
+            self.from,
+            self.to,
+            self.points.unwrap_or(points),
+        )
+    }
+}
+
+/// How the runs of an experiment end.
+#[derive(Debug, Args)]
+pub(crate) struct EngineArgs {
+    /// Run every point to --t-end, as the paper does. By default a run ends once it has
+    /// converged on a periodic orbit (its sections repeat, contracting, with less than 1e-5
+    /// left to go), after one more cycle over which its amplitudes are measured.
+    #[arg(long)]
+    pub full_length: bool,
+}
+
+/// Which part of an experiment this process computes.
+#[derive(Debug, Args)]
+pub(crate) struct ShardArgs {
+    /// Compute only shard K of N (K from 0 to N-1: a Slurm array's
+    /// $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT), every N-th point, and write it as a
+    /// part: NAME.shard-K-of-N.{csv,rrd,part} beside --csv's NAME.csv (no figure). `pitchroll
+    /// merge` makes the parts the experiment's outputs.
+    #[arg(long)]
+    pub shard: Option<Shard>,
+}
+
+/// The options every experiment command takes: how its runs end, the viewers it streams to
+/// live, which shard of it this process computes, and where its outputs go.
+#[derive(Debug, Args)]
+pub(crate) struct ExperimentOptions {
+    #[command(flatten)]
+    pub engine: EngineArgs,
+    #[command(flatten)]
+    pub viewer: ViewerArgs,
+    #[command(flatten)]
+    pub shard: ShardArgs,
+    #[command(flatten)]
+    pub output: OutputArgs,
+}
+
+/// Parses `x,xdot,phi,phidot` into an initial state.
+pub(crate) fn parse_ic(text: &str) -> Result<[f64; 4], String> {
+    let values: Vec<&str> = text.split(',').map(str::trim).collect();
+    if values.len() != 4 {
+        return Err(format!(
+            "expected 4 comma-separated numbers x,xdot,phi,phidot, got {} value(s) in {text:?}",
+            values.len()
+        ));
+    }
+    let mut ic = [0.0; 4];
+    for (slot, value) in ic.iter_mut().zip(&values) {
+        *slot = value
+            .parse()
+            .map_err(|_| format!("{value:?} is not a number (in {text:?})"))?;
+    }
+    Ok(ic)
+}
+
+pub(crate) fn parse_range(text: &str) -> Result<(f64, f64), String> {
+    let (a, b) = text
+        .split_once(':')
+        .ok_or_else(|| format!("expected a range a:b, got {text:?}"))?;
+    let number = |s: &str| {
+        s.trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| format!("{s:?} is not a finite number (in {text:?})"))
+    };
+    let (a, b) = (number(a)?, number(b)?);
+    if a >= b {
+        return Err(format!(
+            "the range {text:?} must go from a lower to a higher value"
+        ));
+    }
+    Ok((a, b))
+}
+
+pub(crate) fn parse_resolution(text: &str) -> Result<(usize, usize), String> {
+    let (n, m) = text
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("expected NxM, e.g. 40x40, got {text:?}"))?;
+    let count = |s: &str| {
+        s.trim()
+            .parse::<usize>()
+            .map_err(|_| format!("{s:?} is not a whole number of cells (in {text:?})"))
+    };
+    Ok((count(n)?, count(m)?))
+}

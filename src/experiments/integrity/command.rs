@@ -1,0 +1,50 @@
+//! `pitchroll integrity`: its flags, and the study they make.
+
+use super::{Integrity, IntegritySpec, CAPSIZE_ANGLE};
+use crate::cli::execute::ExperimentCommand;
+use crate::cli::options::{ExperimentOptions, IntegrationArgs, ModelArgs, RangeArgs};
+use crate::cli::Failure;
+use crate::experiments::basin::command::PlaneArgs;
+use crate::model::{State, IC_A};
+use clap::Args;
+
+/// Safe-basin integrity: how the non-capsizing part of a basin erodes as a parameter grows
+/// (safe fraction, GIM, LIM, IF).
+///
+/// A roll beyond 40° counts as capsize unless --capsize-angle says otherwise: the roll angle
+/// the IMO's second-generation intact stability criteria judge parametric roll by.
+#[derive(Debug, Args)]
+pub(crate) struct IntegrityCommand {
+    #[command(flatten)]
+    model: ModelArgs,
+    #[command(flatten)]
+    integration: IntegrationArgs,
+    #[command(flatten)]
+    range: RangeArgs,
+    #[command(flatten)]
+    plane: PlaneArgs,
+    #[command(flatten)]
+    options: ExperimentOptions,
+}
+
+impl ExperimentCommand for IntegrityCommand {
+    const NAME: &'static str = "integrity";
+    type Experiment = Integrity;
+
+    fn options(&self) -> &ExperimentOptions {
+        &self.options
+    }
+
+    fn experiment(&self) -> Result<Integrity, Failure> {
+        let base = self.integration.spec_capsizing_at(
+            self.model.params(),
+            State::from(IC_A),
+            CAPSIZE_ANGLE.to_degrees(),
+        );
+        let mut basin = self.plane.basin(base)?;
+        basin.diagnostics.early_stop = !self.options.engine.full_length;
+        let mut spec = IntegritySpec::new(basin, self.range.range(21));
+        spec.basin.base.capsize_angle = base.capsize_angle;
+        Ok(spec.validate()?)
+    }
+}

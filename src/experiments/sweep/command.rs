@@ -1,0 +1,54 @@
+//! `pitchroll sweep`: its flags, and the sweep they make.
+
+use super::{Sweep, SweepSpec, Tracking};
+use crate::cli::execute::ExperimentCommand;
+use crate::cli::options::{parse_ic, ExperimentOptions, IntegrationArgs, ModelArgs, RangeArgs};
+use crate::cli::Failure;
+use crate::experiments::NamedIc;
+use crate::model::{State, IC_A};
+use clap::Args;
+
+/// Frequency-response curves: a1, a2 (regime, period, exponent) against a parameter.
+#[derive(Debug, Args)]
+pub(crate) struct SweepCommand {
+    #[command(flatten)]
+    model: ModelArgs,
+    #[command(flatten)]
+    integration: IntegrationArgs,
+    #[command(flatten)]
+    range: RangeArgs,
+    /// An initial condition x,xdot,phi,phidot; repeat for several (default: the paper's A and
+    /// B). They are labelled A, B, C, … in the outputs.
+    #[arg(long, value_parser = parse_ic, allow_hyphen_values = true)]
+    ic: Vec<[f64; 4]>,
+    /// Start each point from the previous point's final state instead of from its IC, going
+    /// up, down, or both ways (traces the hysteresis loop and its jumps).
+    #[arg(long = "continuation", value_enum, default_value = "none")]
+    tracking: Tracking,
+    /// Also compute the largest Lyapunov exponent of every point.
+    #[arg(long)]
+    lyapunov: bool,
+    #[command(flatten)]
+    options: ExperimentOptions,
+}
+
+impl ExperimentCommand for SweepCommand {
+    const NAME: &'static str = "sweep";
+    type Experiment = Sweep;
+
+    fn options(&self) -> &ExperimentOptions {
+        &self.options
+    }
+
+    fn experiment(&self) -> Result<Sweep, Failure> {
+        let base = self
+            .integration
+            .spec(self.model.params(), State::from(IC_A));
+        let mut spec = SweepSpec::new(base, self.range.range(81));
+        spec.ics = NamedIc::labelled(&self.ic);
+        spec.tracking = self.tracking;
+        spec.diagnostics.lyapunov = self.lyapunov;
+        spec.diagnostics.early_stop = !self.options.engine.full_length;
+        Ok(spec.validate()?)
+    }
+}

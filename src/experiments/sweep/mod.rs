@@ -1,0 +1,394 @@
+//! Frequency-response curves: the amplitudes a1, a2 (and regime, period, optionally the largest
+//! Lyapunov exponent) against one parameter, as in the paper's figures 1, 6, 9, 10 and 11.
+//!
+//! Two ways to go through the parameter values ([`Tracking`]):
+//!
+//! - [`Tracking::None`] (the paper's way): every point starts from each of the given initial
+//!   conditions; all `points × ics` runs are independent and run in parallel.
+//! - [`Tracking::Up`] / [`Tracking::Down`] / [`Tracking::Both`]: the attractor is tracked
+//!   through the parameter. A pass goes through the values in increasing (up) or decreasing
+//!   (down) order; its first point starts from the first initial condition in `ics`, every
+//!   further point from the previous point's last stroboscopic section (the details, the roll
+//!   seed among them, in [`super::tracking`]). This follows one attractor until it disappears
+//!   and so traces hysteresis and the jumps. A pass is sequential; the two passes of `Both`
+//!   run side by side.
+
+#[cfg(feature = "cli")]
+pub(crate) mod command;
+#[cfg(feature = "figures")]
+mod figure;
+#[cfg(feature = "recording")]
+pub(crate) mod recording;
+#[cfg(test)]
+mod tests;
+
+use super::runs::{run_points, RunPoints, Schedule};
+use super::tracking::{check_roll_seed, Pass, PassPoint, ROLL_SEED};
+use super::ScanSetting;
+use super::{settings, ExperimentError, ExperimentResult, ExperimentSpec, NamedIc, ParamRange};
+use crate::analysis::regime::Regime;
+use crate::analysis::{Diagnosis, DiagnosticsOptions};
+use crate::model::State;
+use crate::simulation::{Ending, Run, RunSpec};
+use crate::work::{number, optional, Completeness, Table};
+use std::fmt;
+use std::str::FromStr;
+
+/// How the points of a sweep get their initial state: from their initial conditions, or by
+/// tracking the attractor from the previous point (see the module documentation).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
+pub enum Tracking {
+    /// Every point from each initial condition (the paper's way); runs in parallel.
+    #[default]
+    None,
+    /// One pass in increasing parameter order, each point from the previous one's final state.
+    Up,
+    /// One pass in decreasing parameter order.
+    Down,
+    /// An up pass and a down pass (labelled `up` and `down`), run side by side.
+    Both,
+}
+
+impl Tracking {
+    /// The passes, in unit order: up (`true`) before down.
+    fn directions(self) -> &'static [bool] {
+        match self {
+            Tracking::None => &[],
+            Tracking::Up => &[true],
+            Tracking::Down => &[false],
+            Tracking::Both => &[true, false],
+        }
+    }
+}
+
+impl fmt::Display for Tracking {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Tracking::None => "none",
+            Tracking::Up => "up",
+            Tracking::Down => "down",
+            Tracking::Both => "both",
+        })
+    }
+}
+
+impl FromStr for Tracking {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "none" => Ok(Tracking::None),
+            "up" => Ok(Tracking::Up),
+            "down" => Ok(Tracking::Down),
+            "both" => Ok(Tracking::Both),
+            _ => Err(format!(
+                "unknown tracking '{s}': expected none, up, down or both"
+            )),
+        }
+    }
+}
+
+/// What a sweep computes, unchecked; [`SweepSpec::validate`] makes it a [`Sweep`].
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SweepSpec {
+    /// The run settings and parameters of every point; the varied parameter is overwritten
+    /// and `base.initial` is not used (the initial states come from `ics`).
+    pub base: RunSpec,
+    /// The parameter varied and its values.
+    pub range: ParamRange,
+    /// Initial conditions; when tracking, only the first one is used, to start each pass.
+    pub ics: Vec<NamedIc>,
+    /// What to diagnose besides amplitudes and regime (the Lyapunov exponent, …).
+    pub diagnostics: DiagnosticsOptions,
+    /// How points get their initial state.
+    #[serde(rename = "continuation")]
+    pub tracking: Tracking,
+    /// Tracking only: the roll angle (rad) given to a tracked state whose roll has died out,
+    /// so that an unstable no-roll state can leave the invariant plane φ = φ̇ = 0.
+    pub roll_seed: f64,
+    /// The figure title, if not the default one naming the parameter and the fixed values.
+    pub title: Option<String>,
+}
+
+impl SweepSpec {
+    /// A sweep over `range` from the paper's ICs A and B, without tracking or extra
+    /// diagnostics.
+    pub fn new(base: RunSpec, range: ParamRange) -> Self {
+        Self {
+            base,
+            range,
+            ics: NamedIc::paper(),
+            diagnostics: DiagnosticsOptions::default(),
+            tracking: Tracking::None,
+            roll_seed: ROLL_SEED,
+            title: None,
+        }
+    }
+
+    /// Checks the range, the initial conditions and the runs, and returns the sweep.
+    pub fn validate(&self) -> Result<Sweep, ExperimentError> {
+        let base = self.range.check(&self.base)?;
+        if self.ics.is_empty() {
+            return Err(ExperimentError::setting(
+                ScanSetting::InitialConditions,
+                "(none)",
+                "a sweep needs at least one",
+            ));
+        }
+        check_roll_seed(self.roll_seed)?;
+        let starts = self
+            .ics
+            .iter()
+            .map(|ic| base.with_initial(ic.state))
+            .collect::<Result<Vec<Run>, _>>()?;
+        Ok(Sweep {
+            spec: self.clone(),
+            starts,
+            values: self.range.values(),
+        })
+    }
+}
+
+/// A checked sweep, ready to run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sweep {
+    spec: SweepSpec,
+    /// The run from each of `spec.ics`, at the base parameters.
+    starts: Vec<Run>,
+    /// The parameter's values, `from` → `to`.
+    values: Vec<f64>,
+}
+
+impl Sweep {
+    /// What it computes.
+    pub fn spec(&self) -> &SweepSpec {
+        &self.spec
+    }
+
+    /// The parameter values, in the order `from` → `to`.
+    pub fn values(&self) -> &[f64] {
+        &self.values
+    }
+
+    /// The run at parameter value `value` (one of [`Sweep::values`]) from initial condition
+    /// number `ic`.
+    pub fn run_at(&self, value: f64, ic: usize) -> Run {
+        self.starts[ic].at(self.spec.range.param, value)
+    }
+}
+
+run_points!(Sweep, SweepRow, SweepResult);
+
+/// An independent sweep's runs are value-major (every IC at the first value, then at the
+/// next); a tracked sweep's passes go up before down.
+impl RunPoints for Sweep {
+    type Point = SweepRow;
+    type Result = SweepResult;
+
+    fn specification(&self) -> ExperimentSpec {
+        ExperimentSpec::Sweep(self.spec.clone())
+    }
+
+    fn schedule(&self) -> Schedule {
+        let points = self.spec.range.points;
+        match self.spec.tracking {
+            Tracking::None => Schedule::Independent {
+                runs: points * self.spec.ics.len(),
+            },
+            tracking => Schedule::Passes {
+                passes: tracking.directions().len(),
+                length: points,
+            },
+        }
+    }
+
+    fn diagnostics(&self) -> DiagnosticsOptions {
+        self.spec.diagnostics
+    }
+
+    fn typical_run(&self) -> &Run {
+        &self.starts[0]
+    }
+
+    fn run_of(&self, index: usize) -> Run {
+        let n_ic = self.spec.ics.len();
+        self.run_at(self.values[index / n_ic], index % n_ic)
+    }
+
+    fn point_of(&self, index: usize, run: &Run, diagnosis: &Diagnosis) -> SweepRow {
+        let label = &self.spec.ics[index % self.spec.ics.len()].label;
+        let value = run.params().get(self.spec.range.param);
+        SweepRow::new(value, label, run.initial(), diagnosis)
+    }
+
+    fn pass(&self, pass: usize) -> Pass {
+        let mut values = self.values.clone();
+        values.sort_by(f64::total_cmp);
+        if !self.spec.tracking.directions()[pass] {
+            values.reverse();
+        }
+        Pass {
+            first: self.starts[0],
+            param: self.spec.range.param,
+            values,
+            roll_seed: self.spec.roll_seed,
+        }
+    }
+
+    fn pass_point(&self, pass: usize, _step: usize, point: &PassPoint) -> SweepRow {
+        let label = if self.spec.tracking.directions()[pass] {
+            "up"
+        } else {
+            "down"
+        };
+        SweepRow::new(point.value, label, point.initial, &point.diagnosis)
+    }
+
+    fn assemble(&self, rows: Vec<SweepRow>, completeness: Completeness) -> SweepResult {
+        SweepResult {
+            spec: self.spec.clone(),
+            rows,
+            completeness,
+        }
+    }
+}
+
+/// One point of a sweep.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SweepRow {
+    /// The parameter value.
+    pub value: f64,
+    /// The initial condition's label (`A`, `B`, …), or `up` / `down` for a tracking pass.
+    pub ic: String,
+    /// Pitch amplitude: max |x| over the steady window.
+    pub a1: f64,
+    /// Roll amplitude: max |φ| over the steady window.
+    pub a2: f64,
+    /// The regime of the steady motion.
+    pub regime: Regime,
+    /// The period in forcing periods, for periodic motion.
+    pub period: Option<u32>,
+    /// Whether the roll mode is excited (from the classification).
+    pub roll_excited: bool,
+    /// Largest Lyapunov exponent, when asked for.
+    pub lyapunov: Option<f64>,
+    /// How the run ended.
+    pub ending: Ending,
+    /// The time at which the run ended: `t_end`, or earlier on a capsize, a divergence or an
+    /// early stop on a converged periodic orbit.
+    pub ended_at: f64,
+    /// The state the point started from.
+    pub initial: State,
+}
+
+impl SweepRow {
+    fn new(value: f64, ic: &str, initial: State, d: &Diagnosis) -> Self {
+        Self {
+            value,
+            ic: ic.to_string(),
+            a1: d.a1,
+            a2: d.a2,
+            regime: d.classification.regime,
+            period: d.classification.period,
+            roll_excited: d.classification.roll_excited,
+            lyapunov: d.lyapunov,
+            ending: d.outcome.ending,
+            ended_at: d.outcome.t_last,
+            initial,
+        }
+    }
+}
+
+/// The rows of a sweep and how complete they are.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepResult {
+    /// What was computed.
+    pub spec: SweepSpec,
+    /// Independent sweeps: ordered by value (in `from` → `to` order), then by IC in the order
+    /// of `spec.ics`. Tracking: the up pass in increasing order, then the down pass in
+    /// decreasing order (the order they were run).
+    pub rows: Vec<SweepRow>,
+    /// Planned and present points.
+    pub completeness: Completeness,
+}
+
+impl SweepResult {
+    /// The rows of one IC label (or tracking pass), in stored order.
+    pub fn curve<'a>(&'a self, ic: &'a str) -> impl Iterator<Item = &'a SweepRow> + 'a {
+        self.rows.iter().filter(move |r| r.ic == ic)
+    }
+
+    /// The labels present, in first-appearance order.
+    pub fn labels(&self) -> Vec<String> {
+        let mut out: Vec<String> = Vec::new();
+        for r in &self.rows {
+            if !out.contains(&r.ic) {
+                out.push(r.ic.clone());
+            }
+        }
+        out
+    }
+
+    /// Whether the rows carry the Lyapunov exponent.
+    pub fn has_exponent(&self) -> bool {
+        self.spec.diagnostics.lyapunov || self.spec.diagnostics.lyapunov_spectrum
+    }
+
+    /// The default title: `a₁, a₂ vs ω₂ — <the other parameters>; T = …, dt = …`.
+    pub fn default_title(spec: &SweepSpec) -> String {
+        let param = spec.range.param;
+        format!(
+            "a₁, a₂ vs {} — {}; {}",
+            param.symbol(),
+            spec.base.params.except(&[param]),
+            settings(&spec.base)
+        )
+    }
+
+    /// The sweep's table: `value,ic,a1,a2,regime,period[,lyapunov],ended_at`.
+    pub fn table(&self) -> Table<'_> {
+        let lyapunov = self.has_exponent();
+        let mut header = vec!["value", "ic", "a1", "a2", "regime", "period"];
+        if lyapunov {
+            header.push("lyapunov");
+        }
+        header.push("ended_at");
+        Table {
+            companion: None,
+            header,
+            rows: Box::new(self.rows.iter().map(move |row| {
+                let mut fields = vec![
+                    number(row.value),
+                    row.ic.clone(),
+                    number(row.a1),
+                    number(row.a2),
+                    row.regime.to_string(),
+                    optional(row.period),
+                ];
+                if lyapunov {
+                    fields.push(optional(row.lyapunov.map(number)));
+                }
+                fields.push(number(row.ended_at));
+                fields
+            })),
+        }
+    }
+}
+
+impl ExperimentResult for SweepResult {
+    fn completeness(&self) -> Completeness {
+        self.completeness
+    }
+
+    fn title(&self) -> String {
+        self.spec
+            .title
+            .clone()
+            .unwrap_or_else(|| Self::default_title(&self.spec))
+    }
+
+    fn tables(&self) -> Vec<Table<'_>> {
+        vec![self.table()]
+    }
+}

@@ -1,0 +1,214 @@
+//! Every experiment kind split into shards and merged equals the single process, exactly: its
+//! tables, completeness and title, for several numbers of shards, the parts given in any
+//! order or as their folder; and parts that do not make a whole refused by name.
+
+use pitchroll::experiments::atlas::AtlasSpec;
+use pitchroll::experiments::basin::BasinSpec;
+use pitchroll::experiments::bifurcation::BifurcationSpec;
+use pitchroll::experiments::integrity::IntegritySpec;
+use pitchroll::experiments::shard::{self, Divisible, MergeError, Shard};
+use pitchroll::experiments::sweep::{SweepSpec, Tracking};
+use pitchroll::experiments::{AnyExperiment, ExperimentResult, ParamRange, Plan};
+use pitchroll::{Control, Param, Params, RunSpec, State, IC_A};
+use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
+
+fn fig1a_params() -> Params {
+    Params {
+        omega2: 0.5,
+        omega: 1.04,
+        f1: 0.004,
+        ..Params::default()
+    }
+}
+
+/// Fig 2b's basin over (x(0), φ(0)) ∈ [−0.6, 0.6]², `n × m` cells, runs of `t_end`.
+fn fig2b_plane(t_end: f64, n: usize, m: usize) -> BasinSpec {
+    let p = Params {
+        omega2: 0.46,
+        ..fig1a_params()
+    };
+    BasinSpec::paper_plane(
+        RunSpec {
+            t_end,
+            ..RunSpec::paper(p, State::from(IC_A))
+        },
+        (-0.6, 0.6),
+        (-0.6, 0.6),
+        n,
+        m,
+    )
+}
+
+/// Every table of a result, as the CSV writes it, with its completeness and title.
+fn written(r: &dyn ExperimentResult) -> (String, String, Vec<Vec<Vec<String>>>) {
+    let tables = r
+        .tables()
+        .into_iter()
+        .map(|t| {
+            std::iter::once(t.header.iter().map(|h| h.to_string()).collect())
+                .chain(t.rows)
+                .collect()
+        })
+        .collect();
+    (r.completeness().to_string(), r.title(), tables)
+}
+
+/// Writes the `count` parts of `experiment` into `dir`; their paths.
+fn write_parts<E: Divisible>(experiment: &E, count: usize, dir: &std::path::Path) -> Vec<PathBuf> {
+    (0..count)
+        .map(|index| {
+            let run = shard::run_shard(experiment, Shard { index, count }, &Control::default());
+            let path = dir.join(format!("p{index}.part"));
+            run.write(&path).unwrap();
+            path
+        })
+        .collect()
+}
+
+/// Checks that `experiment` split into each of `counts` shards merges into exactly its
+/// single-process result; returns that result's tables.
+fn merges_exactly<E: Divisible>(experiment: &E, counts: &[usize]) -> Vec<Vec<Vec<String>>> {
+    let whole = experiment.run_any(Control::default());
+    let expected = written(whole.as_ref());
+    assert!(whole.completeness().is_complete());
+    for &count in counts {
+        let dir = tempfile::tempdir().unwrap();
+        let paths = write_parts(experiment, count, dir.path());
+        // Given in any order, or as their folder.
+        let mut reversed = paths.clone();
+        reversed.reverse();
+        for given in [reversed, vec![dir.path().to_owned()]] {
+            let parts = shard::check_parts(&given, false).unwrap();
+            assert_eq!(parts.count, count);
+            let merged = shard::merge(&parts).unwrap();
+            assert_eq!(written(merged.as_ref()), expected, "{count} shards");
+        }
+    }
+    expected.2
+}
+
+fn short(mut spec: RunSpec, t_end: f64) -> RunSpec {
+    spec.t_end = t_end;
+    spec
+}
+
+#[test]
+fn sweeps_merge_exactly_independent_and_tracked() {
+    let base = short(RunSpec::paper(fig1a_params(), State::from(IC_A)), 400.0);
+    let mut spec = SweepSpec::new(base, ParamRange::new(Param::Omega2, 0.46, 0.56, 11));
+    let tables = merges_exactly(&spec.validate().unwrap(), &[1, 3, 7, 40]);
+    assert_eq!(tables[0].len(), 1 + 22);
+    spec.tracking = Tracking::Both;
+    // Two passes: with three shards one of them has nothing to do.
+    let tables = merges_exactly(&spec.validate().unwrap(), &[2, 3]);
+    assert_eq!(tables[0].len(), 1 + 22);
+}
+
+#[test]
+fn basins_merge_exactly_with_and_without_recurrence() {
+    let mut spec = fig2b_plane(600.0, 20, 20);
+    let tables = merges_exactly(&spec.validate().unwrap(), &[3]);
+    // More than one attractor, so that the clustering order matters.
+    assert!(tables[1].len() > 2, "{:?}", tables[1]);
+    spec.recurrence = true;
+    let recurrent = merges_exactly(&spec.validate().unwrap(), &[4]);
+    // Recurrence did end cells early (the shards ran the pilot cells too).
+    let integrated =
+        |t: &[Vec<String>]| -> f64 { t[1..].iter().map(|r| r[5].parse::<f64>().unwrap()).sum() };
+    assert!(
+        integrated(&recurrent[0]) < 0.9 * integrated(&tables[0]),
+        "{} against {}",
+        integrated(&recurrent[0]),
+        integrated(&tables[0])
+    );
+}
+
+#[test]
+fn bifurcation_diagrams_merge_exactly_independent_and_tracked() {
+    let base = short(RunSpec::paper(fig1a_params(), State::from(IC_A)), 400.0);
+    let mut spec = BifurcationSpec::new(base, ParamRange::new(Param::F1, 0.002, 0.02, 9));
+    merges_exactly(&spec.validate().unwrap(), &[2, 5]);
+    spec.tracking = true;
+    merges_exactly(&spec.validate().unwrap(), &[1, 3]);
+}
+
+#[test]
+fn atlases_merge_exactly_independent_and_with_tracked_rows() {
+    let base = short(RunSpec::paper(fig1a_params(), State::from(IC_A)), 400.0);
+    let mut spec = AtlasSpec::new(
+        base,
+        ParamRange::new(Param::Omega2, 0.46, 0.56, 5),
+        ParamRange::new(Param::F1, 0.004, 0.012, 3),
+    );
+    merges_exactly(&spec.validate().unwrap(), &[4]);
+    spec.tracked_rows = true;
+    merges_exactly(&spec.validate().unwrap(), &[4]);
+}
+
+#[test]
+fn integrity_studies_merge_exactly() {
+    let spec = IntegritySpec::new(
+        fig2b_plane(300.0, 8, 8),
+        ParamRange::new(Param::F1, 0.004, 0.05, 3),
+    );
+    let study = spec.validate().unwrap();
+    assert_eq!(Divisible::units(&study), 3 * 64);
+    merges_exactly(&study, &[5]);
+}
+
+#[test]
+fn merging_refuses_missing_repeated_foreign_and_interrupted_parts() {
+    let base = short(RunSpec::paper(fig1a_params(), State::from(IC_A)), 300.0);
+    let spec = SweepSpec::new(base, ParamRange::new(Param::Omega2, 0.46, 0.56, 6));
+    let sweep = spec.validate().unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let paths = write_parts(&sweep, 4, dir.path());
+    let refusal = |given: &[PathBuf]| match shard::check_parts(given, false) {
+        Err(e) => e,
+        Ok(_) => panic!("{given:?} merged"),
+    };
+    // Missing shards are named.
+    let e = refusal(&paths[..2]);
+    assert!(matches!(e, MergeError::Missing(_)), "{e}");
+    assert!(
+        e.to_string()
+            .contains("2 of the 4 shards are missing: 2, 3"),
+        "{e}"
+    );
+    // A shard given twice.
+    let copy = dir.path().join("copy.part");
+    std::fs::copy(&paths[1], &copy).unwrap();
+    let e = refusal(&[paths.clone(), vec![copy]].concat());
+    assert!(e.to_string().contains("shard 1/4 is given twice"), "{e}");
+    // A part of another experiment.
+    let mut other = spec.clone();
+    other.base.t_end = 310.0;
+    let foreign = tempfile::tempdir().unwrap();
+    let foreign_parts = write_parts(&other.validate().unwrap(), 4, foreign.path());
+    let e = refusal(&[&paths[..3], &foreign_parts[3..]].concat());
+    assert!(e.to_string().contains("specs differ"), "{e}");
+    // Not a part at all.
+    let junk = dir.path().join("junk.part");
+    std::fs::write(&junk, "value,ic\n").unwrap();
+    let e = refusal(&[junk]);
+    assert!(matches!(e, MergeError::NotAPart { .. }), "{e}");
+    // An interrupted shard leaves a part that is refused, or merged as incomplete when
+    // asked.
+    let stop = AtomicBool::new(true);
+    let cut = shard::run_shard(&sweep, Shard { index: 3, count: 4 }, &Control::new(&stop));
+    assert!(!cut.header.completeness.is_complete(), "{:?}", cut.header);
+    let cut_path = dir.path().join("p3.part");
+    std::fs::remove_file(&cut_path).unwrap();
+    cut.write(&cut_path).unwrap();
+    let e = refusal(&paths);
+    assert!(e.to_string().contains("p3.part is incomplete"), "{e}");
+    let parts = shard::check_parts(&paths[..3], true).unwrap();
+    assert!(parts.missing.as_deref().unwrap().contains("missing: 3"));
+    let merged = shard::merge(&parts).unwrap();
+    let expected: usize = (0..3)
+        .map(|k| Shard { index: k, count: 4 }.units(12).len())
+        .sum();
+    assert_eq!(merged.completeness().present, expected);
+    assert_eq!(merged.completeness().planned, sweep.planned());
+}
