@@ -507,38 +507,54 @@ impl Continuer<'_> {
                 }
             }
             let next_tests = test_functions(&next.orbit, &next_tangent);
-            for (which, kind) in [
-                BifurcationKind::Fold,
-                BifurcationKind::Flip,
-                BifurcationKind::NeimarkSacker,
-            ]
-            .into_iter()
-            .enumerate()
-            {
-                if (tests[which] > 0.0) != (next_tests[which] > 0.0) {
-                    if let Some(at) = self.locate(&z, &tangent, step, k, which) {
-                        if confirmed(kind, &at.orbit) {
-                            found.push((kind, at));
-                        }
-                    }
-                }
-            }
+            found.extend(self.crossed((&z, &tangent, step, k), &tests, &next_tests));
             domain_failures = false;
             split = next_split;
             points.push(next.point());
             if points.len() > 10 && (next.z - start.z).amax() < 0.5 * step {
                 break BranchEnd::Closed;
             }
-            step = if next.iterations <= 3 {
-                (step * 1.5).min(s.max_step)
-            } else if next.iterations > 6 {
-                (step * 0.7).max(s.min_step)
-            } else {
-                step
-            };
+            step = self.next_step(step, next.iterations);
             (z, tangent, tests) = (next.z, next_tangent, next_tests);
         };
         (points, found, end)
+    }
+
+    /// The bifurcations between the point `z` and the one `step` along `tangent` (period
+    /// `k`): where a test function changes sign from `tests` to `next_tests`, located and
+    /// confirmed.
+    fn crossed(
+        &self,
+        (z, tangent, step, k): (&Point, &Point, f64, u32),
+        tests: &[f64; 3],
+        next_tests: &[f64; 3],
+    ) -> Vec<(BifurcationKind, Corrected)> {
+        [
+            BifurcationKind::Fold,
+            BifurcationKind::Flip,
+            BifurcationKind::NeimarkSacker,
+        ]
+        .into_iter()
+        .enumerate()
+        .filter(|&(which, _)| (tests[which] > 0.0) != (next_tests[which] > 0.0))
+        .filter_map(|(which, kind)| {
+            let at = self.locate(z, tangent, step, k, which)?;
+            confirmed(kind, &at.orbit).then_some((kind, at))
+        })
+        .collect()
+    }
+
+    /// The next step length after a correction that took `iterations`: longer after a quick
+    /// one, shorter after a slow one, within the settings' bounds.
+    fn next_step(&self, step: f64, iterations: usize) -> f64 {
+        let s = &self.settings;
+        if iterations <= 3 {
+            (step * 1.5).min(s.max_step)
+        } else if iterations > 6 {
+            (step * 0.7).max(s.min_step)
+        } else {
+            step
+        }
     }
 
     /// The branch's point on the end of the range that lies between `inside` and `outside`,
@@ -612,55 +628,7 @@ pub fn continue_orbit_observed(
     stop: Option<&AtomicBool>,
     on_branch: &mut dyn FnMut(&Diagram),
 ) -> Result<Diagram, StartError> {
-    let param = settings.param;
-    let longest = match param {
-        Param::Omega => {
-            let (lo, hi) = settings.followed(base);
-            let slowest = lo.abs().min(hi.abs()).max(1e-3 * (hi - lo).abs());
-            2.0 * std::f64::consts::PI / slowest
-        }
-        _ => base.forcing_period(),
-    };
-    let system = PitchRoll::new(base.with(param, value))?;
-    let mut shooting = Shooting::for_step(&system, settings.dt);
-    shooting.steps_per_period = ((longest / settings.dt).ceil() as usize).max(1);
-    let continuer = Continuer {
-        base: *base,
-        settings,
-        bounds: settings.followed(base),
-        shooting,
-        stop,
-    };
-    let found = shooting
-        .converge(&system, point, k)
-        .map_err(|e| StartError::NoOrbit {
-            period: k,
-            why: e.to_string(),
-        })?;
-    // An orbit of a smaller period is continued as such (its flips then switch onto the
-    // right periods).
-    let k = shooting.minimal_period(&system, &found.point, k);
-    let orbit = found;
-    let z0 = Point::new(
-        orbit.point[0],
-        orbit.point[1],
-        orbit.point[2],
-        orbit.point[3],
-        value,
-    );
-    let towards_to = if settings.to >= value { 1.0 } else { -1.0 };
-    let direction = Point::new(0.0, 0.0, 0.0, 0.0, towards_to);
-    let start = continuer
-        .correct(&z0, &direction, k)
-        .ok_or_else(|| StartError::NoOrbit {
-            period: k,
-            why: "the augmented Newton did not converge at the start".into(),
-        })?;
-    let forward =
-        Continuer::tangent(&start.jacobian, &direction).ok_or_else(|| StartError::NoOrbit {
-            period: k,
-            why: "no tangent at the start".into(),
-        })?;
+    let (continuer, start, forward, k) = start(base, point, value, k, settings, stop)?;
     let mut diagram = Diagram {
         settings,
         branches: Vec::new(),
@@ -689,50 +657,122 @@ pub fn continue_orbit_observed(
     {
         let b = next_flip;
         next_flip += 1;
-        let flip = &diagram.bifurcations[b];
-        let doubled = 2 * flip.period;
-        if flip.kind != BifurcationKind::Flip || doubled > settings.max_period {
-            continue;
+        if let Some((branch, found)) = switch_at(&continuer, &diagram, b) {
+            let (id, period) = (branch.id, branch.period);
+            diagram.branches.push(branch);
+            record(&mut diagram, id, period, found.into_iter());
+            on_branch(&diagram);
         }
-        if already_followed(&diagram, flip, doubled) {
-            continue;
-        }
-        let m = flip.orbit.monodromy + Matrix4::identity();
-        let svd = m.svd(false, true);
-        let Some(v_t) = svd.v_t else { continue };
-        let smallest = svd.singular_values.imin();
-        let v = v_t.row(smallest).transpose();
-        let u = flip.orbit.point;
-        let value = flip.value;
-        let z = Point::new(u[0], u[1], u[2], u[3], value);
-        let Ok((_, jacobian, orbit)) = continuer.residual(&z, doubled) else {
-            continue;
-        };
-        let at_flip = Corrected {
-            z,
-            jacobian,
-            orbit,
-            iterations: 0,
-        };
-        let along = Point::new(v[0], v[1], v[2], v[3], 0.0).normalize();
-        let (points, found, end) = continuer.follow(&at_flip, along, doubled);
-        if points.is_empty() {
-            continue;
-        }
-        let id = diagram.branches.len();
-        let mut all = vec![at_flip.point()];
-        all.extend(points);
-        diagram.branches.push(Branch {
-            id,
-            period: doubled,
-            points: all,
-            born_at: Some(b),
-            ends: (None, end),
-        });
-        record(&mut diagram, id, doubled, found.into_iter());
-        on_branch(&diagram);
     }
     Ok(diagram)
+}
+
+/// The continuation's start: the continuer over the settings' range, the orbit of period `k`
+/// through `point` at `value` converged and corrected there, the tangent towards the range's
+/// other end, and the orbit's minimal period (an orbit of a smaller period is continued as
+/// such, so that its flips switch onto the right periods).
+fn start<'a>(
+    base: &Params,
+    point: &State,
+    value: f64,
+    k: u32,
+    settings: Settings,
+    stop: Option<&'a AtomicBool>,
+) -> Result<(Continuer<'a>, Corrected, Point, u32), StartError> {
+    let param = settings.param;
+    let longest = match param {
+        Param::Omega => {
+            let (lo, hi) = settings.followed(base);
+            let slowest = lo.abs().min(hi.abs()).max(1e-3 * (hi - lo).abs());
+            2.0 * std::f64::consts::PI / slowest
+        }
+        _ => base.forcing_period(),
+    };
+    let system = PitchRoll::new(base.with(param, value))?;
+    let mut shooting = Shooting::for_step(&system, settings.dt);
+    shooting.steps_per_period = ((longest / settings.dt).ceil() as usize).max(1);
+    let continuer = Continuer {
+        base: *base,
+        settings,
+        bounds: settings.followed(base),
+        shooting,
+        stop,
+    };
+    let orbit = shooting
+        .converge(&system, point, k)
+        .map_err(|e| StartError::NoOrbit {
+            period: k,
+            why: e.to_string(),
+        })?;
+    let k = shooting.minimal_period(&system, &orbit.point, k);
+    let z0 = Point::new(
+        orbit.point[0],
+        orbit.point[1],
+        orbit.point[2],
+        orbit.point[3],
+        value,
+    );
+    let towards_to = if settings.to >= value { 1.0 } else { -1.0 };
+    let direction = Point::new(0.0, 0.0, 0.0, 0.0, towards_to);
+    let start = continuer
+        .correct(&z0, &direction, k)
+        .ok_or_else(|| StartError::NoOrbit {
+            period: k,
+            why: "the augmented Newton did not converge at the start".into(),
+        })?;
+    let forward =
+        Continuer::tangent(&start.jacobian, &direction).ok_or_else(|| StartError::NoOrbit {
+            period: k,
+            why: "no tangent at the start".into(),
+        })?;
+    Ok((continuer, start, forward, k))
+}
+
+/// The period-doubled branch switched onto at bifurcation `b` of `diagram`, with the
+/// bifurcations found along it: `None` when `b` is not a flip, the doubled period is beyond
+/// the settings' or already followed from another flip, or nothing could be followed.
+fn switch_at(
+    continuer: &Continuer<'_>,
+    diagram: &Diagram,
+    b: usize,
+) -> Option<(Branch, Vec<(BifurcationKind, Corrected)>)> {
+    let flip = &diagram.bifurcations[b];
+    let doubled = 2 * flip.period;
+    if flip.kind != BifurcationKind::Flip || doubled > continuer.settings.max_period {
+        return None;
+    }
+    if already_followed(diagram, flip, doubled) {
+        return None;
+    }
+    // Along the eigenvector of the multiplier −1: the smallest singular vector of M + I.
+    let m = flip.orbit.monodromy + Matrix4::identity();
+    let svd = m.svd(false, true);
+    let v_t = svd.v_t?;
+    let v = v_t.row(svd.singular_values.imin()).transpose();
+    let u = flip.orbit.point;
+    let z = Point::new(u[0], u[1], u[2], u[3], flip.value);
+    let (_, jacobian, orbit) = continuer.residual(&z, doubled).ok()?;
+    let at_flip = Corrected {
+        z,
+        jacobian,
+        orbit,
+        iterations: 0,
+    };
+    let along = Point::new(v[0], v[1], v[2], v[3], 0.0).normalize();
+    let (points, found, end) = continuer.follow(&at_flip, along, doubled);
+    if points.is_empty() {
+        return None;
+    }
+    let mut all = vec![at_flip.point()];
+    all.extend(points);
+    let branch = Branch {
+        id: diagram.branches.len(),
+        period: doubled,
+        points: all,
+        born_at: Some(b),
+        ends: (None, end),
+    };
+    Some((branch, found))
 }
 
 impl Diagram {

@@ -456,6 +456,13 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
     }
 
     /// One lockstep step of every lane; `true` when some lane finished.
+    ///
+    /// The engine's hot loop, kept as one function on purpose: its passes over the lanes'
+    /// arrays (step lengths, the RK4 stages, the forcing phase, the branch-free checks) are
+    /// written a whole register at a time so that each pass's vector loads take what the one
+    /// before stored (that ordering is worth 2 ms of 25 in `ensemble_64_runs_1_thread`,
+    /// BENCHMARKS.md "Where the time goes"), and in one body the compiler schedules them
+    /// together. The scalar pass at its end runs only when a lane has fired.
     #[inline(always)]
     fn step<J: Jobs>(&mut self, jobs: &mut J) -> bool {
         // The lanes' bookkeeping, a register at a time (whole-register loads and stores: the

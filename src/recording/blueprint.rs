@@ -107,48 +107,13 @@ fn container(kind: ContainerKind, children: Vec<Node>, shares: &[f32]) -> Node {
 /// the dynamic bifurcation diagram heads the right-hand column and the drifting parameter has
 /// a tab of its own.
 fn run_layout(trail: f64, exponent: bool, ramp: Option<&RampedPitchRoll>) -> Node {
-    use ContainerKind::{Horizontal, Tabs, Vertical};
-    let mut diagnostics = Vec::with_capacity(4);
-    if exponent {
-        diagnostics.push(series(
-            "Largest Lyapunov exponent (running)",
-            &[paths::LYAPUNOV],
-        ));
-    }
-    diagnostics.extend([
-        series(
-            "Section step, recent amplitudes",
-            &[
-                paths::SECTION_STEP,
-                paths::ROLL_AMPLITUDE,
-                paths::PITCH_AMPLITUDE,
-            ],
-        ),
-        view(
-            "BarChart",
-            "Spectrum of x",
-            paths::SPECTRUM_X,
-            Window::Default,
-        ),
-        view(
-            "BarChart",
-            "Spectrum of φ",
-            paths::SPECTRUM_PHI,
-            Window::Default,
-        ),
-    ]);
+    use ContainerKind::{Horizontal, Vertical};
     let param = ramp.map(|r| r.ramp().param);
     // Where the sections are: the forcing's phase θ = 2πk, which a drifting Ω drifts.
     let sections = match param {
         Some(Param::Omega) => "θ = 2πk",
         _ => "t = k·2π/Ω",
     };
-    if let Some(param) = param {
-        diagnostics.push(series(
-            &format!("Drifting {param}(t)"),
-            &[&paths::parameter_series(param)],
-        ));
-    }
     let left = container(
         Vertical,
         vec![
@@ -157,68 +122,11 @@ fn run_layout(trail: f64, exponent: bool, ramp: Option<&RampedPitchRoll>) -> Nod
                 "Roll φ(t), φ̇(t) [rad]",
                 &[paths::SERIES_PHI, paths::SERIES_PHI_DOT],
             ),
-            container(Tabs, diagnostics, &[]),
+            diagnostics(exponent, param),
         ],
         &[1.0, 1.0, 0.8],
     );
-    let phase = container(
-        Horizontal,
-        vec![
-            view(
-                "2D",
-                "Pitch phase portrait (x, ẋ)",
-                paths::PHASE_PITCH,
-                Window::Trail(trail),
-            ),
-            view(
-                "2D",
-                "Roll phase portrait (φ, φ̇)",
-                paths::PHASE_ROLL,
-                Window::Trail(trail),
-            ),
-        ],
-        &[],
-    );
-    let poincare = container(
-        Horizontal,
-        vec![
-            view(
-                "2D",
-                &format!("Poincaré section, pitch (x, ẋ) at {sections}"),
-                paths::POINCARE_PITCH,
-                Window::UpToCursor,
-            ),
-            view(
-                "2D",
-                &format!("Poincaré section, roll (φ, φ̇) at {sections}"),
-                paths::POINCARE_ROLL,
-                Window::UpToCursor,
-            ),
-        ],
-        &[],
-    );
-    let bottom = container(
-        Horizontal,
-        vec![
-            Node::View {
-                class: "3D",
-                name: "Ship and pendulum".to_owned(),
-                origin: scene::paths::WORLD.to_owned(),
-                contents: vec!["+ $origin/**".to_owned()],
-                window: Window::Default,
-                eye: Some(([2.4, -4.6, 2.0], [0.0, -0.9, 0.5])),
-            },
-            container(
-                Tabs,
-                vec![
-                    view("TextLog", "Events", paths::EVENTS, Window::UpToCursor),
-                    view("TextDocument", "Summary", paths::SUMMARY, Window::Default),
-                ],
-                &[],
-            ),
-        ],
-        &[1.6, 1.0],
-    );
+    let (phase, poincare, bottom) = (phase_portraits(trail), poincare(sections), scene_and_text());
     let right = match param {
         None => container(Vertical, vec![phase, poincare, bottom], &[1.0, 1.0, 1.2]),
         Some(param) => {
@@ -244,6 +152,117 @@ fn run_layout(trail: f64, exponent: bool, ramp: Option<&RampedPitchRoll>) -> Nod
         }
     };
     container(Horizontal, vec![left, right], &[1.0, 1.6])
+}
+
+/// The tabs of a run's diagnostics: the running exponent first (when computed), the section
+/// step and recent amplitudes, the spectra, and a drifting parameter against time.
+fn diagnostics(exponent: bool, param: Option<Param>) -> Node {
+    let mut tabs = Vec::with_capacity(5);
+    if exponent {
+        tabs.push(series(
+            "Largest Lyapunov exponent (running)",
+            &[paths::LYAPUNOV],
+        ));
+    }
+    tabs.extend([
+        series(
+            "Section step, recent amplitudes",
+            &[
+                paths::SECTION_STEP,
+                paths::ROLL_AMPLITUDE,
+                paths::PITCH_AMPLITUDE,
+            ],
+        ),
+        view(
+            "BarChart",
+            "Spectrum of x",
+            paths::SPECTRUM_X,
+            Window::Default,
+        ),
+        view(
+            "BarChart",
+            "Spectrum of φ",
+            paths::SPECTRUM_PHI,
+            Window::Default,
+        ),
+    ]);
+    if let Some(param) = param {
+        tabs.push(series(
+            &format!("Drifting {param}(t)"),
+            &[&paths::parameter_series(param)],
+        ));
+    }
+    container(ContainerKind::Tabs, tabs, &[])
+}
+
+/// Both phase portraits, with the recent `trail` behind the cursor.
+fn phase_portraits(trail: f64) -> Node {
+    container(
+        ContainerKind::Horizontal,
+        vec![
+            view(
+                "2D",
+                "Pitch phase portrait (x, ẋ)",
+                paths::PHASE_PITCH,
+                Window::Trail(trail),
+            ),
+            view(
+                "2D",
+                "Roll phase portrait (φ, φ̇)",
+                paths::PHASE_ROLL,
+                Window::Trail(trail),
+            ),
+        ],
+        &[],
+    )
+}
+
+/// Both Poincaré sections, taken at `sections`, everything up to the cursor.
+fn poincare(sections: &str) -> Node {
+    container(
+        ContainerKind::Horizontal,
+        vec![
+            view(
+                "2D",
+                &format!("Poincaré section, pitch (x, ẋ) at {sections}"),
+                paths::POINCARE_PITCH,
+                Window::UpToCursor,
+            ),
+            view(
+                "2D",
+                &format!("Poincaré section, roll (φ, φ̇) at {sections}"),
+                paths::POINCARE_ROLL,
+                Window::UpToCursor,
+            ),
+        ],
+        &[],
+    )
+}
+
+/// The 3D ship and pendulum beside the events and the summary.
+fn scene_and_text() -> Node {
+    container(
+        ContainerKind::Horizontal,
+        vec![
+            Node::View {
+                class: "3D",
+                name: "Ship and pendulum".to_owned(),
+                origin: scene::paths::WORLD.to_owned(),
+                contents: vec!["+ $origin/**".to_owned()],
+                window: Window::Default,
+                eye: Some(([2.4, -4.6, 2.0], [0.0, -0.9, 0.5])),
+            },
+            container(
+                ContainerKind::Tabs,
+                vec![
+                    view("TextLog", "Events", paths::EVENTS, Window::UpToCursor),
+                    view("TextDocument", "Summary", paths::SUMMARY, Window::Default),
+                ],
+                &[],
+            ),
+        ],
+        &[1.6, 1.0],
+    )
 }
 
 /// A timeline of a layout, and how many of its ticks one unit of model time spans: 10⁹ for

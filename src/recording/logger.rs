@@ -122,56 +122,8 @@ impl Logger {
 
     /// Logs the static part of the recording: the 3D scene's geometry and the series' styles.
     pub fn log_static_scene(&self) -> RecordingStreamResult<()> {
+        self.log_geometry()?;
         let rec = &self.rec;
-        rec.log_static(
-            scene::paths::WORLD,
-            &rerun::ViewCoordinates::RIGHT_HAND_Z_UP(),
-        )?;
-        let hull = scene::hull_mesh();
-        rec.log_static(
-            scene::paths::HULL,
-            &rerun::Mesh3D::new(hull.positions)
-                .with_triangle_indices(hull.triangles.iter().map(|t| (t[0], t[1], t[2])))
-                .with_vertex_colors(
-                    hull.colors
-                        .iter()
-                        .map(|c| rerun::Color::from_unmultiplied_rgba(c[0], c[1], c[2], c[3])),
-                ),
-        )?;
-        let water = scene::water_mesh(3.0);
-        rec.log_static(
-            scene::paths::WATER,
-            &rerun::Mesh3D::new(water.positions)
-                .with_triangle_indices(water.triangles.iter().map(|t| (t[0], t[1], t[2])))
-                .with_vertex_colors(
-                    water
-                        .colors
-                        .iter()
-                        .map(|c| rerun::Color::from_unmultiplied_rgba(c[0], c[1], c[2], c[3])),
-                ),
-        )?;
-        rec.log_static(
-            scene::paths::PENDULUM,
-            &rerun::Transform3D::from_translation(scene::PIVOT),
-        )?;
-        rec.log_static(
-            format!("{}/support", scene::paths::PENDULUM),
-            &rerun::LineStrips3D::new(scene::support_lines())
-                .with_radii([0.015])
-                .with_colors([rerun::Color::from_rgb(90, 90, 90)]),
-        )?;
-        rec.log_static(
-            scene::paths::SPRING,
-            &rerun::LineStrips3D::new([scene::coil(14, 0.06)])
-                .with_radii([0.008])
-                .with_colors([rerun::Color::from_rgb(200, 160, 40)]),
-        )?;
-        rec.log_static(
-            scene::paths::BOB,
-            &rerun::Ellipsoids3D::from_radii([0.12])
-                .with_colors([rerun::Color::from_rgb(30, 90, 200)])
-                .with_fill_mode(rerun::FillMode::Solid),
-        )?;
         let styles: [(&str, &str, [u8; 3]); 4] = [
             (paths::SERIES_X, "x (pitch)", [31, 119, 180]),
             (paths::SERIES_X_DOT, "ẋ", [120, 170, 220]),
@@ -228,6 +180,62 @@ impl Logger {
                 )?;
             }
         }
+        Ok(())
+    }
+
+    /// Logs the 3D scene's geometry: the hull, the water, the pendulum's support, spring and
+    /// bob.
+    fn log_geometry(&self) -> RecordingStreamResult<()> {
+        let rec = &self.rec;
+        rec.log_static(
+            scene::paths::WORLD,
+            &rerun::ViewCoordinates::RIGHT_HAND_Z_UP(),
+        )?;
+        let hull = scene::hull_mesh();
+        rec.log_static(
+            scene::paths::HULL,
+            &rerun::Mesh3D::new(hull.positions)
+                .with_triangle_indices(hull.triangles.iter().map(|t| (t[0], t[1], t[2])))
+                .with_vertex_colors(
+                    hull.colors
+                        .iter()
+                        .map(|c| rerun::Color::from_unmultiplied_rgba(c[0], c[1], c[2], c[3])),
+                ),
+        )?;
+        let water = scene::water_mesh(3.0);
+        rec.log_static(
+            scene::paths::WATER,
+            &rerun::Mesh3D::new(water.positions)
+                .with_triangle_indices(water.triangles.iter().map(|t| (t[0], t[1], t[2])))
+                .with_vertex_colors(
+                    water
+                        .colors
+                        .iter()
+                        .map(|c| rerun::Color::from_unmultiplied_rgba(c[0], c[1], c[2], c[3])),
+                ),
+        )?;
+        rec.log_static(
+            scene::paths::PENDULUM,
+            &rerun::Transform3D::from_translation(scene::PIVOT),
+        )?;
+        rec.log_static(
+            format!("{}/support", scene::paths::PENDULUM),
+            &rerun::LineStrips3D::new(scene::support_lines())
+                .with_radii([0.015])
+                .with_colors([rerun::Color::from_rgb(90, 90, 90)]),
+        )?;
+        rec.log_static(
+            scene::paths::SPRING,
+            &rerun::LineStrips3D::new([scene::coil(14, 0.06)])
+                .with_radii([0.008])
+                .with_colors([rerun::Color::from_rgb(200, 160, 40)]),
+        )?;
+        rec.log_static(
+            scene::paths::BOB,
+            &rerun::Ellipsoids3D::from_radii([0.12])
+                .with_colors([rerun::Color::from_rgb(30, 90, 200)])
+                .with_fill_mode(rerun::FillMode::Solid),
+        )?;
         Ok(())
     }
 

@@ -21,72 +21,12 @@ impl Record for AtlasResult {
     }
 }
 
-/// Logs an atlas's maps, one pair per initial condition.
+/// Logs an atlas's maps, one pair per initial condition, their annotation context and the
+/// legend.
 fn log_atlas(rec: &RecordingStream, r: &AtlasResult) -> RecordingStreamResult<()> {
-    let (width, height) = (r.spec.x.points, r.spec.y.points);
-    // The segmentation classes: the figure's atlas classes, numbered from 1.
-    let class_of = AtlasCell::class;
     let mut note = String::from("# Atlas\n\n");
     for label in r.labels() {
-        let mut ids = vec![0u8; width * height];
-        let mut heat = vec![0u8; 3 * width * height];
-        let cells: Vec<_> = r.of(label).collect();
-        let (lo, hi) = cells
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), c| {
-                (lo.min(c.a2), hi.max(c.a2))
-            });
-        let span = if hi > lo { hi - lo } else { 1.0 };
-        for c in &cells {
-            // Row 0 of the image is the top: the largest y.
-            let pixel = (height - 1 - c.j) * width + c.i;
-            ids[pixel] = (class_of(c) + 1) as u8;
-            let colour = crate::palette::heat((c.a2 - lo) / span);
-            heat[3 * pixel..3 * pixel + 3].copy_from_slice(&colour);
-        }
-        let format = rerun::components::ImageFormat::segmentation(
-            [width as u32, height as u32],
-            rerun::datatypes::ChannelDatatype::U8,
-        );
-        rec.set_time_sequence(CELLS, r.completeness.present as i64);
-        rec.log(
-            format!("atlas/{label}/regime"),
-            &rerun::SegmentationImage::new(ids, format),
-        )?;
-        rec.log(
-            format!("atlas/{label}/a2"),
-            &rerun::Image::from_rgb24(heat, [width as u32, height as u32]),
-        )?;
-        let (x, y) = (r.spec.x.param.name(), r.spec.y.param.name());
-        for what in ["regime", "a2"] {
-            log_cell_labels(
-                rec,
-                &format!("atlas/{label}/{what}/cells"),
-                (width, height),
-                cells.iter().map(|c| {
-                    let period = c
-                        .period
-                        .map_or_else(String::new, |p| format!(", period {p}"));
-                    let colour = if what == "regime" {
-                        MOTION_CLASSES[class_of(c)].0
-                    } else {
-                        crate::palette::heat((c.a2 - lo) / span)
-                    };
-                    (
-                        (c.i, c.j),
-                        colour,
-                        format!(
-                            "{x} = {}, {y} = {}: {}{period}, a1 = {:.4}, a2 = {:.4}",
-                            short(c.x),
-                            short(c.y),
-                            c.regime,
-                            c.a1,
-                            c.a2
-                        ),
-                    )
-                }),
-            )?;
-        }
+        let (lo, hi) = log_maps(rec, r, label)?;
         note.push_str(&format!(
             "IC {label}: a2 from {lo:.4} (dark) to {hi:.4} (yellow).\n\n"
         ));
@@ -106,9 +46,87 @@ fn log_atlas(rec: &RecordingStream, r: &AtlasResult) -> RecordingStreamResult<()
         )
         .collect();
     rec.log("atlas", &rerun::AnnotationContext::new(descriptions))?;
-    // The table: the cells of each class, per IC.
+    note.push_str(&class_table(r));
+    rec.log(
+        "atlas/legend",
+        &rerun::TextDocument::new(note).with_media_type(rerun::MediaType::markdown()),
+    )
+}
+
+/// Logs the regime map and the a2 heat map from IC `label` (the segmentation classes are the
+/// figure's kinds of motion, numbered from 1), with their labelled cells; the heat map's range.
+fn log_maps(
+    rec: &RecordingStream,
+    r: &AtlasResult,
+    label: &str,
+) -> RecordingStreamResult<(f64, f64)> {
+    let (width, height) = (r.spec.x.points, r.spec.y.points);
+    let mut ids = vec![0u8; width * height];
+    let mut heat = vec![0u8; 3 * width * height];
+    let cells: Vec<&AtlasCell> = r.of(label).collect();
+    let (lo, hi) = cells
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), c| {
+            (lo.min(c.a2), hi.max(c.a2))
+        });
+    let span = if hi > lo { hi - lo } else { 1.0 };
+    for c in &cells {
+        // Row 0 of the image is the top: the largest y.
+        let pixel = (height - 1 - c.j) * width + c.i;
+        ids[pixel] = (c.class() + 1) as u8;
+        let colour = crate::palette::heat((c.a2 - lo) / span);
+        heat[3 * pixel..3 * pixel + 3].copy_from_slice(&colour);
+    }
+    let format = rerun::components::ImageFormat::segmentation(
+        [width as u32, height as u32],
+        rerun::datatypes::ChannelDatatype::U8,
+    );
+    rec.set_time_sequence(CELLS, r.completeness.present as i64);
+    rec.log(
+        format!("atlas/{label}/regime"),
+        &rerun::SegmentationImage::new(ids, format),
+    )?;
+    rec.log(
+        format!("atlas/{label}/a2"),
+        &rerun::Image::from_rgb24(heat, [width as u32, height as u32]),
+    )?;
+    let (x, y) = (r.spec.x.param.name(), r.spec.y.param.name());
+    for what in ["regime", "a2"] {
+        log_cell_labels(
+            rec,
+            &format!("atlas/{label}/{what}/cells"),
+            (width, height),
+            cells.iter().map(|c| {
+                let period = c
+                    .period
+                    .map_or_else(String::new, |p| format!(", period {p}"));
+                let colour = if what == "regime" {
+                    MOTION_CLASSES[c.class()].0
+                } else {
+                    crate::palette::heat((c.a2 - lo) / span)
+                };
+                (
+                    (c.i, c.j),
+                    colour,
+                    format!(
+                        "{x} = {}, {y} = {}: {}{period}, a1 = {:.4}, a2 = {:.4}",
+                        short(c.x),
+                        short(c.y),
+                        c.regime,
+                        c.a1,
+                        c.a2
+                    ),
+                )
+            }),
+        )?;
+    }
+    Ok((lo, hi))
+}
+
+/// The legend's table of the cells of each kind of motion per IC, and the axes.
+fn class_table(r: &AtlasResult) -> String {
     let labels = r.labels();
-    note.push_str(&format!(
+    let mut note = format!(
         "| motion | {} |\n|---|{}\n",
         labels
             .iter()
@@ -116,11 +134,11 @@ fn log_atlas(rec: &RecordingStream, r: &AtlasResult) -> RecordingStreamResult<()
             .collect::<Vec<_>>()
             .join(" | "),
         "---|".repeat(labels.len())
-    ));
+    );
     for (k, (_, name)) in MOTION_CLASSES.iter().enumerate() {
         let counts: Vec<usize> = labels
             .iter()
-            .map(|l| r.of(l).filter(|c| class_of(c) == k).count())
+            .map(|l| r.of(l).filter(|c| c.class() == k).count())
             .collect();
         if counts.iter().any(|&n| n > 0) {
             let cells: Vec<String> = counts.iter().map(usize::to_string).collect();
@@ -133,16 +151,13 @@ fn log_atlas(rec: &RecordingStream, r: &AtlasResult) -> RecordingStreamResult<()
         s.x.param.symbol(),
         s.x.from,
         s.x.to,
-        width,
+        s.x.points,
         s.y.param.symbol(),
         s.y.from,
         s.y.to,
-        height
+        s.y.points
     ));
-    rec.log(
-        "atlas/legend",
-        &rerun::TextDocument::new(note).with_media_type(rerun::MediaType::markdown()),
-    )
+    note
 }
 
 /// The layout of an atlas: each IC's regime map and a2 map, and the legend.

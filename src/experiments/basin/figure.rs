@@ -102,6 +102,12 @@ fn draw_basin_on(root: &Area, result: &BasinResult, title_text: &str) -> DrawRes
                 + Text::new("A", (10, -10), bold(18).color(&BLACK)),
         ))?;
     }
+    draw_legend(&leg, result, &colours)
+}
+
+/// The legend: a line per attractor listed (with its colour, kind, amplitudes and share), and
+/// one for those left out.
+fn draw_legend(leg: &Area, result: &BasinResult, colours: &[RGBColor]) -> DrawResult {
     let mut y = 20;
     let (listed, left_out) = legend_attractors(result);
     for a in listed.iter().map(|&id| &result.attractors[id]) {
@@ -123,7 +129,7 @@ fn draw_basin_on(root: &Area, result: &BasinResult, title_text: &str) -> DrawRes
             text.push_str(&format!(", mirror image (φ → −φ) of #{m}"));
         }
         text.push_str(&format!(" — {:.1}% of cells", 100.0 * a.fraction));
-        legend_box(&leg, 60, y, colours[a.id], &text)?;
+        legend_box(leg, 60, y, colours[a.id], &text)?;
         y += 28;
     }
     if left_out > 0 {

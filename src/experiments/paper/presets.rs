@@ -379,109 +379,146 @@ impl Panel {
         &self,
         options: &PresetOptions,
     ) -> Result<Box<dyn AnyExperiment + Send>, ExperimentError> {
-        let points = |default: usize| options.resolution.unwrap_or(default);
-        let early_stop = !options.full_length;
         let fig = self.figure();
-        Ok(match &self.kind {
+        match &self.kind {
             Kind::Response {
                 params,
                 param,
                 from,
                 to,
                 ..
-            } => {
-                let title = format!(
-                    "Fig. {fig}: a₁, a₂ vs {} — {}; T = 3000, ICs A (•) and B (○)",
-                    param.symbol(),
-                    params.except(&[*param])
-                );
-                let mut sweep = SweepSpec::new(
-                    paper_run(*params),
-                    ParamRange::new(*param, *from, *to, points(SWEEP_POINTS)),
-                );
-                sweep.title = Some(title);
-                sweep.diagnostics.early_stop = early_stop;
-                if !options.continuation {
-                    return Ok(Box::new(sweep.validate()?));
-                }
-                let base = paper_run(params.with(*param, *from));
-                let mut spec = OrbitContinuationSpec::new(base, *param, *from, *to);
-                spec.title = Some(format!(
-                    "Fig. {fig}: periodic orbits continued in {}, the paper's runs in grey — {}; \
-                     T = 3000, ICs A (•) and B (○)",
-                    param.symbol(),
-                    params.except(&[*param])
-                ));
-                spec.sweep = Some(sweep);
-                Box::new(spec.validate()?)
-            }
-            Kind::Basin { params } => {
-                let cells = points(BASIN_CELLS);
-                let mut spec = BasinSpec::paper_plane(
-                    paper_run(*params),
-                    (-0.6, 0.6),
-                    (-0.6, 0.6),
-                    cells,
-                    cells,
-                );
-                spec.diagnostics.early_stop = early_stop;
-                spec.title = Some(format!(
-                    "Fig. {fig}: basins of attraction in the plane (x(0), φ(0)) — {params}; \
-                     T = 3000; ẋ(0) = 0.04, dφ/dt(0) = 0.02 (those of IC A)"
-                ));
-                Box::new(spec.validate()?)
-            }
+            } => response_curve(fig, *params, (*param, *from, *to), options),
+            Kind::Basin { params } => basin(fig, *params, options),
             Kind::Series {
                 params,
                 t_end,
                 from,
                 what,
-            } => {
-                let run = RunSpec {
-                    t_end: *t_end,
-                    ..paper_run(*params)
-                };
-                let mut spec = TimeSeriesSpec::new(run, 0.1);
-                spec.record_from = *from;
-                spec.title = Some(format!("Fig. {fig}: {what} — {params}; IC A, T = {t_end}"));
-                Box::new(spec.validate()?)
-            }
-            Kind::Diagram { params } => {
-                let mut spec = BifurcationSpec::new(
-                    paper_run(*params),
-                    ParamRange::new(F1, 0.0, 0.03, points(BIFURCATION_POINTS)),
-                );
-                spec.early_stop = early_stop;
-                spec.title = Some(format!(
-                    "Fig. {fig}: stroboscopic x and φ vs f₁ (t = k·2π/Ω) — {}; IC A, T = 3000",
-                    params.except(&[F1])
-                ));
-                Box::new(spec.validate()?)
-            }
-            Kind::Family { params, f1 } => {
-                let members = f1
-                    .iter()
-                    .map(|&f1| {
-                        let mut s = SweepSpec::new(
-                            paper_run(params.with(F1, f1)),
-                            ParamRange::new(C1, 0.001, 0.05, points(FAMILY_POINTS)),
-                        );
-                        s.ics = vec![NamedIc::new(format!("A {F1}={f1}"), IC_A)];
-                        s.diagnostics.early_stop = early_stop;
-                        (f1, s)
-                    })
-                    .collect();
-                let family = SweepFamilySpec {
-                    family: F1,
-                    members,
-                    title: format!(
-                        "Fig. {fig}: a₂ vs c₁ for several f₁ — ω₂ = 0.51, Ω = {}, c₂ = {}; ω₁ = 1, \
-                         f₂ = 0, T = 3000, IC A",
-                        params.omega, params.c2
-                    ),
-                };
-                Box::new(family.validate()?)
-            }
-        })
+            } => time_series(fig, *params, (*t_end, *from), what),
+            Kind::Diagram { params } => bifurcation_diagram(fig, *params, options),
+            Kind::Family { params, f1 } => sweep_family(fig, *params, f1, options),
+        }
     }
+}
+
+/// A response curve's sweep, or (with `options.continuation`) the continuation of its
+/// periodic orbits with the sweep drawn over them.
+fn response_curve(
+    fig: &str,
+    params: Params,
+    (param, from, to): (Param, f64, f64),
+    options: &PresetOptions,
+) -> Result<Box<dyn AnyExperiment + Send>, ExperimentError> {
+    let title = format!(
+        "Fig. {fig}: a₁, a₂ vs {} — {}; T = 3000, ICs A (•) and B (○)",
+        param.symbol(),
+        params.except(&[param])
+    );
+    let mut sweep = SweepSpec::new(
+        paper_run(params),
+        ParamRange::new(param, from, to, resolution(options, SWEEP_POINTS)),
+    );
+    sweep.title = Some(title);
+    sweep.diagnostics.early_stop = !options.full_length;
+    if !options.continuation {
+        return Ok(Box::new(sweep.validate()?));
+    }
+    let base = paper_run(params.with(param, from));
+    let mut spec = OrbitContinuationSpec::new(base, param, from, to);
+    spec.title = Some(format!(
+        "Fig. {fig}: periodic orbits continued in {}, the paper's runs in grey — {}; \
+         T = 3000, ICs A (•) and B (○)",
+        param.symbol(),
+        params.except(&[param])
+    ));
+    spec.sweep = Some(sweep);
+    Ok(Box::new(spec.validate()?))
+}
+
+/// Fig 2's basins: (x(0), φ(0)) ∈ [−0.6, 0.6]² with the velocities of IC A.
+fn basin(
+    fig: &str,
+    params: Params,
+    options: &PresetOptions,
+) -> Result<Box<dyn AnyExperiment + Send>, ExperimentError> {
+    let cells = resolution(options, BASIN_CELLS);
+    let mut spec =
+        BasinSpec::paper_plane(paper_run(params), (-0.6, 0.6), (-0.6, 0.6), cells, cells);
+    spec.diagnostics.early_stop = !options.full_length;
+    spec.title = Some(format!(
+        "Fig. {fig}: basins of attraction in the plane (x(0), φ(0)) — {params}; \
+         T = 3000; ẋ(0) = 0.04, dφ/dt(0) = 0.02 (those of IC A)"
+    ));
+    Ok(Box::new(spec.validate()?))
+}
+
+/// A time series from IC A to `t_end`, sampled every 0.1 from `from` on.
+fn time_series(
+    fig: &str,
+    params: Params,
+    (t_end, from): (f64, f64),
+    what: &str,
+) -> Result<Box<dyn AnyExperiment + Send>, ExperimentError> {
+    let run = RunSpec {
+        t_end,
+        ..paper_run(params)
+    };
+    let mut spec = TimeSeriesSpec::new(run, 0.1);
+    spec.record_from = from;
+    spec.title = Some(format!("Fig. {fig}: {what} — {params}; IC A, T = {t_end}"));
+    Ok(Box::new(spec.validate()?))
+}
+
+/// Fig 8's stroboscopic bifurcation diagram over f1 ∈ [0, 0.03].
+fn bifurcation_diagram(
+    fig: &str,
+    params: Params,
+    options: &PresetOptions,
+) -> Result<Box<dyn AnyExperiment + Send>, ExperimentError> {
+    let mut spec = BifurcationSpec::new(
+        paper_run(params),
+        ParamRange::new(F1, 0.0, 0.03, resolution(options, BIFURCATION_POINTS)),
+    );
+    spec.early_stop = !options.full_length;
+    spec.title = Some(format!(
+        "Fig. {fig}: stroboscopic x and φ vs f₁ (t = k·2π/Ω) — {}; IC A, T = 3000",
+        params.except(&[F1])
+    ));
+    Ok(Box::new(spec.validate()?))
+}
+
+/// Fig 9's family: a2 against c1 ∈ [0.001, 0.05] from IC A, a sweep per forcing `f1`.
+fn sweep_family(
+    fig: &str,
+    params: Params,
+    f1: &[f64],
+    options: &PresetOptions,
+) -> Result<Box<dyn AnyExperiment + Send>, ExperimentError> {
+    let members = f1
+        .iter()
+        .map(|&f1| {
+            let mut s = SweepSpec::new(
+                paper_run(params.with(F1, f1)),
+                ParamRange::new(C1, 0.001, 0.05, resolution(options, FAMILY_POINTS)),
+            );
+            s.ics = vec![NamedIc::new(format!("A {F1}={f1}"), IC_A)];
+            s.diagnostics.early_stop = !options.full_length;
+            (f1, s)
+        })
+        .collect();
+    let family = SweepFamilySpec {
+        family: F1,
+        members,
+        title: format!(
+            "Fig. {fig}: a₂ vs c₁ for several f₁ — ω₂ = 0.51, Ω = {}, c₂ = {}; ω₁ = 1, \
+             f₂ = 0, T = 3000, IC A",
+            params.omega, params.c2
+        ),
+    };
+    Ok(Box::new(family.validate()?))
+}
+
+/// The panel's resolution: `options`' if given, else the panel's own `default`.
+fn resolution(options: &PresetOptions, default: usize) -> usize {
+    options.resolution.unwrap_or(default)
 }
