@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{assert_rerun_verifies, interrupt, path_in, pitchroll, run, temp_dir};
+use common::{assert_rerun_verifies, interrupt, path_in, pitchroll, run, succeeded, temp_dir};
 use std::time::{Duration, Instant};
 
 /// Runs `pitchroll run` with a short run and `extra` flags, expecting a refusal that names
@@ -28,51 +28,48 @@ fn refused(extra: &[&str], needle: &str) {
 }
 
 #[test]
-fn bad_step_and_duration_are_refused() {
-    refused(&["--dt", "0"], "--dt");
-    refused(&["--dt", "-0.01"], "--dt");
-    refused(&["--dt", "NaN"], "--dt");
-    refused(&["--t-end", "0"], "--t-end");
-    refused(&["--t-end", "-5"], "--t-end");
-    refused(&["--t-end", "inf"], "--t-end");
-}
-
-#[test]
-fn bad_parameters_are_refused_by_name() {
-    refused(&["--omega2", "-0.5"], "--omega2");
-    refused(&["--omega1", "0"], "--omega1");
-    refused(&["--omega", "NaN"], "--omega");
-    refused(&["--c1", "-0.001"], "--c1");
-    refused(&["--c2", "nan"], "--c2");
-    refused(&["--f1", "-1"], "--f1");
-    refused(&["--f2", "inf"], "--f2");
-    refused(&["--omega2", "abc"], "--omega2");
-}
-
-#[test]
-fn bad_initial_conditions_are_refused() {
-    refused(&["--ic", "0.1,0.2,0.3"], "4 comma-separated numbers");
-    refused(
-        &["--ic", "0.1,0.2,0.3,0.4,0.5"],
-        "4 comma-separated numbers",
-    );
-    refused(&["--ic", "0.1,x,0.3,0.4"], "not a number");
-    refused(&["--ic", "-1,0,0,0"], "1 + x");
-    refused(&["--ic", "-1.5,0,0.1,0"], "1 + x");
-    refused(&["--ic", "0,0,nan,0"], "phi");
-}
-
-#[test]
-fn bad_run_settings_are_refused() {
-    refused(&["--steady-fraction", "0"], "--steady-fraction");
-    refused(&["--steady-fraction", "1.5"], "--steady-fraction");
-    refused(&["--steady-fraction", "-0.1"], "--steady-fraction");
-    refused(&["--log-every", "0"], "--log-every");
-    refused(&["--realtime", "0"], "--realtime");
-    refused(&["--realtime", "-2"], "--realtime");
-    refused(&["--capsize-angle", "0"], "--capsize-angle");
-    refused(&["--capsize-angle", "200"], "--capsize-angle");
-    refused(&["--connect", "not a url"], "--connect");
+fn bad_flags_are_refused_by_name() {
+    let cases: [(&[&str], &str); 29] = [
+        // The step and the duration.
+        (&["--dt", "0"], "--dt"),
+        (&["--dt", "-0.01"], "--dt"),
+        (&["--dt", "NaN"], "--dt"),
+        (&["--t-end", "0"], "--t-end"),
+        (&["--t-end", "-5"], "--t-end"),
+        (&["--t-end", "inf"], "--t-end"),
+        // The model's parameters, by name.
+        (&["--omega2", "-0.5"], "--omega2"),
+        (&["--omega1", "0"], "--omega1"),
+        (&["--omega", "NaN"], "--omega"),
+        (&["--c1", "-0.001"], "--c1"),
+        (&["--c2", "nan"], "--c2"),
+        (&["--f1", "-1"], "--f1"),
+        (&["--f2", "inf"], "--f2"),
+        (&["--omega2", "abc"], "--omega2"),
+        // Initial conditions.
+        (&["--ic", "0.1,0.2,0.3"], "4 comma-separated numbers"),
+        (
+            &["--ic", "0.1,0.2,0.3,0.4,0.5"],
+            "4 comma-separated numbers",
+        ),
+        (&["--ic", "0.1,x,0.3,0.4"], "not a number"),
+        (&["--ic", "-1,0,0,0"], "1 + x"),
+        (&["--ic", "-1.5,0,0.1,0"], "1 + x"),
+        (&["--ic", "0,0,nan,0"], "phi"),
+        // Run settings and sinks.
+        (&["--steady-fraction", "0"], "--steady-fraction"),
+        (&["--steady-fraction", "1.5"], "--steady-fraction"),
+        (&["--steady-fraction", "-0.1"], "--steady-fraction"),
+        (&["--log-every", "0"], "--log-every"),
+        (&["--realtime", "0"], "--realtime"),
+        (&["--realtime", "-2"], "--realtime"),
+        (&["--capsize-angle", "0"], "--capsize-angle"),
+        (&["--capsize-angle", "200"], "--capsize-angle"),
+        (&["--connect", "not a url"], "--connect"),
+    ];
+    for (flags, needle) in cases {
+        refused(flags, needle);
+    }
 }
 
 #[test]
@@ -141,11 +138,7 @@ fn the_default_run_writes_into_recordings_and_prints_the_summary() {
         .args(["run", "--t-end", "100", "--json", "-"])
         .output()
         .unwrap();
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    succeeded(&output);
     let summary: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
     for key in [
         "a1",
@@ -189,11 +182,7 @@ fn a_capsize_is_reported_with_its_time_and_finite_numbers() {
         "--rrd",
         rrd.to_str().unwrap(),
     ]);
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    succeeded(&output);
     // serde_json writes a non-finite number as null: every number must be a number.
     let summary: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
     assert_eq!(summary["ending"]["reason"], "capsized");
@@ -374,11 +363,7 @@ fn a_ramp_is_recorded_against_its_parameter() {
         "--rrd",
         rrd.to_str().unwrap(),
     ]);
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    succeeded(&output);
     let summary: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
     assert_eq!(summary["params"]["f1"], 0.0, "the ramp overrides --f1");
     let ramp = &summary["ramp"];
@@ -423,7 +408,7 @@ fn a_ramp_is_recorded_against_its_parameter() {
         .unwrap();
     let (t_name, f1_name) = (
         TimelineName::from_static_str("t"),
-        TimelineName::from_static_str("f1"),
+        pitchroll::recording::parameter_timeline(pitchroll::Param::F1),
     );
     let mut checked = std::collections::BTreeSet::new();
     for chunk in store.iter_physical_chunks().filter(|c| !c.is_static()) {

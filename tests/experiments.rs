@@ -4,6 +4,9 @@
 //! recurrence against full runs, fig 8's diagram, results independent of the thread count, an
 //! atlas's columns and tracked rows against sweeps, the integrity measures against the basins.
 
+mod common;
+
+use common::{fig1a_params, fig2b_plane};
 use pitchroll::experiments::atlas::{AtlasResult, AtlasSpec};
 use pitchroll::experiments::basin::{BasinResult, BasinSpec};
 use pitchroll::experiments::bifurcation::BifurcationSpec;
@@ -17,34 +20,6 @@ use std::sync::atomic::AtomicBool;
 /// Roll counts as excited above this amplitude (the no-roll attractor has a2 ≈ 1e-4 after
 /// T = 3000, the roll branch of fig 1a a2 ≥ 0.04).
 const ROLL: f64 = 0.01;
-
-fn fig1a_params() -> Params {
-    Params {
-        omega2: 0.5,
-        omega: 1.04,
-        f1: 0.004,
-        ..Params::default()
-    }
-}
-
-/// Fig 2b's basin (ω2 = 0.46, f1 = 0.004, Ω = 1.04) over (x(0), φ(0)) ∈ [−0.6, 0.6]², `n × m`
-/// cells, runs of `t_end`.
-fn fig2b_plane(t_end: f64, n: usize, m: usize) -> BasinSpec {
-    let p = Params {
-        omega2: 0.46,
-        ..fig1a_params()
-    };
-    BasinSpec::paper_plane(
-        RunSpec {
-            t_end,
-            ..RunSpec::paper(p, State::from(IC_A))
-        },
-        (-0.6, 0.6),
-        (-0.6, 0.6),
-        n,
-        m,
-    )
-}
 
 fn no_stop() -> AtomicBool {
     AtomicBool::new(false)

@@ -3,47 +3,20 @@
 
 mod common;
 
-use common::{interrupt, path_in, pitchroll, run, temp_dir};
+use common::{interrupt, path_in, pitchroll, refused, run, succeeded, temp_dir, ExperimentFiles};
 
 #[test]
 fn sweep_writes_csv_png_and_a_recording() {
     let dir = temp_dir();
-    let (csv, png, rrd) = (
-        path_in(&dir, "s.csv"),
-        path_in(&dir, "s.png"),
-        path_in(&dir, "s.rrd"),
-    );
-    let output = run(&[
-        "sweep",
-        "--param",
-        "omega2",
-        "--from",
-        "0.44",
-        "--to",
-        "0.52",
-        "--points",
-        "5",
-        "--t-end",
+    let files = ExperimentFiles::new(&dir, "s");
+    let (_, text) = files.write(&[
+        "sweep", "--param", "omega2", "--from", "0.44", "--to", "0.52", "--points", "5", "--t-end",
         "600",
-        "--csv",
-        csv.to_str().unwrap(),
-        "--png",
-        png.to_str().unwrap(),
-        "--rrd",
-        rrd.to_str().unwrap(),
     ]);
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-    let text = std::fs::read_to_string(&csv).unwrap();
     let mut lines = text.lines();
     assert_eq!(lines.next(), Some("value,ic,a1,a2,regime,period,ended_at"));
     assert_eq!(lines.count(), 10, "5 values × ICs A and B");
-    assert!(std::fs::read(&png).unwrap().starts_with(b"\x89PNG"));
-    common::assert_rerun_verifies(&rrd);
-    let report = pitchroll::recording::inspect(&rrd, 0.1);
+    let report = pitchroll::recording::inspect(&files.rrd, 0.1);
     // Not a run recording: inspect says so rather than inventing series.
     assert!(report.is_err());
 }
@@ -51,9 +24,8 @@ fn sweep_writes_csv_png_and_a_recording() {
 #[test]
 fn continue_writes_the_branches_as_csv_json_png_and_a_recording() {
     let dir = temp_dir();
-    let [csv, json, png, rrd] =
-        ["c.csv", "c.json", "c.png", "c.rrd"].map(|name| path_in(&dir, name));
-    let output = run(&[
+    let json = path_in(&dir, "c.json");
+    let (output, text) = ExperimentFiles::new(&dir, "c").write(&[
         "continue",
         "--param",
         "omega2",
@@ -61,23 +33,11 @@ fn continue_writes_the_branches_as_csv_json_png_and_a_recording() {
         "0.40",
         "--to",
         "0.60",
-        "--csv",
-        csv.to_str().unwrap(),
         "--json",
         json.to_str().unwrap(),
-        "--png",
-        png.to_str().unwrap(),
-        "--rrd",
-        rrd.to_str().unwrap(),
     ]);
     let stdout = String::from_utf8_lossy(&output.stdout);
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
     assert!(stdout.contains("flip at ω₂ = 0.50"), "{stdout}");
-    let text = std::fs::read_to_string(&csv).unwrap();
     let mut lines = text.lines();
     assert_eq!(
         lines.next(),
@@ -109,15 +69,12 @@ fn continue_writes_the_branches_as_csv_json_png_and_a_recording() {
     assert_eq!(flip["period"], 1);
     assert!((flip["value"].as_f64().unwrap() - 0.501).abs() < 1e-3);
     assert_eq!(flip["multipliers"].as_array().unwrap().len(), 4);
-    assert!(std::fs::read(&png).unwrap().starts_with(b"\x89PNG"));
-    common::assert_rerun_verifies(&rrd);
 }
 
 #[test]
 fn atlas_writes_the_grid_as_csv_png_and_a_recording() {
     let dir = temp_dir();
-    let [csv, png, rrd] = ["a.csv", "a.png", "a.rrd"].map(|name| path_in(&dir, name));
-    let output = run(&[
+    let (_, text) = ExperimentFiles::new(&dir, "a").write(&[
         "atlas",
         "--x",
         "omega2:0.44:0.52:3",
@@ -125,31 +82,16 @@ fn atlas_writes_the_grid_as_csv_png_and_a_recording() {
         "f1:0.002:0.008:2",
         "--t-end",
         "300",
-        "--csv",
-        csv.to_str().unwrap(),
-        "--png",
-        png.to_str().unwrap(),
-        "--rrd",
-        rrd.to_str().unwrap(),
     ]);
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-    let text = std::fs::read_to_string(&csv).unwrap();
     let mut lines = text.lines();
     assert_eq!(lines.next(), Some("x,y,ic,a1,a2,regime,period"));
     assert_eq!(lines.count(), 3 * 2 * 2, "3 × 2 cells × ICs A and B");
-    assert!(std::fs::read(&png).unwrap().starts_with(b"\x89PNG"));
-    common::assert_rerun_verifies(&rrd);
 }
 
 #[test]
 fn integrity_writes_the_erosion_curves() {
     let dir = temp_dir();
-    let [csv, png, rrd] = ["i.csv", "i.png", "i.rrd"].map(|name| path_in(&dir, name));
-    let output = run(&[
+    let (_, text) = ExperimentFiles::new(&dir, "i").write(&[
         "integrity",
         "--omega2",
         "0.46",
@@ -165,26 +107,12 @@ fn integrity_writes_the_erosion_curves() {
         "6x6",
         "--t-end",
         "300",
-        "--csv",
-        csv.to_str().unwrap(),
-        "--png",
-        png.to_str().unwrap(),
-        "--rrd",
-        rrd.to_str().unwrap(),
     ]);
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-    let text = std::fs::read_to_string(&csv).unwrap();
     let mut lines = text.lines();
     assert_eq!(lines.next(), Some("value,safe_fraction,gim,lim,if"));
     let first: Vec<&str> = lines.next().unwrap().split(',').collect();
     assert_eq!(&first[2..], ["1", "1", "1"], "{text}");
     assert_eq!(lines.count(), 2);
-    assert!(std::fs::read(&png).unwrap().starts_with(b"\x89PNG"));
-    common::assert_rerun_verifies(&rrd);
 }
 
 #[test]
@@ -266,11 +194,7 @@ fn experiments_refuse_bad_input_by_name() {
         if args[0] == "paper" {
             args.truncate(2);
         }
-        let output = run(&args);
-        let stderr = String::from_utf8_lossy(&output.stderr);
-        assert!(!output.status.success(), "{args:?} was accepted");
-        assert!(stderr.contains(needle), "{args:?}: {stderr}");
-        assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+        refused(&run(&args), needle);
     }
     assert!(!csv.exists());
 }
@@ -331,12 +255,7 @@ fn the_early_stop_ends_converged_runs_and_full_length_runs_every_point_to_t_end(
         ];
         args.push(csv.to_str().unwrap());
         args.extend_from_slice(extra);
-        let output = run(&args);
-        assert!(
-            output.status.success(),
-            "{}",
-            String::from_utf8_lossy(&output.stderr)
-        );
+        succeeded(&run(&args));
         let text = std::fs::read_to_string(csv).unwrap();
         text.lines()
             .skip(1)

@@ -7,7 +7,7 @@ mod common;
 
 use common::{
     free_port, interrupt, path_in, peak_memory, pitchroll, read_until, run, run_at_most,
-    signal_group, start_rerun_server, stop_group, temp_dir, wait_at_most, wait_for_file,
+    signal_group, start_rerun_server, stop_group, succeeded, temp_dir, wait_at_most, wait_for_file,
 };
 use pitchroll::partial_path;
 use std::io::BufReader;
@@ -591,11 +591,7 @@ fn no_output_is_written_through_a_symlink() {
         "--rrd",
         path_in(&dir, "s.rrd").to_str().unwrap(),
     ]);
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    succeeded(&output);
     let output = run(&[
         "run",
         "--t-end",
@@ -605,11 +601,7 @@ fn no_output_is_written_through_a_symlink() {
         "--json",
         json_path.to_str().unwrap(),
     ]);
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    succeeded(&output);
     assert_eq!(std::fs::read_to_string(&victim).unwrap(), "precious");
     for name in names.iter().chain(&["r.json"]) {
         let meta = std::fs::symlink_metadata(path_in(&dir, name)).unwrap();

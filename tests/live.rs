@@ -7,7 +7,8 @@
 mod common;
 
 use common::{
-    free_port, interrupt, path_in, run, signal_group, start_rerun_server, stop_group, temp_dir,
+    free_port, interrupt, path_in, run, signal_group, start_rerun_server, stop_group, succeeded,
+    temp_dir,
 };
 use std::path::Path;
 use std::time::Duration;
@@ -20,11 +21,7 @@ fn every_sample_streamed_to_a_grpc_server_arrives() {
     let server = start_rerun_server(port, Some(&received));
     let url = format!("rerun+http://127.0.0.1:{port}/proxy");
     let output = run(&["run", "--t-end", "200", "--connect", &url, "--json", "-"]);
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    succeeded(&output);
     let summary: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
     // The run has handed every sample to the server; the server writes them to its file on
     // its own time. Stopping it before it has written them would test the server, not us:
@@ -188,11 +185,7 @@ fn a_basin_and_a_sweep_stream_live_as_their_points_finish_and_end_as_their_files
         "--rrd",
         &rrd,
     ]);
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    succeeded(&output);
     let cells = 24 * 24;
     let complete = || {
         segmentation_images(&received, "basin/map")
@@ -246,11 +239,7 @@ fn a_basin_and_a_sweep_stream_live_as_their_points_finish_and_end_as_their_files
         ],
     ]
     .concat());
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    succeeded(&output);
     let (plain_csv, plain_png) = (at("plain.csv"), at("plain.png"));
     let plain = run(&[
         &args[..],
@@ -330,11 +319,7 @@ fn a_continuation_streams_its_branches_as_they_are_followed() {
         "--rrd",
         rrd.to_str().unwrap(),
     ]);
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    succeeded(&output);
     let done = || {
         text_documents(&received, "summary")
             .is_ok_and(|s| s.last().is_some_and(|s| s.value.contains("complete")))

@@ -2,43 +2,18 @@
 //! tables, completeness and title, for several numbers of shards, the parts given in any
 //! order or as their folder; and parts that do not make a whole refused by name.
 
+mod common;
+
+use common::{fig1a_params, fig2b_plane};
 use pitchroll::experiments::atlas::AtlasSpec;
-use pitchroll::experiments::basin::BasinSpec;
 use pitchroll::experiments::bifurcation::BifurcationSpec;
 use pitchroll::experiments::integrity::IntegritySpec;
 use pitchroll::experiments::shard::{self, Divisible, MergeError, Shard};
 use pitchroll::experiments::sweep::{SweepSpec, Tracking};
 use pitchroll::experiments::{AnyExperiment, ExperimentResult, ParamRange, Plan};
-use pitchroll::{Control, Param, Params, RunSpec, State, IC_A};
+use pitchroll::{Control, Param, RunSpec, State, IC_A};
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
-
-fn fig1a_params() -> Params {
-    Params {
-        omega2: 0.5,
-        omega: 1.04,
-        f1: 0.004,
-        ..Params::default()
-    }
-}
-
-/// Fig 2b's basin over (x(0), φ(0)) ∈ [−0.6, 0.6]², `n × m` cells, runs of `t_end`.
-fn fig2b_plane(t_end: f64, n: usize, m: usize) -> BasinSpec {
-    let p = Params {
-        omega2: 0.46,
-        ..fig1a_params()
-    };
-    BasinSpec::paper_plane(
-        RunSpec {
-            t_end,
-            ..RunSpec::paper(p, State::from(IC_A))
-        },
-        (-0.6, 0.6),
-        (-0.6, 0.6),
-        n,
-        m,
-    )
-}
 
 /// Every table of a result, as the CSV writes it, with its completeness and title.
 fn written(r: &dyn ExperimentResult) -> (String, String, Vec<Vec<Vec<String>>>) {

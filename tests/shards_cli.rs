@@ -4,17 +4,8 @@
 
 mod common;
 
-use common::{path_in, run, temp_dir};
+use common::{path_in, run, succeeded, temp_dir};
 use std::path::Path;
-
-fn ok(output: &std::process::Output) -> String {
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-    String::from_utf8_lossy(&output.stderr).into_owned()
-}
 
 /// Runs `args` in one process into `dir/single.*`, and as `count` shards into `dir/parts/`
 /// merged into `dir/merged.*`; checks the outputs are the same.
@@ -22,10 +13,10 @@ fn sharded_equals_single(dir: &Path, args: &[&str], count: usize, tables: &[&str
     let at = |name: &str| dir.join(name).to_str().unwrap().to_owned();
     let (csv, png, rrd) = (at("single.csv"), at("single.png"), at("single.rrd"));
     let single = [args, &["--csv", &csv, "--png", &png, "--rrd", &rrd]].concat();
-    ok(&run(&single));
+    succeeded(&run(&single));
     for k in 0..count {
         let shard = format!("{k}/{count}");
-        ok(&run(&[
+        succeeded(&run(&[
             args,
             &["--csv", &at("parts/x.csv"), "--shard", &shard],
         ]
@@ -49,7 +40,7 @@ fn sharded_equals_single(dir: &Path, args: &[&str], count: usize, tables: &[&str
         common::assert_rerun_verifies(&part("rrd"));
     }
     let (out, parts) = (at("merged"), at("parts"));
-    let merged = ok(&run(&["merge", "--out", &out, &parts]));
+    let merged = succeeded(&run(&["merge", "--out", &out, &parts]));
     assert!(
         merged.contains(&format!("{count} part(s) of {count} shard(s)")),
         "{merged}"
@@ -156,7 +147,7 @@ fn merge_refuses_parts_that_do_not_make_a_whole() {
     let parts = path_in(&dir, "parts/b.csv");
     for k in [0, 2] {
         let shard = format!("{k}/3");
-        ok(&run(&[
+        succeeded(&run(&[
             &args[..],
             &["--csv", parts.to_str().unwrap(), "--shard", &shard],
         ]

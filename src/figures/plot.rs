@@ -311,6 +311,66 @@ pub(crate) fn rgb([r, g, b]: [u8; 3]) -> RGBColor {
     RGBColor(r, g, b)
 }
 
+/// Draws a vertical colour bar of the heat scale ([`crate::palette::heat`]) for values from
+/// `lo` (bottom) to `hi` (top) into `bar`, with ticks at round values ([`round_ticks`]).
+pub(crate) fn colour_bar(bar: &Area, lo: f64, hi: f64) -> DrawResult {
+    let (_, h) = bar.dim_in_pixel();
+    let (top, bottom) = (40i32, h as i32 - 50);
+    for py in top..bottom {
+        let t = f64::from(bottom - py) / f64::from(bottom - top);
+        bar.draw(&Rectangle::new(
+            [(4, py), (22, py + 1)],
+            rgb(crate::palette::heat(t)).filled(),
+        ))?;
+    }
+    let mut last_label = None;
+    for v in round_ticks(lo, hi, 5) {
+        let label = tick(v);
+        // A range narrower than the labels' resolution labels its ticks alike: once each.
+        if last_label.as_ref() == Some(&label) {
+            continue;
+        }
+        let t = (v - lo) / (hi - lo);
+        let y = bottom - (t * f64::from(bottom - top)).round() as i32;
+        bar.draw(&PathElement::new(
+            vec![(22, y), (26, y)],
+            BLACK.stroke_width(1),
+        ))?;
+        bar.draw(&Text::new(label.clone(), (28, y - 6), font(12)))?;
+        last_label = Some(label);
+    }
+    Ok(())
+}
+
+/// Round values in `[lo, hi]` to tick a scale with: the multiples of the smallest step of
+/// 1, 2, 2.5 or 5 × 10ᵏ that divides the range into at most `count − 1` steps.
+pub(crate) fn round_ticks(lo: f64, hi: f64, count: usize) -> Vec<f64> {
+    if !(lo.is_finite() && hi.is_finite() && hi > lo) {
+        return vec![lo];
+    }
+    let rough = (hi - lo) / (count.max(2) - 1) as f64;
+    // Values in units of 10^e, scaled by an exact power of ten: 3 × 0.01 is written 0.03.
+    let e = rough.log10().floor() as i32;
+    let scaled = |units: f64| {
+        if e < 0 {
+            units / 10f64.powi(-e)
+        } else {
+            units * 10f64.powi(e)
+        }
+    };
+    let step = [1.0, 2.0, 2.5, 5.0, 10.0]
+        .into_iter()
+        .find(|&m| scaled(m) >= rough)
+        .unwrap_or(10.0);
+    // A round value on a bound is a tick, whatever the last bit of its quotient.
+    let first = (lo / scaled(step) - 1e-9).ceil() as i64;
+    let last = (hi / scaled(step) + 1e-9).floor() as i64;
+    (first..=last)
+        .map(|k| scaled(k as f64 * step))
+        .map(|v| if v == 0.0 { 0.0 } else { v })
+        .collect()
+}
+
 /// The parts of a polyline with `lo ≤ x ≤ hi`, cut where it crosses them.
 pub(crate) fn clipped(points: &[(f64, f64)], lo: f64, hi: f64) -> Vec<Vec<(f64, f64)>> {
     let inside = |p: &(f64, f64)| (lo..=hi).contains(&p.0);
@@ -363,6 +423,37 @@ mod tests {
         let lines = wrap("aaaa, bbbb; cccc; dddd", 12);
         assert_eq!(lines, ["aaaa, bbbb;", "cccc; dddd"]);
         assert_eq!(wrap("short", 80), ["short"]);
+    }
+
+    #[test]
+    fn colour_bars_are_ticked_at_round_values() {
+        // The fig-1 atlas's a2 bar, which read 0.980887, 0.490449, 0.000012.
+        assert_eq!(round_ticks(0.000012, 0.980887, 5), [0.25, 0.5, 0.75]);
+        let labels: Vec<String> = round_ticks(-0.0031, 0.0012, 5)
+            .into_iter()
+            .map(tick)
+            .collect();
+        assert_eq!(labels, ["-0.002", "0"]);
+        assert_eq!(round_ticks(0.0, 0.03, 5), [0.0, 0.01, 0.02, 0.03]);
+        assert_eq!(round_ticks(2.0, 2.0, 5), [2.0]);
+        for (lo, hi) in [(0.13, 0.91), (-7.0, 3.0), (1e-5, 3e-5), (0.4, 0.6)] {
+            let ticks = round_ticks(lo, hi, 5);
+            assert!((2..=5).contains(&ticks.len()), "{lo} {hi}: {ticks:?}");
+            let slack = 1e-9 * (hi - lo);
+            assert!(
+                ticks.iter().all(|&v| v >= lo - slack && v <= hi + slack),
+                "{lo} {hi}: {ticks:?}"
+            );
+            let steps: Vec<f64> = ticks.windows(2).map(|w| w[1] - w[0]).collect();
+            let mantissa = steps[0] / 10f64.powf(steps[0].log10().floor());
+            assert!(
+                [1.0, 2.0, 2.5, 5.0]
+                    .iter()
+                    .any(|m| (m - mantissa).abs() < 1e-9),
+                "{lo} {hi}: a step of {}",
+                steps[0]
+            );
+        }
     }
 
     #[test]

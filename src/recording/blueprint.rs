@@ -134,11 +134,17 @@ fn run_layout(trail: f64, exponent: bool, ramp: Option<&RampedPitchRoll>) -> Nod
                 Horizontal,
                 vec![
                     diagram(
-                        &format!("x at {sections} against {param}"),
+                        &format!(
+                            "x at {sections} against {}",
+                            super::results::parameter_timeline(param)
+                        ),
                         &[paths::RAMP_X],
                     ),
                     diagram(
-                        &format!("φ at {sections} against {param}"),
+                        &format!(
+                            "φ at {sections} against {}",
+                            super::results::parameter_timeline(param)
+                        ),
                         &[paths::RAMP_PHI],
                     ),
                 ],

@@ -32,9 +32,11 @@ pub fn parameter_tick(value: f64) -> i64 {
 }
 
 /// A parameter's sequence timeline, on which experiments plot against it and a ramped run
-/// follows it (its value in millionths, see [`parameter_tick`]).
+/// follows it: its value in millionths ([`parameter_tick`]), which the name says where the
+/// viewer shows it — `f1 in millionths` reads `#10 000` at f1 = 0.01.
 pub fn parameter_timeline(param: Param) -> rerun::TimelineName {
-    rerun::TimelineName::try_new(param.name()).expect("a parameter's name is not empty")
+    rerun::TimelineName::try_new(format!("{} in millionths", param.name()))
+        .expect("a parameter's timeline has a name")
 }
 
 /// Logs `points` (value, y) as scalars at `path` on `param`'s timeline.

@@ -263,3 +263,87 @@ pub fn read_until(reader: &mut impl std::io::BufRead, needle: &str) -> (String, 
         }
     }
 }
+
+/// Asserts that a command succeeded (its standard error in the message if not); its standard
+/// error.
+pub fn succeeded(output: &Output) -> String {
+    let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
+    assert!(output.status.success(), "{stderr}");
+    stderr
+}
+
+/// Asserts that a command was refused (exit code 2) with `needle` in its message, without a
+/// panic; its standard error.
+pub fn refused(output: &Output, needle: &str) -> String {
+    let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
+    assert_eq!(output.status.code(), Some(2), "not refused: {stderr}");
+    assert!(stderr.contains(needle), "{needle:?} not in: {stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    stderr
+}
+
+/// The three files an experiment command writes, `STEM.csv`, `STEM.png` and `STEM.rrd` in a
+/// test's folder.
+pub struct ExperimentFiles {
+    /// The main table.
+    pub csv: PathBuf,
+    /// The figure.
+    pub png: PathBuf,
+    /// The recording.
+    pub rrd: PathBuf,
+}
+
+impl ExperimentFiles {
+    /// `STEM.{csv,png,rrd}` in `dir`.
+    pub fn new(dir: &tempfile::TempDir, stem: &str) -> Self {
+        let at = |ext: &str| path_in(dir, &format!("{stem}.{ext}"));
+        Self {
+            csv: at("csv"),
+            png: at("png"),
+            rrd: at("rrd"),
+        }
+    }
+
+    /// Runs the experiment command `args` writing these files; checks that it succeeded,
+    /// that the figure is a PNG and that the recording verifies; its output and the CSV.
+    pub fn write(&self, args: &[&str]) -> (Output, String) {
+        let files = [
+            "--csv",
+            self.csv.to_str().unwrap(),
+            "--png",
+            self.png.to_str().unwrap(),
+            "--rrd",
+            self.rrd.to_str().unwrap(),
+        ];
+        let output = run(&[args, &files].concat());
+        succeeded(&output);
+        assert!(std::fs::read(&self.png).unwrap().starts_with(b"\x89PNG"));
+        assert_rerun_verifies(&self.rrd);
+        let csv = std::fs::read_to_string(&self.csv).unwrap();
+        (output, csv)
+    }
+}
+
+/// Fig 1a's parameters: ω2 = 0.5, Ω = 1.04, f1 = 0.004 (ω1 = 1, c1 = c2 = 0.005, f2 = 0).
+pub fn fig1a_params() -> pitchroll::Params {
+    pitchroll::Params {
+        omega2: 0.5,
+        omega: 1.04,
+        f1: 0.004,
+        ..pitchroll::Params::default()
+    }
+}
+
+/// Fig 2b's basin (ω2 = 0.46, f1 = 0.004, Ω = 1.04) over (x(0), φ(0)) ∈ [−0.6, 0.6]², `n × m`
+/// cells, runs of `t_end`.
+pub fn fig2b_plane(t_end: f64, n: usize, m: usize) -> pitchroll::experiments::basin::BasinSpec {
+    let p = pitchroll::Params {
+        omega2: 0.46,
+        ..fig1a_params()
+    };
+    let base = pitchroll::RunSpec {
+        t_end,
+        ..pitchroll::RunSpec::paper(p, pitchroll::State::from(pitchroll::IC_A))
+    };
+    pitchroll::experiments::basin::BasinSpec::paper_plane(base, (-0.6, 0.6), (-0.6, 0.6), n, m)
+}

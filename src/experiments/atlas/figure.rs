@@ -4,7 +4,7 @@
 
 use super::{AtlasCell, AtlasResult, MOTION_CLASSES};
 use crate::experiments::{ExperimentResult, ParamRange};
-use crate::figures::plot::{font, incomplete_note, range_of, rgb, tick, title};
+use crate::figures::plot::{colour_bar, font, incomplete_note, range_of, rgb, tick, title};
 use crate::figures::{render, Area, Draw, DrawResult, Figure, FigureError};
 use plotters::prelude::*;
 
@@ -99,20 +99,7 @@ fn draw_atlas_on(root: &Area, result: &AtlasResult, title_text: &str, panels: u3
                     ))?;
                 }
             } else {
-                // The colour bar, lo at the bottom.
-                let (_, h) = bar.dim_in_pixel();
-                let (top, bottom) = (40i32, h as i32 - 50);
-                for py in top..bottom {
-                    let t = f64::from(bottom - py) / f64::from(bottom - top);
-                    bar.draw(&Rectangle::new(
-                        [(4, py), (22, py + 1)],
-                        rgb(crate::palette::heat(t)).filled(),
-                    ))?;
-                }
-                for (t, y) in [(0.0, bottom), (0.5, (top + bottom) / 2), (1.0, top)] {
-                    let v = lo + t * (hi - lo);
-                    bar.draw(&Text::new(tick(v), (26, y - 6), font(12)))?;
-                }
+                colour_bar(&bar, lo, hi)?;
             }
         }
     }

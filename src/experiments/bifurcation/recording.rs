@@ -44,11 +44,11 @@ fn bifurcation_layout(param: Param) -> ExperimentLayout {
         timeline: parameter_timeline(param).to_string(),
         views: vec![
             series_view(
-                &format!("x at t = k·2π/Ω against {param}"),
+                &format!("x at t = k·2π/Ω against {}", parameter_timeline(param)),
                 &["bifurcation/x".to_owned()],
             ),
             series_view(
-                &format!("φ at t = k·2π/Ω against {param}"),
+                &format!("φ at t = k·2π/Ω against {}", parameter_timeline(param)),
                 &["bifurcation/phi".to_owned()],
             ),
         ],

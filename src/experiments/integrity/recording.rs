@@ -70,7 +70,10 @@ fn integrity_layout(param: Param) -> ExperimentLayout {
         timeline: parameter_timeline(param).to_string(),
         views: vec![
             series_view(
-                &format!("safe fraction, GIM, LIM, IF against {param}"),
+                &format!(
+                    "safe fraction, GIM, LIM, IF against {}",
+                    parameter_timeline(param)
+                ),
                 &MEASURE_NAMES.map(|(name, ..)| format!("integrity/{name}")),
             ),
             ExperimentView::Image {

@@ -175,11 +175,17 @@ fn orbit_continuation_layout(r: &OrbitContinuationResult) -> ExperimentLayout {
         timeline: parameter_timeline(param).to_string(),
         views: vec![
             series_view(
-                &format!("a1 of the periodic orbits against {param}"),
+                &format!(
+                    "a1 of the periodic orbits against {}",
+                    parameter_timeline(param)
+                ),
                 &each("a1"),
             ),
             series_view(
-                &format!("a2 of the periodic orbits against {param}"),
+                &format!(
+                    "a2 of the periodic orbits against {}",
+                    parameter_timeline(param)
+                ),
                 &each("a2"),
             ),
             ExperimentView::Document {

@@ -81,8 +81,14 @@ pub(crate) fn sweep_layout(param: Param, sweeps: &[(String, &SweepResult)]) -> E
     ExperimentLayout {
         timeline: parameter_timeline(param).to_string(),
         views: vec![
-            series_view(&format!("a1 = max |x| against {param}"), &each("a1")),
-            series_view(&format!("a2 = max |φ| against {param}"), &each("a2")),
+            series_view(
+                &format!("a1 = max |x| against {}", parameter_timeline(param)),
+                &each("a1"),
+            ),
+            series_view(
+                &format!("a2 = max |φ| against {}", parameter_timeline(param)),
+                &each("a2"),
+            ),
         ],
     }
 }
