@@ -63,6 +63,6 @@ pub use simulation::{
     SectionCollector, SpecError, SteadyAmplitudes, MAX_STEPS, MAX_T_END,
 };
 pub use work::{
-    human_bytes, number, optional, Completeness, Control, Estimate, FnProgress, NoProgress,
-    Preannounced, Progress, Table, BLOCK_RUNS,
+    columns, human_bytes, number, optional, Completeness, Control, Estimate, FnProgress,
+    NoProgress, Preannounced, Progress, Table, BLOCK_RUNS,
 };

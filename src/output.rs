@@ -277,7 +277,9 @@ pub fn write_annotated_csv(
     {
         let mut writer = csv::Writer::from_writer(&mut file);
         let csv_err = |e: csv::Error| OutputError::new(path, io::Error::other(e));
-        writer.write_record(&table.header).map_err(csv_err)?;
+        writer
+            .write_record(table.header.iter().map(|h| h.as_bytes()))
+            .map_err(csv_err)?;
         for row in table.rows {
             writer.write_record(&row).map_err(csv_err)?;
         }

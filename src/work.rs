@@ -6,6 +6,7 @@
 //! It depends on nothing else of the crate, so that the engine, the output writer and the model
 //! can speak of work without knowing who gives it.
 
+use std::borrow::Cow;
 use std::fmt;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
@@ -238,9 +239,14 @@ pub struct Table<'a> {
     /// `<main stem>.<name>.csv` (a basin's `attractors`).
     pub companion: Option<&'static str>,
     /// The column names.
-    pub header: Vec<&'static str>,
+    pub header: Vec<Cow<'static, str>>,
     /// The rows, each as many fields as the header, produced as they are written.
     pub rows: Box<dyn Iterator<Item = Vec<String>> + 'a>,
+}
+
+/// Column names for a [`Table`]'s header.
+pub fn columns(names: &[&'static str]) -> Vec<Cow<'static, str>> {
+    names.iter().map(|&n| Cow::Borrowed(n)).collect()
 }
 
 /// A number as the outputs write it: Rust's shortest round-trip form, in exponent notation

@@ -292,3 +292,59 @@ fn the_early_stop_ends_converged_runs_and_full_length_runs_every_point_to_t_end(
         }
     }
 }
+
+#[test]
+fn transient_writes_its_tables_json_png_and_a_recording() {
+    let dir = temp_dir();
+    let files = ExperimentFiles::new(&dir, "t");
+    let (output, text) = files.write(&[
+        "transient",
+        "--n",
+        "40",
+        "--t-end",
+        "2000",
+        "--delta",
+        "0.1,0.01",
+        "--json",
+        "-",
+    ]);
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("trajectory,x,xdot,phi,phidot,attractor,ended_at,tau_0.1,tau_0.01")
+    );
+    assert_eq!(lines.count(), 40);
+    for companion in ["attractors", "survival", "escape"] {
+        let table = std::fs::read_to_string(path_in(&dir, &format!("t.{companion}.csv"))).unwrap();
+        assert!(table.lines().count() > 1, "{companion}: {table}");
+    }
+    let json: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+    assert_eq!(json["trajectories"], 40);
+    assert_eq!(json["complete"], true);
+    // Fig 3's parameters: every start near IC A ends on the period-2 roll orbit, which is
+    // stable (its Floquet rate negative).
+    let attractors = json["attractors"].as_array().unwrap();
+    assert_eq!(attractors[0]["period"], 2, "{json}");
+    assert!(attractors[0]["floquet_rate"].as_f64().unwrap() < 0.0);
+    assert_eq!(json["distances"].as_array().unwrap().len(), 2);
+}
+
+#[test]
+fn transient_refuses_bad_ensembles_by_name() {
+    let dir = temp_dir();
+    let ics = path_in(&dir, "ics.csv");
+    std::fs::write(&ics, "x,xdot,phi,phidot\n0.1,0,0.1,0\n0.1,zero,0,0\n").unwrap();
+    let ics = ics.to_str().unwrap();
+    let cases: [(&[&str], &str); 7] = [
+        (&["transient", "--n", "0"], "--n"),
+        (&["transient", "--resamples", "1000000"], "--resamples"),
+        (&["transient", "--delta", "0.01,0.1"], "--delta"),
+        (&["transient", "--spread", "0.1,0.1"], "--spread"),
+        (&["transient", "--spread", "-0.1"], "--spread"),
+        (&["transient", "--tail-from", "5000"], "--tail-from"),
+        (&["transient", "--ics-from", ics], "line 3"),
+    ];
+    for (args, needle) in cases {
+        refused(&run(args), needle);
+    }
+}

@@ -106,7 +106,7 @@ fn recording_contents(path: &Path) -> Vec<String> {
 }
 
 #[test]
-fn a_sharded_sweep_and_basin_merge_into_the_single_process_outputs() {
+fn a_sharded_sweep_basin_and_transient_merge_into_the_single_process_outputs() {
     let dir = temp_dir();
     sharded_equals_single(
         dir.path(),
@@ -125,6 +125,13 @@ fn a_sharded_sweep_and_basin_merge_into_the_single_process_outputs() {
         ],
         4,
         &["", ".attractors"],
+    );
+    let dir = temp_dir();
+    sharded_equals_single(
+        dir.path(),
+        &["transient", "--n", "30", "--t-end", "600"],
+        3,
+        &["", ".attractors", ".survival", ".escape"],
     );
 }
 

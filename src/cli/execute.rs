@@ -13,7 +13,7 @@ use crate::experiments::live::{stream, Watchable};
 use crate::experiments::shard::{run_shard as compute_shard, Divisible, Shard};
 use crate::experiments::{ExperimentResult, Outputs, PartFiles};
 use crate::work::{Completeness, Control, Estimate};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 /// What a command does with its flags.
@@ -33,15 +33,25 @@ pub(crate) trait ExperimentCommand {
     fn options(&self) -> &ExperimentOptions;
     /// The experiment, checked.
     fn experiment(&self) -> Result<Self::Experiment, Failure>;
+    /// Where its result's JSON document goes (`-`: standard output), for the experiments that
+    /// write one.
+    fn json(&self) -> Option<&Path> {
+        None
+    }
 }
 
 impl<C: ExperimentCommand> Execute for C {
     fn execute(&self) -> Result<ExitCode, Failure> {
         let experiment = self.experiment()?;
         let options = self.options();
-        let files = outputs(&options.output, C::NAME);
+        let mut files = outputs(&options.output, C::NAME);
+        let to_stdout = self.json().is_some_and(|p| p.as_os_str() == "-");
+        files.json = self
+            .json()
+            .filter(|p| p.as_os_str() != "-")
+            .map(Path::to_path_buf);
         match options.shard.shard {
-            None => run(C::NAME, &experiment, &files, false, &options.viewer),
+            None => run(C::NAME, &experiment, &files, to_stdout, &options.viewer),
             Some(_) if options.viewer.any() => Err(Failure::refused(
                 "--shard writes a part for `pitchroll merge` and streams nothing: watch the \
                  merged recording, or run without --shard to watch the experiment live",
@@ -70,7 +80,7 @@ pub(crate) fn run<E: Watchable>(
     let result = experiment.run(Control::new(&STOP).with_progress(&reporter));
     reporter.finish();
     let written = write(&result, outputs, json_to_stdout)?;
-    Ok(conclude(&result, &written))
+    Ok(conclude(&result, &written, json_to_stdout))
 }
 
 /// Runs an experiment as [`run`] does — the same files, byte for byte — streamed to `viewer`
@@ -101,7 +111,7 @@ fn run_live<E: Watchable>(
     for warning in recording.finish().warnings {
         eprintln!("warning: {warning}");
     }
-    Ok(conclude(&result, &written))
+    Ok(conclude(&result, &written, json_to_stdout))
 }
 
 /// Runs shard `shard` of `experiment` and writes its part beside the experiment's CSV.
@@ -141,7 +151,7 @@ fn run_shard<E: Divisible>(
     let (header, written) = files
         .write(experiment, run)
         .map_err(|e| Failure::failed(&e))?;
-    Ok(finish(header.completeness, &written))
+    Ok(finish(header.completeness, &written, false))
 }
 
 /// Writes a result's outputs (its JSON document to standard output if `json_to_stdout`); the
@@ -159,18 +169,36 @@ pub(crate) fn write(
     Ok(written)
 }
 
-/// Prints a result's report (a basin's attractors), then [`finish`]es.
-pub(crate) fn conclude(result: &dyn ExperimentResult, written: &[PathBuf]) -> ExitCode {
+/// Prints a result's report (a basin's attractors; on standard error when standard output holds
+/// the JSON document), then [`finish`]es.
+pub(crate) fn conclude(
+    result: &dyn ExperimentResult,
+    written: &[PathBuf],
+    json_to_stdout: bool,
+) -> ExitCode {
     if let Some(report) = result.report() {
-        print!("{report}");
+        if json_to_stdout {
+            eprint!("{report}");
+        } else {
+            print!("{report}");
+        }
     }
-    finish(result.completeness(), written)
+    finish(result.completeness(), written, json_to_stdout)
 }
 
-/// Reports the outputs written and how complete they are; the exit code.
-pub(crate) fn finish(completeness: Completeness, written: &[PathBuf]) -> ExitCode {
+/// Reports the outputs written and how complete they are (on standard error when standard
+/// output holds a JSON document); the exit code.
+pub(crate) fn finish(
+    completeness: Completeness,
+    written: &[PathBuf],
+    json_to_stdout: bool,
+) -> ExitCode {
     for path in written {
-        println!("wrote {}", path.display());
+        if json_to_stdout {
+            eprintln!("wrote {}", path.display());
+        } else {
+            println!("wrote {}", path.display());
+        }
     }
     if completeness.is_complete() {
         ExitCode::SUCCESS

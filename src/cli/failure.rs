@@ -69,8 +69,8 @@ fn run_flag(setting: RunSetting) -> &'static str {
     }
 }
 
-fn scan_flag(setting: ScanSetting) -> &'static str {
-    match setting {
+fn scan_flag(setting: ScanSetting) -> String {
+    let flag = match setting {
         ScanSetting::From => "--from",
         ScanSetting::To => "--to",
         ScanSetting::Points => "--points",
@@ -87,7 +87,9 @@ fn scan_flag(setting: ScanSetting) -> &'static str {
         ScanSetting::Resolution => "--resolution",
         ScanSetting::Period => "--period",
         ScanSetting::Axes => "--x and --y",
-    }
+        ScanSetting::Option(name) => return format!("--{name}"),
+    };
+    flag.to_owned()
 }
 
 fn model_message(e: &ModelError) -> String {

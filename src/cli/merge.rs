@@ -54,6 +54,6 @@ impl Execute for MergeCommand {
         }
         let result = merge(&parts).map_err(|e| Failure::refused(chain(&e)))?;
         let written = write(result.as_ref(), &outputs, false)?;
-        Ok(conclude(result.as_ref(), &written))
+        Ok(conclude(result.as_ref(), &written, false))
     }
 }

@@ -68,6 +68,7 @@ commands! {
     Bifurcation(experiments::bifurcation::command::BifurcationCommand),
     Paper(experiments::paper::command::PaperCommand),
     Continue(experiments::orbits::command::ContinueCommand),
+    Transient(experiments::transient::command::TransientCommand),
     Merge(merge::MergeCommand),
 }
 

@@ -146,6 +146,22 @@ pub(crate) trait Jobs {
     fn known_attractors(&self) -> Option<&KnownAttractors> {
         None
     }
+    /// Each stroboscopic section of the run started under `key`, in order, as it is reached
+    /// (nothing by default: for the experiments that follow every section of every run, not
+    /// only those of the steady window the diagnosis keeps).
+    fn on_section(&mut self, _key: usize, _section: &Section) {}
+}
+
+/// A run's sections handed to its job source as the plain path reaches them.
+struct SectionsTo<'a, J> {
+    jobs: &'a mut J,
+    key: usize,
+}
+
+impl<J: Jobs> crate::simulation::Observer for SectionsTo<'_, J> {
+    fn on_section(&mut self, section: &Section) {
+        self.jobs.on_section(self.key, section);
+    }
 }
 
 /// Independent runs, diagnosed in order of the slice.
@@ -179,7 +195,7 @@ pub(crate) fn drive<J: Jobs>(jobs: &mut J, opts: &DiagnosticsOptions, ctl: &Cont
             let Some((key, run)) = jobs.next() else {
                 return;
             };
-            let d = run.diagnose(opts, &mut (), ctl.stop);
+            let d = run.diagnose(opts, &mut SectionsTo { jobs, key }, ctl.stop);
             if d.outcome.ending.is_interrupted() {
                 return;
             }
@@ -447,6 +463,7 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
             running_exponent: None,
         };
         crate::simulation::Observer::on_section(&mut lane_run.sections, &initial);
+        jobs.on_section(lane_run.key, &initial);
         lane_run.convergence.push(y0);
         self.lanes[lane] = Some(lane_run);
         // A capsized initial state ends the run at once, as in the plain path.
@@ -491,7 +508,7 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
         }
         let regular = !any_set(s, shortened_any);
         if any_set(s, section_due) {
-            self.sections(&t_next, jobs.known_attractors());
+            self.sections(&t_next, jobs);
         }
         let y_before = self.y;
         let t_before = self.t;
@@ -704,7 +721,7 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
     /// Inlined, so that the one-lane kernel is compiled with the batch's target features (a
     /// separate function would compute its fused multiply-adds in software).
     #[inline(always)]
-    fn sections(&mut self, t_next: &[f64; L], known: Option<&KnownAttractors>) {
+    fn sections<J: Jobs>(&mut self, t_next: &[f64; L], jobs: &mut J) {
         for lane in 0..L {
             while self.next_section[lane] <= t_next[lane] {
                 let Some(lane_run) = self.lanes[lane].as_mut() else {
@@ -743,10 +760,12 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
                     running_exponent: None,
                 };
                 crate::simulation::Observer::on_section(&mut lane_run.sections, &section);
+                jobs.on_section(lane_run.key, &section);
                 if lane_run.converged.is_some() {
                     lane_run.cycle.push((k, state));
                     continue;
                 }
+                let known = jobs.known_attractors();
                 if let Some(known) = known.filter(|_| !TANGENT && lane_run.reached.is_none()) {
                     if let Some(attractor) = lane_run.recurrence.push(&state, known) {
                         // Reached: the run ends with the step now coming.

@@ -40,6 +40,9 @@ pub enum ScanSetting {
     Period,
     /// The two axes of an atlas.
     Axes,
+    /// A setting of one kind of experiment, by the name of its option (`delta`: `--delta`
+    /// on the command line): a kind's own settings need no variant here.
+    Option(&'static str),
 }
 
 impl fmt::Display for ScanSetting {
@@ -61,6 +64,7 @@ impl fmt::Display for ScanSetting {
             ScanSetting::Resolution => "resolution",
             ScanSetting::Period => "period of the orbit",
             ScanSetting::Axes => "axes of the atlas",
+            ScanSetting::Option(name) => name,
         })
     }
 }

@@ -62,6 +62,7 @@ pub mod orbits;
 pub mod paper;
 pub mod sweep;
 pub mod timeseries;
+pub mod transient;
 
 pub use error::{ExperimentError, ScanSetting};
 #[cfg(all(feature = "figures", feature = "recording"))]
@@ -201,4 +202,6 @@ divisible_kinds! {
     Atlas(atlas::AtlasSpec) = "atlas",
     /// `pitchroll integrity`.
     Integrity(integrity::IntegritySpec) = "integrity",
+    /// `pitchroll transient`.
+    Transient(transient::TransientSpec) = "transient",
 }

@@ -23,7 +23,7 @@ use super::{settings, ExperimentError, ExperimentResult, ExperimentSpec, NamedIc
 use crate::analysis::regime::Regime;
 use crate::analysis::{Diagnosis, DiagnosticsOptions};
 use crate::simulation::{Run, RunSpec};
-use crate::work::{number, optional, Completeness, Table};
+use crate::work::{columns, number, optional, Completeness, Table};
 
 /// What an atlas computes, unchecked; [`AtlasSpec::validate`] checks it.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -333,9 +333,9 @@ impl ExperimentResult for AtlasResult {
     /// `x,y,ic,a1,a2,regime,period[,lyapunov]`, a row per cell and IC.
     fn tables(&self) -> Vec<Table<'_>> {
         let lyapunov = self.spec.diagnostics.lyapunov;
-        let mut header = vec!["x", "y", "ic", "a1", "a2", "regime", "period"];
+        let mut header = columns(&["x", "y", "ic", "a1", "a2", "regime", "period"]);
         if lyapunov {
-            header.push("lyapunov");
+            header.push("lyapunov".into());
         }
         vec![Table {
             companion: None,

@@ -90,7 +90,7 @@ use crate::analysis::regime::Regime;
 use crate::analysis::DiagnosticsOptions;
 use crate::model::{State, IC_A, PHI, STATE_NAMES, X};
 use crate::simulation::{Run, RunSpec};
-use crate::work::{Completeness, Control, Estimate, Table, BLOCK_RUNS};
+use crate::work::{columns, Completeness, Control, Estimate, Table, BLOCK_RUNS};
 
 /// About how many pilot cells a basin with recurrence runs to find its periodic attractors.
 pub const PILOT_CELLS: usize = 256;
@@ -519,7 +519,7 @@ impl ExperimentResult for BasinResult {
         use crate::work::{number, optional};
         let grid = Table {
             companion: None,
-            header: vec!["u", "v", "attractor", "a2", "regime", "ended_at"],
+            header: columns(&["u", "v", "attractor", "a2", "regime", "ended_at"]),
             rows: Box::new(self.cells.iter().map(|c| {
                 vec![
                     number(c.u),
@@ -533,7 +533,7 @@ impl ExperimentResult for BasinResult {
         };
         let attractors = Table {
             companion: Some("attractors"),
-            header: vec![
+            header: columns(&[
                 "id",
                 "description",
                 "regime",
@@ -544,7 +544,7 @@ impl ExperimentResult for BasinResult {
                 "mirror_of",
                 "cells",
                 "fraction",
-            ],
+            ]),
             rows: Box::new(self.attractors.iter().map(|a| {
                 vec![
                     a.id.to_string(),

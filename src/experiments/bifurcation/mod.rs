@@ -19,7 +19,7 @@ use crate::analysis::regime::Regime;
 use crate::analysis::{Diagnosis, DiagnosticsOptions};
 use crate::model::{IC_A, PHI, X};
 use crate::simulation::{Run, RunSpec};
-use crate::work::{Completeness, Table};
+use crate::work::{columns, Completeness, Table};
 
 /// What a bifurcation diagram computes, unchecked; [`BifurcationSpec::validate`] makes it a
 /// [`Bifurcation`].
@@ -229,7 +229,7 @@ impl ExperimentResult for BifurcationResult {
     fn tables(&self) -> Vec<Table<'_>> {
         vec![Table {
             companion: None,
-            header: vec!["value", "x", "phi"],
+            header: columns(&["value", "x", "phi"]),
             rows: Box::new(self.rows().map(|(v, x, p)| {
                 vec![
                     crate::work::number(v),

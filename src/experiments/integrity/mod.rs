@@ -41,6 +41,7 @@ use super::shard::{run_whole, Divisible};
 use super::ParamRange;
 use super::{settings, Experiment, ExperimentError, ExperimentResult, ExperimentSpec, Plan};
 use crate::work::{number, Completeness, Control, Estimate, Table};
+use std::borrow::Cow;
 
 /// The capsize angle of an integrity study unless told otherwise: 40°, in radians.
 pub const CAPSIZE_ANGLE: f64 = 40.0 * std::f64::consts::PI / 180.0;
@@ -278,6 +279,7 @@ impl ExperimentResult for IntegrityResult {
             companion: None,
             header: std::iter::once("value")
                 .chain(MEASURE_NAMES.iter().map(|(name, ..)| *name))
+                .map(Cow::Borrowed)
                 .collect(),
             rows: Box::new(self.points.iter().map(move |p| {
                 std::iter::once(number(p.value))

@@ -33,7 +33,7 @@ use crate::continuation::branch::{self, Bifurcation, Branch, Diagram, Settings};
 use crate::integrator::{Rk4, Stepper};
 use crate::model::{Param, PitchRoll, State};
 use crate::simulation::RunSpec;
-use crate::work::{Completeness, Control, Estimate, Table};
+use crate::work::{columns, Completeness, Control, Estimate, Table};
 use nalgebra::Complex;
 
 /// The longest period an orbit is looked for with, in forcing periods.
@@ -436,7 +436,7 @@ impl ExperimentResult for OrbitContinuationResult {
         use crate::work::number;
         let points = Table {
             companion: None,
-            header: vec![
+            header: columns(&[
                 "value",
                 "branch",
                 "period",
@@ -445,7 +445,7 @@ impl ExperimentResult for OrbitContinuationResult {
                 "stable",
                 "max_abs_multiplier",
                 "multipliers",
-            ],
+            ]),
             rows: Box::new(self.branches().iter().flat_map(|b| {
                 b.points.iter().map(move |p| {
                     vec![
@@ -463,7 +463,7 @@ impl ExperimentResult for OrbitContinuationResult {
         };
         let bifurcations = Table {
             companion: Some("bifurcations"),
-            header: vec![
+            header: columns(&[
                 "kind",
                 "value",
                 "branch",
@@ -471,7 +471,7 @@ impl ExperimentResult for OrbitContinuationResult {
                 "a1",
                 "a2",
                 "multipliers",
-            ],
+            ]),
             rows: Box::new(self.bifurcations().iter().map(|f| {
                 vec![
                     f.kind.to_string(),

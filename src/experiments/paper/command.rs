@@ -119,6 +119,7 @@ impl Execute for PaperCommand {
                 present: overall.present,
             },
             &[],
+            false,
         ))
     }
 }

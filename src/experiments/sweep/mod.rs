@@ -30,7 +30,7 @@ use crate::analysis::regime::Regime;
 use crate::analysis::{Diagnosis, DiagnosticsOptions};
 use crate::model::State;
 use crate::simulation::{Ending, Run, RunSpec};
-use crate::work::{number, optional, Completeness, Table};
+use crate::work::{columns, number, optional, Completeness, Table};
 use std::fmt;
 use std::str::FromStr;
 
@@ -349,11 +349,11 @@ impl SweepResult {
     /// The sweep's table: `value,ic,a1,a2,regime,period[,lyapunov],ended_at`.
     pub fn table(&self) -> Table<'_> {
         let lyapunov = self.has_exponent();
-        let mut header = vec!["value", "ic", "a1", "a2", "regime", "period"];
+        let mut header = columns(&["value", "ic", "a1", "a2", "regime", "period"]);
         if lyapunov {
-            header.push("lyapunov");
+            header.push("lyapunov".into());
         }
-        header.push("ended_at");
+        header.push("ended_at".into());
         Table {
             companion: None,
             header,

@@ -12,7 +12,7 @@ use crate::analysis::regime::Regime;
 use crate::analysis::DiagnosticsOptions;
 use crate::model::{State, PHI, X};
 use crate::simulation::{Ending, Observer, Run, RunSpec};
-use crate::work::{number, Completeness, Control, Estimate, Table};
+use crate::work::{columns, number, Completeness, Control, Estimate, Table};
 
 /// What a time-series run records, unchecked; [`TimeSeriesSpec::validate`] makes it a
 /// [`TimeSeries`].
@@ -230,7 +230,7 @@ impl ExperimentResult for TimeSeriesResult {
     fn tables(&self) -> Vec<Table<'_>> {
         vec![Table {
             companion: None,
-            header: vec!["t", "x", "xdot", "phi", "phidot"],
+            header: columns(&["t", "x", "xdot", "phi", "phidot"]),
             rows: Box::new(self.t.iter().zip(&self.states).map(|(t, y)| {
                 vec![
                     number(*t),
