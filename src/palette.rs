@@ -1,5 +1,6 @@
 //! The colours the figures and the recordings share, as RGB bytes (so that the core, without
-//! the drawing or the viewer stack, owns them): heat maps and the continuation's branches.
+//! the drawing or the viewer stack, owns them): heat maps, the continuation's branches and the
+//! attractors of basins and transients.
 
 /// A value in `0..=1` on the viridis scale (its five anchor colours, linearly between): the
 /// heat maps' colours. A value outside is clamped; a non-finite one is the scale's bottom.
@@ -34,3 +35,24 @@ pub fn period(period: u32) -> [u8; 3] {
         _ => [90, 90, 90],
     }
 }
+
+/// The roll attractors' colours, in the order of their ids (a basin's, a transient study's).
+pub const ROLL_ATTRACTORS: [[u8; 3]; 8] = [
+    [25, 55, 140],
+    [200, 30, 30],
+    [30, 140, 60],
+    [120, 50, 160],
+    [0, 150, 170],
+    [230, 120, 0],
+    [140, 90, 50],
+    [220, 90, 170],
+];
+
+/// The no-roll attractor's colour (yellow, as in the paper's basins).
+pub const NO_ROLL: [u8; 3] = [255, 221, 0];
+
+/// Capsize's colour.
+pub const CAPSIZED: [u8; 3] = [0, 0, 0];
+
+/// The colour of what settled on no attractor.
+pub const UNSETTLED: [u8; 3] = [200, 200, 200];

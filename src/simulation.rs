@@ -365,6 +365,7 @@ impl<S: ForcedSystem + Copy> Run<S> {
             t: 0.0,
             state: y,
             running_exponent: flow.running_exponent(),
+            log_stretch: flow.log_stretch(),
         });
         observer.on_step(0, 0.0, &y);
         let mut next_k: u64 = 1;
@@ -389,6 +390,7 @@ impl<S: ForcedSystem + Copy> Run<S> {
                         t: t_k,
                         state,
                         running_exponent: flow.running_exponent(),
+                        log_stretch: flow.log_stretch(),
                     });
                 }
                 next_k += 1;
@@ -510,6 +512,11 @@ pub struct Section {
     /// The flow's running estimate of the largest Lyapunov exponent at this time, when the
     /// flow integrates tangent vectors (see [`Flow::running_exponent`]).
     pub running_exponent: Option<f64>,
+    /// The log of the growth of the flow's (first) tangent vector from `t = 0` to the start of
+    /// the step that holds this section, when the flow integrates tangent vectors (see
+    /// [`Flow::log_stretch`]): the finite-time Lyapunov exponent over `[a, b]` is the
+    /// difference of two sections' log stretches over `b − a`.
+    pub log_stretch: Option<f64>,
 }
 
 /// Receives what a run produces, in time order.
@@ -568,6 +575,12 @@ pub trait Flow {
     /// The running estimate of the largest Lyapunov exponent, for flows that integrate
     /// tangent vectors; `None` for the plain model.
     fn running_exponent(&self) -> Option<f64> {
+        None
+    }
+    /// The log of the growth of the (first) tangent vector since `t = 0`, in the energy norm
+    /// and through every renormalisation, for flows that integrate tangent vectors; `None`
+    /// for the plain model.
+    fn log_stretch(&self) -> Option<f64> {
         None
     }
 }

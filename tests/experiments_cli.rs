@@ -311,13 +311,15 @@ fn transient_writes_its_tables_json_png_and_a_recording() {
     let mut lines = text.lines();
     assert_eq!(
         lines.next(),
-        Some("trajectory,x,xdot,phi,phidot,attractor,ended_at,tau_0.1,tau_0.01")
+        Some("trajectory,x,xdot,phi,phidot,attractor,ended_at,tau_0.1,tau_0.01,ftle_transient,ftle_attractor,lyapunov")
     );
     assert_eq!(lines.count(), 40);
     for companion in ["attractors", "survival", "escape"] {
         let table = std::fs::read_to_string(path_in(&dir, &format!("t.{companion}.csv"))).unwrap();
         assert!(table.lines().count() > 1, "{companion}: {table}");
     }
+    let saddle = std::fs::read_to_string(path_in(&dir, "t.saddle.csv")).unwrap();
+    assert!(saddle.starts_with("trajectory,t,x,xdot,phi,phidot\n"));
     let json: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
     assert_eq!(json["trajectories"], 40);
     assert_eq!(json["complete"], true);
@@ -335,7 +337,14 @@ fn transient_refuses_bad_ensembles_by_name() {
     let ics = path_in(&dir, "ics.csv");
     std::fs::write(&ics, "x,xdot,phi,phidot\n0.1,0,0.1,0\n0.1,zero,0,0\n").unwrap();
     let ics = ics.to_str().unwrap();
-    let cases: [(&[&str], &str); 7] = [
+    let cases: [(&[&str], &str); 11] = [
+        (&["transient", "--saddle-at", "2000"], "--saddle-at"),
+        (&["transient", "--cloud", "--shard", "1/2"], "--cloud"),
+        (
+            &["transient", "--cloud", "--cloud-every", "0"],
+            "--cloud-every",
+        ),
+        (&["transient", "--cloud-every", "2"], "--cloud"),
         (&["transient", "--n", "0"], "--n"),
         (&["transient", "--resamples", "1000000"], "--resamples"),
         (&["transient", "--delta", "0.01,0.1"], "--delta"),

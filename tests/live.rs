@@ -336,3 +336,89 @@ fn a_continuation_streams_its_branches_as_they_are_followed() {
         "{streamed} rows streamed, {in_file} in the file"
     );
 }
+
+#[test]
+fn a_transients_cloud_streams_section_by_section_and_ends_as_its_file() {
+    use pitchroll::recording::{rows_logged, text_documents};
+    let dir = temp_dir();
+    let at = |name: &str| path_in(&dir, name).to_str().unwrap().to_owned();
+    let port = free_port();
+    let received = path_in(&dir, "cloud-live.rrd");
+    let server = start_rerun_server(port, Some(&received));
+    let url = format!("rerun+http://127.0.0.1:{port}/proxy");
+    let study = [
+        "transient",
+        "--omega2",
+        "0.46",
+        "--f1",
+        "0.008",
+        "--t-end",
+        "600",
+        "--n",
+        "60",
+        "--spread",
+        "0.3,0,0.3,0",
+        "--resamples",
+        "20",
+    ];
+    let (csv, rrd) = (at("cloud.csv"), at("cloud.rrd"));
+    let output = run(&[
+        &study[..],
+        &[
+            "--cloud",
+            "--cloud-every",
+            "4",
+            "--connect",
+            &url,
+            "--csv",
+            &csv,
+            "--png",
+            &at("cloud.png"),
+            "--rrd",
+            &rrd,
+        ],
+    ]
+    .concat());
+    succeeded(&output);
+    // Sections 0, 4, …, 96 and the last, 99 (T = 600, Ω = 1.04): 26 clouds, in 2D and 3D.
+    let sections = 26;
+    stop_when(server, || {
+        rows_logged(&received, "transient/cloud/section").is_ok_and(|n| n == sections)
+            && text_documents(&received, "summary")
+                .is_ok_and(|d| d.last().is_some_and(|s| s.value.contains("complete")))
+    });
+    common::assert_rerun_verifies(Path::new(&rrd));
+    for path in [Path::new(&rrd), received.as_path()] {
+        for entity in [
+            "transient/cloud/section",
+            "transient/cloud/space",
+            "transient/in_transient",
+        ] {
+            assert_eq!(rows_logged(path, entity).unwrap(), sections, "{entity}");
+        }
+    }
+    let summary = |path: &Path| text_documents(path, "summary").unwrap().pop().unwrap();
+    assert_eq!(summary(&received).value, summary(Path::new(&rrd)).value);
+    assert!(summary(Path::new(&rrd))
+        .value
+        .contains("complete: 60 points"));
+    // The tables are those of the study run without its cloud.
+    let plain = at("plain.csv");
+    let output = run(&[
+        &study[..],
+        &[
+            "--csv",
+            &plain,
+            "--png",
+            &at("plain.png"),
+            "--rrd",
+            &at("plain.rrd"),
+        ],
+    ]
+    .concat());
+    succeeded(&output);
+    for table in ["", ".escape", ".attractors", ".survival", ".saddle"] {
+        let of = |csv: &str| std::fs::read(csv.replace(".csv", &format!("{table}.csv"))).unwrap();
+        assert_eq!(of(&csv), of(&plain), "{table}");
+    }
+}

@@ -131,7 +131,7 @@ fn a_sharded_sweep_basin_and_transient_merge_into_the_single_process_outputs() {
         dir.path(),
         &["transient", "--n", "30", "--t-end", "600"],
         3,
-        &["", ".attractors", ".survival", ".escape"],
+        &["", ".attractors", ".survival", ".escape", ".saddle"],
     );
 }
 

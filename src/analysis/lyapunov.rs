@@ -247,6 +247,13 @@ impl<const D: usize, S: ForcedSystem + Copy> Flow for TangentFlow<D, S> {
     fn running_exponent(&self) -> Option<f64> {
         self.largest_exponent()
     }
+
+    fn log_stretch(&self) -> Option<f64> {
+        let mut u = self.weighted_vectors();
+        let current = orthonormalise(&mut u[..Self::VECTORS]);
+        let stretch = self.log_growth_run[0] + current[0];
+        stretch.is_finite().then_some(stretch)
+    }
 }
 
 /// The weights `(ω1, 1, ω2, 1)` of the energy norm of small free oscillations.

@@ -309,6 +309,7 @@ mod tests {
                 t: k as f64 * 6.0,
                 state: point(k),
                 running_exponent: None,
+                log_stretch: None,
             })
             .collect()
     }

@@ -38,6 +38,16 @@ pub(crate) trait ExperimentCommand {
     fn json(&self) -> Option<&Path> {
         None
     }
+    /// Runs the experiment whole a way of its own, when its flags ask for one (a transient
+    /// study's cloud, streamed as it runs: [`run_recorded`]); `None`: the one path.
+    fn run_own_way(
+        &self,
+        _experiment: &Self::Experiment,
+        _outputs: &Outputs,
+        _json_to_stdout: bool,
+    ) -> Option<Result<ExitCode, Failure>> {
+        None
+    }
 }
 
 impl<C: ExperimentCommand> Execute for C {
@@ -51,7 +61,9 @@ impl<C: ExperimentCommand> Execute for C {
             .filter(|p| p.as_os_str() != "-")
             .map(Path::to_path_buf);
         match options.shard.shard {
-            None => run(C::NAME, &experiment, &files, to_stdout, &options.viewer),
+            None => self
+                .run_own_way(&experiment, &files, to_stdout)
+                .unwrap_or_else(|| run(C::NAME, &experiment, &files, to_stdout, &options.viewer)),
             Some(_) if options.viewer.any() => Err(Failure::refused(
                 "--shard writes a part for `pitchroll merge` and streams nothing: watch the \
                  merged recording, or run without --shard to watch the experiment live",
@@ -111,6 +123,49 @@ fn run_live<E: Watchable>(
     for warning in recording.finish().warnings {
         eprintln!("warning: {warning}");
     }
+    Ok(conclude(&result, &written, json_to_stdout))
+}
+
+/// Runs an experiment whose recording is made while it runs, by `stream`, because it holds
+/// what the result does not keep (a transient study's cloud): the stream goes to the
+/// recording's file (committed whole at the end, marked incomplete if interrupted) and to the
+/// viewers named, connected to before any work; the other outputs are the result's, as
+/// [`run`] writes them. Its cost is `estimate`, checked first.
+pub(crate) fn run_recorded<E: Watchable>(
+    label: &str,
+    experiment: &E,
+    outputs: &Outputs,
+    json_to_stdout: bool,
+    viewer: &ViewerArgs,
+    estimate: Estimate,
+    stream: impl FnOnce(&rerun::RecordingStream, Control) -> E::Result,
+) -> Result<ExitCode, Failure> {
+    check(outputs, experiment)?;
+    check_cost(label, estimate, SMALLER)?;
+    let recording = open_recording(
+        &viewer.sinks(Some(outputs.rrd.clone())),
+        &experiment.title(),
+    )?;
+    let reporter = Reporter::new(label);
+    let result = stream(
+        &recording.stream,
+        Control::new(&STOP).with_progress(&reporter),
+    );
+    reporter.finish();
+    let mut written = outputs
+        .write_but_recording(&result)
+        .map_err(|e| Failure::failed(&e))?;
+    if let (true, Some(document)) = (json_to_stdout, result.json()) {
+        let text = serde_json::to_string_pretty(&document).map_err(|e| Failure::failed(&e))?;
+        println!("{text}");
+    }
+    serve_until_stopped(&recording, label);
+    let finished = recording.finish();
+    for warning in &finished.warnings {
+        eprintln!("warning: {warning}");
+    }
+    finished.file.map_err(|e| Failure::failed(&e))?;
+    written.push(outputs.rrd.clone());
     Ok(conclude(&result, &written, json_to_stdout))
 }
 

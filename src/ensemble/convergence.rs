@@ -45,7 +45,7 @@ fn block(p: usize) -> usize {
 }
 
 /// The most sections the test looks back over.
-const HISTORY: usize = {
+pub(crate) const HISTORY: usize = {
     let mut most = 0;
     let mut p = 1;
     while p <= MAX_PERIOD {

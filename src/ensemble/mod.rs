@@ -206,6 +206,125 @@ pub(crate) fn drive<J: Jobs>(jobs: &mut J, opts: &DiagnosticsOptions, ctl: &Cont
     pulp::Arch::new().dispatch(Lanes { jobs, opts, ctl });
 }
 
+/// Runs every run of `groups` (job sources of at most [`LANES`] runs each, all started at
+/// once) in lockstep: the groups, split over rayon's current number of threads, are all
+/// advanced past section `k` of `sections` (increasing), then `at(k, snapshots)` is called on
+/// this thread with `snapshot(group, k)` of every group, in order; then on to the next `k`,
+/// and after the last the runs go on to their ends. The same numbers as [`in_chunks`] (the
+/// lanes' arithmetic does not depend on what else is in flight), time-major instead of
+/// run-major: what a watcher of an ensemble's cloud needs. A thread waits once it is two
+/// snapshots ahead of `at` (memory stays bounded whatever `at` costs). Once `ctl.stop` is set,
+/// runs in flight are dropped (their keys never finish) and no more snapshots come. The
+/// options must not need every step.
+pub(crate) fn in_lockstep<J: Jobs + Send, P: Send>(
+    groups: &mut [J],
+    opts: &DiagnosticsOptions,
+    ctl: &Control,
+    sections: &[u64],
+    snapshot: impl Fn(&J, u64) -> P + Sync,
+    mut at: impl FnMut(u64, Vec<P>),
+) {
+    assert!(!needs_every_step(opts), "the lanes do not keep every step");
+    let threads = rayon::current_num_threads().clamp(1, groups.len().max(1));
+    let per_thread = groups.len().div_ceil(threads).max(1);
+    std::thread::scope(|scope| {
+        let receivers: Vec<_> = groups
+            .chunks_mut(per_thread)
+            .map(|part| {
+                let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<P>>(1);
+                let snapshot = &snapshot;
+                scope.spawn(move || {
+                    pulp::Arch::new().dispatch(InLockstep {
+                        groups: part,
+                        opts,
+                        ctl,
+                        sections,
+                        snapshot,
+                        tx,
+                    })
+                });
+                rx
+            })
+            .collect();
+        'sections: for &k in sections {
+            if ctl.stopped() {
+                break;
+            }
+            let mut all = Vec::new();
+            for rx in &receivers {
+                match rx.recv() {
+                    Ok(part) => all.extend(part),
+                    Err(_) => break 'sections,
+                }
+            }
+            at(k, all);
+        }
+        // The workers finish their runs once the last snapshot is taken (or they stopped).
+    });
+}
+
+/// The memory a run takes in flight in [`in_lockstep`]: its share of a batch of lanes, the
+/// section it keeps (with `section_limit` 1) and its convergence test's history.
+pub(crate) fn lockstep_bytes_per_run() -> usize {
+    std::mem::size_of::<Batch<pulp::Scalar, LANES, true>>().div_ceil(LANES)
+        + std::mem::size_of::<Section>()
+        + convergence::HISTORY * std::mem::size_of::<State>()
+}
+
+/// One thread's groups of [`in_lockstep`], in lanes built for the instruction set
+/// [`pulp::Arch`] finds.
+struct InLockstep<'a, J, F, P> {
+    groups: &'a mut [J],
+    opts: &'a DiagnosticsOptions,
+    ctl: &'a Control<'a>,
+    sections: &'a [u64],
+    snapshot: &'a F,
+    tx: std::sync::mpsc::SyncSender<Vec<P>>,
+}
+
+impl<J: Jobs, P, F: Fn(&J, u64) -> P> pulp::WithSimd for InLockstep<'_, J, F, P> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: Simd>(self, simd: S) {
+        if self.opts.lyapunov {
+            self.advance::<S, true>(simd);
+        } else {
+            self.advance::<S, false>(simd);
+        }
+    }
+}
+
+impl<J: Jobs, P, F: Fn(&J, u64) -> P> InLockstep<'_, J, F, P> {
+    #[inline(always)]
+    fn advance<S: Simd, const TANGENT: bool>(self, simd: S) {
+        let mut batches: Vec<Batch<S, LANES, TANGENT>> = self
+            .groups
+            .iter_mut()
+            .map(|group| {
+                let mut batch = Batch::new(simd, *self.opts);
+                batch.fill(group, self.ctl);
+                batch
+            })
+            .collect();
+        for &k in self.sections {
+            for (batch, group) in batches.iter_mut().zip(self.groups.iter_mut()) {
+                batch.advance_past(k, group, self.ctl);
+            }
+            if self.ctl.stopped() {
+                return;
+            }
+            let snapshots = self.groups.iter().map(|g| (self.snapshot)(g, k)).collect();
+            if self.tx.send(snapshots).is_err() {
+                return;
+            }
+        }
+        for (batch, group) in batches.iter_mut().zip(self.groups.iter_mut()) {
+            batch.drive(group, self.ctl);
+        }
+    }
+}
+
 /// The lanes' loop, built for the instruction set [`pulp::Arch`] finds: with or without
 /// tangent vectors, so that the plain model's carries none of the tangent flow's work.
 struct Lanes<'a, J> {
@@ -392,6 +511,28 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
         }
     }
 
+    /// Steps the lanes (filled once, never refilled) until each run in them has passed its
+    /// section `k` or finished; `false` once none is left (all finished, or stopped).
+    #[inline(always)]
+    fn advance_past<J: Jobs>(&mut self, k: u64, jobs: &mut J, ctl: &Control) -> bool {
+        let mut since_poll = 0;
+        loop {
+            let behind = self.lanes.iter().flatten().any(|lane| lane.next_k <= k);
+            if !behind {
+                return self.lanes.iter().any(Option::is_some);
+            }
+            since_poll += 1;
+            if since_poll == POLL_EVERY {
+                since_poll = 0;
+                if ctl.stopped() {
+                    self.lanes = std::array::from_fn(|_| None);
+                    return false;
+                }
+            }
+            self.step(jobs);
+        }
+    }
+
     /// Puts `run` into `lane` at its initial state.
     fn start<J: Jobs>(&mut self, lane: usize, key: usize, run: Run, jobs: &mut J) {
         let spec = run.spec();
@@ -461,6 +602,7 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
             t: 0.0,
             state: y0,
             running_exponent: None,
+            log_stretch: TANGENT.then_some(0.0),
         };
         crate::simulation::Observer::on_section(&mut lane_run.sections, &initial);
         jobs.on_section(lane_run.key, &initial);
@@ -707,6 +849,15 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
         e.is_finite().then_some(e)
     }
 
+    /// The log of the growth of `lane`'s tangent vector since `t = 0`, as
+    /// [`crate::simulation::Flow::log_stretch`] on the plain path.
+    fn log_stretch(&self, lane: usize) -> Option<f64> {
+        let sums = self.lanes[lane].as_ref()?.exponent?;
+        let (_, length) = self.weighted_tangent(lane, &sums.weights);
+        let stretch = sums.log_growth_run + length.ln();
+        stretch.is_finite().then_some(stretch)
+    }
+
     fn state(&self, lane: usize) -> State {
         State::new(
             self.y[0][lane],
@@ -723,6 +874,11 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
     #[inline(always)]
     fn sections<J: Jobs>(&mut self, t_next: &[f64; L], jobs: &mut J) {
         for lane in 0..L {
+            let log_stretch = if TANGENT && self.next_section[lane] <= t_next[lane] {
+                self.log_stretch(lane)
+            } else {
+                None
+            };
             while self.next_section[lane] <= t_next[lane] {
                 let Some(lane_run) = self.lanes[lane].as_mut() else {
                     break;
@@ -758,6 +914,7 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
                     t: t_k,
                     state,
                     running_exponent: None,
+                    log_stretch,
                 };
                 crate::simulation::Observer::on_section(&mut lane_run.sections, &section);
                 jobs.on_section(lane_run.key, &section);
@@ -917,6 +1074,7 @@ fn converged_window(lane_run: &LaneRun, p: usize, limit: usize) -> Option<Vec<Se
                 t: j as f64 * period,
                 state,
                 running_exponent: None,
+                log_stretch: None,
             }
         })
         .collect();
@@ -1199,6 +1357,76 @@ mod tests {
         }
         assert!(lanes[0].as_ref().unwrap().lyapunov.unwrap() < -1e-3);
         assert!(lanes[1].as_ref().unwrap().lyapunov.unwrap() > 1e-3);
+    }
+
+    /// Every section's log stretch, by run.
+    struct Stretches<'a> {
+        runs: &'a [Run],
+        next: usize,
+        stretches: Vec<Vec<(f64, Option<f64>)>>,
+    }
+
+    impl Jobs for Stretches<'_> {
+        fn next(&mut self) -> Option<(usize, Run)> {
+            let run = *self.runs.get(self.next)?;
+            self.next += 1;
+            Some((self.next - 1, run))
+        }
+
+        fn on_section(&mut self, key: usize, section: &Section) {
+            self.stretches[key].push((section.t, section.log_stretch));
+        }
+
+        fn finish(&mut self, _key: usize, _diagnosis: Diagnosis) {}
+    }
+
+    #[test]
+    fn the_lanes_log_stretches_at_the_sections_are_the_plain_paths() {
+        // A periodic run (the stretch falls at the orbit's Floquet rate) and a chaotic one
+        // (it grows until the trajectories part, after which the two are the same chaos).
+        let runs = [run(0.51, 0.004, IC_A, 600.0), run(0.47, 0.02, IC_A, 600.0)];
+        let opts = DiagnosticsOptions {
+            lyapunov: true,
+            ..full_length()
+        };
+        let mut lanes = Stretches {
+            runs: &runs,
+            next: 0,
+            stretches: vec![Vec::new(); runs.len()],
+        };
+        drive(&mut lanes, &opts, &Control::default());
+        for (i, run) in runs.iter().enumerate() {
+            let mut plain = Vec::new();
+            let mut observer = |_: u64, _: f64, _: &State| {};
+            let mut sections = SectionsOf(&mut plain);
+            run.diagnose(&opts, &mut (&mut observer, &mut sections), None);
+            let lane = &lanes.stretches[i];
+            assert_eq!(lane.len(), plain.len(), "run {i}");
+            assert_eq!(lane[0], (0.0, Some(0.0)));
+            // The chaotic run compared while the trajectories are still one (t < 240).
+            let compared = if i == 0 { lane.len() } else { 40 };
+            for (l, p) in lane.iter().zip(&plain).take(compared) {
+                assert_eq!(l.0, p.0);
+                let (l, p) = (l.1.unwrap(), p.1.unwrap());
+                assert!(
+                    (l - p).abs() < 1e-9 * (1.0 + p.abs()),
+                    "run {i}: {l} vs {p}"
+                );
+            }
+        }
+        // With no tangent vector there is no stretch.
+        let mut plain = Vec::new();
+        runs[0].diagnose(&full_length(), &mut SectionsOf(&mut plain), None);
+        assert!(plain.iter().all(|(_, s)| s.is_none()));
+    }
+
+    /// Collects a plain run's section times and log stretches.
+    struct SectionsOf<'a>(&'a mut Vec<(f64, Option<f64>)>);
+
+    impl crate::simulation::Observer for SectionsOf<'_> {
+        fn on_section(&mut self, section: &Section) {
+            self.0.push((section.t, section.log_stretch));
+        }
     }
 
     #[test]

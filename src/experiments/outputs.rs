@@ -146,6 +146,23 @@ impl Outputs {
     /// Writes `result`'s tables, figure, recording and (when asked for, and it has one) JSON
     /// document; the paths written, in that order.
     pub fn write(&self, result: &dyn ExperimentResult) -> Result<Vec<PathBuf>, OutputsError> {
+        self.write_parts(result, true)
+    }
+
+    /// Writes what [`Outputs::write`] does but the recording, for a result whose recording
+    /// was made while it ran (a transient study's cloud).
+    pub fn write_but_recording(
+        &self,
+        result: &dyn ExperimentResult,
+    ) -> Result<Vec<PathBuf>, OutputsError> {
+        self.write_parts(result, false)
+    }
+
+    fn write_parts(
+        &self,
+        result: &dyn ExperimentResult,
+        with_recording: bool,
+    ) -> Result<Vec<PathBuf>, OutputsError> {
         let mut written = Vec::new();
         let completeness = result.completeness();
         for table in result.tables() {
@@ -155,14 +172,16 @@ impl Outputs {
         }
         crate::figures::write_png(&result.figure()?, &self.png)?;
         written.push(self.png.clone());
-        let title = result.title();
-        write_recording(
-            result,
-            &title,
-            &completeness_status(completeness),
-            &self.rrd,
-        )?;
-        written.push(self.rrd.clone());
+        if with_recording {
+            let title = result.title();
+            write_recording(
+                result,
+                &title,
+                &completeness_status(completeness),
+                &self.rrd,
+            )?;
+            written.push(self.rrd.clone());
+        }
         if let (Some(path), Some(document)) = (&self.json, result.json()) {
             output::write_text(path, &(serde_json::to_string_pretty(&document)? + "\n"))?;
             written.push(path.clone());

@@ -453,11 +453,18 @@ pub enum ExperimentView {
         /// The entities shown (their paths, with `/**` for subtrees).
         entities: Vec<String>,
     },
-    /// A 2D view of an image (a basin map).
-    Image {
+    /// A 2D view of an image (a basin map) or of points (a chaotic saddle).
+    Spatial2D {
         /// The view's title.
         name: String,
         /// The image's entity.
+        origin: String,
+    },
+    /// A 3D view of points (an ensemble's cloud in state space).
+    Spatial3D {
+        /// The view's title.
+        name: String,
+        /// The points' entity.
         origin: String,
     },
     /// A markdown document.
@@ -491,7 +498,8 @@ pub fn send_experiment_layout(
         .iter()
         .map(|v| match v {
             ExperimentView::Series { name, entities } => diagram(name, entities),
-            ExperimentView::Image { name, origin } => view("2D", name, origin, Window::Default),
+            ExperimentView::Spatial2D { name, origin } => view("2D", name, origin, Window::Default),
+            ExperimentView::Spatial3D { name, origin } => view("3D", name, origin, Window::Default),
             ExperimentView::Document { name, origin } => {
                 view("TextDocument", name, origin, Window::Default)
             }

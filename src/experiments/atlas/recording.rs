@@ -164,11 +164,11 @@ fn class_table(r: &AtlasResult) -> String {
 fn atlas_layout(r: &AtlasResult) -> ExperimentLayout {
     let mut views: Vec<ExperimentView> = Vec::new();
     for label in r.labels() {
-        views.push(ExperimentView::Image {
+        views.push(ExperimentView::Spatial2D {
             name: format!("IC {label}: regime"),
             origin: format!("atlas/{label}/regime"),
         });
-        views.push(ExperimentView::Image {
+        views.push(ExperimentView::Spatial2D {
             name: format!("IC {label}: a2"),
             origin: format!("atlas/{label}/a2"),
         });

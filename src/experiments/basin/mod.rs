@@ -437,32 +437,24 @@ impl BasinResult {
     /// The display colour of each attractor, by id, shared by the PNG and the recording: the
     /// no-roll attractor yellow (as in the paper), capsize black, divergence grey, and the roll
     /// attractors from a fixed palette in the order of their ids.
+    #[cfg(any(feature = "figures", feature = "recording"))]
     pub fn attractor_colours(&self) -> Vec<[u8; 3]> {
-        const ROLL: [[u8; 3]; 8] = [
-            [25, 55, 140],
-            [200, 30, 30],
-            [30, 140, 60],
-            [120, 50, 160],
-            [0, 150, 170],
-            [230, 120, 0],
-            [140, 90, 50],
-            [220, 90, 170],
-        ];
+        use crate::palette;
         let mut roll_rank = 0;
         self.attractors
             .iter()
             .map(|a| {
                 if !a.settled {
-                    [200, 200, 200]
+                    palette::UNSETTLED
                 } else if a.no_roll {
-                    [255, 221, 0]
+                    palette::NO_ROLL
                 } else if a.regime == Regime::Capsized {
-                    [0, 0, 0]
+                    palette::CAPSIZED
                 } else if a.regime == Regime::Diverged {
                     [128, 128, 128]
                 } else {
                     roll_rank += 1;
-                    ROLL[(roll_rank - 1) % ROLL.len()]
+                    palette::ROLL_ATTRACTORS[(roll_rank - 1) % palette::ROLL_ATTRACTORS.len()]
                 }
             })
             .collect()

@@ -106,7 +106,7 @@ fn basin_layout() -> ExperimentLayout {
     ExperimentLayout {
         timeline: CELLS.to_owned(),
         views: vec![
-            ExperimentView::Image {
+            ExperimentView::Spatial2D {
                 name: "Basins of attraction".to_owned(),
                 origin: "basin".to_owned(),
             },

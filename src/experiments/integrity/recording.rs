@@ -76,7 +76,7 @@ fn integrity_layout(param: Param) -> ExperimentLayout {
                 ),
                 &MEASURE_NAMES.map(|(name, ..)| format!("integrity/{name}")),
             ),
-            ExperimentView::Image {
+            ExperimentView::Spatial2D {
                 name: "The basin at the cursor's value (capsize black)".to_owned(),
                 origin: "integrity/map".to_owned(),
             },

@@ -1,13 +1,16 @@
 //! `pitchroll transient`: its flags, and the study they make.
 
+use super::stream_with_cloud;
 use super::{Ensemble, Transient, TransientSpec, DELTAS};
-use crate::cli::execute::ExperimentCommand;
+use crate::cli::execute::{run_recorded, ExperimentCommand};
 use crate::cli::options::{ExperimentOptions, IntegrationArgs, ModelArgs};
 use crate::cli::Failure;
 use crate::experiments::basin::command::PlaneArgs;
+use crate::experiments::Outputs;
 use crate::model::{State, IC_A};
 use clap::Args;
 use std::path::PathBuf;
+use std::process::ExitCode;
 
 /// Transients toward the attractors over an ensemble: lifetimes, their survival, escape rates.
 ///
@@ -50,10 +53,24 @@ pub(crate) struct TransientCommand {
     /// Where the survival's tail starts for the escape rate (default: the median lifetime).
     #[arg(long, allow_negative_numbers = true)]
     tail_from: Option<f64>,
+    /// The saddle's time t_s: the sprinkler keeps the states at t_s of the trajectories still
+    /// in their transient at 2·t_s (default: a quarter of --t-end).
+    #[arg(long, allow_negative_numbers = true)]
+    saddle_at: Option<f64>,
     /// The escape rates, attractors and counts as JSON, to this file or `-` for standard
     /// output.
     #[arg(long)]
     json: Option<PathBuf>,
+    /// Stream the ensemble's cloud — every trajectory's point at each section, in (x, φ) and
+    /// (x, φ, φ̇), white in its transient and in its attractor's colour once settled — into
+    /// the recording and to the viewers named (--connect, --spawn, --serve) as the study runs:
+    /// the trajectories' second runs then advance together, all in memory at once.
+    #[arg(long)]
+    cloud: bool,
+    /// With --cloud, stream the cloud at every N-th section only (a smaller recording).
+    #[arg(long, value_name = "N", default_value_t = 1, requires = "cloud",
+          value_parser = clap::value_parser!(u64).range(1..))]
+    cloud_every: u64,
     #[command(flatten)]
     options: ExperimentOptions,
 }
@@ -70,7 +87,35 @@ impl ExperimentCommand for TransientCommand {
         self.json.as_deref()
     }
 
+    fn run_own_way(
+        &self,
+        study: &Transient,
+        outputs: &Outputs,
+        json_to_stdout: bool,
+    ) -> Option<Result<ExitCode, Failure>> {
+        self.cloud.then(|| {
+            run_recorded(
+                Self::NAME,
+                study,
+                outputs,
+                json_to_stdout,
+                &self.options.viewer,
+                study.cloud_estimate(),
+                |rec, ctl| {
+                    stream_with_cloud(study, rec, ctl, self.cloud_every, &mut |e| {
+                        eprintln!("warning: the live stream failed: {e}")
+                    })
+                },
+            )
+        })
+    }
+
     fn experiment(&self) -> Result<Transient, Failure> {
+        if self.cloud && self.options.shard.shard.is_some() {
+            return Err(Failure::refused(
+                "--cloud streams the whole ensemble as it runs, which a shard does not hold:                  run it without --shard, or shard it without --cloud",
+            ));
+        }
         let base = self
             .integration
             .spec(self.model.params(), State::from(IC_A));
@@ -93,6 +138,7 @@ impl ExperimentCommand for TransientCommand {
         spec.resamples = self.resamples;
         spec.seed = self.seed;
         spec.tail_from = self.tail_from;
+        spec.saddle_at = self.saddle_at;
         Ok(spec.validate()?)
     }
 }

@@ -1,18 +1,32 @@
-//! The figure of a transient study: the survival ln P(τ > t) at every δ with the exponential
+//! The figure of a transient study: on a plane, first the maps of the attractor each initial
+//! condition ends on and of its lifetime; then the survival ln P(τ > t) at every δ with the exponential
 //! fitted to its tail (dashed) on top; below, the lifetimes' histogram at the reference δ and
 //! the escape rate κ against δ with its bootstrap interval, beside the decay rates |μ| of the
-//! attractors' orbits (a κ that follows |μ| measures the linear approach, not a saddle).
+//! attractors' orbits (a κ that follows |μ| measures the linear approach, not a saddle); the
+//! sprinkler's sample of the saddle in (x, φ), and each trajectory's finite-time Lyapunov
+//! exponent over its transient against its lifetime, beside the orbits' Floquet rates.
 
 use super::{AtDistance, TransientResult};
+use crate::experiments::basin::{coordinate_symbol, Axis};
 use crate::experiments::ExperimentResult;
-use crate::figures::plot::{incomplete_note, legend, padded, panel, range_of, title, Line, Shape};
+use crate::figures::plot::{
+    colour_bar, font, incomplete_note, legend, padded, panel, range_of, rgb, tick, title, Line,
+    Shape,
+};
 use crate::figures::{render, Area, Draw, DrawResult, Figure, FigureError, WIDTH};
+use crate::model::{PHI, X};
 use plotters::prelude::*;
 
 impl Draw for TransientResult {
     fn figure(&self) -> Result<Figure, FigureError> {
         let title = self.title();
-        render(WIDTH, 1150, |root| draw_transient_on(root, self, &title))
+        let height = 1600
+            + if self.plane().is_some() {
+                MAPS_HEIGHT
+            } else {
+                0
+            };
+        render(WIDTH, height, |root| draw_transient_on(root, self, &title))
     }
 }
 
@@ -34,9 +48,18 @@ fn draw_transient_on(root: &Area, result: &TransientResult, title_text: &str) ->
     root.fill(&WHITE)?;
     let note = incomplete_note(&result.completeness);
     let rest = title(root, title_text, note.as_deref())?;
+    let rest = match result.plane() {
+        Some(_) => {
+            let (_, h) = rest.dim_in_pixel();
+            let (maps, rest) = rest.split_vertically(MAPS_HEIGHT.min(h / 2));
+            draw_maps(&maps, result)?;
+            rest
+        }
+        None => rest,
+    };
     let (_, h) = rest.dim_in_pixel();
-    let (top, bottom) = rest.split_vertically(h * 11 / 20);
-    let (survival, leg) = top.split_vertically(h * 11 / 20 - 60);
+    let (top, bottom) = rest.split_vertically(h * 2 / 5);
+    let (survival, leg) = top.split_vertically(h * 2 / 5 - 60);
     draw_survival(&survival, result)?;
     let entries: Vec<(Shape, RGBColor, String)> = result
         .distances
@@ -50,9 +73,196 @@ fn draw_transient_on(root: &Area, result: &TransientResult, title_text: &str) ->
         )])
         .collect();
     legend(&leg, &entries)?;
-    let panels = bottom.split_evenly((1, 2));
+    let panels = bottom.split_evenly((2, 2));
     draw_histogram(&panels[0], result)?;
-    draw_rates(&panels[1], result)
+    draw_rates(&panels[1], result)?;
+    draw_saddle(&panels[2], result)?;
+    draw_exponents(&panels[3], result)
+}
+
+/// The height of a plane study's row of maps.
+const MAPS_HEIGHT: u32 = 620;
+
+/// The most attractors the map's legend lists.
+const LEGEND_ATTRACTORS: usize = 5;
+
+/// The colour of a censored cell in the lifetime map.
+const CENSORED: RGBColor = RGBColor(40, 40, 40);
+
+/// A plane study's maps side by side: the attractor each cell's trajectory ends on, and its
+/// lifetime at the largest δ as a heat map (censored cells dark), with its colour bar.
+fn draw_maps(area: &Area, result: &TransientResult) -> DrawResult {
+    let Some((u, v)) = result.plane() else {
+        return Ok(());
+    };
+    let cells = result.cells();
+    let (w, _) = area.dim_in_pixel();
+    let (labels, lifetimes) = area.split_horizontally(w / 2);
+    let shown = result.attractors.len().min(LEGEND_ATTRACTORS);
+    let (_, h) = labels.dim_in_pixel();
+    let (labels, leg) = labels.split_vertically(h - 28 * shown as u32 - 12);
+    let entries: Vec<(Shape, RGBColor, String)> = result.attractors[..shown]
+        .iter()
+        .map(|a| {
+            let text = format!("#{} {:.1} %: {}", a.id, 100.0 * a.share, a.description);
+            (Shape::Block, attractor_colour(result, a.id), text)
+        })
+        .collect();
+    legend(&leg, &entries)?;
+    let (lifetimes, bar) = lifetimes.split_horizontally(w / 2 - 90);
+    let t_end = result.spec.base.t_end;
+    let delta = result.spec.deltas[0];
+    let censored = cells.iter().filter(|c| c.lifetime.is_none()).count();
+    draw_map(
+        &labels,
+        (u, v),
+        "the attractor each initial condition ends on",
+        cells
+            .iter()
+            .map(|c| ((c.i, c.j), attractor_colour(result, c.attractor))),
+    )?;
+    draw_map(
+        &lifetimes,
+        (u, v),
+        &format!("lifetime τ at δ = {delta} (dark: censored, {censored} cells)"),
+        cells.iter().map(|c| {
+            let colour = c
+                .lifetime
+                .map_or(CENSORED, |tau| rgb(crate::palette::heat(tau / t_end)));
+            ((c.i, c.j), colour)
+        }),
+    )?;
+    colour_bar(&bar, 0.0, t_end)
+}
+
+/// A map of the plane `(u, v)`: one coloured rectangle per cell `(i, j)`.
+fn draw_map(
+    area: &Area,
+    (u, v): (&Axis, &Axis),
+    caption: &str,
+    cells: impl Iterator<Item = ((usize, usize), RGBColor)>,
+) -> DrawResult {
+    let (du, dv) = (u.spacing().abs(), v.spacing().abs());
+    let (us, vs) = (u.values(), v.values());
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, font(18))
+        .margin(10)
+        .x_label_area_size(50)
+        .y_label_area_size(80)
+        .build_cartesian_2d(
+            (u.from - du / 2.0)..(u.to + du / 2.0),
+            (v.from - dv / 2.0)..(v.to + dv / 2.0),
+        )?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc(coordinate_symbol(u.coord))
+        .y_desc(coordinate_symbol(v.coord))
+        .x_label_formatter(&|v| tick(*v))
+        .y_label_formatter(&|v| tick(*v))
+        .label_style(font(14))
+        .axis_desc_style(font(20))
+        .draw()?;
+    chart.draw_series(cells.map(|((i, j), colour)| {
+        let (cu, cv) = (us[i], vs[j]);
+        Rectangle::new(
+            [
+                (cu - du / 2.0, cv - dv / 2.0),
+                (cu + du / 2.0, cv + dv / 2.0),
+            ],
+            colour.filled(),
+        )
+    }))?;
+    Ok(())
+}
+
+/// The colour of attractor `id` of `result`.
+fn attractor_colour(result: &TransientResult, id: usize) -> RGBColor {
+    let [r, g, b] = super::attractor_colour(&result.attractors, id);
+    RGBColor(r, g, b)
+}
+
+/// The sprinkler's points of the saddle in (x, φ), coloured by the attractor each trajectory
+/// ends on.
+fn draw_saddle(area: &Area, result: &TransientResult) -> DrawResult {
+    let saddle = &result.saddle;
+    let attractor: std::collections::HashMap<usize, usize> = result
+        .trajectories
+        .iter()
+        .zip(&result.attractor_of)
+        .map(|((i, _), &a)| (*i, a))
+        .collect();
+    let points: Vec<((f64, f64), Shape, RGBColor, i32)> = saddle
+        .points
+        .iter()
+        .map(|(i, y)| {
+            let colour = attractor_colour(result, attractor[i]);
+            ((y[X], y[PHI]), Shape::Dot, colour, 2)
+        })
+        .collect();
+    let (xlo, xhi) = range_of(points.iter().map(|p| p.0 .0));
+    let (ylo, yhi) = range_of(points.iter().map(|p| p.0 .1));
+    panel(
+        area,
+        padded(xlo.min(-0.1), xhi.max(0.1), 0.05),
+        padded(ylo.min(-0.1), yhi.max(0.1), 0.05),
+        &format!(
+            "x at t = {:.0}: the saddle, {} trajectories alive at t = {:.0}",
+            saddle.time,
+            saddle.points.len(),
+            2.0 * saddle.time
+        ),
+        "φ",
+        &points,
+        &[],
+    )
+}
+
+/// Each trajectory's exponent over its transient against its lifetime at the largest δ
+/// (coloured by attractor), and the attractors' Floquet rates μ (dashed).
+fn draw_exponents(area: &Area, result: &TransientResult) -> DrawResult {
+    let t_end = result.spec.base.t_end;
+    let points: Vec<((f64, f64), Shape, RGBColor, i32)> = result
+        .trajectories
+        .iter()
+        .zip(&result.attractor_of)
+        .filter_map(|((_, t), &a)| {
+            let ftle = t.ftle_transient?;
+            let tau = t.lifetimes[0].unwrap_or(t_end);
+            Some(((tau, ftle), Shape::Dot, attractor_colour(result, a), 2))
+        })
+        .collect();
+    let lines: Vec<Line> = result
+        .attractors
+        .iter()
+        .filter_map(|a| {
+            let rate = a.floquet_rate?;
+            Some((
+                vec![(0.0, rate), (t_end, rate)],
+                attractor_colour(result, a.id),
+                true,
+            ))
+        })
+        .collect();
+    let (ylo, yhi) = range_of(
+        points
+            .iter()
+            .map(|p| p.0 .1)
+            .chain(lines.iter().map(|l| l.0[0].1))
+            .chain([0.0]),
+    );
+    panel(
+        area,
+        padded(0.0, t_end, 0.01),
+        padded(ylo, yhi, 0.08),
+        &format!(
+            "lifetime τ at δ = {} (censored at T); dashed: orbits' μ",
+            result.spec.deltas[0]
+        ),
+        "FTLE over the transient",
+        &points,
+        &lines,
+    )
 }
 
 /// ln P(τ > t) at every δ, with its fitted tail.

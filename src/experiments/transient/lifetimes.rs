@@ -3,15 +3,16 @@
 //! with the distance to that orbit at every section, and its lifetimes; and the attractors
 //! the trajectories of a study end on.
 
-use super::{Attractor, Transient};
-use crate::analysis::{Diagnosis, Regime};
+use super::{Attractor, CloudPoint, CloudWatcher, Transient};
+use crate::analysis::{Diagnosis, DiagnosticsOptions, Regime};
 use crate::continuation::Shooting;
-use crate::ensemble::{diagnose_all, in_chunks, Jobs};
+use crate::ensemble::{diagnose_all, in_chunks, in_lockstep, Jobs, LANES};
 use crate::experiments::basin::section_period;
 use crate::model::{PitchRoll, State};
 use crate::simulation::{Ending, Run, Section};
 use crate::work::{Control, Progress};
 use rayon::prelude::*;
+use std::collections::HashMap;
 use std::fmt;
 
 /// How a trajectory's transient ended.
@@ -64,7 +65,24 @@ pub struct Trajectory {
     pub orbit: Option<Orbit>,
     /// Its lifetime at each distance of the spec (`None`: censored).
     pub lifetimes: Vec<Option<f64>>,
+    /// Its finite-time Lyapunov exponent over its transient: from 0 to its lifetime at the
+    /// largest δ (to its last section when censored there); `None` over less than a forcing
+    /// period.
+    pub ftle_transient: Option<f64>,
+    /// Its finite-time Lyapunov exponent once settled: from its lifetime at the smallest δ to
+    /// its last section, when settled there at least [`SETTLED_PERIODS`] forcing periods
+    /// before it.
+    pub ftle_attractor: Option<f64>,
+    /// Its largest Lyapunov exponent over the steady window (as `sweep --lyapunov`).
+    pub lyapunov: Option<f64>,
+    /// Its state at the saddle's time, kept when it was still in its transient (farther than
+    /// the largest δ from its attractor) at twice that time: a point of the sprinkler's
+    /// sample of the chaotic saddle.
+    pub saddle_point: Option<State>,
 }
+
+/// The fewest forcing periods over which a settled trajectory's exponent is reported.
+pub const SETTLED_PERIODS: f64 = 10.0;
 
 /// Two orbits are one when their section points match to this (max-norm): far above Newton's
 /// tolerance (1e-10), far below the distance between distinct orbits.
@@ -77,8 +95,7 @@ const PERIOD_TOLERANCE: f64 = 1e-3;
 impl Transient {
     /// The trajectories `units` (increasing indices), block by block as the iterator is
     /// consumed; each of their two runs reported to `ctl.progress` once done (a run left
-    /// unstarted by a stop, or a second run not needed, as done too). `None` for one a stop left
-    /// undone.
+    /// unstarted by a stop as done too).
     pub(super) fn trajectories<'a>(
         &'a self,
         units: Vec<usize>,
@@ -94,116 +111,242 @@ impl Transient {
 
     /// One block of trajectories: their first runs, their orbits, their second runs.
     fn block(&self, units: &[usize], ctl: &Control) -> Vec<Option<Trajectory>> {
+        let firsts = self.firsts(units, ctl);
+        let followed = self.to_follow(&firsts, ctl);
+        let far = self.follow(&followed, ctl);
+        self.trajectories_of(units, &firsts, far)
+    }
+
+    /// The first runs of `units` and the orbits they end on (`None`: a run a stop cut short).
+    pub(super) fn firsts(&self, units: &[usize], ctl: &Control) -> Vec<Option<First>> {
         let runs: Vec<Run> = units
             .iter()
             .map(|&u| self.run.starting_at(self.initials[u]))
             .collect();
-        let opts = self.diagnostics();
-        let first = diagnose_all(&runs, &opts, ctl);
+        let first = diagnose_all(&runs, &self.diagnostics(), ctl);
         // A run still on its way at `t_end` ends on the stable orbit it is within the largest
         // δ of, or on none (see `orbit_of`).
         let reach = self.spec.deltas[0];
         // The orbits, by Newton on the plain path, in parallel.
-        let found: Vec<Option<Result<Orbit, ()>>> = first
-            .par_iter()
-            .zip(&runs)
+        first
+            .into_par_iter()
+            .zip(runs)
             .map(|(d, run)| {
-                let d = d.as_ref()?;
-                Some(match d.outcome.ending {
-                    Ending::Completed => orbit_of(d, run, reach).ok_or(()),
-                    _ => Err(()),
+                let d = d?;
+                let orbit = match d.outcome.ending {
+                    Ending::Completed => orbit_of(&d, &run, reach),
+                    _ => None,
+                };
+                Some(First {
+                    run,
+                    ending: d.outcome.ending,
+                    t_last: d.outcome.t_last,
+                    orbit,
+                })
+            })
+            .collect()
+    }
+
+    /// The second runs of the trajectories present (the others reported done).
+    pub(super) fn to_follow<'a>(
+        &self,
+        firsts: &'a [Option<First>],
+        ctl: &Control,
+    ) -> Vec<Followed<'a>> {
+        let followed: Vec<Followed> = firsts
+            .iter()
+            .enumerate()
+            .filter_map(|(slot, first)| {
+                let first = first.as_ref()?;
+                Some(Followed {
+                    slot,
+                    run: first.run,
+                    orbit: first.orbit.as_ref(),
                 })
             })
             .collect();
-        let settled: Vec<(usize, Run, &Orbit)> = found
-            .iter()
-            .zip(&runs)
-            .enumerate()
-            .filter_map(|(slot, (f, run))| match f {
-                Some(Ok(orbit)) => Some((slot, *run, orbit)),
-                _ => None,
-            })
-            .collect();
-        let distances = self.distances(&settled, ctl);
-        // The second runs of those that settled on no orbit are none: done.
-        for _ in settled.len()..units.len() {
+        for _ in followed.len()..firsts.len() {
             ctl.progress.point_done();
         }
+        followed
+    }
+
+    /// The trajectories `units` from their first runs and what their second runs left (by
+    /// slot); `None` for those a stop cut short.
+    pub(super) fn trajectories_of(
+        &self,
+        units: &[usize],
+        firsts: &[Option<First>],
+        followed: HashMap<usize, Far>,
+    ) -> Vec<Option<Trajectory>> {
         let deltas = &self.spec.deltas;
         let period = self.run.params().forcing_period();
         let section_before = |t: f64| period * (t / period).floor();
-        let out: Vec<Option<Trajectory>> = units
+        units
             .iter()
             .enumerate()
             .map(|(slot, &u)| {
-                let d = first[slot].as_ref()?;
-                let initial = self.initials[u];
-                let ended_at = d.outcome.t_last;
-                let trajectory = match (&found[slot], d.outcome.ending) {
-                    (Some(Ok(orbit)), _) => {
-                        let far = distances.get(&slot)?;
-                        Trajectory {
-                            initial,
-                            settling: Settling::Orbit,
-                            ended_at,
-                            orbit: Some(orbit.clone()),
-                            lifetimes: far.lifetimes(deltas),
-                        }
-                    }
-                    (_, Ending::Capsized { t } | Ending::Diverged { t, .. }) => Trajectory {
-                        initial,
-                        settling: Settling::Capsized,
-                        ended_at,
-                        orbit: None,
-                        lifetimes: vec![Some(section_before(t)); deltas.len()],
-                    },
-                    _ => Trajectory {
-                        initial,
-                        settling: Settling::Unsettled,
-                        ended_at,
-                        orbit: None,
-                        lifetimes: vec![None; deltas.len()],
-                    },
+                let first = firsts[slot].as_ref()?;
+                let far = followed.get(&slot)?;
+                let lifetimes = match first.settling() {
+                    Settling::Orbit => far.lifetimes(deltas),
+                    Settling::Capsized => vec![Some(section_before(first.t_last)); deltas.len()],
+                    Settling::Unsettled => vec![None; deltas.len()],
                 };
-                Some(trajectory)
+                let saddle_point = far
+                    .saddle_point
+                    .filter(|_| lifetimes[0].is_none_or(|tau| tau >= 2.0 * self.saddle_time()));
+                Some(Trajectory {
+                    initial: self.initials[u],
+                    settling: first.settling(),
+                    ended_at: first.t_last,
+                    orbit: first.orbit.clone(),
+                    ftle_transient: far.ftle_transient(deltas[0], period),
+                    ftle_attractor: far.ftle_attractor(lifetimes[deltas.len() - 1], period),
+                    lyapunov: far.lyapunov,
+                    lifetimes,
+                    saddle_point,
+                })
             })
-            .collect();
-        out
-    }
-
-    /// The second runs of the settled trajectories (slot, run, orbit points) on the engine,
-    /// with every section's distance to the orbit; by slot.
-    fn distances(
-        &self,
-        settled: &[(usize, Run, &Orbit)],
-        ctl: &Control,
-    ) -> std::collections::HashMap<usize, Far> {
-        let deltas = &self.spec.deltas;
-        let done = in_chunks(
-            settled,
-            &self.diagnostics(),
-            ctl,
-            |chunk| Distances {
-                chunk,
-                progress: ctl.progress,
-                next: 0,
-                deltas,
-                far: vec![None; chunk.len()],
-                last_distance: vec![f64::INFINITY; chunk.len()],
-                last_far: vec![vec![f64::NEG_INFINITY; deltas.len()]; chunk.len()],
-            },
-            |jobs| jobs.far.into_iter().collect(),
-        );
-        // Second runs a stop left undone count as done.
-        for _ in done.iter().filter(|far| far.is_none()) {
-            ctl.progress.point_done();
-        }
-        settled
-            .iter()
-            .zip(done)
-            .filter_map(|(&(slot, ..), far)| far.map(|far| (slot, far)))
             .collect()
     }
+
+    /// The options of the second runs: the exponent on, one section kept (they are followed
+    /// as they come; the diagnosis gives only the exponent).
+    fn follow_options(&self) -> DiagnosticsOptions {
+        DiagnosticsOptions {
+            lyapunov: true,
+            section_limit: 1,
+            ..self.diagnostics()
+        }
+    }
+
+    /// The section index of the saddle's time.
+    fn saddle_k(&self) -> u64 {
+        (self.saddle_time() / self.run.params().forcing_period()).round() as u64
+    }
+
+    /// The second runs (each with its tangent vector) on the engine, following every section:
+    /// its distance to the trajectory's orbit, its log stretch, its state at the saddle's
+    /// time; by slot.
+    fn follow(&self, followed: &[Followed], ctl: &Control) -> HashMap<usize, Far> {
+        let done = in_chunks(
+            followed,
+            &self.follow_options(),
+            ctl,
+            |chunk| self.following(chunk, ctl),
+            |jobs| jobs.far,
+        );
+        followed
+            .iter()
+            .zip(done)
+            .filter(|(_, far)| far.finished)
+            .map(|(f, far)| (f.slot, far))
+            .collect()
+    }
+
+    /// A chunk of second runs as the engine's job source.
+    fn following<'a>(&'a self, chunk: &'a [Followed<'a>], ctl: &'a Control) -> Following<'a> {
+        let deltas = &self.spec.deltas;
+        Following {
+            chunk,
+            progress: ctl.progress,
+            next: 0,
+            deltas,
+            saddle_k: self.saddle_k(),
+            far: vec![Far::new(deltas.len()); chunk.len()],
+        }
+    }
+
+    /// The second runs in lockstep (see [`in_lockstep`]), every `every` sections showing
+    /// `watcher` the cloud of the trajectories still running; by slot. The trajectories'
+    /// attractors are `attractor_of` (by slot), as the result will number them.
+    pub(super) fn follow_in_lockstep(
+        &self,
+        followed: &[Followed],
+        attractor_of: &[Option<usize>],
+        every: u64,
+        ctl: &Control,
+        watcher: &mut dyn CloudWatcher,
+    ) -> HashMap<usize, Far> {
+        let period = self.run.params().forcing_period();
+        let last = (self.spec.base.t_end / period + 1e-9).floor() as u64;
+        let every = every.max(1);
+        let sections: Vec<u64> = (0..=last)
+            .step_by(every as usize)
+            .chain((!last.is_multiple_of(every)).then_some(last))
+            .collect();
+        let mut groups: Vec<Following> = followed
+            .chunks(LANES)
+            .map(|chunk| self.following(chunk, ctl))
+            .collect();
+        let largest = self.spec.deltas[0];
+        in_lockstep(
+            &mut groups,
+            &self.follow_options(),
+            ctl,
+            &sections,
+            |group, k| group.cloud(k, largest),
+            |k, parts| {
+                let points: Vec<CloudPoint> = parts
+                    .into_iter()
+                    .flatten()
+                    .map(|(slot, state, settled)| CloudPoint {
+                        trajectory: slot,
+                        state,
+                        settled_on: if settled { attractor_of[slot] } else { None },
+                    })
+                    .collect();
+                watcher.section(k, k as f64 * period, &points, followed.len());
+            },
+        );
+        followed
+            .iter()
+            .zip(groups.into_iter().flat_map(|g| g.far))
+            .filter(|(_, far)| far.finished)
+            .map(|(f, far)| (f.slot, far))
+            .collect()
+    }
+}
+
+/// The memory a trajectory takes while the study runs with its cloud: what its first run
+/// left, its second run's record and its lanes.
+pub(super) fn in_flight_bytes() -> usize {
+    std::mem::size_of::<Option<First>>()
+        + std::mem::size_of::<Followed>()
+        + std::mem::size_of::<Far>()
+        + crate::ensemble::lockstep_bytes_per_run()
+}
+
+/// What a trajectory's first run left: its run, how it ended, the orbit it ends on.
+pub(super) struct First {
+    run: Run,
+    ending: Ending,
+    t_last: f64,
+    orbit: Option<Orbit>,
+}
+
+impl First {
+    /// How its transient ended: on its orbit, by capsizing, or neither by `t_end`.
+    pub(super) fn settling(&self) -> Settling {
+        match (&self.orbit, self.ending) {
+            (Some(_), _) => Settling::Orbit,
+            (_, Ending::Capsized { .. } | Ending::Diverged { .. }) => Settling::Capsized,
+            _ => Settling::Unsettled,
+        }
+    }
+
+    /// The orbit it ends on.
+    pub(super) fn orbit(&self) -> Option<&Orbit> {
+        self.orbit.as_ref()
+    }
+}
+
+/// A trajectory to run again: its slot in the block, its run, the orbit it ends on.
+pub(super) struct Followed<'a> {
+    slot: usize,
+    run: Run,
+    orbit: Option<&'a Orbit>,
 }
 
 /// The periods Newton tries from the end state of a run that settled with none (still on its
@@ -266,15 +409,43 @@ impl Orbit {
     }
 }
 
-/// What a second run left: the last section time at which it was farther than each δ, and its
-/// distance at its last section.
+/// What a second run left: the last section time at which it was farther than each δ, its
+/// log stretch there for the largest and the smallest δ and at its last section, its distance
+/// at its last section, its state at the saddle's time and its exponent.
 #[derive(Debug, Clone)]
-struct Far {
+pub(super) struct Far {
     last_far: Vec<f64>,
+    /// (t, log stretch) at the last section farther than the largest δ (`(0, 0)` if none).
+    transient_end: (f64, f64),
+    /// (t, log stretch) at the last section farther than the smallest δ (`(0, 0)` if none).
+    settled_from: (f64, f64),
+    /// (t, log stretch) at the last section.
+    last: (f64, f64),
     last_distance: f64,
+    /// The index and the state of the last section.
+    last_k: u64,
+    last_state: State,
+    saddle_point: Option<State>,
+    lyapunov: Option<f64>,
+    finished: bool,
 }
 
 impl Far {
+    fn new(deltas: usize) -> Self {
+        Self {
+            last_far: vec![f64::NEG_INFINITY; deltas],
+            transient_end: (0.0, 0.0),
+            settled_from: (0.0, 0.0),
+            last: (0.0, 0.0),
+            last_distance: f64::INFINITY,
+            last_k: u64::MAX,
+            last_state: State::zeros(),
+            saddle_point: None,
+            lyapunov: None,
+            finished: false,
+        }
+    }
+
     /// The lifetime at each δ: the last time farther than δ (0 if it never was), or `None`
     /// (censored) when the last section is still farther than δ.
     fn lifetimes(&self, deltas: &[f64]) -> Vec<Option<f64>> {
@@ -284,56 +455,105 @@ impl Far {
             .map(|(&delta, &t)| (self.last_distance <= delta).then_some(t.max(0.0)))
             .collect()
     }
+
+    /// The exponent over the transient, which ended at the last section farther than
+    /// `largest` (the largest δ) or, censored there, lasts until the last section at least
+    /// (see [`Trajectory::ftle_transient`]).
+    fn ftle_transient(&self, largest: f64, period: f64) -> Option<f64> {
+        let (t, stretch) = if self.last_distance <= largest {
+            self.transient_end
+        } else {
+            self.last
+        };
+        Some(stretch / t).filter(|e| t >= period && e.is_finite())
+    }
+
+    /// The exponent once settled within the smallest δ at `settled` (see
+    /// [`Trajectory::ftle_attractor`]).
+    fn ftle_attractor(&self, settled: Option<f64>, period: f64) -> Option<f64> {
+        settled?;
+        let (t0, s0) = self.settled_from;
+        let (t1, s1) = self.last;
+        Some((s1 - s0) / (t1 - t0)).filter(|e| t1 - t0 >= SETTLED_PERIODS * period && e.is_finite())
+    }
 }
 
 /// A chunk of second runs as the engine's job source, following every section.
-struct Distances<'a> {
-    chunk: &'a [(usize, Run, &'a Orbit)],
+pub(super) struct Following<'a> {
+    chunk: &'a [Followed<'a>],
     progress: &'a dyn Progress,
     next: usize,
     deltas: &'a [f64],
-    far: Vec<Option<Far>>,
-    last_distance: Vec<f64>,
-    last_far: Vec<Vec<f64>>,
+    saddle_k: u64,
+    far: Vec<Far>,
 }
 
-impl Jobs for Distances<'_> {
+impl Following<'_> {
+    /// The runs of the chunk at their section `k` (those that ended before it have none):
+    /// (slot, state, within `largest` of its orbit).
+    fn cloud(&self, k: u64, largest: f64) -> Vec<(usize, State, bool)> {
+        self.chunk
+            .iter()
+            .zip(&self.far)
+            .filter(|(_, far)| far.last_k == k)
+            .map(|(f, far)| (f.slot, far.last_state, far.last_distance <= largest))
+            .collect()
+    }
+}
+
+impl Jobs for Following<'_> {
     fn next(&mut self) -> Option<(usize, Run)> {
-        let (_, run, _) = self.chunk.get(self.next)?;
+        let run = self.chunk.get(self.next)?.run;
         self.next += 1;
-        Some((self.next - 1, *run))
+        Some((self.next - 1, run))
     }
 
     fn on_section(&mut self, key: usize, section: &Section) {
-        let distance = self.chunk[key].2.distance(&section.state);
+        let distance = self.chunk[key]
+            .orbit
+            .map_or(f64::INFINITY, |orbit| orbit.distance(&section.state));
+        let far = &mut self.far[key];
+        let here = (section.t, section.log_stretch.unwrap_or(f64::NAN));
         for (d, &delta) in self.deltas.iter().enumerate() {
             if distance > delta {
-                self.last_far[key][d] = section.t;
+                far.last_far[d] = section.t;
             }
         }
-        self.last_distance[key] = distance;
+        if distance > self.deltas[0] {
+            far.transient_end = here;
+        }
+        if distance > self.deltas[self.deltas.len() - 1] {
+            far.settled_from = here;
+        }
+        far.last = here;
+        far.last_distance = distance;
+        far.last_k = section.k;
+        far.last_state = section.state;
+        if section.k == self.saddle_k {
+            far.saddle_point = Some(section.state);
+        }
     }
 
-    fn finish(&mut self, key: usize, _diagnosis: Diagnosis) {
-        self.far[key] = Some(Far {
-            last_far: std::mem::take(&mut self.last_far[key]),
-            last_distance: self.last_distance[key],
-        });
+    fn finish(&mut self, key: usize, diagnosis: Diagnosis) {
+        let far = &mut self.far[key];
+        far.lyapunov = diagnosis.lyapunov;
+        far.finished = true;
         self.progress.point_done();
     }
 }
 
 /// The attractors the trajectories end on and each trajectory's: the stable orbits in the
 /// order their first trajectory comes, then capsize, then the unsettled (see [`Attractor`]).
+/// `ends` are the trajectories' settlings and orbits, in order.
 pub(super) fn attractors(
-    trajectories: &[(usize, Trajectory)],
+    ends: &[(Settling, Option<&Orbit>)],
     run: &Run,
 ) -> (Vec<Attractor>, Vec<usize>) {
     let forcing_period = run.params().forcing_period();
     let mut orbits: Vec<(&Orbit, usize)> = Vec::new();
-    let mut of: Vec<Option<usize>> = Vec::with_capacity(trajectories.len());
-    for (_, t) in trajectories {
-        of.push(t.orbit.as_ref().map(|orbit| {
+    let mut of: Vec<Option<usize>> = Vec::with_capacity(ends.len());
+    for (_, orbit) in ends {
+        of.push(orbit.map(|orbit| {
             let same = |(o, _): &(&Orbit, usize)| {
                 o.period == orbit.period
                     && orbit
@@ -353,7 +573,7 @@ pub(super) fn attractors(
             }
         }));
     }
-    let present = trajectories.len().max(1) as f64;
+    let present = ends.len().max(1) as f64;
     let mut attractors: Vec<Attractor> = orbits
         .iter()
         .enumerate()
@@ -377,10 +597,7 @@ pub(super) fn attractors(
         })
         .collect();
     let mut class = |settling: Settling, description: &str| {
-        let n = trajectories
-            .iter()
-            .filter(|(_, t)| t.settling == settling)
-            .count();
+        let n = ends.iter().filter(|(s, _)| *s == settling).count();
         (n > 0).then(|| {
             attractors.push(Attractor {
                 id: attractors.len(),
@@ -405,10 +622,10 @@ pub(super) fn attractors(
             run.spec().t_end
         ),
     );
-    let attractor_of = trajectories
+    let attractor_of = ends
         .iter()
         .zip(of)
-        .map(|((_, t), orbit)| match (orbit, t.settling) {
+        .map(|((settling, _), orbit)| match (orbit, *settling) {
             (Some(k), _) => k,
             (None, Settling::Capsized) => capsized.expect("a capsize class when one capsized"),
             _ => unsettled.expect("an unsettled class when one is unsettled"),

@@ -34,6 +34,14 @@
 //! a chaotic transient's escape rate κ does not depend on δ, and its tail is exponential
 //! before the linear approach begins.
 //!
+//! **Exponents and the saddle.** The second run carries a tangent vector: each trajectory's
+//! finite-time Lyapunov exponent over its transient (from 0 to its lifetime at the largest
+//! δ) and once settled (from its lifetime at the smallest δ to its end: on a stable orbit, the
+//! orbit's Floquet rate μ). The sprinkler method samples the chaotic saddle: the states at
+//! the saddle's time `t_s` of the trajectories still in their transient at `2 t_s` ([`Saddle`]);
+//! their mean exponent over the transient is the saddle's λ, from which, with each δ's escape
+//! rate, the Kantz–Grassberger entropy λ − κ and partial dimension 1 − κ/λ follow.
+//!
 //! The statistics (survival, escape rate with its bootstrap interval, whether the tail is
 //! exponential, the median) are in [`statistics`].
 
@@ -50,8 +58,11 @@ pub mod statistics;
 mod tests;
 
 pub use ensemble::Ensemble;
-pub use lifetimes::{Settling, Trajectory};
+pub use lifetimes::{Orbit, Settling, Trajectory, SETTLED_PERIODS};
+#[cfg(feature = "recording")]
+pub use recording::stream_with_cloud;
 
+use super::basin::Axis;
 use super::runs::diagnosis_bytes;
 use super::shard::{run_whole, Divisible};
 use super::ScanSetting;
@@ -60,7 +71,7 @@ use crate::analysis::DiagnosticsOptions;
 use crate::model::State;
 use crate::simulation::{Run, RunSpec};
 use crate::work::{columns, number, optional, Completeness, Control, Estimate, Table};
-use statistics::{kaplan_meier, Escape, EscapeFit, Lifetime, SurvivalStep};
+use statistics::{kaplan_meier, Escape, EscapeFit, KantzGrassberger, Lifetime, Mean, SurvivalStep};
 
 /// The distances δ to the attractor of `pitchroll transient` unless told otherwise.
 pub const DELTAS: [f64; 6] = [0.2, 0.1, 0.05, 0.02, 0.01, 0.005];
@@ -91,6 +102,9 @@ pub struct TransientSpec {
     pub seed: u64,
     /// Where the survival's tail starts for the escape rate (default: the median lifetime).
     pub tail_from: Option<f64>,
+    /// The saddle's time: the sprinkler keeps the state there of every trajectory still in its
+    /// transient at twice that time (default: a quarter of `t_end`).
+    pub saddle_at: Option<f64>,
     /// The figure title, if not the default one.
     pub title: Option<String>,
 }
@@ -105,6 +119,7 @@ impl TransientSpec {
             resamples: 1000,
             seed: 1,
             tail_from: None,
+            saddle_at: None,
             title: None,
         }
     }
@@ -156,6 +171,15 @@ impl TransientSpec {
                 ));
             }
         }
+        if let Some(t) = self.saddle_at {
+            if !(t.is_finite() && t > 0.0 && 2.0 * t <= self.base.t_end) {
+                return Err(ExperimentError::setting(
+                    ScanSetting::Option("saddle-at"),
+                    t,
+                    format!("must be a time in (0, t_end/2 = {}]", self.base.t_end / 2.0),
+                ));
+            }
+        }
         Ok(Transient {
             spec: self.clone(),
             run,
@@ -187,6 +211,85 @@ impl Transient {
     fn diagnostics(&self) -> DiagnosticsOptions {
         DiagnosticsOptions::default()
     }
+
+    /// The saddle's time, on a section: the spec's, or a quarter of `t_end`.
+    pub fn saddle_time(&self) -> f64 {
+        let period = self.run.params().forcing_period();
+        let t = self.spec.saddle_at.unwrap_or(self.spec.base.t_end / 4.0);
+        period * (t / period).round()
+    }
+}
+
+/// A trajectory's point in the ensemble cloud at a section (see [`CloudWatcher`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CloudPoint {
+    /// Its trajectory's index in the ensemble.
+    pub trajectory: usize,
+    /// Its state at the section.
+    pub state: State,
+    /// The attractor it has settled on — it is within the largest δ of that attractor's
+    /// orbit — if it has.
+    pub settled_on: Option<usize>,
+}
+
+/// What watches the ensemble cloud of a transient study as its second runs advance together,
+/// section by section ([`Transient::run_with_cloud`]). The hook is defined here and
+/// implemented where the cloud is shown (the study's recording streams it to a viewer).
+pub trait CloudWatcher {
+    /// The attractors the trajectories end on, numbered as the result will number them, before
+    /// the cloud moves.
+    fn attractors(&mut self, attractors: &[Attractor]);
+    /// The cloud at section `k` (model time `t`): the point of every trajectory still running
+    /// (a capsized one has left it), out of `present` trajectories.
+    fn section(&mut self, k: u64, t: f64, points: &[CloudPoint], present: usize);
+}
+
+impl Transient {
+    /// Runs the study as [`Experiment::run`] does — the same result, bit for bit — with every
+    /// trajectory's second run advanced in lockstep, so that `watcher` is shown the whole
+    /// ensemble's cloud at every `every`-th section as it goes. It keeps every trajectory in
+    /// flight at once: [`Transient::cloud_estimate`] says what that costs.
+    pub fn run_with_cloud(
+        &self,
+        ctl: Control,
+        every: u64,
+        watcher: &mut dyn CloudWatcher,
+    ) -> TransientResult {
+        let n = self.initials.len();
+        ctl.progress.add_planned(2 * n as u64);
+        let units: Vec<usize> = (0..n).collect();
+        let firsts: Vec<_> = units
+            .chunks(ctl.block.max(1))
+            .flat_map(|block| self.firsts(block, &ctl))
+            .collect();
+        let present: Vec<usize> = (0..n).filter(|&u| firsts[u].is_some()).collect();
+        let ends: Vec<(Settling, Option<&Orbit>)> = present
+            .iter()
+            .filter_map(|&u| firsts[u].as_ref())
+            .map(|f| (f.settling(), f.orbit()))
+            .collect();
+        let (attractors, ids) = lifetimes::attractors(&ends, &self.run);
+        watcher.attractors(&attractors);
+        let mut attractor_of = vec![None; n];
+        for (&u, &id) in present.iter().zip(&ids) {
+            attractor_of[u] = Some(id);
+        }
+        let followed = self.to_follow(&firsts, &ctl);
+        let far = self.follow_in_lockstep(&followed, &attractor_of, every, &ctl, watcher);
+        let trajectories = self.trajectories_of(&units, &firsts, far);
+        self.assemble(&mut trajectories.into_iter())
+    }
+
+    /// What [`Transient::run_with_cloud`] costs: every trajectory's first-run result and its
+    /// second run's lanes in memory at once, beside the study's own estimate.
+    pub fn cloud_estimate(&self) -> Estimate {
+        let whole = self.estimate();
+        let n = self.initials.len() as f64;
+        Estimate {
+            bytes: whole.bytes + n * lifetimes::in_flight_bytes() as f64,
+            ..whole
+        }
+    }
 }
 
 impl Plan for Transient {
@@ -194,7 +297,8 @@ impl Plan for Transient {
         self.initials.len()
     }
 
-    /// Each trajectory is run twice (to find its orbit, then to measure its distances to it).
+    /// Each trajectory is run twice (to find its orbit, then, with its tangent vector, to
+    /// measure its distances to it).
     fn estimate(&self) -> Estimate {
         let runs = self.initials.len() as f64;
         let threads = rayon::current_num_threads() as f64;
@@ -210,7 +314,7 @@ impl Plan for Transient {
     }
 
     fn companion_tables(&self) -> &'static [&'static str] {
-        &["attractors", "survival", "escape"]
+        &["attractors", "survival", "escape", "saddle"]
     }
 }
 
@@ -291,6 +395,39 @@ pub struct AtDistance {
     pub survival: Vec<SurvivalStep>,
     /// The tail's escape rate, when it has enough events.
     pub escape: Option<Escape>,
+    /// The saddle's entropy and dimension from this escape rate and the saddle's exponent,
+    /// when both exist and the exponent is positive.
+    pub kantz_grassberger: Option<KantzGrassberger>,
+}
+
+/// The chaotic saddle as the sprinkler method samples it (Kantz & Grassberger 1985; Hsu, Ott &
+/// Grebogi 1988): of the trajectories still in their transient (farther than the largest δ
+/// from their attractor) at twice the saddle's time `t_s`, the states at `t_s` — away from
+/// both the initial box (the saddle's stable manifold) and the escape (its unstable one).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Saddle {
+    /// `t_s`, a section time.
+    pub time: f64,
+    /// The points: each trajectory's index in the ensemble and its state at `t_s`.
+    pub points: Vec<(usize, State)>,
+    /// The saddle's Lyapunov exponent: the mean over those trajectories of their exponent
+    /// over the transient.
+    pub lyapunov: Option<Mean>,
+}
+
+/// A cell of a plane study's maps (see [`TransientResult::cells`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MapCell {
+    /// Its column: the index of its `u` value.
+    pub i: usize,
+    /// Its row: the index of its `v` value.
+    pub j: usize,
+    /// Its trajectory's index in the ensemble.
+    pub trajectory: usize,
+    /// The attractor its trajectory ends on.
+    pub attractor: usize,
+    /// Its lifetime at the largest δ (`None`: censored).
+    pub lifetime: Option<f64>,
 }
 
 /// The result of a transient study.
@@ -307,6 +444,8 @@ pub struct TransientResult {
     pub attractors: Vec<Attractor>,
     /// The statistics at each δ, in the spec's order.
     pub distances: Vec<AtDistance>,
+    /// The chaotic saddle's sample.
+    pub saddle: Saddle,
     /// Planned and present trajectories.
     pub completeness: Completeness,
 }
@@ -332,7 +471,26 @@ impl TransientResult {
 
     fn of(study: &Transient, trajectories: Vec<(usize, Trajectory)>) -> Self {
         let spec = study.spec.clone();
-        let (attractors, attractor_of) = lifetimes::attractors(&trajectories, &study.run);
+        let ends: Vec<(Settling, Option<&Orbit>)> = trajectories
+            .iter()
+            .map(|(_, t)| (t.settling, t.orbit.as_ref()))
+            .collect();
+        let (attractors, attractor_of) = lifetimes::attractors(&ends, &study.run);
+        let points: Vec<(usize, State)> = trajectories
+            .iter()
+            .filter_map(|(i, t)| Some((*i, t.saddle_point?)))
+            .collect();
+        let lyapunov = Mean::of(
+            trajectories
+                .iter()
+                .filter(|(_, t)| t.saddle_point.is_some())
+                .filter_map(|(_, t)| t.ftle_transient),
+        );
+        let saddle = Saddle {
+            time: study.saddle_time(),
+            points,
+            lyapunov,
+        };
         let mut result = Self {
             completeness: Completeness {
                 planned: study.initials.len(),
@@ -343,30 +501,64 @@ impl TransientResult {
             attractor_of,
             attractors,
             distances: Vec::new(),
+            saddle,
         };
         let forcing_period = study.run.params().forcing_period();
         result.distances = (0..result.spec.deltas.len())
             .map(|d| {
                 let lifetimes = result.lifetimes(d);
                 let censored = lifetimes.iter().filter(|l| l.censored).count();
+                let escape = statistics::escape(
+                    &lifetimes,
+                    &EscapeFit {
+                        tail_from: result.spec.tail_from,
+                        lattice: Some(forcing_period),
+                        resamples: result.spec.resamples,
+                        seed: result.spec.seed.wrapping_add(d as u64),
+                    },
+                );
+                let kantz_grassberger = match (&escape, &result.saddle.lyapunov) {
+                    (Some(e), Some(l)) => KantzGrassberger::of(l.mean, e.kappa),
+                    _ => None,
+                };
                 AtDistance {
                     delta: result.spec.deltas[d],
                     events: lifetimes.len() - censored,
                     censored,
                     survival: kaplan_meier(&lifetimes),
-                    escape: statistics::escape(
-                        &lifetimes,
-                        &EscapeFit {
-                            tail_from: result.spec.tail_from,
-                            lattice: Some(forcing_period),
-                            resamples: result.spec.resamples,
-                            seed: result.spec.seed.wrapping_add(d as u64),
-                        },
-                    ),
+                    escape,
+                    kantz_grassberger,
                 }
             })
             .collect();
         result
+    }
+
+    /// The axes of a study on a plane's grid, for its maps.
+    pub fn plane(&self) -> Option<(&Axis, &Axis)> {
+        match &self.spec.ensemble {
+            Ensemble::Plane { u, v } => Some((u, v)),
+            _ => None,
+        }
+    }
+
+    /// The cells of a study on a plane: each present trajectory's column and row (`v` up),
+    /// its attractor and its lifetime at the largest δ (`None`: censored); empty otherwise.
+    pub fn cells(&self) -> Vec<MapCell> {
+        let Some((u, _)) = self.plane() else {
+            return Vec::new();
+        };
+        self.trajectories
+            .iter()
+            .zip(&self.attractor_of)
+            .map(|((index, t), &attractor)| MapCell {
+                i: index % u.points,
+                j: index / u.points,
+                trajectory: *index,
+                attractor,
+                lifetime: t.lifetimes[0],
+            })
+            .collect()
     }
 
     /// A line per distance and per attractor, for people.
@@ -396,12 +588,64 @@ impl TransientResult {
                 ),
                 None => "too few lifetimes in the tail for an escape rate".to_owned(),
             };
+            let short = match &d.escape {
+                Some(e) if (self.spec.base.t_end - e.tail_from) * e.kappa < 1.0 => format!(
+                    " — the tail spans {:.0} time units, less than 1/κ: too short to trust \
+                     (a longer --t-end, or an earlier --tail-from)",
+                    self.spec.base.t_end - e.tail_from
+                ),
+                _ => String::new(),
+            };
+            let kg = match &d.kantz_grassberger {
+                Some(kg) => format!(
+                    "; saddle entropy h = {:.3e}, partial dimension {:.3}",
+                    kg.ks_entropy, kg.partial_dimension
+                ),
+                None => String::new(),
+            };
             out.push_str(&format!(
-                "δ = {}: {} settled, {} censored; {escape}\n",
+                "δ = {}: {} settled, {} censored; {escape}{kg}{short}\n",
                 d.delta, d.events, d.censored
             ));
         }
+        let saddle = &self.saddle;
+        let lyapunov = match &saddle.lyapunov {
+            Some(l) => format!(
+                ", their exponent over the transient λ = {:.3e} ± {:.1e}",
+                l.mean, l.error
+            ),
+            None => String::new(),
+        };
+        out.push_str(&format!(
+            "saddle: {} trajectories still in their transient at t = {:.0}, sampled at t = {:.0}{lyapunov}\n",
+            saddle.points.len(),
+            2.0 * saddle.time,
+            saddle.time
+        ));
         out
+    }
+}
+
+/// The colour of attractor `id` of `attractors` in the figure and the recording, as a
+/// basin's: the no-roll orbit yellow, the roll orbits from the basins' palette in the order
+/// of their ids, capsize black, the unsettled light grey.
+#[cfg(any(feature = "figures", feature = "recording"))]
+fn attractor_colour(attractors: &[Attractor], id: usize) -> [u8; 3] {
+    use crate::palette;
+    let rolls = |a: &Attractor| {
+        a.settling == Settling::Orbit
+            && a.a2
+                .is_some_and(|a2| a2 >= crate::analysis::QUIET_AMPLITUDE)
+    };
+    let a = &attractors[id];
+    match a.settling {
+        Settling::Orbit if !rolls(a) => palette::NO_ROLL,
+        Settling::Orbit => {
+            let rank = attractors[..id].iter().filter(|b| rolls(b)).count();
+            palette::ROLL_ATTRACTORS[rank % palette::ROLL_ATTRACTORS.len()]
+        }
+        Settling::Capsized => palette::CAPSIZED,
+        Settling::Unsettled => palette::UNSETTLED,
     }
 }
 
@@ -423,9 +667,10 @@ impl ExperimentResult for TransientResult {
         })
     }
 
-    /// The trajectories (`trajectory,x,xdot,phi,phidot,attractor,ended_at,tau_<δ>…`, a
-    /// lifetime empty when censored), and the companions `attractors`, `survival`
-    /// (`delta,t,at_risk,events,censored,survival`) and `escape` (a row per δ).
+    /// The trajectories (`trajectory,x,xdot,phi,phidot,attractor,ended_at,tau_<δ>…,
+    /// ftle_transient,ftle_attractor,lyapunov`, a lifetime empty when censored), and the
+    /// companions `attractors`, `survival` (`delta,t,at_risk,events,censored,survival`),
+    /// `escape` (a row per δ) and `saddle` (`trajectory,t,x,xdot,phi,phidot`).
     fn tables(&self) -> Vec<Table<'_>> {
         let mut header = columns(&[
             "trajectory",
@@ -442,6 +687,7 @@ impl ExperimentResult for TransientResult {
                 .iter()
                 .map(|&d| format!("tau_{}", number(d)).into()),
         );
+        header.extend(columns(&["ftle_transient", "ftle_attractor", "lyapunov"]));
         let trajectories =
             Table {
                 companion: None,
@@ -453,6 +699,10 @@ impl ExperimentResult for TransientResult {
                         row.push(a.to_string());
                         row.push(number(t.ended_at));
                         row.extend(t.lifetimes.iter().map(|l| optional(l.map(number))));
+                        row.extend(
+                            [t.ftle_transient, t.ftle_attractor, t.lyapunov]
+                                .map(|e| optional(e.map(number))),
+                        );
                         row
                     },
                 )),
@@ -528,6 +778,8 @@ impl ExperimentResult for TransientResult {
                 "median",
                 "median_low",
                 "median_high",
+                "ks_entropy",
+                "partial_dimension",
             ]),
             rows: Box::new(self.distances.iter().map(|d| {
                 let mut row = vec![
@@ -562,10 +814,22 @@ impl ExperimentResult for TransientResult {
                     ),
                     None => row.extend((0..13).map(|_| String::new())),
                 }
+                let kg = d.kantz_grassberger;
+                row.push(optional(kg.map(|k| number(k.ks_entropy))));
+                row.push(optional(kg.map(|k| number(k.partial_dimension))));
                 row
             })),
         };
-        vec![trajectories, attractors, survival, escape]
+        let saddle_table = Table {
+            companion: Some("saddle"),
+            header: columns(&["trajectory", "t", "x", "xdot", "phi", "phidot"]),
+            rows: Box::new(self.saddle.points.iter().map(|(i, y)| {
+                let mut row = vec![i.to_string(), number(self.saddle.time)];
+                row.extend(y.iter().map(|&v| number(v)));
+                row
+            })),
+        };
+        vec![trajectories, attractors, survival, escape, saddle_table]
     }
 
     fn report(&self) -> Option<String> {
@@ -582,6 +846,7 @@ impl ExperimentResult for TransientResult {
                     "events": d.events,
                     "censored": d.censored,
                     "escape": d.escape,
+                    "kantz_grassberger": d.kantz_grassberger,
                 })
             })
             .collect();
@@ -592,6 +857,11 @@ impl ExperimentResult for TransientResult {
             "t_end": self.spec.base.t_end,
             "attractors": self.attractors,
             "distances": distances,
+            "saddle": {
+                "time": self.saddle.time,
+                "points": self.saddle.points.len(),
+                "lyapunov": self.saddle.lyapunov,
+            },
         }))
     }
 }

@@ -312,6 +312,58 @@ pub fn escape(lifetimes: &[Lifetime], fit: &EscapeFit) -> Option<Escape> {
     })
 }
 
+/// A mean with its standard error, over `n` values.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Mean {
+    /// The mean.
+    pub mean: f64,
+    /// Its standard error, the sample's standard deviation over √n (`NaN` for one value).
+    pub error: f64,
+    /// How many values.
+    pub n: usize,
+}
+
+impl Mean {
+    /// The mean of the finite `values` (`None` when there are none).
+    pub fn of(values: impl IntoIterator<Item = f64>) -> Option<Self> {
+        let values: Vec<f64> = values.into_iter().filter(|v| v.is_finite()).collect();
+        let n = values.len();
+        if n == 0 {
+            return None;
+        }
+        let mean = values.iter().sum::<f64>() / n as f64;
+        let variance = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n as f64 - 1.0);
+        Some(Self {
+            mean,
+            error: (variance / n as f64).sqrt(),
+            n,
+        })
+    }
+}
+
+/// The chaotic saddle's invariants from its Lyapunov exponent λ and escape rate κ (Kantz &
+/// Grassberger, Physica D 17, 1985): for a saddle with one unstable direction, the
+/// Kolmogorov–Sinai entropy of the trajectories that stay on it, h = λ − κ, and its partial
+/// information dimension along the unstable direction, d = 1 − κ/λ. Defined when λ > 0 (a
+/// saddle that stretches: a chaotic transient).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct KantzGrassberger {
+    /// h = λ − κ, per unit of model time.
+    pub ks_entropy: f64,
+    /// d = 1 − κ/λ.
+    pub partial_dimension: f64,
+}
+
+impl KantzGrassberger {
+    /// From λ and κ; `None` unless λ > 0.
+    pub fn of(lyapunov: f64, kappa: f64) -> Option<Self> {
+        (lyapunov > 0.0 && kappa.is_finite()).then(|| Self {
+            ks_entropy: lyapunov - kappa,
+            partial_dimension: 1.0 - kappa / lyapunov,
+        })
+    }
+}
+
 /// The 2.5 % and 97.5 % quantiles of `values` (`NaN`s left out; `NaN` when none is left).
 fn interval(values: &mut Vec<f64>) -> [f64; 2] {
     values.retain(|v| v.is_finite());
@@ -447,6 +499,20 @@ mod tests {
             (continuous.kappa - 1.0 / 3.0).abs() < 0.01,
             "{continuous:?}"
         );
+    }
+
+    #[test]
+    fn the_kantz_grassberger_relations_hold_for_the_open_tent_map() {
+        // The open tent map of slope 3: λ = ln 3 on its saddle (a Cantor set), κ = ln(3/2),
+        // so h = ln 2 (two branches, each visited alike) and d = ln 2 / ln 3, the middle-
+        // thirds Cantor set's dimension.
+        let kg = KantzGrassberger::of(3f64.ln(), 1.5f64.ln()).unwrap();
+        assert!((kg.ks_entropy - 2f64.ln()).abs() < 1e-15);
+        assert!((kg.partial_dimension - 2f64.ln() / 3f64.ln()).abs() < 1e-15);
+        assert!(KantzGrassberger::of(-0.01, 0.002).is_none());
+        let m = Mean::of([1.0, 2.0, 3.0, f64::NAN]).unwrap();
+        assert_eq!((m.mean, m.n), (2.0, 3));
+        assert!((m.error - (1.0f64 / 3.0).sqrt()).abs() < 1e-15);
     }
 
     #[test]
