@@ -561,6 +561,185 @@ impl TransientResult {
             .collect()
     }
 
+    /// The trajectories: their start, attractor, lifetimes and exponents.
+    fn trajectory_table(&self) -> Table<'_> {
+        let mut header = columns(&[
+            "trajectory",
+            "x",
+            "xdot",
+            "phi",
+            "phidot",
+            "attractor",
+            "ended_at",
+        ]);
+        header.extend(
+            self.spec
+                .deltas
+                .iter()
+                .map(|&d| format!("tau_{}", number(d)).into()),
+        );
+        header.extend(columns(&["ftle_transient", "ftle_attractor", "lyapunov"]));
+        Table {
+            companion: None,
+            header,
+            rows: Box::new(
+                self.trajectories
+                    .iter()
+                    .zip(&self.attractor_of)
+                    .map(|((i, t), &a)| {
+                        let mut row = vec![i.to_string()];
+                        row.extend(t.initial.iter().map(|&v| number(v)));
+                        row.push(a.to_string());
+                        row.push(number(t.ended_at));
+                        row.extend(t.lifetimes.iter().map(|l| optional(l.map(number))));
+                        row.extend(
+                            [t.ftle_transient, t.ftle_attractor, t.lyapunov]
+                                .map(|e| optional(e.map(number))),
+                        );
+                        row
+                    }),
+            ),
+        }
+    }
+
+    /// The attractors, with their orbits' Floquet rates.
+    fn attractor_table(&self) -> Table<'_> {
+        Table {
+            companion: Some("attractors"),
+            header: columns(&[
+                "id",
+                "description",
+                "settling",
+                "period",
+                "floquet_rate",
+                "max_abs_multiplier",
+                "a2",
+                "x",
+                "xdot",
+                "phi",
+                "phidot",
+                "trajectories",
+                "share",
+            ]),
+            rows: Box::new(self.attractors.iter().map(|a| {
+                let mut row = vec![
+                    a.id.to_string(),
+                    a.description.clone(),
+                    a.settling.to_string(),
+                    optional(a.period),
+                    optional(a.floquet_rate.map(number)),
+                    optional(a.max_abs_multiplier.map(number)),
+                    optional(a.a2.map(number)),
+                ];
+                match a.point {
+                    Some(p) => row.extend(p.iter().map(|&v| number(v))),
+                    None => row.extend((0..4).map(|_| String::new())),
+                }
+                row.push(a.trajectories.to_string());
+                row.push(number(a.share));
+                row
+            })),
+        }
+    }
+
+    /// The survival at each δ.
+    fn survival_table(&self) -> Table<'_> {
+        Table {
+            companion: Some("survival"),
+            header: columns(&["delta", "t", "at_risk", "events", "censored", "survival"]),
+            rows: Box::new(self.distances.iter().flat_map(|d| {
+                d.survival.iter().map(move |s| {
+                    vec![
+                        number(d.delta),
+                        number(s.time),
+                        s.at_risk.to_string(),
+                        s.events.to_string(),
+                        s.censored.to_string(),
+                        number(s.survival),
+                    ]
+                })
+            })),
+        }
+    }
+
+    /// The escape rate at each δ, with the checks of its tail.
+    fn escape_table(&self) -> Table<'_> {
+        Table {
+            companion: Some("escape"),
+            header: columns(&[
+                "delta",
+                "events",
+                "censored",
+                "tail_from",
+                "tail_events",
+                "kappa",
+                "kappa_error",
+                "kappa_low",
+                "kappa_high",
+                "kappa_first_half",
+                "kappa_second_half",
+                "ks_distance",
+                "ks_p_value",
+                "median",
+                "median_low",
+                "median_high",
+                "ks_entropy",
+                "partial_dimension",
+            ]),
+            rows: Box::new(self.distances.iter().map(|d| {
+                let mut row = vec![
+                    number(d.delta),
+                    d.events.to_string(),
+                    d.censored.to_string(),
+                ];
+                match &d.escape {
+                    Some(e) => row.extend(
+                        [
+                            e.tail_from,
+                            e.tail_events as f64,
+                            e.kappa,
+                            e.kappa_error,
+                            e.kappa_interval[0],
+                            e.kappa_interval[1],
+                            e.kappa_halves[0],
+                            e.kappa_halves[1],
+                            e.ks_distance,
+                            e.ks_p_value,
+                            e.median,
+                            e.median_interval[0],
+                            e.median_interval[1],
+                        ]
+                        .map(|v| {
+                            if v.is_finite() {
+                                number(v)
+                            } else {
+                                String::new()
+                            }
+                        }),
+                    ),
+                    None => row.extend((0..13).map(|_| String::new())),
+                }
+                let kg = d.kantz_grassberger;
+                row.push(optional(kg.map(|k| number(k.ks_entropy))));
+                row.push(optional(kg.map(|k| number(k.partial_dimension))));
+                row
+            })),
+        }
+    }
+
+    /// The saddle's points.
+    fn saddle_table(&self) -> Table<'_> {
+        Table {
+            companion: Some("saddle"),
+            header: columns(&["trajectory", "t", "x", "xdot", "phi", "phidot"]),
+            rows: Box::new(self.saddle.points.iter().map(|(i, y)| {
+                let mut row = vec![i.to_string(), number(self.saddle.time)];
+                row.extend(y.iter().map(|&v| number(v)));
+                row
+            })),
+        }
+    }
+
     /// A line per distance and per attractor, for people.
     pub fn summary(&self) -> String {
         let mut out = String::new();
@@ -672,164 +851,13 @@ impl ExperimentResult for TransientResult {
     /// companions `attractors`, `survival` (`delta,t,at_risk,events,censored,survival`),
     /// `escape` (a row per δ) and `saddle` (`trajectory,t,x,xdot,phi,phidot`).
     fn tables(&self) -> Vec<Table<'_>> {
-        let mut header = columns(&[
-            "trajectory",
-            "x",
-            "xdot",
-            "phi",
-            "phidot",
-            "attractor",
-            "ended_at",
-        ]);
-        header.extend(
-            self.spec
-                .deltas
-                .iter()
-                .map(|&d| format!("tau_{}", number(d)).into()),
-        );
-        header.extend(columns(&["ftle_transient", "ftle_attractor", "lyapunov"]));
-        let trajectories =
-            Table {
-                companion: None,
-                header,
-                rows: Box::new(self.trajectories.iter().zip(&self.attractor_of).map(
-                    |((i, t), &a)| {
-                        let mut row = vec![i.to_string()];
-                        row.extend(t.initial.iter().map(|&v| number(v)));
-                        row.push(a.to_string());
-                        row.push(number(t.ended_at));
-                        row.extend(t.lifetimes.iter().map(|l| optional(l.map(number))));
-                        row.extend(
-                            [t.ftle_transient, t.ftle_attractor, t.lyapunov]
-                                .map(|e| optional(e.map(number))),
-                        );
-                        row
-                    },
-                )),
-            };
-        let attractors = Table {
-            companion: Some("attractors"),
-            header: columns(&[
-                "id",
-                "description",
-                "settling",
-                "period",
-                "floquet_rate",
-                "max_abs_multiplier",
-                "a2",
-                "x",
-                "xdot",
-                "phi",
-                "phidot",
-                "trajectories",
-                "share",
-            ]),
-            rows: Box::new(self.attractors.iter().map(|a| {
-                let mut row = vec![
-                    a.id.to_string(),
-                    a.description.clone(),
-                    a.settling.to_string(),
-                    optional(a.period),
-                    optional(a.floquet_rate.map(number)),
-                    optional(a.max_abs_multiplier.map(number)),
-                    optional(a.a2.map(number)),
-                ];
-                match a.point {
-                    Some(p) => row.extend(p.iter().map(|&v| number(v))),
-                    None => row.extend((0..4).map(|_| String::new())),
-                }
-                row.push(a.trajectories.to_string());
-                row.push(number(a.share));
-                row
-            })),
-        };
-        let survival = Table {
-            companion: Some("survival"),
-            header: columns(&["delta", "t", "at_risk", "events", "censored", "survival"]),
-            rows: Box::new(self.distances.iter().flat_map(|d| {
-                d.survival.iter().map(move |s| {
-                    vec![
-                        number(d.delta),
-                        number(s.time),
-                        s.at_risk.to_string(),
-                        s.events.to_string(),
-                        s.censored.to_string(),
-                        number(s.survival),
-                    ]
-                })
-            })),
-        };
-        let escape = Table {
-            companion: Some("escape"),
-            header: columns(&[
-                "delta",
-                "events",
-                "censored",
-                "tail_from",
-                "tail_events",
-                "kappa",
-                "kappa_error",
-                "kappa_low",
-                "kappa_high",
-                "kappa_first_half",
-                "kappa_second_half",
-                "ks_distance",
-                "ks_p_value",
-                "median",
-                "median_low",
-                "median_high",
-                "ks_entropy",
-                "partial_dimension",
-            ]),
-            rows: Box::new(self.distances.iter().map(|d| {
-                let mut row = vec![
-                    number(d.delta),
-                    d.events.to_string(),
-                    d.censored.to_string(),
-                ];
-                match &d.escape {
-                    Some(e) => row.extend(
-                        [
-                            e.tail_from,
-                            e.tail_events as f64,
-                            e.kappa,
-                            e.kappa_error,
-                            e.kappa_interval[0],
-                            e.kappa_interval[1],
-                            e.kappa_halves[0],
-                            e.kappa_halves[1],
-                            e.ks_distance,
-                            e.ks_p_value,
-                            e.median,
-                            e.median_interval[0],
-                            e.median_interval[1],
-                        ]
-                        .map(|v| {
-                            if v.is_finite() {
-                                number(v)
-                            } else {
-                                String::new()
-                            }
-                        }),
-                    ),
-                    None => row.extend((0..13).map(|_| String::new())),
-                }
-                let kg = d.kantz_grassberger;
-                row.push(optional(kg.map(|k| number(k.ks_entropy))));
-                row.push(optional(kg.map(|k| number(k.partial_dimension))));
-                row
-            })),
-        };
-        let saddle_table = Table {
-            companion: Some("saddle"),
-            header: columns(&["trajectory", "t", "x", "xdot", "phi", "phidot"]),
-            rows: Box::new(self.saddle.points.iter().map(|(i, y)| {
-                let mut row = vec![i.to_string(), number(self.saddle.time)];
-                row.extend(y.iter().map(|&v| number(v)));
-                row
-            })),
-        };
-        vec![trajectories, attractors, survival, escape, saddle_table]
+        vec![
+            self.trajectory_table(),
+            self.attractor_table(),
+            self.survival_table(),
+            self.escape_table(),
+            self.saddle_table(),
+        ]
     }
 
     fn report(&self) -> Option<String> {
