@@ -308,10 +308,16 @@ fn early_failures_leave_no_file_behind() {
     let busy = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
     let busy_port = busy.local_addr().unwrap().port().to_string();
     let nowhere = format!("rerun+http://127.0.0.1:{}/proxy", free_port());
-    let cases: [(&[&str], &str); 3] = [
+    let free = free_port().to_string();
+    let web_busy = format!("--web cannot listen on 127.0.0.1:{busy_port}");
+    let cases: [(&[&str], &str); 4] = [
         (&["--connect", "not a url"], "--connect"),
         (&["--connect", &nowhere], "no Rerun viewer"),
         (&["--serve", "--serve-port", &busy_port], "--serve"),
+        (
+            &["--web", "--web-port", &busy_port, "--serve-port", &free],
+            &web_busy,
+        ),
     ];
     for (extra, needle) in cases {
         let mut args = vec!["run", "--t-end", "10", "--rrd", rrd.to_str().unwrap()];

@@ -422,3 +422,77 @@ fn a_transients_cloud_streams_section_by_section_and_ends_as_its_file() {
         assert_eq!(of(&csv), of(&plain), "{table}");
     }
 }
+
+/// `GET path` from 127.0.0.1:`port`: the status line and the body.
+fn http_get(port: u16, path: &str) -> (String, Vec<u8>) {
+    use std::io::{Read, Write};
+    let mut stream = std::net::TcpStream::connect(("127.0.0.1", port)).unwrap();
+    stream
+        .set_read_timeout(Some(Duration::from_secs(60)))
+        .unwrap();
+    write!(
+        stream,
+        "GET {path} HTTP/1.0\r\nHost: 127.0.0.1:{port}\r\n\r\n"
+    )
+    .unwrap();
+    let mut response = Vec::new();
+    stream.read_to_end(&mut response).unwrap();
+    let split = response
+        .windows(4)
+        .position(|w| w == b"\r\n\r\n")
+        .expect("an HTTP response");
+    let head = String::from_utf8_lossy(&response[..split]).into_owned();
+    let status = head.lines().next().unwrap_or_default().to_owned();
+    (status, response[split + 4..].to_vec())
+}
+
+#[test]
+fn web_hosts_the_viewer_for_the_served_stream_until_ctrl_c() {
+    use std::io::BufReader;
+    let dir = temp_dir();
+    let rrd = path_in(&dir, "web.rrd");
+    let (web, stream) = (free_port(), free_port());
+    let mut child = common::pitchroll()
+        .args(["run", "--t-end", "100", "--web"])
+        .args(["--web-port", &web.to_string()])
+        .args(["--serve-port", &stream.to_string()])
+        .arg("--rrd")
+        .arg(&rrd)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stderr = BufReader::new(child.stderr.take().unwrap());
+    let (line, _) = common::read_until(&mut stderr, "web viewer on");
+    let url = format!("http://127.0.0.1:{web}/?url=rerun%2Bhttp://127.0.0.1:{stream}/proxy");
+    assert!(line.contains(&url), "{line}");
+    assert!(
+        line.contains(&format!(
+            "ssh -N -L {web}:127.0.0.1:{web} -L {stream}:127.0.0.1:{stream}"
+        )),
+        "{line}"
+    );
+    // The page and the viewer it loads, from the process itself.
+    let (status, page) = http_get(web, "/");
+    assert!(status.contains("200"), "{status}");
+    assert!(String::from_utf8_lossy(&page).contains("<title>Rerun Viewer</title>"));
+    let (status, wasm) = http_get(web, "/re_viewer_bg.wasm");
+    assert!(status.contains("200"), "{status}");
+    assert!(
+        wasm.starts_with(b"\0asm") && wasm.len() > 10_000_000,
+        "{} bytes",
+        wasm.len()
+    );
+    // Once the run is done the stream stays served (for a browser that joins late) until
+    // Ctrl-C, and the file is whole.
+    let (_, _) = common::read_until(&mut stderr, "still serving");
+    let (status, _) = http_get(web, "/");
+    assert!(status.contains("200"), "{status}");
+    interrupt(child.id());
+    assert!(child.wait().unwrap().success());
+    common::assert_rerun_verifies(&rrd);
+    assert!(
+        std::net::TcpListener::bind(("127.0.0.1", web)).is_ok(),
+        "the page's port is free again"
+    );
+}

@@ -82,8 +82,20 @@ fn open_recording(
     for notice in &recording.notices {
         eprintln!("note: {notice}");
     }
-    if let Some(url) = &recording.served_url {
-        eprintln!("serving on {url} — watch with: rerun --connect {url}");
+    match (&recording.web, &recording.served_url) {
+        (Some(web), _) => {
+            let host = sysinfo::System::host_name().unwrap_or_else(|| "this-machine".to_owned());
+            eprintln!(
+                "web viewer on {url} — open it in a browser; from another machine: \
+                 ssh -N -L {port}:127.0.0.1:{port} -L {stream}:127.0.0.1:{stream} {host}, \
+                 then open the same URL",
+                url = web.url,
+                port = web.port,
+                stream = web.stream_port
+            );
+        }
+        (None, Some(url)) => eprintln!("serving on {url} — watch with: rerun --connect {url}"),
+        (None, None) => {}
     }
     Ok(recording)
 }

@@ -112,12 +112,20 @@ pub(crate) struct ViewerArgs {
     /// Port of the `--serve` server (0: any free port, printed).
     #[arg(long, default_value_t = 9876)]
     pub serve_port: u16,
+    /// Host Rerun's web viewer on 127.0.0.1 (with the `--serve` server it shows): any browser
+    /// opens the printed URL, nothing to install; from another machine, through the printed
+    /// `ssh -L` line. At the end it keeps serving until Ctrl-C.
+    #[arg(long)]
+    pub web: bool,
+    /// Port of the `--web` viewer's page (0: any free port, printed).
+    #[arg(long, default_value_t = 9090)]
+    pub web_port: u16,
 }
 
 impl ViewerArgs {
     /// Whether any viewer is asked for.
     pub(crate) fn any(&self) -> bool {
-        self.connect.is_some() || self.spawn || self.serve
+        self.connect.is_some() || self.spawn || self.serve || self.web
     }
 
     /// The sinks: these viewers, and the file `rrd`.
@@ -126,7 +134,8 @@ impl ViewerArgs {
             rrd,
             connect: self.connect.clone(),
             spawn: self.spawn.then_some(self.spawn_port),
-            serve: self.serve.then_some(self.serve_port),
+            serve: (self.serve || self.web).then_some(self.serve_port),
+            web: self.web.then_some(self.web_port),
         }
     }
 }

@@ -114,6 +114,9 @@ pub struct Sinks {
     /// Host a gRPC server on 127.0.0.1 at this port (0: any free port), for viewers to
     /// connect to.
     pub serve: Option<u16>,
+    /// Host Rerun's web viewer over HTTP on 127.0.0.1 at this port (0: any free port), opening
+    /// the `serve` server's stream (which it needs).
+    pub web: Option<u16>,
 }
 
 /// Something that stops a recording from being opened or finished.
@@ -195,6 +198,18 @@ pub enum RecordingError {
         #[source]
         source: std::io::Error,
     },
+    /// The `--web` port cannot be bound.
+    #[error("--web cannot listen on 127.0.0.1:{port}; choose another with --web-port")]
+    Web {
+        /// The port asked for.
+        port: u16,
+        /// Why not.
+        #[source]
+        source: std::io::Error,
+    },
+    /// `--web` asked of a build without the web viewer.
+    #[error("this pitchroll was built without the web viewer (the `web` feature): rebuild with default features, or watch with --serve and a native viewer")]
+    NoWebViewer,
     /// The Rerun SDK refused an operation.
     #[error("rerun")]
     Rerun(#[from] rerun::RecordingStreamError),
@@ -208,9 +223,51 @@ pub struct Recording {
     file: Option<(PathBuf, rrd_file::RrdFileWriter)>,
     /// The URL viewers connect to, when the process hosts a server.
     pub served_url: Option<String>,
+    /// The page a browser opens to watch the stream, when the process hosts the web viewer.
+    pub web: Option<WebViewer>,
     /// What opening the sinks found worth telling the user (a viewer already running, …).
     pub notices: Vec<String>,
     viewers: Vec<Arc<ViewerHealth>>,
+}
+
+/// Rerun's web viewer hosted by the process: the page that shows the served stream.
+pub struct WebViewer {
+    /// The page to open: the viewer, told to connect to the served stream.
+    pub url: String,
+    /// The web viewer's port.
+    pub port: u16,
+    /// The served stream's port.
+    pub stream_port: u16,
+    #[cfg(feature = "web")]
+    _server: re_web_viewer_server::WebViewerServer,
+}
+
+/// Rerun's web viewer on 127.0.0.1 at `port` (0: a free one), opening the stream served at
+/// `stream_port`.
+#[cfg(feature = "web")]
+fn web_viewer(port: u16, stream_port: u16) -> Result<WebViewer, RecordingError> {
+    let web_err = |port, source| RecordingError::Web { port, source };
+    // Bind once ourselves, to report a port in use by its number and to find a free one for 0.
+    let port = std::net::TcpListener::bind(("127.0.0.1", port))
+        .and_then(|l| l.local_addr())
+        .map_err(|source| web_err(port, source))?
+        .port();
+    let server = re_web_viewer_server::WebViewerServer::new(
+        "127.0.0.1",
+        re_web_viewer_server::WebViewerServerPort(port),
+    )
+    .map_err(|e| web_err(port, std::io::Error::other(e.to_string())))?;
+    Ok(WebViewer {
+        url: format!("http://127.0.0.1:{port}/?url=rerun%2Bhttp://127.0.0.1:{stream_port}/proxy"),
+        port,
+        stream_port,
+        _server: server,
+    })
+}
+
+#[cfg(not(feature = "web"))]
+fn web_viewer(_port: u16, _stream_port: u16) -> Result<WebViewer, RecordingError> {
+    Err(RecordingError::NoWebViewer)
 }
 
 /// How finishing a recording went.
@@ -251,8 +308,8 @@ fn viewer(url: &str) -> Result<(ViewerSink, Arc<ViewerHealth>), RecordingError> 
     Ok((sink, health))
 }
 
-/// A gRPC server on 127.0.0.1 at `port` (0: a free one); its sink and URL.
-fn server(port: u16) -> Result<(rerun::grpc_server::GrpcServerSink, String), RecordingError> {
+/// A gRPC server on 127.0.0.1 at `port` (0: a free one); its sink, URL and port.
+fn server(port: u16) -> Result<(rerun::grpc_server::GrpcServerSink, String, u16), RecordingError> {
     let serve_err = |port, source| RecordingError::Serve { port, source };
     // Bind once ourselves, to report a port in use (the server thread would only log it) and
     // to find a free port for 0.
@@ -278,7 +335,7 @@ fn server(port: u16) -> Result<(rerun::grpc_server::GrpcServerSink, String), Rec
         }
         std::thread::sleep(Duration::from_millis(20));
     }
-    Ok((sink, format!("rerun+http://127.0.0.1:{port}/proxy")))
+    Ok((sink, format!("rerun+http://127.0.0.1:{port}/proxy"), port))
 }
 
 impl Recording {
@@ -321,10 +378,14 @@ impl Recording {
             viewers.push(health);
         }
         let mut served_url = None;
-        if let Some(port) = sinks.serve {
-            let (sink, url) = server(port)?;
+        let mut web = None;
+        if let Some(port) = sinks.serve.or(sinks.web.map(|_| 0)) {
+            let (sink, url, port) = server(port)?;
             parts.push(Box::new(sink));
             served_url = Some(url);
+            if let Some(web_port) = sinks.web {
+                web = Some(web_viewer(web_port, port)?);
+            }
         }
         // The file last, so that an earlier failure leaves no file behind.
         let mut file = None;
@@ -348,6 +409,7 @@ impl Recording {
             stream,
             file,
             served_url,
+            web,
             notices,
             viewers,
         })
