@@ -1,8 +1,8 @@
 //! `--web` in a real browser: a basin streamed with `--web` is opened in Debian's Chromium on
 //! a virtual display (Xvfb, software rasteriser), and the screenshots must show the map in its
 //! classes' colours — the no-roll basin yellow, the roll basin dark blue, in about the basin's
-//! proportions — both in the browser that watched it fill in and in one that joins after the
-//! work is done. `.ci/run` installs `chromium`, `xvfb` and `imagemagick` (whose `import` takes
+//! proportions — in the browser that watched it fill in, in one that joins after the work is
+//! done, and in one shown the recording it wrote by `pitchroll view FILE --web`. `.ci/run` installs `chromium`, `xvfb` and `imagemagick` (whose `import` takes
 //! the screenshot); without them this test fails, saying so.
 
 mod common;
@@ -26,12 +26,18 @@ impl Drop for Group {
     /// SIGTERM to the group (Xvfb then removes its socket and lock), SIGKILL after 10 s.
     fn drop(&mut self) {
         let group = format!("-{}", self.0.id());
-        let _ = Command::new("kill").args(["-TERM", "--", &group]).status();
+        let kill = |sig: &str| {
+            let _ = Command::new("kill")
+                .args([sig, "--", &group])
+                .stderr(Stdio::null())
+                .status();
+        };
+        kill("-TERM");
         let deadline = Instant::now() + Duration::from_secs(10);
         while matches!(self.0.try_wait(), Ok(None)) && Instant::now() < deadline {
             std::thread::sleep(Duration::from_millis(50));
         }
-        let _ = Command::new("kill").args(["-KILL", "--", &group]).status();
+        kill("-KILL");
         let _ = self.0.wait();
     }
 }
@@ -173,7 +179,7 @@ fn assert_the_basin_shows((yellow, blue): (usize, usize), who: &str) {
 }
 
 #[test]
-fn a_basin_streamed_with_web_shows_in_a_real_browser_live_and_to_a_late_one() {
+fn a_basin_with_web_shows_in_real_browsers_live_late_and_from_its_file() {
     let dir = temp_dir();
     let (web, stream) = (free_port(), free_port());
     let mut basin = common::pitchroll();
@@ -209,4 +215,51 @@ fn a_basin_streamed_with_web_shows_in_a_real_browser_live_and_to_a_late_one() {
     assert_the_basin_shows(until_the_map_shows(display, &shot), "the late browser");
     interrupt(basin.0.id());
     assert!(basin.0.wait().unwrap().success());
+    drop(_late);
+    // The recording it wrote, served by `view --web` to a third browser.
+    let (web, stream) = (free_port(), free_port());
+    let mut view = common::pitchroll();
+    view.args(["view"])
+        .arg(path_in(&dir, "basin.rrd"))
+        .args(["--web", "--web-port", &web.to_string()])
+        .args(["--serve-port", &stream.to_string()])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped());
+    let mut view = Interrupted(view.spawn().unwrap());
+    let mut stderr = BufReader::new(view.0.stderr.take().unwrap());
+    let (line, _) = read_until(&mut stderr, "web viewer on");
+    let url = format!("http://127.0.0.1:{web}/?url=rerun%2Bhttp://127.0.0.1:{stream}/proxy");
+    assert!(line.contains(&url), "{line}");
+    read_until(&mut stderr, "press Ctrl-C to stop");
+    let _viewing = browser(display, &url, &path_in(&dir, "profile-3"));
+    assert_the_basin_shows(
+        until_the_map_shows(display, &shot),
+        "the recording's viewer",
+    );
+    interrupt(view.0.id());
+    assert!(view.0.wait().unwrap().success());
+}
+
+#[test]
+fn view_refuses_what_it_cannot_show_by_name() {
+    let dir = temp_dir();
+    let not_rrd = path_in(&dir, "not.rrd");
+    std::fs::write(&not_rrd, "hello").unwrap();
+    let missing = path_in(&dir, "missing.rrd");
+    for (file, needle) in [
+        (&missing, "missing.rrd"),
+        (&not_rrd, "not a Rerun recording"),
+    ] {
+        let output = common::run(&["view", file.to_str().unwrap(), "--web", "--web-port", "0"]);
+        common::refused(&output, needle);
+    }
+    // Without --web and without a native viewer: how to get one, or to use --web.
+    let output = common::pitchroll()
+        .args(["view", not_rrd.to_str().unwrap()])
+        .env("PATH", "/nonexistent")
+        .env_remove("RERUN_CLI")
+        .output()
+        .unwrap();
+    let stderr = common::refused(&output, "pip install rerun-sdk==0.36.3");
+    assert!(stderr.contains("--web"), "{stderr}");
 }

@@ -1,4 +1,4 @@
-//! The command line: `pitchroll run`, `pitchroll inspect`, the experiments, `merge`.
+//! The command line: `pitchroll run`, `pitchroll inspect`, the experiments, `merge`, `view`.
 //!
 //! Everything here is about the command line itself — flags, messages, exit codes, progress on
 //! the terminal, Ctrl-C; the work is the library's. Each experiment's flags live with the
@@ -9,7 +9,7 @@
 //!   command takes (outputs, shard, viewers, how runs end);
 //! - [`files`]: default output paths, refusals of unusable outputs, the memory policy;
 //! - [`execute`]: running an experiment whole, live or as a shard;
-//! - `merge`, `run_command` (`run` and `inspect`), `failure` (messages and exit codes),
+//! - `merge`, `run_command` (`run` and `inspect`), `view`, `failure` (messages and exit codes),
 //!   `progress` (the terminal's progress bar).
 
 pub(crate) mod execute;
@@ -19,6 +19,7 @@ mod merge;
 pub(crate) mod options;
 pub(crate) mod progress;
 mod run_command;
+mod view;
 
 pub(crate) use failure::Failure;
 use failure::INTERRUPTED;
@@ -70,6 +71,7 @@ commands! {
     Continue(experiments::orbits::command::ContinueCommand),
     Transient(experiments::transient::command::TransientCommand),
     Merge(merge::MergeCommand),
+    View(view::ViewCommand),
 }
 
 /// Opens the recording's sinks (`name` is the recording's name) and says what opening them
@@ -83,21 +85,24 @@ fn open_recording(
         eprintln!("note: {notice}");
     }
     match (&recording.web, &recording.served_url) {
-        (Some(web), _) => {
-            let host = sysinfo::System::host_name().unwrap_or_else(|| "this-machine".to_owned());
-            eprintln!(
-                "web viewer on {url} — open it in a browser; from another machine: \
-                 ssh -N -L {port}:127.0.0.1:{port} -L {stream}:127.0.0.1:{stream} {host}, \
-                 then open the same URL",
-                url = web.url,
-                port = web.port,
-                stream = web.stream_port
-            );
-        }
+        (Some(web), _) => announce_web(web),
         (None, Some(url)) => eprintln!("serving on {url} — watch with: rerun --connect {url}"),
         (None, None) => {}
     }
     Ok(recording)
+}
+
+/// Prints the web viewer's URL and the `ssh -L` line that reaches it from another machine.
+fn announce_web(web: &crate::recording::WebViewer) {
+    let host = sysinfo::System::host_name().unwrap_or_else(|| "this-machine".to_owned());
+    eprintln!(
+        "web viewer on {url} — open it in a browser; from another machine: \
+         ssh -N -L {port}:127.0.0.1:{port} -L {stream}:127.0.0.1:{stream} {host}, \
+         then open the same URL",
+        url = web.url,
+        port = web.port,
+        stream = web.stream_port
+    );
 }
 
 /// With a served stream, once `label`'s work is done: keeps serving until Ctrl-C (unless it

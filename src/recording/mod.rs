@@ -207,6 +207,14 @@ pub enum RecordingError {
         #[source]
         source: std::io::Error,
     },
+    /// A recording to serve cannot be read.
+    #[error("cannot read the recording {}: {why}", path.display())]
+    Unreadable {
+        /// The file.
+        path: PathBuf,
+        /// Why not.
+        why: String,
+    },
     /// `--web` asked of a build without the web viewer.
     #[error("this pitchroll was built without the web viewer (the `web` feature): rebuild with default features, or watch with --serve and a native viewer")]
     NoWebViewer,
@@ -268,6 +276,64 @@ fn web_viewer(port: u16, stream_port: u16) -> Result<WebViewer, RecordingError> 
 #[cfg(not(feature = "web"))]
 fn web_viewer(_port: u16, _stream_port: u16) -> Result<WebViewer, RecordingError> {
     Err(RecordingError::NoWebViewer)
+}
+
+/// A recording file served to viewers ([`serve_file`]): as long as it is kept, its stream is
+/// served (and shown by the web viewer, if asked for).
+pub struct ServedFile {
+    /// The URL viewers connect to.
+    pub url: String,
+    /// The web viewer showing it, if asked for.
+    pub web: Option<WebViewer>,
+    /// The messages served.
+    pub messages: usize,
+    _server: rerun::grpc_server::GrpcServerSink,
+}
+
+/// Serves the recording `path` as it is — its messages, blueprint included — from a gRPC
+/// server on 127.0.0.1:`port` (0: a free one), and with `web_port`, Rerun's web viewer showing
+/// it. The file is checked to be a recording before anything is served; the server keeps the
+/// history viewers that join late are given, within its memory limit.
+pub fn serve_file(
+    path: &Path,
+    port: u16,
+    web_port: Option<u16>,
+) -> Result<ServedFile, RecordingError> {
+    use rerun::external::re_log_encoding::DecoderApp;
+    let unreadable = |why: String| RecordingError::Unreadable {
+        path: path.to_owned(),
+        why,
+    };
+    let open = || {
+        std::fs::File::open(path)
+            .map(std::io::BufReader::new)
+            .map_err(|e| unreadable(e.to_string()))
+    };
+    // A first message read before any server starts: not a recording is refused up front.
+    let mut check = DecoderApp::decode_lazy(open()?);
+    match check.next() {
+        Some(Ok(_)) => {}
+        Some(Err(e)) => return Err(unreadable(e.to_string())),
+        None => {
+            return Err(unreadable(
+                "no message in it: not a Rerun recording".to_owned(),
+            ))
+        }
+    }
+    let (server, url, port) = server(port)?;
+    let web = web_port.map(|w| web_viewer(w, port)).transpose()?;
+    let mut messages = 0;
+    for msg in DecoderApp::decode_lazy(open()?) {
+        let msg = msg.map_err(|e| unreadable(e.to_string()))?;
+        server.send(msg);
+        messages += 1;
+    }
+    Ok(ServedFile {
+        url,
+        web,
+        messages,
+        _server: server,
+    })
 }
 
 /// How finishing a recording went.
