@@ -310,7 +310,8 @@ fn early_failures_leave_no_file_behind() {
     let nowhere = format!("rerun+http://127.0.0.1:{}/proxy", free_port());
     let free = free_port().to_string();
     let web_busy = format!("--web cannot listen on 127.0.0.1:{busy_port}");
-    let cases: [(&[&str], &str); 4] = [
+    let cases: [(&[&str], &str); 5] = [
+        (&["--serve", "--bind", "nonsense"], "--bind"),
         (&["--connect", "not a url"], "--connect"),
         (&["--connect", &nowhere], "no Rerun viewer"),
         (&["--serve", "--serve-port", &busy_port], "--serve"),

@@ -94,6 +94,13 @@ fn open_recording(
 
 /// Prints the web viewer's URL and the `ssh -L` line that reaches it from another machine.
 fn announce_web(web: &crate::recording::WebViewer) {
+    if !web.local {
+        eprintln!(
+            "web viewer on {} — open it in a browser, here or on any machine that reaches this one",
+            web.url
+        );
+        return;
+    }
     let host = sysinfo::System::host_name().unwrap_or_else(|| "this-machine".to_owned());
     eprintln!(
         "web viewer on {url} — open it in a browser; from another machine: \

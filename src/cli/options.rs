@@ -120,6 +120,11 @@ pub(crate) struct ViewerArgs {
     /// Port of the `--web` viewer's page (0: any free port, printed).
     #[arg(long, default_value_t = 9090)]
     pub web_port: u16,
+    /// The address the --serve and --web servers listen on: 127.0.0.1 (this machine only;
+    /// reach it from elsewhere through ssh -L) unless told; 0.0.0.0 or this machine's address
+    /// lets other machines connect directly — anyone who can reach it can watch.
+    #[arg(long, value_name = "ADDRESS", default_value = "127.0.0.1")]
+    pub bind: std::net::IpAddr,
 }
 
 impl ViewerArgs {
@@ -136,8 +141,20 @@ impl ViewerArgs {
             spawn: self.spawn.then_some(self.spawn_port),
             serve: (self.serve || self.web).then_some(self.serve_port),
             web: self.web.then_some(self.web_port),
+            listen: listen(self.bind),
         }
     }
+}
+
+/// Servers listening on `address`, named in the URLs by it or, for an unspecified one, by this
+/// machine's host name.
+pub(crate) fn listen(address: std::net::IpAddr) -> crate::recording::Listen {
+    let host = if address.is_unspecified() {
+        sysinfo::System::host_name().unwrap_or_else(|| "127.0.0.1".to_owned())
+    } else {
+        address.to_string()
+    };
+    crate::recording::Listen { address, host }
 }
 
 /// Where an experiment's CSV, PNG and recording go.

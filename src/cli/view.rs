@@ -23,6 +23,14 @@ pub(crate) struct ViewCommand {
     /// Port of the recording's stream, which the page opens (0: any free port).
     #[arg(long, default_value_t = 9876, requires = "web")]
     serve_port: u16,
+    /// The address the servers listen on (see `run --help`): 127.0.0.1 unless told.
+    #[arg(
+        long,
+        value_name = "ADDRESS",
+        default_value = "127.0.0.1",
+        requires = "web"
+    )]
+    bind: std::net::IpAddr,
 }
 
 impl Execute for ViewCommand {
@@ -30,8 +38,12 @@ impl Execute for ViewCommand {
         if !self.web {
             return native(&self.file);
         }
-        let served =
-            crate::recording::serve_file(&self.file, self.serve_port, Some(self.web_port))?;
+        let served = crate::recording::serve_file(
+            &self.file,
+            &super::options::listen(self.bind),
+            self.serve_port,
+            Some(self.web_port),
+        )?;
         if let Some(web) = &served.web {
             announce_web(web);
         }

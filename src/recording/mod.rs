@@ -117,6 +117,46 @@ pub struct Sinks {
     /// Host Rerun's web viewer over HTTP on 127.0.0.1 at this port (0: any free port), opening
     /// the `serve` server's stream (which it needs).
     pub web: Option<u16>,
+    /// Where `serve` and `web` listen (127.0.0.1 by default).
+    pub listen: Listen,
+}
+
+/// Where the process's servers (`serve`, `web`) listen, and the host viewers reach them by.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Listen {
+    /// The address bound: 127.0.0.1 (this machine only) unless told otherwise.
+    pub address: std::net::IpAddr,
+    /// How the URLs printed name this machine: the address, or for an unspecified one
+    /// (`0.0.0.0`, `::`) its host name.
+    pub host: String,
+}
+
+impl Default for Listen {
+    fn default() -> Self {
+        Self {
+            address: std::net::Ipv4Addr::LOCALHOST.into(),
+            host: "127.0.0.1".to_owned(),
+        }
+    }
+}
+
+impl Listen {
+    /// The address to check a server on once it listens: the loopback for an unspecified one.
+    fn reachable(&self) -> String {
+        if self.address.is_unspecified() {
+            "127.0.0.1".to_owned()
+        } else {
+            self.address.to_string()
+        }
+    }
+
+    /// `http://HOST:PORT`-ready host: an IPv6 address in brackets.
+    fn url_host(&self) -> String {
+        match self.host.parse::<std::net::IpAddr>() {
+            Ok(std::net::IpAddr::V6(_)) => format!("[{}]", self.host),
+            _ => self.host.clone(),
+        }
+    }
 }
 
 /// Something that stops a recording from being opened or finished.
@@ -190,8 +230,10 @@ pub enum RecordingError {
         port: u16,
     },
     /// The `--serve` port cannot be bound.
-    #[error("--serve cannot listen on 127.0.0.1:{port}; choose another with --serve-port")]
+    #[error("--serve cannot listen on {address}:{port}; choose another with --serve-port")]
     Serve {
+        /// The address asked for.
+        address: std::net::IpAddr,
         /// The port asked for.
         port: u16,
         /// Why not.
@@ -199,8 +241,10 @@ pub enum RecordingError {
         source: std::io::Error,
     },
     /// The `--web` port cannot be bound.
-    #[error("--web cannot listen on 127.0.0.1:{port}; choose another with --web-port")]
+    #[error("--web cannot listen on {address}:{port}; choose another with --web-port")]
     Web {
+        /// The address asked for.
+        address: std::net::IpAddr,
         /// The port asked for.
         port: u16,
         /// Why not.
@@ -246,35 +290,48 @@ pub struct WebViewer {
     pub port: u16,
     /// The served stream's port.
     pub stream_port: u16,
+    /// Whether it listens on the loopback only (reached from elsewhere through `ssh -L`).
+    pub local: bool,
     #[cfg(feature = "web")]
     _server: re_web_viewer_server::WebViewerServer,
 }
 
-/// Rerun's web viewer on 127.0.0.1 at `port` (0: a free one), opening the stream served at
-/// `stream_port`.
+/// Rerun's web viewer on `listen` at `port` (0: a free one), opening the stream served there
+/// at `stream_port`.
 #[cfg(feature = "web")]
-fn web_viewer(port: u16, stream_port: u16) -> Result<WebViewer, RecordingError> {
-    let web_err = |port, source| RecordingError::Web { port, source };
+fn web_viewer(listen: &Listen, port: u16, stream_port: u16) -> Result<WebViewer, RecordingError> {
+    let address = listen.address;
+    let web_err = |port, source| RecordingError::Web {
+        address,
+        port,
+        source,
+    };
     // Bind once ourselves, to report a port in use by its number and to find a free one for 0.
-    let port = std::net::TcpListener::bind(("127.0.0.1", port))
+    let port = std::net::TcpListener::bind((address, port))
         .and_then(|l| l.local_addr())
         .map_err(|source| web_err(port, source))?
         .port();
     let server = re_web_viewer_server::WebViewerServer::new(
-        "127.0.0.1",
+        &address.to_string(),
         re_web_viewer_server::WebViewerServerPort(port),
     )
     .map_err(|e| web_err(port, std::io::Error::other(e.to_string())))?;
+    let host = listen.url_host();
     Ok(WebViewer {
-        url: format!("http://127.0.0.1:{port}/?url=rerun%2Bhttp://127.0.0.1:{stream_port}/proxy"),
+        url: format!("http://{host}:{port}/?url=rerun%2Bhttp://{host}:{stream_port}/proxy"),
         port,
         stream_port,
+        local: address.is_loopback(),
         _server: server,
     })
 }
 
 #[cfg(not(feature = "web"))]
-fn web_viewer(_port: u16, _stream_port: u16) -> Result<WebViewer, RecordingError> {
+fn web_viewer(
+    _listen: &Listen,
+    _port: u16,
+    _stream_port: u16,
+) -> Result<WebViewer, RecordingError> {
     Err(RecordingError::NoWebViewer)
 }
 
@@ -291,11 +348,12 @@ pub struct ServedFile {
 }
 
 /// Serves the recording `path` as it is — its messages, blueprint included — from a gRPC
-/// server on 127.0.0.1:`port` (0: a free one), and with `web_port`, Rerun's web viewer showing
+/// server on `listen` at `port` (0: a free one), and with `web_port`, Rerun's web viewer showing
 /// it. The file is checked to be a recording before anything is served; the server keeps the
 /// history viewers that join late are given, within its memory limit.
 pub fn serve_file(
     path: &Path,
+    listen: &Listen,
     port: u16,
     web_port: Option<u16>,
 ) -> Result<ServedFile, RecordingError> {
@@ -320,8 +378,8 @@ pub fn serve_file(
             ))
         }
     }
-    let (server, url, port) = server(port)?;
-    let web = web_port.map(|w| web_viewer(w, port)).transpose()?;
+    let (server, url, port) = server(listen, port)?;
+    let web = web_port.map(|w| web_viewer(listen, w, port)).transpose()?;
     let mut messages = 0;
     for msg in DecoderApp::decode_lazy(open()?) {
         let msg = msg.map_err(|e| unreadable(e.to_string()))?;
@@ -374,25 +432,36 @@ fn viewer(url: &str) -> Result<(ViewerSink, Arc<ViewerHealth>), RecordingError> 
     Ok((sink, health))
 }
 
-/// A gRPC server on 127.0.0.1 at `port` (0: a free one); its sink, URL and port.
-fn server(port: u16) -> Result<(rerun::grpc_server::GrpcServerSink, String, u16), RecordingError> {
-    let serve_err = |port, source| RecordingError::Serve { port, source };
+/// A gRPC server on `listen` at `port` (0: a free one); its sink, URL and port.
+fn server(
+    listen: &Listen,
+    port: u16,
+) -> Result<(rerun::grpc_server::GrpcServerSink, String, u16), RecordingError> {
+    let address = listen.address;
+    let serve_err = |port, source| RecordingError::Serve {
+        address,
+        port,
+        source,
+    };
     // Bind once ourselves, to report a port in use (the server thread would only log it) and
     // to find a free port for 0.
-    let port = std::net::TcpListener::bind(("127.0.0.1", port))
+    let port = std::net::TcpListener::bind((address, port))
         .and_then(|l| l.local_addr())
         .map_err(|source| serve_err(port, source))?
         .port();
-    let sink =
-        rerun::grpc_server::GrpcServerSink::new("127.0.0.1", port, rerun::ServerOptions::default())
-            .map_err(|e| {
-                serve_err(
-                    port,
-                    std::io::Error::new(std::io::ErrorKind::InvalidInput, e),
-                )
-            })?;
+    let sink = rerun::grpc_server::GrpcServerSink::new(
+        &address.to_string(),
+        port,
+        rerun::ServerOptions::default(),
+    )
+    .map_err(|e| {
+        serve_err(
+            port,
+            std::io::Error::new(std::io::ErrorKind::InvalidInput, e),
+        )
+    })?;
     let deadline = std::time::Instant::now() + Duration::from_secs(5);
-    while !viewer::accepts_connections("127.0.0.1", port, Duration::from_millis(200)) {
+    while !viewer::accepts_connections(&listen.reachable(), port, Duration::from_millis(200)) {
         if std::time::Instant::now() >= deadline {
             return Err(serve_err(
                 port,
@@ -401,7 +470,8 @@ fn server(port: u16) -> Result<(rerun::grpc_server::GrpcServerSink, String, u16)
         }
         std::thread::sleep(Duration::from_millis(20));
     }
-    Ok((sink, format!("rerun+http://127.0.0.1:{port}/proxy"), port))
+    let url = format!("rerun+http://{}:{port}/proxy", listen.url_host());
+    Ok((sink, url, port))
 }
 
 impl Recording {
@@ -446,11 +516,11 @@ impl Recording {
         let mut served_url = None;
         let mut web = None;
         if let Some(port) = sinks.serve.or(sinks.web.map(|_| 0)) {
-            let (sink, url, port) = server(port)?;
+            let (sink, url, port) = server(&sinks.listen, port)?;
             parts.push(Box::new(sink));
             served_url = Some(url);
             if let Some(web_port) = sinks.web {
-                web = Some(web_viewer(web_port, port)?);
+                web = Some(web_viewer(&sinks.listen, web_port, port)?);
             }
         }
         // The file last, so that an earlier failure leaves no file behind.
@@ -548,4 +618,32 @@ pub fn parse_proxy_url(url: &str) -> Result<rerun::external::re_uri::ProxyUri, R
             url: url.to_owned(),
             why: e.to_string(),
         })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Listen;
+
+    #[test]
+    fn servers_listen_on_the_loopback_unless_told_and_urls_name_them_right() {
+        let local = Listen::default();
+        assert!(local.address.is_loopback());
+        assert_eq!(local.url_host(), "127.0.0.1");
+        let everywhere = Listen {
+            address: "0.0.0.0".parse().unwrap(),
+            host: "node17".to_owned(),
+        };
+        assert_eq!(
+            everywhere.reachable(),
+            "127.0.0.1",
+            "checked on the loopback"
+        );
+        assert_eq!(everywhere.url_host(), "node17");
+        let v6 = Listen {
+            address: "::1".parse().unwrap(),
+            host: "::1".to_owned(),
+        };
+        assert_eq!(v6.url_host(), "[::1]");
+        assert_eq!(v6.reachable(), "::1");
+    }
 }
