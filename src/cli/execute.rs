@@ -155,10 +155,7 @@ pub(crate) fn run_recorded<E: Watchable>(
     let mut written = outputs
         .write_but_recording(&result)
         .map_err(|e| Failure::failed(&e))?;
-    if let (true, Some(document)) = (json_to_stdout, result.json()) {
-        let text = serde_json::to_string_pretty(&document).map_err(|e| Failure::failed(&e))?;
-        println!("{text}");
-    }
+    print_json(&result, json_to_stdout)?;
     serve_until_stopped(&recording, label);
     let finished = recording.finish();
     for warning in &finished.warnings {
@@ -217,11 +214,17 @@ pub(crate) fn write(
     json_to_stdout: bool,
 ) -> Result<Vec<PathBuf>, Failure> {
     let written = outputs.write(result).map_err(|e| Failure::failed(&e))?;
+    print_json(result, json_to_stdout)?;
+    Ok(written)
+}
+
+/// Prints a result's JSON document on standard output, if `json_to_stdout` and it has one.
+fn print_json(result: &dyn ExperimentResult, json_to_stdout: bool) -> Result<(), Failure> {
     if let (true, Some(document)) = (json_to_stdout, result.json()) {
         let text = serde_json::to_string_pretty(&document).map_err(|e| Failure::failed(&e))?;
         println!("{text}");
     }
-    Ok(written)
+    Ok(())
 }
 
 /// Prints a result's report (a basin's attractors; on standard error when standard output holds

@@ -11,6 +11,7 @@
 //! recording's blueprint; its data, on the timeline the layout shows.
 
 use super::blueprint::{send_experiment_layout, ExperimentLayout, ExperimentView};
+use super::logger::{time_to_nanos, TIME};
 use super::{paths, Recording, RecordingError, Sinks};
 use crate::model::Param;
 use crate::work::Completeness;
@@ -59,6 +60,25 @@ pub(crate) fn scalar_series(
     )
 }
 
+/// Logs `points` (t, y) as scalars at `path` on the `t` timeline (model time, as a run's).
+pub(crate) fn time_series(
+    rec: &RecordingStream,
+    path: &str,
+    points: &[(f64, f64)],
+) -> RecordingStreamResult<()> {
+    if points.is_empty() {
+        return Ok(());
+    }
+    rec.send_columns(
+        path,
+        [TimeColumn::new_duration_nanos(
+            TIME,
+            points.iter().map(|&(t, _)| time_to_nanos(t)),
+        )],
+        rerun::Scalars::new(points.iter().map(|&(_, y)| y)).columns_of_unit_batches()?,
+    )
+}
+
 /// Class 0 of a map: a cell not (yet) computed, dark grey.
 pub(crate) fn not_computed() -> rerun::datatypes::AnnotationInfo {
     rerun::datatypes::AnnotationInfo {
@@ -66,6 +86,40 @@ pub(crate) fn not_computed() -> rerun::datatypes::AnnotationInfo {
         label: Some("not computed (yet)".into()),
         color: Some(rerun::datatypes::Rgba32::from_rgb(45, 45, 45)),
     }
+}
+
+/// A map of attractors on a `width × height` grid: its segmentation image (cell `(i, j)` at
+/// column `i`, row `j` from the bottom; class 0 a cell not computed, attractor `k` class
+/// `k + 1`) from each cell's attractor, and the annotation context naming and colouring the
+/// classes from each attractor's `(id, label, colour)`.
+pub(crate) fn attractor_map(
+    (width, height): (usize, usize),
+    cells: impl Iterator<Item = ((usize, usize), usize)>,
+    attractors: impl Iterator<Item = (usize, String, [u8; 3])>,
+) -> (rerun::SegmentationImage, rerun::AnnotationContext) {
+    let class_of = |id: usize| u8::try_from(id + 1).unwrap_or(u8::MAX);
+    let mut classes = vec![0u8; width * height];
+    for ((i, j), attractor) in cells {
+        // Row 0 of the image is the top: the largest v.
+        classes[(height - 1 - j) * width + i] = class_of(attractor);
+    }
+    let descriptions: Vec<rerun::datatypes::AnnotationInfo> = std::iter::once(not_computed())
+        .chain(attractors.map(
+            |(id, label, [red, green, blue])| rerun::datatypes::AnnotationInfo {
+                id: u16::from(class_of(id)),
+                label: Some(label.into()),
+                color: Some(rerun::datatypes::Rgba32::from_rgb(red, green, blue)),
+            },
+        ))
+        .collect();
+    let image = rerun::SegmentationImage::new(
+        classes,
+        rerun::components::ImageFormat::segmentation(
+            [width as u32, height as u32],
+            rerun::datatypes::ChannelDatatype::U8,
+        ),
+    );
+    (image, rerun::AnnotationContext::new(descriptions))
 }
 
 /// The timeline of the experiments whose data is not against a parameter (basins, atlases):

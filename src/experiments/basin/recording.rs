@@ -6,7 +6,7 @@
 
 use super::BasinResult;
 use crate::recording::blueprint::{ExperimentLayout, ExperimentView};
-use crate::recording::results::{log_cell_labels, not_computed, short, CELLS};
+use crate::recording::results::{attractor_map, log_cell_labels, short, CELLS};
 use crate::recording::Record;
 use rerun::{RecordingStream, RecordingStreamResult};
 
@@ -23,37 +23,20 @@ impl Record for BasinResult {
 /// Logs a basin's map, its annotation context and its attractor table.
 fn log_basin(rec: &RecordingStream, r: &BasinResult) -> RecordingStreamResult<()> {
     let (width, height) = (r.spec.u.points, r.spec.v.points);
-    // Class 0 is a cell not computed (an interrupted basin); attractor k is class k + 1.
-    let class_of = |id: usize| u8::try_from(id + 1).unwrap_or(u8::MAX);
-    let mut classes = vec![0u8; width * height];
-    for cell in &r.cells {
-        // Row 0 of the image is the top: the largest v.
-        classes[(height - 1 - cell.j) * width + cell.i] = class_of(cell.attractor);
-    }
     let colours = r.attractor_colours();
-    let descriptions: Vec<rerun::datatypes::AnnotationInfo> = std::iter::once(not_computed())
-        .chain(r.attractors.iter().map(|a| {
-            let [red, green, blue] = colours[a.id];
-            rerun::datatypes::AnnotationInfo {
-                id: u16::from(class_of(a.id)),
-                label: Some(format!("#{} {}", a.id, a.description).into()),
-                color: Some(rerun::datatypes::Rgba32::from_rgb(red, green, blue)),
-            }
-        }))
-        .collect();
+    let (map, annotations) = attractor_map(
+        (width, height),
+        r.cells
+            .iter()
+            .map(|cell| ((cell.i, cell.j), cell.attractor)),
+        r.attractors
+            .iter()
+            .map(|a| (a.id, format!("#{} {}", a.id, a.description), colours[a.id])),
+    );
     // On the timeline with the map: a live basin's attractors change as it fills in.
     rec.set_time_sequence(CELLS, r.completeness.present as i64);
-    rec.log("basin", &rerun::AnnotationContext::new(descriptions))?;
-    rec.log(
-        "basin/map",
-        &rerun::SegmentationImage::new(
-            classes,
-            rerun::components::ImageFormat::segmentation(
-                [width as u32, height as u32],
-                rerun::datatypes::ChannelDatatype::U8,
-            ),
-        ),
-    )?;
+    rec.log("basin", &annotations)?;
+    rec.log("basin/map", &map)?;
     let mut table = format!(
         "# Attractors\n\nPlane ({u}, {v}): {u} from {} to {} ({} cells), {v} from {} to {} ({} \
          cells; up in the image).\n\n| id | attractor | cells | share |\n|---|---|---|---|\n",

@@ -15,15 +15,15 @@ use crate::experiments::ExperimentResult;
 use crate::model::{PHI, PHI_DOT, X};
 use crate::recording::blueprint::send_experiment_layout;
 use crate::recording::blueprint::{ExperimentLayout, ExperimentView};
-use crate::recording::logger::{time_to_nanos, TIME};
-use crate::recording::results::{completeness_status, log_running, log_summary};
+use crate::recording::logger::TIME;
 use crate::recording::results::{
-    log_cell_labels, not_computed, series_view, short, MAX_LABELLED_CELLS,
+    attractor_map, log_cell_labels, series_view, short, time_series, MAX_LABELLED_CELLS,
 };
+use crate::recording::results::{completeness_status, log_running, log_summary};
 use crate::recording::Record;
 use crate::work::number;
 use crate::work::Control;
-use rerun::{RecordingStream, RecordingStreamResult, TimeColumn};
+use rerun::{RecordingStream, RecordingStreamResult};
 
 /// The sprinkler's sample of the saddle: points (x, φ) at the saddle's time, coloured by the
 /// attractor each trajectory ends on.
@@ -43,7 +43,7 @@ impl Record for TransientResult {
                 path.as_str(),
                 &rerun::SeriesLines::new().with_names([format!("ln P(τ > t), δ = {}", at.delta)]),
             )?;
-            log_against_time(rec, &path, &points)?;
+            time_series(rec, &path, &points)?;
             if let Some(e) = &at.escape {
                 let start = super::statistics::survival_at(&at.survival, e.tail_from);
                 if start > 0.0 {
@@ -59,7 +59,7 @@ impl Record for TransientResult {
                             .with_names([format!("fit, δ = {}: κ = {:.3e}", at.delta, e.kappa)])
                             .with_widths([1.0]),
                     )?;
-                    log_against_time(rec, &path, &fit)?;
+                    time_series(rec, &path, &fit)?;
                 }
             }
         }
@@ -155,40 +155,25 @@ fn log_maps(rec: &RecordingStream, r: &TransientResult) -> RecordingStreamResult
     };
     let (width, height) = (u.points, v.points);
     let t_end = r.spec.base.t_end;
-    // Class 0 is a cell not computed (an interrupted study); attractor k is class k + 1.
-    let class_of = |id: usize| u8::try_from(id + 1).unwrap_or(u8::MAX);
     let heat_of =
         |lifetime: Option<f64>| lifetime.map_or(CENSORED, |tau| crate::palette::heat(tau / t_end));
     let cells = r.cells();
-    let mut classes = vec![0u8; width * height];
     let mut heat = vec![255u8; 3 * width * height];
     for c in &cells {
         // Row 0 of the image is the top: the largest v.
         let pixel = (height - 1 - c.j) * width + c.i;
-        classes[pixel] = class_of(c.attractor);
         heat[3 * pixel..3 * pixel + 3].copy_from_slice(&heat_of(c.lifetime));
     }
-    let descriptions: Vec<rerun::datatypes::AnnotationInfo> = std::iter::once(not_computed())
-        .chain(r.attractors.iter().map(|a| {
-            let [red, green, blue] = attractor_colour(&r.attractors, a.id);
-            rerun::datatypes::AnnotationInfo {
-                id: u16::from(class_of(a.id)),
-                label: Some(format!("#{} {}", a.id, a.description).into()),
-                color: Some(rerun::datatypes::Rgba32::from_rgb(red, green, blue)),
-            }
-        }))
-        .collect();
-    rec.log_static(MAP, &rerun::AnnotationContext::new(descriptions))?;
-    rec.log_static(
-        format!("{MAP}/attractor"),
-        &rerun::SegmentationImage::new(
-            classes,
-            rerun::components::ImageFormat::segmentation(
-                [width as u32, height as u32],
-                rerun::datatypes::ChannelDatatype::U8,
-            ),
-        ),
-    )?;
+    let (map, annotations) = attractor_map(
+        (width, height),
+        cells.iter().map(|c| ((c.i, c.j), c.attractor)),
+        r.attractors.iter().map(|a| {
+            let label = format!("#{} {}", a.id, a.description);
+            (a.id, label, attractor_colour(&r.attractors, a.id))
+        }),
+    );
+    rec.log_static(MAP, &annotations)?;
+    rec.log_static(format!("{MAP}/attractor"), &map)?;
     rec.log_static(
         format!("{LIFETIMES}/map"),
         &rerun::Image::from_rgb24(heat, [width as u32, height as u32]),
@@ -240,25 +225,6 @@ fn log_maps(rec: &RecordingStream, r: &TransientResult) -> RecordingStreamResult
         )?;
     }
     Ok(())
-}
-
-/// Scalars `(t, y)` at `path` on the `t` timeline.
-fn log_against_time(
-    rec: &RecordingStream,
-    path: &str,
-    points: &[(f64, f64)],
-) -> RecordingStreamResult<()> {
-    if points.is_empty() {
-        return Ok(());
-    }
-    rec.send_columns(
-        path,
-        [TimeColumn::new_duration_nanos(
-            TIME,
-            points.iter().map(|&(t, _)| time_to_nanos(t)),
-        )],
-        rerun::Scalars::new(points.iter().map(|&(_, y)| y)).columns_of_unit_batches()?,
-    )
 }
 
 /// The escape rates and the attractors, as markdown.
