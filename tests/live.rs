@@ -496,3 +496,61 @@ fn web_hosts_the_viewer_for_the_served_stream_until_ctrl_c() {
         "the page's port is free again"
     );
 }
+
+#[test]
+fn a_shard_streams_its_own_cells_live_and_writes_the_part_it_writes_unwatched() {
+    use pitchroll::recording::{segmentation_images, text_documents};
+    let dir = temp_dir();
+    let at = |name: &str| path_in(&dir, name).to_str().unwrap().to_owned();
+    let basin = [
+        "basin", "--omega2", "0.46", "--res", "36x36", "--t-end", "3000", "--shard", "1/3",
+    ];
+    let port = free_port();
+    let received = path_in(&dir, "shard-live.rrd");
+    let server = start_rerun_server(port, Some(&received));
+    let url = format!("rerun+http://127.0.0.1:{port}/proxy");
+    succeeded(&run(&[
+        &basin[..],
+        &["--connect", &url, "--csv", &at("live.csv")],
+    ]
+    .concat()));
+    succeeded(&run(&[&basin[..], &["--csv", &at("plain.csv")]].concat()));
+    // Watched or not, the shard's part and tables are the same, byte for byte.
+    for file in ["part", "csv", "attractors.csv"] {
+        assert_eq!(
+            std::fs::read(at(&format!("live.shard-1-of-3.{file}"))).unwrap(),
+            std::fs::read(at(&format!("plain.shard-1-of-3.{file}"))).unwrap(),
+            "the {file} of the watched shard differs"
+        );
+    }
+    // The shard's third of the cells: every third of a scrambled order, so none of its maps
+    // so far is the whole basin.
+    let part_rrd = at("live.shard-1-of-3.rrd");
+    let file = segmentation_images(Path::new(&part_rrd), "basin/map").unwrap();
+    let own = file[0].cells.unwrap();
+    assert_eq!(own, 36 * 36 / 3);
+    let complete = || {
+        segmentation_images(&received, "basin/map")
+            .is_ok_and(|images| images.last().is_some_and(|i| i.cells == Some(own)))
+    };
+    stop_when(server, complete);
+    let live = segmentation_images(&received, "basin/map").unwrap();
+    let partial: Vec<_> = live.iter().filter(|i| i.cells < Some(own)).collect();
+    assert!(partial.len() >= 2, "{} updates", partial.len());
+    assert!(partial.windows(2).all(|w| w[0].cells < w[1].cells));
+    assert_eq!(live.last(), file.last(), "the final map is the part's");
+    let summaries = text_documents(&received, "summary").unwrap();
+    assert!(
+        summaries.iter().any(|s| s.value.contains("shard 1/3:")),
+        "the progress names the shard"
+    );
+    assert!(
+        summaries
+            .last()
+            .unwrap()
+            .value
+            .contains("part 1/3 of the experiment"),
+        "the last summary is the part's: {}",
+        summaries.last().unwrap().value
+    );
+}

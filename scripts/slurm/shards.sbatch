@@ -15,6 +15,13 @@
 # The binary is $PITCHROLL if set, else `pitchroll` on PATH. sbatch passes the submitting
 # shell's environment on to the job, so set PITCHROLL (or PATH) before submitting.
 #
+# Live shards: with --web among ARGS, each shard hosts Rerun's web viewer showing its own
+# points as they finish, on ports of its node's loopback chosen free (unless --web-port and
+# --serve-port say which), and writes the page's URL and the `ssh -L` command that reaches it
+# (through the login node the job was submitted from) into the job's output:
+#   grep -h 'web viewer on' OUT_PREFIX.logs/shard-*.out
+# The servers stop when the shard's part is written, so that the merge can start.
+#
 # The #SBATCH lines below are defaults; options given to sbatch override them. There is no
 # CPU count here: ask for what your cluster and the experiment merit, e.g.
 # --cpus-per-task=8, and pitchroll's thread pool (RAYON_NUM_THREADS) follows it.
@@ -30,6 +37,18 @@ if [ "$#" -lt 1 ]; then
   echo "shards.sbatch: usage: sbatch --array=0-(N-1) shards.sbatch EXPERIMENT ARGS..." >&2
   exit 2
 fi
+
+# has_flag FLAG ARGS...: whether ARGS hold FLAG (as `FLAG` or `FLAG=VALUE`).
+has_flag() {
+  local flag="$1" arg
+  shift
+  for arg in "$@"; do
+    case "$arg" in
+    "$flag" | "$flag"=*) return 0 ;;
+    esac
+  done
+  return 1
+}
 
 shard="$SLURM_ARRAY_TASK_ID"
 if [ -n "${PITCHROLL_SHARD_COUNT:-}" ]; then
@@ -53,5 +72,12 @@ if [ -n "${SLURM_CPUS_PER_TASK:-}" ]; then
   export RAYON_NUM_THREADS="$SLURM_CPUS_PER_TASK"
 fi
 
+# Shards sharing a node must not compete for one port: unless told, each takes free ones.
+live=()
+if has_flag --web "$@"; then
+  has_flag --web-port "$@" || live+=(--web-port 0)
+  has_flag --serve-port "$@" || live+=(--serve-port 0)
+fi
+
 echo "shards.sbatch: job ${SLURM_ARRAY_JOB_ID:-?}_$shard on $(hostname): shard $shard/$count" >&2
-exec "${PITCHROLL:-pitchroll}" "$@" --shard "$shard/$count"
+exec "${PITCHROLL:-pitchroll}" "$@" "${live[@]}" --shard "$shard/$count"

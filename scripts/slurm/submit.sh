@@ -12,7 +12,9 @@
 #   2. a merge job (scripts/slurm/merge.sbatch) that starts once every task has succeeded:
 #        pitchroll merge --out OUT_PREFIX OUT_PREFIX.parts
 #      which writes OUT_PREFIX.csv, OUT_PREFIX.png and OUT_PREFIX.rrd.
-# If a shard fails, the merge job is cancelled instead of waiting forever.
+# If a shard fails, the merge job is cancelled instead of waiting forever. With --web among
+# ARGS, every shard hosts the web viewer of its own points while it runs and writes its URL
+# and the `ssh -L` line that reaches it into its output (see shards.sbatch).
 # The jobs' own output goes to OUT_PREFIX.logs/. It prints the two job ids.
 #
 # --wait   block until the merge job ends, and exit non-zero unless it (and so every
@@ -79,6 +81,14 @@ array_id="$(sbatch --parsable --array="0-$((n - 1))" --output="$logs/shard-%A_%a
   die "sbatch refused the job array (its message is above)"
 array_id="${array_id%%;*}"
 echo "shards: job array $array_id ($n tasks) writing $parts/"
+for arg in "$@"; do
+  case "$arg" in
+  --web | --web=*)
+    echo "live: once a shard starts, its web viewer's URL and ssh line: grep -h 'web viewer on' $logs/shard-${array_id}_*.out"
+    break
+    ;;
+  esac
+done
 
 # With --wait, sbatch prints the id at once and then blocks until the job ends; reading its
 # output through a pipe shows the id straight away (lastpipe keeps merge_id in this shell).

@@ -1,7 +1,7 @@
 //! The one path every experiment command takes. A command ([`ExperimentCommand`]) only says
 //! which experiment its flags make; this module checks its outputs and its cost before any
-//! work, and runs it whole ([`run`]: streamed live to the viewers it names, if any) or one
-//! shard of it ([`run_shard`]), writing every output through the library's writers. Ctrl-C
+//! work, and runs it whole ([`run`]) or one shard of it ([`run_shard`]), streamed live to the
+//! viewers it names, if any, writing every output through the library's writers. Ctrl-C
 //! stops starting new points and keeps what finished, marked as incomplete in every output.
 
 use super::failure::{Failure, INTERRUPTED};
@@ -9,7 +9,7 @@ use super::files::{check, check_cost, outputs, SMALLER};
 use super::options::{ExperimentOptions, ViewerArgs};
 use super::progress::Reporter;
 use super::{open_recording, serve_until_stopped, STOP};
-use crate::experiments::live::{stream, Watchable};
+use crate::experiments::live::{stream, stream_shard, Watchable};
 use crate::experiments::shard::{run_shard as compute_shard, Divisible, Shard};
 use crate::experiments::{ExperimentResult, Outputs, PartFiles};
 use crate::work::{Completeness, Control, Estimate};
@@ -64,11 +64,7 @@ impl<C: ExperimentCommand> Execute for C {
             None => self
                 .run_own_way(&experiment, &files, to_stdout)
                 .unwrap_or_else(|| run(C::NAME, &experiment, &files, to_stdout, &options.viewer)),
-            Some(_) if options.viewer.any() => Err(Failure::refused(
-                "--shard writes a part for `pitchroll merge` and streams nothing: watch the \
-                 merged recording, or run without --shard to watch the experiment live",
-            )),
-            Some(shard) => run_shard(C::NAME, &experiment, shard, &files),
+            Some(shard) => run_shard(C::NAME, &experiment, shard, &files, &options.viewer),
         }
     }
 }
@@ -166,12 +162,15 @@ pub(crate) fn run_recorded<E: Watchable>(
     Ok(conclude(&result, &written, json_to_stdout))
 }
 
-/// Runs shard `shard` of `experiment` and writes its part beside the experiment's CSV.
+/// Runs shard `shard` of `experiment` and writes its part beside the experiment's CSV; streamed
+/// live to `viewer` as its units finish when it names any viewer (the part is the same), whose
+/// servers then stop with the shard, so that the job that merges the parts can start.
 fn run_shard<E: Divisible>(
     label: &str,
     experiment: &E,
     shard: Shard,
     outputs: &Outputs,
+    viewer: &ViewerArgs,
 ) -> Result<ExitCode, Failure> {
     let files = PartFiles::new(&outputs.csv, shard);
     files.check(experiment).map_err(|e| {
@@ -180,7 +179,11 @@ fn run_shard<E: Divisible>(
             super::failure::chain(&e)
         ))
     })?;
-    let whole = experiment.estimate();
+    let whole = if viewer.any() {
+        experiment.watched_estimate()
+    } else {
+        experiment.estimate()
+    };
     let units = shard.units(experiment.units());
     let points: usize = units.iter().map(|&u| experiment.unit_points(u)).sum();
     // The shard's share of the work and of the result.
@@ -196,13 +199,35 @@ fn run_shard<E: Divisible>(
         estimate,
         "use more shards, fewer points or cells, or a shorter run",
     )?;
+    let name = format!("{}, shard {shard}", experiment.title());
+    let recording = if viewer.any() {
+        Some(open_recording(&viewer.sinks(None), &name)?)
+    } else {
+        None
+    };
     let reporter = Reporter::new(label);
     let control = Control::new(&STOP).with_progress(&reporter);
-    let run = compute_shard(experiment, shard, &control);
+    let run = match &recording {
+        Some(recording) => stream_shard(experiment, shard, &recording.stream, control, &mut |e| {
+            eprintln!("warning: the live stream failed: {e}")
+        }),
+        None => compute_shard(experiment, shard, &control),
+    };
     reporter.finish();
     let (header, written) = files
         .write(experiment, run)
         .map_err(|e| Failure::failed(&e))?;
+    if let Some(recording) = recording {
+        if recording.served_url.is_some() {
+            eprintln!(
+                "{label}, shard {shard} finished: its servers stop with it (a browser keeps \
+                 what it was shown; the merged recording has the whole experiment)"
+            );
+        }
+        for warning in recording.finish().warnings {
+            eprintln!("warning: {warning}");
+        }
+    }
     Ok(finish(header.completeness, &written, false))
 }
 

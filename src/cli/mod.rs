@@ -102,14 +102,35 @@ fn announce_web(web: &crate::recording::WebViewer) {
         return;
     }
     let host = sysinfo::System::host_name().unwrap_or_else(|| "this-machine".to_owned());
+    let jump = slurm_login_node(&host);
     eprintln!(
-        "web viewer on {url} — open it in a browser; from another machine: \
-         ssh -N -L {port}:127.0.0.1:{port} -L {stream}:127.0.0.1:{stream} {host}, \
-         then open the same URL",
+        "web viewer on {url} — open it in a browser; from another machine: {ssh}, then open \
+         the same URL",
         url = web.url,
-        port = web.port,
-        stream = web.stream_port
+        ssh = ssh_tunnel(&host, jump.as_deref(), &[web.port, web.stream_port])
     );
+}
+
+/// Inside a Slurm job running on another machine than the one it was submitted from (a
+/// compute node, usually out of a laptop's reach): that machine, the cluster's login node.
+fn slurm_login_node(host: &str) -> Option<String> {
+    std::env::var_os("SLURM_JOB_ID")?;
+    let submitted_from = std::env::var("SLURM_SUBMIT_HOST").ok()?;
+    let short = |name: &str| name.split('.').next().unwrap_or(name).to_owned();
+    (short(&submitted_from) != short(host)).then_some(submitted_from)
+}
+
+/// The `ssh` command that forwards `ports` of `host`'s loopback to the same ports here,
+/// through the login node `jump` when `host` is reached through one.
+fn ssh_tunnel(host: &str, jump: Option<&str>, ports: &[u16]) -> String {
+    let mut line = String::from("ssh -N");
+    if let Some(jump) = jump {
+        line += &format!(" -J {jump}");
+    }
+    for port in ports {
+        line += &format!(" -L {port}:127.0.0.1:{port}");
+    }
+    line + " " + host
 }
 
 /// With a served stream, once `label`'s work is done: keeps serving until Ctrl-C (unless it
@@ -154,5 +175,22 @@ pub fn main() -> ExitCode {
             eprintln!("error: {}", failure.message);
             ExitCode::from(failure.code)
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ssh_tunnel;
+
+    #[test]
+    fn the_ssh_line_forwards_every_port_through_the_login_node_if_any() {
+        assert_eq!(
+            ssh_tunnel("node17", None, &[9090, 9876]),
+            "ssh -N -L 9090:127.0.0.1:9090 -L 9876:127.0.0.1:9876 node17"
+        );
+        assert_eq!(
+            ssh_tunnel("node17", Some("login.hpc.example.org"), &[9090, 9876]),
+            "ssh -N -J login.hpc.example.org -L 9090:127.0.0.1:9090 -L 9876:127.0.0.1:9876 node17"
+        );
     }
 }

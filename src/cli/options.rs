@@ -217,7 +217,8 @@ pub(crate) struct ShardArgs {
     /// Compute only shard K of N (K from 0 to N-1: a Slurm array's
     /// $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT), every N-th point, and write it as a
     /// part: NAME.shard-K-of-N.{csv,rrd,part} beside --csv's NAME.csv (no figure). `pitchroll
-    /// merge` makes the parts the experiment's outputs.
+    /// merge` makes the parts the experiment's outputs. With a viewer (--web, --serve,
+    /// --connect), the shard streams its own points as they finish; its servers stop with it.
     #[arg(long)]
     pub shard: Option<Shard>,
 }

@@ -61,6 +61,10 @@ use recurrence::{KnownAttractors, Recurrence};
 /// (measured faster than one: the fused multiply-add chains need the independent work).
 pub const LANES: usize = 8;
 
+/// The fewest runs one thread is given at a time in lanes (its lanes full but for the last few
+/// runs): a batch of runs spreads over `runs / CHUNK_RUNS` threads at most.
+pub const CHUNK_RUNS: usize = 4 * LANES;
+
 /// A lane's forcing phase is turned on from step to step (one rounding a step) and computed
 /// afresh this often (in steps of its run), so that it stays within a few ulps.
 const RESYNC_EVERY: f64 = 64.0;
@@ -114,7 +118,7 @@ pub(crate) fn in_chunks<'a, T: Sync, J: Jobs, R: Send>(
     let chunk = if needs_every_step(opts) {
         1
     } else {
-        (items.len() / (4 * threads)).clamp(4 * LANES, 256)
+        (items.len() / (4 * threads)).clamp(CHUNK_RUNS, 256)
     };
     items
         .par_chunks(chunk)

@@ -9,8 +9,9 @@
 //! assemble). The result does not depend on how it was watched: the files of a watched run are
 //! those of a run nobody watched, byte for byte.
 
-use super::shard::Divisible;
+use super::shard::{assemble_placed, Divisible, Shard, ShardRun};
 use super::{Experiment, ExperimentResult};
+use crate::ensemble::CHUNK_RUNS;
 use crate::work::{Control, Estimate};
 use std::time::{Duration, Instant};
 
@@ -35,38 +36,9 @@ pub trait Watchable: Experiment {
 
 impl<E: Divisible> Watchable for E {
     fn run_watched(&self, ctl: Control, watch: &mut dyn FnMut(&E::Result, &str)) -> E::Result {
-        let total = self.units();
-        let assemble = |units: &mut dyn Iterator<Item = Option<E::Unit>>| {
-            let mut padded = units.chain(std::iter::repeat_with(|| None)).take(total);
-            self.assemble(&mut padded)
-        };
-        watch(&assemble(&mut std::iter::empty()), "starting");
-        let ctl = ctl.with_blocks(16 * rayon::current_num_threads());
-        let planned = self.planned();
-        let started = Instant::now();
-        let (mut last, mut pause) = (Instant::now(), LIVE_INTERVAL);
-        let mut done: Vec<Option<E::Unit>> = Vec::with_capacity(total);
-        for unit in self.run_units((0..total).collect(), &ctl) {
-            done.push(unit);
-            if last.elapsed() >= pause && done.len() < total {
-                let showing = Instant::now();
-                let partial = assemble(&mut done.iter().cloned());
-                let present = partial.completeness().present;
-                let elapsed = started.elapsed().as_secs_f64();
-                let eta =
-                    elapsed * (planned.saturating_sub(present)) as f64 / present.max(1) as f64;
-                let progress = format!(
-                    "{present} of {planned} points ({:.0} %), {elapsed:.0} s, ETA {eta:.0} s",
-                    100.0 * present as f64 / planned.max(1) as f64
-                );
-                watch(&partial, &progress);
-                last = Instant::now();
-                pause = LIVE_INTERVAL
-                    .max(5 * showing.elapsed())
-                    .min(Duration::from_secs(10));
-            }
-        }
-        assemble(&mut done.into_iter())
+        let all: Vec<usize> = (0..self.units()).collect();
+        let units = run_units_watched(self, &all, ctl, watch);
+        self.assemble(&mut units.into_iter())
     }
 
     fn title(&self) -> String {
@@ -84,6 +56,59 @@ impl<E: Divisible> Watchable for E {
     }
 }
 
+/// Runs the units `indices` (increasing) of `experiment` in small blocks, showing `watch`, now
+/// and then, the experiment assembled from the units done so far (every other unit missing)
+/// with its progress in words; each unit's outcome, in the order of `indices`.
+fn run_units_watched<E: Divisible>(
+    experiment: &E,
+    indices: &[usize],
+    ctl: Control,
+    watch: &mut dyn FnMut(&E::Result, &str),
+) -> Vec<Option<E::Unit>> {
+    let assemble = |done: &[Option<E::Unit>]| assemble_placed(experiment, indices, done.to_vec());
+    watch(&assemble(&[]), "starting");
+    // Blocks as small as keep every thread busy: two chunks of runs for each.
+    let ctl = ctl.with_blocks(2 * CHUNK_RUNS * rayon::current_num_threads());
+    let planned: usize = indices.iter().map(|&u| experiment.unit_points(u)).sum();
+    let started = Instant::now();
+    let (mut last, mut pause) = (Instant::now(), LIVE_INTERVAL);
+    let mut done: Vec<Option<E::Unit>> = Vec::with_capacity(indices.len());
+    for unit in experiment.run_units(indices.to_vec(), &ctl) {
+        done.push(unit);
+        if last.elapsed() >= pause && done.len() < indices.len() {
+            let showing = Instant::now();
+            let partial = assemble(&done);
+            let present = partial.completeness().present;
+            let elapsed = started.elapsed().as_secs_f64();
+            let eta = elapsed * (planned.saturating_sub(present)) as f64 / present.max(1) as f64;
+            let progress = format!(
+                "{present} of {planned} points ({:.0} %), {elapsed:.0} s, ETA {eta:.0} s",
+                100.0 * present as f64 / planned.max(1) as f64
+            );
+            watch(&partial, &progress);
+            last = Instant::now();
+            pause = LIVE_INTERVAL
+                .max(5 * showing.elapsed())
+                .min(Duration::from_secs(10));
+        }
+    }
+    done
+}
+
+/// Runs shard `shard` of `experiment` as [`run_shard`](super::shard::run_shard) does — the same
+/// part, byte for byte — showing `watch`, now and then, what the shard has done: the
+/// experiment assembled from its units done so far, every other unit missing.
+pub fn run_shard_watched<E: Divisible>(
+    experiment: &E,
+    shard: Shard,
+    ctl: Control,
+    watch: &mut dyn FnMut(&E::Result, &str),
+) -> ShardRun<E::Unit> {
+    let indices = shard.units(experiment.units());
+    let units = run_units_watched(experiment, &indices, ctl, watch);
+    ShardRun::new(experiment, shard, indices, units)
+}
+
 /// Runs `experiment` watched, streaming what it shows to `rec`: the layout of its recording
 /// (again whenever it changes), its summary with the progress, its data so far; at the end the
 /// whole result with its summary, as its file has it. What the stream refuses goes to `warn`
@@ -95,30 +120,86 @@ pub fn stream<E: Watchable>(
     ctl: Control,
     warn: &mut dyn FnMut(rerun::RecordingStreamError),
 ) -> E::Result {
-    use crate::recording::blueprint::{send_experiment_layout, ExperimentLayout};
-    use crate::recording::results::{completeness_status, log_running, log_summary};
-    use crate::recording::Record;
-    let mut sent: Option<ExperimentLayout> = None;
-    let mut show = |result: &E::Result, progress: Option<&str>| {
-        let layout = result.layout();
-        if sent.as_ref() != Some(&layout) {
-            send_experiment_layout(rec, &layout)?;
-            sent = Some(layout);
-        }
-        let title = result.title();
-        match progress {
-            Some(progress) => log_running(rec, &title, progress)?,
-            None => log_summary(rec, &title, &completeness_status(result.completeness()))?,
-        }
-        result.record(rec)
-    };
+    use crate::recording::results::completeness_status;
+    let mut view = LiveView::new(rec);
     let result = experiment.run_watched(ctl, &mut |partial, progress| {
-        if let Err(e) = show(partial, Some(progress)) {
+        if let Err(e) = view.show(partial, Summary::Running(progress)) {
             warn(e);
         }
     });
-    if let Err(e) = show(&result, None) {
+    let status = completeness_status(result.completeness());
+    if let Err(e) = view.show(&result, Summary::Done(&status)) {
         warn(e);
     }
     result
+}
+
+/// Runs shard `shard` of `experiment` watched ([`run_shard_watched`]), streaming what it shows
+/// to `rec` as [`stream`] does — its progress named by the shard — and at the end the shard's
+/// own result with the summary its part's recording has. What the stream refuses goes to
+/// `warn` (the shard goes on); the shard's run is returned.
+#[cfg(feature = "recording")]
+pub fn stream_shard<E: Divisible>(
+    experiment: &E,
+    shard: Shard,
+    rec: &rerun::RecordingStream,
+    ctl: Control,
+    warn: &mut dyn FnMut(rerun::RecordingStreamError),
+) -> ShardRun<E::Unit> {
+    let mut view = LiveView::new(rec);
+    let run = run_shard_watched(experiment, shard, ctl, &mut |partial, progress| {
+        let progress = format!("shard {shard}: {progress}");
+        if let Err(e) = view.show(partial, Summary::Running(&progress)) {
+            warn(e);
+        }
+    });
+    if let Err(e) = view.show(&run.result(experiment), Summary::Done(&run.header.status())) {
+        warn(e);
+    }
+    run
+}
+
+/// What a shown result's summary says.
+#[cfg(feature = "recording")]
+enum Summary<'a> {
+    /// It is still running: its progress in words.
+    Running(&'a str),
+    /// It is done: its status (how complete, what it is).
+    Done(&'a str),
+}
+
+/// A recording stream watching an experiment: it is sent the layout when it changes, the
+/// summary and the data of every result shown.
+#[cfg(feature = "recording")]
+struct LiveView<'a> {
+    rec: &'a rerun::RecordingStream,
+    sent: Option<crate::recording::blueprint::ExperimentLayout>,
+}
+
+#[cfg(feature = "recording")]
+impl<'a> LiveView<'a> {
+    fn new(rec: &'a rerun::RecordingStream) -> Self {
+        Self { rec, sent: None }
+    }
+
+    /// Sends `result`'s layout (if it changed), its summary and its data.
+    fn show<R: ExperimentResult>(
+        &mut self,
+        result: &R,
+        summary: Summary,
+    ) -> Result<(), rerun::RecordingStreamError> {
+        use crate::recording::blueprint::send_experiment_layout;
+        use crate::recording::results::{log_running, log_summary};
+        let layout = result.layout();
+        if self.sent.as_ref() != Some(&layout) {
+            send_experiment_layout(self.rec, &layout)?;
+            self.sent = Some(layout);
+        }
+        let title = result.title();
+        match summary {
+            Summary::Running(progress) => log_running(self.rec, &title, progress)?,
+            Summary::Done(status) => log_summary(self.rec, &title, status)?,
+        }
+        result.record(self.rec)
+    }
 }

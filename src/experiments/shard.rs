@@ -255,42 +255,71 @@ pub struct ShardRun<U> {
 
 /// Runs shard `shard` of `experiment`.
 pub fn run_shard<E: Divisible>(experiment: &E, shard: Shard, ctl: &Control) -> ShardRun<E::Unit> {
-    let spec = experiment.specification();
     let indices = shard.units(experiment.units());
-    let units: Vec<Option<E::Unit>> = experiment.run_units(indices.clone(), ctl).collect();
-    let planned = indices.iter().map(|&u| experiment.unit_points(u)).sum();
-    let present = units
-        .iter()
-        .flatten()
-        .map(|u| experiment.points_in(u))
-        .sum();
-    let header = PartHeader {
-        format: PART_FORMAT.to_owned(),
-        version: env!("CARGO_PKG_VERSION").to_owned(),
-        spec: spec.json(),
-        spec_hash: spec.hash(),
-        shard,
-        units: experiment.units(),
-        completeness: Completeness { planned, present },
-        units_present: units.iter().flatten().count(),
-    };
-    ShardRun {
-        header,
-        indices,
-        units,
-    }
+    let units = experiment.run_units(indices.clone(), ctl).collect();
+    ShardRun::new(experiment, shard, indices, units)
+}
+
+/// The experiment assembled from the outcomes of its units `indices` (increasing), every other
+/// unit missing; fewer outcomes than indices leave the last ones missing too.
+pub(crate) fn assemble_placed<E: Divisible>(
+    experiment: &E,
+    indices: &[usize],
+    outcomes: impl IntoIterator<Item = Option<E::Unit>>,
+) -> E::Result {
+    let mut slots = indices.iter().copied().zip(outcomes).peekable();
+    let mut all = (0..experiment.units()).map(|u| match slots.peek() {
+        Some((i, _)) if *i == u => slots.next().and_then(|(_, unit)| unit),
+        _ => None,
+    });
+    experiment.assemble(&mut all)
 }
 
 impl<U: Serialize> ShardRun<U> {
+    /// Shard `shard` of `experiment` from the outcomes `units` of its units `indices`
+    /// ([`Shard::units`]), and the header its part will have.
+    pub(crate) fn new<E: Divisible<Unit = U>>(
+        experiment: &E,
+        shard: Shard,
+        indices: Vec<usize>,
+        units: Vec<Option<U>>,
+    ) -> Self {
+        let spec = experiment.specification();
+        let planned = indices.iter().map(|&u| experiment.unit_points(u)).sum();
+        let present = units
+            .iter()
+            .flatten()
+            .map(|u| experiment.points_in(u))
+            .sum();
+        let header = PartHeader {
+            format: PART_FORMAT.to_owned(),
+            version: env!("CARGO_PKG_VERSION").to_owned(),
+            spec: spec.json(),
+            spec_hash: spec.hash(),
+            shard,
+            units: experiment.units(),
+            completeness: Completeness { planned, present },
+            units_present: units.iter().flatten().count(),
+        };
+        ShardRun {
+            header,
+            indices,
+            units,
+        }
+    }
+
     /// The shard's own result: the experiment assembled from this shard's units alone (the
     /// others missing), for the part's CSV table and recording.
     pub fn into_result<E: Divisible<Unit = U>>(self, experiment: &E) -> E::Result {
-        let mut slots = self.indices.into_iter().zip(self.units).peekable();
-        let mut all = (0..experiment.units()).map(|u| match slots.peek() {
-            Some((i, _)) if *i == u => slots.next().and_then(|(_, unit)| unit),
-            _ => None,
-        });
-        experiment.assemble(&mut all)
+        assemble_placed(experiment, &self.indices, self.units)
+    }
+
+    /// The shard's own result, as [`ShardRun::into_result`] gives it, keeping the run.
+    pub fn result<E: Divisible<Unit = U>>(&self, experiment: &E) -> E::Result
+    where
+        U: Clone,
+    {
+        assemble_placed(experiment, &self.indices, self.units.iter().cloned())
     }
 
     /// Writes the part to `path` (under a temporary name until complete).

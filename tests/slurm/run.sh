@@ -7,7 +7,8 @@
 # experiment checks that scripts/slurm/submit.sh, sharding it into a job array and merging
 # the shards in a dependent job, gives what one process gives: the same CSV tables and PNG,
 # byte for byte, and a recording. Then it checks that a failing shard makes
-# `submit.sh --wait` fail rather than hang or succeed, and that a bad N is refused.
+# `submit.sh --wait` fail rather than hang or succeed, that a bad N is refused, and that
+# shards started with --web serve their own points live and say where in their output.
 #
 # PITCHROLL defaults to the release build in $CARGO_TARGET_DIR (or ~/.cache/pitchroll-target).
 # Needs root and the packages slurm-wlm and munge, and the ports 16817 and 16818 free. The
@@ -115,6 +116,48 @@ check_failure_is_reported() {
   echo "   refused: $(head -n 1 "$dir/submit.err")"
 }
 
+# Live shards: submit.sh with --web; each shard's job output names its web viewer's URL and
+# the ssh line that reaches it; the page is served and the shard's stream carries its map as
+# it fills in, while it runs; the merge then goes on as for shards nobody watched.
+check_live_shards() {
+  local dir="$tmp/live" submitter line url page stream pulled puller deadline maps
+  mkdir -p "$dir"
+  echo "== live shards: submit.sh --wait 2 basin ... --web"
+  (cd "$dir" && timeout "$job_timeout" "$slurm/submit.sh" --wait 2 "$dir/live" \
+    basin --res 40x40 --omega2 0.46 --t-end 8000 --web) >"$dir/submit.out" 2>&1 &
+  submitter=$!
+  deadline=$((SECONDS + job_timeout))
+  line=""
+  until [ -n "$line" ]; do
+    line="$(grep -h 'web viewer on' "$dir"/live.logs/shard-*.out 2>/dev/null | head -n 1 || true)"
+    kill -0 "$submitter" 2>/dev/null || [ -n "$line" ] ||
+      fail "$dir" "the live shards ended without naming a web viewer: $(cat "$dir/submit.out")"
+    [ "$SECONDS" -lt "$deadline" ] || fail "$dir" "no shard named its web viewer in ${job_timeout} s"
+    sleep 0.2
+  done
+  url="$(sed -n 's/.*web viewer on \(http:[^ ]*\) .*/\1/p' <<<"$line")"
+  page="$(sed -n 's|^http://127\.0\.0\.1:\([0-9]*\)/.*|\1|p' <<<"$url")"
+  stream="$(sed -n 's|.*127\.0\.0\.1:\([0-9]*\)/proxy$|\1|p' <<<"$url")"
+  [ -n "$page" ] && [ -n "$stream" ] || fail "$dir" "no URL on 127.0.0.1 in: $line"
+  grep -qF "ssh -N -L $page:127.0.0.1:$page -L $stream:127.0.0.1:$stream " <<<"$line" ||
+    fail "$dir" "the job output has no ssh -L line for ports $page and $stream: $line"
+  python3 -c 'import sys, urllib.request; print(urllib.request.urlopen(sys.argv[1], timeout=10).read().decode())' \
+    "$url" | grep -qi '<html' || fail "$dir" "$url serves no page"
+  pulled="$dir/pulled.rrd"
+  "${RERUN_CLI:-rerun}" "rerun+http://127.0.0.1:$stream/proxy" --bind 127.0.0.1 \
+    --port "$((20000 + RANDOM % 20000))" --save "$pulled" >"$dir/puller.log" 2>&1 &
+  puller=$!
+  wait "$submitter" || fail "$dir" "submit.sh --wait failed for the live shards: $(cat "$dir/submit.out")"
+  # The shard's end closed the stream: the viewer saves what it got and stops.
+  timeout 30 tail --pid="$puller" -f /dev/null || kill "$puller" 2>/dev/null || true
+  "${RERUN_CLI:-rerun}" rrd verify "$pulled" >/dev/null 2>&1 ||
+    fail "$dir" "the stream pulled from the live shard does not verify: $(tail -n 5 "$dir/puller.log")"
+  maps="$("${RERUN_CLI:-rerun}" rrd print "$pulled" 2>/dev/null | grep -c ' - /basin/map - ' || true)"
+  [ "$maps" -ge 2 ] || fail "$dir" "the live shard streamed $maps maps, not the map as it filled in"
+  [ -s "$dir/live.csv" ] || fail "$dir" "the merge after the live shards wrote no $dir/live.csv"
+  echo "   $url served its page; the stream carried $maps maps; the merge wrote $(wc -l <"$dir/live.csv") lines"
+}
+
 check_bad_counts_are_refused() {
   local n
   for n in 0 -1 x 1.5 ''; do
@@ -136,5 +179,6 @@ check_experiment basin basin --res 6x6 --omega2 0.46 --t-end 300
 check_experiment atlas atlas --x omega2:0.44:0.52:3 --y f1:0.002:0.008:2 --t-end 300
 check_experiment bifurcation bifurcation --param f1 --from 0 --to 0.02 --points 7 --t-end 300
 check_experiment integrity integrity --omega2 0.46 --param f1 --from 0.004 --to 0.03 --points 3 --res 5x5 --t-end 300
+check_live_shards
 check_failure_is_reported
 echo "slurm test: passed"
