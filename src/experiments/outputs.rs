@@ -125,22 +125,7 @@ impl Outputs {
     /// Checks, before any work, that the figure's name is a PNG's, that no file is named
     /// twice, and that every file can be written (making their folders, leaving no file).
     pub fn check(&self, experiment: &dyn Plan) -> Result<(), OutputsError> {
-        crate::figures::check_png_path(&self.png).map_err(OutputsError::NotPng)?;
-        let files = self.files(experiment);
-        for (i, (kind, path)) in files.iter().enumerate() {
-            if let Some((first, _)) = files[..i].iter().find(|(_, p)| p == path) {
-                return Err(OutputsError::Same {
-                    first: *first,
-                    second: *kind,
-                    path: path.clone(),
-                });
-            }
-            output::check_writable(path).map_err(|source| OutputsError::Unusable {
-                kind: *kind,
-                source,
-            })?;
-        }
-        Ok(())
+        check_files(&self.files(experiment))
     }
 
     /// Writes `result`'s tables, figure, recording and (when asked for, and it has one) JSON
@@ -163,30 +148,82 @@ impl Outputs {
         result: &dyn ExperimentResult,
         with_recording: bool,
     ) -> Result<Vec<PathBuf>, OutputsError> {
-        let mut written = Vec::new();
-        let completeness = result.completeness();
-        for table in result.tables() {
-            let path = self.table(table.companion);
-            output::write_csv(&path, completeness, table)?;
-            written.push(path);
-        }
-        crate::figures::write_png(&result.figure()?, &self.png)?;
+        let mut written = write_tables(result, &self.csv)?;
+        write_figure(result, &self.png)?;
         written.push(self.png.clone());
         if with_recording {
-            let title = result.title();
-            write_recording(
-                result,
-                &title,
-                &completeness_status(completeness),
-                &self.rrd,
-            )?;
+            write_result_recording(result, &self.rrd)?;
             written.push(self.rrd.clone());
         }
-        if let (Some(path), Some(document)) = (&self.json, result.json()) {
-            output::write_text(path, &(serde_json::to_string_pretty(&document)? + "\n"))?;
-            written.push(path.clone());
+        if let Some(path) = &self.json {
+            if write_json(result, path)? {
+                written.push(path.clone());
+            }
         }
         Ok(written)
+    }
+}
+
+/// Checks, before any work, that a figure's name is a PNG's, that no file is named twice, and
+/// that every file can be written (making their folders, leaving no file): what
+/// [`Outputs::check`] checks, for any choice of a result's files.
+pub fn check_files(files: &[(OutputKind, PathBuf)]) -> Result<(), OutputsError> {
+    for (i, (kind, path)) in files.iter().enumerate() {
+        if *kind == OutputKind::Png {
+            crate::figures::check_png_path(path).map_err(OutputsError::NotPng)?;
+        }
+        if let Some((first, _)) = files[..i].iter().find(|(_, p)| p == path) {
+            return Err(OutputsError::Same {
+                first: *first,
+                second: *kind,
+                path: path.clone(),
+            });
+        }
+        output::check_writable(path).map_err(|source| OutputsError::Unusable {
+            kind: *kind,
+            source,
+        })?;
+    }
+    Ok(())
+}
+
+/// Writes `result`'s tables: the main one to `csv`, its companions beside it; the paths.
+pub fn write_tables(
+    result: &dyn ExperimentResult,
+    csv: &Path,
+) -> Result<Vec<PathBuf>, OutputsError> {
+    let completeness = result.completeness();
+    let mut written = Vec::new();
+    for table in result.tables() {
+        let path = output::table_path(csv, table.companion);
+        output::write_csv(&path, completeness, table)?;
+        written.push(path);
+    }
+    Ok(written)
+}
+
+/// Draws `result`'s figure and writes it to `png`.
+pub fn write_figure(result: &dyn ExperimentResult, png: &Path) -> Result<(), OutputsError> {
+    Ok(crate::figures::write_png(&result.figure()?, png)?)
+}
+
+/// Writes `result`'s recording to `rrd`, its summary saying how complete it is.
+pub fn write_result_recording(
+    result: &dyn ExperimentResult,
+    rrd: &Path,
+) -> Result<(), OutputsError> {
+    let status = completeness_status(result.completeness());
+    Ok(write_recording(result, &result.title(), &status, rrd)?)
+}
+
+/// Writes `result`'s JSON document to `path`, if it has one; whether it had.
+pub fn write_json(result: &dyn ExperimentResult, path: &Path) -> Result<bool, OutputsError> {
+    match result.json() {
+        Some(document) => {
+            output::write_text(path, &(serde_json::to_string_pretty(&document)? + "\n"))?;
+            Ok(true)
+        }
+        None => Ok(false),
     }
 }
 

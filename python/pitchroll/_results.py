@@ -1,0 +1,200 @@
+"""The results of pitchroll's experiments: their tables as NumPy arrays, their summary, and
+their files, written by the library's own writers (the same bytes as the command line's)."""
+
+from __future__ import annotations
+
+import json
+import os
+from typing import Any, Dict, List, Optional, Tuple
+
+import numpy as np
+
+from ._pitchroll import NativeResult
+
+PathLike = "str | os.PathLike[str]"
+
+
+def _column(values: Any) -> np.ndarray:
+    """A column as an array: the native arrays as they are (views of the memory the library
+    filled), a list of text as an array of str."""
+    if isinstance(values, np.ndarray):
+        return values
+    return np.asarray(values, dtype=str)
+
+
+class Result:
+    """An experiment's result.
+
+    Its main table's columns — the columns of the CSV the command line writes, named as there
+    — are attributes (``result.a2``) and items (``result["a2"]``), each a NumPy array;
+    ``tables`` holds every table, companions included (a basin's ``attractors``).
+    """
+
+    def __init__(self, native: NativeResult) -> None:
+        self._native = native
+        self.tables: Dict[str, Dict[str, np.ndarray]] = {
+            (companion or "main"): {name: _column(v) for name, v in columns.items()}
+            for companion, columns in native.tables()
+        }
+
+    # -- what it is ------------------------------------------------------------------------
+
+    @property
+    def kind(self) -> str:
+        """The experiment's kind, as the command's name: ``sweep``, ``basin``, …"""
+        return self._native.kind
+
+    @property
+    def title(self) -> str:
+        """What is plotted, and the fixed parameters (the figure's title)."""
+        return self._native.title
+
+    @property
+    def spec(self) -> Dict[str, Any]:
+        """The experiment's full specification (what its shards' parts carry):
+        ``{"experiment": kind, "spec": {...}}``."""
+        return json.loads(self._native.spec)
+
+    @property
+    def planned(self) -> int:
+        """The points (runs, cells) the experiment planned."""
+        return self._native.completeness[0]
+
+    @property
+    def present(self) -> int:
+        """The points the result holds: fewer than planned when it was interrupted."""
+        return self._native.completeness[1]
+
+    @property
+    def complete(self) -> bool:
+        """Whether every planned point is present."""
+        planned, present = self._native.completeness
+        return present == planned
+
+    @property
+    def summary(self) -> Dict[str, Any]:
+        """The result's summary: the JSON document ``--json`` writes, for the experiments that
+        write one; otherwise its title and how complete it is."""
+        document = self._native.json()
+        if document is not None:
+            return json.loads(document)
+        return {
+            "kind": self.kind,
+            "title": self.title,
+            "planned": self.planned,
+            "present": self.present,
+            "complete": self.complete,
+        }
+
+    @property
+    def report(self) -> Optional[str]:
+        """What the command line prints after the experiment (a basin's attractors), if any."""
+        return self._native.report()
+
+    # -- its numbers -----------------------------------------------------------------------
+
+    @property
+    def columns(self) -> List[str]:
+        """The main table's column names, in the CSV's order."""
+        return list(self.tables["main"])
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.tables["main"][name]
+
+    def __getattr__(self, name: str) -> np.ndarray:
+        if name.startswith("_") or name == "tables":
+            raise AttributeError(name)
+        try:
+            return self.tables["main"][name]
+        except KeyError:
+            raise AttributeError(
+                f"{type(self).__name__} has no attribute or column {name!r}; "
+                f"its columns: {', '.join(self.columns)}"
+            ) from None
+
+    def __dir__(self) -> List[str]:
+        return sorted(set(super().__dir__()) | set(self.columns))
+
+    def to_pandas(self, table: str = "main"):
+        """A table as a pandas DataFrame (pandas must be installed)."""
+        try:
+            import pandas as pd
+        except ImportError as e:  # pragma: no cover - depends on the environment
+            raise ImportError("to_pandas needs pandas: pip install pandas") from e
+        return pd.DataFrame(self.tables[table])
+
+    # -- its files -------------------------------------------------------------------------
+
+    def write(
+        self,
+        *,
+        csv: Optional[PathLike] = None,
+        png: Optional[PathLike] = None,
+        rrd: Optional[PathLike] = None,
+        json: Optional[PathLike] = None,
+    ) -> List[str]:
+        """Writes the files named: the CSV (and companion tables beside it, e.g.
+        ``NAME.attractors.csv``), the figure, the Rerun recording, the JSON document — the
+        files the command line writes for the same experiment, byte for byte. Every file is
+        checked before any is written (an unusable one raises ``OSError``, a figure not named
+        ``.png`` ``InvalidInput``), and each is written whole under its name or not at all.
+        Returns the paths written."""
+        if csv is None and png is None and rrd is None and json is None:
+            from ._pitchroll import InvalidInput
+
+            raise InvalidInput("write needs at least one of csv=, png=, rrd=, json=")
+        written = self._native.write(
+            csv=_path(csv), png=_path(png), rrd=_path(rrd), json=_path(json)
+        )
+        return [os.fspath(p) for p in written]
+
+    def __repr__(self) -> str:
+        state = "complete" if self.complete else f"{self.present} of {self.planned} points"
+        return f"<pitchroll.{type(self).__name__} ({state}): {self.title}>"
+
+
+def _path(path: Optional[PathLike]) -> Optional[str]:
+    return None if path is None else os.fspath(path)
+
+
+class SweepResult(Result):
+    """A sweep's result: one row per (parameter value, initial condition) — ``value``, ``ic``,
+    ``a1``, ``a2``, ``regime``, ``period``, ``ended_at`` (and ``lyapunov`` when asked for)."""
+
+    def curve(self, ic: str) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(value, a1, a2)`` of one initial condition's (or pass's) rows, in table order."""
+        rows = self.ic == ic
+        if not rows.any():
+            raise KeyError(f"no rows for ic {ic!r}; there are {sorted(set(self.ic))}")
+        return self.value[rows], self.a1[rows], self.a2[rows]
+
+
+class BasinResult(Result):
+    """A basin's result: one row per cell (``u``, ``v``, ``attractor``, ``a2``, ``regime``,
+    ``ended_at``), the horizontal coordinate ``u`` varying fastest; its attractors in
+    ``tables["attractors"]``."""
+
+    @property
+    def shape(self) -> Tuple[int, int]:
+        """``(ny, nx)``: the grid's rows (vertical values) and columns (horizontal values)."""
+        spec = self.spec["spec"]
+        return spec["v"]["points"], spec["u"]["points"]
+
+    @property
+    def labels(self) -> np.ndarray:
+        """The attractor of each cell as an ``(ny, nx)`` array, row ``j`` at the ``j``-th
+        vertical value from the lowest (``plt.imshow(b.labels, origin="lower")``); a view of
+        the ``attractor`` column."""
+        return self.attractor.reshape(self.shape)
+
+    @property
+    def axes(self) -> Tuple[np.ndarray, np.ndarray]:
+        """``(u_values, v_values)``: the grid's horizontal and vertical values."""
+        ny, nx = self.shape
+        return self.u[:nx], self.v[::nx][:ny]
+
+    @property
+    def attractors(self) -> Dict[str, np.ndarray]:
+        """The attractors found, one row each: ``id``, ``description``, ``regime``,
+        ``period``, ``a1``, ``a2``, ``no_roll``, ``mirror_of``, ``cells``, ``fraction``."""
+        return self.tables["attractors"]

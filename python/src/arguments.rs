@@ -1,0 +1,187 @@
+//! The Python functions' keyword arguments, as the pure-Python layer hands them over (one dict
+//! a call, the model's parameters and the run's settings in dicts of their own), made into the library's specifications exactly as the command line makes them from
+//! its flags. A value of the wrong type is a `TypeError` naming the argument; a value of the
+//! right type that the library refuses is an [`InvalidInput`] with the library's message.
+
+use crate::InvalidInput;
+use pitchroll::experiments::basin::{Axis, BasinSpec};
+use pitchroll::experiments::shard::Divisible;
+use pitchroll::experiments::sweep::{SweepSpec, Tracking};
+use pitchroll::experiments::{NamedIc, ParamRange};
+use pitchroll::{Param, Params, RunSpec, State, IC_A};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+/// The library's refusal of a value, as Python's.
+pub fn invalid(e: impl std::fmt::Display) -> PyErr {
+    InvalidInput::new_err(e.to_string())
+}
+
+/// An experiment's specification as JSON, as its parts name it.
+pub fn spec_json<E: Divisible>(experiment: &E) -> String {
+    experiment.specification().json()
+}
+
+/// The model's seven parameters.
+#[derive(FromPyObject)]
+#[pyo3(from_item_all)]
+pub struct Model {
+    omega1: f64,
+    omega2: f64,
+    c1: f64,
+    c2: f64,
+    f1: f64,
+    f2: f64,
+    omega: f64,
+}
+
+impl Model {
+    fn params(&self) -> Params {
+        Params {
+            omega1: self.omega1,
+            omega2: self.omega2,
+            c1: self.c1,
+            c2: self.c2,
+            f1: self.f1,
+            f2: self.f2,
+            omega: self.omega,
+        }
+    }
+
+    /// The library's defaults, into `d` by argument name.
+    pub fn defaults_into(d: &Bound<'_, PyDict>) -> PyResult<()> {
+        let p = Params::default();
+        for (name, value) in [
+            ("omega1", p.omega1),
+            ("omega2", p.omega2),
+            ("c1", p.c1),
+            ("c2", p.c2),
+            ("f1", p.f1),
+            ("f2", p.f2),
+            ("omega", p.omega),
+        ] {
+            d.set_item(name, value)?;
+        }
+        Ok(())
+    }
+}
+
+/// How long, how finely and over which window each run is integrated and measured.
+#[derive(FromPyObject)]
+#[pyo3(from_item_all)]
+pub struct Integration {
+    t_end: f64,
+    dt: f64,
+    steady_fraction: f64,
+    /// Degrees; `None`: 90°.
+    capsize_angle: Option<f64>,
+}
+
+impl Integration {
+    /// The run specification for `params` from `initial`, as `--t-end`, `--dt`,
+    /// `--steady-fraction` and `--capsize-angle` make it.
+    fn spec(&self, params: Params, initial: State) -> RunSpec {
+        RunSpec {
+            params,
+            initial,
+            t_end: self.t_end,
+            dt: self.dt,
+            steady_fraction: self.steady_fraction,
+            capsize_angle: self.capsize_angle.unwrap_or(90.0).to_radians(),
+        }
+    }
+
+    /// The library's defaults (the paper's run), into `d` by argument name.
+    pub fn defaults_into(d: &Bound<'_, PyDict>) -> PyResult<()> {
+        let run = RunSpec::paper(Params::default(), State::from(IC_A));
+        d.set_item("t_end", run.t_end)?;
+        d.set_item("dt", run.dt)?;
+        d.set_item("steady_fraction", run.steady_fraction)?;
+        d.set_item("capsize_angle", run.capsize_angle.to_degrees())?;
+        Ok(())
+    }
+}
+
+/// A parameter by its name (`omega2`, `f1`, …).
+fn param(name: &str) -> PyResult<Param> {
+    name.parse().map_err(invalid)
+}
+
+/// `pitchroll.sweep`'s arguments.
+#[derive(FromPyObject)]
+#[pyo3(from_item_all)]
+pub struct SweepArgs {
+    param: String,
+    start: f64,
+    stop: f64,
+    points: usize,
+    model: Model,
+    integration: Integration,
+    ics: Vec<[f64; 4]>,
+    continuation: String,
+    lyapunov: bool,
+    full_length: bool,
+}
+
+impl SweepArgs {
+    /// The sweep, as `pitchroll sweep` makes it from the same flags.
+    pub fn spec(&self) -> PyResult<SweepSpec> {
+        let base = self
+            .integration
+            .spec(self.model.params(), State::from(IC_A));
+        let range = ParamRange::new(param(&self.param)?, self.start, self.stop, self.points);
+        let mut spec = SweepSpec::new(base, range);
+        spec.ics = NamedIc::labelled(&self.ics);
+        spec.tracking = tracking(&self.continuation)?;
+        spec.diagnostics.lyapunov = self.lyapunov;
+        spec.diagnostics.early_stop = !self.full_length;
+        Ok(spec)
+    }
+}
+
+/// How a sweep's points get their initial states: `none`, `up`, `down` or `both`.
+fn tracking(name: &str) -> PyResult<Tracking> {
+    serde_json::from_value(serde_json::Value::String(name.to_owned())).map_err(|_| {
+        invalid(format!(
+            "continuation {name:?}: one of none, up, down, both"
+        ))
+    })
+}
+
+/// `pitchroll.basin`'s arguments.
+#[derive(FromPyObject)]
+#[pyo3(from_item_all)]
+pub struct BasinArgs {
+    model: Model,
+    integration: Integration,
+    plane: (String, String),
+    x_range: (f64, f64),
+    y_range: (f64, f64),
+    res: (usize, usize),
+    ic: [f64; 4],
+    recurrence: bool,
+    full_length: bool,
+}
+
+impl BasinArgs {
+    /// The basin, as `pitchroll basin` makes it from the same flags.
+    pub fn spec(&self) -> PyResult<BasinSpec> {
+        if self.recurrence && self.full_length {
+            return Err(invalid(
+                "recurrence and full_length exclude each other: recurrence ends cells early",
+            ));
+        }
+        let base = self
+            .integration
+            .spec(self.model.params(), State::from(self.ic));
+        let (u, v) = &self.plane;
+        let mut spec = BasinSpec::new(
+            base,
+            Axis::new(u, self.x_range.0, self.x_range.1, self.res.0).map_err(invalid)?,
+            Axis::new(v, self.y_range.0, self.y_range.1, self.res.1).map_err(invalid)?,
+        );
+        spec.diagnostics.early_stop = !self.full_length;
+        spec.recurrence = self.recurrence;
+        Ok(spec)
+    }
+}

@@ -1,0 +1,156 @@
+"""The package's numbers and files are the command line's, bit for bit and byte for byte."""
+
+import csv
+import inspect
+import math
+import os
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+
+import pitchroll
+from pitchroll import _pitchroll
+
+SWEEP = dict(param="omega2", start=0.44, stop=0.52, points=5, t_end=600.0)
+SWEEP_FLAGS = ["--param", "omega2", "--from", "0.44", "--to", "0.52", "--points", "5", "--t-end", "600"]
+BASIN = dict(omega2=0.46, res=(12, 9), t_end=400.0)
+BASIN_FLAGS = ["--omega2", "0.46", "--res", "12x9", "--t-end", "400"]
+
+
+def cli_outputs(cli, tmp_path, name, command, flags):
+    """The command line's CSV (and companions) and PNG for `command flags`, in tmp_path/cli."""
+    out = tmp_path / "cli"
+    out.mkdir(exist_ok=True)
+    cli(command, *flags, "--csv", out / f"{name}.csv", "--png", out / f"{name}.png",
+        "--rrd", out / f"{name}.rrd")
+    return out
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        rows = [row for row in csv.reader(f) if row and not row[0].startswith("#")]
+    header, body = rows[0], rows[1:]
+    return {name: [row[i] for row in body] for i, name in enumerate(header)}
+
+
+def assert_columns_equal(result_table, cli_csv):
+    """Every column of the result equals the CLI's CSV field by field: numbers bit for bit
+    (NaN where the field is empty), text as written."""
+    fields = read_csv(cli_csv)
+    assert list(result_table) == list(fields)
+    for name, column in result_table.items():
+        written = fields[name]
+        assert len(column) == len(written), name
+        for value, field in zip(column.tolist(), written):
+            if isinstance(value, bool):
+                assert field == str(value).lower(), (name, value, field)
+            elif isinstance(value, (int, float)) and not isinstance(value, bool):
+                if field == "":
+                    assert math.isnan(value), (name, value)
+                else:
+                    assert value == float(field) and (
+                        math.copysign(1, value) == math.copysign(1, float(field))
+                    ), (name, value, field)
+            else:
+                assert value == field, (name, value, field)
+
+
+def test_a_sweep_is_the_command_lines_bit_for_bit(cli, tmp_path):
+    out = cli_outputs(cli, tmp_path, "sweep", "sweep", SWEEP_FLAGS)
+    result = pitchroll.sweep(**SWEEP)
+    assert result.complete and result.planned == 10
+    assert_columns_equal(result.tables["main"], out / "sweep.csv")
+    written = result.write(csv=tmp_path / "py.csv", png=tmp_path / "py.png")
+    assert written == [str(tmp_path / "py.csv"), str(tmp_path / "py.png")]
+    assert (tmp_path / "py.csv").read_bytes() == (out / "sweep.csv").read_bytes()
+    assert (tmp_path / "py.png").read_bytes() == (out / "sweep.png").read_bytes()
+    omega2, a1, a2 = result.curve("A")
+    assert omega2.tolist() == pytest.approx([0.44, 0.46, 0.48, 0.50, 0.52])
+    assert a1.shape == a2.shape == (5,)
+
+
+def test_a_basin_is_the_command_lines_byte_for_byte(cli, tmp_path):
+    out = cli_outputs(cli, tmp_path, "basin", "basin", BASIN_FLAGS)
+    result = pitchroll.basin(**BASIN)
+    assert_columns_equal(result.tables["main"], out / "basin.csv")
+    assert_columns_equal(result.tables["attractors"], out / "basin.attractors.csv")
+    result.write(csv=tmp_path / "py.csv", png=tmp_path / "py.png", rrd=tmp_path / "py.rrd")
+    for name in ["csv", "attractors.csv", "png"]:
+        assert (tmp_path / f"py.{name}").read_bytes() == (out / f"basin.{name}").read_bytes(), name
+    # The recording: the official reader takes it, and it holds what the CLI's does.
+    rerun = os.environ.get("RERUN_CLI") or shutil.which("rerun")
+    assert rerun, "the rerun CLI (rerun-sdk==0.36.3) is needed: set RERUN_CLI"
+    for rrd in [tmp_path / "py.rrd", out / "basin.rrd"]:
+        subprocess.run([rerun, "rrd", "verify", str(rrd)], check=True, capture_output=True)
+    entities = lambda rrd: sorted(
+        line.split(" - ")[1]
+        for line in subprocess.run(
+            [rerun, "rrd", "print", str(rrd)], check=True, capture_output=True, text=True
+        ).stdout.splitlines()
+        if line.startswith("Chunk(")
+    )
+    assert entities(tmp_path / "py.rrd") == entities(out / "basin.rrd")
+    # The map as the figure shows it: (ny, nx), the horizontal coordinate fastest.
+    assert result.labels.shape == (9, 12)
+    u, v = result.axes
+    assert u.tolist() == pytest.approx(np.linspace(-0.6, 0.6, 12).tolist())
+    assert v.tolist() == pytest.approx(np.linspace(-0.6, 0.6, 9).tolist())
+    assert result.labels[2, 5] == result.attractor[2 * 12 + 5]
+    assert result.attractors["cells"].sum() == 12 * 9
+    assert "cells" in result.report
+
+
+def test_the_defaults_are_the_command_lines(cli, tmp_path):
+    defaults = _pitchroll.defaults()
+    for function in [pitchroll.sweep, pitchroll.basin]:
+        parameters = inspect.signature(function).parameters
+        for name in ["omega1", "omega2", "c1", "c2", "f1", "f2", "omega", "t_end", "dt",
+                     "steady_fraction"]:
+            assert parameters[name].default == defaults[name], (function.__name__, name)
+        assert parameters["capsize_angle"].default is None  # 90°, as the library's
+    assert defaults["capsize_angle"] == pytest.approx(90.0)
+    assert pitchroll.IC_A == tuple(defaults["ic_a"])
+    assert pitchroll.IC_B == tuple(defaults["ic_b"])
+    assert inspect.signature(pitchroll.basin).parameters["ic"].default == pitchroll.IC_A
+    # Everything else by what it computes: the whole default basin and a default sweep.
+    out = cli_outputs(cli, tmp_path, "basin", "basin", [])
+    pitchroll.basin().write(csv=tmp_path / "basin.csv")
+    assert (tmp_path / "basin.csv").read_bytes() == (out / "basin.csv").read_bytes()
+    out = cli_outputs(cli, tmp_path, "sweep", "sweep", ["--param", "f1", "--from", "0.002",
+                                                         "--to", "0.006", "--points", "3"])
+    pitchroll.sweep("f1", 0.002, 0.006, 3).write(csv=tmp_path / "sweep.csv")
+    assert (tmp_path / "sweep.csv").read_bytes() == (out / "sweep.csv").read_bytes()
+
+
+def test_sweep_options_are_the_flags(cli, tmp_path):
+    ics = [(0.2, 0.04, 0.1, 0.02), (0.05, 0.0, -0.1, 0.0), (0.3, 0.0, 0.0, 0.0)]
+    flags = SWEEP_FLAGS + ["--continuation", "both", "--lyapunov", "--full-length"]
+    for ic in ics:
+        flags += ["--ic", ",".join(map(str, ic))]
+    out = cli_outputs(cli, tmp_path, "sweep", "sweep", flags)
+    result = pitchroll.sweep(**SWEEP, continuation="both", lyapunov=True, full_length=True,
+                             ics=np.array(ics))
+    result.write(csv=tmp_path / "py.csv")
+    assert (tmp_path / "py.csv").read_bytes() == (out / "sweep.csv").read_bytes()
+    assert "lyapunov" in result.columns
+
+
+def test_arrays_are_views_of_the_memory_the_library_filled():
+    result = pitchroll.basin(omega2=0.46, res=(100, 100), t_end=100.0)
+    for name in ["u", "v", "attractor", "a2", "ended_at"]:
+        column = result[name]
+        assert isinstance(column, np.ndarray) and column.shape == (10_000,)
+        assert not column.flags.owndata, name
+        assert column.base is not None, name
+    assert np.shares_memory(result.labels, result.attractor)
+    assert result.regime.dtype.kind == "U"
+
+
+def test_to_pandas_gives_the_table():
+    import pandas as pd  # the test extra: pip install "./python[test]"
+    frame = pitchroll.sweep(**SWEEP).to_pandas()
+    assert isinstance(frame, pd.DataFrame)
+    assert list(frame.columns) == ["value", "ic", "a1", "a2", "regime", "period", "ended_at"]
+    assert len(frame) == 10
