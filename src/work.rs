@@ -189,6 +189,13 @@ impl Estimate {
         steps: 0.0,
         bytes: 0.0,
     };
+
+    /// Whether the work fits in `available` bytes of memory: at most 80 % of them, the rest
+    /// left to the system and to writing the outputs. What does not fit is refused before any
+    /// work, wherever the work is started from.
+    pub fn fits_in(&self, available: f64) -> bool {
+        self.bytes <= 0.8 * available
+    }
 }
 
 impl std::ops::Add for Estimate {

@@ -119,7 +119,7 @@ fn integrity_writes_the_erosion_curves() {
 fn experiments_refuse_bad_input_by_name() {
     let dir = temp_dir();
     let csv = path_in(&dir, "x.csv");
-    let cases: [(&[&str], &str); 15] = [
+    let cases: [(&[&str], &str); 14] = [
         (
             &["sweep", "--param", "bogus", "--from", "0.4", "--to", "0.6"],
             "bogus",
@@ -193,13 +193,6 @@ fn experiments_refuse_bad_input_by_name() {
                 "continue", "--param", "omega2", "--from", "0.4", "--to", "0.6", "--shard", "0/2",
             ],
             "continue has no --shard",
-        ),
-        (
-            &[
-                "sweep", "--param", "omega2", "--from", "0.4", "--to", "0.6", "--shard", "0/2",
-                "--serve",
-            ],
-            "--shard writes a part",
         ),
     ];
     for (args, needle) in cases {

@@ -26,7 +26,7 @@ import numpy as np
 from . import _pitchroll
 from ._pitchroll import InvalidInput, __version__
 from ._progress import ProgressArg, callback
-from ._results import BasinResult, Result, SweepResult
+from ._results import AtlasResult, BasinResult, BifurcationResult, IntegrityResult, Result, SweepResult
 
 __all__ = [
     "IC_A",
@@ -35,8 +35,14 @@ __all__ = [
     "Result",
     "SweepResult",
     "BasinResult",
+    "AtlasResult",
+    "BifurcationResult",
+    "IntegrityResult",
     "sweep",
     "basin",
+    "atlas",
+    "bifurcation",
+    "integrity",
     "__version__",
 ]
 
@@ -136,6 +142,37 @@ def _plane(value: Any) -> Tuple[str, str]:
     if not isinstance(value, Sequence) or len(value) != 2:
         raise TypeError(f"plane must be ('x', 'phi') or 'x,phi', not {value!r}")
     return _text("plane[0]", value[0]), _text("plane[1]", value[1])
+
+
+def _plane_grid(plane, x_range, y_range, res, ic) -> Dict[str, Any]:
+    return {
+        "coordinates": _plane(plane),
+        "x_range": _pair("x_range", x_range),
+        "y_range": _pair("y_range", y_range),
+        "res": _resolution(res),
+        "ic": _state("ic", ic),
+    }
+
+
+def _range(name: str, value: Any) -> Tuple[str, float, float, int]:
+    if isinstance(value, str):
+        parts = value.split(":")
+        if len(parts) != 4:
+            raise InvalidInput(
+                f"{name} = {value!r}: expected param:from:to:points, e.g. 'omega2:0.40:0.60:81'"
+            )
+        try:
+            value = (parts[0], float(parts[1]), float(parts[2]), int(parts[3]))
+        except ValueError:
+            raise InvalidInput(f"{name} = {value!r}: from and to numbers, points whole") from None
+    if not isinstance(value, Sequence) or len(value) != 4:
+        raise TypeError(f"{name} must be (param, start, stop, points), not {value!r}")
+    return (
+        _text(f"{name}[0]", value[0]),
+        _real(f"{name}[1]", value[1]),
+        _real(f"{name}[2]", value[2]),
+        _count(f"{name}[3]", value[3]),
+    )
 
 
 def _threads(value: Any) -> Optional[int]:
@@ -259,12 +296,130 @@ def basin(
     args = {
         "model": _model(omega1, omega2, c1, c2, f1, f2, omega),
         "integration": _integration(t_end, dt, steady_fraction, capsize_angle),
-        "plane": _plane(plane),
-        "x_range": _pair("x_range", x_range),
-        "y_range": _pair("y_range", y_range),
-        "res": _resolution(res),
-        "ic": _state("ic", ic),
+        "plane": _plane_grid(plane, x_range, y_range, res, ic),
         "recurrence": _flag("recurrence", recurrence),
         "full_length": _flag("full_length", full_length),
     }
     return BasinResult(_call(_pitchroll.basin, args, "basin", progress, threads, partial))
+
+
+def atlas(
+    x: Union[str, Tuple[str, float, float, int]],
+    y: Union[str, Tuple[str, float, float, int]],
+    *,
+    omega1: float = 1.0,
+    omega2: float = 0.51,
+    c1: float = 0.005,
+    c2: float = 0.005,
+    f1: float = 0.004,
+    f2: float = 0.0,
+    omega: float = 1.04,
+    t_end: float = 3000.0,
+    dt: float = 0.01,
+    steady_fraction: float = 0.1,
+    capsize_angle: Optional[float] = None,
+    ics: Union[None, Sequence[State], np.ndarray] = None,
+    continuation: str = "none",
+    lyapunov: bool = False,
+    full_length: bool = False,
+    progress: ProgressArg = False,
+    threads: Optional[int] = None,
+    partial: bool = False,
+) -> AtlasResult:
+    """A parameter plane's regimes (``pitchroll atlas``): every cell of the grid ``x`` × ``y``
+    — each ``(param, start, stop, points)`` or ``"param:start:stop:points"`` — run from each
+    initial condition (default: A and B), with its regime, period, a1 and a2.
+    ``continuation="rows"`` starts each cell from its left neighbour's final state."""
+    args = {
+        "model": _model(omega1, omega2, c1, c2, f1, f2, omega),
+        "integration": _integration(t_end, dt, steady_fraction, capsize_angle),
+        "x": _range("x", x),
+        "y": _range("y", y),
+        "ics": _states("ics", ics),
+        "continuation": _text("continuation", continuation),
+        "lyapunov": _flag("lyapunov", lyapunov),
+        "full_length": _flag("full_length", full_length),
+    }
+    return AtlasResult(_call(_pitchroll.atlas, args, "atlas", progress, threads, partial))
+
+
+def bifurcation(
+    param: str,
+    start: float,
+    stop: float,
+    points: int = 121,
+    *,
+    omega1: float = 1.0,
+    omega2: float = 0.51,
+    c1: float = 0.005,
+    c2: float = 0.005,
+    f1: float = 0.004,
+    f2: float = 0.0,
+    omega: float = 1.04,
+    t_end: float = 3000.0,
+    dt: float = 0.01,
+    steady_fraction: float = 0.1,
+    capsize_angle: Optional[float] = None,
+    ic: State = IC_A,
+    continuation: bool = False,
+    full_length: bool = False,
+    progress: ProgressArg = False,
+    threads: Optional[int] = None,
+    partial: bool = False,
+) -> BifurcationResult:
+    """A stroboscopic bifurcation diagram (``pitchroll bifurcation``): the steady sections of
+    the run from ``ic`` at each of ``points`` values of ``param``, one row per section.
+    ``continuation`` starts each value from the previous one's final state."""
+    args = {
+        "model": _model(omega1, omega2, c1, c2, f1, f2, omega),
+        "integration": _integration(t_end, dt, steady_fraction, capsize_angle),
+        "range": _range("range", (param, start, stop, points)),
+        "ic": _state("ic", ic),
+        "continuation": _flag("continuation", continuation),
+        "full_length": _flag("full_length", full_length),
+    }
+    return BifurcationResult(
+        _call(_pitchroll.bifurcation, args, "bifurcation", progress, threads, partial)
+    )
+
+
+def integrity(
+    param: str,
+    start: float,
+    stop: float,
+    points: int = 21,
+    *,
+    omega1: float = 1.0,
+    omega2: float = 0.51,
+    c1: float = 0.005,
+    c2: float = 0.005,
+    f1: float = 0.004,
+    f2: float = 0.0,
+    omega: float = 1.04,
+    t_end: float = 3000.0,
+    dt: float = 0.01,
+    steady_fraction: float = 0.1,
+    capsize_angle: Optional[float] = None,
+    plane: Union[str, Tuple[str, str]] = ("x", "phi"),
+    x_range: Tuple[float, float] = (-0.6, 0.6),
+    y_range: Tuple[float, float] = (-0.6, 0.6),
+    res: Union[str, Tuple[int, int]] = (40, 40),
+    ic: State = IC_A,
+    full_length: bool = False,
+    progress: ProgressArg = False,
+    threads: Optional[int] = None,
+    partial: bool = False,
+) -> IntegrityResult:
+    """Safe-basin integrity (``pitchroll integrity``): the share of the plane's initial
+    conditions that do not capsize (beyond ``capsize_angle``, default 40°) at each of
+    ``points`` values of ``param`` — the basin's integrity curve and its erosion."""
+    args = {
+        "model": _model(omega1, omega2, c1, c2, f1, f2, omega),
+        "integration": _integration(t_end, dt, steady_fraction, capsize_angle),
+        "range": _range("range", (param, start, stop, points)),
+        "plane": _plane_grid(plane, x_range, y_range, res, ic),
+        "full_length": _flag("full_length", full_length),
+    }
+    return IntegrityResult(
+        _call(_pitchroll.integrity, args, "integrity", progress, threads, partial)
+    )

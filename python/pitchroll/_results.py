@@ -198,3 +198,23 @@ class BasinResult(Result):
         """The attractors found, one row each: ``id``, ``description``, ``regime``,
         ``period``, ``a1``, ``a2``, ``no_roll``, ``mirror_of``, ``cells``, ``fraction``."""
         return self.tables["attractors"]
+
+
+class AtlasResult(Result):
+    """An atlas's result: one row per (cell, initial condition) of the parameter plane —
+    ``x``, ``y`` (the two parameters' values), ``ic``, ``a1``, ``a2``, ``regime``, ``period``
+    (and ``lyapunov`` when asked for)."""
+
+
+class BifurcationResult(Result):
+    """A bifurcation diagram's result: one row per steady stroboscopic section of each
+    parameter value's run — ``value``, ``x``, ``phi``."""
+
+
+class IntegrityResult(Result):
+    """A safe-basin integrity study's result: one row per value of the parameter — ``value``,
+    ``safe_fraction`` (the share of the plane's cells whose run does not capsize), and the
+    integrity measures relative to the first value's: ``gim`` (the safe basin's area), ``lim``
+    (from the attractor to the nearest capsizing cell) and ``if`` (the integrity factor: the
+    largest safe disc; ``result["if"]``, as ``if`` is a Python keyword), NaN where
+    undefined."""

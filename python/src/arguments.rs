@@ -4,7 +4,10 @@
 //! right type that the library refuses is an [`InvalidInput`] with the library's message.
 
 use crate::InvalidInput;
+use pitchroll::experiments::atlas::AtlasSpec;
 use pitchroll::experiments::basin::{Axis, BasinSpec};
+use pitchroll::experiments::bifurcation::BifurcationSpec;
+use pitchroll::experiments::integrity::{IntegritySpec, CAPSIZE_ANGLE};
 use pitchroll::experiments::shard::Divisible;
 use pitchroll::experiments::sweep::{SweepSpec, Tracking};
 use pitchroll::experiments::{NamedIc, ParamRange};
@@ -79,15 +82,20 @@ pub struct Integration {
 
 impl Integration {
     /// The run specification for `params` from `initial`, as `--t-end`, `--dt`,
-    /// `--steady-fraction` and `--capsize-angle` make it.
+    /// `--steady-fraction` and `--capsize-angle` make it (capsize at 90° unless told).
     fn spec(&self, params: Params, initial: State) -> RunSpec {
+        self.spec_capsizing_at(params, initial, 90.0)
+    }
+
+    /// [`Integration::spec`] with `degrees` as the capsize angle's default.
+    fn spec_capsizing_at(&self, params: Params, initial: State, degrees: f64) -> RunSpec {
         RunSpec {
             params,
             initial,
             t_end: self.t_end,
             dt: self.dt,
             steady_fraction: self.steady_fraction,
-            capsize_angle: self.capsize_angle.unwrap_or(90.0).to_radians(),
+            capsize_angle: self.capsize_angle.unwrap_or(degrees).to_radians(),
         }
     }
 
@@ -148,17 +156,42 @@ fn tracking(name: &str) -> PyResult<Tracking> {
     })
 }
 
+/// A plane of initial conditions and its grid, as `--plane`, `--x-range`, `--y-range`, `--res`
+/// and `--ic` give it (for every experiment made of basins).
+#[derive(FromPyObject)]
+#[pyo3(from_item_all)]
+pub struct Plane {
+    coordinates: (String, String),
+    x_range: (f64, f64),
+    y_range: (f64, f64),
+    res: (usize, usize),
+    ic: [f64; 4],
+}
+
+impl Plane {
+    /// The basin of this plane from `base`, whose initial state is replaced by the plane's
+    /// `ic`.
+    fn basin(&self, base: RunSpec) -> PyResult<BasinSpec> {
+        let base = RunSpec {
+            initial: State::from(self.ic),
+            ..base
+        };
+        let (u, v) = &self.coordinates;
+        Ok(BasinSpec::new(
+            base,
+            Axis::new(u, self.x_range.0, self.x_range.1, self.res.0).map_err(invalid)?,
+            Axis::new(v, self.y_range.0, self.y_range.1, self.res.1).map_err(invalid)?,
+        ))
+    }
+}
+
 /// `pitchroll.basin`'s arguments.
 #[derive(FromPyObject)]
 #[pyo3(from_item_all)]
 pub struct BasinArgs {
     model: Model,
     integration: Integration,
-    plane: (String, String),
-    x_range: (f64, f64),
-    y_range: (f64, f64),
-    res: (usize, usize),
-    ic: [f64; 4],
+    plane: Plane,
     recurrence: bool,
     full_length: bool,
 }
@@ -173,15 +206,113 @@ impl BasinArgs {
         }
         let base = self
             .integration
-            .spec(self.model.params(), State::from(self.ic));
-        let (u, v) = &self.plane;
-        let mut spec = BasinSpec::new(
-            base,
-            Axis::new(u, self.x_range.0, self.x_range.1, self.res.0).map_err(invalid)?,
-            Axis::new(v, self.y_range.0, self.y_range.1, self.res.1).map_err(invalid)?,
-        );
+            .spec(self.model.params(), State::from(IC_A));
+        let mut spec = self.plane.basin(base)?;
         spec.diagnostics.early_stop = !self.full_length;
         spec.recurrence = self.recurrence;
+        Ok(spec)
+    }
+}
+
+/// A parameter's range: `(param, start, stop, points)`.
+#[derive(FromPyObject)]
+pub struct Range(String, f64, f64, usize);
+
+impl Range {
+    fn range(&self) -> PyResult<ParamRange> {
+        Ok(ParamRange::new(param(&self.0)?, self.1, self.2, self.3))
+    }
+}
+
+/// `pitchroll.atlas`'s arguments.
+#[derive(FromPyObject)]
+#[pyo3(from_item_all)]
+pub struct AtlasArgs {
+    model: Model,
+    integration: Integration,
+    x: Range,
+    y: Range,
+    ics: Vec<[f64; 4]>,
+    continuation: String,
+    lyapunov: bool,
+    full_length: bool,
+}
+
+impl AtlasArgs {
+    /// The atlas, as `pitchroll atlas` makes it from the same flags.
+    pub fn spec(&self) -> PyResult<AtlasSpec> {
+        let base = self
+            .integration
+            .spec(self.model.params(), State::from(IC_A));
+        let mut spec = AtlasSpec::new(base, self.x.range()?, self.y.range()?);
+        if !self.ics.is_empty() {
+            spec.ics = NamedIc::labelled(&self.ics);
+        }
+        spec.tracked_rows = match self.continuation.as_str() {
+            "none" => false,
+            "rows" => true,
+            other => {
+                return Err(invalid(format!(
+                    "continuation {other:?}: one of none, rows"
+                )))
+            }
+        };
+        spec.diagnostics.lyapunov = self.lyapunov;
+        spec.diagnostics.early_stop = !self.full_length;
+        Ok(spec)
+    }
+}
+
+/// `pitchroll.bifurcation`'s arguments.
+#[derive(FromPyObject)]
+#[pyo3(from_item_all)]
+pub struct BifurcationArgs {
+    model: Model,
+    integration: Integration,
+    range: Range,
+    ic: [f64; 4],
+    continuation: bool,
+    full_length: bool,
+}
+
+impl BifurcationArgs {
+    /// The diagram, as `pitchroll bifurcation` makes it from the same flags.
+    pub fn spec(&self) -> PyResult<BifurcationSpec> {
+        let base = self
+            .integration
+            .spec(self.model.params(), State::from(self.ic));
+        let mut spec = BifurcationSpec::new(base, self.range.range()?);
+        spec.ic = NamedIc::new("IC", self.ic);
+        spec.tracking = self.continuation;
+        spec.early_stop = !self.full_length;
+        Ok(spec)
+    }
+}
+
+/// `pitchroll.integrity`'s arguments.
+#[derive(FromPyObject)]
+#[pyo3(from_item_all)]
+pub struct IntegrityArgs {
+    model: Model,
+    integration: Integration,
+    range: Range,
+    plane: Plane,
+    full_length: bool,
+}
+
+impl IntegrityArgs {
+    /// The study, as `pitchroll integrity` makes it from the same flags (capsize at 40°
+    /// unless told).
+    pub fn spec(&self) -> PyResult<IntegritySpec> {
+        let base = self.integration.spec_capsizing_at(
+            self.model.params(),
+            State::from(IC_A),
+            CAPSIZE_ANGLE.to_degrees(),
+        );
+        let mut basin = self.plane.basin(base)?;
+        basin.diagnostics.early_stop = !self.full_length;
+        let mut spec = IntegritySpec::new(basin, self.range.range()?);
+        spec.basin.base.capsize_angle = base.capsize_angle;
         Ok(spec)
     }
 }

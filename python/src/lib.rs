@@ -8,7 +8,9 @@ mod arguments;
 mod result;
 mod work;
 
-use arguments::{BasinArgs, Integration, Model, SweepArgs};
+use arguments::{
+    AtlasArgs, BasinArgs, BifurcationArgs, Integration, IntegrityArgs, Model, SweepArgs,
+};
 use pitchroll::experiments::{Experiment, ExperimentResult};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -24,7 +26,8 @@ pyo3::create_exception!(
 );
 
 /// Runs `experiment` as the command line runs it (on the engine, every core unless
-/// `steering.threads`), steered by `steering`; its result for Python.
+/// `steering.threads`), steered by `steering`; its result for Python. What would not fit in
+/// this machine's memory is refused first, as the command line refuses it.
 fn run_experiment<E>(
     py: Python<'_>,
     kind: &'static str,
@@ -35,63 +38,80 @@ fn run_experiment<E>(
 where
     E: Experiment + Send + Sync,
 {
+    let estimate = experiment.estimate();
+    let available = available_memory();
+    if !estimate.fits_in(available) {
+        return Err(InvalidInput::new_err(format!(
+            "{kind} would need {estimate}, but this machine has {} of memory available: use \
+             fewer points, cells or a shorter run",
+            pitchroll::human_bytes(available)
+        )));
+    }
     let result = work::run(py, steering, |ctl| experiment.run(ctl))?;
     let boxed: Box<dyn ExperimentResult> = Box::new(result);
     Ok(NativeResult::new(kind, spec, boxed))
 }
 
-/// How a call is steered, from the native functions' last three arguments.
-fn steering(progress: Option<Py<PyAny>>, threads: Option<usize>, partial: bool) -> Steering {
-    Steering {
-        progress,
-        threads,
-        partial,
-    }
+/// The memory this machine has available, in bytes.
+fn available_memory() -> f64 {
+    use sysinfo::{MemoryRefreshKind, RefreshKind, System};
+    let system = System::new_with_specifics(
+        RefreshKind::nothing().with_memory(MemoryRefreshKind::everything()),
+    );
+    system.available_memory() as f64
 }
 
-/// Frequency-response curves (`pitchroll sweep`); see `pitchroll.sweep`.
-#[pyfunction]
-#[pyo3(signature = (args, progress, threads, partial))]
-fn sweep(
-    py: Python<'_>,
-    args: SweepArgs,
-    progress: Option<Py<PyAny>>,
-    threads: Option<usize>,
-    partial: bool,
-) -> PyResult<NativeResult> {
-    let spec = args.spec()?;
-    let experiment = spec.validate().map_err(arguments::invalid)?;
-    let json = arguments::spec_json(&experiment);
-    run_experiment(
-        py,
-        "sweep",
-        json,
-        experiment,
-        &steering(progress, threads, partial),
-    )
+/// Defines the native function `$name`, running the experiment its `$args` make as
+/// `pitchroll $name` does; see the Python function of the same name.
+macro_rules! experiment_function {
+    ($name:ident, $args:ty, $doc:literal) => {
+        #[doc = $doc]
+        #[pyfunction]
+        #[pyo3(signature = (args, progress, threads, partial))]
+        fn $name(
+            py: Python<'_>,
+            args: $args,
+            progress: Option<Py<PyAny>>,
+            threads: Option<usize>,
+            partial: bool,
+        ) -> PyResult<NativeResult> {
+            let experiment = args.spec()?.validate().map_err(arguments::invalid)?;
+            let spec = arguments::spec_json(&experiment);
+            let steering = Steering {
+                progress,
+                threads,
+                partial,
+            };
+            run_experiment(py, stringify!($name), spec, experiment, &steering)
+        }
+    };
 }
 
-/// Basins of attraction (`pitchroll basin`); see `pitchroll.basin`.
-#[pyfunction]
-#[pyo3(signature = (args, progress, threads, partial))]
-fn basin(
-    py: Python<'_>,
-    args: BasinArgs,
-    progress: Option<Py<PyAny>>,
-    threads: Option<usize>,
-    partial: bool,
-) -> PyResult<NativeResult> {
-    let spec = args.spec()?;
-    let experiment = spec.validate().map_err(arguments::invalid)?;
-    let json = arguments::spec_json(&experiment);
-    run_experiment(
-        py,
-        "basin",
-        json,
-        experiment,
-        &steering(progress, threads, partial),
-    )
-}
+experiment_function!(
+    sweep,
+    SweepArgs,
+    "Frequency-response curves (`pitchroll sweep`)."
+);
+experiment_function!(
+    basin,
+    BasinArgs,
+    "Basins of attraction (`pitchroll basin`)."
+);
+experiment_function!(
+    atlas,
+    AtlasArgs,
+    "A parameter plane's regimes (`pitchroll atlas`)."
+);
+experiment_function!(
+    bifurcation,
+    BifurcationArgs,
+    "A stroboscopic bifurcation diagram (`pitchroll bifurcation`)."
+);
+experiment_function!(
+    integrity,
+    IntegrityArgs,
+    "Safe-basin integrity as the forcing grows (`pitchroll integrity`)."
+);
 
 /// The library's defaults of the model's parameters and of a run's settings (the paper's),
 /// which the Python functions' defaults must equal.
@@ -113,6 +133,9 @@ fn _pitchroll(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<NativeResult>()?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(basin, m)?)?;
+    m.add_function(wrap_pyfunction!(atlas, m)?)?;
+    m.add_function(wrap_pyfunction!(bifurcation, m)?)?;
+    m.add_function(wrap_pyfunction!(integrity, m)?)?;
     m.add_function(wrap_pyfunction!(defaults, m)?)?;
     Ok(())
 }

@@ -187,6 +187,7 @@ def test_a_sweep_refuses_what_the_command_line_refuses(cli, tmp_path, python, fl
     [
         (dict(res=(0, 10)), ["--res", "0x10"], "cells 0"),
         (dict(x_range=(0.5, -0.5)), ["--x-range=0.5:-0.5"], None),
+        (dict(res=(100_000, 100_000)), ["--res", "100000x100000"], "memory"),
         (dict(plane="x,q"), ["--plane", "x,q"], "q"),
         (dict(plane="x"), ["--plane", "x"], "plane"),
         (dict(ic=(0.1, 0.0, float("inf"), 0.0)), ["--ic", "0.1,0,inf,0"], None),
@@ -244,3 +245,29 @@ def test_a_write_that_cannot_be_done_names_the_file_and_writes_nothing(tmp_path)
     with pytest.raises(InvalidInput):
         result.write()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["file"]
+
+
+@pytest.mark.parametrize(
+    "call, flags",
+    [
+        (lambda: pitchroll.atlas("omega2:0.44:0.52:0", "f1:0.002:0.008:2"),
+         ["atlas", "--x", "omega2:0.44:0.52:0", "--y", "f1:0.002:0.008:2"]),
+        (lambda: pitchroll.atlas("omega2:0.44:0.52:3", "f1:0.002:0.008:2", continuation="cols"),
+         ["atlas", "--x", "omega2:0.44:0.52:3", "--y", "f1:0.002:0.008:2", "--continuation",
+          "cols"]),
+        (lambda: pitchroll.atlas("omega9:0.44:0.52:3", "f1:0.002:0.008:2"),
+         ["atlas", "--x", "omega9:0.44:0.52:3", "--y", "f1:0.002:0.008:2"]),
+        (lambda: pitchroll.bifurcation("f1", 0, 0.02, 0),
+         ["bifurcation", "--param", "f1", "--from", "0", "--to", "0.02", "--points", "0"]),
+        (lambda: pitchroll.integrity("f1", 0.004, 0.03, 3, res=(1, 5)),
+         ["integrity", "--param", "f1", "--from", "0.004", "--to", "0.03", "--points", "3",
+          "--res", "1x5"]),
+    ],
+)
+def test_the_other_experiments_refuse_what_the_command_line_refuses(cli, tmp_path, call, flags):
+    refused = cli(*flags, "--csv", tmp_path / "x.csv", "--png", tmp_path / "x.png",
+                  "--rrd", tmp_path / "x.rrd", check=False)
+    assert refused.returncode == 2, f"the CLI took {flags}: {refused.stdout}"
+    with pytest.raises(InvalidInput):
+        call()
+    assert list(tmp_path.iterdir()) == []

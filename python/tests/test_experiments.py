@@ -154,3 +154,34 @@ def test_to_pandas_gives_the_table():
     assert isinstance(frame, pd.DataFrame)
     assert list(frame.columns) == ["value", "ic", "a1", "a2", "regime", "period", "ended_at"]
     assert len(frame) == 10
+
+
+@pytest.mark.parametrize(
+    "command, flags, call",
+    [
+        ("atlas", ["--x", "omega2:0.44:0.52:3", "--y", "f1:0.002:0.008:2", "--t-end", "300"],
+         lambda: pitchroll.atlas(("omega2", 0.44, 0.52, 3), "f1:0.002:0.008:2", t_end=300.0)),
+        ("atlas", ["--x", "omega2:0.44:0.52:3", "--y", "f1:0.002:0.008:2", "--t-end", "300",
+                   "--continuation", "rows", "--ic", "0.1,0,0.05,0", "--lyapunov"],
+         lambda: pitchroll.atlas(("omega2", 0.44, 0.52, 3), ("f1", 0.002, 0.008, 2), t_end=300.0,
+                                 continuation="rows", ics=[(0.1, 0, 0.05, 0)], lyapunov=True)),
+        ("bifurcation", ["--param", "f1", "--from", "0", "--to", "0.02", "--points", "7",
+                         "--t-end", "300"],
+         lambda: pitchroll.bifurcation("f1", 0, 0.02, 7, t_end=300.0)),
+        ("bifurcation", ["--param", "omega2", "--from", "0.45", "--to", "0.55", "--points", "5",
+                         "--t-end", "400", "--continuation", "--ic", "0.1,0,0.2,0"],
+         lambda: pitchroll.bifurcation("omega2", 0.45, 0.55, 5, t_end=400.0, continuation=True,
+                                       ic=(0.1, 0, 0.2, 0))),
+        ("integrity", ["--omega2", "0.46", "--param", "f1", "--from", "0.004", "--to", "0.03",
+                       "--points", "3", "--res", "5x5", "--t-end", "300"],
+         lambda: pitchroll.integrity("f1", 0.004, 0.03, 3, omega2=0.46, res=(5, 5), t_end=300.0)),
+    ],
+)
+def test_atlas_bifurcation_and_integrity_are_the_command_lines(cli, tmp_path, command, flags, call):
+    out = cli_outputs(cli, tmp_path, command, command, flags)
+    result = call()
+    assert result.kind == command and result.complete
+    assert_columns_equal(result.tables["main"], out / f"{command}.csv")
+    result.write(csv=tmp_path / "py.csv", png=tmp_path / "py.png")
+    assert (tmp_path / "py.csv").read_bytes() == (out / f"{command}.csv").read_bytes()
+    assert (tmp_path / "py.png").read_bytes() == (out / f"{command}.png").read_bytes()

@@ -62,15 +62,15 @@ pub(crate) fn available_memory() -> f64 {
     system.available_memory() as f64
 }
 
-/// Refuses, before any work, what would need more than 80 % of the `available` memory,
-/// with the estimate and `advice` in the message.
+/// Refuses, before any work, what does not fit in the `available` memory
+/// ([`Estimate::fits_in`]), with the estimate and `advice` in the message.
 pub(crate) fn check_memory(
     label: &str,
     estimate: Estimate,
     available: f64,
     advice: &str,
 ) -> Result<(), Failure> {
-    if estimate.bytes > 0.8 * available {
+    if !estimate.fits_in(available) {
         return Err(Failure::refused(format!(
             "{label} would need {estimate}, but this machine has {} of memory available: \
              {advice}",
