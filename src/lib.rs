@@ -62,7 +62,9 @@ pub use simulation::{
     Divergence, Ending, Flow, ModelFlow, Observer, Run, RunOutcome, RunSetting, RunSpec, Section,
     SectionCollector, SpecError, SteadyAmplitudes, MAX_STEPS, MAX_T_END,
 };
+#[cfg(feature = "memory")]
+pub use work::available_memory;
 pub use work::{
-    columns, human_bytes, number, optional, Completeness, Control, Estimate, FnProgress,
-    NoProgress, Preannounced, Progress, Table, BLOCK_RUNS,
+    columns, error_chain, human_bytes, number, optional, Completeness, Control, Estimate,
+    FnProgress, NoProgress, Preannounced, Progress, Table, BLOCK_RUNS, SMALLER_EXPERIMENT,
 };

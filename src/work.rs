@@ -190,12 +190,33 @@ impl Estimate {
         bytes: 0.0,
     };
 
-    /// Whether the work fits in `available` bytes of memory: at most 80 % of them, the rest
-    /// left to the system and to writing the outputs. What does not fit is refused before any
-    /// work, wherever the work is started from.
-    pub fn fits_in(&self, available: f64) -> bool {
-        self.bytes <= 0.8 * available
+    /// Refuses work that would not fit in `available` bytes of memory — more than 80 % of
+    /// them, the rest left to the system and to writing the outputs — before any of it is
+    /// done, wherever it is started from: the refusal in words, naming `label`, the estimate
+    /// and `advice` (what to ask for instead).
+    pub fn check_memory(&self, label: &str, available: f64, advice: &str) -> Result<(), String> {
+        if self.bytes <= 0.8 * available {
+            return Ok(());
+        }
+        Err(format!(
+            "{label} would need {self}, but this machine has {} of memory available: {advice}",
+            human_bytes(available)
+        ))
     }
+}
+
+/// The advice of a refusal for memory ([`Estimate::check_memory`]) when the experiment itself
+/// is what is too large.
+pub const SMALLER_EXPERIMENT: &str = "use fewer points, cells or a shorter run";
+
+/// The memory this machine has available, in bytes (what [`Estimate::check_memory`] is given).
+#[cfg(feature = "memory")]
+pub fn available_memory() -> f64 {
+    use sysinfo::{MemoryRefreshKind, RefreshKind, System};
+    let system = System::new_with_specifics(
+        RefreshKind::nothing().with_memory(MemoryRefreshKind::everything()),
+    );
+    system.available_memory() as f64
 }
 
 impl std::ops::Add for Estimate {
@@ -226,6 +247,22 @@ impl fmt::Display for Estimate {
             human_bytes(self.bytes)
         )
     }
+}
+
+/// An error and its causes on one line, `error: cause: its cause: …` (a cause its wrapper
+/// already quotes is not repeated): what a refusal or a failure says to the user.
+pub fn error_chain(error: &(dyn std::error::Error + 'static)) -> String {
+    let mut text = error.to_string();
+    let mut source = error.source();
+    while let Some(cause) = source {
+        let line = cause.to_string();
+        if !text.ends_with(&line) {
+            text.push_str(": ");
+            text.push_str(&line);
+        }
+        source = cause.source();
+    }
+    text
 }
 
 /// `2.1 MB`, `3.4 GB`.

@@ -3,6 +3,7 @@ their files, written by the library's own writers (the same bytes as the command
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 from typing import Any, Dict, List, Optional, Tuple
@@ -49,7 +50,7 @@ class Result:
         """What is plotted, and the fixed parameters (the figure's title)."""
         return self._native.title
 
-    @property
+    @functools.cached_property
     def spec(self) -> Dict[str, Any]:
         """The experiment's full specification (what its shards' parts carry):
         ``{"experiment": kind, "spec": {...}}``."""

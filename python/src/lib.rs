@@ -38,27 +38,17 @@ fn run_experiment<E>(
 where
     E: Experiment + Send + Sync,
 {
-    let estimate = experiment.estimate();
-    let available = available_memory();
-    if !estimate.fits_in(available) {
-        return Err(InvalidInput::new_err(format!(
-            "{kind} would need {estimate}, but this machine has {} of memory available: use \
-             fewer points, cells or a shorter run",
-            pitchroll::human_bytes(available)
-        )));
-    }
+    experiment
+        .estimate()
+        .check_memory(
+            kind,
+            pitchroll::available_memory(),
+            pitchroll::SMALLER_EXPERIMENT,
+        )
+        .map_err(InvalidInput::new_err)?;
     let result = work::run(py, steering, |ctl| experiment.run(ctl))?;
     let boxed: Box<dyn ExperimentResult> = Box::new(result);
     Ok(NativeResult::new(kind, spec, boxed))
-}
-
-/// The memory this machine has available, in bytes.
-fn available_memory() -> f64 {
-    use sysinfo::{MemoryRefreshKind, RefreshKind, System};
-    let system = System::new_with_specifics(
-        RefreshKind::nothing().with_memory(MemoryRefreshKind::everything()),
-    );
-    system.available_memory() as f64
 }
 
 /// Defines the native function `$name`, running the experiment its `$args` make as

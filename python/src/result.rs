@@ -5,8 +5,8 @@
 use crate::InvalidInput;
 use numpy::{IntoPyArray, PyArray1};
 use pitchroll::experiments::{
-    check_files, write_figure, write_json, write_result_recording, write_tables, ExperimentResult,
-    OutputKind, OutputsError,
+    check_files, write_document, write_figure, write_result_recording, write_tables,
+    ExperimentResult, OutputKind, OutputsError,
 };
 use pitchroll::Table;
 use pyo3::exceptions::PyOSError;
@@ -113,12 +113,16 @@ impl NativeResult {
         rrd: Option<PathBuf>,
         json: Option<PathBuf>,
     ) -> PyResult<Vec<PathBuf>> {
-        if json.is_some() && self.result.json().is_none() {
-            return Err(InvalidInput::new_err(format!(
-                "a {} result has no JSON document: write its csv, png or rrd",
-                self.kind
-            )));
-        }
+        // Made once: a large result's document is costly.
+        let document = match &json {
+            Some(_) => Some(self.result.json().ok_or_else(|| {
+                InvalidInput::new_err(format!(
+                    "a {} result has no JSON document: write its csv, png or rrd",
+                    self.kind
+                ))
+            })?),
+            None => None,
+        };
         let mut files = Vec::new();
         if let Some(csv) = &csv {
             files.push((OutputKind::Csv, csv.clone()));
@@ -147,8 +151,8 @@ impl NativeResult {
                 write_result_recording(result, &rrd)?;
                 written.push(rrd);
             }
-            if let Some(json) = json {
-                write_json(result, &json)?;
+            if let (Some(json), Some(document)) = (json, document) {
+                write_document(&document, &json)?;
                 written.push(json);
             }
             Ok(written)
@@ -157,7 +161,7 @@ impl NativeResult {
             OutputsError::NotPng(_) | OutputsError::Same { .. } => {
                 InvalidInput::new_err(e.to_string())
             }
-            e => PyOSError::new_err(chain(&e)),
+            e => PyOSError::new_err(pitchroll::error_chain(&e)),
         })
     }
 
@@ -169,20 +173,6 @@ impl NativeResult {
             self.result.title()
         )
     }
-}
-
-/// An error with its causes, `: `-separated.
-fn chain(e: &dyn std::error::Error) -> String {
-    let mut text = e.to_string();
-    let mut source = e.source();
-    while let Some(cause) = source {
-        let more = cause.to_string();
-        if !text.contains(&more) {
-            text += &format!(": {more}");
-        }
-        source = cause.source();
-    }
-    text
 }
 
 /// One column of a table, typed by what its fields hold.

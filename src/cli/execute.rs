@@ -207,16 +207,25 @@ fn run_shard<E: Divisible>(
     };
     let reporter = Reporter::new(label);
     let control = Control::new(&STOP).with_progress(&reporter);
-    let run = match &recording {
-        Some(recording) => stream_shard(experiment, shard, &recording.stream, control, &mut |e| {
-            eprintln!("warning: the live stream failed: {e}")
-        }),
-        None => compute_shard(experiment, shard, &control),
+    let (completeness, written) = match &recording {
+        Some(recording) => {
+            let (run, result) =
+                stream_shard(experiment, shard, &recording.stream, control, &mut |e| {
+                    eprintln!("warning: the live stream failed: {e}")
+                });
+            reporter.finish();
+            (
+                run.header.completeness,
+                files.write_assembled(&run, &result),
+            )
+        }
+        None => {
+            let run = compute_shard(experiment, shard, &control);
+            reporter.finish();
+            (run.header.completeness, files.write(experiment, run))
+        }
     };
-    reporter.finish();
-    let (header, written) = files
-        .write(experiment, run)
-        .map_err(|e| Failure::failed(&e))?;
+    let written = written.map_err(|e| Failure::failed(&e))?;
     if let Some(recording) = recording {
         if recording.served_url.is_some() {
             eprintln!(
@@ -228,7 +237,7 @@ fn run_shard<E: Divisible>(
             eprintln!("warning: {warning}");
         }
     }
-    Ok(finish(header.completeness, &written, false))
+    Ok(finish(completeness, &written, false))
 }
 
 /// Writes a result's outputs (its JSON document to standard output if `json_to_stdout`); the

@@ -44,21 +44,7 @@ impl Failure {
     }
 }
 
-/// `error: cause: its cause: …` on one line.
-pub fn chain(error: &(dyn Error + 'static)) -> String {
-    let mut text = error.to_string();
-    let mut source = error.source();
-    while let Some(cause) = source {
-        let line = cause.to_string();
-        // A wrapper that already quotes its cause adds nothing.
-        if !text.ends_with(&line) {
-            text.push_str(": ");
-            text.push_str(&line);
-        }
-        source = cause.source();
-    }
-    text
-}
+pub(crate) use crate::work::error_chain as chain;
 
 fn run_flag(setting: RunSetting) -> &'static str {
     match setting {

@@ -6,7 +6,7 @@
 use super::failure::{chain, Failure};
 use super::options::OutputArgs;
 use crate::experiments::{OutputKind, Outputs, OutputsError, Plan};
-use crate::work::{human_bytes, Estimate};
+use crate::work::Estimate;
 use std::path::PathBuf;
 
 /// The outputs of command `command`: the flags' paths, by default `recordings/<command>.*`.
@@ -53,31 +53,19 @@ pub(crate) fn check(outputs: &Outputs, experiment: &dyn Plan) -> Result<(), Fail
     })
 }
 
-/// The memory this machine has available, in bytes.
-pub(crate) fn available_memory() -> f64 {
-    use sysinfo::{MemoryRefreshKind, RefreshKind, System};
-    let system = System::new_with_specifics(
-        RefreshKind::nothing().with_memory(MemoryRefreshKind::everything()),
-    );
-    system.available_memory() as f64
-}
+pub(crate) use crate::work::available_memory;
 
 /// Refuses, before any work, what does not fit in the `available` memory
-/// ([`Estimate::fits_in`]), with the estimate and `advice` in the message.
+/// ([`Estimate::check_memory`]), with the estimate and `advice` in the message.
 pub(crate) fn check_memory(
     label: &str,
     estimate: Estimate,
     available: f64,
     advice: &str,
 ) -> Result<(), Failure> {
-    if !estimate.fits_in(available) {
-        return Err(Failure::refused(format!(
-            "{label} would need {estimate}, but this machine has {} of memory available: \
-             {advice}",
-            human_bytes(available)
-        )));
-    }
-    Ok(())
+    estimate
+        .check_memory(label, available, advice)
+        .map_err(Failure::refused)
 }
 
 /// Refuses, before any work, what would need more of this machine's memory than it has (by
@@ -89,4 +77,4 @@ pub(crate) fn check_cost(label: &str, estimate: Estimate, advice: &str) -> Resul
 }
 
 /// The advice of a refusal for memory.
-pub(crate) const SMALLER: &str = "use fewer points, cells or a shorter run";
+pub(crate) use crate::work::SMALLER_EXPERIMENT as SMALLER;

@@ -65,7 +65,8 @@ fn run_units_watched<E: Divisible>(
     ctl: Control,
     watch: &mut dyn FnMut(&E::Result, &str),
 ) -> Vec<Option<E::Unit>> {
-    let assemble = |done: &[Option<E::Unit>]| assemble_placed(experiment, indices, done.to_vec());
+    let assemble =
+        |done: &[Option<E::Unit>]| assemble_placed(experiment, indices, done.iter().cloned());
     watch(&assemble(&[]), "starting");
     // Blocks as small as keep every thread busy: two chunks of runs for each.
     let ctl = ctl.with_blocks(2 * CHUNK_RUNS * rayon::current_num_threads());
@@ -137,7 +138,8 @@ pub fn stream<E: Watchable>(
 /// Runs shard `shard` of `experiment` watched ([`run_shard_watched`]), streaming what it shows
 /// to `rec` as [`stream`] does — its progress named by the shard — and at the end the shard's
 /// own result with the summary its part's recording has. What the stream refuses goes to
-/// `warn` (the shard goes on); the shard's run is returned.
+/// `warn` (the shard goes on); the shard's run is returned, with its own result (for
+/// [`PartFiles::write_assembled`](super::PartFiles::write_assembled)).
 #[cfg(feature = "recording")]
 pub fn stream_shard<E: Divisible>(
     experiment: &E,
@@ -145,7 +147,7 @@ pub fn stream_shard<E: Divisible>(
     rec: &rerun::RecordingStream,
     ctl: Control,
     warn: &mut dyn FnMut(rerun::RecordingStreamError),
-) -> ShardRun<E::Unit> {
+) -> (ShardRun<E::Unit>, E::Result) {
     let mut view = LiveView::new(rec);
     let run = run_shard_watched(experiment, shard, ctl, &mut |partial, progress| {
         let progress = format!("shard {shard}: {progress}");
@@ -153,10 +155,11 @@ pub fn stream_shard<E: Divisible>(
             warn(e);
         }
     });
-    if let Err(e) = view.show(&run.result(experiment), Summary::Done(&run.header.status())) {
+    let result = run.result(experiment);
+    if let Err(e) = view.show(&result, Summary::Done(&run.header.status())) {
         warn(e);
     }
-    run
+    (run, result)
 }
 
 /// What a shown result's summary says.

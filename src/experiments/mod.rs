@@ -67,8 +67,8 @@ pub mod transient;
 pub use error::{ExperimentError, ScanSetting};
 #[cfg(all(feature = "figures", feature = "recording"))]
 pub use outputs::{
-    check_files, write_figure, write_json, write_result_recording, write_tables, OutputKind,
-    Outputs, OutputsError, PartFiles,
+    check_files, write_document, write_figure, write_json, write_result_recording, write_tables,
+    OutputKind, Outputs, OutputsError, PartFiles,
 };
 pub use range::{linspace, NamedIc, ParamRange, MAX_POINTS};
 

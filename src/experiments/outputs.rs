@@ -9,6 +9,7 @@ use crate::figures::FigureError;
 use crate::output::{self, OutputError};
 use crate::recording::RecordingError;
 use crate::recording::{completeness_status, write_recording};
+use serde::Serialize;
 use std::path::{Path, PathBuf};
 
 /// One of the files of a result, for saying which.
@@ -219,12 +220,16 @@ pub fn write_result_recording(
 /// Writes `result`'s JSON document to `path`, if it has one; whether it had.
 pub fn write_json(result: &dyn ExperimentResult, path: &Path) -> Result<bool, OutputsError> {
     match result.json() {
-        Some(document) => {
-            output::write_text(path, &(serde_json::to_string_pretty(&document)? + "\n"))?;
-            Ok(true)
-        }
+        Some(document) => write_document(&document, path).map(|()| true),
         None => Ok(false),
     }
+}
+
+/// Writes a result's JSON document (its [`ExperimentResult::json`]) to `path`, as
+/// [`write_json`] does.
+pub fn write_document(document: &serde_json::Value, path: &Path) -> Result<(), OutputsError> {
+    output::write_text(path, &(serde_json::to_string_pretty(document)? + "\n"))?;
+    Ok(())
 }
 
 /// The files of a shard's part, beside the experiment's CSV `NAME.csv`:
@@ -273,19 +278,38 @@ impl PartFiles {
         &self,
         experiment: &E,
         run: ShardRun<E::Unit>,
-    ) -> Result<(PartHeader, Vec<PathBuf>), OutputsError> {
-        let header = run.header.clone();
+    ) -> Result<Vec<PathBuf>, OutputsError> {
         run.write(&self.part)?;
-        let result = run.into_result(experiment);
+        let header = run.header.clone();
+        self.write_rows(&header, &run.into_result(experiment))
+    }
+
+    /// [`PartFiles::write`] of a shard whose own result is at hand already (`result`, from
+    /// [`ShardRun::result`]: a watched shard has shown it).
+    pub fn write_assembled<U: Serialize>(
+        &self,
+        run: &ShardRun<U>,
+        result: &dyn ExperimentResult,
+    ) -> Result<Vec<PathBuf>, OutputsError> {
+        run.write(&self.part)?;
+        self.write_rows(&run.header, result)
+    }
+
+    /// The shard's rows and recording from its own `result`, then the part's path: the paths.
+    fn write_rows(
+        &self,
+        header: &PartHeader,
+        result: &dyn ExperimentResult,
+    ) -> Result<Vec<PathBuf>, OutputsError> {
         let mut written = Vec::new();
         for table in result.tables() {
             let path = output::table_path(&self.csv, table.companion);
             output::write_annotated_csv(&path, &header.csv_comments(), header.completeness, table)?;
             written.push(path);
         }
-        write_recording(&result, &result.title(), &header.status(), &self.rrd)?;
+        write_recording(result, &result.title(), &header.status(), &self.rrd)?;
         written.push(self.rrd.clone());
         written.push(self.part.clone());
-        Ok((header, written))
+        Ok(written)
     }
 }

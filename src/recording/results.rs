@@ -47,17 +47,9 @@ pub(crate) fn scalar_series(
     param: Param,
     points: &[(f64, f64)],
 ) -> RecordingStreamResult<()> {
-    if points.is_empty() {
-        return Ok(());
-    }
-    rec.send_columns(
-        path,
-        [TimeColumn::new_sequence(
-            parameter_timeline(param),
-            points.iter().map(|(v, _)| parameter_tick(*v)),
-        )],
-        rerun::Scalars::new(points.iter().map(|(_, y)| *y)).columns_of_unit_batches()?,
-    )
+    let ticks = points.iter().map(|(v, _)| parameter_tick(*v));
+    let timeline = TimeColumn::new_sequence(parameter_timeline(param), ticks);
+    send_scalars(rec, path, timeline, points)
 }
 
 /// Logs `points` (t, y) as scalars at `path` on the `t` timeline (model time, as a run's).
@@ -66,17 +58,27 @@ pub(crate) fn time_series(
     path: &str,
     points: &[(f64, f64)],
 ) -> RecordingStreamResult<()> {
+    let nanos = points.iter().map(|&(t, _)| time_to_nanos(t));
+    send_scalars(
+        rec,
+        path,
+        TimeColumn::new_duration_nanos(TIME, nanos),
+        points,
+    )
+}
+
+/// Logs the `y` of `points` as scalars at `path`, at the times of `timeline` (one a point).
+fn send_scalars(
+    rec: &RecordingStream,
+    path: &str,
+    timeline: TimeColumn,
+    points: &[(f64, f64)],
+) -> RecordingStreamResult<()> {
     if points.is_empty() {
         return Ok(());
     }
-    rec.send_columns(
-        path,
-        [TimeColumn::new_duration_nanos(
-            TIME,
-            points.iter().map(|&(t, _)| time_to_nanos(t)),
-        )],
-        rerun::Scalars::new(points.iter().map(|&(_, y)| y)).columns_of_unit_batches()?,
-    )
+    let values = rerun::Scalars::new(points.iter().map(|&(_, y)| y));
+    rec.send_columns(path, [timeline], values.columns_of_unit_batches()?)
 }
 
 /// Class 0 of a map: a cell not (yet) computed, dark grey.
