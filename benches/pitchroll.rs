@@ -133,7 +133,9 @@ fn standard_run(c: &mut Criterion) {
                 ..Sinks::default()
             };
             let recording = Recording::open(&sinks, "test").unwrap();
-            let summary = streamed.record(&recording, None, &|_| {}).unwrap();
+            let summary = streamed
+                .record(Some(&recording), &mut (), None, &|_| {})
+                .unwrap();
             recording.finish().into_result().unwrap();
             black_box(summary)
         })

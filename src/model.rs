@@ -544,7 +544,14 @@ pub struct Ramp {
 impl fmt::Display for Ramp {
     /// `f1:0:0.03`, the form [`Ramp::from_str`] reads.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}:{}:{}", self.param, self.from, self.to)
+        let number = crate::work::number;
+        write!(
+            f,
+            "{}:{}:{}",
+            self.param,
+            number(self.from),
+            number(self.to)
+        )
     }
 }
 

@@ -501,7 +501,7 @@ impl Ending {
 
 /// A stroboscopic sample: the state where the forcing's phase is `2πk` (at `t = k · 2π/Ω`
 /// when Ω is fixed), a point of the Poincaré section of the forced system.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Section {
     /// The number of forcing periods elapsed.
     pub k: u64,

@@ -202,11 +202,14 @@ fn ctrl_c_in_a_realtime_run_keeps_everything_simulated() {
     let dir = temp_dir();
     let rrd = path_in(&dir, "live.rrd");
     let json = path_in(&dir, "live.json");
+    let csv = path_in(&dir, "live.csv");
     let child = pitchroll()
         .args(["run", "--realtime", "40", "--rrd"])
         .arg(&rrd)
         .arg("--json")
         .arg(&json)
+        .arg("--csv")
+        .arg(&csv)
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::piped())
         .spawn()
@@ -245,6 +248,30 @@ fn ctrl_c_in_a_realtime_run_keeps_everything_simulated() {
         summary["steps"].as_u64().unwrap()
     );
     assert_rerun_verifies(&rrd);
+    // The CSV written as the run went holds every sample recorded, then says where it ended.
+    let table = std::fs::read_to_string(&csv).unwrap();
+    let lines: Vec<&str> = table.lines().collect();
+    assert_eq!(lines[0], "t,x,xdot,phi,phidot");
+    assert_eq!(lines.len() - 2, recorded.steps.len());
+    assert_eq!(
+        *lines.last().unwrap(),
+        format!(
+            "# interrupted at t = {}: the run ends here",
+            pitchroll::number(t)
+        )
+    );
+    let last: Vec<f64> = lines[lines.len() - 2]
+        .split(',')
+        .map(|f| f.parse().unwrap())
+        .collect();
+    assert!((last[0] - recorded.times.last().unwrap()).abs() < 1e-9);
+    assert_eq!(last[3], *recorded.values[2].last().unwrap());
+    let sections = std::fs::read_to_string(dir.path().join("live.sections.csv")).unwrap();
+    assert_eq!(
+        sections.lines().count() - 2,
+        summary["sections_logged"].as_u64().unwrap() as usize
+    );
+    assert_eq!(summary["tables"][0], csv.to_str().unwrap());
 }
 
 #[test]

@@ -47,7 +47,9 @@ fn check_round_trip(opts: &StreamSpec) {
     };
     let streamed = opts.validate().unwrap();
     let recording = Recording::open(&sinks, "test").unwrap();
-    let summary = streamed.record(&recording, None, &|_| {}).unwrap();
+    let summary = streamed
+        .record(Some(&recording), &mut (), None, &|_| {})
+        .unwrap();
     recording.finish().into_result().unwrap();
     assert!(file.exists() && !partial_path(&file).exists());
 
@@ -128,7 +130,12 @@ fn an_interrupted_run_still_leaves_a_whole_recording() {
     let opts = options(3000.0, 1).validate().unwrap();
     let recording = Recording::open(&sinks, "test").unwrap();
     let summary = opts
-        .record(&recording, Some(&AtomicBool::new(true)), &|_| {})
+        .record(
+            Some(&recording),
+            &mut (),
+            Some(&AtomicBool::new(true)),
+            &|_| {},
+        )
         .unwrap();
     recording.finish().into_result().unwrap();
     assert!(matches!(summary.ending, Ending::Interrupted { .. }));
@@ -153,7 +160,7 @@ fn a_capsizing_run_is_recorded_to_the_capsize() {
     let summary = opts
         .validate()
         .unwrap()
-        .record(&recording, None, &|_| {})
+        .record(Some(&recording), &mut (), None, &|_| {})
         .unwrap();
     recording.finish().into_result().unwrap();
     let Ending::Capsized { t } = summary.ending else {

@@ -19,6 +19,7 @@ raises :class:`InvalidInput` (a ``ValueError``) before any work, naming it.
 from __future__ import annotations
 
 import numbers
+import os
 from typing import Any, Dict, Optional, Sequence, Tuple, Union
 
 import numpy as np
@@ -26,23 +27,38 @@ import numpy as np
 from . import _pitchroll
 from ._pitchroll import InvalidInput, __version__
 from ._progress import ProgressArg, callback
-from ._results import AtlasResult, BasinResult, BifurcationResult, IntegrityResult, Result, SweepResult
+from ._results import (
+    AtlasResult,
+    BasinResult,
+    BifurcationResult,
+    ContinuationResult,
+    IntegrityResult,
+    Result,
+    RunResult,
+    SweepResult,
+)
 
 __all__ = [
     "IC_A",
     "IC_B",
     "InvalidInput",
     "Result",
+    "RunResult",
     "SweepResult",
     "BasinResult",
     "AtlasResult",
     "BifurcationResult",
+    "ContinuationResult",
     "IntegrityResult",
+    "run",
     "sweep",
     "basin",
     "atlas",
     "bifurcation",
     "integrity",
+    "continue_orbit",
+    "paper",
+    "presets",
     "__version__",
 ]
 
@@ -199,14 +215,124 @@ def _integration(t_end, dt, steady_fraction, capsize_angle) -> Dict[str, Optiona
 
 
 def _call(native, args: Dict[str, Any], label: str, progress, threads, partial):
+    return _call_native(
+        lambda report, threads_, partial_: native(args, report, threads_, partial_),
+        label,
+        progress,
+        threads,
+        partial,
+    )
+
+
+def _call_native(call, label: str, progress, threads, partial):
+    threads_, partial_ = _threads(threads), _flag("partial", partial)
     report, close = callback(progress, label)
     try:
-        return native(args, report, _threads(threads), _flag("partial", partial))
+        return call(report, threads_, partial_)
     finally:
         close()
 
 
+def _ramp(value: Any) -> Optional[Tuple[str, float, float]]:
+    if value is None:
+        return None
+    if isinstance(value, str):
+        parts = value.split(":")
+        if len(parts) != 3:
+            raise InvalidInput(f"ramp = {value!r}: expected param:from:to, e.g. 'f1:0:0.03'")
+        try:
+            value = (parts[0], float(parts[1]), float(parts[2]))
+        except ValueError:
+            raise InvalidInput(f"ramp = {value!r}: from and to must be numbers") from None
+    if isinstance(value, (bytes, str)) or not isinstance(value, Sequence) or len(value) != 3:
+        raise TypeError(f"ramp must be (param, from, to) or 'param:from:to', not {value!r}")
+    return (_text("ramp[0]", value[0]), _real("ramp[1]", value[1]), _real("ramp[2]", value[2]))
+
+
+DEFAULT_VIEWER = "rerun+http://127.0.0.1:9876/proxy"
+"""The viewer ``live=True`` streams to: a Rerun viewer on this machine, its default port."""
+
+
+def _live(value: Any) -> Optional[str]:
+    if value is None or value is False:
+        return None
+    if value is True:
+        return DEFAULT_VIEWER
+    return _text("live", value)
+
+
+def _path_arg(name: str, value: Any) -> Optional[str]:
+    if value is None:
+        return None
+    if not isinstance(value, (str, os.PathLike)):
+        raise TypeError(f"{name} must be a path, not {type(value).__name__} ({value!r})")
+    return os.fspath(value)
+
+
 # -- the experiments ------------------------------------------------------------------------
+
+
+def run(
+    *,
+    omega1: float = 1.0,
+    omega2: float = 0.51,
+    c1: float = 0.005,
+    c2: float = 0.005,
+    f1: float = 0.004,
+    f2: float = 0.0,
+    omega: float = 1.04,
+    t_end: float = 3000.0,
+    dt: float = 0.01,
+    steady_fraction: float = 0.1,
+    capsize_angle: Optional[float] = None,
+    ic: State = IC_A,
+    ramp: Union[None, str, Tuple[str, float, float]] = None,
+    log_every: int = 1,
+    realtime: Optional[float] = None,
+    lyapunov: bool = False,
+    lyapunov_spectrum: bool = False,
+    pitch_scale: float = 30.0,
+    trail: float = 60.0,
+    rrd: Optional["os.PathLike[str] | str"] = None,
+    live: Union[None, bool, str] = None,
+    progress: ProgressArg = False,
+    partial: bool = False,
+) -> RunResult:
+    """One run (``pitchroll run``) from ``ic``, diagnosed as the command line diagnoses it,
+    every ``log_every``-th step kept: ``result.t``, ``result.x``, ``result.xdot``,
+    ``result.phi``, ``result.phidot`` (arrays), ``result.sections``, ``result.summary``.
+
+    ``rrd`` records the run into that file, ``live`` streams it to a Rerun viewer (a
+    ``rerun+http://…/proxy`` URL, or ``True`` for one on this machine's default port) as
+    ``--rrd`` and ``--connect`` do; ``realtime`` paces it at that many time units a second,
+    for watching. ``ramp`` drifts one parameter over the run, ``(param, from, to)`` or
+    ``"f1:0:0.03"``. ``lyapunov`` adds the largest Lyapunov exponent, ``lyapunov_spectrum``
+    all four. The model's parameters and the run's settings are the other keywords."""
+    args = {
+        "model": _model(omega1, omega2, c1, c2, f1, f2, omega),
+        "integration": _integration(t_end, dt, steady_fraction, capsize_angle),
+        "ic": _state("ic", ic),
+        "ramp": _ramp(ramp),
+        "log_every": _count("log_every", log_every),
+        "realtime": _optional_real("realtime", realtime),
+        "lyapunov": _flag("lyapunov", lyapunov),
+        "lyapunov_spectrum": _flag("lyapunov_spectrum", lyapunov_spectrum),
+        "pitch_scale": _real("pitch_scale", pitch_scale),
+        "trail": _real("trail", trail),
+    }
+    report, close = callback(progress, "run (time units)")
+    try:
+        native = _pitchroll.run(
+            args,
+            _path_arg("rrd", rrd),
+            _live(live),
+            report,
+            _flag("partial", partial),
+        )
+    finally:
+        close()
+    return RunResult(native, args)
+
 
 
 def sweep(
@@ -257,7 +383,7 @@ def sweep(
         "lyapunov": _flag("lyapunov", lyapunov),
         "full_length": _flag("full_length", full_length),
     }
-    return SweepResult(_call(_pitchroll.sweep, args, "sweep", progress, threads, partial))
+    return SweepResult(_call(_pitchroll.sweep, args, "sweep", progress, threads, partial), args)
 
 
 def basin(
@@ -300,7 +426,7 @@ def basin(
         "recurrence": _flag("recurrence", recurrence),
         "full_length": _flag("full_length", full_length),
     }
-    return BasinResult(_call(_pitchroll.basin, args, "basin", progress, threads, partial))
+    return BasinResult(_call(_pitchroll.basin, args, "basin", progress, threads, partial), args)
 
 
 def atlas(
@@ -340,7 +466,7 @@ def atlas(
         "lyapunov": _flag("lyapunov", lyapunov),
         "full_length": _flag("full_length", full_length),
     }
-    return AtlasResult(_call(_pitchroll.atlas, args, "atlas", progress, threads, partial))
+    return AtlasResult(_call(_pitchroll.atlas, args, "atlas", progress, threads, partial), args)
 
 
 def bifurcation(
@@ -379,7 +505,7 @@ def bifurcation(
         "full_length": _flag("full_length", full_length),
     }
     return BifurcationResult(
-        _call(_pitchroll.bifurcation, args, "bifurcation", progress, threads, partial)
+        _call(_pitchroll.bifurcation, args, "bifurcation", progress, threads, partial), args
     )
 
 
@@ -421,5 +547,102 @@ def integrity(
         "full_length": _flag("full_length", full_length),
     }
     return IntegrityResult(
-        _call(_pitchroll.integrity, args, "integrity", progress, threads, partial)
+        _call(_pitchroll.integrity, args, "integrity", progress, threads, partial), args
     )
+
+
+def continue_orbit(
+    param: str,
+    start: float,
+    stop: float,
+    *,
+    omega1: float = 1.0,
+    omega2: float = 0.51,
+    c1: float = 0.005,
+    c2: float = 0.005,
+    f1: float = 0.004,
+    f2: float = 0.0,
+    omega: float = 1.04,
+    t_end: float = 3000.0,
+    dt: float = 0.01,
+    steady_fraction: float = 0.1,
+    capsize_angle: Optional[float] = None,
+    from_ic: Optional[State] = None,
+    period: int = 1,
+    with_sweep: Union[None, bool, int] = None,
+    full_length: bool = False,
+    progress: ProgressArg = False,
+    threads: Optional[int] = None,
+    partial: bool = False,
+) -> ContinuationResult:
+    """Periodic orbits continued through ``param`` from ``start`` to ``stop``
+    (``pitchroll continue``; pseudo-arclength, stable and unstable alike), with their
+    Floquet multipliers and the folds, flips and Neimark–Sacker points found on them,
+    switching onto the period-doubled branches. It starts from the no-roll orbit (Newton from
+    rest), or with ``from_ic`` from the orbit of ``period`` forcing periods near where the
+    run from that initial condition is at ``t_end``. ``with_sweep`` (a number of values, or
+    ``True`` for 81) also runs the paper's sweep over the range, to draw over the branches."""
+    if with_sweep is True:
+        with_sweep = 81
+    args = {
+        "model": _model(omega1, omega2, c1, c2, f1, f2, omega),
+        "integration": _integration(t_end, dt, steady_fraction, capsize_angle),
+        "param": _text("param", param),
+        "start": _real("start", start),
+        "stop": _real("stop", stop),
+        "from_ic": None if from_ic is None else _state("from_ic", from_ic),
+        "period": _count("period", period),
+        "with_sweep": None
+        if with_sweep is None or with_sweep is False
+        else _count("with_sweep", with_sweep),
+        "full_length": _flag("full_length", full_length),
+    }
+    return ContinuationResult(
+        _call(_pitchroll.continue_orbit, args, "continuation", progress, threads, partial), args
+    )
+
+
+def presets() -> Dict[str, str]:
+    """The paper's panels, ``{id: what it shows}``, in the paper's order (``pitchroll paper
+    --list``)."""
+    return dict(_pitchroll.presets())
+
+
+def paper(
+    id: str,
+    *,
+    resolution: Optional[int] = None,
+    full_length: bool = False,
+    continuation: bool = False,
+    progress: ProgressArg = False,
+    threads: Optional[int] = None,
+    partial: bool = False,
+) -> Result:
+    """One of the paper's panels (``pitchroll paper ID``; :func:`presets` lists them): the
+    experiment the panel shows, with the paper's parameters. ``resolution`` replaces the
+    preset's own values per sweep and cells per basin side (coarser is faster);
+    ``continuation`` gives the response curves' variant (fig1a–d, fig6a–d) with their
+    periodic orbits continued; ``full_length`` runs every point to T as the paper does.
+    ``result.write(csv=…, png=…, rrd=…)`` writes what ``pitchroll paper`` writes for it."""
+    args = {
+        "id": _text("id", id),
+        "resolution": None if resolution is None else _count("resolution", resolution),
+        "full_length": _flag("full_length", full_length),
+        "continuation": _flag("continuation", continuation),
+    }
+    native = _call_native(
+        lambda report, threads_, partial_: _pitchroll.paper(
+            args["id"],
+            args["resolution"],
+            args["full_length"],
+            args["continuation"],
+            report,
+            threads_,
+            partial_,
+        ),
+        f"paper {id}",
+        progress,
+        threads,
+        partial,
+    )
+    return Result(native, args)

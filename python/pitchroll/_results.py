@@ -10,7 +10,7 @@ from typing import Any, Dict, List, Optional, Tuple
 
 import numpy as np
 
-from ._pitchroll import NativeResult
+from ._pitchroll import NativeResult, NativeRun
 
 PathLike = "str | os.PathLike[str]"
 
@@ -31,8 +31,9 @@ class Result:
     ``tables`` holds every table, companions included (a basin's ``attractors``).
     """
 
-    def __init__(self, native: NativeResult) -> None:
+    def __init__(self, native: NativeResult, args: Dict[str, Any]) -> None:
         self._native = native
+        self._args = args
         self.tables: Dict[str, Dict[str, np.ndarray]] = {
             (companion or "main"): {name: _column(v) for name, v in columns.items()}
             for companion, columns in native.tables()
@@ -51,10 +52,12 @@ class Result:
         return self._native.title
 
     @functools.cached_property
-    def spec(self) -> Dict[str, Any]:
+    def spec(self) -> Optional[Dict[str, Any]]:
         """The experiment's full specification (what its shards' parts carry):
-        ``{"experiment": kind, "spec": {...}}``."""
-        return json.loads(self._native.spec)
+        ``{"experiment": kind, "spec": {...}}``; ``None`` for a continuation, which does not
+        split into parts."""
+        spec = self._native.spec
+        return None if spec is None else json.loads(spec)
 
     @property
     def planned(self) -> int:
@@ -149,9 +152,19 @@ class Result:
         )
         return [os.fspath(p) for p in written]
 
+    def __reduce__(self):
+        # What the result holds, whole: unpickling restores it without computing anything.
+        return (_restore_result, (type(self), self.kind, self._args, self._native.state()))
+
     def __repr__(self) -> str:
         state = "complete" if self.complete else f"{self.present} of {self.planned} points"
         return f"<pitchroll.{type(self).__name__} ({state}): {self.title}>"
+
+
+def _restore_result(cls: type, kind: str, args: Dict[str, Any], state: bytes) -> "Result":
+    from ._pitchroll import restore
+
+    return cls(restore(kind, args, state), args)
 
 
 def _path(path: Optional[PathLike]) -> Optional[str]:
@@ -219,3 +232,135 @@ class IntegrityResult(Result):
     (from the attractor to the nearest capsizing cell) and ``if`` (the integrity factor: the
     largest safe disc; ``result["if"]``, as ``if`` is a Python keyword), NaN where
     undefined."""
+
+
+class RunResult:
+    """One run (``pitchroll run``): its logged samples as NumPy arrays — ``t``, ``x``,
+    ``xdot``, ``phi``, ``phidot`` (and ``step``), views of the memory the run filled, read-only
+    — its stroboscopic sections (``sections``: ``k``, ``t``, ``x``, ``xdot``, ``phi``,
+    ``phidot``), its amplitude spectra, and its summary (``summary``: what ``--json`` writes:
+    a1, a2, regime, period, Lyapunov exponents, how it ended, …)."""
+
+    def __init__(self, native: NativeRun, args: Dict[str, Any]) -> None:
+        self._native = native
+        self._args = args
+        self.samples: Dict[str, np.ndarray] = native.samples()
+        for column in self.samples.values():
+            column.setflags(write=False)
+        self.sections: Dict[str, np.ndarray] = native.sections()
+
+    @functools.cached_property
+    def summary(self) -> Dict[str, Any]:
+        """The run's summary, as ``pitchroll run --json`` writes it."""
+        return json.loads(self._native.summary)
+
+    @property
+    def complete(self) -> bool:
+        """``False`` when the run was interrupted (``partial=True`` and Ctrl-C)."""
+        return self.summary["ending"]["reason"] != "interrupted"
+
+    @property
+    def columns(self) -> List[str]:
+        return list(self.samples)
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.samples[name]
+
+    def __getattr__(self, name: str) -> Any:
+        if name.startswith("_") or name in ("samples", "sections"):
+            raise AttributeError(name)
+        if name in self.samples:
+            return self.samples[name]
+        try:
+            return self.summary[name]
+        except KeyError:
+            raise AttributeError(
+                f"RunResult has no attribute, column or summary entry {name!r}; its columns: "
+                f"{', '.join(self.columns)}; its summary: {', '.join(self.summary)}"
+            ) from None
+
+    def __dir__(self) -> List[str]:
+        return sorted(set(super().__dir__()) | set(self.columns) | set(self.summary))
+
+    def __len__(self) -> int:
+        return len(self._native)
+
+    @property
+    def spectra(self) -> Optional[Tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        """``(omega, x, phi)``: the amplitude spectra of x and φ over the steady window, at
+        the angular frequencies ``omega``."""
+        return self._native.spectra()
+
+    def to_pandas(self, table: str = "samples"):
+        """The samples (or ``table="sections"``) as a pandas DataFrame (pandas must be
+        installed)."""
+        try:
+            import pandas as pd
+        except ImportError as e:  # pragma: no cover - depends on the environment
+            raise ImportError("to_pandas needs pandas: pip install pandas") from e
+        return pd.DataFrame({"samples": self.samples, "sections": self.sections}[table])
+
+    def write(
+        self,
+        *,
+        csv: Optional[PathLike] = None,
+        rrd: Optional[PathLike] = None,
+        json: Optional[PathLike] = None,
+    ) -> List[str]:
+        """Writes the files named, as ``pitchroll run --csv … --rrd … --json …`` writes them:
+        the samples' CSV with its sections beside it (``NAME.sections.csv``), the Rerun
+        recording (the same entities, values and timelines as the run's own), the summary.
+        Every file is checked before any is written; each is written whole or not at all.
+        Returns the paths written."""
+        if csv is None and rrd is None and json is None:
+            from ._pitchroll import InvalidInput
+
+            raise InvalidInput("write needs at least one of csv=, rrd=, json=")
+        written = self._native.write(csv=_path(csv), rrd=_path(rrd), json=_path(json))
+        return [os.fspath(p) for p in written]
+
+    def __reduce__(self):
+        return (_restore_run, (self._args, self._native.state()))
+
+    def __repr__(self) -> str:
+        s = self.summary
+        period = f", period {s['period']}" if s.get("period") else ""
+        return (
+            f"<pitchroll.RunResult: {len(self)} samples, {s['ending']['reason']} at "
+            f"t = {s['t_reached']:g}; a1 = {s['a1']:.6f}, a2 = {s['a2']:.6f}, "
+            f"{s['regime']}{period}>"
+        )
+
+
+class ContinuationResult(Result):
+    """Periodic orbits continued through a parameter (``pitchroll continue``): the main
+    table's rows are the branches' points (``value``, ``branch``, ``period``, ``a1``, ``a2``,
+    ``stable``, ``max_abs_multiplier``, ``multipliers``), ``bifurcations`` the folds, flips
+    and Neimark–Sacker points found on them, ``sweep`` (with ``with_sweep``) the sweep's
+    points drawn over them."""
+
+    @property
+    def bifurcations(self) -> Dict[str, np.ndarray]:
+        """The bifurcations: ``kind``, ``value``, ``branch``, ``period``, ``a1``, ``a2``,
+        ``multipliers``."""
+        return self.tables["bifurcations"]
+
+    @property
+    def sweep(self) -> Optional[Dict[str, np.ndarray]]:
+        """The sweep run beside the continuation (``with_sweep``), else ``None``."""
+        return self.tables.get("sweep")
+
+    def branch(self, branch: int) -> Dict[str, np.ndarray]:
+        """The points of one branch, by its id (the ``branch`` column), in continuation
+        order."""
+        rows = self.tables["main"]["branch"] == branch
+        return {name: column[rows] for name, column in self.tables["main"].items()}
+
+    @property
+    def document(self) -> Dict[str, Any]:
+        """The branches and bifurcations as the JSON document ``--json`` writes."""
+        return json.loads(self._native.json())
+
+
+def _restore_run(args: Dict[str, Any], state: bytes) -> RunResult:
+    return RunResult(NativeRun.restore(args, state), args)

@@ -8,6 +8,7 @@ use pitchroll::experiments::atlas::AtlasSpec;
 use pitchroll::experiments::basin::{Axis, BasinSpec};
 use pitchroll::experiments::bifurcation::BifurcationSpec;
 use pitchroll::experiments::integrity::{IntegritySpec, CAPSIZE_ANGLE};
+use pitchroll::experiments::orbits::{OrbitContinuationSpec, Start};
 use pitchroll::experiments::shard::Divisible;
 use pitchroll::experiments::sweep::{SweepSpec, Tracking};
 use pitchroll::experiments::{NamedIc, ParamRange};
@@ -39,7 +40,7 @@ pub struct Model {
 }
 
 impl Model {
-    fn params(&self) -> Params {
+    pub(crate) fn params(&self) -> Params {
         Params {
             omega1: self.omega1,
             omega2: self.omega2,
@@ -83,7 +84,7 @@ pub struct Integration {
 impl Integration {
     /// The run specification for `params` from `initial`, as `--t-end`, `--dt`,
     /// `--steady-fraction` and `--capsize-angle` make it (capsize at 90° unless told).
-    fn spec(&self, params: Params, initial: State) -> RunSpec {
+    pub(crate) fn spec(&self, params: Params, initial: State) -> RunSpec {
         self.spec_capsizing_at(params, initial, 90.0)
     }
 
@@ -313,6 +314,54 @@ impl IntegrityArgs {
         basin.diagnostics.early_stop = !self.full_length;
         let mut spec = IntegritySpec::new(basin, self.range.range()?);
         spec.basin.base.capsize_angle = base.capsize_angle;
+        Ok(spec)
+    }
+}
+
+/// `pitchroll.continue_orbit`'s arguments.
+#[derive(FromPyObject)]
+#[pyo3(from_item_all)]
+pub struct ContinueArgs {
+    model: Model,
+    integration: Integration,
+    param: String,
+    start: f64,
+    stop: f64,
+    from_ic: Option<[f64; 4]>,
+    period: u32,
+    with_sweep: Option<usize>,
+    full_length: bool,
+}
+
+impl ContinueArgs {
+    /// The continuation, as `pitchroll continue` makes it from the same flags.
+    pub fn spec(&self) -> PyResult<OrbitContinuationSpec> {
+        let params = self.model.params();
+        let param = param(&self.param)?;
+        let base = self.integration.spec(params, State::zeros());
+        let mut spec = OrbitContinuationSpec::new(base, param, self.start, self.stop);
+        if let Some(ic) = self.from_ic {
+            spec.start = Start::FromIc {
+                state: State::from(ic),
+                period: self.period,
+            };
+        } else if self.period != 1 {
+            return Err(invalid(format!(
+                "period = {}: a period is the period of the orbit from_ic starts from; \
+                 give from_ic",
+                self.period
+            )));
+        }
+        if let Some(points) = self.with_sweep {
+            spec.sweep = Some(
+                pitchroll::experiments::orbits::beside_sweep(
+                    self.integration.spec(params, State::from(IC_A)),
+                    ParamRange::new(param, self.start, self.stop, points),
+                    !self.full_length,
+                )
+                .map_err(invalid)?,
+            );
+        }
         Ok(spec)
     }
 }

@@ -6,12 +6,16 @@
 
 mod arguments;
 mod result;
+mod run;
 mod work;
 
 use arguments::{
-    AtlasArgs, BasinArgs, BifurcationArgs, Integration, IntegrityArgs, Model, SweepArgs,
+    AtlasArgs, BasinArgs, BifurcationArgs, ContinueArgs, Integration, IntegrityArgs, Model,
+    SweepArgs,
 };
-use pitchroll::experiments::{Experiment, ExperimentResult};
+use pitchroll::experiments::paper::PresetOptions;
+use pitchroll::experiments::{AnyExperiment, Experiment, ExperimentResult};
+use pitchroll::Preannounced;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use result::NativeResult;
@@ -31,7 +35,7 @@ pyo3::create_exception!(
 fn run_experiment<E>(
     py: Python<'_>,
     kind: &'static str,
-    spec: String,
+    spec: Option<String>,
     experiment: E,
     steering: &Steering,
 ) -> PyResult<NativeResult>
@@ -66,7 +70,7 @@ macro_rules! experiment_function {
             partial: bool,
         ) -> PyResult<NativeResult> {
             let experiment = args.spec()?.validate().map_err(arguments::invalid)?;
-            let spec = arguments::spec_json(&experiment);
+            let spec = Some(arguments::spec_json(&experiment));
             let steering = Steering {
                 progress,
                 threads,
@@ -103,6 +107,176 @@ experiment_function!(
     "Safe-basin integrity as the forcing grows (`pitchroll integrity`)."
 );
 
+/// Periodic orbits continued through a parameter (`pitchroll continue`).
+#[pyfunction]
+#[pyo3(signature = (args, progress, threads, partial))]
+fn continue_orbit(
+    py: Python<'_>,
+    args: ContinueArgs,
+    progress: Option<Py<PyAny>>,
+    threads: Option<usize>,
+    partial: bool,
+) -> PyResult<NativeResult> {
+    let experiment = args.spec()?.validate().map_err(arguments::invalid)?;
+    let steering = Steering {
+        progress,
+        threads,
+        partial,
+    };
+    run_experiment(py, "continue", None, experiment, &steering)
+}
+
+/// One of the paper's panels (`pitchroll paper ID`), as the command line runs it.
+#[pyfunction]
+#[pyo3(signature = (id, resolution, full_length, continuation, progress, threads, partial))]
+#[allow(clippy::too_many_arguments)]
+fn paper(
+    py: Python<'_>,
+    id: &str,
+    resolution: Option<usize>,
+    full_length: bool,
+    continuation: bool,
+    progress: Option<Py<PyAny>>,
+    threads: Option<usize>,
+    partial: bool,
+) -> PyResult<NativeResult> {
+    let options = PresetOptions {
+        resolution,
+        full_length,
+        continuation,
+    };
+    let preset = pitchroll::experiments::paper::preset(id, &options).map_err(arguments::invalid)?;
+    let estimate = preset.estimate();
+    estimate
+        .check_memory(
+            preset.id,
+            pitchroll::available_memory(),
+            "use a smaller resolution",
+        )
+        .map_err(InvalidInput::new_err)?;
+    let steering = Steering {
+        progress,
+        threads,
+        partial,
+    };
+    let result = work::run(py, &steering, |ctl| {
+        // A preset reports its finished runs only: its total is announced here.
+        ctl.progress.add_planned(estimate.runs);
+        let progress = Preannounced(ctl.progress);
+        preset.experiment.run_any(ctl.with_progress(&progress))
+    })?;
+    Ok(NativeResult::new("paper", None, result))
+}
+
+/// `[(id, description)]`: the paper's panels, in the paper's order (`pitchroll paper
+/// --list`).
+#[pyfunction]
+fn presets() -> Vec<(&'static str, String)> {
+    pitchroll::experiments::paper::list()
+        .into_iter()
+        .map(|p| (p.id, p.description))
+        .collect()
+}
+
+/// `paper`'s arguments, as pickling keeps them.
+#[derive(FromPyObject)]
+#[pyo3(from_item_all)]
+struct PaperArgs {
+    id: String,
+    resolution: Option<usize>,
+    full_length: bool,
+    continuation: bool,
+}
+
+/// The result of kind `kind` (a function's name, `paper` included) made with `args` that
+/// `state` ([`NativeResult::state`]) holds: what unpickling a result calls.
+#[pyfunction]
+fn restore(kind: &str, args: &Bound<'_, PyAny>, state: &[u8]) -> PyResult<NativeResult> {
+    use arguments::invalid;
+    let (kind, spec, result): (&'static str, Option<String>, _) = match kind {
+        "sweep" => {
+            let e = args
+                .extract::<SweepArgs>()?
+                .spec()?
+                .validate()
+                .map_err(invalid)?;
+            (
+                "sweep",
+                Some(arguments::spec_json(&e)),
+                e.restore_any(state),
+            )
+        }
+        "basin" => {
+            let e = args
+                .extract::<BasinArgs>()?
+                .spec()?
+                .validate()
+                .map_err(invalid)?;
+            (
+                "basin",
+                Some(arguments::spec_json(&e)),
+                e.restore_any(state),
+            )
+        }
+        "atlas" => {
+            let e = args
+                .extract::<AtlasArgs>()?
+                .spec()?
+                .validate()
+                .map_err(invalid)?;
+            (
+                "atlas",
+                Some(arguments::spec_json(&e)),
+                e.restore_any(state),
+            )
+        }
+        "bifurcation" => {
+            let e = args
+                .extract::<BifurcationArgs>()?
+                .spec()?
+                .validate()
+                .map_err(invalid)?;
+            (
+                "bifurcation",
+                Some(arguments::spec_json(&e)),
+                e.restore_any(state),
+            )
+        }
+        "integrity" => {
+            let e = args
+                .extract::<IntegrityArgs>()?
+                .spec()?
+                .validate()
+                .map_err(invalid)?;
+            (
+                "integrity",
+                Some(arguments::spec_json(&e)),
+                e.restore_any(state),
+            )
+        }
+        "continue" => {
+            let e = args
+                .extract::<ContinueArgs>()?
+                .spec()?
+                .validate()
+                .map_err(invalid)?;
+            ("continue", None, e.restore_any(state))
+        }
+        "paper" => {
+            let a = args.extract::<PaperArgs>()?;
+            let options = PresetOptions {
+                resolution: a.resolution,
+                full_length: a.full_length,
+                continuation: a.continuation,
+            };
+            let preset = pitchroll::experiments::paper::preset(&a.id, &options).map_err(invalid)?;
+            ("paper", None, preset.experiment.restore_any(state))
+        }
+        other => return Err(invalid(format!("no result of kind {other:?} to restore"))),
+    };
+    Ok(NativeResult::new(kind, spec, result.map_err(invalid)?))
+}
+
 /// The library's defaults of the model's parameters and of a run's settings (the paper's),
 /// which the Python functions' defaults must equal.
 #[pyfunction]
@@ -121,11 +295,17 @@ fn _pitchroll(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("InvalidInput", m.py().get_type::<InvalidInput>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_class::<NativeResult>()?;
+    m.add_class::<run::NativeRun>()?;
+    m.add_function(wrap_pyfunction!(run::run, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(basin, m)?)?;
     m.add_function(wrap_pyfunction!(atlas, m)?)?;
     m.add_function(wrap_pyfunction!(bifurcation, m)?)?;
     m.add_function(wrap_pyfunction!(integrity, m)?)?;
+    m.add_function(wrap_pyfunction!(continue_orbit, m)?)?;
+    m.add_function(wrap_pyfunction!(paper, m)?)?;
+    m.add_function(wrap_pyfunction!(presets, m)?)?;
+    m.add_function(wrap_pyfunction!(restore, m)?)?;
     m.add_function(wrap_pyfunction!(defaults, m)?)?;
     Ok(())
 }

@@ -19,14 +19,18 @@ use std::path::PathBuf;
 #[pyclass(module = "pitchroll._pitchroll", name = "NativeResult", frozen)]
 pub struct NativeResult {
     kind: &'static str,
-    spec: String,
+    spec: Option<String>,
     result: Box<dyn ExperimentResult>,
 }
 
 impl NativeResult {
     /// The result of an experiment of kind `kind` (the command's name) whose specification, as
     /// JSON, is `spec`.
-    pub fn new(kind: &'static str, spec: String, result: Box<dyn ExperimentResult>) -> Self {
+    pub fn new(
+        kind: &'static str,
+        spec: Option<String>,
+        result: Box<dyn ExperimentResult>,
+    ) -> Self {
         Self { kind, spec, result }
     }
 }
@@ -39,10 +43,11 @@ impl NativeResult {
         self.kind
     }
 
-    /// The experiment's specification as JSON (what its parts and `--json` name it by).
+    /// The experiment's specification as JSON (what its parts and `--json` name it by), for
+    /// the experiments that split into parts.
     #[getter]
-    fn spec(&self) -> &str {
-        &self.spec
+    fn spec(&self) -> Option<&str> {
+        self.spec.as_deref()
     }
 
     /// The figure's title: what is plotted, and the fixed parameters.
@@ -163,6 +168,13 @@ impl NativeResult {
             }
             e => PyOSError::new_err(pitchroll::error_chain(&e)),
         })
+    }
+
+    /// Everything the result holds, as bytes for pickling ([`pitchroll::experiments::Keep`]).
+    fn state<'py>(&self, py: Python<'py>) -> Bound<'py, pyo3::types::PyBytes> {
+        let result = &*self.result;
+        let bytes = py.detach(|| result.keep());
+        pyo3::types::PyBytes::new(py, &bytes)
     }
 
     fn __repr__(&self) -> String {

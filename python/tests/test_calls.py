@@ -271,3 +271,74 @@ def test_the_other_experiments_refuse_what_the_command_line_refuses(cli, tmp_pat
     with pytest.raises(InvalidInput):
         call()
     assert list(tmp_path.iterdir()) == []
+
+
+RUN_CHILD = textwrap.dedent(
+    """
+    import sys, pitchroll
+    partial = sys.argv[1] == "partial"
+    def started(done, planned):
+        if done > 0 and not started.said:
+            print("started", flush=True)
+            started.said = True
+    started.said = False
+    try:
+        result = pitchroll.run(realtime=200.0, rrd=sys.argv[2] + "/run.rrd", progress=started,
+                               partial=partial)
+    except KeyboardInterrupt:
+        print("KeyboardInterrupt", flush=True)
+        sys.exit(0)
+    print("returned", len(result), result.complete, result.summary["ending"]["t"], flush=True)
+    result.write(csv=sys.argv[2] + "/run.csv")
+    """
+)
+
+
+def interrupted_run(tmp_path, mode):
+    child = subprocess.Popen(
+        [sys.executable, "-c", RUN_CHILD, mode, str(tmp_path)],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )
+    assert child.stdout.readline().strip() == "started", child.stderr.read()
+    time.sleep(0.3)
+    child.send_signal(signal.SIGINT)
+    sent = time.perf_counter()
+    line = child.stdout.readline().strip()
+    reacted = time.perf_counter() - sent
+    child.wait(timeout=30)
+    return line, reacted, child
+
+
+def test_ctrl_c_in_a_paced_run_raises_and_leaves_no_recording(tmp_path):
+    line, reacted, child = interrupted_run(tmp_path, "raise")
+    assert line == "KeyboardInterrupt", child.stderr.read()
+    assert reacted < 0.5, f"KeyboardInterrupt {reacted:.3f} s after the signal"
+    assert list(tmp_path.iterdir()) == [], "no recording, no .partial left"
+
+
+def test_ctrl_c_in_a_paced_run_with_partial_keeps_what_was_simulated(cli, tmp_path):
+    line, reacted, child = interrupted_run(tmp_path, "partial")
+    words = line.split()
+    assert words[0] == "returned", child.stderr.read()
+    samples, complete, t = int(words[1]), words[2], float(words[3])
+    assert complete == "False" and 0 < t < 3000 and samples == round(t / 0.01) + 1
+    assert reacted < 0.5
+    # The recording was finished with everything simulated; the table ends where the run did.
+    inspected = cli("inspect", tmp_path / "run.rrd", "--json").stdout
+    assert f'"samples": {samples}' in inspected
+    lines = (tmp_path / "run.csv").read_text().splitlines()
+    assert len(lines) == samples + 2 and lines[-1].startswith("# interrupted at t = ")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.csv", "run.rrd",
+                                                          "run.sections.csv"]
+
+
+def test_a_runs_progress_counts_its_time_units():
+    seen = []
+    pitchroll.run(t_end=300.0, progress=lambda done, planned: seen.append((done, planned)))
+    assert seen[-1] == (300, 300)
+    assert all(a[0] <= b[0] for a, b in zip(seen, seen[1:]))
+    capsized = []
+    result = pitchroll.run(f1=0.1, capsize_angle=20.0, t_end=300.0,
+                           progress=lambda done, planned: capsized.append((done, planned)))
+    assert result.summary["ending"]["reason"] == "capsized"
+    assert capsized[-1] == (300, 300), "a run that ended early is done"

@@ -185,3 +185,48 @@ def test_atlas_bifurcation_and_integrity_are_the_command_lines(cli, tmp_path, co
     result.write(csv=tmp_path / "py.csv", png=tmp_path / "py.png")
     assert (tmp_path / "py.csv").read_bytes() == (out / f"{command}.csv").read_bytes()
     assert (tmp_path / "py.png").read_bytes() == (out / f"{command}.png").read_bytes()
+
+
+PICKLED = [
+    lambda: pitchroll.sweep(**SWEEP, lyapunov=True),
+    lambda: pitchroll.basin(**BASIN),
+    lambda: pitchroll.atlas("omega2:0.44:0.52:3", "f1:0.002:0.008:2", t_end=300.0),
+    lambda: pitchroll.bifurcation("f1", 0, 0.02, 5, t_end=300.0),
+    lambda: pitchroll.integrity("f1", 0.004, 0.03, 2, omega2=0.46, res=(4, 4), t_end=300.0),
+    lambda: pitchroll.continue_orbit("omega2", 0.44, 0.56, with_sweep=3, t_end=300.0),
+    lambda: pitchroll.paper("fig3"),
+]
+
+
+@pytest.mark.parametrize("call", PICKLED)
+def test_a_result_pickles_whole(tmp_path, call):
+    import pickle
+
+    result = call()
+    again = pickle.loads(pickle.dumps(result))
+    assert type(again) is type(result) and again.kind == result.kind
+    assert (again.planned, again.present, again.title) == (result.planned, result.present,
+                                                            result.title)
+    for table, columns in result.tables.items():
+        for name, column in columns.items():
+            assert np.array_equal(again.tables[table][name], column, equal_nan=column.dtype.kind == "f"), (table, name)
+    # Everything the result writes, from what it kept: the same bytes.
+    result.write(csv=tmp_path / "a.csv", png=tmp_path / "a.png")
+    again.write(csv=tmp_path / "b.csv", png=tmp_path / "b.png")
+    for a in sorted(tmp_path.glob("a.*")):
+        b = tmp_path / ("b" + a.name[1:])
+        assert a.read_bytes() == b.read_bytes(), a.name
+
+
+def _sweep_in_a_worker(f1):
+    return pitchroll.sweep("omega2", 0.44, 0.52, 3, f1=f1, t_end=300.0)
+
+
+def test_results_cross_processes():
+    import multiprocessing
+
+    with multiprocessing.get_context("spawn").Pool(2) as pool:
+        results = pool.map(_sweep_in_a_worker, [0.004, 0.006])
+    for f1, result in zip([0.004, 0.006], results):
+        here = _sweep_in_a_worker(f1)
+        assert np.array_equal(result.a2, here.a2) and list(result.ic) == list(here.ic)

@@ -34,7 +34,7 @@ pub const WINDOW_SECTIONS: usize = 48;
 pub const CONFIRM_SECTIONS: usize = 10;
 
 /// Something that happened during the run, for a logger to report.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case", tag = "event")]
 pub enum Event {
     /// The roll amplitude over the last forcing period rose to [`QUIET_AMPLITUDE`] or more
@@ -110,7 +110,7 @@ impl fmt::Display for Event {
 }
 
 /// The running state of the monitor at the newest section.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Snapshot {
     /// Time of the newest section.
     pub t: f64,

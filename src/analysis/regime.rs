@@ -96,7 +96,7 @@ impl fmt::Display for Regime {
 }
 
 /// The verdict on a window.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Classification {
     /// The kind of motion.
     pub regime: Regime,

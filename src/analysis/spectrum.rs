@@ -49,7 +49,7 @@ pub struct Frequencies {
 /// A sinusoid of amplitude `a` at a bin's frequency shows as a peak of height `a`. The bins
 /// are those of the zero-padded transform, `2π / (padded length · dt)` apart: about 0.0096 on
 /// the paper's window, 326 bins up to 3Ω.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Spectra {
     /// Angular frequency of each bin, in the units of Ω.
     pub omega: Vec<f64>,

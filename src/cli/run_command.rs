@@ -10,7 +10,7 @@ use crate::model::{Ramp, State};
 use crate::output;
 use crate::recording::inspect as inspect_file;
 use crate::recording::scene::SceneScale;
-use crate::recording::{RunSummary, StreamSpec};
+use crate::recording::{BlockObserver, RunCsv, RunSummary, Sinks, StreamSpec, SECTIONS_TABLE};
 use crate::simulation::Ending;
 use clap::Args;
 use std::io::Write;
@@ -33,7 +33,7 @@ pub(crate) struct RunCommand {
     /// the forcing is cos θ and the sections are at θ = 2πk.
     #[arg(long, value_name = "PARAM:FROM:TO", allow_hyphen_values = true)]
     ramp: Option<Ramp>,
-    /// Write the recording to this `.rrd` file (default, when no sink is named:
+    /// Write the recording to this `.rrd` file (default, when no sink and no --csv is named:
     /// recordings/run.rrd).
     #[arg(long)]
     rrd: Option<PathBuf>,
@@ -49,6 +49,10 @@ pub(crate) struct RunCommand {
     /// Write the run's summary as JSON to this file (`-` for standard output).
     #[arg(long, value_name = "PATH")]
     json: Option<PathBuf>,
+    /// Write every logged sample to this CSV (t,x,xdot,phi,phidot), as the run goes, and its
+    /// stroboscopic sections beside it (`<stem>.sections.csv`: k,t,x,xdot,phi,phidot).
+    #[arg(long, value_name = "PATH")]
+    csv: Option<PathBuf>,
     /// Compute the largest Lyapunov exponent (tangent equations, Benettin renormalisation).
     #[arg(long)]
     lyapunov: bool,
@@ -109,43 +113,58 @@ fn run(args: &RunCommand) -> Result<ExitCode, Failure> {
         trail: args.trail,
     };
     let streamed = spec.validate()?;
-    let named_sink = args.rrd.is_some() || args.viewer.any();
+    // A run names what it writes, or gets recordings/run.rrd.
+    let named = args.rrd.is_some() || args.viewer.any() || args.csv.is_some();
     let sinks = args.viewer.sinks(
         args.rrd
             .clone()
-            .or_else(|| (!named_sink).then(|| PathBuf::from("recordings/run.rrd"))),
+            .or_else(|| (!named).then(|| PathBuf::from("recordings/run.rrd"))),
     );
-    let json_file = args.json.as_ref().filter(|p| p.as_os_str() != "-");
-    if let Some(path) = json_file {
-        if sinks.rrd.as_deref() == Some(path.as_path()) {
-            return Err(Failure::refused(format!(
-                "--json and --rrd name the same file {}",
-                path.display()
-            )));
-        }
-        output::check_writable(path).map_err(|e| {
-            Failure::refused(format!("invalid --json: {}", super::failure::chain(&e)))
-        })?;
-    }
-    let recording = super::open_recording(&sinks, &streamed.recording_name())?;
+    check_outputs(args, &sinks)?;
+    let recording = (!sinks.is_empty())
+        .then(|| super::open_recording(&sinks, &streamed.recording_name()))
+        .transpose()?;
+    // Created after the recording's checks, so that a refusal there leaves no table behind.
+    let mut csv = args
+        .csv
+        .as_deref()
+        .map(RunCsv::create)
+        .transpose()
+        .map_err(|e| Failure::refused(format!("invalid --csv: {}", super::failure::chain(&e))))?;
+    let observer: &mut dyn BlockObserver = match &mut csv {
+        Some(csv) => csv,
+        None => &mut (),
+    };
     let mut summary = streamed
-        .record(&recording, Some(&STOP), &|warning| {
+        .record(recording.as_ref(), observer, Some(&STOP), &|warning| {
             eprintln!("warning: {warning}")
         })
         .map_err(Failure::from)?;
-    super::serve_until_stopped(&recording, "run");
-    let finished = recording.finish();
-    for warning in &finished.warnings {
-        eprintln!("warning: {warning}");
+    let mut failure = None;
+    if let Some(recording) = recording {
+        super::serve_until_stopped(&recording, "run");
+        let finished = recording.finish();
+        for warning in &finished.warnings {
+            eprintln!("warning: {warning}");
+        }
+        summary.viewers = finished.viewers;
+        failure = finished.file.err().map(|e| {
+            summary.recording = None;
+            summary.recording_error = Some(super::failure::chain(&e));
+            Failure::failed(&e)
+        });
     }
-    summary.viewers = finished.viewers;
-    let file_failure = finished.file.err().map(|e| {
-        summary.recording = None;
-        summary.recording_error = Some(super::failure::chain(&e));
-        Failure::failed(&e)
-    });
+    if let Some(csv) = csv {
+        match csv.finish() {
+            Ok(paths) => summary.tables = paths,
+            Err(e) => {
+                summary.tables_error = Some(super::failure::chain(&e));
+                failure = failure.or(Some(Failure::failed(&e)));
+            }
+        }
+    }
     report(&summary, args.json.as_deref())?;
-    if let Some(failure) = file_failure {
+    if let Some(failure) = failure {
         return Err(failure);
     }
     Ok(match summary.ending {
@@ -154,6 +173,32 @@ fn run(args: &RunCommand) -> Result<ExitCode, Failure> {
     })
 }
 
+/// Refuses, before any work, outputs that name one file twice or cannot be written.
+fn check_outputs(args: &RunCommand, sinks: &Sinks) -> Result<(), Failure> {
+    let json_file = args.json.as_ref().filter(|p| p.as_os_str() != "-");
+    let csv_files = args
+        .csv
+        .as_ref()
+        .map(|csv| [csv.clone(), output::companion_path(csv, SECTIONS_TABLE)]);
+    let mut named: Vec<(&str, &Path)> = Vec::new();
+    named.extend(sinks.rrd.as_deref().map(|p| ("--rrd", p)));
+    named.extend(json_file.map(|p| ("--json", p.as_path())));
+    named.extend(csv_files.iter().flatten().map(|p| ("--csv", p.as_path())));
+    for (i, (flag, path)) in named.iter().enumerate() {
+        if let Some((other, _)) = named[..i].iter().find(|(_, p)| p == path) {
+            return Err(Failure::refused(format!(
+                "{other} and {flag} name the same file {}",
+                path.display()
+            )));
+        }
+    }
+    for (flag, path) in named.iter().filter(|(flag, _)| *flag != "--rrd") {
+        output::check_writable(path).map_err(|e| {
+            Failure::refused(format!("invalid {flag}: {}", super::failure::chain(&e)))
+        })?;
+    }
+    Ok(())
+}
 fn report(summary: &RunSummary, json: Option<&Path>) -> Result<(), Failure> {
     let text = serde_json::to_string_pretty(summary).map_err(|e| Failure::failed(&e))?;
     let mut out = std::io::stdout().lock();
@@ -218,6 +263,12 @@ fn summary_lines(summary: &RunSummary) -> String {
     }
     if let Some(error) = &summary.recording_error {
         text.push_str(&format!("recording FAILED: {error}\n"));
+    }
+    for path in &summary.tables {
+        text.push_str(&format!("table: {}\n", path.display()));
+    }
+    if let Some(error) = &summary.tables_error {
+        text.push_str(&format!("table FAILED: {error}\n"));
     }
     for viewer in &summary.viewers {
         match (&viewer.lost, viewer.lost_at_t) {

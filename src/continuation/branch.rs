@@ -51,7 +51,7 @@ pub const LOCATION_TOLERANCE: f64 = 1e-7;
 const MAX_CORRECTIONS: usize = 10;
 
 /// What to continue and how.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Settings {
     /// The parameter continued.
     pub param: Param,
@@ -117,7 +117,7 @@ impl Settings {
 }
 
 /// One point of a branch.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct BranchPoint {
     /// The parameter's value.
     pub value: f64,
@@ -126,7 +126,7 @@ pub struct BranchPoint {
 }
 
 /// Why a branch ended.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum BranchEnd {
     /// It left the parameter's range.
     LeftRange,
@@ -162,7 +162,7 @@ impl fmt::Display for BranchEnd {
 }
 
 /// A branch of periodic orbits of one period.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Branch {
     /// Its index in [`Diagram::branches`].
     pub id: usize,
@@ -178,7 +178,7 @@ pub struct Branch {
 }
 
 /// The kinds of bifurcation located.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum BifurcationKind {
     /// A real multiplier through +1: the branch turns back.
@@ -200,7 +200,7 @@ impl fmt::Display for BifurcationKind {
 }
 
 /// A located bifurcation.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Bifurcation {
     /// Its kind.
     pub kind: BifurcationKind,
@@ -215,7 +215,7 @@ pub struct Bifurcation {
 }
 
 /// Every branch followed and every bifurcation located.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Diagram {
     /// What was continued.
     pub settings: Settings,

@@ -65,7 +65,7 @@ pub struct MapImage {
 
 /// A periodic orbit: a fixed point of `P^k`, its monodromy matrix and Floquet multipliers,
 /// and its amplitudes.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PeriodicOrbit {
     /// Its period, in forcing periods.
     pub period: u32,

@@ -45,6 +45,7 @@
 //! ```
 
 mod error;
+mod keep;
 pub mod live;
 #[cfg(all(feature = "figures", feature = "recording"))]
 mod outputs;
@@ -65,6 +66,7 @@ pub mod timeseries;
 pub mod transient;
 
 pub use error::{ExperimentError, ScanSetting};
+pub use keep::{restore, Keep, RestoreError, KEPT_FORMAT};
 #[cfg(all(feature = "figures", feature = "recording"))]
 pub use outputs::{
     check_files, write_document, write_figure, write_json, write_result_recording, write_tables,
@@ -91,8 +93,8 @@ pub trait Plan: Sync {
 
 /// An experiment, checked and ready to run.
 pub trait Experiment: Plan {
-    /// What it produces.
-    type Result: ExperimentResult + 'static;
+    /// What it produces (kept as bytes and restored whole: [`Keep`], [`restore`]).
+    type Result: ExperimentResult + serde::de::DeserializeOwned + 'static;
     /// Runs it on rayon's current pool.
     fn run(&self, ctl: Control) -> Self::Result;
 }
@@ -102,17 +104,23 @@ pub trait Experiment: Plan {
 pub trait AnyExperiment: Plan {
     /// Runs it on rayon's current pool; its result, boxed.
     fn run_any(&self, ctl: Control) -> Box<dyn ExperimentResult>;
+    /// A result of its kind that `bytes` ([`Keep::keep`]) hold, boxed.
+    fn restore_any(&self, bytes: &[u8]) -> Result<Box<dyn ExperimentResult>, RestoreError>;
 }
 
 impl<E: Experiment> AnyExperiment for E {
     fn run_any(&self, ctl: Control) -> Box<dyn ExperimentResult> {
         Box::new(self.run(ctl))
     }
+
+    fn restore_any(&self, bytes: &[u8]) -> Result<Box<dyn ExperimentResult>, RestoreError> {
+        Ok(Box::new(restore::<E::Result>(bytes)?))
+    }
 }
 
 /// The result of an experiment: what every output needs. With the `figures` and `recording`
 /// features it also draws itself ([`Drawable`]) and records itself ([`Recordable`]).
-pub trait ExperimentResult: Send + Sync + Drawable + Recordable {
+pub trait ExperimentResult: Send + Sync + Drawable + Recordable + Keep {
     /// How many of the planned points are present.
     fn completeness(&self) -> Completeness;
     /// The figure title: what is plotted, then ` — ` and the fixed parameters.

@@ -13,6 +13,7 @@ mod inspect;
 pub(crate) mod logger;
 pub(crate) mod results;
 mod rrd_file;
+mod samples;
 pub(crate) mod scene;
 mod streaming;
 mod viewer;
@@ -27,6 +28,7 @@ pub use results::{
     completeness_status, log_running, log_summary, parameter_tick, parameter_timeline,
     write_recording, Record, CELLS, MAX_LABELLED_CELLS,
 };
+pub use samples::{BlockObserver, KeptRun, RunCsv, SECTIONS_TABLE};
 pub use scene::SceneScale;
 pub use streaming::{
     RampEvent, RampReport, RunSummary, StreamError, StreamSetting, StreamSpec, StreamedRun,
@@ -119,6 +121,17 @@ pub struct Sinks {
     pub web: Option<u16>,
     /// Where `serve` and `web` listen (127.0.0.1 by default).
     pub listen: Listen,
+}
+
+impl Sinks {
+    /// `true` when it names no file and no viewer: nothing to record into.
+    pub fn is_empty(&self) -> bool {
+        self.rrd.is_none()
+            && self.connect.is_none()
+            && self.spawn.is_none()
+            && self.serve.is_none()
+            && self.web.is_none()
+    }
 }
 
 /// Where the process's servers (`serve`, `web`) listen, and the host viewers reach them by.
@@ -559,6 +572,16 @@ impl Recording {
     /// The viewers streamed to, for the logger to check on.
     pub fn viewers(&self) -> &[Arc<ViewerHealth>] {
         &self.viewers
+    }
+
+    /// Gives up on the recording: the viewers get what was sent, the file is removed (it never
+    /// gets its final name). Returns once it is gone.
+    pub fn discard(self) {
+        let Self { stream, file, .. } = self;
+        drop(stream);
+        if let Some((_, writer)) = file {
+            drop(writer.join().file);
+        }
     }
 
     /// Flushes everything to every sink and gives the file its final name.

@@ -8,17 +8,24 @@
 //! are sent when they hold [`BLOCK_SAMPLES`] samples or [`BLOCK_SECTIONS`] sections, and the
 //! diagnosis keeps bounded windows.
 //!
+//! The logger thread also hands every block to a [`BlockObserver`]: [`super::KeptRun`] keeps
+//! the samples for the caller (the Python package's arrays; [`StreamedRun::replay`] records
+//! them again), [`super::RunCsv`] writes them to CSV as they come (`--csv`). Without a
+//! recording the blocks go to the observer alone.
+//!
 //! With a ramp ([`StreamSpec::ramp`]) one parameter drifts over the run
 //! ([`crate::model::RampedPitchRoll`]); the recording has it on a timeline of its own with
 //! the dynamic bifurcation diagram (see [`super::logger`]), and the summary gives the live
 //! monitor's events with the parameter's value at each.
 
 use super::logger::{Logger, SampleBlock};
+use super::samples::{BlockObserver, KeptRun};
 use super::scene::SceneScale;
 use super::viewer::ViewerReport;
 use super::{blueprint, Recording, RecordingError};
 use crate::analysis::live::{Event, LiveMonitor};
 use crate::analysis::regime::Classification;
+use crate::analysis::spectrum::Spectra;
 use crate::analysis::{Diagnosis, DiagnosticsOptions};
 use crate::model::MAX_PARAMETER_VALUE;
 use crate::model::{ForcedSystem, Params, Ramp, RampedPitchRoll, State};
@@ -248,6 +255,11 @@ pub struct RunSummary {
     pub recording_error: Option<String>,
     /// What each viewer streamed to got: whether it went away, when, and what it missed.
     pub viewers: Vec<ViewerReport>,
+    /// The CSV tables written (`--csv`: the samples, then the sections), if any.
+    pub tables: Vec<PathBuf>,
+    /// Why the CSV tables could not be written whole, if they could not (`tables` is then
+    /// empty).
+    pub tables_error: Option<String>,
 }
 
 /// What a run with a ramp reports about it: `{"param": "f1", "from": 0, "to": 0.03,
@@ -314,6 +326,8 @@ impl RunSummary {
             served_url: None,
             recording_error: None,
             viewers: Vec::new(),
+            tables: Vec::new(),
+            tables_error: None,
         }
     }
 
@@ -532,7 +546,8 @@ impl StreamedRun {
         }
     }
 
-    /// Integrates, diagnoses and records the run into `recording`; returns its summary.
+    /// Integrates, diagnoses and records the run into `recording` (if any), handing every
+    /// block to `observer` as it is logged; returns its summary.
     ///
     /// `stop` ends the run early (Ctrl-C); what was simulated until then is still recorded in
     /// full. `warn` hears, once each, of viewers that went away (with the model time). The
@@ -540,26 +555,37 @@ impl StreamedRun {
     /// `--serve` server, for one, serves until then).
     pub fn record(
         &self,
-        recording: &Recording,
+        recording: Option<&Recording>,
+        observer: &mut dyn BlockObserver,
         stop: Option<&AtomicBool>,
         warn: &(dyn Fn(String) + Sync),
     ) -> Result<RunSummary, StreamError> {
         match &self.ramped {
-            None => self.record_run(&self.run, None, recording, stop, warn),
-            Some(ramped) => self.record_run(ramped, Some(ramped.system()), recording, stop, warn),
+            None => self.record_run(&self.run, None, recording, observer, stop, warn),
+            Some(ramped) => self.record_run(
+                ramped,
+                Some(ramped.system()),
+                recording,
+                observer,
+                stop,
+                warn,
+            ),
         }
     }
 
-    /// [`StreamedRun::record`] of `run`, whose system is `ramp` when a parameter drifts.
-    fn record_run<S: ForcedSystem + Copy + Sync>(
-        &self,
-        run: &Run<S>,
-        ramp: Option<&RampedPitchRoll>,
-        recording: &Recording,
-        stop: Option<&AtomicBool>,
-        warn: &(dyn Fn(String) + Sync),
-    ) -> Result<RunSummary, StreamError> {
-        let viewers = recording.viewers();
+    /// Records into `recording` what [`StreamedRun::record`] recorded of this run, from what
+    /// was `kept` of it: the same entities, values and timelines.
+    pub fn replay(&self, kept: &KeptRun, recording: &Recording) -> Result<(), StreamError> {
+        let logger = self.logger(recording)?;
+        for block in kept.blocks(BLOCK_SAMPLES) {
+            logger.log_block(&block).map_err(RecordingError::from)?;
+        }
+        Self::close(&logger, &kept.summary_markdown, kept.spectra.as_ref())
+    }
+
+    /// A logger on `recording`, with the viewer's layout and the static scene sent.
+    fn logger(&self, recording: &Recording) -> Result<Logger, StreamError> {
+        let ramp = self.ramped.as_ref().map(|r| r.system());
         let mut logger = Logger::new(recording.stream.clone(), self.spec.scene);
         if let Some(ramp) = ramp {
             logger = logger.with_ramp(*ramp);
@@ -572,12 +598,40 @@ impl StreamedRun {
         )
         .map_err(RecordingError::from)?;
         logger.log_static_scene().map_err(RecordingError::from)?;
+        Ok(logger)
+    }
+
+    /// Logs what a run's recording ends with: its summary and spectra.
+    fn close(logger: &Logger, summary: &str, spectra: Option<&Spectra>) -> Result<(), StreamError> {
+        logger.log_summary(summary).map_err(RecordingError::from)?;
+        if let Some(spectra) = spectra {
+            logger.log_spectra(spectra).map_err(RecordingError::from)?;
+        }
+        Ok(())
+    }
+
+    /// [`StreamedRun::record`] of `run`, whose system is `ramp` when a parameter drifts.
+    fn record_run<S: ForcedSystem + Copy + Sync>(
+        &self,
+        run: &Run<S>,
+        ramp: Option<&RampedPitchRoll>,
+        recording: Option<&Recording>,
+        observer: &mut dyn BlockObserver,
+        stop: Option<&AtomicBool>,
+        warn: &(dyn Fn(String) + Sync),
+    ) -> Result<RunSummary, StreamError> {
+        let viewers = recording.map_or(&[][..], |r| r.viewers());
+        let logger = recording.map(|r| self.logger(r)).transpose()?;
 
         let (tx, rx) = bounded::<SampleBlock>(CHANNEL_BLOCKS);
+        let observed = &mut *observer;
         let (diagnosis, counts, history, logged) = std::thread::scope(|scope| {
-            let logger_thread = scope.spawn(move || -> Result<Logger, RecordingError> {
+            let logger_thread = scope.spawn(move || -> Result<Option<Logger>, RecordingError> {
                 for block in rx {
-                    logger.log_block(&block)?;
+                    if let Some(logger) = &logger {
+                        logger.log_block(&block)?;
+                    }
+                    observed.on_block(&block);
                     let t = block.times.last().or(block.sections.last().map(|s| &s.t));
                     for viewer in viewers {
                         if let Some(warning) = t.and_then(|&t| viewer.check(t)) {
@@ -628,15 +682,12 @@ impl StreamedRun {
         if let (Some(ramp), Some(history)) = (ramp, history) {
             summary.ramp = Some(RampReport::new(ramp, &history));
         }
-        summary.recording = recording.file_path().map(PathBuf::from);
-        summary.served_url = recording.served_url.clone();
-        logger
-            .log_summary(&summary.to_markdown())
-            .map_err(RecordingError::from)?;
-        if let Some(spectra) = &diagnosis.spectra {
-            logger.log_spectra(spectra).map_err(RecordingError::from)?;
+        summary.recording = recording.and_then(|r| r.file_path()).map(PathBuf::from);
+        summary.served_url = recording.and_then(|r| r.served_url.clone());
+        observer.on_end(&summary, diagnosis.spectra.as_ref());
+        if let Some(logger) = logger {
+            Self::close(&logger, &summary.to_markdown(), diagnosis.spectra.as_ref())?;
         }
-        drop(logger);
         Ok(summary)
     }
 }

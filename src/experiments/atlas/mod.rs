@@ -85,7 +85,7 @@ pub struct AtlasCell {
 }
 
 /// The cells of an atlas.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct AtlasResult {
     /// What was computed.
     pub spec: AtlasSpec,

@@ -289,7 +289,7 @@ pub struct Basin {
 }
 
 /// One cell of the grid.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct BasinCell {
     /// Value of the horizontal coordinate.
     pub u: f64,
@@ -318,7 +318,7 @@ pub struct BasinCell {
 }
 
 /// An attractor found in the basin.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Attractor {
     /// Its id (cells refer to it).
     pub id: usize,
@@ -349,7 +349,7 @@ pub struct Attractor {
 }
 
 /// The labelled grid and its attractors.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct BasinResult {
     /// What was computed.
     pub spec: BasinSpec,

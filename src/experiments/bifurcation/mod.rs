@@ -187,7 +187,7 @@ pub struct BifurcationColumn {
 }
 
 /// A bifurcation diagram.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct BifurcationResult {
     /// What was computed.
     pub spec: BifurcationSpec,

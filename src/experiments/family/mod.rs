@@ -97,7 +97,7 @@ impl Experiment for SweepFamily {
 }
 
 /// The curves of a family.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SweepFamilyResult {
     /// The parameter that differs between the members.
     pub family: Param,

@@ -6,7 +6,7 @@ use crate::analysis::regime::Regime;
 use crate::experiments::basin::{Attractor, BasinResult};
 
 /// The unnormalised measures of one basin, in the plane's scaled coordinates.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Measures {
     /// Safe cells over cells present.
     pub safe_fraction: f64,

@@ -64,7 +64,7 @@ pub struct Integrity {
 }
 
 /// The measures at one value.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct IntegrityPoint {
     /// The parameter's value.
     pub value: f64,
@@ -95,7 +95,7 @@ pub const MEASURE_NAMES: [(&str, &str, Reading); 4] = [
 ];
 
 /// The erosion curves.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct IntegrityResult {
     /// What was computed.
     pub spec: IntegritySpec,

@@ -1,12 +1,11 @@
 //! `pitchroll continue`: its flags, and the continuation they make.
 
-use super::{OrbitContinuation, OrbitContinuationSpec, Start};
+use super::{beside_sweep, OrbitContinuation, OrbitContinuationSpec, Start};
 use crate::cli::execute::{run, Execute};
 use crate::cli::files::outputs;
 use crate::cli::options::{parse_ic, ExperimentOptions, IntegrationArgs, ModelArgs};
 use crate::cli::Failure;
-use crate::experiments::sweep::SweepSpec;
-use crate::experiments::{ParamRange, MAX_POINTS};
+use crate::experiments::ParamRange;
 use crate::model::{Param, State, IC_A};
 use clap::Args;
 use std::path::PathBuf;
@@ -59,17 +58,14 @@ impl ContinueCommand {
             };
         }
         if let Some(points) = self.with_sweep {
-            if !(1..=MAX_POINTS).contains(&points) {
-                return Err(Failure::refused(format!(
-                    "invalid --with-sweep {points}: must be from 1 to {MAX_POINTS} values"
-                )));
-            }
-            let mut sweep = SweepSpec::new(
-                self.integration.spec(params, State::from(IC_A)),
-                ParamRange::new(self.param, self.from, self.to, points),
+            spec.sweep = Some(
+                beside_sweep(
+                    self.integration.spec(params, State::from(IC_A)),
+                    ParamRange::new(self.param, self.from, self.to, points),
+                    !self.options.engine.full_length,
+                )
+                .map_err(|e| Failure::refused(format!("invalid --with-sweep {e}")))?,
             );
-            sweep.diagnostics.early_stop = !self.options.engine.full_length;
-            spec.sweep = Some(sweep);
         }
         Ok(spec.validate()?)
     }

@@ -28,7 +28,9 @@ pub use json::{JsonBifurcation, JsonBranch, JsonDiagram, JsonPoint};
 use super::live::{Watchable, LIVE_INTERVAL};
 use super::sweep::{Sweep, SweepResult, SweepSpec};
 use super::ScanSetting;
-use super::{settings, Experiment, ExperimentError, ExperimentResult, ParamRange, Plan};
+use super::{
+    settings, Experiment, ExperimentError, ExperimentResult, ParamRange, Plan, MAX_POINTS,
+};
 use crate::continuation::branch::{self, Bifurcation, Branch, Diagram, Settings};
 use crate::integrator::{Rk4, Stepper};
 use crate::model::{Param, PitchRoll, State};
@@ -39,8 +41,26 @@ use nalgebra::Complex;
 /// The longest period an orbit is looked for with, in forcing periods.
 pub const MAX_START_PERIOD: u32 = 64;
 
+/// The paper's sweep over a continuation's range (ICs A and B from `base`, `range.points`
+/// values), to draw over its branches (`--with-sweep`); `early_stop` ends each run once it
+/// has settled. Refused: a number of values outside 1 to [`MAX_POINTS`] (the refusal starts
+/// with the number).
+pub fn beside_sweep(
+    base: RunSpec,
+    range: ParamRange,
+    early_stop: bool,
+) -> Result<SweepSpec, String> {
+    let points = range.points;
+    if !(1..=MAX_POINTS).contains(&points) {
+        return Err(format!("{points}: must be from 1 to {MAX_POINTS} values"));
+    }
+    let mut sweep = SweepSpec::new(base, range);
+    sweep.diagnostics.early_stop = early_stop;
+    Ok(sweep)
+}
+
 /// Where the continuation starts.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Start {
     /// The period-1 orbit found by Newton from rest (the no-roll orbit when f2 = 0).
     NoRoll,
@@ -54,7 +74,7 @@ pub enum Start {
 }
 
 /// What a continuation computes, unchecked; [`OrbitContinuationSpec::validate`] checks it.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct OrbitContinuationSpec {
     /// Parameters at the start (the continued one is set to `from`), `dt`, the capsize angle,
     /// and `t_end` for a start from an initial condition.
@@ -82,7 +102,7 @@ pub struct OrbitContinuation {
 }
 
 /// The branches and bifurcations found.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct OrbitContinuationResult {
     /// What was computed.
     pub spec: OrbitContinuationSpec,

@@ -301,7 +301,7 @@ impl SweepRow {
 }
 
 /// The rows of a sweep and how complete they are.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SweepResult {
     /// What was computed.
     pub spec: SweepSpec,

@@ -16,7 +16,7 @@ use crate::work::{columns, number, Completeness, Control, Estimate, Table};
 
 /// What a time-series run records, unchecked; [`TimeSeriesSpec::validate`] makes it a
 /// [`TimeSeries`].
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TimeSeriesSpec {
     /// The run.
     pub run: RunSpec,
@@ -74,7 +74,7 @@ pub struct TimeSeries {
 }
 
 /// A recorded run.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TimeSeriesResult {
     /// What was run.
     pub spec: TimeSeriesSpec,

@@ -357,7 +357,7 @@ impl Divisible for Transient {
 }
 
 /// An attractor the trajectories end on: a stable periodic orbit, a capsize, or none yet.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Attractor {
     /// Its id, as the trajectories' table gives it.
     pub id: usize,
@@ -383,7 +383,7 @@ pub struct Attractor {
 }
 
 /// The lifetimes at one distance δ: their survival, and its tail's escape rate.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct AtDistance {
     /// δ.
     pub delta: f64,
@@ -404,7 +404,7 @@ pub struct AtDistance {
 /// Grebogi 1988): of the trajectories still in their transient (farther than the largest δ
 /// from their attractor) at twice the saddle's time `t_s`, the states at `t_s` — away from
 /// both the initial box (the saddle's stable manifold) and the escape (its unstable one).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Saddle {
     /// `t_s`, a section time.
     pub time: f64,
@@ -431,7 +431,7 @@ pub struct MapCell {
 }
 
 /// The result of a transient study.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TransientResult {
     /// What was computed.
     pub spec: TransientSpec,
