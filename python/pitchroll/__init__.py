@@ -36,6 +36,7 @@ from ._results import (
     Result,
     RunResult,
     SweepResult,
+    TransientResult,
 )
 
 __all__ = [
@@ -45,6 +46,7 @@ __all__ = [
     "Result",
     "RunResult",
     "SweepResult",
+    "TransientResult",
     "BasinResult",
     "AtlasResult",
     "BifurcationResult",
@@ -57,6 +59,7 @@ __all__ = [
     "bifurcation",
     "integrity",
     "continue_orbit",
+    "transient",
     "paper",
     "presets",
     "__version__",
@@ -599,6 +602,82 @@ def continue_orbit(
     }
     return ContinuationResult(
         _call(_pitchroll.continue_orbit, args, "continuation", progress, threads, partial), args
+    )
+
+
+def _spread(value: Any) -> Tuple[float, float, float, float]:
+    if isinstance(value, numbers.Real) and not isinstance(value, bool):
+        return (float(value),) * 4
+    return _state("spread", value)
+
+
+def _deltas(value: Any) -> list:
+    if value is None:
+        return list(_pitchroll.defaults()["deltas"])
+    if isinstance(value, numbers.Real) and not isinstance(value, bool):
+        return [_real("delta", value)]
+    if isinstance(value, (str, bytes)) or not isinstance(value, (Sequence, np.ndarray)):
+        raise TypeError(f"delta must be a number or a list of numbers, not {value!r}")
+    return [_real(f"delta[{i}]", d) for i, d in enumerate(value)]
+
+
+def transient(
+    *,
+    omega1: float = 1.0,
+    omega2: float = 0.51,
+    c1: float = 0.005,
+    c2: float = 0.005,
+    f1: float = 0.004,
+    f2: float = 0.0,
+    omega: float = 1.04,
+    t_end: float = 3000.0,
+    dt: float = 0.01,
+    steady_fraction: float = 0.1,
+    capsize_angle: Optional[float] = None,
+    n: int = 1000,
+    spread: Union[float, State] = 0.05,
+    seed: int = 1,
+    ic: State = IC_A,
+    grid: bool = False,
+    plane: Union[str, Tuple[str, str]] = ("x", "phi"),
+    x_range: Tuple[float, float] = (-0.6, 0.6),
+    y_range: Tuple[float, float] = (-0.6, 0.6),
+    res: Union[str, Tuple[int, int]] = (40, 40),
+    ics: Union[None, Sequence[State], np.ndarray] = None,
+    delta: Union[None, float, Sequence[float]] = None,
+    resamples: int = 1000,
+    tail_from: Optional[float] = None,
+    saddle_at: Optional[float] = None,
+    progress: ProgressArg = False,
+    threads: Optional[int] = None,
+    partial: bool = False,
+) -> TransientResult:
+    """Transients toward the attractors (``pitchroll transient``): an ensemble of
+    trajectories — ``n`` drawn uniformly (``seed``) in the box ``ic ± spread`` (one
+    half-width, or four), or with ``grid`` the plane's grid (``plane``, ``x_range``,
+    ``y_range``, ``res``), or the initial conditions ``ics`` given — each run until it ends on
+    a stable periodic orbit (found by Newton), capsizes, or reaches ``t_end`` (censored). Its
+    lifetime at each distance ``delta`` (default the command line's, 0.2 … 0.005) is the last
+    section time it was farther than δ from its orbit; the survival of the transients, their
+    escape rates with bootstrap intervals (``resamples``; the tail from ``tail_from``, default
+    the median lifetime) and the saddle's states (at ``saddle_at``, default ``t_end``/4) are
+    the companion tables."""
+    args = {
+        "model": _model(omega1, omega2, c1, c2, f1, f2, omega),
+        "integration": _integration(t_end, dt, steady_fraction, capsize_angle),
+        "plane": _plane_grid(plane, x_range, y_range, res, ic),
+        "n": _count("n", n),
+        "spread": _spread(spread),
+        "seed": _count("seed", seed),
+        "grid": _flag("grid", grid),
+        "ics": None if ics is None else _states("ics", ics),
+        "delta": _deltas(delta),
+        "resamples": _count("resamples", resamples),
+        "tail_from": _optional_real("tail_from", tail_from),
+        "saddle_at": _optional_real("saddle_at", saddle_at),
+    }
+    return TransientResult(
+        _call(_pitchroll.transient, args, "transient", progress, threads, partial), args
     )
 
 

@@ -362,5 +362,39 @@ class ContinuationResult(Result):
         return json.loads(self._native.json())
 
 
+class TransientResult(Result):
+    """Transients toward the attractors over an ensemble (``pitchroll transient``): the main
+    table holds a row per trajectory (its start, where it ended, its lifetime at each δ,
+    censored or not); ``attractors``, ``survival`` (the survival function with its
+    confidence band), ``escape`` (the escape rate at each δ, with its interval) and
+    ``saddle`` (the states near the chaotic saddle) are the companion tables, ``document``
+    the JSON ``--json`` writes."""
+
+    @property
+    def attractors(self) -> Dict[str, np.ndarray]:
+        """The attractors reached: orbits found by Newton, with their Floquet rates."""
+        return self.tables["attractors"]
+
+    @property
+    def survival(self) -> Dict[str, np.ndarray]:
+        """The survival of the transient at each δ, with its bootstrap band."""
+        return self.tables["survival"]
+
+    @property
+    def escape(self) -> Dict[str, np.ndarray]:
+        """The escape rate at each δ, with its confidence interval."""
+        return self.tables["escape"]
+
+    @property
+    def saddle(self) -> Dict[str, np.ndarray]:
+        """The sprinkler's states near the saddle."""
+        return self.tables["saddle"]
+
+    @property
+    def document(self) -> Dict[str, Any]:
+        """The escape rates, attractors and counts as the JSON document ``--json`` writes."""
+        return json.loads(self._native.json())
+
+
 def _restore_run(args: Dict[str, Any], state: bytes) -> RunResult:
     return RunResult(NativeRun.restore(args, state), args)

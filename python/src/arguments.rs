@@ -11,6 +11,7 @@ use pitchroll::experiments::integrity::{IntegritySpec, CAPSIZE_ANGLE};
 use pitchroll::experiments::orbits::{OrbitContinuationSpec, Start};
 use pitchroll::experiments::shard::Divisible;
 use pitchroll::experiments::sweep::{SweepSpec, Tracking};
+use pitchroll::experiments::transient::{Ensemble, TransientSpec};
 use pitchroll::experiments::{NamedIc, ParamRange};
 use pitchroll::{Param, Params, RunSpec, State, IC_A};
 use pyo3::prelude::*;
@@ -362,6 +363,59 @@ impl ContinueArgs {
                 .map_err(invalid)?,
             );
         }
+        Ok(spec)
+    }
+}
+
+/// `pitchroll.transient`'s arguments.
+#[derive(FromPyObject)]
+#[pyo3(from_item_all)]
+pub struct TransientArgs {
+    model: Model,
+    integration: Integration,
+    plane: Plane,
+    n: usize,
+    spread: [f64; 4],
+    seed: u64,
+    grid: bool,
+    /// The initial conditions given (`--ics-from`), if any.
+    ics: Option<Vec<[f64; 4]>>,
+    delta: Vec<f64>,
+    resamples: usize,
+    tail_from: Option<f64>,
+    saddle_at: Option<f64>,
+}
+
+impl TransientArgs {
+    /// The study, as `pitchroll transient` makes it from the same flags.
+    pub fn spec(&self) -> PyResult<TransientSpec> {
+        if self.grid && self.ics.is_some() {
+            return Err(invalid(
+                "grid and ics exclude each other: the trajectories start on the plane's grid \
+                 or from the initial conditions given",
+            ));
+        }
+        let base = self
+            .integration
+            .spec(self.model.params(), State::from(IC_A));
+        let plane = self.plane.basin(base)?;
+        let ensemble = match (&self.ics, self.grid) {
+            (Some(ics), _) => Ensemble::Given(ics.clone()),
+            (None, true) => Ensemble::Plane {
+                u: plane.u,
+                v: plane.v,
+            },
+            (None, false) => Ensemble::Box {
+                n: self.n,
+                spread: self.spread,
+            },
+        };
+        let mut spec = TransientSpec::new(plane.base, ensemble);
+        spec.deltas = self.delta.clone();
+        spec.resamples = self.resamples;
+        spec.seed = self.seed;
+        spec.tail_from = self.tail_from;
+        spec.saddle_at = self.saddle_at;
         Ok(spec)
     }
 }

@@ -11,7 +11,7 @@ mod work;
 
 use arguments::{
     AtlasArgs, BasinArgs, BifurcationArgs, ContinueArgs, Integration, IntegrityArgs, Model,
-    SweepArgs,
+    SweepArgs, TransientArgs,
 };
 use pitchroll::experiments::paper::PresetOptions;
 use pitchroll::experiments::{AnyExperiment, Experiment, ExperimentResult};
@@ -106,6 +106,11 @@ experiment_function!(
     IntegrityArgs,
     "Safe-basin integrity as the forcing grows (`pitchroll integrity`)."
 );
+experiment_function!(
+    transient,
+    TransientArgs,
+    "Transients toward the attractors over an ensemble (`pitchroll transient`)."
+);
 
 /// Periodic orbits continued through a parameter (`pitchroll continue`).
 #[pyfunction]
@@ -193,67 +198,24 @@ struct PaperArgs {
 #[pyfunction]
 fn restore(kind: &str, args: &Bound<'_, PyAny>, state: &[u8]) -> PyResult<NativeResult> {
     use arguments::invalid;
+    // A kind that splits into parts, rebuilt from its arguments: its spec and result.
+    macro_rules! divisible {
+        ($kind:literal, $args:ty) => {{
+            let e = args
+                .extract::<$args>()?
+                .spec()?
+                .validate()
+                .map_err(invalid)?;
+            ($kind, Some(arguments::spec_json(&e)), e.restore_any(state))
+        }};
+    }
     let (kind, spec, result): (&'static str, Option<String>, _) = match kind {
-        "sweep" => {
-            let e = args
-                .extract::<SweepArgs>()?
-                .spec()?
-                .validate()
-                .map_err(invalid)?;
-            (
-                "sweep",
-                Some(arguments::spec_json(&e)),
-                e.restore_any(state),
-            )
-        }
-        "basin" => {
-            let e = args
-                .extract::<BasinArgs>()?
-                .spec()?
-                .validate()
-                .map_err(invalid)?;
-            (
-                "basin",
-                Some(arguments::spec_json(&e)),
-                e.restore_any(state),
-            )
-        }
-        "atlas" => {
-            let e = args
-                .extract::<AtlasArgs>()?
-                .spec()?
-                .validate()
-                .map_err(invalid)?;
-            (
-                "atlas",
-                Some(arguments::spec_json(&e)),
-                e.restore_any(state),
-            )
-        }
-        "bifurcation" => {
-            let e = args
-                .extract::<BifurcationArgs>()?
-                .spec()?
-                .validate()
-                .map_err(invalid)?;
-            (
-                "bifurcation",
-                Some(arguments::spec_json(&e)),
-                e.restore_any(state),
-            )
-        }
-        "integrity" => {
-            let e = args
-                .extract::<IntegrityArgs>()?
-                .spec()?
-                .validate()
-                .map_err(invalid)?;
-            (
-                "integrity",
-                Some(arguments::spec_json(&e)),
-                e.restore_any(state),
-            )
-        }
+        "sweep" => divisible!("sweep", SweepArgs),
+        "basin" => divisible!("basin", BasinArgs),
+        "atlas" => divisible!("atlas", AtlasArgs),
+        "bifurcation" => divisible!("bifurcation", BifurcationArgs),
+        "integrity" => divisible!("integrity", IntegrityArgs),
+        "transient" => divisible!("transient", TransientArgs),
         "continue" => {
             let e = args
                 .extract::<ContinueArgs>()?
@@ -285,6 +247,7 @@ fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     Model::defaults_into(&d)?;
     Integration::defaults_into(&d)?;
     d.set_item("ic_a", pitchroll::IC_A)?;
+    d.set_item("deltas", pitchroll::experiments::transient::DELTAS)?;
     d.set_item("ic_b", pitchroll::IC_B)?;
     Ok(d)
 }
@@ -302,6 +265,7 @@ fn _pitchroll(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(atlas, m)?)?;
     m.add_function(wrap_pyfunction!(bifurcation, m)?)?;
     m.add_function(wrap_pyfunction!(integrity, m)?)?;
+    m.add_function(wrap_pyfunction!(transient, m)?)?;
     m.add_function(wrap_pyfunction!(continue_orbit, m)?)?;
     m.add_function(wrap_pyfunction!(paper, m)?)?;
     m.add_function(wrap_pyfunction!(presets, m)?)?;

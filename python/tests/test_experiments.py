@@ -195,6 +195,7 @@ PICKLED = [
     lambda: pitchroll.integrity("f1", 0.004, 0.03, 2, omega2=0.46, res=(4, 4), t_end=300.0),
     lambda: pitchroll.continue_orbit("omega2", 0.44, 0.56, with_sweep=3, t_end=300.0),
     lambda: pitchroll.paper("fig3"),
+    lambda: pitchroll.transient(omega2=0.46, f1=0.008, n=10, t_end=1000.0, resamples=20),
 ]
 
 

@@ -1,4 +1,5 @@
-"""`run`, `continue_orbit` and `paper`: the command line's numbers and files, bit for bit."""
+"""`run`, `continue_orbit`, `transient` and `paper`: the command line's numbers and files, bit
+for bit."""
 
 import json
 import os
@@ -252,3 +253,64 @@ def test_a_run_streams_live_to_a_viewer(cli, tmp_path):
         server.wait(timeout=30)
     # What the viewer got is what the file holds.
     assert chunk_rows(saved).get("/series/x") == chunk_rows(tmp_path / "run.rrd")["/series/x"]
+
+
+TRANSIENT = ["--omega2", "0.46", "--f1", "0.008", "--t-end", "1500", "--resamples", "50"]
+
+
+@pytest.mark.parametrize(
+    "flags, python",
+    [
+        (["--n", "24", "--spread", "0.2,0,0.2,0", "--seed", "3"],
+         dict(n=24, spread=(0.2, 0, 0.2, 0), seed=3)),
+        (["--grid", "--res", "5x4", "--delta", "0.1,0.02", "--tail-from", "100"],
+         dict(grid=True, res=(5, 4), delta=[0.1, 0.02], tail_from=100.0)),
+        (["--ics-from", "{ics}", "--saddle-at", "200"],
+         dict(ics=[(0.2, 0.04, 0.1, 0.02), (0.0, 0.0, 0.3, 0.0), (0.1, 0.0, -0.2, 0.0)],
+              saddle_at=200.0)),
+    ],
+)
+def test_a_transient_study_is_the_command_lines(cli, tmp_path, flags, python):
+    ics = tmp_path / "ics.csv"
+    ics.write_text("x,xdot,phi,phidot\n0.2,0.04,0.1,0.02\n0,0,0.3,0\n0.1,0,-0.2,0\n")
+    flags = [f.replace("{ics}", str(ics)) for f in flags]
+    out = tmp_path / "cli"
+    cli("transient", *TRANSIENT, *flags, "--csv", out / "t.csv", "--png", out / "t.png",
+        "--json", out / "t.json")
+    result = pitchroll.transient(omega2=0.46, f1=0.008, t_end=1500.0, resamples=50, **python)
+    assert result.kind == "transient" and result.complete
+    assert_columns_equal(result.tables["main"], out / "t.csv")
+    for table in ["attractors", "survival", "escape", "saddle"]:
+        assert_columns_equal(getattr(result, table), out / f"t.{table}.csv")
+    result.write(csv=tmp_path / "py.csv", png=tmp_path / "py.png", json=tmp_path / "py.json")
+    for name in ["csv", "attractors.csv", "survival.csv", "escape.csv", "saddle.csv", "png",
+                 "json"]:
+        assert (tmp_path / f"py.{name}").read_bytes() == (out / f"t.{name}").read_bytes(), name
+    assert result.document == json.loads((out / "t.json").read_text())
+    again = pickle.loads(pickle.dumps(result))
+    again.write(csv=tmp_path / "again.csv")
+    assert (tmp_path / "again.csv").read_bytes() == (out / "t.csv").read_bytes()
+
+
+@pytest.mark.parametrize(
+    "flags, python",
+    [
+        (["--n", "0"], dict(n=0)),
+        (["--spread", "-0.1"], dict(spread=-0.1)),
+        (["--delta", "0.1,-0.01"], dict(delta=[0.1, -0.01])),
+        (["--resamples", "1000000000"], dict(resamples=1_000_000_000)),
+        (["--tail-from", "nan"], dict(tail_from=float("nan"))),
+        (["--saddle-at", "5000"], dict(saddle_at=5000.0)),
+        (["--grid", "--res", "0x4"], dict(grid=True, res=(0, 4))),
+    ],
+)
+def test_a_transient_study_refuses_what_the_command_line_refuses(cli, tmp_path, flags, python):
+    refused = cli("transient", *TRANSIENT, *flags, "--csv", tmp_path / "t.csv",
+                  "--png", tmp_path / "t.png", "--rrd", tmp_path / "t.rrd", check=False)
+    assert refused.returncode == 2, f"the CLI took {flags}: {refused.stdout}"
+    with pytest.raises(pitchroll.InvalidInput):
+        pitchroll.transient(**{**dict(omega2=0.46, f1=0.008, t_end=1500.0, resamples=50),
+                               **python})
+    with pytest.raises(pitchroll.InvalidInput, match="exclude"):
+        pitchroll.transient(grid=True, ics=[(0.1, 0, 0, 0)])
+    assert list(tmp_path.iterdir()) == []
