@@ -9,7 +9,7 @@
 //!   command takes (outputs, shard, viewers, how runs end);
 //! - [`files`]: default output paths, refusals of unusable outputs, the memory policy;
 //! - [`execute`]: running an experiment whole, live or as a shard;
-//! - `merge`, `run_command` (`run` and `inspect`), `view`, `failure` (messages and exit codes),
+//! - `merge`, `run_command` (`run` and `inspect`), `salvage`, `view`, `failure` (messages and exit codes),
 //!   `progress` (the terminal's progress bar).
 
 pub(crate) mod execute;
@@ -19,6 +19,7 @@ mod merge;
 pub(crate) mod options;
 pub(crate) mod progress;
 mod run_command;
+mod salvage;
 mod view;
 
 pub(crate) use failure::Failure;
@@ -62,6 +63,7 @@ macro_rules! commands {
 commands! {
     Run(run_command::RunCommand),
     Inspect(run_command::InspectCommand),
+    Salvage(salvage::SalvageCommand),
     Sweep(experiments::sweep::command::SweepCommand),
     Basin(experiments::basin::command::BasinCommand),
     Atlas(experiments::atlas::command::AtlasCommand),

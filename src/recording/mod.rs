@@ -13,6 +13,7 @@ mod inspect;
 pub(crate) mod logger;
 pub(crate) mod results;
 mod rrd_file;
+mod salvage;
 mod samples;
 pub(crate) mod scene;
 mod streaming;
@@ -28,6 +29,7 @@ pub use results::{
     completeness_status, log_running, log_summary, parameter_tick, parameter_timeline,
     write_recording, Record, CELLS, MAX_LABELLED_CELLS,
 };
+pub use salvage::{salvage, SalvageError, Salvaged};
 pub use samples::{BlockObserver, KeptRun, RunCsv, SECTIONS_TABLE};
 pub use scene::SceneScale;
 pub use streaming::{
