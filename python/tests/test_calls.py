@@ -105,12 +105,15 @@ CHILD = textwrap.dedent(
 )
 
 
-def interrupted_child(tmp_path, mode):
+def interrupted_child(tmp_path, mode, script=CHILD, settle=0.0):
+    """Runs `script` in a child, sends it SIGINT `settle` seconds after it says it started;
+    the line it printed next, how long after the signal, and the child."""
     child = subprocess.Popen(
-        [sys.executable, "-c", CHILD, mode, str(tmp_path)],
+        [sys.executable, "-c", script, mode, str(tmp_path)],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )
     assert child.stdout.readline().strip() == "started", child.stderr.read()
+    time.sleep(settle)
     child.send_signal(signal.SIGINT)
     sent = time.perf_counter()
     line = child.stdout.readline().strip()
@@ -295,18 +298,7 @@ RUN_CHILD = textwrap.dedent(
 
 
 def interrupted_run(tmp_path, mode):
-    child = subprocess.Popen(
-        [sys.executable, "-c", RUN_CHILD, mode, str(tmp_path)],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-    )
-    assert child.stdout.readline().strip() == "started", child.stderr.read()
-    time.sleep(0.3)
-    child.send_signal(signal.SIGINT)
-    sent = time.perf_counter()
-    line = child.stdout.readline().strip()
-    reacted = time.perf_counter() - sent
-    child.wait(timeout=30)
-    return line, reacted, child
+    return interrupted_child(tmp_path, mode, script=RUN_CHILD, settle=0.3)
 
 
 def test_ctrl_c_in_a_paced_run_raises_and_leaves_no_recording(tmp_path):
