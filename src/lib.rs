@@ -41,6 +41,7 @@ mod output;
 mod palette;
 #[cfg(feature = "recording")]
 pub mod recording;
+mod records;
 mod simulation;
 mod work;
 

@@ -187,3 +187,123 @@ fn merging_refuses_missing_repeated_foreign_and_interrupted_parts() {
     assert_eq!(merged.completeness().present, expected);
     assert_eq!(merged.completeness().planned, sweep.planned());
 }
+
+mod damaged_parts {
+    //! Parts that cannot lie: a part cut anywhere, with a byte flipped anywhere, with a length
+    //! that claims 2⁶⁰ bytes, or renamed as another shard's, is refused with a message naming
+    //! the file — never a panic, never memory beyond the part's size, never a merged result
+    //! that differs from the single process's. (Before parts had checksums, a flipped bit in
+    //! one of a part's floats was merged without a word.)
+
+    use super::*;
+    use proptest::prelude::*;
+    use std::sync::OnceLock;
+
+    /// A 6 × 5 basin of short runs in 3 shards: its single-process tables, and its parts'
+    /// bytes.
+    fn reference() -> &'static (pitchroll::experiments::basin::Basin, String, Vec<Vec<u8>>) {
+        static REFERENCE: OnceLock<(pitchroll::experiments::basin::Basin, String, Vec<Vec<u8>>)> =
+            OnceLock::new();
+        REFERENCE.get_or_init(|| {
+            let basin = fig2b_plane(200.0, 6, 5).validate().unwrap();
+            let whole = format!("{:?}", written(basin.run_any(Control::default()).as_ref()));
+            let dir = tempfile::tempdir().unwrap();
+            let parts = write_parts(&basin, 3, dir.path())
+                .iter()
+                .map(|p| std::fs::read(p).unwrap())
+                .collect();
+            (basin, whole, parts)
+        })
+    }
+
+    /// Merges the three parts, the part `damaged` replaced by `bytes` and named `name`: the
+    /// merged tables, or the refusal.
+    fn merge_with(damaged: usize, bytes: &[u8], name: &str) -> Result<String, MergeError> {
+        let (_, _, parts) = reference();
+        let dir = tempfile::tempdir().unwrap();
+        let paths: Vec<PathBuf> = (0..3)
+            .map(|k| {
+                let path = if k == damaged {
+                    dir.path().join(name)
+                } else {
+                    dir.path().join(format!("b.shard-{k}-of-3.part"))
+                };
+                std::fs::write(&path, if k == damaged { bytes } else { &parts[k][..] }).unwrap();
+                path
+            })
+            .collect();
+        let checked = shard::check_parts(&paths, false)?;
+        let merged = shard::merge(&checked)?;
+        Ok(format!("{:?}", written(merged.as_ref())))
+    }
+
+    /// The refusal names the damaged file.
+    fn names_the_file(e: &MergeError, name: &str) -> bool {
+        e.to_string().contains(name)
+    }
+
+    #[test]
+    fn whole_parts_merge_and_a_renamed_or_huge_one_is_refused() {
+        let (_, whole, parts) = reference();
+        assert_eq!(
+            &merge_with(1, &parts[1], "b.shard-1-of-3.part").unwrap(),
+            whole
+        );
+        // Shard 1's part under shard 2's name (and shard 2's nowhere).
+        let e = merge_with(2, &parts[1], "b.shard-2-of-3.part").unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("its name says shard 2/3, its header shard 1/3"),
+            "{e}"
+        );
+        // A first record claiming 2^60 bytes.
+        let mut huge = parts[0].clone();
+        huge[..8].copy_from_slice(&(1u64 << 60).to_le_bytes());
+        let e = merge_with(0, &huge, "b.shard-0-of-3.part").unwrap_err();
+        assert!(
+            matches!(e, MergeError::NotAPart { .. }) && names_the_file(&e, "b.shard-0-of-3.part"),
+            "{e}"
+        );
+        assert!(e.to_string().contains("cut short"), "{e}");
+        // A part of another experiment's header with this one's units: the spec differs.
+        let other = fig2b_plane(210.0, 6, 5).validate().unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let foreign = std::fs::read(&write_parts(&other, 3, dir.path())[0]).unwrap();
+        let e = merge_with(0, &foreign, "b.shard-0-of-3.part").unwrap_err();
+        assert!(e.to_string().contains("specs differ"), "{e}");
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(96))]
+
+        #[test]
+        fn a_part_cut_anywhere_is_refused_by_name(part in 0usize..3, cut in any::<prop::sample::Index>()) {
+            let (_, _, parts) = reference();
+            let cut = cut.index(parts[part].len());
+            let name = format!("b.shard-{part}-of-3.part");
+            let e = merge_with(part, &parts[part][..cut], &name).unwrap_err();
+            prop_assert!(names_the_file(&e, &name), "{}", e);
+        }
+
+        #[test]
+        fn a_part_with_a_byte_flipped_is_refused_by_name(
+            part in 0usize..3,
+            at in any::<prop::sample::Index>(),
+            flip in 1u8..=255,
+        ) {
+            let (_, whole, parts) = reference();
+            let mut bytes = parts[part].clone();
+            let at = at.index(bytes.len());
+            bytes[at] ^= flip;
+            let name = format!("b.shard-{part}-of-3.part");
+            match merge_with(part, &bytes, &name) {
+                Err(e) => prop_assert!(
+                    names_the_file(&e, &name) || matches!(e, MergeError::Mismatch { .. } | MergeError::Duplicate { .. }),
+                    "{}", e
+                ),
+                // Never a different result.
+                Ok(merged) => prop_assert_eq!(&merged, whole, "a flip at {} was merged", at),
+            }
+        }
+    }
+}

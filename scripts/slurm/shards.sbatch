@@ -22,11 +22,25 @@
 #   grep -h 'web viewer on' OUT_PREFIX.logs/shard-*.out
 # The servers stop when the shard's part is written, so that the merge can start.
 #
+# Preemption, node failure, the time limit: a task that is stopped resumes. pitchroll keeps
+# every finished unit of its shard in NAME.shard-K-of-N.checkpoint (synced every second), and
+# every task runs with --resume, so a requeued task continues from its own checkpoint (a first
+# run finds none and starts afresh). The task is requeueable (--requeue): Slurm requeues it
+# after a preemption or a node failure, or when asked (`scontrol requeue JOB_K`), sending
+# SIGTERM first, on which pitchroll stops and keeps its checkpoint. Before the time limit
+# Slurm warns the script with SIGUSR1 (--signal=B:USR1@120, two minutes ahead): the script
+# then stops pitchroll the same way and requeues its own task, which continues where it
+# stopped; `scancel --signal=USR1 --batch JOB_K` gives the same warning by hand. A requeued
+# task's output is appended to its log (--open-mode=append), so the log tells the whole story.
+#
 # The #SBATCH lines below are defaults; options given to sbatch override them. There is no
 # CPU count here: ask for what your cluster and the experiment merit, e.g.
 # --cpus-per-task=8, and pitchroll's thread pool (RAYON_NUM_THREADS) follows it.
 #SBATCH --job-name=pitchroll-shard
 #SBATCH --output=slurm-%A_%a.out
+#SBATCH --requeue
+#SBATCH --open-mode=append
+#SBATCH --signal=B:USR1@120
 set -euo pipefail
 
 if [ -z "${SLURM_ARRAY_TASK_ID:-}" ] || [ -z "${SLURM_ARRAY_TASK_COUNT:-}" ]; then
@@ -79,5 +93,25 @@ if has_flag --web "$@"; then
   has_flag --serve-port "$@" || live+=(--serve-port 0)
 fi
 
-echo "shards.sbatch: job ${SLURM_ARRAY_JOB_ID:-?}_$shard on $(hostname): shard $shard/$count" >&2
-exec "${PITCHROLL:-pitchroll}" "$@" "${live[@]}" --shard "$shard/$count"
+task="${SLURM_ARRAY_JOB_ID:-?}_$shard"
+echo "shards.sbatch: job $task on $(hostname): shard $shard/$count" \
+  "(run ${SLURM_RESTART_COUNT:-0} of it: requeued ${SLURM_RESTART_COUNT:-0} times)" >&2
+"${PITCHROLL:-pitchroll}" "$@" "${live[@]}" --shard "$shard/$count" --resume &
+child=$!
+requeue_asked=""
+# SIGTERM (Slurm stopping or requeueing the task): pitchroll stops and keeps its checkpoint.
+trap 'kill -TERM "$child" 2>/dev/null || true' TERM
+# SIGUSR1 (the time limit is near): the same, then the task requeues itself.
+trap 'requeue_asked=1; kill -TERM "$child" 2>/dev/null || true' USR1
+status=0
+# `wait` returns early when a trapped signal arrives: wait again until pitchroll has ended.
+while :; do
+  wait "$child" && status=0 || status=$?
+  kill -0 "$child" 2>/dev/null || break
+done
+if [ -n "$requeue_asked" ]; then
+  echo "shards.sbatch: job $task warned of its end: requeued to resume from its checkpoint" >&2
+  scontrol requeue "$task"
+  exit 0
+fi
+exit "$status"

@@ -3,12 +3,15 @@
 //! work, and runs it whole ([`run`]) or one shard of it ([`run_shard`]), streamed live to the
 //! viewers it names, if any, writing every output through the library's writers. Ctrl-C
 //! stops starting new points and keeps what finished, marked as incomplete in every output.
+//! Every such experiment keeps its finished units in a checkpoint ([`Checkpointed`]) until its
+//! outputs are whole, and continues from it with `--resume`.
 
 use super::failure::{Failure, INTERRUPTED};
 use super::files::{check, check_cost, outputs, SMALLER};
 use super::options::{ExperimentOptions, ViewerArgs};
 use super::progress::Reporter;
 use super::{open_recording, serve_until_stopped, STOP};
+use crate::experiments::checkpoint::{Checkpointed, CHECKPOINT_BLOCK};
 use crate::experiments::live::{stream, stream_shard, Watchable};
 use crate::experiments::shard::{run_shard as compute_shard, Divisible, Shard};
 use crate::experiments::{ExperimentResult, Outputs, PartFiles};
@@ -60,18 +63,96 @@ impl<C: ExperimentCommand> Execute for C {
             .json()
             .filter(|p| p.as_os_str() != "-")
             .map(Path::to_path_buf);
+        let resume = options.resume.resume;
         match options.shard.shard {
-            None => self
-                .run_own_way(&experiment, &files, to_stdout)
-                .unwrap_or_else(|| run(C::NAME, &experiment, &files, to_stdout, &options.viewer)),
-            Some(shard) => run_shard(C::NAME, &experiment, shard, &files, &options.viewer),
+            None => {
+                if let Some(done) = self.run_own_way(&experiment, &files, to_stdout) {
+                    return done;
+                }
+                check_whole(C::NAME, &experiment, &files, &options.viewer)?;
+                let checkpointed =
+                    open_checkpoint(C::NAME, &experiment, None, &files.checkpoint(), resume)?;
+                let outcome =
+                    run_checked(C::NAME, &checkpointed, &files, to_stdout, &options.viewer);
+                close_checkpoint(C::NAME, &checkpointed, outcome)
+            }
+            Some(shard) => {
+                let parts = check_shard(C::NAME, &experiment, shard, &files, &options.viewer)?;
+                let label = format!("{}, shard {shard}", C::NAME);
+                let path = parts.checkpoint();
+                let checkpointed =
+                    open_checkpoint(&label, &experiment, Some(shard), &path, resume)?;
+                let outcome =
+                    run_shard_checked(C::NAME, &checkpointed, shard, &parts, &options.viewer);
+                close_checkpoint(&label, &checkpointed, outcome)
+            }
         }
     }
 }
 
+/// `experiment` (its shard `shard`, if any) checkpointed at `path`, continued from it with
+/// `resume`; says which checkpoint, and what it starts from.
+fn open_checkpoint<'a, E: Divisible>(
+    label: &str,
+    experiment: &'a E,
+    shard: Option<Shard>,
+    path: &Path,
+    resume: bool,
+) -> Result<Checkpointed<'a, E>, Failure> {
+    let checkpointed =
+        Checkpointed::open(experiment, shard, path, resume).map_err(|e| match e {
+            crate::experiments::checkpoint::CheckpointError::Io { .. } => Failure::failed(&e),
+            _ => Failure::refused(e.to_string()),
+        })?;
+    eprintln!(
+        "{label}: checkpoint {} ({})",
+        path.display(),
+        checkpointed.opening()
+    );
+    Ok(checkpointed)
+}
+
+/// Ends the checkpoint of a run whose outcome is `outcome`: removed once the outputs are
+/// whole; otherwise kept, with the command that continues from it.
+fn close_checkpoint<E: Divisible>(
+    label: &str,
+    checkpointed: &Checkpointed<'_, E>,
+    outcome: Result<ExitCode, Failure>,
+) -> Result<ExitCode, Failure> {
+    let path = checkpointed.path();
+    match checkpointed.finish() {
+        Ok(true) if outcome.is_ok() => {
+            if let Err(e) = checkpointed.remove() {
+                eprintln!("warning: {e}");
+            }
+        }
+        Ok(_) => {
+            if path.exists() {
+                eprintln!(
+                    "{label}: {} keeps the units done; continue with:\n  {}",
+                    path.display(),
+                    resume_command()
+                );
+            }
+        }
+        Err(e) => eprintln!(
+            "warning: {e}; the units done since its last write will be run again by --resume"
+        ),
+    }
+    outcome
+}
+
+/// The command this process runs, quoted for the shell, with `--resume`.
+fn resume_command() -> String {
+    let mut args: Vec<String> = std::env::args().collect();
+    if !args.iter().any(|a| a == "--resume") {
+        args.push("--resume".into());
+    }
+    shlex::try_join(args.iter().map(String::as_str)).unwrap_or_else(|_| args.join(" "))
+}
+
 /// Runs an experiment and writes its outputs (and its JSON document on standard output if
-/// `json_to_stdout`); streamed live to `viewer` as its points finish when it names any viewer
-/// ([`run_live`]).
+/// `json_to_stdout`); streamed live to `viewer` as its points finish when it names any viewer.
 pub(crate) fn run<E: Watchable>(
     label: &str,
     experiment: &E,
@@ -79,11 +160,41 @@ pub(crate) fn run<E: Watchable>(
     json_to_stdout: bool,
     viewer: &ViewerArgs,
 ) -> Result<ExitCode, Failure> {
+    check_whole(label, experiment, outputs, viewer)?;
+    run_checked(label, experiment, outputs, json_to_stdout, viewer)
+}
+
+/// Checks, before any work, that an experiment's outputs can be written and that it fits in
+/// memory (watched, when `viewer` names any viewer); prints what it will cost.
+fn check_whole<E: Watchable>(
+    label: &str,
+    experiment: &E,
+    outputs: &Outputs,
+    viewer: &ViewerArgs,
+) -> Result<(), Failure> {
     check(outputs, experiment)?;
+    if viewer.any() {
+        check_cost(
+            label,
+            experiment.watched_estimate(),
+            "use fewer points, cells or a shorter run, or run it without streaming it live",
+        )
+    } else {
+        check_cost(label, experiment.estimate(), SMALLER)
+    }
+}
+
+/// [`run`], its checks passed ([`check_whole`]).
+fn run_checked<E: Watchable>(
+    label: &str,
+    experiment: &E,
+    outputs: &Outputs,
+    json_to_stdout: bool,
+    viewer: &ViewerArgs,
+) -> Result<ExitCode, Failure> {
     if viewer.any() {
         return run_live(label, experiment, outputs, json_to_stdout, viewer);
     }
-    check_cost(label, experiment.estimate(), SMALLER)?;
     let reporter = Reporter::new(label);
     let result = experiment.run(Control::new(&STOP).with_progress(&reporter));
     reporter.finish();
@@ -102,11 +213,6 @@ fn run_live<E: Watchable>(
     json_to_stdout: bool,
     viewer: &ViewerArgs,
 ) -> Result<ExitCode, Failure> {
-    check_cost(
-        label,
-        experiment.watched_estimate(),
-        "use fewer points, cells or a shorter run, or run it without streaming it live",
-    )?;
     let recording = open_recording(&viewer.sinks(None), &experiment.title())?;
     let reporter = Reporter::new(label);
     let control = Control::new(&STOP).with_progress(&reporter);
@@ -162,16 +268,16 @@ pub(crate) fn run_recorded<E: Watchable>(
     Ok(conclude(&result, &written, json_to_stdout))
 }
 
-/// Runs shard `shard` of `experiment` and writes its part beside the experiment's CSV; streamed
-/// live to `viewer` as its units finish when it names any viewer (the part is the same), whose
-/// servers then stop with the shard, so that the job that merges the parts can start.
-fn run_shard<E: Divisible>(
+/// Checks, before any work, that the files of shard `shard` of `experiment` (its part beside
+/// the experiment's CSV) can be written and that the shard fits in memory (watched, when
+/// `viewer` names any viewer); prints what it will cost. The shard's files.
+fn check_shard<E: Divisible>(
     label: &str,
     experiment: &E,
     shard: Shard,
     outputs: &Outputs,
     viewer: &ViewerArgs,
-) -> Result<ExitCode, Failure> {
+) -> Result<PartFiles, Failure> {
     let files = PartFiles::new(&outputs.csv, shard);
     files.check(experiment).map_err(|e| {
         Failure::refused(format!(
@@ -199,6 +305,20 @@ fn run_shard<E: Divisible>(
         estimate,
         "use more shards, fewer points or cells, or a shorter run",
     )?;
+    Ok(files)
+}
+
+/// Runs shard `shard` of `experiment`, its checks passed ([`check_shard`]), and writes its
+/// part `files`; streamed live to `viewer` as its units finish when it names any viewer (the
+/// part is the same), whose servers then stop with the shard, so that the job that merges the
+/// parts can start.
+fn run_shard_checked<E: Divisible>(
+    label: &str,
+    experiment: &E,
+    shard: Shard,
+    files: &PartFiles,
+    viewer: &ViewerArgs,
+) -> Result<ExitCode, Failure> {
     let name = format!("{}, shard {shard}", experiment.title());
     let recording = if viewer.any() {
         Some(open_recording(&viewer.sinks(None), &name)?)
@@ -206,7 +326,9 @@ fn run_shard<E: Divisible>(
         None
     };
     let reporter = Reporter::new(label);
-    let control = Control::new(&STOP).with_progress(&reporter);
+    let control = Control::new(&STOP)
+        .with_progress(&reporter)
+        .with_blocks(CHECKPOINT_BLOCK);
     let (completeness, written) = match &recording {
         Some(recording) => {
             let (run, result) =

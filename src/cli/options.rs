@@ -223,8 +223,24 @@ pub(crate) struct ShardArgs {
     pub shard: Option<Shard>,
 }
 
+/// Whether an experiment continues from its checkpoint.
+#[derive(Debug, Args)]
+pub(crate) struct ResumeArgs {
+    /// Continue from the checkpoint an interrupted run of the same command left
+    /// (NAME.checkpoint beside --csv's NAME.csv; a shard's NAME.shard-K-of-N.checkpoint): the
+    /// units it holds are not run again, and the outputs are those of a run never
+    /// interrupted, byte for byte. A checkpoint of another experiment or pitchroll version is
+    /// refused; with no checkpoint there, the run starts afresh and says so. Every experiment
+    /// keeps its finished units in its checkpoint, synced every second, and removes it once its
+    /// outputs are whole; without --resume an existing checkpoint is refused, never
+    /// overwritten.
+    #[arg(long)]
+    pub resume: bool,
+}
+
 /// The options every experiment command takes: how its runs end, the viewers it streams to
-/// live, which shard of it this process computes, and where its outputs go.
+/// live, which shard of it this process computes and from which checkpoint, and where its
+/// outputs go.
 #[derive(Debug, Args)]
 pub(crate) struct ExperimentOptions {
     #[command(flatten)]
@@ -233,6 +249,8 @@ pub(crate) struct ExperimentOptions {
     pub viewer: ViewerArgs,
     #[command(flatten)]
     pub shard: ShardArgs,
+    #[command(flatten)]
+    pub resume: ResumeArgs,
     #[command(flatten)]
     pub output: OutputArgs,
 }

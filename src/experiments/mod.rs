@@ -44,6 +44,7 @@
 //! # Ok::<(), pitchroll::experiments::ExperimentError>(())
 //! ```
 
+pub mod checkpoint;
 mod error;
 mod keep;
 pub mod live;

@@ -101,6 +101,12 @@ impl Outputs {
         Self::prefixed(&dir.join(name))
     }
 
+    /// The checkpoint of the experiment whose outputs these are, beside its CSV:
+    /// `NAME.checkpoint` for `NAME.csv` (see [`super::checkpoint`]).
+    pub fn checkpoint(&self) -> PathBuf {
+        self.csv.with_extension("checkpoint")
+    }
+
     /// The path of a table: the main CSV, or a companion beside it.
     pub fn table(&self, companion: Option<&str>) -> PathBuf {
         output::table_path(&self.csv, companion)
@@ -258,6 +264,11 @@ impl PartFiles {
             rrd: named("rrd"),
             part: named("part"),
         }
+    }
+
+    /// The shard's checkpoint, beside its part: `NAME.shard-K-of-N.checkpoint`.
+    pub fn checkpoint(&self) -> PathBuf {
+        self.part.with_extension("checkpoint")
     }
 
     /// Checks, before any work, that every file of the part can be written.

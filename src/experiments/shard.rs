@@ -11,7 +11,8 @@
 //! A shard writes a **part** ([`ShardRun::write`]): a header — the experiment's full
 //! specification as JSON, its SHA-256 ([`ExperimentSpec::hash`]), the pitchroll version, `K`,
 //! `N`, how many points the shard planned and has — followed by its units, CBOR-encoded (exact
-//! numbers, NaN included). Each unit's numbers are those a single process computes for it: a
+//! numbers, NaN included), each a checksummed record (its length, its CRC-32, its bytes), so that a part cut
+//! short or with a byte changed is refused, never merged. Each unit's numbers are those a single process computes for it: a
 //! run does not depend on the lane, batch or thread that ran it.
 //!
 //! [`merge`] reads the parts one by one into one slot per unit (its memory is the units', not
@@ -23,6 +24,7 @@
 
 use super::{Experiment, ExperimentError, ExperimentResult, ExperimentSpec};
 use crate::output::{AtomicFile, OutputError};
+use crate::records::{write_record, RecordError, RecordReader};
 use crate::work::{Completeness, Control};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
@@ -35,7 +37,7 @@ use std::str::FromStr;
 pub const MAX_SHARDS: usize = 1_000_000;
 
 /// What the first field of every part says it is.
-pub const PART_FORMAT: &str = "pitchroll part 1";
+pub const PART_FORMAT: &str = "pitchroll part 2";
 
 /// Shard `index` of `count` (`index` from 0 to `count − 1`), written `K/N`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -325,16 +327,18 @@ impl<U: Serialize> ShardRun<U> {
     /// Writes the part to `path` (under a temporary name until complete).
     pub fn write(&self, path: &Path) -> Result<(), OutputError> {
         let mut file = AtomicFile::create(path)?;
-        let err = |e: ciborium::ser::Error<std::io::Error>| {
-            OutputError::new(path, std::io::Error::other(e.to_string()))
-        };
-        ciborium::into_writer(&self.header, &mut file).map_err(err)?;
+        let err = |e: std::io::Error| OutputError::new(path, e);
+        let mut payload = Vec::new();
+        ciborium::into_writer(&self.header, &mut payload).expect("a header serializes");
+        write_record(&mut file, &payload).map_err(err)?;
         for (index, unit) in self.indices.iter().zip(&self.units) {
             if let Some(unit) = unit {
-                ciborium::into_writer(&(index, unit), &mut file).map_err(err)?;
+                payload.clear();
+                ciborium::into_writer(&(index, unit), &mut payload).expect("a unit serializes");
+                write_record(&mut file, &payload).map_err(err)?;
             }
         }
-        file.flush().map_err(|e| OutputError::new(path, e))?;
+        file.flush().map_err(err)?;
         file.commit()
     }
 }
@@ -403,22 +407,43 @@ pub struct Parts {
     pub missing: Option<String>,
 }
 
-fn open(path: &Path) -> Result<BufReader<std::fs::File>, MergeError> {
-    std::fs::File::open(path)
-        .map(BufReader::new)
-        .map_err(|source| MergeError::Io {
-            path: path.to_owned(),
-            source,
-        })
+/// The records of the part at `path`.
+type PartRecords = RecordReader<BufReader<std::fs::File>>;
+
+fn open(path: &Path) -> Result<PartRecords, MergeError> {
+    let io = |source| MergeError::Io {
+        path: path.to_owned(),
+        source,
+    };
+    let file = std::fs::File::open(path).map_err(io)?;
+    let size = file.metadata().map_err(io)?.len();
+    Ok(RecordReader::new(BufReader::new(file), size))
 }
 
-fn read_header(path: &Path) -> Result<(PartHeader, BufReader<std::fs::File>), MergeError> {
-    let mut reader = open(path)?;
+/// The next record of the part at `path`; `None` at its end. A record cut short or damaged is
+/// refused.
+fn next_record(records: &mut PartRecords, path: &Path) -> Result<Option<Vec<u8>>, MergeError> {
+    records.next_record().map_err(|e| match e {
+        RecordError::Io(source) => MergeError::Io {
+            path: path.to_owned(),
+            source,
+        },
+        e => MergeError::NotAPart {
+            path: path.to_owned(),
+            why: e.to_string(),
+        },
+    })
+}
+
+fn read_header(path: &Path) -> Result<(PartHeader, PartRecords), MergeError> {
+    let mut records = open(path)?;
     let not_a_part = |why: String| MergeError::NotAPart {
         path: path.to_owned(),
         why,
     };
-    let header: PartHeader = ciborium::from_reader(&mut reader)
+    let payload =
+        next_record(&mut records, path)?.ok_or_else(|| not_a_part("it is empty".into()))?;
+    let header: PartHeader = ciborium::from_reader(payload.as_slice())
         .map_err(|e| not_a_part(format!("no part header ({e})")))?;
     if header.format != PART_FORMAT {
         return Err(not_a_part(format!(
@@ -426,7 +451,28 @@ fn read_header(path: &Path) -> Result<(PartHeader, BufReader<std::fs::File>), Me
             header.format
         )));
     }
-    Ok((header, reader))
+    // A part's name says which shard it is (`NAME.shard-K-of-N.part`): one renamed as another
+    // shard's is refused rather than taken for what its name says.
+    if let Some(named) = named_shard(path) {
+        if named != header.shard {
+            return Err(not_a_part(format!(
+                "its name says shard {named}, its header shard {}: renamed?",
+                header.shard
+            )));
+        }
+    }
+    Ok((header, records))
+}
+
+/// The shard a part's file name gives (`….shard-K-of-N.part`), if it gives one.
+fn named_shard(path: &Path) -> Option<Shard> {
+    let name = path.file_name()?.to_str()?.strip_suffix(".part")?;
+    let (_, tail) = name.rsplit_once(".shard-")?;
+    let (k, n) = tail.split_once("-of-")?;
+    Some(Shard {
+        index: k.parse().ok()?,
+        count: n.parse().ok()?,
+    })
 }
 
 /// The parts in `paths`: files, or folders whose `*.part` files are taken.
@@ -575,7 +621,7 @@ pub(crate) fn assemble_parts<E: Divisible>(
     let total = experiment.units();
     let mut slots: Vec<Option<E::Unit>> = (0..total).map(|_| None).collect();
     for (path, expected) in &parts.parts {
-        let (header, mut reader) = read_header(path)?;
+        let (header, mut records) = read_header(path)?;
         let damaged = |why: String| MergeError::NotAPart {
             path: path.clone(),
             why,
@@ -591,7 +637,13 @@ pub(crate) fn assemble_parts<E: Divisible>(
         }
         let expected_units = header.shard.units(total);
         for _ in 0..header.units_present {
-            let (index, unit): (usize, E::Unit) = ciborium::from_reader(&mut reader)
+            let payload = next_record(&mut records, path)?.ok_or_else(|| {
+                damaged(format!(
+                    "it ends before its {} units (cut short?)",
+                    header.units_present
+                ))
+            })?;
+            let (index, unit): (usize, E::Unit) = ciborium::from_reader(payload.as_slice())
                 .map_err(|e| damaged(format!("a unit does not read ({e})")))?;
             if expected_units.binary_search(&index).is_err() {
                 return Err(damaged(format!(
@@ -603,12 +655,7 @@ pub(crate) fn assemble_parts<E: Divisible>(
                 return Err(damaged(format!("it holds unit {index} twice")));
             }
         }
-        let mut rest = [0u8; 1];
-        if std::io::Read::read(&mut reader, &mut rest).map_err(|source| MergeError::Io {
-            path: path.clone(),
-            source,
-        })? != 0
-        {
+        if next_record(&mut records, path)?.is_some() {
             return Err(damaged("data follows its last unit".into()));
         }
     }

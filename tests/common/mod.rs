@@ -347,3 +347,45 @@ pub fn fig2b_plane(t_end: f64, n: usize, m: usize) -> pitchroll::experiments::ba
     };
     pitchroll::experiments::basin::BasinSpec::paper_plane(base, (-0.6, 0.6), (-0.6, 0.6), n, m)
 }
+
+/// Every item of a recording as `rerun rrd print -vv` shows it (a store's info, a chunk, the
+/// blueprint's activation: each starts on a line that starts with a capital letter), with the
+/// ids that differ between any two recordings (recording, chunk and row ids) blanked, in
+/// sorted order: the order in which the chunks of different entities reach the file is the
+/// batcher's, and where the blueprint's items fall among the recording's is the sinks' timing.
+pub fn recording_contents(path: &std::path::Path) -> Vec<String> {
+    let output = rerun_cli()
+        .args(["rrd", "print", "-vv"])
+        .arg(path)
+        .output()
+        .expect("the rerun CLI runs");
+    assert!(output.status.success(), "{output:?}");
+    let text = String::from_utf8(output.stdout).unwrap();
+    assert!(text.lines().count() > 50, "{text}");
+    let mut blanked = String::with_capacity(text.len());
+    let mut rest = text.as_str();
+    while let Some(at) = ["rec_", "chunk_", "row_"]
+        .iter()
+        .filter_map(|prefix| rest.find(prefix).map(|i| (i, prefix.len())))
+        .min()
+    {
+        let (i, len) = at;
+        blanked.push_str(&rest[..i + len]);
+        rest = rest[i + len..].trim_start_matches(|c: char| c.is_ascii_alphanumeric());
+        blanked.push_str("ID");
+    }
+    blanked.push_str(rest);
+    let mut items: Vec<String> = Vec::new();
+    for line in blanked.lines() {
+        if items.is_empty() || line.starts_with(|c: char| c.is_ascii_uppercase()) {
+            items.push(String::new());
+        }
+        if let Some(item) = items.last_mut() {
+            item.push_str(line);
+            item.push('\n');
+        }
+    }
+    let mut items: Vec<String> = items.iter().map(|item| item.trim().to_owned()).collect();
+    items.sort();
+    items
+}

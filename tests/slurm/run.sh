@@ -158,6 +158,61 @@ check_live_shards() {
   echo "   $url served its page; the stream carried $maps maps; the merge wrote $(wc -l <"$dir/live.csv") lines"
 }
 
+# Requeued shards resume: a basin in 2 shards, task 0 requeued by `scontrol requeue` (as a
+# preemption does) and task 1 warned of its time limit by `scancel --signal=USR1 --batch`
+# (it requeues itself), each once its checkpoint holds units; both resume from their own
+# checkpoints and the merge gives the single process's tables and figure.
+check_requeue() {
+  local dir="$tmp/requeue" submitter deadline array k log
+  local args=(basin --res 60x60 --t-end 3000)
+  mkdir -p "$dir"
+  echo "== requeue: submit.sh --wait 2 ${args[*]}; scontrol requeue of shard 0, scancel --signal=USR1 of shard 1"
+  "$PITCHROLL" "${args[@]}" --csv "$dir/single.csv" --png "$dir/single.png" --rrd "$dir/single.rrd" \
+    >/dev/null 2>&1 || fail "$dir" "requeue: the single-process run failed"
+  (cd "$dir" && timeout "$job_timeout" "$slurm/submit.sh" --wait 2 "$dir/rq" "${args[@]}") \
+    >"$dir/submit.out" 2>&1 &
+  submitter=$!
+  deadline=$((SECONDS + job_timeout))
+  array=""
+  until [ -n "$array" ]; do
+    array="$(sed -n 's/^shards: job array \([0-9]*\) .*/\1/p' "$dir/submit.out")"
+    [ "$SECONDS" -lt "$deadline" ] || fail "$dir" "requeue: no job array submitted: $(cat "$dir/submit.out")"
+    sleep 0.1
+  done
+  for k in 0 1; do
+    # A checkpoint holds units once it is longer than its header record (8-byte length,
+    # 4-byte checksum, the header) and the next record's framing.
+    until python3 - "$dir/rq.parts/rq.shard-$k-of-2.checkpoint" <<'PY'
+import os, struct, sys
+try:
+    data = open(sys.argv[1], "rb").read()
+except OSError:
+    sys.exit(1)
+sys.exit(0 if len(data) >= 12 and len(data) > 24 + struct.unpack("<Q", data[:8])[0] else 1)
+PY
+    do
+      kill -0 "$submitter" 2>/dev/null || fail "$dir" "requeue: the job ended before shard $k held units: $(cat "$dir/submit.out")"
+      [ "$SECONDS" -lt "$deadline" ] || fail "$dir" "requeue: shard $k kept no units in ${job_timeout} s"
+      sleep 0.1
+    done
+  done
+  scontrol requeue "${array}_0" || fail "$dir" "requeue: scontrol requeue ${array}_0 was refused"
+  scancel --signal=USR1 --batch "${array}_1" || fail "$dir" "requeue: scancel --signal=USR1 ${array}_1 was refused"
+  wait "$submitter" || fail "$dir" "requeue: submit.sh --wait failed: $(cat "$dir/submit.out")"
+  for k in 0 1; do
+    log="$(ls "$dir"/rq.logs/shard-"${array}"_"$k".out)"
+    grep -q "requeued 1 times" "$log" || fail "$dir" "requeue: shard $k was not run again after its requeue"
+    grep -q "resuming: " "$log" || fail "$dir" "requeue: shard $k did not resume from its checkpoint"
+    [ ! -e "$dir/rq.parts/rq.shard-$k-of-2.checkpoint" ] || fail "$dir" "requeue: shard $k left its checkpoint"
+  done
+  grep -q "warned of its end: requeued" "$dir"/rq.logs/shard-"${array}"_1.out ||
+    fail "$dir" "requeue: shard 1 did not requeue itself when warned"
+  for table in .csv .attractors.csv .png; do
+    cmp "$dir/single$table" "$dir/rq$table" || fail "$dir" "requeue: the merged $table differs from the single run's"
+  done
+  echo "   both shards requeued and resumed; the merge is the single process's tables and figure"
+}
+
 check_bad_counts_are_refused() {
   local n
   for n in 0 -1 x 1.5 ''; do
@@ -179,6 +234,7 @@ check_experiment basin basin --res 6x6 --omega2 0.46 --t-end 300
 check_experiment atlas atlas --x omega2:0.44:0.52:3 --y f1:0.002:0.008:2 --t-end 300
 check_experiment bifurcation bifurcation --param f1 --from 0 --to 0.02 --points 7 --t-end 300
 check_experiment integrity integrity --omega2 0.46 --param f1 --from 0.004 --to 0.03 --points 3 --res 5x5 --t-end 300
+check_requeue
 check_live_shards
 check_failure_is_reported
 echo "slurm test: passed"

@@ -1,0 +1,361 @@
+//! Hours of work survive a kill: an experiment killed with SIGKILL at a random instant leaves
+//! its finished units in its checkpoint and no torn output; the same command with `--resume`
+//! continues from it, runs only what was not done, and writes the outputs of a run never
+//! interrupted, byte for byte (its recording by the official reader's items). Ctrl-C prints the
+//! command that resumes; checkpoints that are not this experiment's are refused by name.
+
+mod common;
+
+use common::{path_in, pitchroll, recording_contents, refused, signal, succeeded, temp_dir};
+use std::io::Read;
+use std::path::{Path, PathBuf};
+use std::process::{Child, ExitStatus, Stdio};
+use std::time::{Duration, Instant};
+
+/// How a measured run ended: its status, its standard error, the CPU time it used.
+struct Measured {
+    status: ExitStatus,
+    stderr: String,
+    cpu: Duration,
+}
+
+/// Waits for `child` (its standard error piped) and reads what it used of the CPU.
+fn measure(mut child: Child) -> Measured {
+    use std::os::unix::process::ExitStatusExt;
+    let mut stderr = child.stderr.take().expect("standard error is piped");
+    let reader = std::thread::spawn(move || {
+        let mut text = String::new();
+        stderr
+            .read_to_string(&mut text)
+            .expect("standard error reads");
+        text
+    });
+    let mut status = 0;
+    // SAFETY: rusage is plain data; wait4 fills it for the child started and reaped here.
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    let pid = unsafe { libc::wait4(child.id() as i32, &mut status, 0, &mut usage) };
+    assert_eq!(pid, child.id() as i32, "wait4 reaps the child");
+    let time = |t: libc::timeval| Duration::new(t.tv_sec as u64, t.tv_usec as u32 * 1000);
+    Measured {
+        status: ExitStatus::from_raw(status),
+        stderr: reader.join().expect("the reader ends"),
+        cpu: time(usage.ru_utime) + time(usage.ru_stime),
+    }
+}
+
+/// Starts pitchroll with `args`, its standard error piped (reaped by [`measure`]).
+fn start(args: &[String]) -> Child {
+    pitchroll()
+        .args(args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("pitchroll starts")
+}
+
+/// A seeded pseudo-random source (xorshift64*): the kill instants, the same on every run.
+struct Draws(u64);
+
+impl Draws {
+    /// A duration uniform in `[0, most)`.
+    fn up_to(&mut self, most: Duration) -> Duration {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        let unit = (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64;
+        most.mul_f64(unit)
+    }
+}
+
+/// Whether the checkpoint at `path` holds a record of units after its header: its first
+/// record's length (8 bytes, little-endian, then a 4-byte checksum) says where the header ends.
+fn holds_units(path: &Path) -> bool {
+    let Ok(bytes) = std::fs::read(path) else {
+        return false;
+    };
+    bytes.len() >= 12
+        && bytes.len() as u64 > 12 + u64::from_le_bytes(bytes[..8].try_into().unwrap()) + 12
+}
+
+/// Starts `args`, waits until its checkpoint `checkpoint` holds units, then kills it with
+/// SIGKILL after a further delay drawn from `draws` below `most`; asserts it was still running
+/// (the kill came mid-work) and that none of `outputs` exists, torn or whole.
+fn kill_mid_work(
+    args: &[String],
+    checkpoint: &Path,
+    outputs: &[PathBuf],
+    draws: &mut Draws,
+    most: Duration,
+) {
+    let mut child = start(args);
+    let deadline = Instant::now() + Duration::from_secs(600);
+    while !holds_units(checkpoint) {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "{args:?} ended before its checkpoint held units"
+        );
+        assert!(Instant::now() < deadline, "no units reached {checkpoint:?}");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let delay = draws.up_to(most);
+    std::thread::sleep(delay);
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "{args:?} finished within {delay:?} of its first units: the kill must come mid-work"
+    );
+    signal("-KILL", child.id());
+    let killed = measure(child);
+    assert!(!killed.status.success());
+    for output in outputs {
+        assert!(
+            !output.exists(),
+            "{} exists after a kill {delay:?} after the first units",
+            output.display()
+        );
+    }
+    assert!(checkpoint.exists(), "the kill leaves the checkpoint");
+}
+
+/// `args` with the outputs `dir/STEM.{csv,png,rrd}`.
+fn with_outputs(args: &[&str], dir: &Path, stem: &str) -> Vec<String> {
+    let at = |ext: &str| {
+        dir.join(format!("{stem}.{ext}"))
+            .to_str()
+            .unwrap()
+            .to_owned()
+    };
+    let mut all: Vec<String> = args.iter().map(|a| a.to_string()).collect();
+    for (flag, ext) in [("--csv", "csv"), ("--png", "png"), ("--rrd", "rrd")] {
+        all.push(flag.into());
+        all.push(at(ext));
+    }
+    all
+}
+
+/// Runs `args` whole into `dir/whole.*`, and killed mid-work (`kills` times at random instants
+/// drawn from `seed`, each time resumed from what the last kill left) into `dir/cut.*`, then
+/// resumed to the end: the resumed outputs — the main table and the companions `tables`, the
+/// figure, the recording — are the whole run's; the last resume used less CPU than the whole
+/// run; the checkpoint is gone.
+fn killed_and_resumed_equals_whole(args: &[&str], tables: &[&str], seed: u64, kills: usize) {
+    let dir = temp_dir();
+    let whole = measure(start(&with_outputs(args, dir.path(), "whole")));
+    assert!(whole.status.success(), "{}", whole.stderr);
+    assert!(
+        whole.stderr.contains("checkpoint") && whole.stderr.contains("(a new checkpoint)"),
+        "the first lines name the checkpoint: {}",
+        whole.stderr
+    );
+    assert!(
+        !path_in(&dir, "whole.checkpoint").exists(),
+        "removed once the outputs are whole"
+    );
+
+    let cut = with_outputs(args, dir.path(), "cut");
+    let checkpoint = path_in(&dir, "cut.checkpoint");
+    let outputs: Vec<PathBuf> = ["csv", "png", "rrd"]
+        .iter()
+        .map(|ext| path_in(&dir, &format!("cut.{ext}")))
+        .collect();
+    let mut draws = Draws(seed);
+    let resume: Vec<String> = cut.iter().cloned().chain(["--resume".into()]).collect();
+    for kill in 0..kills {
+        let args = if kill == 0 { &cut } else { &resume };
+        kill_mid_work(
+            args,
+            &checkpoint,
+            &outputs,
+            &mut draws,
+            Duration::from_millis(1500),
+        );
+    }
+    let resumed = measure(start(&resume));
+    assert!(resumed.status.success(), "{}", resumed.stderr);
+    assert!(resumed.stderr.contains("resuming: "), "{}", resumed.stderr);
+    for table in tables {
+        let name = |stem: &str| path_in(&dir, &format!("{stem}{table}.csv"));
+        let (a, b) = (
+            std::fs::read(name("whole")).unwrap(),
+            std::fs::read(name("cut")).unwrap(),
+        );
+        assert!(a.len() > 100);
+        assert!(
+            a == b,
+            "the resumed {table} table differs from the whole run's"
+        );
+    }
+    assert!(
+        std::fs::read(path_in(&dir, "whole.png")).unwrap()
+            == std::fs::read(path_in(&dir, "cut.png")).unwrap(),
+        "the resumed figure differs"
+    );
+    common::assert_rerun_verifies(&path_in(&dir, "cut.rrd"));
+    assert!(
+        recording_contents(&path_in(&dir, "whole.rrd"))
+            == recording_contents(&path_in(&dir, "cut.rrd")),
+        "the resumed recording differs"
+    );
+    assert!(!checkpoint.exists(), "the checkpoint is removed at the end");
+    assert!(
+        resumed.cpu < whole.cpu,
+        "the resumed run used {:?} of CPU, the whole run {:?}",
+        resumed.cpu,
+        whole.cpu
+    );
+}
+
+#[test]
+fn a_basin_killed_at_a_random_instant_resumes_to_the_uninterrupted_outputs() {
+    // The acceptance case: 60 × 60 cells, T = 3000, killed twice.
+    killed_and_resumed_equals_whole(
+        &["basin", "--res", "60x60"],
+        &["", ".attractors"],
+        0x5EED_0001,
+        2,
+    );
+}
+
+#[test]
+fn a_sweep_an_atlas_and_an_integrity_study_killed_resume_to_their_uninterrupted_outputs() {
+    killed_and_resumed_equals_whole(
+        &[
+            "sweep",
+            "--param",
+            "omega2",
+            "--from",
+            "0.40",
+            "--to",
+            "0.60",
+            "--points",
+            "1200",
+            "--full-length",
+        ],
+        &[""],
+        0x5EED_0002,
+        1,
+    );
+    killed_and_resumed_equals_whole(
+        &[
+            "atlas",
+            "--x",
+            "omega2:0.44:0.56:48",
+            "--y",
+            "f1:0.002:0.02:48",
+            "--full-length",
+        ],
+        &[""],
+        0x5EED_0003,
+        1,
+    );
+    killed_and_resumed_equals_whole(
+        &[
+            "integrity",
+            "--param",
+            "f1",
+            "--from",
+            "0.002",
+            "--to",
+            "0.006",
+            "--points",
+            "3",
+            "--res",
+            "28x28",
+        ],
+        &[""],
+        0x5EED_0004,
+        1,
+    );
+}
+
+#[test]
+fn ctrl_c_prints_the_command_that_resumes_and_that_command_finishes_the_work() {
+    let dir = temp_dir();
+    let args = ["basin", "--res", "48x48", "--t-end", "2000"];
+    let whole = with_outputs(&args, dir.path(), "whole");
+    succeeded(&pitchroll().args(&whole).output().unwrap());
+    let cut = with_outputs(&args, dir.path(), "cut");
+    let checkpoint = path_in(&dir, "cut.checkpoint");
+    let child = start(&cut);
+    while !holds_units(&checkpoint) {
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    signal("-INT", child.id());
+    let stopped = measure(child);
+    assert_eq!(stopped.status.code(), Some(130), "{}", stopped.stderr);
+    let (_, command) = stopped
+        .stderr
+        .split_once("continue with:\n  ")
+        .unwrap_or_else(|| panic!("no resume command in: {}", stopped.stderr));
+    let command = command.lines().next().unwrap();
+    assert!(command.ends_with(" --resume"), "{command}");
+    // The command, as a user pastes it into a shell.
+    let resumed = std::process::Command::new("sh")
+        .args(["-c", command])
+        .output()
+        .unwrap();
+    let stderr = succeeded(&resumed);
+    assert!(stderr.contains("resuming: "), "{stderr}");
+    for file in ["csv", "attractors.csv", "png"] {
+        assert!(
+            std::fs::read(path_in(&dir, &format!("whole.{file}"))).unwrap()
+                == std::fs::read(path_in(&dir, &format!("cut.{file}"))).unwrap(),
+            "the resumed {file} differs"
+        );
+    }
+    assert!(!checkpoint.exists());
+}
+
+#[test]
+fn checkpoints_that_are_not_this_experiments_are_refused_by_name() {
+    let dir = temp_dir();
+    let basin = |f1: &str| with_outputs(&["basin", "--res", "40x40", "--f1", f1], dir.path(), "b");
+    let resuming = |f1: &str| [basin(f1), vec!["--resume".to_owned()]].concat();
+    let checkpoint = path_in(&dir, "b.checkpoint");
+    let csv = path_in(&dir, "b.csv");
+    // --resume with nothing to resume starts afresh, and says so.
+    let fresh = succeeded(&pitchroll().args(resuming("0.004")).output().unwrap());
+    assert!(
+        fresh.contains("no checkpoint to resume: starting afresh"),
+        "{fresh}"
+    );
+    let whole = std::fs::read(&csv).unwrap();
+    // A checkpoint left by a killed run of this experiment.
+    kill_mid_work(
+        &basin("0.004"),
+        &checkpoint,
+        &[],
+        &mut Draws(1),
+        Duration::ZERO,
+    );
+    let left = std::fs::read(&checkpoint).unwrap();
+    let stderr = refused(
+        &pitchroll().args(basin("0.004")).output().unwrap(),
+        "b.checkpoint exists",
+    );
+    assert!(stderr.contains("--resume"), "{stderr}");
+    let stderr = refused(
+        &pitchroll().args(resuming("0.005")).output().unwrap(),
+        "is not a checkpoint of this experiment",
+    );
+    assert!(stderr.contains("spec"), "{stderr}");
+    assert!(
+        std::fs::read(&checkpoint).unwrap() == left,
+        "a refused checkpoint is left as it was"
+    );
+    // A damaged one: a byte flipped inside its header.
+    let mut bytes = left.clone();
+    bytes[40] ^= 0x55;
+    std::fs::write(&checkpoint, &bytes).unwrap();
+    refused(
+        &pitchroll().args(resuming("0.004")).output().unwrap(),
+        "is not a usable checkpoint",
+    );
+    // Cut inside its last record: the torn end is dropped and run again, and the outputs are
+    // the whole run's.
+    std::fs::write(&checkpoint, &left[..left.len() - 7]).unwrap();
+    std::fs::remove_file(&csv).unwrap();
+    let stderr = succeeded(&pitchroll().args(resuming("0.004")).output().unwrap());
+    assert!(stderr.contains("its last record was torn"), "{stderr}");
+    assert!(std::fs::read(&csv).unwrap() == whole);
+    assert!(!checkpoint.exists());
+}
