@@ -21,7 +21,6 @@ struct Measured {
 
 /// Waits for `child` (its standard error piped) and reads what it used of the CPU.
 fn measure(mut child: Child) -> Measured {
-    use std::os::unix::process::ExitStatusExt;
     let mut stderr = child.stderr.take().expect("standard error is piped");
     let reader = std::thread::spawn(move || {
         let mut text = String::new();
@@ -30,14 +29,10 @@ fn measure(mut child: Child) -> Measured {
             .expect("standard error reads");
         text
     });
-    let mut status = 0;
-    // SAFETY: rusage is plain data; wait4 fills it for the child started and reaped here.
-    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
-    let pid = unsafe { libc::wait4(child.id() as i32, &mut status, 0, &mut usage) };
-    assert_eq!(pid, child.id() as i32, "wait4 reaps the child");
+    let (status, usage) = common::wait_with_usage(&child);
     let time = |t: libc::timeval| Duration::new(t.tv_sec as u64, t.tv_usec as u32 * 1000);
     Measured {
-        status: ExitStatus::from_raw(status),
+        status,
         stderr: reader.join().expect("the reader ends"),
         cpu: time(usage.ru_utime) + time(usage.ru_stime),
     }

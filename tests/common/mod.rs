@@ -211,27 +211,31 @@ pub fn run_at_most(args: &[&str], deadline: std::time::Duration) -> Ended {
 /// Runs `command` to its end and returns its exit status, its peak resident memory in bytes
 /// (the kernel's `ru_maxrss`) and its wall time.
 pub fn peak_memory(command: &mut Command) -> (std::process::ExitStatus, u64, std::time::Duration) {
-    use std::os::unix::process::ExitStatusExt;
     let started = std::time::Instant::now();
     #[expect(
         clippy::zombie_processes,
-        reason = "the child is reaped by wait4 below, which also reads its peak memory"
+        reason = "the child is reaped by wait4 in wait_with_usage, which also reads its peak memory"
     )]
     let child = command
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::null())
         .spawn()
         .expect("the command starts");
+    let (status, usage) = wait_with_usage(&child);
+    (status, usage.ru_maxrss as u64 * 1024, started.elapsed())
+}
+
+/// Reaps `child` (its pipes left to the caller) and returns its exit status and what it used
+/// of the machine, as the kernel counts it (`wait4`'s `rusage`: CPU time, peak memory).
+pub fn wait_with_usage(child: &std::process::Child) -> (std::process::ExitStatus, libc::rusage) {
+    use std::os::unix::process::ExitStatusExt;
     let mut status = 0;
-    // SAFETY: rusage is plain data; wait4 fills it for the child we started and reaped here.
+    // SAFETY: rusage is plain data; wait4 fills it for the child started by the caller and
+    // reaped here.
     let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
     let pid = unsafe { libc::wait4(child.id() as i32, &mut status, 0, &mut usage) };
     assert_eq!(pid, child.id() as i32, "wait4 reaps the child");
-    (
-        std::process::ExitStatus::from_raw(status),
-        usage.ru_maxrss as u64 * 1024,
-        started.elapsed(),
-    )
+    (std::process::ExitStatus::from_raw(status), usage)
 }
 
 /// Waits until `path` exists (a run has started writing), at most `deadline`.
