@@ -540,17 +540,15 @@ fn a_shard_streams_its_own_cells_live_and_writes_the_part_it_writes_unwatched() 
     assert!(partial.windows(2).all(|w| w[0].cells < w[1].cells));
     assert_eq!(live.last(), file.last(), "the final map is the part's");
     let summaries = text_documents(&received, "summary").unwrap();
+    let (last, running) = summaries.split_last().unwrap();
+    assert!(running.len() >= 2, "{} progress summaries", running.len());
     assert!(
-        summaries.iter().any(|s| s.value.contains("shard 1/3:")),
-        "the progress names the shard"
+        running.iter().all(|s| s.value.contains("shard 1/3:")),
+        "every progress summary names the shard: {running:?}"
     );
     assert!(
-        summaries
-            .last()
-            .unwrap()
-            .value
-            .contains("part 1/3 of the experiment"),
+        last.value.contains("part 1/3 of the experiment"),
         "the last summary is the part's: {}",
-        summaries.last().unwrap().value
+        last.value
     );
 }

@@ -1,13 +1,14 @@
 //! Reading a recording back without a viewer: the headless replay behind
 //! `pitchroll inspect`.
 //!
-//! The file is decoded with the Rerun crate's own chunk store. [`inspect`] lists every entity
+//! The file is decoded with the Rerun crate's own decoder and chunk store. [`inspect`] lists every entity
 //! with its row count and time range and recomputes the paper's amplitudes from the recorded
 //! series; [`read_series`] gives the recorded samples themselves, sorted by step.
 
 use super::logger::{STEP, TIME};
 use super::paths;
 use super::results::CELLS;
+use rerun::dataframe::external::re_chunk_store::external::re_chunk::Chunk;
 use rerun::dataframe::external::re_chunk_store::{ChunkStore, ChunkStoreConfig};
 use rerun::external::re_log_types::StoreKind;
 use rerun::TimelineName;
@@ -186,7 +187,9 @@ pub struct Logged<T> {
 }
 
 /// The rows of `component` logged at `entity` (e.g. `basin/map`), sorted by their [`CELLS`]
-/// index (static rows first), each row's pieces in one value.
+/// index (static rows first, in the order they were logged), each row's pieces in one value.
+/// Every row written is read, static rows that later ones replace too (a chunk store keeps
+/// only the last of those): a live experiment's summaries as its progress went.
 fn logged<S, T>(
     path: &Path,
     entity: &str,
@@ -196,13 +199,9 @@ fn logged<S, T>(
 where
     S: rerun::dataframe::external::re_chunk_store::external::re_chunk::ChunkComponentSlicer,
 {
-    let store = load(path)?;
     let cells = TimelineName::from_static_str(CELLS);
     let mut rows = Vec::new();
-    for chunk in store.iter_physical_chunks() {
-        if chunk.entity_path().to_string() != format!("/{entity}") {
-            continue;
-        }
+    for chunk in written_chunks(path, entity)? {
         let index: Vec<Option<i64>> = match chunk.timelines().get(&cells) {
             Some(t) => t.times_raw().iter().map(|&v| Some(v)).collect(),
             None => vec![None; chunk.num_rows()],
@@ -216,6 +215,34 @@ where
     }
     rows.sort_by_key(|r| r.cells);
     Ok(rows)
+}
+
+/// Every chunk of the recording store of `path` at `entity`, in the order they were written.
+fn written_chunks(path: &Path, entity: &str) -> Result<Vec<Chunk>, InspectError> {
+    use rerun::external::re_log_encoding::DecoderApp;
+    use rerun::external::re_log_types::LogMsg;
+    let file = std::fs::File::open(path).map_err(|source| InspectError::Open {
+        path: path.to_owned(),
+        source,
+    })?;
+    let decode = |why: String| InspectError::Decode {
+        path: path.to_owned(),
+        why,
+    };
+    let entity = format!("/{entity}");
+    let mut chunks = Vec::new();
+    for msg in DecoderApp::decode_lazy(std::io::BufReader::new(file)) {
+        if let LogMsg::ArrowMsg(store, arrow) = msg.map_err(|e| decode(format!("{e:#}")))? {
+            if store.kind() != StoreKind::Recording {
+                continue;
+            }
+            let chunk = Chunk::from_arrow_msg(&arrow).map_err(|e| decode(format!("{e:#}")))?;
+            if chunk.entity_path().to_string() == entity {
+                chunks.push(chunk);
+            }
+        }
+    }
+    Ok(chunks)
 }
 
 /// The pixel buffers of the segmentation images logged at `entity` (e.g. `basin/map`), in the
