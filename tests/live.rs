@@ -112,6 +112,7 @@ fn a_viewer_pulls_the_whole_run_from_the_served_grpc_server() {
             "pitchroll ended early"
         );
     }
+    assert!(line.contains("holds the whole stream"), "{line}");
     // The official viewer in its headless saving mode connects and saves what it is served
     // (bound to 127.0.0.1 like everything here).
     let pulled = path_in(&dir, "pulled.rrd");
@@ -145,6 +146,71 @@ fn a_viewer_pulls_the_whole_run_from_the_served_grpc_server() {
     assert!(
         status.success(),
         "pitchroll --serve ends cleanly on Ctrl-C after the run"
+    );
+}
+
+#[test]
+fn a_viewer_joining_a_server_past_its_memory_limit_gets_the_end_and_is_told_what_it_missed() {
+    use std::io::{BufRead, Read};
+    let dir = temp_dir();
+    let port = free_port();
+    let mut served = common::pitchroll()
+        .args(["run", "--t-end", "1000", "--serve", "--serve-port"])
+        .arg(port.to_string())
+        .args(["--serve-memory-limit", "2MiB", "--rrd"])
+        .arg(path_in(&dir, "served.rrd"))
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stderr = std::io::BufReader::new(served.stderr.take().unwrap());
+    let mut line = String::new();
+    while !line.contains("still serving") {
+        line.clear();
+        assert!(
+            stderr.read_line(&mut line).unwrap() > 0,
+            "pitchroll ended early"
+        );
+    }
+    assert!(line.contains("dropped the oldest"), "{line}");
+    assert!(line.contains("--serve-memory-limit 2.0 MiB"), "{line}");
+    // A viewer joining now is given the end of the run, not its start.
+    let pulled = path_in(&dir, "pulled.rrd");
+    let viewer = common::rerun_cli_group()
+        .arg(format!("rerun+http://127.0.0.1:{port}/proxy"))
+        .args(["--bind", "127.0.0.1", "--port"])
+        .arg(free_port().to_string())
+        .arg("--save")
+        .arg(&pulled)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let steps = || pitchroll::recording::read_series(&pulled).map_or(vec![], |s| s.steps);
+    let deadline = std::time::Instant::now() + Duration::from_secs(60);
+    while steps().last() != Some(&100_000) && std::time::Instant::now() < deadline {
+        std::thread::sleep(Duration::from_millis(300));
+    }
+    stop_group(viewer);
+    let steps = steps();
+    assert_eq!(
+        steps.last(),
+        Some(&100_000),
+        "the viewer got the end of the run"
+    );
+    assert!(
+        steps[0] > 0 && steps.len() < 100_001,
+        "the viewer missed the start: {} samples from step {}",
+        steps.len(),
+        steps[0]
+    );
+    interrupt(served.id());
+    let mut rest = String::new();
+    stderr.read_to_string(&mut rest).unwrap();
+    assert!(served.wait().unwrap().success());
+    assert!(
+        rest.contains("warning: the server dropped the oldest"),
+        "the summary says it: {rest}"
     );
 }
 

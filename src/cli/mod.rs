@@ -140,7 +140,16 @@ fn ssh_tunnel(host: &str, jump: Option<&str>, ports: &[u16]) -> String {
 fn serve_until_stopped(recording: &crate::recording::Recording, label: &str) {
     if let Some(url) = &recording.served_url {
         if !STOP.load(Ordering::SeqCst) {
-            eprintln!("{label} finished; still serving on {url} — press Ctrl-C to stop");
+            // What the batcher still holds reaches the server first: the history is whole.
+            recording
+                .stream
+                .flush_with_timeout(crate::recording::FLUSH_TIMEOUT)
+                .ok();
+            let history = recording
+                .served
+                .as_ref()
+                .map_or(String::new(), |h| format!("{}; ", h.describe()));
+            eprintln!("{label} finished; {history}still serving on {url} — press Ctrl-C to stop");
             while !STOP.load(Ordering::SeqCst) {
                 std::thread::sleep(std::time::Duration::from_millis(50));
             }

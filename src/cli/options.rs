@@ -112,6 +112,13 @@ pub(crate) struct ViewerArgs {
     /// Port of the `--serve` server (0: any free port, printed).
     #[arg(long, default_value_t = 9876)]
     pub serve_port: u16,
+    /// The most history the --serve (or --web) server keeps for viewers that join late, e.g.
+    /// 1GiB (the default), 200MB, 25% (of this machine's memory), 0 (none: a late viewer
+    /// sees only what comes after it joins) or unlimited. Past it, the server drops the
+    /// oldest data: a viewer that joins then misses the start of the stream (the summary
+    /// says how much).
+    #[arg(long, value_name = "SIZE", value_parser = parse_memory_limit)]
+    pub serve_memory_limit: Option<rerun::MemoryLimit>,
     /// Host Rerun's web viewer on 127.0.0.1 (with the `--serve` server it shows): any browser
     /// opens the printed URL, nothing to install; from another machine, through the printed
     /// `ssh -L` line. At the end it keeps serving until Ctrl-C.
@@ -142,8 +149,18 @@ impl ViewerArgs {
             serve: (self.serve || self.web).then_some(self.serve_port),
             web: self.web.then_some(self.web_port),
             listen: listen(self.bind),
+            serve_memory_limit: self.serve_memory_limit,
         }
     }
+}
+
+/// A memory limit as Rerun writes one: `1GiB`, `200MB`, `25%`, `0`, `unlimited`.
+fn parse_memory_limit(text: &str) -> Result<rerun::MemoryLimit, String> {
+    rerun::MemoryLimit::parse(text).map_err(|why| {
+        format!(
+            "{why}: a size such as 1GiB or 200MB, a share of memory such as 25%, 0 or unlimited"
+        )
+    })
 }
 
 /// Servers listening on `address`, named in the URLs by it or, for an unspecified one, by this

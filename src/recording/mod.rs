@@ -16,6 +16,7 @@ mod rrd_file;
 mod salvage;
 mod samples;
 pub(crate) mod scene;
+mod served;
 mod streaming;
 mod viewer;
 
@@ -32,6 +33,7 @@ pub use results::{
 pub use salvage::{salvage, SalvageError, Salvaged};
 pub use samples::{BlockObserver, KeptRun, RunCsv, SECTIONS_TABLE};
 pub use scene::SceneScale;
+pub use served::ServedHistory;
 pub use streaming::{
     RampEvent, RampReport, RunSummary, StreamError, StreamSetting, StreamSpec, StreamedRun,
     BLOCK_SAMPLES, BLOCK_SECTIONS, CHANNEL_BLOCKS, MIN_REALTIME,
@@ -42,6 +44,7 @@ use crate::output::{AtomicFile, OutputError};
 use rerun::external::re_log_encoding::EncodeError;
 use rerun::sink::LogSink;
 use rerun::RecordingStream;
+use served::ServedSink;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Duration;
@@ -123,7 +126,14 @@ pub struct Sinks {
     pub web: Option<u16>,
     /// Where `serve` and `web` listen (127.0.0.1 by default).
     pub listen: Listen,
+    /// The most history the `serve` server keeps for viewers that join late (`None`:
+    /// [`DEFAULT_SERVE_MEMORY_LIMIT`] bytes); past it, it drops the oldest data.
+    pub serve_memory_limit: Option<rerun::MemoryLimit>,
 }
+
+/// The bytes of history a served stream keeps for viewers that join late unless told:
+/// Rerun's default, 1 GiB.
+pub const DEFAULT_SERVE_MEMORY_LIMIT: u64 = 1024 * 1024 * 1024;
 
 impl Sinks {
     /// `true` when it names no file and no viewer: nothing to record into.
@@ -290,6 +300,8 @@ pub struct Recording {
     file: Option<(PathBuf, rrd_file::RrdFileWriter)>,
     /// The URL viewers connect to, when the process hosts a server.
     pub served_url: Option<String>,
+    /// What the process's server has held for viewers that join late, when it hosts one.
+    pub served: Option<Arc<ServedHistory>>,
     /// The page a browser opens to watch the stream, when the process hosts the web viewer.
     pub web: Option<WebViewer>,
     /// What opening the sinks found worth telling the user (a viewer already running, …).
@@ -359,13 +371,14 @@ pub struct ServedFile {
     pub web: Option<WebViewer>,
     /// The messages served.
     pub messages: usize,
-    _server: rerun::grpc_server::GrpcServerSink,
+    _server: ServedSink,
 }
 
 /// Serves the recording `path` as it is — its messages, blueprint included — from a gRPC
 /// server on `listen` at `port` (0: a free one), and with `web_port`, Rerun's web viewer showing
-/// it. The file is checked to be a recording before anything is served; the server keeps the
-/// history viewers that join late are given, within its memory limit.
+/// it. The file is checked to be a recording before anything is served. Every viewer joins
+/// after the whole file was sent, so the server keeps all of it (in memory, about the file's
+/// size): each is given the whole recording.
 pub fn serve_file(
     path: &Path,
     listen: &Listen,
@@ -393,7 +406,7 @@ pub fn serve_file(
             ))
         }
     }
-    let (server, url, port) = server(listen, port)?;
+    let (server, url, port) = server(listen, port, rerun::MemoryLimit::UNLIMITED)?;
     let web = web_port.map(|w| web_viewer(listen, w, port)).transpose()?;
     let mut messages = 0;
     for msg in DecoderApp::decode_lazy(open()?) {
@@ -418,7 +431,8 @@ pub struct Finished {
     /// What each viewer got.
     pub viewers: Vec<ViewerReport>,
     /// Viewers found gone only at the end, one warning each (those found gone during the
-    /// run were reported by then).
+    /// run were reported by then), and the served stream's history, when its server dropped
+    /// some of it.
     pub warnings: Vec<String>,
 }
 
@@ -447,11 +461,13 @@ fn viewer(url: &str) -> Result<(ViewerSink, Arc<ViewerHealth>), RecordingError> 
     Ok((sink, health))
 }
 
-/// A gRPC server on `listen` at `port` (0: a free one); its sink, URL and port.
+/// A gRPC server on `listen` at `port` (0: a free one) keeping at most `limit` of history for
+/// viewers that join late; its sink, URL and port.
 fn server(
     listen: &Listen,
     port: u16,
-) -> Result<(rerun::grpc_server::GrpcServerSink, String, u16), RecordingError> {
+    limit: rerun::MemoryLimit,
+) -> Result<(ServedSink, String, u16), RecordingError> {
     let address = listen.address;
     let serve_err = |port, source| RecordingError::Serve {
         address,
@@ -464,17 +480,17 @@ fn server(
         .and_then(|l| l.local_addr())
         .map_err(|source| serve_err(port, source))?
         .port();
-    let sink = rerun::grpc_server::GrpcServerSink::new(
-        &address.to_string(),
-        port,
-        rerun::ServerOptions::default(),
-    )
-    .map_err(|e| {
-        serve_err(
-            port,
-            std::io::Error::new(std::io::ErrorKind::InvalidInput, e),
-        )
-    })?;
+    let options = rerun::ServerOptions {
+        memory_limit: limit,
+        ..rerun::ServerOptions::default()
+    };
+    let sink = rerun::grpc_server::GrpcServerSink::new(&address.to_string(), port, options)
+        .map_err(|e| {
+            serve_err(
+                port,
+                std::io::Error::new(std::io::ErrorKind::InvalidInput, e),
+            )
+        })?;
     let deadline = std::time::Instant::now() + Duration::from_secs(5);
     while !viewer::accepts_connections(&listen.reachable(), port, Duration::from_millis(200)) {
         if std::time::Instant::now() >= deadline {
@@ -486,7 +502,27 @@ fn server(
         std::thread::sleep(Duration::from_millis(20));
     }
     let url = format!("rerun+http://{}:{port}/proxy", listen.url_host());
-    Ok((sink, url, port))
+    Ok((ServedSink::new(sink, limit), url, port))
+}
+
+/// The bytes Rerun's batcher may hold at most between the logging and the sinks: half of it
+/// waiting to be batched, half batched and waiting for the sinks (and the stream's commands
+/// as much again as a half). Rerun's default, 100 MiB, let a run that outpaces its file hold
+/// 300 MB; with this, a sink that falls behind slows the run down instead.
+pub const BATCHER_BYTES: u64 = 4 * 1024 * 1024;
+
+/// The batcher's configuration: Rerun's default for a stream with several sinks (the one
+/// `set_sinks` would take), with Rerun's environment variables (`RERUN_FLUSH_TICK_SECS`, …)
+/// applied as Rerun applies them, holding at most [`BATCHER_BYTES`].
+fn batcher_config() -> rerun::log::ChunkBatcherConfig {
+    use rerun::log::ChunkBatcherConfig;
+    let config = ChunkBatcherConfig::DEFAULT
+        .apply_env()
+        .unwrap_or(ChunkBatcherConfig::DEFAULT);
+    ChunkBatcherConfig {
+        max_bytes_in_flight: BATCHER_BYTES,
+        ..config
+    }
 }
 
 impl Recording {
@@ -529,9 +565,14 @@ impl Recording {
             viewers.push(health);
         }
         let mut served_url = None;
+        let mut served = None;
         let mut web = None;
         if let Some(port) = sinks.serve.or(sinks.web.map(|_| 0)) {
-            let (sink, url, port) = server(&sinks.listen, port)?;
+            let limit = sinks
+                .serve_memory_limit
+                .unwrap_or(rerun::MemoryLimit::from_bytes(DEFAULT_SERVE_MEMORY_LIMIT));
+            let (sink, url, port) = server(&sinks.listen, port, limit)?;
+            served = Some(sink.history());
             parts.push(Box::new(sink));
             served_url = Some(url);
             if let Some(web_port) = sinks.web {
@@ -555,11 +596,13 @@ impl Recording {
         }
         let stream = rerun::RecordingStreamBuilder::new(APPLICATION_ID)
             .recording_name(recording_name)
+            .batcher_config(batcher_config())
             .set_sinks(parts)?;
         Ok(Self {
             stream,
             file,
             served_url,
+            served,
             web,
             notices,
             viewers,
@@ -602,6 +645,7 @@ impl Recording {
             stream,
             file,
             viewers,
+            served,
             ..
         } = self;
         // Dropping the last handle of the stream drops its sinks: the file's writer finishes
@@ -628,9 +672,15 @@ impl Recording {
         for v in &viewers {
             v.wait_closed(deadline.saturating_duration_since(std::time::Instant::now()));
         }
+        let mut warnings: Vec<String> = viewers.iter().filter_map(|v| v.warning()).collect();
+        warnings.extend(
+            served
+                .filter(|s| s.dropped_bytes() > 0)
+                .map(|s| s.describe()),
+        );
         Finished {
             file: result,
-            warnings: viewers.iter().filter_map(|v| v.warning()).collect(),
+            warnings,
             viewers: viewers.iter().map(|v| v.report()).collect(),
         }
     }

@@ -7,21 +7,24 @@
 //! finished, so that a file that could not be written whole never gets its final name.
 
 use crate::output::AtomicFile;
-use crossbeam_channel::{bounded, Receiver, RecvTimeoutError, Sender};
+use crossbeam_channel::{bounded, RecvTimeoutError};
+use re_quota_channel::{Receiver, Sender};
 use rerun::external::re_build_info::CrateVersion;
 use rerun::external::re_log_encoding::{EncodeError, Encoder, EncodingOptions};
 use rerun::external::re_log_types::LogMsg;
 use rerun::sink::{LogSink, SinkFlushError};
+use rerun::SizeBytes as _;
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::Duration;
 
-/// Messages that may wait for the writer before logging blocks.
-const QUEUE: usize = 1024;
+/// Bytes of messages that may wait for the writer before logging blocks (a message larger
+/// than this waits until the queue is empty).
+pub(crate) const QUEUE_BYTES: u64 = 2 * 1024 * 1024;
 
 enum Command {
     Write(LogMsg),
-    Flush(Sender<Result<(), String>>),
+    Flush(crossbeam_channel::Sender<Result<(), String>>),
 }
 
 /// What the writer thread ends with: the file, and the first error if writing failed.
@@ -49,7 +52,7 @@ pub(crate) fn start(file: AtomicFile) -> Result<(RrdFileSink, RrdFileWriter), En
         EncodingOptions::PROTOBUF_COMPRESSED,
         file,
     )?;
-    let (tx, rx) = bounded(QUEUE);
+    let (tx, rx) = re_quota_channel::channel("rrd_writer", QUEUE_BYTES);
     let failed = Arc::new(Mutex::new(None));
     let shared = Arc::clone(&failed);
     let handle = std::thread::Builder::new()
@@ -75,7 +78,7 @@ fn write(
         *failed.lock().unwrap_or_else(|p| p.into_inner()) = Some(e.to_string());
         *error = Some(e);
     };
-    for command in rx {
+    for command in rx.iter() {
         match command {
             Command::Write(msg) if error.is_none() => {
                 if let Err(e) = encoder.append(&msg) {
@@ -116,7 +119,8 @@ impl RrdFileWriter {
 impl LogSink for RrdFileSink {
     fn send(&self, msg: LogMsg) {
         if let Some(tx) = self.tx.lock().unwrap_or_else(|p| p.into_inner()).as_ref() {
-            tx.send(Command::Write(msg)).ok();
+            let size = msg.total_size_bytes();
+            tx.send_with_size(Command::Write(msg), size).ok();
         }
     }
 
@@ -135,7 +139,7 @@ impl LogSink for RrdFileSink {
             .lock()
             .unwrap_or_else(|p| p.into_inner())
             .as_ref()
-            .is_some_and(|tx| tx.send(Command::Flush(done)).is_ok());
+            .is_some_and(|tx| tx.send_with_size(Command::Flush(done), 0).is_ok());
         if !sent {
             return Err(SinkFlushError::failed("the rrd writer has stopped"));
         }

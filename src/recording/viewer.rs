@@ -3,16 +3,19 @@
 //!
 //! Rerun's gRPC client retries a dead address forever, holds 100 messages, and then blocks the
 //! recording's one forwarding thread — the `.rrd` file's data waits behind it — and its drop
-//! can block for ever on a viewer that stopped reading. [`ViewerSink`] puts a bounded queue and
-//! a thread of its own in front of it: a viewer that is merely slow still slows the run down
+//! can block for ever on a viewer that stopped reading. [`ViewerSink`] puts a queue bounded in
+//! bytes ([`QUEUE_BYTES`]) and a thread of its own in front of it: a viewer that is merely slow still slows the run down
 //! (no sample is dropped), but one that has not taken a message for [`STALL_TIMEOUT`], or whose
 //! connection broke, is given up: one warning names it and the model time, the run and the
 //! file go on, and what the viewer missed is counted in its [`ViewerReport`].
 
-use crossbeam_channel::{bounded, RecvTimeoutError, SendTimeoutError, Sender};
+use crossbeam_channel::{bounded, RecvTimeoutError};
+use re_quota_channel::sync::TrySendError;
+use re_quota_channel::Sender;
 use rerun::external::re_uri::ProxyUri;
 use rerun::log::LogMsg;
 use rerun::sink::{GrpcSink, GrpcSinkConnectionState, LogSink, SinkFlushError};
+use rerun::SizeBytes as _;
 use std::net::{TcpStream, ToSocketAddrs};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Condvar, Mutex};
@@ -24,8 +27,11 @@ pub const STALL_TIMEOUT: Duration = Duration::from_secs(5);
 pub const FLUSH_TIMEOUT: Duration = Duration::from_secs(20);
 /// How long a TCP connection attempt to a viewer may take before it counts as absent.
 pub const CONNECT_TIMEOUT: Duration = Duration::from_secs(2);
-/// Messages queued for a viewer before logging waits for it.
-const QUEUE: usize = 256;
+/// Bytes of messages queued for a viewer before logging waits for it (a larger message waits
+/// until the queue is empty).
+pub(crate) const QUEUE_BYTES: u64 = 4 * 1024 * 1024;
+/// How often a full queue is tried again.
+const RETRY: Duration = Duration::from_millis(1);
 
 /// Whether something accepts TCP connections at `host:port`.
 pub fn accepts_connections(host: &str, port: u16, timeout: Duration) -> bool {
@@ -222,7 +228,36 @@ impl ViewerHealth {
 
 enum Command {
     Send(LogMsg),
-    Flush(Sender<Result<(), SinkFlushError>>),
+    Flush(crossbeam_channel::Sender<Result<(), SinkFlushError>>),
+}
+
+/// Why a command was not queued.
+enum Unqueued {
+    /// The queue stayed full for the whole wait.
+    Stalled,
+    /// The forwarder is gone.
+    Closed,
+}
+
+/// Queues `command` (of `size` bytes) on `tx`, waiting for room until `timeout` has passed.
+fn queue_within(
+    tx: &Sender<Command>,
+    mut command: Command,
+    size: u64,
+    timeout: Duration,
+) -> Result<(), Unqueued> {
+    let deadline = Instant::now() + timeout;
+    loop {
+        match tx.try_send(command, size) {
+            Ok(()) => return Ok(()),
+            Err(TrySendError::Full(back)) if Instant::now() < deadline => {
+                command = back;
+                std::thread::sleep(RETRY);
+            }
+            Err(TrySendError::Full(_)) => return Err(Unqueued::Stalled),
+            Err(TrySendError::Disconnected(_)) => return Err(Unqueued::Closed),
+        }
+    }
 }
 
 /// A gRPC sink that never blocks the recording for longer than [`STALL_TIMEOUT`] and whose
@@ -248,14 +283,14 @@ impl ViewerSink {
             forwarder_done: AtomicBool::new(false),
             closed: (Mutex::new(None), Condvar::new()),
         });
-        let (tx, rx) = bounded::<Command>(QUEUE);
+        let (tx, rx) = re_quota_channel::channel::<Command>("viewer", QUEUE_BYTES);
         // Two detached threads hold the gRPC client, so that wherever its last handle is
         // dropped (its drop may block on a stalled viewer), nothing waits for it.
         let (forwarder, client) = (Arc::clone(&health), Arc::clone(&grpc));
         std::thread::Builder::new()
             .name("viewer_forwarder".into())
             .spawn(move || {
-                for command in rx {
+                for command in rx.iter() {
                     match command {
                         Command::Send(msg) if forwarder.lost().is_none() => client.send(msg),
                         Command::Send(_) => {
@@ -308,15 +343,16 @@ impl LogSink for ViewerSink {
         let Some(tx) = tx.as_ref() else {
             return;
         };
-        match tx.send_timeout(Command::Send(msg), STALL_TIMEOUT) {
+        let size = msg.total_size_bytes();
+        match queue_within(tx, Command::Send(msg), size, STALL_TIMEOUT) {
             Ok(()) => {
                 health.sent.fetch_add(1, Ordering::Relaxed);
             }
-            Err(SendTimeoutError::Timeout(_)) => {
+            Err(Unqueued::Stalled) => {
                 health.give_up(format!("it took no data for {} s", STALL_TIMEOUT.as_secs()));
                 health.not_delivered.fetch_add(1, Ordering::Relaxed);
             }
-            Err(SendTimeoutError::Disconnected(_)) => {
+            Err(Unqueued::Closed) => {
                 health.not_delivered.fetch_add(1, Ordering::Relaxed);
             }
         }
@@ -337,7 +373,7 @@ impl LogSink for ViewerSink {
             .lock()
             .unwrap_or_else(|p| p.into_inner())
             .as_ref()
-            .is_some_and(|tx| tx.send_timeout(Command::Flush(done), timeout).is_ok());
+            .is_some_and(|tx| queue_within(tx, Command::Flush(done), 0, timeout).is_ok());
         if !queued {
             return Err(SinkFlushError::Timeout);
         }
@@ -348,10 +384,6 @@ impl LogSink for ViewerSink {
                 Err(SinkFlushError::failed("the viewer forwarder stopped"))
             }
         }
-    }
-
-    fn default_batcher_config(&self) -> rerun::log::ChunkBatcherConfig {
-        rerun::log::ChunkBatcherConfig::LOW_LATENCY
     }
 }
 

@@ -225,6 +225,36 @@ pub fn peak_memory(command: &mut Command) -> (std::process::ExitStatus, u64, std
     (status, usage.ru_maxrss as u64 * 1024, started.elapsed())
 }
 
+/// Busy processes, two for each core, loading the machine as a parallel build does; stopped
+/// when dropped.
+pub struct MachineLoad(Vec<std::process::Child>);
+
+impl MachineLoad {
+    /// Starts loading the machine.
+    pub fn start() -> Self {
+        let cores = std::thread::available_parallelism().map_or(2, |n| n.get());
+        Self(
+            (0..2 * cores)
+                .map(|_| {
+                    Command::new("sh")
+                        .args(["-c", "while :; do :; done"])
+                        .spawn()
+                        .expect("sh starts")
+                })
+                .collect(),
+        )
+    }
+}
+
+impl Drop for MachineLoad {
+    fn drop(&mut self) {
+        for child in &mut self.0 {
+            child.kill().ok();
+            child.wait().ok();
+        }
+    }
+}
+
 /// Reaps `child` (its pipes left to the caller) and returns its exit status and what it used
 /// of the machine, as the kernel counts it (`wait4`'s `rusage`: CPU time, peak memory).
 pub fn wait_with_usage(child: &std::process::Child) -> (std::process::ExitStatus, libc::rusage) {
