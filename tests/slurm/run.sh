@@ -141,8 +141,12 @@ check_live_shards() {
   [ -n "$page" ] && [ -n "$stream" ] || fail "$dir" "no URL on 127.0.0.1 in: $line"
   grep -qF "ssh -N -L $page:127.0.0.1:$page -L $stream:127.0.0.1:$stream " <<<"$line" ||
     fail "$dir" "the job output has no ssh -L line for ports $page and $stream: $line"
-  python3 -c 'import sys, urllib.request; print(urllib.request.urlopen(sys.argv[1], timeout=10).read().decode())' \
-    "$url" | grep -qi '<html' || fail "$dir" "$url serves no page"
+  # The page read whole first: `grep -q` stops reading at its match, and the writer of a pipe
+  # into it can then fail on a broken pipe (under pipefail, a failure of the check).
+  local served
+  served="$(python3 -c 'import sys, urllib.request; print(urllib.request.urlopen(sys.argv[1], timeout=10).read().decode())' "$url")" ||
+    fail "$dir" "$url could not be read"
+  grep -qi '<html' <<<"$served" || fail "$dir" "$url serves no page"
   pulled="$dir/pulled.rrd"
   "${RERUN_CLI:-rerun}" "rerun+http://127.0.0.1:$stream/proxy" --bind 127.0.0.1 \
     --port "$((20000 + RANDOM % 20000))" --save "$pulled" >"$dir/puller.log" 2>&1 &

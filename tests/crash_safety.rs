@@ -1,0 +1,286 @@
+//! Every writer is crash-safe: an experiment killed with SIGKILL at dozens of seeded random
+//! instants — while it computes and keeps its checkpoint, and while it writes its outputs —
+//! never leaves a torn file under a final name: each of its outputs (the CSV tables, the PNG,
+//! the JSON document, the recording, a shard's part) is there whole, byte for byte the
+//! uninterrupted run's (a recording: as the official reader reads it), or not there at all;
+//! and `--resume` from whatever each kill left ends with the uninterrupted run's files, no
+//! checkpoint and no temporary file left.
+
+mod common;
+
+use common::{assert_rerun_verifies, pitchroll, recording_contents, signal, succeeded, temp_dir};
+use std::path::Path;
+use std::process::{Child, Stdio};
+use std::time::{Duration, Instant};
+
+/// A seeded pseudo-random source (xorshift64*): the kill instants, the same on every run.
+struct Draws(u64);
+
+impl Draws {
+    /// A fraction uniform in `[0, 1)`.
+    fn unit(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// An experiment command and the files it writes.
+struct Writer<'a> {
+    /// The command, without its output flags.
+    args: &'a [&'a str],
+    /// The output flags, `{dir}` standing for the folder written into.
+    outputs: &'a [&'a str],
+    /// The files written, relative to the folder.
+    files: &'a [&'a str],
+}
+
+impl Writer<'_> {
+    fn command(&self, dir: &Path) -> Vec<String> {
+        let dir = dir.to_str().unwrap();
+        self.args
+            .iter()
+            .map(|a| a.to_string())
+            .chain(self.outputs.iter().map(|o| o.replace("{dir}", dir)))
+            .collect()
+    }
+
+    fn spawn(&self, dir: &Path) -> Child {
+        pitchroll()
+            .args(self.command(dir))
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap()
+    }
+}
+
+/// Whether an output is being written in `dir`: a file under its temporary name that is not
+/// the checkpoint's (whose header is created, whole, when the run starts).
+fn writing_outputs(dir: &Path) -> bool {
+    std::fs::read_dir(dir).unwrap().any(|e| {
+        let name = e.unwrap().file_name().to_string_lossy().into_owned();
+        name.ends_with(".partial") && !name.contains(".checkpoint")
+    })
+}
+
+/// Waits until `child` ends or `until` holds (checked every millisecond); whether it still runs.
+fn running_until(child: &mut Child, until: impl Fn() -> bool) -> bool {
+    loop {
+        if child.try_wait().unwrap().is_some() {
+            return false;
+        }
+        if until() {
+            return true;
+        }
+        std::thread::sleep(Duration::from_millis(1));
+    }
+}
+
+/// What a file holds, as compared: a recording by the official reader's items, any other file
+/// by its bytes.
+#[derive(PartialEq)]
+enum Contents {
+    Recording(Vec<String>),
+    Bytes(Vec<u8>),
+}
+
+impl Contents {
+    fn of(path: &Path) -> Self {
+        if path.extension().is_some_and(|e| e == "rrd") {
+            assert_rerun_verifies(path);
+            Self::Recording(recording_contents(path))
+        } else {
+            Self::Bytes(std::fs::read(path).unwrap())
+        }
+    }
+}
+
+/// Asserts that every file of `writer` in `dir` holds what `whole` (the whole run's, in the
+/// order of `writer.files`) does; `present_only`: a missing file is allowed.
+fn same_files(writer: &Writer, dir: &Path, whole: &[Contents], present_only: bool, when: &str) {
+    for (file, whole) in writer.files.iter().zip(whole) {
+        let path = dir.join(file);
+        if present_only && !path.exists() {
+            continue;
+        }
+        assert!(
+            Contents::of(&path) == *whole,
+            "{when}: {file} is there but is not the whole run's"
+        );
+    }
+}
+
+/// Runs `writer` whole, then `kills` times from scratch, each killed with SIGKILL (a kill that
+/// found the run already ended is drawn again): two in three at an instant drawn from `seed`
+/// over the whole run's duration, one in three once it has begun writing its outputs, after a
+/// drawn delay of up to 20 ms. After each kill every file present is the whole run's; then
+/// `--resume` ends with every file the whole run's and nothing else left.
+fn survives_kills(writer: &Writer, seed: u64, kills: usize) {
+    let whole_dir = temp_dir();
+    let started = Instant::now();
+    succeeded(
+        &pitchroll()
+            .args(writer.command(whole_dir.path()))
+            .output()
+            .unwrap(),
+    );
+    let span = started.elapsed();
+    let whole: Vec<Contents> = writer
+        .files
+        .iter()
+        .map(|file| Contents::of(&whole_dir.path().join(file)))
+        .collect();
+    let mut draws = Draws(seed);
+    let (mut killed, mut attempts, mut while_writing) = (0, 0, 0);
+    // Kills that left some outputs under their final names, and some under temporary ones.
+    let (mut outputs_left, mut partials_left) = (0, 0);
+    while killed < kills {
+        attempts += 1;
+        assert!(
+            attempts <= 3 * kills,
+            "only {killed} of {attempts} kills came before the run ended"
+        );
+        let dir = temp_dir();
+        let mut child = writer.spawn(dir.path());
+        let in_writing = attempts % 3 == 0;
+        let (running, when) = if in_writing {
+            let running = running_until(&mut child, || writing_outputs(dir.path()));
+            let delay = Duration::from_secs_f64(0.02 * draws.unit());
+            std::thread::sleep(delay);
+            (
+                running,
+                format!("killed {delay:?} into writing its outputs"),
+            )
+        } else {
+            let at = span.mul_f64(draws.unit());
+            let deadline = Instant::now() + at;
+            let running = running_until(&mut child, || Instant::now() >= deadline);
+            (running, format!("killed {at:?} after its start"))
+        };
+        if running && child.try_wait().unwrap().is_none() {
+            signal("-KILL", child.id());
+        }
+        let status = child.wait().unwrap();
+        if status.success() {
+            continue;
+        }
+        killed += 1;
+        while_writing += usize::from(in_writing);
+        let names: Vec<String> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        if writer.files.iter().any(|f| names.iter().any(|n| n == f)) {
+            outputs_left += 1;
+        }
+        if names.iter().any(|n| n.ends_with(".partial")) {
+            partials_left += 1;
+        }
+        same_files(writer, dir.path(), &whole, true, &when);
+        let mut resume = writer.command(dir.path());
+        resume.push("--resume".into());
+        succeeded(&pitchroll().args(&resume).output().unwrap());
+        same_files(
+            writer,
+            dir.path(),
+            &whole,
+            false,
+            &format!("resumed, {when}"),
+        );
+        let left: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|name| name.ends_with(".partial") || name.ends_with(".checkpoint"))
+            .collect();
+        assert!(left.is_empty(), "{when}: left behind {left:?}");
+    }
+    eprintln!(
+        "{}: {killed} kills in {attempts} attempts ({while_writing} while writing the outputs; \
+         {outputs_left} left outputs written, {partials_left} left temporary files); the whole \
+         run {span:?}",
+        writer.args.join(" ")
+    );
+}
+
+#[test]
+fn a_basins_tables_figure_recording_and_checkpoint_survive_two_dozen_kills() {
+    survives_kills(
+        &Writer {
+            args: &["basin", "--res", "40x40", "--t-end", "300"],
+            outputs: &[
+                "--csv",
+                "{dir}/b.csv",
+                "--png",
+                "{dir}/b.png",
+                "--rrd",
+                "{dir}/b.rrd",
+            ],
+            files: &["b.csv", "b.attractors.csv", "b.png", "b.rrd"],
+        },
+        0xC0FF_EE01,
+        24,
+    );
+}
+
+#[test]
+fn a_shards_part_rows_recording_and_checkpoint_survive_two_dozen_kills() {
+    survives_kills(
+        &Writer {
+            args: &[
+                "basin", "--res", "48x48", "--t-end", "300", "--shard", "1/2",
+            ],
+            outputs: &["--csv", "{dir}/s.csv"],
+            files: &[
+                "s.shard-1-of-2.part",
+                "s.shard-1-of-2.csv",
+                "s.shard-1-of-2.attractors.csv",
+                "s.shard-1-of-2.rrd",
+            ],
+        },
+        0xC0FF_EE02,
+        24,
+    );
+}
+
+#[test]
+fn a_transient_studys_json_tables_figure_and_recording_survive_two_dozen_kills() {
+    survives_kills(
+        &Writer {
+            args: &[
+                "transient",
+                "--omega2",
+                "0.46",
+                "--f1",
+                "0.008",
+                "--n",
+                "200",
+                "--t-end",
+                "300",
+            ],
+            outputs: &[
+                "--json",
+                "{dir}/t.json",
+                "--csv",
+                "{dir}/t.csv",
+                "--png",
+                "{dir}/t.png",
+                "--rrd",
+                "{dir}/t.rrd",
+            ],
+            files: &[
+                "t.json",
+                "t.csv",
+                "t.survival.csv",
+                "t.escape.csv",
+                "t.saddle.csv",
+                "t.attractors.csv",
+                "t.png",
+                "t.rrd",
+            ],
+        },
+        0xC0FF_EE03,
+        24,
+    );
+}
