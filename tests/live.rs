@@ -82,22 +82,25 @@ fn a_viewer_that_goes_away_costs_the_file_nothing() {
     common::assert_rerun_verifies(&rrd);
 }
 
-#[test]
-fn a_viewer_pulls_the_whole_run_from_the_served_grpc_server() {
+/// A run served (`--serve` at `port`, with `extra` flags, its file in `dir`), once it has
+/// finished and keeps serving: the process, the rest of its standard error, and the line that
+/// said it keeps serving.
+fn served_run(
+    dir: &tempfile::TempDir,
+    port: u16,
+    extra: &[&str],
+) -> (
+    std::process::Child,
+    std::io::BufReader<std::process::ChildStderr>,
+    String,
+) {
     use std::io::BufRead;
-    let dir = temp_dir();
-    let port = free_port();
     let mut served = common::pitchroll()
-        .args([
-            "run",
-            "--t-end",
-            "50",
-            "--serve",
-            "--serve-port",
-            &port.to_string(),
-            "--rrd",
-        ])
-        .arg(path_in(&dir, "served.rrd"))
+        .args(["run", "--serve", "--serve-port"])
+        .arg(port.to_string())
+        .args(extra)
+        .arg("--rrd")
+        .arg(path_in(dir, "served.rrd"))
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::piped())
         .spawn()
@@ -112,32 +115,42 @@ fn a_viewer_pulls_the_whole_run_from_the_served_grpc_server() {
             "pitchroll ended early"
         );
     }
-    assert!(line.contains("holds the whole stream"), "{line}");
-    // The official viewer in its headless saving mode connects and saves what it is served
-    // (bound to 127.0.0.1 like everything here).
-    let pulled = path_in(&dir, "pulled.rrd");
+    (served, stderr, line)
+}
+
+/// The steps of the samples the official viewer, in its headless saving mode (bound to
+/// 127.0.0.1 like everything here), pulls from the server at `port` into `pulled`, once
+/// `enough` holds of them (at most a minute).
+fn pulled_steps(port: u16, pulled: &Path, enough: impl Fn(&[i64]) -> bool) -> Vec<i64> {
     let viewer = common::rerun_cli_group()
         .arg(format!("rerun+http://127.0.0.1:{port}/proxy"))
-        .args([
-            "--bind",
-            "127.0.0.1",
-            "--port",
-            &free_port().to_string(),
-            "--save",
-        ])
-        .arg(&pulled)
+        .args(["--bind", "127.0.0.1", "--port"])
+        .arg(free_port().to_string())
+        .arg("--save")
+        .arg(pulled)
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::null())
         .spawn()
         .unwrap();
-    let count = || pitchroll::recording::read_series(&pulled).map_or(0, |s| s.steps.len());
+    let steps = || pitchroll::recording::read_series(pulled).map_or(vec![], |s| s.steps);
     let deadline = std::time::Instant::now() + Duration::from_secs(60);
-    while count() < 5001 && std::time::Instant::now() < deadline {
+    while !enough(&steps()) && std::time::Instant::now() < deadline {
         std::thread::sleep(Duration::from_millis(300));
     }
     stop_group(viewer);
+    steps()
+}
+
+#[test]
+fn a_viewer_pulls_the_whole_run_from_the_served_grpc_server() {
+    let dir = temp_dir();
+    let port = free_port();
+    let (mut served, _, line) = served_run(&dir, port, &["--t-end", "50"]);
+    assert!(line.contains("holds the whole stream"), "{line}");
+    let pulled = path_in(&dir, "pulled.rrd");
+    let steps = pulled_steps(port, &pulled, |s| s.len() >= 5001);
     assert_eq!(
-        count(),
+        steps.len(),
         5001,
         "the viewer received every sample from the served run"
     );
@@ -151,48 +164,19 @@ fn a_viewer_pulls_the_whole_run_from_the_served_grpc_server() {
 
 #[test]
 fn a_viewer_joining_a_server_past_its_memory_limit_gets_the_end_and_is_told_what_it_missed() {
-    use std::io::{BufRead, Read};
+    use std::io::Read;
     let dir = temp_dir();
     let port = free_port();
-    let mut served = common::pitchroll()
-        .args(["run", "--t-end", "1000", "--serve", "--serve-port"])
-        .arg(port.to_string())
-        .args(["--serve-memory-limit", "2MiB", "--rrd"])
-        .arg(path_in(&dir, "served.rrd"))
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut stderr = std::io::BufReader::new(served.stderr.take().unwrap());
-    let mut line = String::new();
-    while !line.contains("still serving") {
-        line.clear();
-        assert!(
-            stderr.read_line(&mut line).unwrap() > 0,
-            "pitchroll ended early"
-        );
-    }
+    let (mut served, mut stderr, line) = served_run(
+        &dir,
+        port,
+        &["--t-end", "1000", "--serve-memory-limit", "2MiB"],
+    );
     assert!(line.contains("dropped the oldest"), "{line}");
     assert!(line.contains("--serve-memory-limit 2.0 MiB"), "{line}");
     // A viewer joining now is given the end of the run, not its start.
     let pulled = path_in(&dir, "pulled.rrd");
-    let viewer = common::rerun_cli_group()
-        .arg(format!("rerun+http://127.0.0.1:{port}/proxy"))
-        .args(["--bind", "127.0.0.1", "--port"])
-        .arg(free_port().to_string())
-        .arg("--save")
-        .arg(&pulled)
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
-    let steps = || pitchroll::recording::read_series(&pulled).map_or(vec![], |s| s.steps);
-    let deadline = std::time::Instant::now() + Duration::from_secs(60);
-    while steps().last() != Some(&100_000) && std::time::Instant::now() < deadline {
-        std::thread::sleep(Duration::from_millis(300));
-    }
-    stop_group(viewer);
-    let steps = steps();
+    let steps = pulled_steps(port, &pulled, |s| s.last() == Some(&100_000));
     assert_eq!(
         steps.last(),
         Some(&100_000),
