@@ -1,9 +1,9 @@
 //! Reading a recording back without a viewer: the headless replay behind
 //! `pitchroll inspect`.
 //!
-//! The file is decoded with the Rerun crate's own decoder and chunk store. [`inspect`] lists every entity
-//! with its row count and time range and recomputes the paper's amplitudes from the recorded
-//! series; [`read_series`] gives the recorded samples themselves, sorted by step.
+//! The file is decoded with the Rerun crate's own decoder and chunk store. [`inspect`] lists
+//! every entity with its row count and time range and recomputes the paper's amplitudes from
+//! the recorded series; [`read_series`] gives the recorded samples themselves, sorted by step.
 
 use super::logger::{STEP, TIME};
 use super::paths;
@@ -94,19 +94,23 @@ struct Row {
     value: f64,
 }
 
+/// The file `path`, opened for reading.
+fn open(path: &Path) -> Result<std::io::BufReader<std::fs::File>, InspectError> {
+    std::fs::File::open(path)
+        .map(std::io::BufReader::new)
+        .map_err(|source| InspectError::Open {
+            path: path.to_owned(),
+            source,
+        })
+}
+
 fn load(path: &Path) -> Result<ChunkStore, InspectError> {
-    let file = std::fs::File::open(path).map_err(|source| InspectError::Open {
-        path: path.to_owned(),
-        source,
-    })?;
-    let stores = ChunkStore::from_rrd_reader(
-        &ChunkStoreConfig::COMPACTION_DISABLED,
-        &mut std::io::BufReader::new(file),
-    )
-    .map_err(|e| InspectError::Decode {
-        path: path.to_owned(),
-        why: format!("{e:#}"),
-    })?;
+    let stores =
+        ChunkStore::from_rrd_reader(&ChunkStoreConfig::COMPACTION_DISABLED, &mut open(path)?)
+            .map_err(|e| InspectError::Decode {
+                path: path.to_owned(),
+                why: format!("{e:#}"),
+            })?;
     stores
         .into_iter()
         .find(|(id, _)| id.kind() == StoreKind::Recording)
@@ -221,17 +225,13 @@ where
 fn written_chunks(path: &Path, entity: &str) -> Result<Vec<Chunk>, InspectError> {
     use rerun::external::re_log_encoding::DecoderApp;
     use rerun::external::re_log_types::LogMsg;
-    let file = std::fs::File::open(path).map_err(|source| InspectError::Open {
-        path: path.to_owned(),
-        source,
-    })?;
     let decode = |why: String| InspectError::Decode {
         path: path.to_owned(),
         why,
     };
     let entity = format!("/{entity}");
     let mut chunks = Vec::new();
-    for msg in DecoderApp::decode_lazy(std::io::BufReader::new(file)) {
+    for msg in DecoderApp::decode_lazy(open(path)?) {
         if let LogMsg::ArrowMsg(store, arrow) = msg.map_err(|e| decode(format!("{e:#}")))? {
             if store.kind() != StoreKind::Recording {
                 continue;

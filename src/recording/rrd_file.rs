@@ -20,7 +20,7 @@ use std::time::Duration;
 
 /// Bytes of messages that may wait for the writer before logging blocks (a message larger
 /// than this waits until the queue is empty).
-pub(crate) const QUEUE_BYTES: u64 = 2 * 1024 * 1024;
+const QUEUE_BYTES: u64 = 2 * 1024 * 1024;
 
 enum Command {
     Write(LogMsg),

@@ -24,16 +24,11 @@ pub struct ServedHistory {
 
 impl ServedHistory {
     /// A history kept within `limit`, nothing served yet.
-    pub fn new(limit: MemoryLimit) -> Self {
+    fn new(limit: MemoryLimit) -> Self {
         Self {
             limit,
             served: AtomicU64::new(0),
         }
-    }
-
-    /// The most the server keeps.
-    pub fn limit(&self) -> MemoryLimit {
-        self.limit
     }
 
     /// The bytes served so far, as the server counts them (its history, had it dropped

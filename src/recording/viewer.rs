@@ -4,10 +4,11 @@
 //! Rerun's gRPC client retries a dead address forever, holds 100 messages, and then blocks the
 //! recording's one forwarding thread — the `.rrd` file's data waits behind it — and its drop
 //! can block for ever on a viewer that stopped reading. [`ViewerSink`] puts a queue bounded in
-//! bytes ([`QUEUE_BYTES`]) and a thread of its own in front of it: a viewer that is merely slow still slows the run down
-//! (no sample is dropped), but one that has not taken a message for [`STALL_TIMEOUT`], or whose
-//! connection broke, is given up: one warning names it and the model time, the run and the
-//! file go on, and what the viewer missed is counted in its [`ViewerReport`].
+//! bytes ([`QUEUE_BYTES`]) and a thread of its own in front of it: a viewer that is merely slow
+//! still slows the run down (no sample is dropped), but one that has not taken a message for
+//! [`STALL_TIMEOUT`], or whose connection broke, is given up: one warning names it and the
+//! model time, the run and the file go on, and what the viewer missed is counted in its
+//! [`ViewerReport`].
 
 use crossbeam_channel::{bounded, RecvTimeoutError};
 use re_quota_channel::sync::TrySendError;
@@ -29,7 +30,7 @@ pub const FLUSH_TIMEOUT: Duration = Duration::from_secs(20);
 pub const CONNECT_TIMEOUT: Duration = Duration::from_secs(2);
 /// Bytes of messages queued for a viewer before logging waits for it (a larger message waits
 /// until the queue is empty).
-pub(crate) const QUEUE_BYTES: u64 = 4 * 1024 * 1024;
+const QUEUE_BYTES: u64 = 4 * 1024 * 1024;
 /// How often a full queue is tried again.
 const RETRY: Duration = Duration::from_millis(1);
 
