@@ -2,9 +2,10 @@
 //! Rerun and recorded.
 //!
 //! The crate follows the data's path: the model's equations ([`PitchRoll`], [`Params`],
-//! [`State`]) → time steppers ([`Rk4`]) → one run and its observers ([`RunSpec`], [`Run`],
-//! [`Observer`]) → its diagnosis ([`analysis`]: amplitudes, regime, Lyapunov exponents,
-//! spectra, the live monitor) → many runs side by side in SIMD lanes ([`diagnose_all`], each
+//! [`State`]), and beside them their first-order theory ([`theory`]: the slow flow of the 2:1
+//! internal resonance) → time steppers ([`Rk4`]) → one run and its observers ([`RunSpec`], [`Run`],
+//! [`Observer`]) → its diagnosis ([`analysis`]: amplitudes and harmonics, regime, Lyapunov
+//! exponents, spectra, the live monitor) → many runs side by side in SIMD lanes ([`diagnose_all`], each
 //! ended once its fate is known) → periodic orbits and their bifurcations followed through a
 //! parameter ([`continuation`]) → the experiments, one module and folder per kind
 //! ([`experiments`], the paper's presets among them) → files written atomically ([`AtomicFile`], [`write_csv`]) and, behind cargo
@@ -43,6 +44,7 @@ mod palette;
 pub mod recording;
 mod records;
 mod simulation;
+pub mod theory;
 mod work;
 
 pub use analysis::{Diagnosis, DiagnosticsOptions, EarlyStop, Regime, SECTION_LIMIT};

@@ -14,7 +14,10 @@ fn sweep_writes_csv_png_and_a_recording() {
         "600",
     ]);
     let mut lines = text.lines();
-    assert_eq!(lines.next(), Some("value,ic,a1,a2,regime,period,ended_at"));
+    assert_eq!(
+        lines.next(),
+        Some("value,ic,a1,a2,pitch_harmonic,roll_harmonic,pitch_mean,regime,period,ended_at")
+    );
     assert_eq!(lines.count(), 10, "5 values × ICs A and B");
     let report = pitchroll::recording::inspect(&files.rrd, 0.1);
     // Not a run recording: inspect says so rather than inventing series.
@@ -41,7 +44,7 @@ fn continue_writes_the_branches_as_csv_json_png_and_a_recording() {
     let mut lines = text.lines();
     assert_eq!(
         lines.next(),
-        Some("value,branch,period,a1,a2,stable,max_abs_multiplier,multipliers")
+        Some("value,branch,period,a1,a2,pitch_harmonic,roll_harmonic,pitch_mean,stable,max_abs_multiplier,multipliers")
     );
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     // The no-roll branch (0, period 1) and two roll branches (period 2).
@@ -51,7 +54,7 @@ fn continue_writes_the_branches_as_csv_json_png_and_a_recording() {
             "{text}"
         );
     }
-    assert!(rows.iter().all(|r| r[7].split(';').count() == 4));
+    assert!(rows.iter().all(|r| r[10].split(';').count() == 4));
     let bifurcations = std::fs::read_to_string(path_in(&dir, "c.bifurcations.csv")).unwrap();
     assert_eq!(
         bifurcations
@@ -273,12 +276,12 @@ fn the_early_stop_ends_converged_runs_and_full_length_runs_every_point_to_t_end(
     let full = sweep(&path_in(&dir, "full.csv"), &["--full-length"]);
     assert_eq!(early.len(), 6);
     let ended =
-        |rows: &[Vec<String>]| -> Vec<f64> { rows.iter().map(|r| r[6].parse().unwrap()).collect() };
+        |rows: &[Vec<String>]| -> Vec<f64> { rows.iter().map(|r| r[9].parse().unwrap()).collect() };
     assert!(ended(&full).iter().all(|&t| t == 3000.0), "{full:?}");
     assert!(ended(&early).iter().all(|&t| t < 1500.0), "{early:?}");
     for (e, f) in early.iter().zip(&full) {
         // Value, IC, regime and period the same; a1, a2 within 1e-4.
-        assert_eq!((&e[0], &e[1], &e[4], &e[5]), (&f[0], &f[1], &f[4], &f[5]));
+        assert_eq!((&e[0], &e[1], &e[7], &e[8]), (&f[0], &f[1], &f[7], &f[8]));
         for column in [2, 3] {
             let (a, b): (f64, f64) = (e[column].parse().unwrap(), f[column].parse().unwrap());
             assert!((a - b).abs() < 1e-4, "{e:?} against {f:?}");

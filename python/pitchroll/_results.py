@@ -173,7 +173,9 @@ def _path(path: Optional[PathLike]) -> Optional[str]:
 
 class SweepResult(Result):
     """A sweep's result: one row per (parameter value, initial condition) — ``value``, ``ic``,
-    ``a1``, ``a2``, ``regime``, ``period``, ``ended_at`` (and ``lyapunov`` when asked for)."""
+    ``a1``, ``a2``, ``pitch_harmonic``, ``roll_harmonic``, ``pitch_mean`` (the harmonic
+    amplitudes of x at Ω and φ at Ω/2 and x's mean; NaN for a run that went to its end),
+    ``regime``, ``period``, ``ended_at`` (and ``lyapunov`` when asked for)."""
 
     def curve(self, ic: str) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(value, a1, a2)`` of one initial condition's (or pass's) rows, in table order."""

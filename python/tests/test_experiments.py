@@ -152,7 +152,8 @@ def test_to_pandas_gives_the_table():
     import pandas as pd  # the test extra: pip install "./python[test]"
     frame = pitchroll.sweep(**SWEEP).to_pandas()
     assert isinstance(frame, pd.DataFrame)
-    assert list(frame.columns) == ["value", "ic", "a1", "a2", "regime", "period", "ended_at"]
+    assert list(frame.columns) == ["value", "ic", "a1", "a2", "pitch_harmonic", "roll_harmonic",
+                                  "pitch_mean", "regime", "period", "ended_at"]
     assert len(frame) == 10
 
 

@@ -20,11 +20,13 @@
 //! # Ok::<(), pitchroll::SpecError>(())
 //! ```
 
+pub(crate) mod harmonics;
 pub(crate) mod live;
 pub(crate) mod lyapunov;
 pub(crate) mod regime;
 pub(crate) mod spectrum;
 
+pub use harmonics::Harmonics;
 pub use live::{Event, LiveMonitor, Snapshot, CONFIRM_SECTIONS, WINDOW_SECTIONS};
 pub use lyapunov::{ExponentSpectrumFlow, LargestExponentFlow, TangentFlow};
 pub use regime::{
@@ -107,6 +109,11 @@ pub struct Diagnosis {
     /// The amplitude spectra of `x` and `φ` over the steady window, up to 3Ω, with the
     /// frequencies.
     pub spectra: Option<spectrum::Spectra>,
+    /// The harmonic amplitudes of `x` at Ω and `φ` at Ω/2, and `x`'s mean, over the steady
+    /// window's whole roll cycles (over the converged cycle after an early stop); `None` when
+    /// the run ended before the window was whole, the window holds fewer than two forcing
+    /// periods, Ω drifts over it, or (for now) the ensemble engine ran it to its end.
+    pub harmonics: Option<Harmonics>,
     /// Set when the ensemble engine ended the run early, on a converged periodic orbit (see
     /// [`DiagnosticsOptions::early_stop`]).
     pub early_stop: Option<EarlyStop>,
@@ -133,6 +140,7 @@ struct WindowRecorder {
     whole_run: SteadyAmplitudes,
     sections: SectionCollector,
     signal: Option<SteadySignal>,
+    harmonics: Option<harmonics::HarmonicSums>,
 }
 
 impl Observer for WindowRecorder {
@@ -142,10 +150,16 @@ impl Observer for WindowRecorder {
         if let Some(signal) = &mut self.signal {
             signal.on_step(step, t, y);
         }
+        if let Some(sums) = &mut self.harmonics {
+            sums.on_step(step, t, y);
+        }
     }
 
     fn on_section(&mut self, section: &Section) {
         self.sections.on_section(section);
+        if let Some(sums) = &mut self.harmonics {
+            sums.on_section(section);
+        }
     }
 }
 
@@ -172,6 +186,7 @@ impl<S: ForcedSystem + Copy> Run<S> {
             signal: opts
                 .spectrum
                 .then(|| SteadySignal::new(window_start, self.spec().dt)),
+            harmonics: self.harmonic_sums(),
         };
         let mut observers = (observer, &mut recorder);
         let (outcome, lyapunov, lyapunov_spectrum) = if opts.lyapunov_spectrum {
@@ -216,9 +231,19 @@ impl<S: ForcedSystem + Copy> Run<S> {
             lyapunov_spectrum,
             frequencies,
             spectra,
+            harmonics: recorder.harmonics.and_then(|sums| sums.harmonics()),
             early_stop: None,
             reached: None,
         }
+    }
+
+    /// The sums of the harmonic amplitudes over the steady window, if Ω holds still over it.
+    fn harmonic_sums(&self) -> Option<harmonics::HarmonicSums> {
+        let (start, end) = (self.steady_start(), self.spec().t_end);
+        let omega = self.system().params_at(start).omega;
+        (self.system().params_at(end).omega == omega)
+            .then(|| harmonics::HarmonicSums::over_window(omega, start, end))
+            .flatten()
     }
 }
 

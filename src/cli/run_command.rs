@@ -230,6 +230,12 @@ fn summary_lines(summary: &RunSummary) -> String {
         "regime: {}{period}, roll excited: {}\n",
         summary.regime, summary.roll_excited
     ));
+    if let Some(h) = &summary.harmonics {
+        text.push_str(&format!(
+            "harmonic amplitudes over {} forcing periods: x at Ω {:.6} (mean {:.6}), φ at Ω/2 {:.6} rad\n",
+            h.periods, h.pitch, h.pitch_mean, h.roll
+        ));
+    }
     if let Some(l) = summary.lyapunov {
         text.push_str(&format!("largest Lyapunov exponent: {l:.6}\n"));
     }

@@ -12,7 +12,9 @@
 //! forcing period (`h = T/n ≤ dt`, so that the section falls on a step): an orbit is a fixed
 //! point of the map of the discretised flow the brute-force runs integrate.
 
+use crate::analysis::harmonics::HarmonicSums;
 use crate::analysis::lyapunov::TangentField;
+use crate::analysis::Harmonics;
 use crate::integrator::{Rk4, Stepper};
 use crate::model::{validate_state, ModelError, PitchRoll, State, PHI, X};
 use nalgebra::{Complex, Matrix4, SVector};
@@ -61,6 +63,9 @@ pub struct MapImage {
     /// The smallest spring length `1 + x` at the steps: the orbit is in the model's domain
     /// only where it is positive.
     pub shortest_spring: f64,
+    /// The harmonic amplitudes over the `k` periods, as those of a motion of period `k`
+    /// ([`Harmonics`]: with `k` odd, it has no component at Ω/2).
+    pub harmonics: Harmonics,
 }
 
 /// A periodic orbit: a fixed point of `P^k`, its monodromy matrix and Floquet multipliers,
@@ -85,6 +90,8 @@ pub struct PeriodicOrbit {
     /// The shortest spring length `1 + x` over the orbit: how close it comes to the model's
     /// singularity at `x = −1`.
     pub shortest_spring: f64,
+    /// Its harmonic amplitudes: `x` at Ω, `φ` at Ω/2, `x`'s mean.
+    pub harmonics: Harmonics,
 }
 
 impl PeriodicOrbit {
@@ -103,6 +110,7 @@ impl PeriodicOrbit {
             a2: image.a2,
             residual: (image.state - u).amax(),
             shortest_spring: image.shortest_spring,
+            harmonics: image.harmonics,
         }
     }
 
@@ -167,6 +175,8 @@ impl Shooting {
         let (mut a1, mut a2) = (u[X].abs(), u[PHI].abs());
         let mut shortest = 1.0 + u[X];
         let steps = n * k as usize;
+        let mut sums = HarmonicSums::new(system.params().omega, 0, u64::from(k));
+        sums.add(0.0, u);
         if jacobian {
             let mut y = SVector::<f64, 20>::zeros();
             y.fixed_rows_mut::<4>(0).copy_from(u);
@@ -181,6 +191,7 @@ impl Shooting {
                 a1 = a1.max(y[X].abs());
                 a2 = a2.max(y[PHI].abs());
                 shortest = shortest.min(1.0 + y[X]);
+                sums.add((i + 1) as f64 * h, &y.fixed_rows::<4>(0).into_owned());
             }
             let m = Matrix4::from_fn(|r, c| y[4 + 4 * c + r]);
             MapImage {
@@ -189,6 +200,7 @@ impl Shooting {
                 a1,
                 a2,
                 shortest_spring: shortest,
+                harmonics: sums.periodic(),
             }
         } else {
             let mut y = *u;
@@ -198,6 +210,7 @@ impl Shooting {
                 a1 = a1.max(y[X].abs());
                 a2 = a2.max(y[PHI].abs());
                 shortest = shortest.min(1.0 + y[X]);
+                sums.add((i + 1) as f64 * h, &y);
             }
             MapImage {
                 state: y,
@@ -205,6 +218,7 @@ impl Shooting {
                 a1,
                 a2,
                 shortest_spring: shortest,
+                harmonics: sums.periodic(),
             }
         }
     }

@@ -996,6 +996,14 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
             }
             _ => None,
         };
+        // A converged run's harmonics are its orbit's, over one cycle from its first section.
+        let harmonics = converged.as_ref().and_then(|(_, stop)| {
+            let (_, first) = *lane_run.cycle.first()?;
+            let system = lane_run.run.system();
+            let shooting = crate::continuation::Shooting::for_step(system, lane_run.run.spec().dt);
+            let period = stop.map_or(1, |s| s.period);
+            Some(shooting.map(system, &first, period, false).harmonics)
+        });
         let (sections, early_stop) =
             converged.unwrap_or_else(|| (lane_run.sections.into_sections(), None));
         let lyapunov = lane_run
@@ -1015,6 +1023,7 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
                 lyapunov_spectrum: None,
                 frequencies: None,
                 spectra: None,
+                harmonics,
                 early_stop,
                 reached: lane_run.reached.filter(|_| ending == Ending::Completed),
             },

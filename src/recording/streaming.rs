@@ -220,6 +220,9 @@ pub struct RunSummary {
     pub lyapunov_spectrum: Option<[f64; 4]>,
     /// Dominant angular frequencies of x and φ in the steady window.
     pub frequencies: Option<crate::analysis::spectrum::Frequencies>,
+    /// The harmonic amplitudes of x at Ω and φ at Ω/2, and x's mean, over the steady
+    /// window's whole roll cycles (first-order theory's amplitudes).
+    pub harmonics: Option<crate::analysis::Harmonics>,
     /// How the run ended: `completed`, `capsized`, `diverged` or `interrupted`, with the time.
     pub ending: Ending,
     /// Requested end time.
@@ -310,6 +313,7 @@ impl RunSummary {
             lyapunov: diagnosis.lyapunov,
             lyapunov_spectrum: diagnosis.lyapunov_spectrum,
             frequencies: diagnosis.frequencies,
+            harmonics: diagnosis.harmonics,
             ending: diagnosis.outcome.ending,
             t_end: spec.t_end,
             t_reached: diagnosis.outcome.t_last,

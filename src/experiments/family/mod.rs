@@ -127,7 +127,7 @@ impl ExperimentResult for SweepFamilyResult {
         self.title.clone()
     }
 
-    /// One sweep table (`value,ic,a1,a2,regime,period[,lyapunov],ended_at`) holding every member, whose
+    /// One sweep table (the columns of [`SweepResult::table`]) holding every member, whose
     /// `ic` column names the member.
     fn tables(&self) -> Vec<Table<'_>> {
         let Some((_, first)) = self.members.first() else {

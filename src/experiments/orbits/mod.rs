@@ -450,8 +450,8 @@ impl ExperimentResult for OrbitContinuationResult {
         self.spec.title()
     }
 
-    /// `value,branch,period,a1,a2,stable,max_abs_multiplier,multipliers`, a row per branch
-    /// point, and the companion `bifurcations`: `kind,value,branch,period,a1,a2,multipliers`.
+    /// `value,branch,period,a1,a2,pitch_harmonic,roll_harmonic,pitch_mean,stable,
+    /// max_abs_multiplier,multipliers`, a row per branch point, and the companion `bifurcations`: `kind,value,branch,period,a1,a2,multipliers`.
     fn tables(&self) -> Vec<Table<'_>> {
         use crate::work::number;
         let points = Table {
@@ -462,6 +462,9 @@ impl ExperimentResult for OrbitContinuationResult {
                 "period",
                 "a1",
                 "a2",
+                "pitch_harmonic",
+                "roll_harmonic",
+                "pitch_mean",
                 "stable",
                 "max_abs_multiplier",
                 "multipliers",
@@ -474,6 +477,9 @@ impl ExperimentResult for OrbitContinuationResult {
                         b.period.to_string(),
                         number(p.orbit.a1),
                         number(p.orbit.a2),
+                        number(p.orbit.harmonics.pitch),
+                        number(p.orbit.harmonics.roll),
+                        number(p.orbit.harmonics.pitch_mean),
                         p.orbit.stable().to_string(),
                         number(p.orbit.max_abs_multiplier()),
                         multipliers(&p.orbit.multipliers),

@@ -273,6 +273,10 @@ pub struct SweepRow {
     pub roll_excited: bool,
     /// Largest Lyapunov exponent, when asked for.
     pub lyapunov: Option<f64>,
+    /// The harmonic amplitudes (x at Ω, φ at Ω/2, x's mean) over the steady window, where
+    /// the run has them ([`Diagnosis::harmonics`]).
+    #[serde(default)]
+    pub harmonics: Option<crate::analysis::Harmonics>,
     /// How the run ended.
     pub ending: Ending,
     /// The time at which the run ended: `t_end`, or earlier on a capsize, a divergence or an
@@ -293,6 +297,7 @@ impl SweepRow {
             period: d.classification.period,
             roll_excited: d.classification.roll_excited,
             lyapunov: d.lyapunov,
+            harmonics: d.harmonics,
             ending: d.outcome.ending,
             ended_at: d.outcome.t_last,
             initial,
@@ -346,10 +351,22 @@ impl SweepResult {
         )
     }
 
-    /// The sweep's table: `value,ic,a1,a2,regime,period[,lyapunov],ended_at`.
+    /// The sweep's table:
+    /// `value,ic,a1,a2,pitch_harmonic,roll_harmonic,pitch_mean,regime,period[,lyapunov],ended_at`
+    /// (the harmonics empty where the run has none).
     pub fn table(&self) -> Table<'_> {
         let lyapunov = self.has_exponent();
-        let mut header = columns(&["value", "ic", "a1", "a2", "regime", "period"]);
+        let mut header = columns(&[
+            "value",
+            "ic",
+            "a1",
+            "a2",
+            "pitch_harmonic",
+            "roll_harmonic",
+            "pitch_mean",
+            "regime",
+            "period",
+        ]);
         if lyapunov {
             header.push("lyapunov".into());
         }
@@ -363,6 +380,9 @@ impl SweepResult {
                     row.ic.clone(),
                     number(row.a1),
                     number(row.a2),
+                    optional(row.harmonics.map(|h| number(h.pitch))),
+                    optional(row.harmonics.map(|h| number(h.roll))),
+                    optional(row.harmonics.map(|h| number(h.pitch_mean))),
                     row.regime.to_string(),
                     optional(row.period),
                 ];

@@ -54,7 +54,7 @@ fn a_stop_returns_what_finished_and_marks_the_csv() {
     write_csv(&path, r.completeness, r.table()).unwrap();
     let text = std::fs::read_to_string(&path).unwrap();
     assert!(
-        text.starts_with("# incomplete: 0 of 18 points\nvalue,ic,a1,a2,regime,period,ended_at\n"),
+        text.starts_with("# incomplete: 0 of 18 points\nvalue,ic,a1,a2,pitch_harmonic,roll_harmonic,pitch_mean,regime,period,ended_at\n"),
         "{text}"
     );
 
@@ -99,14 +99,16 @@ fn the_table_has_exactly_its_columns() {
     let mut lines = text.lines();
     assert_eq!(
         lines.next(),
-        Some("value,ic,a1,a2,regime,period,lyapunov,ended_at")
+        Some("value,ic,a1,a2,pitch_harmonic,roll_harmonic,pitch_mean,regime,period,lyapunov,ended_at")
     );
     let first: Vec<&str> = lines.next().unwrap().split(',').collect();
-    assert_eq!(first.len(), 8);
+    assert_eq!(first.len(), 11);
     assert_eq!(first[0], "0.45");
     assert_eq!(first[1], "A");
-    assert!(first[6].parse::<f64>().is_ok(), "{first:?}");
-    assert_eq!(first[7].parse::<f64>(), Ok(spec.base.t_end), "{first:?}");
+    // With the exponent a run goes to its end: no converged cycle, no harmonics (yet).
+    assert_eq!(&first[4..7], ["", "", ""], "{first:?}");
+    assert!(first[9].parse::<f64>().is_ok(), "{first:?}");
+    assert_eq!(first[10].parse::<f64>(), Ok(spec.base.t_end), "{first:?}");
 }
 
 #[test]

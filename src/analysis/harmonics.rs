@@ -1,0 +1,182 @@
+//! Harmonic amplitudes: the Fourier amplitude of the pitch `x` at the excitation frequency Ω
+//! and of the roll `φ` at Ω/2, and the pitch's mean — what first-order theory predicts
+//! ([`crate::theory`]), beside the paper's `max |x|` and `max |φ|`, which also carry the
+//! mean offset and the higher harmonics.
+//!
+//! Over a window of whole roll cycles (an even number of forcing periods), `x`'s amplitude is
+//! `2·|⟨x·e^{−iΩt}⟩|`, `φ`'s `2·|⟨φ·e^{−iΩt/2}⟩|`, and the mean `⟨x⟩`, the averages taken by the
+//! trapezoidal rule over the points the run passes (its steps, and the sections at the
+//! window's ends): spectrally accurate on a periodic motion sampled evenly, second order in
+//! the step otherwise.
+
+use crate::model::{State, PHI, X};
+use crate::simulation::{Observer, Section};
+use nalgebra::Complex;
+
+/// The harmonic amplitudes of a motion over a window.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Harmonics {
+    /// The amplitude of `x`'s harmonic at Ω.
+    pub pitch: f64,
+    /// The amplitude of `φ`'s harmonic at Ω/2.
+    pub roll: f64,
+    /// The mean of `x`.
+    pub pitch_mean: f64,
+    /// The window's length in forcing periods (even: whole roll cycles).
+    pub periods: u64,
+}
+
+/// Trapezoidal sums of `x·e^{−iΩt}`, `φ·e^{−iΩt/2}` and `x` over `[from, to]`, fed the points
+/// of a motion in time order.
+#[derive(Debug, Clone)]
+pub(crate) struct HarmonicSums {
+    omega: f64,
+    from: f64,
+    to: f64,
+    periods: u64,
+    last: Option<(f64, Complex<f64>, Complex<f64>, f64)>,
+    pitch: Complex<f64>,
+    roll: Complex<f64>,
+    mean: f64,
+    covered: f64,
+}
+
+impl HarmonicSums {
+    /// Sums over the forcing periods `first..first + periods` of a motion forced at `omega`.
+    pub(crate) fn new(omega: f64, first: u64, periods: u64) -> Self {
+        let period = std::f64::consts::TAU / omega;
+        Self {
+            omega,
+            from: first as f64 * period,
+            to: (first + periods) as f64 * period,
+            periods,
+            last: None,
+            pitch: Complex::new(0.0, 0.0),
+            roll: Complex::new(0.0, 0.0),
+            mean: 0.0,
+            covered: 0.0,
+        }
+    }
+
+    /// The sums over the last whole roll cycles of the window `[window_start, t_end]`: from its
+    /// first section to its last, less one forcing period if that makes them odd. `None` when
+    /// the window holds fewer than two forcing periods.
+    pub(crate) fn over_window(omega: f64, window_start: f64, t_end: f64) -> Option<Self> {
+        let period = std::f64::consts::TAU / omega;
+        let first = (window_start / period - 1e-9).ceil().max(0.0) as u64;
+        let last = (t_end / period + 1e-9).floor() as u64;
+        let periods = last.checked_sub(first)? / 2 * 2;
+        (periods >= 2).then(|| Self::new(omega, last - periods, periods))
+    }
+
+    /// Adds the point `(t, y)`; points outside the window are left out.
+    pub(crate) fn add(&mut self, t: f64, y: &State) {
+        let tolerance = 1e-9 * self.to.max(1.0);
+        if t < self.from - tolerance || t > self.to + tolerance {
+            return;
+        }
+        let x_term = y[X] * Complex::from_polar(1.0, -self.omega * t);
+        let phi_term = y[PHI] * Complex::from_polar(1.0, -self.omega * t / 2.0);
+        if let Some((t0, x0, phi0, mean0)) = self.last {
+            let h = t - t0;
+            if h <= 0.0 {
+                return;
+            }
+            self.pitch += (x0 + x_term) * (h / 2.0);
+            self.roll += (phi0 + phi_term) * (h / 2.0);
+            self.mean += (mean0 + y[X]) * (h / 2.0);
+            self.covered += h;
+        }
+        self.last = Some((t, x_term, phi_term, y[X]));
+    }
+
+    /// The amplitudes, once the whole window has been fed (`None` before: a run that ended
+    /// early).
+    pub(crate) fn harmonics(&self) -> Option<Harmonics> {
+        let length = self.to - self.from;
+        if (self.covered - length).abs() > 1e-6 * length {
+            return None;
+        }
+        Some(Harmonics {
+            pitch: 2.0 * self.pitch.norm() / length,
+            roll: 2.0 * self.roll.norm() / length,
+            pitch_mean: self.mean / length,
+            periods: self.periods,
+        })
+    }
+
+    /// The amplitudes of the periodic motion whose one period the window covers, fed whole
+    /// (NaN where it was not: a map that left the domain). Over an odd number of forcing
+    /// periods the roll's sum is not its harmonic: repeated, the motion's copies cancel it at
+    /// Ω/2, which the motion then lacks (its harmonic there is 0, over twice the window).
+    pub(crate) fn periodic(&self) -> Harmonics {
+        let nan = Harmonics {
+            pitch: f64::NAN,
+            roll: f64::NAN,
+            pitch_mean: f64::NAN,
+            periods: self.periods,
+        };
+        let whole = self.harmonics().unwrap_or(nan);
+        if self.periods.is_multiple_of(2) {
+            return whole;
+        }
+        Harmonics {
+            roll: 0.0,
+            periods: 2 * self.periods,
+            ..whole
+        }
+    }
+}
+
+impl Observer for HarmonicSums {
+    fn on_step(&mut self, _step: u64, t: f64, y: &State) {
+        self.add(t, y);
+    }
+
+    fn on_section(&mut self, section: &Section) {
+        self.add(section.t, &section.state);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_trigonometric_motion_gives_its_amplitudes_on_any_grid() {
+        let omega = 1.04;
+        let motion = |t: f64| {
+            State::new(
+                0.02 + 0.03 * (omega * t + 0.4).cos() + 0.004 * (2.0 * omega * t).sin(),
+                0.0,
+                0.25 * (omega * t / 2.0 - 1.1).cos() + 0.01 * (1.5 * omega * t).cos(),
+                0.0,
+            )
+        };
+        let mut sums = HarmonicSums::over_window(omega, 2700.0, 3000.0).unwrap();
+        assert_eq!(sums.periods % 2, 0);
+        // The grid of a run: steps of 0.01 from 0, the sections at the window's ends between.
+        let period = std::f64::consts::TAU / omega;
+        let (from, to) = (sums.from, sums.to);
+        sums.add(from, &motion(from));
+        for n in ((from / 0.01).ceil() as u64)..=((to / 0.01).floor() as u64) {
+            let t = n as f64 * 0.01;
+            sums.add(t, &motion(t));
+        }
+        sums.add(to, &motion(to));
+        let h = sums.harmonics().unwrap();
+        assert!((to - from - h.periods as f64 * period).abs() < 1e-9);
+        assert!((h.pitch - 0.03).abs() < 1e-7, "{h:?}");
+        assert!((h.roll - 0.25).abs() < 1e-7, "{h:?}");
+        assert!((h.pitch_mean - 0.02).abs() < 1e-7, "{h:?}");
+    }
+
+    #[test]
+    fn a_window_not_fed_whole_has_no_harmonics() {
+        let mut sums = HarmonicSums::new(1.0, 10, 4);
+        sums.add(10.0 * std::f64::consts::TAU, &State::zeros());
+        sums.add(11.0 * std::f64::consts::TAU, &State::zeros());
+        assert!(sums.harmonics().is_none());
+        assert!(HarmonicSums::over_window(1.0, 0.0, 1.5 * std::f64::consts::TAU).is_none());
+    }
+}
