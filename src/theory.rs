@@ -414,6 +414,152 @@ pub fn roll_free_boundaries(base: &Params, param: Param) -> Vec<f64> {
     roots
 }
 
+/// What happens to the slow flow's fixed points at a bifurcation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TheoryBifurcationKind {
+    /// The roll-free branch changes stability and a coupled branch leaves it: the model's flip
+    /// (period doubling) of the no-roll orbit.
+    Flip,
+    /// The two coupled branches meet and end: the model's fold of its period-2 orbits, a jump.
+    Fold,
+    /// A complex pair of eigenvalues crosses on a coupled branch: a limit cycle of the slow flow
+    /// is born, the model's Neimark–Sacker point (quasi-periodic motion).
+    Hopf,
+}
+
+impl std::fmt::Display for TheoryBifurcationKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            TheoryBifurcationKind::Flip => "flip",
+            TheoryBifurcationKind::Fold => "fold",
+            TheoryBifurcationKind::Hopf => "hopf",
+        })
+    }
+}
+
+/// A bifurcation of the slow flow, located in a parameter.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct TheoryBifurcation {
+    /// Its kind.
+    pub kind: TheoryBifurcationKind,
+    /// The parameter's value there.
+    pub value: f64,
+    /// The branch it is on (the roll-free one for a flip; the upper for a fold).
+    pub branch: Branch,
+    /// The pitch amplitude there.
+    pub a1: f64,
+    /// The roll amplitude there.
+    pub a2: f64,
+}
+
+/// The slow flow's fixed points at each of `values` of `param` (the others as in `base`),
+/// every value valid (checked by the caller).
+pub fn fixed_points_over(base: &Params, param: Param, values: &[f64]) -> Vec<Vec<FixedPoint>> {
+    values
+        .iter()
+        .map(|&v| flow_at(base, param, v).fixed_points())
+        .collect()
+}
+
+/// The bifurcations of the slow flow over `values` of `param` (ascending or descending, every
+/// value valid): the flips in closed form ([`roll_free_boundaries`]) within the values' range;
+/// the folds and the Hopf points bracketed between neighbouring values (where the coupled
+/// branches appear or disappear, where a branch's growth rate changes sign on a complex pair)
+/// and located by bisection to 10⁻¹² of the range. In the order of the parameter.
+pub fn bifurcations_over(base: &Params, param: Param, values: &[f64]) -> Vec<TheoryBifurcation> {
+    let (Some(&first), Some(&last)) = (values.first(), values.last()) else {
+        return Vec::new();
+    };
+    let (lo, hi) = (first.min(last), first.max(last));
+    let mut found: Vec<TheoryBifurcation> = roll_free_boundaries(base, param)
+        .into_iter()
+        .filter(|v| (lo..=hi).contains(v))
+        .map(|v| {
+            let rf = flow_at(base, param, v).roll_free();
+            TheoryBifurcation {
+                kind: TheoryBifurcationKind::Flip,
+                value: v,
+                branch: Branch::RollFree,
+                a1: rf.a1,
+                a2: 0.0,
+            }
+        })
+        .collect();
+    let tolerance = 1e-12 * (hi - lo).max(f64::MIN_POSITIVE);
+    for pair in values.windows(2) {
+        let (a, b) = (pair[0], pair[1]);
+        let disc = |v: f64| flow_at(base, param, v).coupled_discriminant();
+        if disc(a).signum() != disc(b).signum() {
+            let v = bisect(a, b, tolerance, &disc);
+            let flow = flow_at(base, param, v);
+            let (centre, _) = flow.coupled_roots();
+            if centre > 0.0 && flow.params.f1 > 0.0 {
+                found.push(TheoryBifurcation {
+                    kind: TheoryBifurcationKind::Fold,
+                    value: v,
+                    branch: Branch::CoupledUpper,
+                    a1: flow.saturated_pitch(),
+                    a2: (centre / flow.k1).sqrt(),
+                });
+            }
+        }
+        for branch in [Branch::CoupledUpper, Branch::CoupledLower] {
+            let on = |v: f64| {
+                flow_at(base, param, v)
+                    .coupled()
+                    .into_iter()
+                    .find(|p| p.branch == branch)
+            };
+            let (Some(pa), Some(pb)) = (on(a), on(b)) else {
+                continue;
+            };
+            if pa.growth_rate().signum() == pb.growth_rate().signum() {
+                continue;
+            }
+            let rate = |v: f64| on(v).map_or(f64::NAN, |p| p.growth_rate());
+            let v = bisect(a, b, tolerance, &rate);
+            let Some(p) = on(v) else { continue };
+            // A complex pair (not a real eigenvalue through zero, as at a fold or a flip).
+            if p.eigenvalues[0].im.abs() > 1e-9 {
+                found.push(TheoryBifurcation {
+                    kind: TheoryBifurcationKind::Hopf,
+                    value: v,
+                    branch,
+                    a1: p.a1,
+                    a2: p.a2,
+                });
+            }
+        }
+    }
+    found.sort_by(|x, y| x.value.total_cmp(&y.value));
+    found
+}
+
+/// The slow flow with `param` at `value`: valid by the callers' checks.
+fn flow_at(base: &Params, param: Param, value: f64) -> SlowFlow {
+    SlowFlow::new(&base.with(param, value)).expect("a value inside a checked range")
+}
+
+/// A root of `f` between `a` and `b` (where `f` changes sign), to `tolerance`.
+fn bisect(mut a: f64, mut b: f64, tolerance: f64, f: &dyn Fn(f64) -> f64) -> f64 {
+    let mut fa = f(a);
+    for _ in 0..200 {
+        if (b - a).abs() <= tolerance {
+            break;
+        }
+        let m = 0.5 * (a + b);
+        let fm = f(m);
+        if fm.signum() == fa.signum() {
+            a = m;
+            fa = fm;
+        } else {
+            b = m;
+        }
+    }
+    0.5 * (a + b)
+}
+
 fn positive_sqrt(v: f64) -> Option<f64> {
     (v > 0.0).then(|| v.sqrt())
 }
@@ -629,6 +775,56 @@ mod tests {
             let back = flow.slow_state(t, &flow.model_state(t, &z));
             assert!((back - z).norm() < 1e-13);
         }
+    }
+
+    #[test]
+    fn the_bifurcations_over_fig_6s_range_are_its_flips_a_fold_and_hopf_points() {
+        // Fig 6a–b's neighbourhood (ω2 = 0.51, f1 = 0.004), Ω over a widened range.
+        let base = Params::default();
+        let values = crate::experiments::linspace(0.85, 1.15, 121);
+        let found = bifurcations_over(&base, Param::Omega, &values);
+        let of = |kind| found.iter().filter(move |b| b.kind == kind);
+        let flips: Vec<f64> = of(TheoryBifurcationKind::Flip).map(|b| b.value).collect();
+        assert_eq!(flips, roll_free_boundaries(&base, Param::Omega));
+        assert_eq!(of(TheoryBifurcationKind::Fold).count(), 1, "{found:?}");
+        for fold in of(TheoryBifurcationKind::Fold) {
+            let flow = SlowFlow::new(&base.with(Param::Omega, fold.value)).unwrap();
+            assert!(flow.coupled_discriminant().abs() < 1e-12, "{fold:?}");
+            // Both coupled branches on one side of it, neither on the other.
+            let count = |v: f64| {
+                SlowFlow::new(&base.with(Param::Omega, v))
+                    .unwrap()
+                    .coupled()
+                    .len()
+            };
+            let (a, b) = (count(fold.value - 1e-6), count(fold.value + 1e-6));
+            assert_eq!((a.min(b), a.max(b)), (0, 2), "{fold:?}");
+        }
+        // Near Ω = ω1 the coupled branch loses stability through a complex pair, twice.
+        let hopfs: Vec<&TheoryBifurcation> = of(TheoryBifurcationKind::Hopf).collect();
+        assert_eq!(hopfs.len(), 2, "{found:?}");
+        for hopf in hopfs {
+            let at = |v: f64| {
+                SlowFlow::new(&base.with(Param::Omega, v))
+                    .unwrap()
+                    .coupled()
+                    .into_iter()
+                    .find(|p| p.branch == hopf.branch)
+                    .unwrap()
+            };
+            let p = at(hopf.value);
+            assert!(
+                p.growth_rate().abs() < 1e-9 && p.eigenvalues[0].im.abs() > 1e-6,
+                "{p:?}"
+            );
+            assert_ne!(
+                at(hopf.value - 1e-6).stable(),
+                at(hopf.value + 1e-6).stable()
+            );
+        }
+        let points = fixed_points_over(&base, Param::Omega, &values);
+        assert!(points.iter().all(|p| p[0].branch == Branch::RollFree));
+        assert!(points.iter().any(|p| p.len() == 3) && points.iter().any(|p| p.len() == 2));
     }
 
     #[test]

@@ -25,6 +25,108 @@ fn sweep_writes_csv_png_and_a_recording() {
 }
 
 #[test]
+fn theory_writes_its_branches_and_bifurcations_and_simulate_the_envelopes() {
+    let dir = temp_dir();
+    let json = path_in(&dir, "t.json");
+    let (output, text) = ExperimentFiles::new(&dir, "t").write(&[
+        "theory",
+        "--param",
+        "omega",
+        "--from",
+        "0.85",
+        "--to",
+        "1.15",
+        "--points",
+        "121",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(stdout.contains("fold at Ω = 0.85"), "{stdout}");
+    assert_eq!(stdout.matches("hopf at").count(), 2, "{stdout}");
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("value,branch,a1,a2,gamma1,gamma2,growth_rate,stable")
+    );
+    assert!(lines.any(|l| l.contains(",coupled-lower,")));
+    let bifurcations = std::fs::read_to_string(path_in(&dir, "t.bifurcations.csv")).unwrap();
+    assert_eq!(
+        bifurcations
+            .lines()
+            .filter(|l| l.starts_with("flip,"))
+            .count(),
+        2
+    );
+    let document: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    assert_eq!(document["points"].as_array().unwrap().len(), 121);
+
+    let (output, text) =
+        ExperimentFiles::new(&dir, "e").write(&["theory", "--simulate", "--t-end", "600"]);
+    assert!(String::from_utf8_lossy(&output.stdout).contains("slow flow a1 ="));
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("t,model_a1,model_a2,theory_a1,theory_a2")
+    );
+    // A row per forcing period from t = 0 to 600.
+    let periods = (600.0 * 1.04 / std::f64::consts::TAU).floor() as usize + 1;
+    assert_eq!(lines.count(), periods);
+
+    refused(
+        &run(&[
+            "theory", "--param", "omega2", "--from", "0.5", "--to", "0.5",
+        ]),
+        "--points",
+    );
+    refused(
+        &run(&[
+            "theory", "--param", "omega2", "--from", "0.4", "--to", "0.6", "--omega", "-1",
+        ]),
+        "omega",
+    );
+    refused(
+        &run(&[
+            "theory", "--param", "omega2", "--from", "0.4", "--to", "0.6", "--shard", "0/2",
+        ]),
+        "--shard",
+    );
+}
+
+#[test]
+fn overlay_draws_the_theory_over_a_sweep_and_a_continuation() {
+    let dir = temp_dir();
+    for (stem, args) in [
+        (
+            "s",
+            vec![
+                "sweep", "--param", "omega2", "--from", "0.44", "--to", "0.52", "--points", "3",
+                "--t-end", "300",
+            ],
+        ),
+        (
+            "c",
+            vec![
+                "continue", "--param", "omega2", "--from", "0.44", "--to", "0.56",
+            ],
+        ),
+    ] {
+        let plain = ExperimentFiles::new(&dir, stem);
+        let (_, plain_csv) = plain.write(&args);
+        let overlaid = ExperimentFiles::new(&dir, &format!("{stem}-overlay"));
+        let (_, overlaid_csv) = overlaid.write(&[args.as_slice(), &["--overlay"]].concat());
+        // The same numbers, another figure.
+        assert_eq!(plain_csv, overlaid_csv, "{stem}");
+        assert_ne!(
+            std::fs::read(&plain.png).unwrap(),
+            std::fs::read(&overlaid.png).unwrap(),
+            "{stem}"
+        );
+    }
+}
+
+#[test]
 fn continue_writes_the_branches_as_csv_json_png_and_a_recording() {
     let dir = temp_dir();
     let json = path_in(&dir, "c.json");

@@ -71,6 +71,7 @@ commands! {
     Bifurcation(experiments::bifurcation::command::BifurcationCommand),
     Paper(experiments::paper::command::PaperCommand),
     Continue(experiments::orbits::command::ContinueCommand),
+    Theory(experiments::theory::command::TheoryCommand),
     Transient(experiments::transient::command::TransientCommand),
     Merge(merge::MergeCommand),
     View(view::ViewCommand),

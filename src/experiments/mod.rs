@@ -2,8 +2,9 @@
 //! frequency-response sweeps ([`sweep`]) and families of them ([`family`]), basins of
 //! attraction ([`basin`]), atlases over two parameters ([`atlas`]), safe-basin integrity
 //! ([`integrity`]), stroboscopic bifurcation diagrams ([`bifurcation`]), periodic orbits
-//! continued through a parameter ([`orbits`]), single recorded runs ([`timeseries`]), and one
-//! preset per panel of the paper ([`paper`]).
+//! continued through a parameter ([`orbits`]), first-order theory over a parameter and beside a
+//! run ([`theory`]), single recorded runs ([`timeseries`]), and one preset per panel of the paper
+//! ([`paper`]).
 //!
 //! Every kind follows one pattern: a `…Spec` (plain data) is checked once by its `validate`
 //! into the experiment itself, which implements [`Plan`] (how many runs, what it will cost)
@@ -63,6 +64,7 @@ pub mod integrity;
 pub mod orbits;
 pub mod paper;
 pub mod sweep;
+pub mod theory;
 pub mod timeseries;
 pub mod transient;
 

@@ -42,6 +42,10 @@ pub(crate) struct ContinueCommand {
     /// --t-end) and draw its points over the branches (also written as the `sweep` table).
     #[arg(long, num_args = 0..=1, default_missing_value = "81")]
     with_sweep: Option<usize>,
+    /// Draw the first-order theory's branches (`pitchroll theory`) dashed over the continued
+    /// ones in the figure.
+    #[arg(long)]
+    overlay: bool,
     #[command(flatten)]
     options: ExperimentOptions,
 }
@@ -51,6 +55,7 @@ impl ContinueCommand {
         let params = self.model.params();
         let base = self.integration.spec(params, State::zeros());
         let mut spec = OrbitContinuationSpec::new(base, self.param, self.from, self.to);
+        spec.overlay = self.overlay;
         if let Some(ic) = self.from_ic {
             spec.start = Start::FromIc {
                 state: State::from(ic),

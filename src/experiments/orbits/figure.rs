@@ -1,7 +1,7 @@
 //! The figure of a continuation of periodic orbits: a1 (top panel) and a2 (bottom panel) of
 //! every branch against the parameter, stable stretches solid and unstable ones dashed, colour
 //! by period; folds ■, flips ●, Neimark–Sacker points ▲; a sweep's points in grey if it has
-//! one.
+//! one; with `--overlay`, the first-order theory's branches dashed over them.
 
 use super::OrbitContinuationResult;
 use crate::continuation::branch::BifurcationKind;
@@ -76,6 +76,16 @@ fn draw_orbit_continuation_on(
         } else {
             "a₂ (roll, max |φ| over the orbit)"
         };
+        let mut lines = lines;
+        if s.overlay {
+            lines.extend(crate::experiments::theory::figure::overlay_lines(
+                &s.base.params,
+                s.param,
+                (lo, hi),
+                k == 0,
+                ymax * 1.08,
+            ));
+        }
         panel(
             area,
             padded(lo, hi, 0.02),
@@ -160,6 +170,9 @@ fn legend_entries(result: &OrbitContinuationResult) -> Vec<(Shape, RGBColor, Str
     entries.push((Shape::Block, black, "fold".into()));
     entries.push((Shape::Dot, black, "flip (period doubling)".into()));
     entries.push((Shape::Up, black, "Neimark–Sacker".into()));
+    if result.spec.overlay {
+        entries.push(crate::experiments::theory::figure::overlay_legend());
+    }
     if let Some(sweep) = &result.sweep {
         for label in sweep.labels() {
             entries.push((

@@ -92,6 +92,9 @@ pub struct OrbitContinuationSpec {
     pub sweep: Option<SweepSpec>,
     /// The figure title, if not the default one.
     pub title: Option<String>,
+    /// Draw the first-order theory's branches over the continued ones (`--overlay`).
+    #[serde(default)]
+    pub overlay: bool,
 }
 
 /// A checked continuation, ready to run.
@@ -125,6 +128,7 @@ impl OrbitContinuationSpec {
             start: Start::NoRoll,
             sweep: None,
             title: None,
+            overlay: false,
         }
     }
 

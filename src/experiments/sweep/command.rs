@@ -28,6 +28,10 @@ pub(crate) struct SweepCommand {
     /// Also compute the largest Lyapunov exponent of every point.
     #[arg(long)]
     lyapunov: bool,
+    /// Draw the first-order theory's branches (`pitchroll theory`) dashed over the points in
+    /// the figure: its harmonic amplitudes beside the runs' max-based ones.
+    #[arg(long)]
+    overlay: bool,
     #[command(flatten)]
     options: ExperimentOptions,
 }
@@ -48,6 +52,7 @@ impl ExperimentCommand for SweepCommand {
         spec.ics = NamedIc::labelled(&self.ic);
         spec.tracking = self.tracking;
         spec.diagnostics.lyapunov = self.lyapunov;
+        spec.overlay = self.overlay;
         spec.diagnostics.early_stop = !self.options.engine.full_length;
         Ok(spec.validate()?)
     }

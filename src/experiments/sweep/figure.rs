@@ -1,6 +1,6 @@
 //! The figure of a sweep: a1 (top panel) and a2 (bottom panel) against the parameter;
 //! IC A filled dots, IC B open circles (other ICs: squares; tracking up ▲ / down ▽); colour
-//! = regime.
+//! = regime; with `--overlay`, the first-order theory's branches dashed over them.
 
 use super::{SweepResult, SweepRow};
 use crate::experiments::ExperimentResult;
@@ -48,6 +48,17 @@ fn draw_sweep_on(root: &Area, result: &SweepResult, title_text: &str) -> DrawRes
         } else {
             "a₁ (pitch, max |x|)"
         };
+        let overlay = if result.spec.overlay {
+            crate::experiments::theory::figure::overlay_lines(
+                &result.spec.base.params,
+                range.param,
+                (lo, hi),
+                !a2,
+                ymax * 1.08,
+            )
+        } else {
+            Vec::new()
+        };
         panel(
             area,
             xr.clone(),
@@ -55,7 +66,7 @@ fn draw_sweep_on(root: &Area, result: &SweepResult, title_text: &str) -> DrawRes
             sym,
             y_desc,
             &sweep_points(&rows, a2),
-            &[],
+            &overlay,
         )?;
     }
     let mut entries: Vec<(Shape, RGBColor, String)> = result
@@ -65,6 +76,9 @@ fn draw_sweep_on(root: &Area, result: &SweepResult, title_text: &str) -> DrawRes
         .collect();
     for r in regimes_present(result.rows.iter().map(|r| r.regime)) {
         entries.push((Shape::Block, regime_colour(r), r.to_string()));
+    }
+    if result.spec.overlay {
+        entries.push(crate::experiments::theory::figure::overlay_legend());
     }
     legend(&leg, &entries)?;
     Ok(())

@@ -109,6 +109,9 @@ pub struct SweepSpec {
     pub roll_seed: f64,
     /// The figure title, if not the default one naming the parameter and the fixed values.
     pub title: Option<String>,
+    /// Draw the first-order theory's branches over the points (`--overlay`).
+    #[serde(default)]
+    pub overlay: bool,
 }
 
 impl SweepSpec {
@@ -123,6 +126,7 @@ impl SweepSpec {
             tracking: Tracking::None,
             roll_seed: ROLL_SEED,
             title: None,
+            overlay: false,
         }
     }
 

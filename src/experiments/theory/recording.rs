@@ -1,0 +1,215 @@
+//! The recordings of the theory: `theory/<branch>/<n>/a1` and `…/a2`, the `n`-th stretch of a
+//! branch along which it keeps its stability (named e.g. `coupled-upper, stable`; unstable
+//! ones thinner and lighter), on the parameter's timeline; `theory/bifurcations/a1`, `…/a2`,
+//! a point each; `theory/table`, the bifurcations as a markdown table. `--simulate`'s:
+//! `envelope/model/a1`, `…/a2` and `envelope/theory/a1`, `…/a2` on `t`.
+
+use super::{EnvelopeResult, TheoryResult};
+use crate::recording::blueprint::{ExperimentLayout, ExperimentView};
+use crate::recording::logger::TIME;
+use crate::recording::results::{parameter_timeline, scalar_series, series_view, time_series};
+use crate::recording::Record;
+use crate::theory::Branch;
+use rerun::{RecordingStream, RecordingStreamResult};
+
+impl Record for TheoryResult {
+    fn record(&self, rec: &RecordingStream) -> RecordingStreamResult<()> {
+        log_theory(rec, self)
+    }
+
+    fn layout(&self) -> ExperimentLayout {
+        theory_layout(self)
+    }
+}
+
+impl Record for EnvelopeResult {
+    fn record(&self, rec: &RecordingStream) -> RecordingStreamResult<()> {
+        log_envelope(rec, self)
+    }
+
+    fn layout(&self) -> ExperimentLayout {
+        let each = |what: &str| {
+            [
+                format!("envelope/model/{what}"),
+                format!("envelope/theory/{what}"),
+            ]
+        };
+        ExperimentLayout {
+            timeline: TIME.to_owned(),
+            views: vec![
+                series_view(
+                    "Pitch amplitude |X|: the model and the slow flow",
+                    &each("a1"),
+                ),
+                series_view(
+                    "Roll amplitude |Y|: the model and the slow flow",
+                    &each("a2"),
+                ),
+            ],
+        }
+    }
+}
+
+/// A branch's stretches of one stability: `(entity, name, stable, points (value, a1, a2))`.
+type Stretch = (String, String, bool, Vec<(f64, f64, f64)>);
+
+fn stretches(r: &TheoryResult) -> Vec<Stretch> {
+    let mut out = Vec::new();
+    for branch in Branch::ALL {
+        let mut n = 0;
+        let mut current: Vec<(f64, f64, f64)> = Vec::new();
+        let mut stable: Option<bool> = None;
+        let mut close = |current: &mut Vec<(f64, f64, f64)>, stable: bool, keep_last: bool| {
+            let last = current.last().copied();
+            let name = format!("{branch}, {}", if stable { "stable" } else { "unstable" });
+            out.push((
+                format!("theory/{branch}/{n}"),
+                name,
+                stable,
+                std::mem::take(current),
+            ));
+            n += 1;
+            if let (true, Some(last)) = (keep_last, last) {
+                current.push(last);
+            }
+        };
+        for p in &r.points {
+            let Some(f) = p.fixed_points.iter().find(|f| f.branch == branch) else {
+                if let Some(s) = stable.take() {
+                    close(&mut current, s, false);
+                }
+                continue;
+            };
+            if let Some(was) = stable.filter(|&was| was != f.stable()) {
+                close(&mut current, was, true);
+            }
+            current.push((p.value, f.a1, f.a2));
+            stable = Some(f.stable());
+        }
+        if let Some(s) = stable {
+            close(&mut current, s, false);
+        }
+    }
+    out
+}
+
+fn log_theory(rec: &RecordingStream, r: &TheoryResult) -> RecordingStreamResult<()> {
+    let param = r.spec.range.param;
+    for (entity, name, stable, points) in stretches(r) {
+        let period = if entity.starts_with("theory/roll-free") {
+            1
+        } else {
+            2
+        };
+        let colour = crate::palette::period(period);
+        let [red, green, blue] = if stable {
+            colour
+        } else {
+            colour.map(|c| ((u16::from(c) + 2 * 235) / 3) as u8)
+        };
+        for what in ["a1", "a2"] {
+            let path = format!("{entity}/{what}");
+            rec.log_static(
+                path.as_str(),
+                &rerun::SeriesLines::new()
+                    .with_names([name.as_str()])
+                    .with_colors([rerun::Color::from_rgb(red, green, blue)])
+                    .with_widths([if stable { 2.5 } else { 1.0 }]),
+            )?;
+            let series: Vec<(f64, f64)> = points
+                .iter()
+                .map(|&(v, a1, a2)| (v, if what == "a1" { a1 } else { a2 }))
+                .collect();
+            scalar_series(rec, &path, param, &series)?;
+        }
+    }
+    for what in ["a1", "a2"] {
+        let path = format!("theory/bifurcations/{what}");
+        rec.log_static(
+            path.as_str(),
+            &rerun::SeriesPoints::new()
+                .with_names(["bifurcations"])
+                .with_colors([rerun::Color::from_rgb(0, 0, 0)])
+                .with_markers([rerun::components::MarkerShape::Diamond])
+                .with_marker_sizes([5.0]),
+        )?;
+        let points: Vec<(f64, f64)> = r
+            .bifurcations
+            .iter()
+            .map(|b| (b.value, if what == "a1" { b.a1 } else { b.a2 }))
+            .collect();
+        scalar_series(rec, &path, param, &points)?;
+    }
+    let sym = param.symbol();
+    let mut table = format!(
+        "# Bifurcations of the slow flow\n\n| kind | {sym} | branch | a1 | a2 |\n|---|---|---|---|---|\n"
+    );
+    for b in &r.bifurcations {
+        table.push_str(&format!(
+            "| {} | {:.7} | {} | {:.5} | {:.5} |\n",
+            b.kind, b.value, b.branch, b.a1, b.a2
+        ));
+    }
+    rec.log_static(
+        "theory/table",
+        &rerun::TextDocument::new(table).with_media_type(rerun::MediaType::markdown()),
+    )
+}
+
+fn theory_layout(r: &TheoryResult) -> ExperimentLayout {
+    let param = r.spec.range.param;
+    let all = stretches(r);
+    let each = |what: &str| -> Vec<String> {
+        all.iter()
+            .map(|(entity, ..)| format!("{entity}/{what}"))
+            .chain([format!("theory/bifurcations/{what}")])
+            .collect()
+    };
+    let against = parameter_timeline(param);
+    ExperimentLayout {
+        timeline: against.to_string(),
+        views: vec![
+            series_view(
+                &format!("a1 of the slow flow's fixed points against {against}"),
+                &each("a1"),
+            ),
+            series_view(
+                &format!("a2 of the slow flow's fixed points against {against}"),
+                &each("a2"),
+            ),
+            ExperimentView::Document {
+                name: "Bifurcations".to_owned(),
+                origin: "theory/table".to_owned(),
+            },
+        ],
+    }
+}
+
+fn log_envelope(rec: &RecordingStream, r: &EnvelopeResult) -> RecordingStreamResult<()> {
+    let model_colour = crate::palette::period(1);
+    for (who, name, [red, green, blue]) in [
+        ("model", "the model", model_colour),
+        ("theory", "the slow flow", [0, 0, 0]),
+    ] {
+        let amplitudes: Vec<(f64, f64, f64)> = if who == "model" {
+            r.model_amplitudes().collect()
+        } else {
+            r.theory_amplitudes().collect()
+        };
+        for what in ["a1", "a2"] {
+            let path = format!("envelope/{who}/{what}");
+            rec.log_static(
+                path.as_str(),
+                &rerun::SeriesLines::new()
+                    .with_names([name])
+                    .with_colors([rerun::Color::from_rgb(red, green, blue)]),
+            )?;
+            let series: Vec<(f64, f64)> = amplitudes
+                .iter()
+                .map(|&(t, a1, a2)| (t, if what == "a1" { a1 } else { a2 }))
+                .collect();
+            time_series(rec, &path, &series)?;
+        }
+    }
+    Ok(())
+}
