@@ -265,3 +265,64 @@ fn the_paper_panels_flips_against_the_theory() {
         }
     }
 }
+
+/// Fig 3's and fig 4's runs settle on period-2 orbits: the Floquet exponent each reports is
+/// the continuation's at the same parameters (within 1 %, both by Newton); the paper's T = 3000
+/// Lyapunov estimate differs from it by less than twice its reported uncertainty, and over
+/// T = 30 000 it has converged onto it (0.3 % measured, 1 % asserted) with a small uncertainty.
+#[test]
+fn a_settled_runs_floquet_exponent_is_the_continuations_and_the_lyapunov_estimate_says_how_far_it_is(
+) {
+    use pitchroll::continuation::settled_orbit;
+    use pitchroll::{DiagnosticsOptions, RunSpec, IC_A};
+    let opts = DiagnosticsOptions {
+        lyapunov: true,
+        ..DiagnosticsOptions::default()
+    };
+    for omega2 in [0.51, 0.54] {
+        let f1 = if omega2 == 0.51 { 0.004 } else { 0.008 };
+        let params = Params {
+            omega2,
+            f1,
+            ..Params::default()
+        };
+        let spec = RunSpec::paper(params, State::from(IC_A));
+        let d = spec.validate().unwrap().diagnose(&opts, &mut (), None);
+        let orbit = settled_orbit(&params, spec.dt, &d).expect("a periodic run");
+        assert_eq!(orbit.period, 2);
+        let floquet = orbit.floquet_exponent(params.omega);
+        let settings = Settings::new(Param::Omega2, omega2, omega2 + 0.01);
+        let diagram = continue_orbit(&params, &orbit.point, omega2, 2, settings, None).unwrap();
+        let continued = diagram.branches[0]
+            .points
+            .iter()
+            .find(|p| p.value == omega2)
+            .unwrap();
+        let theirs = continued.orbit.floquet_exponent(params.omega);
+        assert!(
+            (floquet - theirs).abs() < 0.01 * theirs.abs(),
+            "{floquet} vs {theirs}"
+        );
+        let lambda = d.lyapunov.unwrap();
+        let trust = d.lyapunov_convergence.unwrap();
+        assert_eq!((trust.from, trust.to), (2700.0, 3000.0));
+        assert!(
+            (lambda - floquet).abs() < 2.0 * trust.uncertainty(),
+            "{lambda} ± {} vs {floquet}",
+            trust.uncertainty()
+        );
+        let long = RunSpec {
+            t_end: 30_000.0,
+            ..spec
+        }
+        .validate()
+        .unwrap()
+        .diagnose(&opts, &mut (), None);
+        let (lambda, trust) = (long.lyapunov.unwrap(), long.lyapunov_convergence.unwrap());
+        assert!(
+            (lambda - floquet).abs() < 0.01 * floquet.abs(),
+            "{lambda} vs {floquet}"
+        );
+        assert!(trust.uncertainty() < 0.05 * floquet.abs(), "{trust:?}");
+    }
+}

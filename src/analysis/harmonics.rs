@@ -9,7 +9,8 @@
 //! window's ends): spectrally accurate on a periodic motion sampled evenly, second order in
 //! the step otherwise.
 
-use crate::model::{State, PHI, X};
+use crate::integrator::{Rk4, Stepper};
+use crate::model::{PitchRoll, State, PHI, X};
 use crate::simulation::{Observer, Section};
 use nalgebra::Complex;
 
@@ -24,6 +25,25 @@ pub struct Harmonics {
     pub pitch_mean: f64,
     /// The window's length in forcing periods (even: whole roll cycles).
     pub periods: u64,
+}
+
+/// The harmonic amplitudes of the motion of `system` from `start`, a state at a section
+/// (θ = 2πk), over `periods` forcing periods, integrated by RK4 at ⌈2π/(Ω·dt)⌉ even steps a
+/// period: those of the periodic orbit through `start` when `periods` is its period (as the
+/// shooting map sums them).
+pub(crate) fn of_cycle(system: &PitchRoll, start: &State, periods: u32, dt: f64) -> Harmonics {
+    let period = system.params().forcing_period();
+    let n = ((period / dt).ceil() as usize).max(1);
+    let h = period / n as f64;
+    let mut stepper = Rk4::new(h);
+    let mut y = *start;
+    let mut sums = HarmonicSums::new(system.params().omega, 0, u64::from(periods));
+    sums.add(0.0, &y);
+    for i in 0..n * periods as usize {
+        stepper.step_by(system, (i % n) as f64 * h, &mut y, h);
+        sums.add((i + 1) as f64 * h, &y);
+    }
+    sums.periodic()
 }
 
 /// Trapezoidal sums of `x·e^{−iΩt}`, `φ·e^{−iΩt/2}` and `x` over `[from, to]`, fed the points

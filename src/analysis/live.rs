@@ -13,8 +13,10 @@
 //! as many as the paper's steady window holds), with the pitch and roll amplitudes over the
 //! same forcing periods and the flow's running exponent estimate from the newest section.
 //! That estimate (see [`crate::analysis::lyapunov`]) averages over the whole run until the
-//! steady window begins, so early on it still carries the transient; the section tests
-//! (periodicity, convergence) come first and do not depend on it.
+//! steady window begins, so early on it still carries the transient; beside it the monitor
+//! gives the exponent over the same recent sections alone ([`Snapshot::recent_exponent`], from
+//! the tangent vector's log stretch at each), with its uncertainty from the two halves of that
+//! window. The section tests (periodicity, convergence) come first and depend on neither.
 //!
 //! The verdict is recomputed at every section; what that costs against the integration is
 //! measured in `docs/CALIBRATION.md`.
@@ -116,8 +118,13 @@ pub struct Snapshot {
     pub t: f64,
     /// Its number of forcing periods.
     pub k: u64,
-    /// The flow's running estimate of the largest Lyapunov exponent, if it computes one.
+    /// The flow's running estimate of the largest Lyapunov exponent, if it computes one
+    /// (averaged over the whole run until the steady window, over the window after).
     pub exponent: Option<f64>,
+    /// The largest exponent over the recent sections alone (the verdict's window), with its
+    /// halves: what the motion of the last [`WINDOW_SECTIONS`] forcing periods does, without
+    /// the run's earlier transient.
+    pub recent_exponent: Option<super::ExponentConvergence>,
     /// The verdict on the last [`WINDOW_SECTIONS`] sections.
     pub classification: Classification,
     /// Distance in state space `(x, ẋ, φ, φ̇)` between the newest section and the one before.
@@ -261,6 +268,7 @@ impl Observer for LiveMonitor {
             roll,
             section.running_exponent,
         );
+        let recent_exponent = recent_exponent(recent);
         if recent.len() == WINDOW_SECTIONS {
             self.track_verdict(section.t, &classification);
         }
@@ -268,12 +276,24 @@ impl Observer for LiveMonitor {
             t: section.t,
             k: section.k,
             exponent: section.running_exponent,
+            recent_exponent,
             classification,
             section_step,
             pitch_amplitude: pitch,
             roll_amplitude: roll,
         });
     }
+}
+
+/// The largest exponent over `sections` (oldest first) from their tangent vector's log
+/// stretch, split at the middle one; `None` without a tangent vector or with fewer than three.
+fn recent_exponent(sections: &[Section]) -> Option<super::ExponentConvergence> {
+    let (first, last) = (sections.first()?, sections.last()?);
+    let middle = sections
+        .get(sections.len() / 2)
+        .filter(|_| sections.len() >= 3)?;
+    let (l0, lm, l1) = (first.log_stretch?, middle.log_stretch?, last.log_stretch?);
+    super::ExponentConvergence::from_sums(first.t, (middle.t, lm - l0), last.t, l1 - l0)
 }
 
 #[cfg(test)]
@@ -315,6 +335,35 @@ mod tests {
         assert!(now.classification.roll_excited);
         assert!(now.exponent.unwrap() < 0.0);
         assert!(monitor.drain_events().is_empty());
+    }
+
+    #[test]
+    fn the_recent_exponent_of_a_free_decay_is_half_the_smaller_damping() {
+        // Linearised at rest the modes decay as e^(−c·t/2): over any window, the recent
+        // exponent is −min(c1, c2)/2, and its halves agree.
+        let params = Params {
+            c1: 0.01,
+            f1: 0.0,
+            ..Params::default()
+        };
+        let spec = RunSpec {
+            t_end: 1000.0,
+            ..RunSpec::paper(params, State::new(0.01, 0.0, 0.01, 0.0))
+        };
+        let monitor = monitored(&spec);
+        let recent = monitor.latest().unwrap().recent_exponent.unwrap();
+        let expected = -params.c2 / 2.0;
+        assert!(
+            (recent.value() - expected).abs() < 0.02 * expected.abs(),
+            "{recent:?}"
+        );
+        assert!(recent.uncertainty() < 0.05 * expected.abs(), "{recent:?}");
+        let span = recent.to - recent.from;
+        let period = params.forcing_period();
+        assert!(
+            (span / period - (WINDOW_SECTIONS - 1) as f64).abs() < 1e-6,
+            "{recent:?}"
+        );
     }
 
     #[test]

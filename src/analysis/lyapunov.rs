@@ -34,6 +34,58 @@ use crate::model::{ForcedSystem, Params, PitchRoll, State};
 use crate::simulation::{Flow, Run};
 use nalgebra::{SVector, Vector4};
 
+/// How far a finite-window estimate of the largest Lyapunov exponent can be trusted: the window
+/// it was averaged over, and the estimates over the window's two halves (split at the first
+/// renormalisation past its middle). A converged estimate has equal halves; on a periodic orbit
+/// whose leading Floquet multipliers are a complex pair, or while the run still approaches its
+/// attractor, they differ by about the estimate's own error.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ExponentConvergence {
+    /// The start of the window (the steady window's first step).
+    pub from: f64,
+    /// Its end.
+    pub to: f64,
+    /// Where its halves meet.
+    pub middle: f64,
+    /// The exponent over `[from, middle]`.
+    pub first_half: f64,
+    /// The exponent over `[middle, to]`.
+    pub second_half: f64,
+}
+
+impl ExponentConvergence {
+    /// The exponent over the whole window: its halves' estimates weighted by their lengths.
+    pub fn value(&self) -> f64 {
+        ((self.middle - self.from) * self.first_half + (self.to - self.middle) * self.second_half)
+            / (self.to - self.from)
+    }
+
+    /// Half the difference of the halves' estimates: how far the window's estimate is from
+    /// converged, to first order (the whole window's estimate is their weighted mean).
+    pub fn uncertainty(&self) -> f64 {
+        0.5 * (self.second_half - self.first_half).abs()
+    }
+
+    /// The halves' sums of log stretch at the middle `(t_mid, sum_mid)` and at the end: the
+    /// convergence of a window that began at `from`, or `None` before the middle is passed.
+    pub(crate) fn from_sums(
+        from: f64,
+        (t_mid, sum_mid): (f64, f64),
+        to: f64,
+        sum: f64,
+    ) -> Option<Self> {
+        (to > t_mid && t_mid > from)
+            .then_some(Self {
+                from,
+                to,
+                middle: t_mid,
+                first_half: sum_mid / (t_mid - from),
+                second_half: (sum - sum_mid) / (to - t_mid),
+            })
+            .filter(|c| c.first_half.is_finite() && c.second_half.is_finite())
+    }
+}
+
 /// The flow that estimates the largest Lyapunov exponent: the model and one tangent vector.
 pub type LargestExponentFlow = TangentFlow<8>;
 
@@ -64,6 +116,10 @@ pub struct TangentFlow<const D: usize, S = PitchRoll> {
     log_growth_run: [f64; 4],
     /// Log stretch of each tangent vector since `window_began`, up to the last renormalisation.
     log_growth_window: [f64; 4],
+    /// The middle of the steady window, and the time and the first vector's window sum at the
+    /// first renormalisation past it.
+    window_middle: f64,
+    at_middle: Option<(f64, f64)>,
 }
 
 /// The right-hand side of the extended system: the model and `J·v` for each tangent vector
@@ -140,6 +196,8 @@ impl<const D: usize, S: ForcedSystem + Copy> TangentFlow<D, S> {
             window_began: (window_start <= 0.0).then_some(0.0),
             log_growth_run: [0.0; 4],
             log_growth_window: [0.0; 4],
+            window_middle: 0.5 * (window_start.max(0.0) + spec.t_end),
+            at_middle: None,
         }
     }
 
@@ -197,6 +255,20 @@ impl<const D: usize, S: ForcedSystem + Copy> TangentFlow<D, S> {
         self.estimates().map(|e| e[0])
     }
 
+    /// How far the largest exponent's window estimate can be trusted (its halves), once the
+    /// run has passed the middle of the steady window.
+    pub fn convergence(&self) -> Option<ExponentConvergence> {
+        let began = self.window_began?;
+        let mut u = self.weighted_vectors();
+        let current = orthonormalise(&mut u[..Self::VECTORS]);
+        ExponentConvergence::from_sums(
+            began,
+            self.at_middle?,
+            self.t,
+            self.log_growth_window[0] + current[0],
+        )
+    }
+
     /// The time from which the exponents are being averaged: the start of the steady window
     /// once the run has reached it, otherwise `0`.
     pub fn averaging_start(&self) -> f64 {
@@ -232,6 +304,12 @@ impl<const D: usize, S: ForcedSystem + Copy> Flow for TangentFlow<D, S> {
             self.window_began = Some(self.t);
         } else if self.steps_since_renormalisation >= self.steps_per_renormalisation {
             self.renormalise();
+            if self.window_began.is_some()
+                && self.at_middle.is_none()
+                && self.t >= self.window_middle
+            {
+                self.at_middle = Some((self.t, self.log_growth_window[0]));
+            }
         }
     }
 

@@ -28,7 +28,7 @@ pub(crate) mod spectrum;
 
 pub use harmonics::Harmonics;
 pub use live::{Event, LiveMonitor, Snapshot, CONFIRM_SECTIONS, WINDOW_SECTIONS};
-pub use lyapunov::{ExponentSpectrumFlow, LargestExponentFlow, TangentFlow};
+pub use lyapunov::{ExponentConvergence, ExponentSpectrumFlow, LargestExponentFlow, TangentFlow};
 pub use regime::{
     classify, thickness, Classification, Regime, SectionMeasures, CURVE_THICKNESS, DRIFT_RATE,
     MIN_SECTIONS, NEAR_RETURN, NEUTRAL_EXPONENT, PERIODIC_TOLERANCE, QUIET_AMPLITUDE,
@@ -99,6 +99,9 @@ pub struct Diagnosis {
     /// (over the whole run if it ended before the window began), when asked for. With
     /// `lyapunov_spectrum` it is the first exponent of the spectrum.
     pub lyapunov: Option<f64>,
+    /// How far `lyapunov` can be trusted: the window it was averaged over and its halves'
+    /// estimates (`None` for a run that ended before the window's middle).
+    pub lyapunov_convergence: Option<ExponentConvergence>,
     /// The four Lyapunov exponents, averaged like `lyapunov`, when asked for; in the order of
     /// the QR vectors, largest first once they have aligned (exponents of nearly equal size
     /// may come in either order over a finite window).
@@ -189,17 +192,23 @@ impl<S: ForcedSystem + Copy> Run<S> {
             harmonics: self.harmonic_sums(),
         };
         let mut observers = (observer, &mut recorder);
-        let (outcome, lyapunov, lyapunov_spectrum) = if opts.lyapunov_spectrum {
+        let (outcome, lyapunov, lyapunov_convergence, lyapunov_spectrum) = if opts.lyapunov_spectrum
+        {
             let mut flow = TangentFlow::<20, S>::for_run(self);
             let outcome = self.integrate(&mut flow, &mut observers, stop);
             let exponents = flow.spectrum();
-            (outcome, exponents.map(|e| e[0]), exponents)
+            (
+                outcome,
+                exponents.map(|e| e[0]),
+                flow.convergence(),
+                exponents,
+            )
         } else if opts.lyapunov {
             let mut flow = TangentFlow::<8, S>::for_run(self);
             let outcome = self.integrate(&mut flow, &mut observers, stop);
-            (outcome, flow.running_exponent(), None)
+            (outcome, flow.running_exponent(), flow.convergence(), None)
         } else {
-            (self.simulate(&mut observers, stop), None, None)
+            (self.simulate(&mut observers, stop), None, None, None)
         };
         let amplitudes = if recorder.window.samples > 0 {
             recorder.window
@@ -228,6 +237,7 @@ impl<S: ForcedSystem + Copy> Run<S> {
             sections,
             classification,
             lyapunov,
+            lyapunov_convergence,
             lyapunov_spectrum,
             frequencies,
             spectra,

@@ -237,7 +237,22 @@ fn summary_lines(summary: &RunSummary) -> String {
         ));
     }
     if let Some(l) = summary.lyapunov {
-        text.push_str(&format!("largest Lyapunov exponent: {l:.6}\n"));
+        let trust = summary.lyapunov_convergence.map_or(String::new(), |c| {
+            format!(
+                " ± {:.6} over t = {:.0} … {:.0} (halves {:.6}, {:.6})",
+                c.uncertainty(),
+                c.from,
+                c.to,
+                c.first_half,
+                c.second_half
+            )
+        });
+        text.push_str(&format!("largest Lyapunov exponent: {l:.6}{trust}\n"));
+    }
+    if let (Some(f), Some(k)) = (summary.floquet_exponent, summary.period) {
+        text.push_str(&format!(
+            "Floquet exponent of the period-{k} orbit it settled on: {f:.6} (what the exponent converges to)\n"
+        ));
     }
     if let Some(f) = &summary.frequencies {
         text.push_str(&format!(

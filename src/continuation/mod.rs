@@ -15,4 +15,6 @@ pub use branch::{
     continue_orbit, continue_orbit_observed, Bifurcation, BifurcationKind, Branch, BranchEnd,
     BranchPoint, Diagram, Settings, StartError, LOCATION_TOLERANCE,
 };
-pub use orbit::{floquet_multipliers, MapImage, PeriodicOrbit, Shooting, ShootingError};
+pub use orbit::{
+    floquet_multipliers, settled_orbit, MapImage, PeriodicOrbit, Shooting, ShootingError,
+};

@@ -15,8 +15,10 @@
 use crate::analysis::harmonics::HarmonicSums;
 use crate::analysis::lyapunov::TangentField;
 use crate::analysis::Harmonics;
+use crate::analysis::{Diagnosis, Regime};
 use crate::integrator::{Rk4, Stepper};
-use crate::model::{validate_state, ModelError, PitchRoll, State, PHI, X};
+use crate::model::{validate_state, ModelError, Params, PitchRoll, State, PHI, X};
+use crate::simulation::Ending;
 use nalgebra::{Complex, Matrix4, SVector};
 
 /// How orbits are integrated and converged.
@@ -123,6 +125,28 @@ impl PeriodicOrbit {
     pub fn stable(&self) -> bool {
         self.max_abs_multiplier() < 1.0
     }
+
+    /// Its Floquet exponent at excitation frequency `omega`: `ln|μ_max|` over its period
+    /// `k·2π/Ω`, per unit of model time — the rate of its slowest perturbation, which the
+    /// largest Lyapunov exponent of a motion settled on it converges to.
+    pub fn floquet_exponent(&self, omega: f64) -> f64 {
+        self.max_abs_multiplier().ln() / (f64::from(self.period) * std::f64::consts::TAU / omega)
+    }
+}
+
+/// The periodic orbit a run settled on, converged by Newton from the run's last section with
+/// the period its regime found (a fraction of the run's cost: one orbit, a few iterations), at
+/// the run's `dt`. `None` unless the run completed at fixed parameters `params` and was found
+/// periodic, or when Newton does not converge there.
+pub fn settled_orbit(params: &Params, dt: f64, diagnosis: &Diagnosis) -> Option<PeriodicOrbit> {
+    let periodic = diagnosis.classification.regime == Regime::Periodic
+        && diagnosis.outcome.ending == Ending::Completed;
+    let k = diagnosis.classification.period.filter(|_| periodic)?;
+    let last = diagnosis.sections.last()?;
+    let system = PitchRoll::new(*params).ok()?;
+    Shooting::for_step(&system, dt)
+        .converge(&system, &last.state, k)
+        .ok()
 }
 
 /// The eigenvalues of `m`, largest modulus first (ties by argument, so the order is fixed).

@@ -47,7 +47,9 @@ pub(crate) mod convergence;
 pub(crate) mod kernel;
 pub(crate) mod recurrence;
 
-use crate::analysis::{regime, Diagnosis, DiagnosticsOptions, EarlyStop};
+use crate::analysis::{
+    harmonics, regime, Diagnosis, DiagnosticsOptions, EarlyStop, ExponentConvergence,
+};
 use crate::model::State;
 use crate::simulation::{Ending, Run, RunOutcome, Section, SectionCollector};
 use crate::work::{Control, Progress};
@@ -413,6 +415,10 @@ struct ExponentSums {
     window_began: Option<f64>,
     log_growth_run: f64,
     log_growth_window: f64,
+    /// The middle of the steady window, and the time and window sum at the first
+    /// renormalisation past it (as `TangentFlow` keeps them).
+    window_middle: f64,
+    at_middle: Option<(f64, f64)>,
 }
 
 /// `L` lanes: the runs in them and their state as vectors, stepped with the instruction set `S`.
@@ -599,6 +605,8 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
                 window_began: (window_start <= 0.0).then_some(0.0),
                 log_growth_run: 0.0,
                 log_growth_window: 0.0,
+                window_middle: 0.5 * (window_start.max(0.0) + spec.t_end),
+                at_middle: None,
             });
         }
         let initial = Section {
@@ -836,7 +844,21 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
             // What grew before the window counts for the run only.
             sums.log_growth_window = 0.0;
             sums.window_began = Some(t);
+        } else if sums.window_began.is_some() && sums.at_middle.is_none() && t >= sums.window_middle
+        {
+            sums.at_middle = Some((t, sums.log_growth_window));
         }
+    }
+
+    /// How far `lane`'s window estimate can be trusted, once past the window's middle.
+    fn convergence(&self, lane: usize, sums: &ExponentSums) -> Option<ExponentConvergence> {
+        let (_, length) = self.weighted_tangent(lane, &sums.weights);
+        ExponentConvergence::from_sums(
+            sums.window_began?,
+            sums.at_middle?,
+            self.t[lane],
+            sums.log_growth_window + length.ln(),
+        )
     }
 
     /// The largest Lyapunov exponent of `lane` now: over the steady window once it has
@@ -999,10 +1021,14 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
         // A converged run's harmonics are its orbit's, over one cycle from its first section.
         let harmonics = converged.as_ref().and_then(|(_, stop)| {
             let (_, first) = *lane_run.cycle.first()?;
-            let system = lane_run.run.system();
-            let shooting = crate::continuation::Shooting::for_step(system, lane_run.run.spec().dt);
             let period = stop.map_or(1, |s| s.period);
-            Some(shooting.map(system, &first, period, false).harmonics)
+            let run = &lane_run.run;
+            Some(harmonics::of_cycle(
+                run.system(),
+                &first,
+                period,
+                run.spec().dt,
+            ))
         });
         let (sections, early_stop) =
             converged.unwrap_or_else(|| (lane_run.sections.into_sections(), None));
@@ -1010,6 +1036,10 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
             .exponent
             .as_ref()
             .and_then(|sums| self.exponent(lane, sums));
+        let lyapunov_convergence = lane_run
+            .exponent
+            .as_ref()
+            .and_then(|sums| self.convergence(lane, sums));
         let classification = regime::classify(&ending, &sections, a1, a2, lyapunov);
         jobs.finish(
             lane_run.key,
@@ -1020,6 +1050,7 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
                 sections,
                 classification,
                 lyapunov,
+                lyapunov_convergence,
                 lyapunov_spectrum: None,
                 frequencies: None,
                 spectra: None,

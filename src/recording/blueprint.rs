@@ -166,8 +166,8 @@ fn diagnostics(exponent: bool, param: Option<Param>) -> Node {
     let mut tabs = Vec::with_capacity(5);
     if exponent {
         tabs.push(series(
-            "Largest Lyapunov exponent (running)",
-            &[paths::LYAPUNOV],
+            "Largest Lyapunov exponent (running; over the recent sections)",
+            &[paths::LYAPUNOV, paths::LYAPUNOV_RECENT],
         ));
     }
     tabs.extend([

@@ -296,14 +296,37 @@ impl Logger {
                 rerun::Scalars::new(values).columns_of_unit_batches()?,
             )?;
         }
+        for (path, pick) in [
+            (
+                paths::LYAPUNOV,
+                (|s: &Snapshot| s.exponent) as fn(&Snapshot) -> Option<f64>,
+            ),
+            (paths::LYAPUNOV_RECENT, |s: &Snapshot| {
+                s.recent_exponent.map(|c| c.value())
+            }),
+        ] {
+            self.log_exponent(rec, snapshots, path, pick)?;
+        }
+        Ok(())
+    }
+
+    /// Logs `pick` of each snapshot that has it at `path`, on `t`, the period count and the
+    /// drifting parameter.
+    fn log_exponent(
+        &self,
+        rec: &RecordingStream,
+        snapshots: &[Snapshot],
+        path: &str,
+        pick: fn(&Snapshot) -> Option<f64>,
+    ) -> RecordingStreamResult<()> {
         let with_exponent: Vec<(&Snapshot, f64)> = snapshots
             .iter()
-            .filter_map(|s| s.exponent.map(|e| (s, e)))
+            .filter_map(|s| pick(s).map(|e| (s, e)))
             .collect();
         if !with_exponent.is_empty() {
             let times: Vec<f64> = with_exponent.iter().map(|(s, _)| s.t).collect();
             rec.send_columns(
-                paths::LYAPUNOV,
+                path,
                 self.with_parameter(
                     vec![
                         TimeColumn::new_duration_nanos(

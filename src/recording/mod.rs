@@ -72,6 +72,9 @@ pub mod paths {
     pub const SUMMARY: &str = "summary";
     /// Running estimate of the largest Lyapunov exponent, once per forcing period.
     pub const LYAPUNOV: &str = "diagnostics/lyapunov";
+    /// The largest Lyapunov exponent over the monitor's recent sections alone, once per forcing
+    /// period.
+    pub const LYAPUNOV_RECENT: &str = "diagnostics/lyapunov_recent";
     /// Distance between successive stroboscopic points, once per forcing period.
     pub const SECTION_STEP: &str = "diagnostics/section_step";
     /// Largest |φ| over the recent forcing periods.

@@ -216,6 +216,13 @@ pub struct RunSummary {
     pub roll_excited: bool,
     /// Largest Lyapunov exponent per unit of model time, with `--lyapunov`.
     pub lyapunov: Option<f64>,
+    /// How far `lyapunov` can be trusted: the steady window it was averaged over and its two
+    /// halves' estimates.
+    pub lyapunov_convergence: Option<crate::analysis::ExponentConvergence>,
+    /// With `--lyapunov`, for a run that settled on a periodic orbit at fixed parameters: the
+    /// orbit's Floquet exponent, `ln|μ_max|` over its period (Newton from the last section),
+    /// what the exponent converges to.
+    pub floquet_exponent: Option<f64>,
     /// All four Lyapunov exponents, with `--lyapunov-spectrum`.
     pub lyapunov_spectrum: Option<[f64; 4]>,
     /// Dominant angular frequencies of x and φ in the steady window.
@@ -303,7 +310,18 @@ impl RampReport {
 }
 
 impl RunSummary {
-    fn new(spec: &RunSpec, log_every: u64, diagnosis: &Diagnosis, counts: (u64, u64)) -> Self {
+    /// The summary of a run of `spec` (at fixed parameters unless `ramped`).
+    fn new(
+        spec: &RunSpec,
+        ramped: bool,
+        log_every: u64,
+        diagnosis: &Diagnosis,
+        counts: (u64, u64),
+    ) -> Self {
+        let floquet_exponent = diagnosis.lyapunov.filter(|_| !ramped).and_then(|_| {
+            crate::continuation::settled_orbit(&spec.params, spec.dt, diagnosis)
+                .map(|orbit| orbit.floquet_exponent(spec.params.omega))
+        });
         Self {
             a1: diagnosis.a1,
             a2: diagnosis.a2,
@@ -311,6 +329,8 @@ impl RunSummary {
             period: diagnosis.classification.period,
             roll_excited: diagnosis.classification.roll_excited,
             lyapunov: diagnosis.lyapunov,
+            lyapunov_convergence: diagnosis.lyapunov_convergence,
+            floquet_exponent,
             lyapunov_spectrum: diagnosis.lyapunov_spectrum,
             frequencies: diagnosis.frequencies,
             harmonics: diagnosis.harmonics,
@@ -353,6 +373,7 @@ impl RunSummary {
              | a1 = max abs(x) | {:.6} |\n| a2 = max abs(φ) [rad] | {:.6} |\n\
              | regime | {}{} |\n| roll excited | {} |\n\
              | largest Lyapunov exponent | {} |\n\
+             | Floquet exponent of the settled orbit | {} |\n\
              | ending | {} |\n| steps | {} |\n| samples logged | {} (every {} steps) |\n",
             self.params,
             self.t_end,
@@ -364,7 +385,18 @@ impl RunSummary {
             self.period
                 .map_or(String::new(), |k| format!(", period {k}")),
             self.roll_excited,
-            opt(self.lyapunov),
+            match (self.lyapunov, self.lyapunov_convergence) {
+                (Some(l), Some(c)) => format!(
+                    "{l:.6} ± {:.6} (over t = {:.0} … {:.0}; halves {:.6}, {:.6})",
+                    c.uncertainty(),
+                    c.from,
+                    c.to,
+                    c.first_half,
+                    c.second_half
+                ),
+                (l, _) => opt(l),
+            },
+            opt(self.floquet_exponent),
             ending,
             self.steps,
             self.samples_logged,
@@ -682,7 +714,13 @@ impl StreamedRun {
             (diagnosis, counts, history, logged)
         });
         let logger = logged?;
-        let mut summary = RunSummary::new(run.spec(), self.spec.log_every, &diagnosis, counts);
+        let mut summary = RunSummary::new(
+            run.spec(),
+            ramp.is_some(),
+            self.spec.log_every,
+            &diagnosis,
+            counts,
+        );
         if let (Some(ramp), Some(history)) = (ramp, history) {
             summary.ramp = Some(RampReport::new(ramp, &history));
         }

@@ -82,6 +82,14 @@ pub struct AtlasCell {
     pub roll_excited: bool,
     /// The largest Lyapunov exponent, when asked for.
     pub lyapunov: Option<f64>,
+    /// How far it is from converged: half the difference of its estimates over the steady
+    /// window's two halves.
+    #[serde(default)]
+    pub lyapunov_uncertainty: Option<f64>,
+    /// With the exponent, for a cell that settled on a periodic orbit: the orbit's Floquet
+    /// exponent (Newton from the run's last section), what the exponent converges to.
+    #[serde(default)]
+    pub floquet_exponent: Option<f64>,
 }
 
 /// The cells of an atlas.
@@ -189,6 +197,15 @@ impl AtlasCell {
     }
 
     fn new(atlas: &Atlas, (i, j): (usize, usize), ic: usize, d: &Diagnosis) -> Self {
+        let base = &atlas.spec.base;
+        let params = base
+            .params
+            .with(atlas.spec.x.param, atlas.xs[i])
+            .with(atlas.spec.y.param, atlas.ys[j]);
+        let floquet_exponent = d.lyapunov.and_then(|_| {
+            crate::continuation::settled_orbit(&params, base.dt, d)
+                .map(|orbit| orbit.floquet_exponent(params.omega))
+        });
         Self {
             x: atlas.xs[i],
             y: atlas.ys[j],
@@ -201,6 +218,8 @@ impl AtlasCell {
             period: d.classification.period,
             roll_excited: d.classification.roll_excited,
             lyapunov: d.lyapunov,
+            lyapunov_uncertainty: d.lyapunov_convergence.map(|c| c.uncertainty()),
+            floquet_exponent,
         }
     }
 }
@@ -330,12 +349,17 @@ impl ExperimentResult for AtlasResult {
         })
     }
 
-    /// `x,y,ic,a1,a2,regime,period[,lyapunov]`, a row per cell and IC.
+    /// `x,y,ic,a1,a2,regime,period[,lyapunov,lyapunov_uncertainty,floquet_exponent]`, a row
+    /// per cell and IC.
     fn tables(&self) -> Vec<Table<'_>> {
         let lyapunov = self.spec.diagnostics.lyapunov;
         let mut header = columns(&["x", "y", "ic", "a1", "a2", "regime", "period"]);
         if lyapunov {
-            header.push("lyapunov".into());
+            header.extend(columns(&[
+                "lyapunov",
+                "lyapunov_uncertainty",
+                "floquet_exponent",
+            ]));
         }
         vec![Table {
             companion: None,
@@ -352,6 +376,8 @@ impl ExperimentResult for AtlasResult {
                 ];
                 if lyapunov {
                     row.push(c.lyapunov.map_or_else(String::new, number));
+                    row.push(optional(c.lyapunov_uncertainty.map(number)));
+                    row.push(optional(c.floquet_exponent.map(number)));
                 }
                 row
             })),

@@ -28,7 +28,7 @@ use super::ScanSetting;
 use super::{settings, ExperimentError, ExperimentResult, ExperimentSpec, NamedIc, ParamRange};
 use crate::analysis::regime::Regime;
 use crate::analysis::{Diagnosis, DiagnosticsOptions};
-use crate::model::State;
+use crate::model::{Params, State};
 use crate::simulation::{Ending, Run, RunSpec};
 use crate::work::{columns, number, optional, Completeness, Table};
 use std::fmt;
@@ -223,7 +223,13 @@ impl RunPoints for Sweep {
     fn point_of(&self, index: usize, run: &Run, diagnosis: &Diagnosis) -> SweepRow {
         let label = &self.spec.ics[index % self.spec.ics.len()].label;
         let value = run.params().get(self.spec.range.param);
-        SweepRow::new(value, label, run.initial(), diagnosis)
+        SweepRow::new(
+            value,
+            label,
+            run.initial(),
+            diagnosis,
+            (run.params(), run.spec().dt),
+        )
     }
 
     fn pass(&self, pass: usize) -> Pass {
@@ -246,7 +252,18 @@ impl RunPoints for Sweep {
         } else {
             "down"
         };
-        SweepRow::new(point.value, label, point.initial, &point.diagnosis)
+        let params = self
+            .spec
+            .base
+            .params
+            .with(self.spec.range.param, point.value);
+        SweepRow::new(
+            point.value,
+            label,
+            point.initial,
+            &point.diagnosis,
+            (&params, self.spec.base.dt),
+        )
     }
 
     fn assemble(&self, rows: Vec<SweepRow>, completeness: Completeness) -> SweepResult {
@@ -277,6 +294,15 @@ pub struct SweepRow {
     pub roll_excited: bool,
     /// Largest Lyapunov exponent, when asked for.
     pub lyapunov: Option<f64>,
+    /// How far it is from converged: half the difference of its estimates over the steady
+    /// window's two halves ([`crate::analysis::ExponentConvergence`]).
+    #[serde(default)]
+    pub lyapunov_uncertainty: Option<f64>,
+    /// With the exponent, for a run that settled on a periodic orbit: the orbit's Floquet
+    /// exponent, `ln|μ_max|` over its period (Newton from the run's last section), what the
+    /// exponent converges to.
+    #[serde(default)]
+    pub floquet_exponent: Option<f64>,
     /// The harmonic amplitudes (x at Ω, φ at Ω/2, x's mean) over the steady window, where
     /// the run has them ([`Diagnosis::harmonics`]).
     #[serde(default)]
@@ -291,7 +317,19 @@ pub struct SweepRow {
 }
 
 impl SweepRow {
-    fn new(value: f64, ic: &str, initial: State, d: &Diagnosis) -> Self {
+    /// The row of a run at `params` (step `dt`) from `initial`; with the exponent, the
+    /// settled orbit's Floquet exponent beside it.
+    fn new(
+        value: f64,
+        ic: &str,
+        initial: State,
+        d: &Diagnosis,
+        (params, dt): (&Params, f64),
+    ) -> Self {
+        let floquet_exponent = d.lyapunov.and_then(|_| {
+            crate::continuation::settled_orbit(params, dt, d)
+                .map(|o| o.floquet_exponent(params.omega))
+        });
         Self {
             value,
             ic: ic.to_string(),
@@ -301,6 +339,8 @@ impl SweepRow {
             period: d.classification.period,
             roll_excited: d.classification.roll_excited,
             lyapunov: d.lyapunov,
+            lyapunov_uncertainty: d.lyapunov_convergence.map(|c| c.uncertainty()),
+            floquet_exponent,
             harmonics: d.harmonics,
             ending: d.outcome.ending,
             ended_at: d.outcome.t_last,
@@ -356,8 +396,9 @@ impl SweepResult {
     }
 
     /// The sweep's table:
-    /// `value,ic,a1,a2,pitch_harmonic,roll_harmonic,pitch_mean,regime,period[,lyapunov],ended_at`
-    /// (the harmonics empty where the run has none).
+    /// `value,ic,a1,a2,pitch_harmonic,roll_harmonic,pitch_mean,regime,period
+    /// [,lyapunov,lyapunov_uncertainty,floquet_exponent],ended_at` (the harmonics empty where
+    /// the run has none, the Floquet exponent where it settled on no periodic orbit).
     pub fn table(&self) -> Table<'_> {
         let lyapunov = self.has_exponent();
         let mut header = columns(&[
@@ -372,7 +413,11 @@ impl SweepResult {
             "period",
         ]);
         if lyapunov {
-            header.push("lyapunov".into());
+            header.extend(columns(&[
+                "lyapunov",
+                "lyapunov_uncertainty",
+                "floquet_exponent",
+            ]));
         }
         header.push("ended_at".into());
         Table {
@@ -392,6 +437,8 @@ impl SweepResult {
                 ];
                 if lyapunov {
                     fields.push(optional(row.lyapunov.map(number)));
+                    fields.push(optional(row.lyapunov_uncertainty.map(number)));
+                    fields.push(optional(row.floquet_exponent.map(number)));
                 }
                 fields.push(number(row.ended_at));
                 fields

@@ -99,16 +99,20 @@ fn the_table_has_exactly_its_columns() {
     let mut lines = text.lines();
     assert_eq!(
         lines.next(),
-        Some("value,ic,a1,a2,pitch_harmonic,roll_harmonic,pitch_mean,regime,period,lyapunov,ended_at")
+        Some("value,ic,a1,a2,pitch_harmonic,roll_harmonic,pitch_mean,regime,period,lyapunov,lyapunov_uncertainty,floquet_exponent,ended_at")
     );
     let first: Vec<&str> = lines.next().unwrap().split(',').collect();
-    assert_eq!(first.len(), 11);
+    assert_eq!(first.len(), 13);
     assert_eq!(first[0], "0.45");
     assert_eq!(first[1], "A");
     // With the exponent a run goes to its end: no converged cycle, no harmonics (yet).
     assert_eq!(&first[4..7], ["", "", ""], "{first:?}");
     assert!(first[9].parse::<f64>().is_ok(), "{first:?}");
-    assert_eq!(first[10].parse::<f64>(), Ok(spec.base.t_end), "{first:?}");
+    assert!(
+        first[10].parse::<f64>().is_ok_and(|u| u >= 0.0),
+        "{first:?}"
+    );
+    assert_eq!(first[12].parse::<f64>(), Ok(spec.base.t_end), "{first:?}");
 }
 
 #[test]

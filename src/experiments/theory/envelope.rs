@@ -94,7 +94,7 @@ impl Plan for Envelope {
         1
     }
 
-    /// The model's run, and the slow flow at [`STEPS_PER_PERIOD`] steps a forcing period.
+    /// The model's run, and the slow flow at 32 steps a forcing period.
     fn estimate(&self) -> Estimate {
         let periods = (self.spec.run.t_end / self.spec.run.params.forcing_period()).ceil() + 1.0;
         Estimate {
