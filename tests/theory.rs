@@ -326,3 +326,60 @@ fn a_settled_runs_floquet_exponent_is_the_continuations_and_the_lyapunov_estimat
         assert!(trust.uncertainty() < 0.05 * floquet.abs(), "{trust:?}");
     }
 }
+
+/// Fig 1a's stable roll branch (period 2, continued in ω2 at f1 = 0.004): the theory's
+/// harmonic amplitudes against the orbits', printed for REPRODUCTION.md. The roll within 6 %
+/// from ω2 = 0.44 to the flip; its error is largest at the smallest ω2, where a2 is largest
+/// (it rises again next to the flip, which the theory puts 0.0007 early).
+#[test]
+fn fig_1a_along_the_roll_branch() {
+    let base = Params::default();
+    let settings = Settings::new(Param::Omega2, 0.40, 0.60);
+    let diagram = continue_orbit(
+        &base.with(Param::Omega2, 0.40),
+        &State::zeros(),
+        0.40,
+        1,
+        settings,
+        None,
+    )
+    .unwrap();
+    println!("| ω2 | a2 theory | a2 orbit | error | a1 theory | a1 orbit (harmonic) | error | a1 orbit (max) |");
+    println!("| --- | --- | --- | --- | --- | --- | --- | --- |");
+    let mut errors = Vec::new();
+    for omega2 in [0.44, 0.46, 0.48, 0.50, 0.52, 0.53] {
+        let orbit = diagram
+            .branches
+            .iter()
+            .filter(|b| b.period == 2)
+            .flat_map(|b| b.points.iter())
+            .filter(|p| p.orbit.stable())
+            .min_by(|a, b| {
+                (a.value - omega2)
+                    .abs()
+                    .total_cmp(&(b.value - omega2).abs())
+            })
+            .unwrap();
+        let flow = SlowFlow::new(&base.with(Param::Omega2, orbit.value)).unwrap();
+        let upper = flow.coupled()[0];
+        let h = orbit.orbit.harmonics;
+        let e2 = (upper.a2 - h.roll) / h.roll;
+        let e1 = (upper.a1 - h.pitch) / h.pitch;
+        println!(
+            "| {:.4} | {:.4} | {:.4} | {:+.1} % | {:.4} | {:.4} | {:+.1} % | {:.4} |",
+            orbit.value,
+            upper.a2,
+            h.roll,
+            100.0 * e2,
+            upper.a1,
+            h.pitch,
+            100.0 * e1,
+            orbit.orbit.a1
+        );
+        errors.push((h.roll, e2.abs()));
+    }
+    assert!(errors.iter().all(|&(_, e)| e < 0.06), "{errors:?}");
+    let largest_roll = errors.iter().max_by(|a, b| a.0.total_cmp(&b.0)).unwrap();
+    let smallest_roll = errors.iter().min_by(|a, b| a.0.total_cmp(&b.0)).unwrap();
+    assert!(largest_roll.1 > smallest_roll.1, "{errors:?}");
+}

@@ -248,6 +248,18 @@ def test_a_run_streams_live_to_a_viewer(cli, tmp_path):
                                rrd=tmp_path / "run.rrd")
         (viewer,) = result.summary["viewers"]
         assert viewer["lost"] is None and viewer["messages_sent"] > 0, viewer
+        # The server writes what it receives as it comes, and may still be writing the end
+        # (on a loaded machine): stopped before, its file would lack it. Wait (at most a
+        # minute) until the file holds the run's series, as tests/live.rs does.
+        expected = chunk_rows(tmp_path / "run.rrd")["/series/x"]
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline:
+            try:
+                if chunk_rows(saved).get("/series/x") == expected:
+                    break
+            except subprocess.CalledProcessError:
+                pass  # not yet readable
+            time.sleep(0.2)
     finally:
         os.killpg(server.pid, signal.SIGINT)
         server.wait(timeout=30)
