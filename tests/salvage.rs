@@ -70,10 +70,12 @@ fn a_killed_runs_recording_is_salvaged_whole() {
     for (column, expected) in salvaged.values.iter().zip(&reference.values) {
         assert_eq!(&column[..expected.len()], &expected[..]);
     }
-    // A file cut inside a message: the torn message is dropped, the rest is whole.
+    // A file cut inside a message: the torn message is dropped, the rest is whole. Cut at
+    // its middle: the killed file may itself end in a torn message longer than any fixed
+    // tail, which a cut near its end would not reach.
     let bytes = std::fs::read(&partial).unwrap();
     let torn = path_in(&dir, "torn.rrd.partial");
-    std::fs::write(&torn, &bytes[..bytes.len() - 1000]).unwrap();
+    std::fs::write(&torn, &bytes[..bytes.len() / 2 + 7]).unwrap();
     let out = run(&["salvage", torn.to_str().unwrap(), "--json"]);
     succeeded(&out);
     let cut: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();

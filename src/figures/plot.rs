@@ -91,6 +91,20 @@ pub(crate) fn title<'a>(
     Ok(rest)
 }
 
+/// The frame of a pitch-and-roll figure: a white figure, its title (and `note`), two panels
+/// one above the other (pitch, then roll) and a legend strip below them.
+pub(crate) fn two_panels<'a>(
+    root: &Area<'a>,
+    text: &str,
+    note: Option<&str>,
+) -> Result<(Vec<Area<'a>>, Area<'a>), Box<dyn std::error::Error + Send + Sync>> {
+    root.fill(&WHITE)?;
+    let rest = title(root, text, note)?;
+    let (_, h) = rest.dim_in_pixel();
+    let (panels, leg) = rest.split_vertically(h - 70);
+    Ok((panels.split_evenly((2, 1)), leg))
+}
+
 /// The red note under an incomplete result's title.
 pub(crate) fn incomplete_note(c: &Completeness) -> Option<String> {
     (!c.is_complete()).then(|| format!("INCOMPLETE: {} of {} points", c.present, c.planned))

@@ -52,6 +52,41 @@ pub(crate) fn scalar_series(
     send_scalars(rec, path, timeline, points)
 }
 
+/// Logs one stretch of a branch (of periodic orbits, or of a theory's fixed points) as
+/// `ENTITY/a1` and `ENTITY/a2` against `param`: `points` are `(value, a1, a2)`; the series
+/// named `name`, in the colour of `period` (the palette's), thinner and lighter where not
+/// `stable`.
+pub(crate) fn branch_stretch(
+    rec: &RecordingStream,
+    entity: &str,
+    (name, period, stable): (&str, u32, bool),
+    param: Param,
+    points: &[(f64, f64, f64)],
+) -> RecordingStreamResult<()> {
+    let colour = crate::palette::period(period);
+    let [red, green, blue] = if stable {
+        colour
+    } else {
+        colour.map(|c| ((u16::from(c) + 2 * 235) / 3) as u8)
+    };
+    for what in ["a1", "a2"] {
+        let path = format!("{entity}/{what}");
+        rec.log_static(
+            path.as_str(),
+            &rerun::SeriesLines::new()
+                .with_names([name])
+                .with_colors([rerun::Color::from_rgb(red, green, blue)])
+                .with_widths([if stable { 2.5 } else { 1.0 }]),
+        )?;
+        let series: Vec<(f64, f64)> = points
+            .iter()
+            .map(|&(v, a1, a2)| (v, if what == "a1" { a1 } else { a2 }))
+            .collect();
+        scalar_series(rec, &path, param, &series)?;
+    }
+    Ok(())
+}
+
 /// Logs `points` (t, y) as scalars at `path` on the `t` timeline (model time, as a run's).
 pub(crate) fn time_series(
     rec: &RecordingStream,

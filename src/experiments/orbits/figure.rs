@@ -8,8 +8,8 @@ use crate::continuation::branch::BifurcationKind;
 use crate::continuation::orbit::PeriodicOrbit;
 use crate::experiments::ExperimentResult;
 use crate::figures::plot::{
-    clipped, ic_legend, ic_shape, incomplete_note, legend, padded, panel, range_of, rgb, title,
-    Line, Shape,
+    clipped, ic_legend, ic_shape, incomplete_note, legend, padded, panel, range_of, rgb,
+    two_panels, Line, Shape,
 };
 use crate::figures::{render, Area, Draw, DrawResult, Figure, FigureError, WIDTH};
 use plotters::prelude::*;
@@ -34,15 +34,11 @@ fn draw_orbit_continuation_on(
     result: &OrbitContinuationResult,
     title_text: &str,
 ) -> DrawResult {
-    root.fill(&WHITE)?;
     let note = match &result.diagram {
         Err(why) => Some(format!("no orbit at the start: {why}")),
         Ok(_) => incomplete_note(&result.completeness),
     };
-    let rest = title(root, title_text, note.as_deref())?;
-    let (_, h) = rest.dim_in_pixel();
-    let (panels, leg) = rest.split_vertically(h - 70);
-    let areas = panels.split_evenly((2, 1));
+    let (areas, leg) = two_panels(root, title_text, note.as_deref())?;
     let s = &result.spec;
     let (lo, hi) = (s.from.min(s.to), s.from.max(s.to));
     for (k, area) in areas.iter().enumerate() {

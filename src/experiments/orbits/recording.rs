@@ -9,7 +9,7 @@ use super::OrbitContinuationResult;
 use crate::experiments::sweep::recording::log_sweep;
 use crate::experiments::sweep::SweepResult;
 use crate::recording::blueprint::{ExperimentLayout, ExperimentView};
-use crate::recording::results::{parameter_timeline, scalar_series, series_view};
+use crate::recording::results::{branch_stretch, parameter_timeline, scalar_series, series_view};
 use crate::recording::Record;
 use rerun::{RecordingStream, RecordingStreamResult};
 
@@ -80,30 +80,14 @@ fn log_orbit_continuation(
             .and_then(|id| id.parse().ok())
             .unwrap_or(0);
         let b = &r.branches()[branch];
-        let colour = crate::palette::period(b.period);
-        let [red, green, blue] = if stable {
-            colour
-        } else {
-            colour.map(|c| ((u16::from(c) + 2 * 235) / 3) as u8)
-        };
-        for what in ["a1", "a2"] {
-            let path = format!("{entity}/{what}");
-            rec.log_static(
-                path.as_str(),
-                &rerun::SeriesLines::new()
-                    .with_names([name.as_str()])
-                    .with_colors([rerun::Color::from_rgb(red, green, blue)])
-                    .with_widths([if stable { 2.5 } else { 1.0 }]),
-            )?;
-            let points: Vec<(f64, f64)> = indices
-                .iter()
-                .map(|&i| {
-                    let p = &b.points[i];
-                    (p.value, if what == "a1" { p.orbit.a1 } else { p.orbit.a2 })
-                })
-                .collect();
-            scalar_series(rec, &path, timeline, &points)?;
-        }
+        let points: Vec<(f64, f64, f64)> = indices
+            .iter()
+            .map(|&i| {
+                let p = &b.points[i];
+                (p.value, p.orbit.a1, p.orbit.a2)
+            })
+            .collect();
+        branch_stretch(rec, &entity, (&name, b.period, stable), timeline, &points)?;
     }
     for what in ["a1", "a2"] {
         let path = format!("continuation/bifurcations/{what}");

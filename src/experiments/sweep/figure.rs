@@ -6,7 +6,7 @@ use super::{SweepResult, SweepRow};
 use crate::experiments::ExperimentResult;
 use crate::figures::plot::{
     ic_legend, ic_shape, incomplete_note, legend, padded, panel, range_of, regime_colour,
-    regimes_present, title, Shape,
+    regimes_present, two_panels, Shape,
 };
 use crate::figures::{render, Area, Draw, DrawResult, Figure, FigureError, WIDTH};
 use plotters::prelude::*;
@@ -28,12 +28,8 @@ fn sweep_points(rows: &[&SweepRow], a2: bool) -> Vec<((f64, f64), Shape, RGBColo
 }
 
 fn draw_sweep_on(root: &Area, result: &SweepResult, title_text: &str) -> DrawResult {
-    root.fill(&WHITE)?;
     let note = incomplete_note(&result.completeness);
-    let rest = title(root, title_text, note.as_deref())?;
-    let (_, h) = rest.dim_in_pixel();
-    let (panels, leg) = rest.split_vertically(h - 70);
-    let areas = panels.split_evenly((2, 1));
+    let (areas, leg) = two_panels(root, title_text, note.as_deref())?;
     let range = &result.spec.range;
     let (lo, hi) = (range.from.min(range.to), range.from.max(range.to));
     let xr = padded(lo, hi, 0.02);

@@ -6,7 +6,7 @@
 use super::{EnvelopeResult, TheoryResult};
 use crate::experiments::ExperimentResult;
 use crate::figures::plot::{
-    incomplete_note, legend, padded, panel, range_of, rgb, title, Line, Shape,
+    incomplete_note, legend, padded, panel, range_of, rgb, two_panels, Line, Shape,
 };
 use crate::figures::{render, Area, Draw, DrawResult, Figure, FigureError, WIDTH};
 use crate::theory::{Branch, TheoryBifurcationKind};
@@ -25,6 +25,9 @@ impl Draw for EnvelopeResult {
         render(WIDTH, 1000, |root| draw_envelope_on(root, self, &title))
     }
 }
+
+/// The colour of the theory's stable branches over another figure.
+const OVERLAY_STABLE: RGBColor = RGBColor(40, 40, 40);
 
 /// How a theory's lines look.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -46,7 +49,7 @@ pub(crate) fn theory_lines(result: &TheoryResult, pitch: bool, style: TheoryStyl
             } else {
                 2
             })),
-            TheoryStyle::Overlay if stable => RGBColor(40, 40, 40),
+            TheoryStyle::Overlay if stable => OVERLAY_STABLE,
             TheoryStyle::Overlay => RGBColor(160, 160, 160),
         };
         let dashed = |stable: bool| style == TheoryStyle::Overlay || !stable;
@@ -97,14 +100,18 @@ pub(crate) fn overlay_lines(
         return Vec::new();
     };
     let result = theory.run(crate::work::Control::default());
-    theory_lines(&result, pitch, TheoryStyle::Overlay)
+    let mut lines: Vec<Line> = theory_lines(&result, pitch, TheoryStyle::Overlay)
         .into_iter()
         .flat_map(|(points, colour, dashed)| {
             below(&points, ymax)
                 .into_iter()
                 .map(move |part| (part, colour, dashed))
         })
-        .collect()
+        .collect();
+    // The stable (dark) lines over the unstable ones where they meet (coupled branches share
+    // their pitch amplitude).
+    lines.sort_by_key(|(_, colour, _)| *colour == OVERLAY_STABLE);
+    lines
 }
 
 /// The runs of `points` at or below `ymax`.
@@ -125,21 +132,14 @@ fn below(points: &[(f64, f64)], ymax: f64) -> Vec<Vec<(f64, f64)>> {
 pub(crate) fn overlay_legend() -> (Shape, RGBColor, String) {
     (
         Shape::Block,
-        RGBColor(40, 40, 40),
+        OVERLAY_STABLE,
         "first-order theory (harmonic amplitudes), dashed; light: unstable".into(),
     )
 }
 
 fn draw_theory_on(root: &Area, result: &TheoryResult, title_text: &str) -> DrawResult {
-    root.fill(&WHITE)?;
-    let rest = title(
-        root,
-        title_text,
-        incomplete_note(&result.completeness).as_deref(),
-    )?;
-    let (_, h) = rest.dim_in_pixel();
-    let (panels, leg) = rest.split_vertically(h - 70);
-    let areas = panels.split_evenly((2, 1));
+    let note = incomplete_note(&result.completeness);
+    let (areas, leg) = two_panels(root, title_text, note.as_deref())?;
     let range = &result.spec.range;
     let (lo, hi) = (range.from.min(range.to), range.from.max(range.to));
     for (k, area) in areas.iter().enumerate() {
@@ -197,15 +197,8 @@ fn draw_theory_on(root: &Area, result: &TheoryResult, title_text: &str) -> DrawR
 }
 
 fn draw_envelope_on(root: &Area, result: &EnvelopeResult, title_text: &str) -> DrawResult {
-    root.fill(&WHITE)?;
-    let rest = title(
-        root,
-        title_text,
-        incomplete_note(&result.completeness).as_deref(),
-    )?;
-    let (_, h) = rest.dim_in_pixel();
-    let (panels, leg) = rest.split_vertically(h - 70);
-    let areas = panels.split_evenly((2, 1));
+    let note = incomplete_note(&result.completeness);
+    let (areas, leg) = two_panels(root, title_text, note.as_deref())?;
     let t_end = result.samples.last().map_or(1.0, |s| s.t.max(1e-9));
     let model_colour = rgb(crate::palette::period(1));
     let theory_colour = RGBColor(0, 0, 0);

@@ -7,7 +7,9 @@
 use super::{EnvelopeResult, TheoryResult};
 use crate::recording::blueprint::{ExperimentLayout, ExperimentView};
 use crate::recording::logger::TIME;
-use crate::recording::results::{parameter_timeline, scalar_series, series_view, time_series};
+use crate::recording::results::{
+    branch_stretch, parameter_timeline, scalar_series, series_view, time_series,
+};
 use crate::recording::Record;
 use crate::theory::Branch;
 use rerun::{RecordingStream, RecordingStreamResult};
@@ -101,27 +103,7 @@ fn log_theory(rec: &RecordingStream, r: &TheoryResult) -> RecordingStreamResult<
         } else {
             2
         };
-        let colour = crate::palette::period(period);
-        let [red, green, blue] = if stable {
-            colour
-        } else {
-            colour.map(|c| ((u16::from(c) + 2 * 235) / 3) as u8)
-        };
-        for what in ["a1", "a2"] {
-            let path = format!("{entity}/{what}");
-            rec.log_static(
-                path.as_str(),
-                &rerun::SeriesLines::new()
-                    .with_names([name.as_str()])
-                    .with_colors([rerun::Color::from_rgb(red, green, blue)])
-                    .with_widths([if stable { 2.5 } else { 1.0 }]),
-            )?;
-            let series: Vec<(f64, f64)> = points
-                .iter()
-                .map(|&(v, a1, a2)| (v, if what == "a1" { a1 } else { a2 }))
-                .collect();
-            scalar_series(rec, &path, param, &series)?;
-        }
+        branch_stretch(rec, &entity, (&name, period, stable), param, &points)?;
     }
     for what in ["a1", "a2"] {
         let path = format!("theory/bifurcations/{what}");
