@@ -79,6 +79,15 @@ impl Branch {
 
     /// The three, in the order files list them.
     pub const ALL: [Branch; 3] = [Branch::RollFree, Branch::CoupledUpper, Branch::CoupledLower];
+
+    /// The period, in forcing periods, of the model's orbit its fixed points stand for: 1
+    /// without roll, 2 with roll at Ω/2.
+    pub fn model_period(self) -> u32 {
+        match self {
+            Branch::RollFree => 1,
+            Branch::CoupledUpper | Branch::CoupledLower => 2,
+        }
+    }
 }
 
 impl std::fmt::Display for Branch {

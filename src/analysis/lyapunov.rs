@@ -86,6 +86,22 @@ impl ExponentConvergence {
     }
 }
 
+/// `± 0.001403 over t = 2700 … 3000 (halves -0.002092, -0.004899)`: the uncertainty, the
+/// window and the halves, as the run's summaries show them after the exponent.
+impl std::fmt::Display for ExponentConvergence {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "± {:.6} over t = {:.0} … {:.0} (halves {:.6}, {:.6})",
+            self.uncertainty(),
+            self.from,
+            self.to,
+            self.first_half,
+            self.second_half
+        )
+    }
+}
+
 /// The flow that estimates the largest Lyapunov exponent: the model and one tangent vector.
 pub type LargestExponentFlow = TangentFlow<8>;
 

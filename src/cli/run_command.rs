@@ -237,16 +237,9 @@ fn summary_lines(summary: &RunSummary) -> String {
         ));
     }
     if let Some(l) = summary.lyapunov {
-        let trust = summary.lyapunov_convergence.map_or(String::new(), |c| {
-            format!(
-                " ± {:.6} over t = {:.0} … {:.0} (halves {:.6}, {:.6})",
-                c.uncertainty(),
-                c.from,
-                c.to,
-                c.first_half,
-                c.second_half
-            )
-        });
+        let trust = summary
+            .lyapunov_convergence
+            .map_or(String::new(), |c| format!(" {c}"));
         text.push_str(&format!("largest Lyapunov exponent: {l:.6}{trust}\n"));
     }
     if let (Some(f), Some(k)) = (summary.floquet_exponent, summary.period) {

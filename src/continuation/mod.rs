@@ -16,5 +16,6 @@ pub use branch::{
     BranchPoint, Diagram, Settings, StartError, LOCATION_TOLERANCE,
 };
 pub use orbit::{
-    floquet_multipliers, settled_orbit, MapImage, PeriodicOrbit, Shooting, ShootingError,
+    floquet_multipliers, settled_exponent, settled_orbit, MapImage, PeriodicOrbit, Shooting,
+    ShootingError,
 };

@@ -134,6 +134,14 @@ impl PeriodicOrbit {
     }
 }
 
+/// Beside a diagnosis's Lyapunov exponent, the Floquet exponent of the orbit its run settled
+/// on ([`settled_orbit`], [`PeriodicOrbit::floquet_exponent`]): what the exponent converges
+/// to. `None` for a diagnosis without an exponent, or a run that settled on no orbit.
+pub fn settled_exponent(params: &Params, dt: f64, diagnosis: &Diagnosis) -> Option<f64> {
+    diagnosis.lyapunov?;
+    settled_orbit(params, dt, diagnosis).map(|orbit| orbit.floquet_exponent(params.omega))
+}
+
 /// The periodic orbit a run settled on, converged by Newton from the run's last section with
 /// the period its regime found (a fraction of the run's cost: one orbit, a few iterations), at
 /// the run's `dt`. `None` unless the run completed at fixed parameters `params` and was found

@@ -69,15 +69,41 @@ pub(crate) fn branch_stretch(
     } else {
         colour.map(|c| ((u16::from(c) + 2 * 235) / 3) as u8)
     };
+    let style = rerun::SeriesLines::new()
+        .with_names([name])
+        .with_colors([rerun::Color::from_rgb(red, green, blue)])
+        .with_widths([if stable { 2.5 } else { 1.0 }]);
+    pitch_and_roll(rec, entity, &style, param, points)
+}
+
+/// Logs bifurcation points as `ENTITY/a1` and `ENTITY/a2` against `param`, black diamonds
+/// named `bifurcations`: `points` are `(value, a1, a2)`.
+pub(crate) fn bifurcation_points(
+    rec: &RecordingStream,
+    entity: &str,
+    param: Param,
+    points: &[(f64, f64, f64)],
+) -> RecordingStreamResult<()> {
+    let style = rerun::SeriesPoints::new()
+        .with_names(["bifurcations"])
+        .with_colors([rerun::Color::from_rgb(0, 0, 0)])
+        .with_markers([rerun::components::MarkerShape::Diamond])
+        .with_marker_sizes([5.0]);
+    pitch_and_roll(rec, entity, &style, param, points)
+}
+
+/// Logs `(value, a1, a2)` points as the scalars `ENTITY/a1` and `ENTITY/a2` on `param`'s
+/// timeline, each entity with `style` (static) first.
+fn pitch_and_roll(
+    rec: &RecordingStream,
+    entity: &str,
+    style: &impl rerun::AsComponents,
+    param: Param,
+    points: &[(f64, f64, f64)],
+) -> RecordingStreamResult<()> {
     for what in ["a1", "a2"] {
         let path = format!("{entity}/{what}");
-        rec.log_static(
-            path.as_str(),
-            &rerun::SeriesLines::new()
-                .with_names([name])
-                .with_colors([rerun::Color::from_rgb(red, green, blue)])
-                .with_widths([if stable { 2.5 } else { 1.0 }]),
-        )?;
+        rec.log_static(path.as_str(), style)?;
         let series: Vec<(f64, f64)> = points
             .iter()
             .map(|&(v, a1, a2)| (v, if what == "a1" { a1 } else { a2 }))

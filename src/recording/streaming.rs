@@ -318,10 +318,9 @@ impl RunSummary {
         diagnosis: &Diagnosis,
         counts: (u64, u64),
     ) -> Self {
-        let floquet_exponent = diagnosis.lyapunov.filter(|_| !ramped).and_then(|_| {
-            crate::continuation::settled_orbit(&spec.params, spec.dt, diagnosis)
-                .map(|orbit| orbit.floquet_exponent(spec.params.omega))
-        });
+        let floquet_exponent = (!ramped)
+            .then(|| crate::continuation::settled_exponent(&spec.params, spec.dt, diagnosis))
+            .flatten();
         Self {
             a1: diagnosis.a1,
             a2: diagnosis.a2,
@@ -386,14 +385,7 @@ impl RunSummary {
                 .map_or(String::new(), |k| format!(", period {k}")),
             self.roll_excited,
             match (self.lyapunov, self.lyapunov_convergence) {
-                (Some(l), Some(c)) => format!(
-                    "{l:.6} ± {:.6} (over t = {:.0} … {:.0}; halves {:.6}, {:.6})",
-                    c.uncertainty(),
-                    c.from,
-                    c.to,
-                    c.first_half,
-                    c.second_half
-                ),
+                (Some(l), Some(c)) => format!("{l:.6} {c}"),
                 (l, _) => opt(l),
             },
             opt(self.floquet_exponent),

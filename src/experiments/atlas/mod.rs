@@ -202,10 +202,7 @@ impl AtlasCell {
             .params
             .with(atlas.spec.x.param, atlas.xs[i])
             .with(atlas.spec.y.param, atlas.ys[j]);
-        let floquet_exponent = d.lyapunov.and_then(|_| {
-            crate::continuation::settled_orbit(&params, base.dt, d)
-                .map(|orbit| orbit.floquet_exponent(params.omega))
-        });
+        let floquet_exponent = crate::continuation::settled_exponent(&params, base.dt, d);
         Self {
             x: atlas.xs[i],
             y: atlas.ys[j],

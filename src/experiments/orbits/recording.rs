@@ -9,7 +9,9 @@ use super::OrbitContinuationResult;
 use crate::experiments::sweep::recording::log_sweep;
 use crate::experiments::sweep::SweepResult;
 use crate::recording::blueprint::{ExperimentLayout, ExperimentView};
-use crate::recording::results::{branch_stretch, parameter_timeline, scalar_series, series_view};
+use crate::recording::results::{
+    bifurcation_points, branch_stretch, parameter_timeline, series_view,
+};
 use crate::recording::Record;
 use rerun::{RecordingStream, RecordingStreamResult};
 
@@ -89,23 +91,12 @@ fn log_orbit_continuation(
             .collect();
         branch_stretch(rec, &entity, (&name, b.period, stable), timeline, &points)?;
     }
-    for what in ["a1", "a2"] {
-        let path = format!("continuation/bifurcations/{what}");
-        rec.log_static(
-            path.as_str(),
-            &rerun::SeriesPoints::new()
-                .with_names(["bifurcations"])
-                .with_colors([rerun::Color::from_rgb(0, 0, 0)])
-                .with_markers([rerun::components::MarkerShape::Diamond])
-                .with_marker_sizes([5.0]),
-        )?;
-        let points: Vec<(f64, f64)> = r
-            .bifurcations()
-            .iter()
-            .map(|f| (f.value, if what == "a1" { f.orbit.a1 } else { f.orbit.a2 }))
-            .collect();
-        scalar_series(rec, &path, timeline, &points)?;
-    }
+    let points: Vec<(f64, f64, f64)> = r
+        .bifurcations()
+        .iter()
+        .map(|f| (f.value, f.orbit.a1, f.orbit.a2))
+        .collect();
+    bifurcation_points(rec, "continuation/bifurcations", timeline, &points)?;
     if let Some(sweep) = &r.sweep {
         log_sweep(rec, sweep, "")?;
     }

@@ -326,10 +326,7 @@ impl SweepRow {
         d: &Diagnosis,
         (params, dt): (&Params, f64),
     ) -> Self {
-        let floquet_exponent = d.lyapunov.and_then(|_| {
-            crate::continuation::settled_orbit(params, dt, d)
-                .map(|o| o.floquet_exponent(params.omega))
-        });
+        let floquet_exponent = crate::continuation::settled_exponent(params, dt, d);
         Self {
             value,
             ic: ic.to_string(),

@@ -9,7 +9,7 @@ use crate::figures::plot::{
     incomplete_note, legend, padded, panel, range_of, rgb, two_panels, Line, Shape,
 };
 use crate::figures::{render, Area, Draw, DrawResult, Figure, FigureError, WIDTH};
-use crate::theory::{Branch, TheoryBifurcationKind};
+use crate::theory::TheoryBifurcationKind;
 use plotters::prelude::*;
 
 impl Draw for TheoryResult {
@@ -41,44 +41,24 @@ pub(crate) enum TheoryStyle {
 /// The theory's branches as lines of a1 (`pitch`) or a2 against the parameter: one per stretch
 /// along which a branch exists and keeps its stability.
 pub(crate) fn theory_lines(result: &TheoryResult, pitch: bool, style: TheoryStyle) -> Vec<Line> {
-    let mut lines = Vec::new();
-    for branch in Branch::ALL {
-        let colour = |stable: bool| match style {
-            TheoryStyle::Own => rgb(crate::palette::period(if branch == Branch::RollFree {
-                1
-            } else {
-                2
-            })),
-            TheoryStyle::Overlay if stable => OVERLAY_STABLE,
-            TheoryStyle::Overlay => RGBColor(160, 160, 160),
-        };
-        let dashed = |stable: bool| style == TheoryStyle::Overlay || !stable;
-        let mut stretch: Vec<(f64, f64)> = Vec::new();
-        let mut stable: Option<bool> = None;
-        for p in &result.points {
-            let Some(f) = p.fixed_points.iter().find(|f| f.branch == branch) else {
-                if let Some(s) = stable.take() {
-                    lines.push((std::mem::take(&mut stretch), colour(s), dashed(s)));
-                }
-                continue;
+    result
+        .stretches()
+        .into_iter()
+        .map(|stretch| {
+            let colour = match style {
+                TheoryStyle::Own => rgb(crate::palette::period(stretch.branch.model_period())),
+                TheoryStyle::Overlay if stretch.stable => OVERLAY_STABLE,
+                TheoryStyle::Overlay => RGBColor(160, 160, 160),
             };
-            let point = (p.value, if pitch { f.a1 } else { f.a2 });
-            if let Some(was) = stable.filter(|&was| was != f.stable()) {
-                let last = stretch[stretch.len() - 1];
-                lines.push((
-                    std::mem::replace(&mut stretch, vec![last]),
-                    colour(was),
-                    dashed(was),
-                ));
-            }
-            stretch.push(point);
-            stable = Some(f.stable());
-        }
-        if let Some(s) = stable {
-            lines.push((stretch, colour(s), dashed(s)));
-        }
-    }
-    lines
+            let dashed = style == TheoryStyle::Overlay || !stretch.stable;
+            let points = stretch
+                .points
+                .iter()
+                .map(|&(v, a1, a2)| (v, if pitch { a1 } else { a2 }))
+                .collect();
+            (points, colour, dashed)
+        })
+        .collect()
 }
 
 /// The theory over `lo..hi` of `param` (the other parameters those of `params`) as dashed

@@ -186,7 +186,52 @@ impl Watchable for Theory {
     }
 }
 
+/// One stretch of a branch of the theory: values along which the branch exists and keeps
+/// its stability; consecutive stretches of a branch share the point where its stability
+/// changes.
+#[cfg(any(feature = "figures", feature = "recording"))]
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Stretch {
+    /// The branch.
+    pub branch: crate::theory::Branch,
+    /// Whether its fixed points are stable along it.
+    pub stable: bool,
+    /// `(value, a1, a2)` along it.
+    pub points: Vec<(f64, f64, f64)>,
+}
+
 impl TheoryResult {
+    /// Every branch's stretches, branch by branch in [`crate::theory::Branch::ALL`]'s order:
+    /// what its figure draws and its recording logs.
+    #[cfg(any(feature = "figures", feature = "recording"))]
+    pub(crate) fn stretches(&self) -> Vec<Stretch> {
+        let mut out = Vec::new();
+        for branch in crate::theory::Branch::ALL {
+            let mut current: Option<Stretch> = None;
+            for p in &self.points {
+                let Some(f) = p.fixed_points.iter().find(|f| f.branch == branch) else {
+                    out.extend(current.take());
+                    continue;
+                };
+                let point = (p.value, f.a1, f.a2);
+                match &mut current {
+                    Some(c) if c.stable == f.stable() => c.points.push(point),
+                    _ => {
+                        let last = current.as_ref().and_then(|c| c.points.last().copied());
+                        out.extend(current.take());
+                        current = Some(Stretch {
+                            branch,
+                            stable: f.stable(),
+                            points: last.into_iter().chain([point]).collect(),
+                        });
+                    }
+                }
+            }
+            out.extend(current);
+        }
+        out
+    }
+
     /// A line per bifurcation, for people.
     pub fn summary(&self) -> String {
         let sym = self.spec.range.param.symbol();

@@ -4,14 +4,14 @@
 //! a point each; `theory/table`, the bifurcations as a markdown table. `--simulate`'s:
 //! `envelope/model/a1`, `…/a2` and `envelope/theory/a1`, `…/a2` on `t`.
 
+use super::Stretch;
 use super::{EnvelopeResult, TheoryResult};
 use crate::recording::blueprint::{ExperimentLayout, ExperimentView};
 use crate::recording::logger::TIME;
 use crate::recording::results::{
-    branch_stretch, parameter_timeline, scalar_series, series_view, time_series,
+    bifurcation_points, branch_stretch, parameter_timeline, series_view, time_series,
 };
 use crate::recording::Record;
-use crate::theory::Branch;
 use rerun::{RecordingStream, RecordingStreamResult};
 
 impl Record for TheoryResult {
@@ -52,76 +52,34 @@ impl Record for EnvelopeResult {
     }
 }
 
-/// A branch's stretches of one stability: `(entity, name, stable, points (value, a1, a2))`.
-type Stretch = (String, String, bool, Vec<(f64, f64, f64)>);
-
-fn stretches(r: &TheoryResult) -> Vec<Stretch> {
-    let mut out = Vec::new();
-    for branch in Branch::ALL {
-        let mut n = 0;
-        let mut current: Vec<(f64, f64, f64)> = Vec::new();
-        let mut stable: Option<bool> = None;
-        let mut close = |current: &mut Vec<(f64, f64, f64)>, stable: bool, keep_last: bool| {
-            let last = current.last().copied();
-            let name = format!("{branch}, {}", if stable { "stable" } else { "unstable" });
-            out.push((
-                format!("theory/{branch}/{n}"),
-                name,
-                stable,
-                std::mem::take(current),
-            ));
-            n += 1;
-            if let (true, Some(last)) = (keep_last, last) {
-                current.push(last);
-            }
-        };
-        for p in &r.points {
-            let Some(f) = p.fixed_points.iter().find(|f| f.branch == branch) else {
-                if let Some(s) = stable.take() {
-                    close(&mut current, s, false);
-                }
-                continue;
-            };
-            if let Some(was) = stable.filter(|&was| was != f.stable()) {
-                close(&mut current, was, true);
-            }
-            current.push((p.value, f.a1, f.a2));
-            stable = Some(f.stable());
-        }
-        if let Some(s) = stable {
-            close(&mut current, s, false);
-        }
-    }
-    out
+/// The theory's stretches as recorded: `(entity, name, stretch)`, the `n`-th stretch of a
+/// branch at `theory/<branch>/<n>`, named by its branch and stability.
+fn stretches(r: &TheoryResult) -> Vec<(String, String, Stretch)> {
+    let mut counts = std::collections::HashMap::new();
+    r.stretches()
+        .into_iter()
+        .map(|stretch| {
+            let n = counts.entry(stretch.branch).or_insert(0);
+            let entity = format!("theory/{}/{n}", stretch.branch);
+            *n += 1;
+            let stability = if stretch.stable { "stable" } else { "unstable" };
+            (entity, format!("{}, {stability}", stretch.branch), stretch)
+        })
+        .collect()
 }
 
 fn log_theory(rec: &RecordingStream, r: &TheoryResult) -> RecordingStreamResult<()> {
     let param = r.spec.range.param;
-    for (entity, name, stable, points) in stretches(r) {
-        let period = if entity.starts_with("theory/roll-free") {
-            1
-        } else {
-            2
-        };
-        branch_stretch(rec, &entity, (&name, period, stable), param, &points)?;
+    for (entity, name, stretch) in stretches(r) {
+        let style = (name.as_str(), stretch.branch.model_period(), stretch.stable);
+        branch_stretch(rec, &entity, style, param, &stretch.points)?;
     }
-    for what in ["a1", "a2"] {
-        let path = format!("theory/bifurcations/{what}");
-        rec.log_static(
-            path.as_str(),
-            &rerun::SeriesPoints::new()
-                .with_names(["bifurcations"])
-                .with_colors([rerun::Color::from_rgb(0, 0, 0)])
-                .with_markers([rerun::components::MarkerShape::Diamond])
-                .with_marker_sizes([5.0]),
-        )?;
-        let points: Vec<(f64, f64)> = r
-            .bifurcations
-            .iter()
-            .map(|b| (b.value, if what == "a1" { b.a1 } else { b.a2 }))
-            .collect();
-        scalar_series(rec, &path, param, &points)?;
-    }
+    let points: Vec<(f64, f64, f64)> = r
+        .bifurcations
+        .iter()
+        .map(|b| (b.value, b.a1, b.a2))
+        .collect();
+    bifurcation_points(rec, "theory/bifurcations", param, &points)?;
     let sym = param.symbol();
     let mut table = format!(
         "# Bifurcations of the slow flow\n\n| kind | {sym} | branch | a1 | a2 |\n|---|---|---|---|---|\n"
