@@ -790,7 +790,9 @@ mod tests {
     fn the_bifurcations_over_fig_6s_range_are_its_flips_a_fold_and_hopf_points() {
         // Fig 6a–b's neighbourhood (ω2 = 0.51, f1 = 0.004), Ω over a widened range.
         let base = Params::default();
-        let values = crate::experiments::linspace(0.85, 1.15, 121);
+        let values: Vec<f64> = (0..=120)
+            .map(|i| 0.85 + 0.3 * f64::from(i) / 120.0)
+            .collect();
         let found = bifurcations_over(&base, Param::Omega, &values);
         let of = |kind| found.iter().filter(move |b| b.kind == kind);
         let flips: Vec<f64> = of(TheoryBifurcationKind::Flip).map(|b| b.value).collect();
