@@ -3,7 +3,7 @@
 //!
 //! The crate follows the data's path: the model's equations ([`PitchRoll`], [`Params`],
 //! [`State`]), and beside them their first-order theory ([`theory`]: the slow flow of the 2:1
-//! internal resonance) → time steppers ([`Rk4`]) → one run and its observers ([`RunSpec`], [`Run`],
+//! internal resonance) → time steppers (the paper's [`Rk4`], and [`Dop853`] to check it) → one run and its observers ([`RunSpec`], [`Run`],
 //! [`Observer`]) → its diagnosis ([`analysis`]: amplitudes and harmonics, regime, Lyapunov
 //! exponents, spectra, the live monitor) → many runs side by side in SIMD lanes ([`diagnose_all`], each
 //! ended once its fate is known) → periodic orbits and their bifurcations followed through a
@@ -51,7 +51,10 @@ pub use analysis::{Diagnosis, DiagnosticsOptions, EarlyStop, Regime, SECTION_LIM
 #[cfg(feature = "cli")]
 pub use cli::main as command_line;
 pub use ensemble::{diagnose_all, LANES};
-pub use integrator::{Rk4, Stepper, VectorField};
+pub use integrator::{
+    Dop853, Method, Rk4, StepCounts, StepSizeUnderflow, Stepper, Tolerances, VectorField,
+    DEFAULT_TOLERANCES, TIGHTEST_RTOL,
+};
 pub use model::{
     validate_state, Domain, ForcedSystem, ModelError, Param, Params, PitchRoll, Ramp,
     RampedPitchRoll, State, UnknownParam, IC_A, IC_B, MAX_PARAMETER_VALUE, PHI, PHI_DOT,

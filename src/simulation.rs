@@ -20,7 +20,7 @@
 //! # Ok::<(), pitchroll::SpecError>(())
 //! ```
 
-use crate::integrator::{Rk4, Stepper};
+use crate::integrator::{Integrator, Method, TIGHTEST_RTOL};
 use crate::model::{
     validate_state, ForcedSystem, ModelError, Param, Params, PitchRoll, Ramp, RampedPitchRoll,
     State, PHI, X,
@@ -46,8 +46,12 @@ pub struct RunSpec {
     pub initial: State,
     /// The end time of the run.
     pub t_end: f64,
-    /// The RK4 step length.
+    /// The RK4 step length; with an adaptive [`Method`], the output step (every `dt` the run
+    /// is sampled).
     pub dt: f64,
+    /// How the run is integrated: the paper's RK4 unless told otherwise.
+    #[serde(default)]
+    pub method: Method,
     /// The fraction of the run, at its end, that is the steady-state window (the paper: 0.1).
     pub steady_fraction: f64,
     /// A roll angle beyond this, in radians, is a capsize.
@@ -65,6 +69,10 @@ pub enum RunSetting {
     SteadyFraction,
     /// The capsize angle (reported in degrees).
     CapsizeAngle,
+    /// DOP853's relative tolerance.
+    Rtol,
+    /// DOP853's absolute tolerance.
+    Atol,
 }
 
 impl fmt::Display for RunSetting {
@@ -74,6 +82,8 @@ impl fmt::Display for RunSetting {
             RunSetting::Dt => "step dt",
             RunSetting::SteadyFraction => "steady fraction",
             RunSetting::CapsizeAngle => "capsize angle in degrees",
+            RunSetting::Rtol => "relative tolerance rtol",
+            RunSetting::Atol => "absolute tolerance atol",
         })
     }
 }
@@ -116,6 +126,7 @@ impl RunSpec {
             initial,
             t_end: 3000.0,
             dt: 0.01,
+            method: Method::Rk4,
             steady_fraction: 0.1,
             capsize_angle: std::f64::consts::FRAC_PI_2,
         }
@@ -195,6 +206,20 @@ impl RunSpec {
             self.capsize_angle > 0.0 && self.capsize_angle <= std::f64::consts::PI,
             "must be an angle in degrees in (0, 180]".into(),
         )?;
+        if let Method::Dop853 { rtol, atol } = self.method {
+            setting(
+                RunSetting::Rtol,
+                rtol,
+                (TIGHTEST_RTOL..=0.1).contains(&rtol),
+                format!("must lie in [{TIGHTEST_RTOL:e}, 0.1]"),
+            )?;
+            setting(
+                RunSetting::Atol,
+                atol,
+                atol > 0.0 && atol <= 1.0,
+                "must lie in (0, 1]".into(),
+            )?;
+        }
         Ok(Run {
             spec: *self,
             system,
@@ -272,8 +297,8 @@ impl<S> Run<S> {
         self.spec.initial
     }
 
-    /// The number of RK4 steps: `t_end / dt` rounded up; the last step is shortened to land
-    /// on `t_end`.
+    /// The number of RK4 steps (with an adaptive method: of output steps): `t_end / dt`
+    /// rounded up; the last step is shortened to land on `t_end`.
     pub fn steps(&self) -> u64 {
         ((self.spec.t_end / self.spec.dt) - 1e-9).ceil().max(1.0) as u64
     }
@@ -325,13 +350,31 @@ impl Run {
     }
 }
 
+impl<S> Run<S> {
+    /// The run's method at work on `field` (the model, or the model with tangent vectors)
+    /// from `y0` at `t = 0`, with the run's step, never stepping past `t_end`.
+    pub(crate) fn integrator<const D: usize, F: crate::VectorField<D>>(
+        &self,
+        field: &F,
+        y0: nalgebra::SVector<f64, D>,
+    ) -> Integrator<D> {
+        Integrator::new(
+            self.spec.method,
+            self.spec.dt,
+            field,
+            0.0,
+            y0,
+            self.spec.t_end,
+        )
+    }
+}
+
 impl<S: ForcedSystem + Copy> Run<S> {
     /// The plain model's flow at the initial state.
     pub(crate) fn model_flow(&self) -> ModelFlow<S> {
         ModelFlow {
             system: self.system,
-            stepper: Rk4::new(self.spec.dt),
-            y: self.spec.initial,
+            integrator: self.integrator(&self.system, self.spec.initial),
         }
     }
 
@@ -571,7 +614,7 @@ pub trait Flow {
     /// Advances by one step of length `h` from time `t`.
     fn advance(&mut self, t: f64, h: f64);
     /// The model state at `t + h`, from the current state at `t`, without advancing.
-    fn probe(&self, t: f64, h: f64) -> State;
+    fn probe(&mut self, t: f64, h: f64) -> State;
     /// The running estimate of the largest Lyapunov exponent, for flows that integrate
     /// tangent vectors; `None` for the plain model.
     fn running_exponent(&self) -> Option<f64> {
@@ -585,26 +628,24 @@ pub trait Flow {
     }
 }
 
-/// The plain model advanced by the paper's [`Rk4`].
+/// The plain model advanced by the run's [`Method`] (the paper's [`crate::Rk4`] unless told
+/// otherwise).
 #[derive(Debug, Clone)]
 pub struct ModelFlow<S = PitchRoll> {
     system: S,
-    stepper: Rk4,
-    y: State,
+    integrator: Integrator<4>,
 }
 
 impl<S: ForcedSystem> Flow for ModelFlow<S> {
     fn state(&self) -> State {
-        self.y
+        *self.integrator.state()
     }
     #[inline]
     fn advance(&mut self, t: f64, h: f64) {
-        self.stepper.step_by(&self.system, t, &mut self.y, h);
+        self.integrator.advance(&self.system, t, h);
     }
-    fn probe(&self, t: f64, h: f64) -> State {
-        let mut y = self.y;
-        self.stepper.clone().step_by(&self.system, t, &mut y, h);
-        y
+    fn probe(&mut self, t: f64, h: f64) -> State {
+        self.integrator.probe(&self.system, t, h)
     }
 }
 

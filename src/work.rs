@@ -175,7 +175,7 @@ impl fmt::Display for Completeness {
 pub struct Estimate {
     /// Runs planned.
     pub runs: u64,
-    /// RK4 steps, at most (runs cut short by a capsize take fewer; basin cells that have not
+    /// Steps (RK4 steps, or a DOP853 run's output steps), at most (runs cut short by a capsize take fewer; basin cells that have not
     /// settled take up to their extensions).
     pub steps: f64,
     /// Peak memory of the result and the work in flight, in bytes.
@@ -237,11 +237,11 @@ impl std::iter::Sum for Estimate {
 }
 
 impl fmt::Display for Estimate {
-    /// `162 runs, 4.9e7 RK4 steps, about 2.1 MB of memory`.
+    /// `162 runs, 4.9e7 steps, about 2.1 MB of memory`.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(
             f,
-            "{} runs, {:.2e} RK4 steps, about {} of memory",
+            "{} runs, {:.2e} steps, about {} of memory",
             self.runs,
             self.steps,
             human_bytes(self.bytes)

@@ -208,12 +208,17 @@ def _model(omega1, omega2, c1, c2, f1, f2, omega) -> Dict[str, float]:
     return {name: _real(name, value) for name, value in given.items()}
 
 
-def _integration(t_end, dt, steady_fraction, capsize_angle) -> Dict[str, Optional[float]]:
+def _integration(
+    t_end, dt, steady_fraction, capsize_angle, method="rk4", rtol=None, atol=None
+) -> Dict[str, Any]:
     return {
         "t_end": _real("t_end", t_end),
         "dt": _real("dt", dt),
         "steady_fraction": _real("steady_fraction", steady_fraction),
         "capsize_angle": _optional_real("capsize_angle", capsize_angle),
+        "method": _text("method", method),
+        "rtol": _optional_real("rtol", rtol),
+        "atol": _optional_real("atol", atol),
     }
 
 
@@ -288,6 +293,9 @@ def run(
     dt: float = 0.01,
     steady_fraction: float = 0.1,
     capsize_angle: Optional[float] = None,
+    method: str = "rk4",
+    rtol: Optional[float] = None,
+    atol: Optional[float] = None,
     ic: State = IC_A,
     ramp: Union[None, str, Tuple[str, float, float]] = None,
     log_every: int = 1,
@@ -310,10 +318,15 @@ def run(
     ``--rrd`` and ``--connect`` do; ``realtime`` paces it at that many time units a second,
     for watching. ``ramp`` drifts one parameter over the run, ``(param, from, to)`` or
     ``"f1:0:0.03"``. ``lyapunov`` adds the largest Lyapunov exponent, ``lyapunov_spectrum``
-    all four. The model's parameters and the run's settings are the other keywords."""
+    all four. ``method="dop853"`` integrates by the adaptive DOP853 (``rtol``, ``atol``;
+    ``dt`` is then the output step) instead of the paper's RK4, as ``--method`` does, here
+    and in ``sweep``, ``basin`` and ``bifurcation``. The model's parameters and the run's
+    settings are the other keywords."""
     args = {
         "model": _model(omega1, omega2, c1, c2, f1, f2, omega),
-        "integration": _integration(t_end, dt, steady_fraction, capsize_angle),
+        "integration": _integration(
+            t_end, dt, steady_fraction, capsize_angle, method, rtol, atol
+        ),
         "ic": _state("ic", ic),
         "ramp": _ramp(ramp),
         "log_every": _count("log_every", log_every),
@@ -355,6 +368,9 @@ def sweep(
     dt: float = 0.01,
     steady_fraction: float = 0.1,
     capsize_angle: Optional[float] = None,
+    method: str = "rk4",
+    rtol: Optional[float] = None,
+    atol: Optional[float] = None,
     ics: Union[None, Sequence[State], np.ndarray] = None,
     continuation: str = "none",
     lyapunov: bool = False,
@@ -380,7 +396,9 @@ def sweep(
         "stop": _real("stop", stop),
         "points": _count("points", points),
         "model": _model(omega1, omega2, c1, c2, f1, f2, omega),
-        "integration": _integration(t_end, dt, steady_fraction, capsize_angle),
+        "integration": _integration(
+            t_end, dt, steady_fraction, capsize_angle, method, rtol, atol
+        ),
         "ics": _states("ics", ics),
         "continuation": _text("continuation", continuation),
         "lyapunov": _flag("lyapunov", lyapunov),
@@ -402,6 +420,9 @@ def basin(
     dt: float = 0.01,
     steady_fraction: float = 0.1,
     capsize_angle: Optional[float] = None,
+    method: str = "rk4",
+    rtol: Optional[float] = None,
+    atol: Optional[float] = None,
     plane: Union[str, Tuple[str, str]] = ("x", "phi"),
     x_range: Tuple[float, float] = (-0.6, 0.6),
     y_range: Tuple[float, float] = (-0.6, 0.6),
@@ -424,7 +445,9 @@ def basin(
     faster at low damping); ``full_length`` runs every cell to ``t_end``."""
     args = {
         "model": _model(omega1, omega2, c1, c2, f1, f2, omega),
-        "integration": _integration(t_end, dt, steady_fraction, capsize_angle),
+        "integration": _integration(
+            t_end, dt, steady_fraction, capsize_angle, method, rtol, atol
+        ),
         "plane": _plane_grid(plane, x_range, y_range, res, ic),
         "recurrence": _flag("recurrence", recurrence),
         "full_length": _flag("full_length", full_length),
@@ -489,6 +512,9 @@ def bifurcation(
     dt: float = 0.01,
     steady_fraction: float = 0.1,
     capsize_angle: Optional[float] = None,
+    method: str = "rk4",
+    rtol: Optional[float] = None,
+    atol: Optional[float] = None,
     ic: State = IC_A,
     continuation: bool = False,
     full_length: bool = False,
@@ -501,7 +527,9 @@ def bifurcation(
     ``continuation`` starts each value from the previous one's final state."""
     args = {
         "model": _model(omega1, omega2, c1, c2, f1, f2, omega),
-        "integration": _integration(t_end, dt, steady_fraction, capsize_angle),
+        "integration": _integration(
+            t_end, dt, steady_fraction, capsize_angle, method, rtol, atol
+        ),
         "range": _range("range", (param, start, stop, points)),
         "ic": _state("ic", ic),
         "continuation": _flag("continuation", continuation),

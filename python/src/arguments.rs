@@ -13,7 +13,7 @@ use pitchroll::experiments::shard::Divisible;
 use pitchroll::experiments::sweep::{SweepSpec, Tracking};
 use pitchroll::experiments::transient::{Ensemble, TransientSpec};
 use pitchroll::experiments::{NamedIc, ParamRange};
-use pitchroll::{Param, Params, RunSpec, State, IC_A};
+use pitchroll::{Method, Param, Params, RunSpec, State, IC_A};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -80,6 +80,10 @@ pub struct Integration {
     steady_fraction: f64,
     /// Degrees; `None`: 90°.
     capsize_angle: Option<f64>,
+    /// `rk4` or `dop853`, and DOP853's tolerances (`None`: its defaults).
+    method: String,
+    rtol: Option<f64>,
+    atol: Option<f64>,
 }
 
 impl Integration {
@@ -89,6 +93,15 @@ impl Integration {
         self.spec_capsizing_at(params, initial, 90.0)
     }
 
+    /// [`Integration::spec`] integrated by the method named, as `--method`, `--rtol` and
+    /// `--atol` name it (for `run`, `sweep`, `basin` and `bifurcation`, which take them).
+    pub(crate) fn spec_by_method(&self, params: Params, initial: State) -> PyResult<RunSpec> {
+        Ok(RunSpec {
+            method: Method::from_name(&self.method, self.rtol, self.atol).map_err(invalid)?,
+            ..self.spec(params, initial)
+        })
+    }
+
     /// [`Integration::spec`] with `degrees` as the capsize angle's default.
     fn spec_capsizing_at(&self, params: Params, initial: State, degrees: f64) -> RunSpec {
         RunSpec {
@@ -96,6 +109,7 @@ impl Integration {
             initial,
             t_end: self.t_end,
             dt: self.dt,
+            method: Method::Rk4,
             steady_fraction: self.steady_fraction,
             capsize_angle: self.capsize_angle.unwrap_or(degrees).to_radians(),
         }
@@ -138,7 +152,7 @@ impl SweepArgs {
     pub fn spec(&self) -> PyResult<SweepSpec> {
         let base = self
             .integration
-            .spec(self.model.params(), State::from(IC_A));
+            .spec_by_method(self.model.params(), State::from(IC_A))?;
         let range = ParamRange::new(param(&self.param)?, self.start, self.stop, self.points);
         let mut spec = SweepSpec::new(base, range);
         spec.ics = NamedIc::labelled(&self.ics);
@@ -208,7 +222,7 @@ impl BasinArgs {
         }
         let base = self
             .integration
-            .spec(self.model.params(), State::from(IC_A));
+            .spec_by_method(self.model.params(), State::from(IC_A))?;
         let mut spec = self.plane.basin(base)?;
         spec.diagnostics.early_stop = !self.full_length;
         spec.recurrence = self.recurrence;
@@ -282,7 +296,7 @@ impl BifurcationArgs {
     pub fn spec(&self) -> PyResult<BifurcationSpec> {
         let base = self
             .integration
-            .spec(self.model.params(), State::from(self.ic));
+            .spec_by_method(self.model.params(), State::from(self.ic))?;
         let mut spec = BifurcationSpec::new(base, self.range.range()?);
         spec.ic = NamedIc::new("IC", self.ic);
         spec.tracking = self.continuation;

@@ -50,7 +50,7 @@ impl RunArgs {
         StreamSpec {
             run: self
                 .integration
-                .spec(self.model.params(), State::from(self.ic)),
+                .spec_by_method(self.model.params(), State::from(self.ic))?,
             ramp,
             diagnostics: DiagnosticsOptions {
                 lyapunov: self.lyapunov || self.lyapunov_spectrum,

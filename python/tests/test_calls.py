@@ -165,6 +165,8 @@ def test_ctrl_c_with_partial_returns_what_was_done_marked_incomplete(tmp_path):
         (dict(start=0.6, stop=float("nan")), ["--from", "0.6", "--to", "NaN"], None),
         (dict(continuation="sideways"), ["--continuation", "sideways"], "sideways"),
         (dict(ics=[(float("nan"), 0, 0, 0)]), ["--ic", "NaN,0,0,0"], None),
+        (dict(atol=1e-9), ["--atol", "1e-9"], "dop853"),
+        (dict(method="dop853", rtol=0.5), ["--method", "dop853", "--rtol", "0.5"], "rtol"),
     ],
 )
 def test_a_sweep_refuses_what_the_command_line_refuses(cli, tmp_path, python, flags, words):

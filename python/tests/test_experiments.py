@@ -135,6 +135,11 @@ def test_sweep_options_are_the_flags(cli, tmp_path):
     result.write(csv=tmp_path / "py.csv")
     assert (tmp_path / "py.csv").read_bytes() == (out / "sweep.csv").read_bytes()
     assert "lyapunov" in result.columns
+    # Integrated by DOP853, as --method dop853 does.
+    flags = SWEEP_FLAGS + ["--method", "dop853", "--rtol", "1e-9"]
+    out = cli_outputs(cli, tmp_path, "sweep-dop853", "sweep", flags)
+    pitchroll.sweep(**SWEEP, method="dop853", rtol=1e-9).write(csv=tmp_path / "dop853.csv")
+    assert (tmp_path / "dop853.csv").read_bytes() == (out / "sweep-dop853.csv").read_bytes()
 
 
 def test_arrays_are_views_of_the_memory_the_library_filled():

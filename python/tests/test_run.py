@@ -72,6 +72,21 @@ def test_a_run_is_the_command_lines_bit_for_bit(cli, tmp_path):
     assert inspected(cli, tmp_path / "py.rrd") == inspected(cli, out / "run.rrd")
 
 
+def test_a_dop853_run_is_the_command_lines_and_agrees_with_rk4(cli, tmp_path):
+    out = tmp_path / "cli"
+    cli("run", *RUN_FLAGS, "--method", "dop853", "--rtol", "1e-11", "--json", out / "run.json",
+        "--csv", out / "run.csv", "--rrd", out / "run.rrd")
+    result = pitchroll.run(method="dop853", rtol=1e-11, **RUN)
+    assert_columns_equal({k: result[k] for k in ["t", "x", "xdot", "phi", "phidot"]},
+                         out / "run.csv")
+    cli_summary = json.loads((out / "run.json").read_text())
+    assert result.summary["method"] == cli_summary["method"] == {
+        "name": "dop853", "rtol": 1e-11, "atol": 1e-12}
+    rk4 = pitchroll.run(**RUN)
+    assert abs(result.a1 - rk4.a1) < 1e-7 and abs(result.a2 - rk4.a2) < 1e-7
+    assert rk4.summary["method"] == {"name": "rk4"}
+
+
 def test_a_run_records_while_it_runs(cli, tmp_path):
     out = tmp_path / "cli"
     cli("run", *RUN_FLAGS, "--rrd", out / "run.rrd", "--log-every", "10",
@@ -129,6 +144,10 @@ def test_a_run_pickles(cli, tmp_path):
         (lambda: pitchroll.run(ic=(-1.5, 0, 0, 0)), "x"),
         (lambda: pitchroll.run(live="rerun+http://127.0.0.1:9/proxy"), "127.0.0.1:9"),
         (lambda: pitchroll.run(t_end=1e9, dt=1e-3), "memory"),
+        (lambda: pitchroll.run(rtol=1e-8), "dop853"),
+        (lambda: pitchroll.run(method="rk5"), "rk5"),
+        (lambda: pitchroll.run(method="dop853", rtol=1e-20), "rtol"),
+        (lambda: pitchroll.run(method="dop853", atol=0.0), "atol"),
     ],
 )
 def test_a_run_refuses_bad_input_before_any_work(call, error):

@@ -5,8 +5,7 @@
 //!
 //! Over a window of whole roll cycles (an even number of forcing periods), `x`'s amplitude is
 //! `2·|⟨x·e^{−iΩt}⟩|`, `φ`'s `2·|⟨φ·e^{−iΩt/2}⟩|`, and the mean `⟨x⟩`, the averages taken by the
-//! trapezoidal rule over the points the run passes (its steps, and the sections at the
-//! window's ends): spectrally accurate on a periodic motion sampled evenly, second order in
+//! trapezoidal rule over the points the run passes (its steps and its sections): spectrally accurate on a periodic motion sampled evenly, second order in
 //! the step otherwise.
 
 use crate::integrator::{Rk4, Stepper};
@@ -25,6 +24,25 @@ pub struct Harmonics {
     pub pitch_mean: f64,
     /// The window's length in forcing periods (even: whole roll cycles).
     pub periods: u64,
+}
+
+impl Harmonics {
+    /// The amplitudes from the integrals over a window of `length` (`periods` forcing
+    /// periods) of `x·e^{−iΩt}`, `φ·e^{−iΩt/2}` and `x`.
+    pub(crate) fn of_sums(
+        pitch: Complex<f64>,
+        roll: Complex<f64>,
+        mean: f64,
+        length: f64,
+        periods: u64,
+    ) -> Self {
+        Harmonics {
+            pitch: 2.0 * pitch.norm() / length,
+            roll: 2.0 * roll.norm() / length,
+            pitch_mean: mean / length,
+            periods,
+        }
+    }
 }
 
 /// The harmonic amplitudes of the motion of `system` from `start`, a state at a section
@@ -82,16 +100,25 @@ impl HarmonicSums {
     /// first section to its last, less one forcing period if that makes them odd. `None` when
     /// the window holds fewer than two forcing periods.
     pub(crate) fn over_window(omega: f64, window_start: f64, t_end: f64) -> Option<Self> {
+        let (first, periods) = Self::window_periods(omega, window_start, t_end)?;
+        Some(Self::new(omega, first, periods))
+    }
+
+    /// The forcing periods [`HarmonicSums::over_window`] sums over: the first section's index
+    /// and how many periods (even, at least two).
+    pub(crate) fn window_periods(omega: f64, window_start: f64, t_end: f64) -> Option<(u64, u64)> {
         let period = std::f64::consts::TAU / omega;
         let first = (window_start / period - 1e-9).ceil().max(0.0) as u64;
         let last = (t_end / period + 1e-9).floor() as u64;
         let periods = last.checked_sub(first)? / 2 * 2;
-        (periods >= 2).then(|| Self::new(omega, last - periods, periods))
+        (periods >= 2).then_some((last - periods, periods))
     }
 
-    /// Adds the point `(t, y)`; points outside the window are left out.
+    /// Adds the point `(t, y)`; points outside the window are left out (to the rounding of
+    /// the times of a grid of steps that ends on its edges: a run's step that falls just
+    /// outside is not in it, whereas its sections at the edges are).
     pub(crate) fn add(&mut self, t: f64, y: &State) {
-        let tolerance = 1e-9 * self.to.max(1.0);
+        let tolerance = 1e-12 * self.to.max(1.0);
         if t < self.from - tolerance || t > self.to + tolerance {
             return;
         }
@@ -117,12 +144,13 @@ impl HarmonicSums {
         if (self.covered - length).abs() > 1e-6 * length {
             return None;
         }
-        Some(Harmonics {
-            pitch: 2.0 * self.pitch.norm() / length,
-            roll: 2.0 * self.roll.norm() / length,
-            pitch_mean: self.mean / length,
-            periods: self.periods,
-        })
+        Some(Harmonics::of_sums(
+            self.pitch,
+            self.roll,
+            self.mean,
+            length,
+            self.periods,
+        ))
     }
 
     /// The amplitudes of the periodic motion whose one period the window covers, fed whole

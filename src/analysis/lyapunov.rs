@@ -29,7 +29,7 @@
 //! two each half cycle, an error of up to ln 2 / 300 ≈ 0.0023 on a 300-time-unit window, as large
 //! as the damping exponent itself).
 
-use crate::integrator::{Rk4, Stepper, VectorField};
+use crate::integrator::{Integrator, Stepper, VectorField};
 use crate::model::{ForcedSystem, Params, PitchRoll, State};
 use crate::simulation::{Flow, Run};
 use nalgebra::{SVector, Vector4};
@@ -117,8 +117,8 @@ pub type ExponentSpectrumFlow = TangentFlow<20>;
 #[derive(Debug, Clone)]
 pub struct TangentFlow<const D: usize, S = PitchRoll> {
     system: S,
-    stepper: Rk4,
-    y: SVector<f64, D>,
+    /// The run's method on the extended state.
+    integrator: Integrator<D>,
     /// Time of the current state.
     t: f64,
     /// Weights of the energy norm, `(ω1, 1, ω2, 1)`.
@@ -202,8 +202,7 @@ impl<const D: usize, S: ForcedSystem + Copy> TangentFlow<D, S> {
         let window_start = run.steady_start();
         Self {
             system: *run.system(),
-            stepper: Rk4::new(spec.dt),
-            y,
+            integrator: run.integrator(&TangentField::new(run.system()), y),
             t: 0.0,
             weights,
             steps_per_renormalisation: ((period / spec.dt).round() as u64).max(1),
@@ -222,7 +221,8 @@ impl<const D: usize, S: ForcedSystem + Copy> TangentFlow<D, S> {
         let mut u = [Vector4::zeros(); 4];
         for (j, uj) in u.iter_mut().enumerate().take(Self::VECTORS) {
             *uj = self
-                .y
+                .integrator
+                .state()
                 .fixed_rows::<4>(4 + 4 * j)
                 .component_mul(&self.weights);
         }
@@ -234,13 +234,17 @@ impl<const D: usize, S: ForcedSystem + Copy> TangentFlow<D, S> {
     fn renormalise(&mut self) {
         let mut u = self.weighted_vectors();
         let logs = orthonormalise(&mut u[..Self::VECTORS]);
+        let mut y = *self.integrator.state();
         for j in 0..Self::VECTORS {
-            self.y
-                .fixed_rows_mut::<4>(4 + 4 * j)
+            y.fixed_rows_mut::<4>(4 + 4 * j)
                 .copy_from(&u[j].component_div(&self.weights));
             self.log_growth_run[j] += logs[j];
             self.log_growth_window[j] += logs[j];
         }
+        let field = TangentField {
+            system: &self.system,
+        };
+        self.integrator.reset(&field, self.t, y);
         self.steps_since_renormalisation = 0;
     }
 
@@ -303,14 +307,14 @@ impl<S: ForcedSystem + Copy> TangentFlow<20, S> {
 
 impl<const D: usize, S: ForcedSystem + Copy> Flow for TangentFlow<D, S> {
     fn state(&self) -> State {
-        self.y.fixed_rows::<4>(0).into_owned()
+        self.integrator.state().fixed_rows::<4>(0).into_owned()
     }
 
     fn advance(&mut self, t: f64, h: f64) {
         let field = TangentField {
             system: &self.system,
         };
-        self.stepper.step_by(&field, t, &mut self.y, h);
+        self.integrator.advance(&field, t, h);
         self.t = t + h;
         self.steps_since_renormalisation += 1;
         if self.window_began.is_none() && self.t >= self.window_start {
@@ -329,13 +333,26 @@ impl<const D: usize, S: ForcedSystem + Copy> Flow for TangentFlow<D, S> {
         }
     }
 
-    /// The model state at `t + h` by the plain model's RK4 step: the model components of the
-    /// extended step are computed by the same operations, so this is what
-    /// [`Flow::advance`] would give.
-    fn probe(&self, t: f64, h: f64) -> State {
-        let mut y = self.state();
-        self.stepper.clone().step_by(&self.system, t, &mut y, h);
-        y
+    /// The model state at `t + h`: with RK4 by the plain model's step (the model components
+    /// of the extended step are computed by the same operations, so this is what
+    /// [`Flow::advance`] would give), with DOP853 by the extended state's dense output.
+    fn probe(&mut self, t: f64, h: f64) -> State {
+        match &mut self.integrator {
+            Integrator::Rk4 {
+                stepper,
+                y: extended,
+            } => {
+                let mut y: State = extended.fixed_rows::<4>(0).into_owned();
+                stepper.step_by(&self.system, t, &mut y, h);
+                y
+            }
+            dop853 => {
+                let field = TangentField {
+                    system: &self.system,
+                };
+                dop853.probe(&field, t, h).fixed_rows::<4>(0).into_owned()
+            }
+        }
     }
 
     fn running_exponent(&self) -> Option<f64> {

@@ -52,6 +52,8 @@ fn run_flag(setting: RunSetting) -> &'static str {
         RunSetting::Dt => "--dt",
         RunSetting::SteadyFraction => "--steady-fraction",
         RunSetting::CapsizeAngle => "--capsize-angle",
+        RunSetting::Rtol => "--rtol",
+        RunSetting::Atol => "--atol",
     }
 }
 

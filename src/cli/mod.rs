@@ -20,6 +20,7 @@ pub(crate) mod options;
 pub(crate) mod progress;
 mod run_command;
 mod salvage;
+pub(crate) mod verify;
 mod view;
 
 pub(crate) use failure::Failure;
@@ -73,6 +74,7 @@ commands! {
     Continue(experiments::orbits::command::ContinueCommand),
     Theory(experiments::theory::command::TheoryCommand),
     Transient(experiments::transient::command::TransientCommand),
+    Verify(verify::VerifyCommand),
     Merge(merge::MergeCommand),
     View(view::ViewCommand),
 }

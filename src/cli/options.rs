@@ -4,6 +4,7 @@
 
 use crate::experiments::shard::Shard;
 use crate::experiments::ParamRange;
+use crate::integrator::Method;
 use crate::model::{Param, Params, State};
 use crate::simulation::RunSpec;
 use clap::Args;
@@ -87,9 +88,60 @@ impl IntegrationArgs {
             initial,
             t_end: self.t_end,
             dt: self.dt,
+            method: Method::Rk4,
             steady_fraction: self.steady_fraction,
             capsize_angle: self.capsize_angle.unwrap_or(degrees).to_radians(),
         }
+    }
+}
+
+/// Which integrator runs the model: `--method`, and DOP853's tolerances.
+#[derive(Debug, Clone, Args)]
+pub(crate) struct MethodArgs {
+    /// The integrator: rk4, the paper's classical Runge–Kutta with the fixed step --dt; or
+    /// dop853, Dormand and Prince's adaptive method of order 8 with error control (--rtol,
+    /// --atol), its own steps, and a dense output that samples the run every --dt (the
+    /// amplitudes are measured on those samples) and gives its stroboscopic sections exactly
+    /// at θ = 2πk. Runs with dop853 go one at a time rather than in SIMD lanes, to their end.
+    #[arg(long, value_enum, default_value_t = MethodName::Rk4)]
+    pub method: MethodName,
+    /// DOP853's relative tolerance, in [1e-14, 0.1] (default 1e-10; with --method dop853).
+    #[arg(long, allow_negative_numbers = true)]
+    pub rtol: Option<f64>,
+    /// DOP853's absolute tolerance, in (0, 1] (default 1e-12; with --method dop853).
+    #[arg(long, allow_negative_numbers = true)]
+    pub atol: Option<f64>,
+}
+
+/// The integrators by their `--method` names.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub(crate) enum MethodName {
+    /// The paper's fixed-step RK4.
+    Rk4,
+    /// Adaptive DOP853 with dense output.
+    Dop853,
+}
+
+impl MethodArgs {
+    /// The method the flags name; tolerances given for RK4 are refused.
+    pub(crate) fn method(&self) -> Result<Method, String> {
+        let name = match self.method {
+            MethodName::Rk4 => "rk4",
+            MethodName::Dop853 => "dop853",
+        };
+        Method::from_name(name, self.rtol, self.atol).map_err(|e| {
+            e.replace("rtol and atol", "--rtol and --atol")
+                .replace("the method dop853", "--method dop853")
+                .replace("the step dt", "--dt")
+        })
+    }
+
+    /// `spec` integrated by the method the flags name.
+    pub(crate) fn apply(&self, spec: RunSpec) -> Result<RunSpec, String> {
+        Ok(RunSpec {
+            method: self.method()?,
+            ..spec
+        })
     }
 }
 

@@ -3,7 +3,7 @@
 
 use super::execute::Execute;
 use super::failure::{Failure, INTERRUPTED};
-use super::options::{parse_ic, IntegrationArgs, ModelArgs, ViewerArgs};
+use super::options::{parse_ic, IntegrationArgs, MethodArgs, ModelArgs, ViewerArgs};
 use super::STOP;
 use crate::analysis::DiagnosticsOptions;
 use crate::model::{Ramp, State};
@@ -24,6 +24,8 @@ pub(crate) struct RunCommand {
     model: ModelArgs,
     #[command(flatten)]
     integration: IntegrationArgs,
+    #[command(flatten)]
+    method: MethodArgs,
     /// Initial condition x,xdot,phi,phidot (default: the paper's IC A).
     #[arg(long, value_parser = parse_ic, default_value = "0.2,0.04,0.1,0.02", allow_hyphen_values = true)]
     ic: [f64; 4],
@@ -95,9 +97,10 @@ impl Execute for InspectCommand {
 /// Runs `pitchroll run`.
 fn run(args: &RunCommand) -> Result<ExitCode, Failure> {
     let spec = StreamSpec {
-        run: args
-            .integration
-            .spec(args.model.params(), State::from(args.ic)),
+        run: args.method.apply(
+            args.integration
+                .spec(args.model.params(), State::from(args.ic)),
+        )?,
         ramp: args.ramp,
         diagnostics: DiagnosticsOptions {
             lyapunov: args.lyapunov || args.lyapunov_spectrum,
@@ -223,6 +226,12 @@ fn summary_lines(summary: &RunSummary) -> String {
         "{}  ic=({x}, {xd}, {phi}, {phid})\na1 = {:.6}   a2 = {:.6} rad\n",
         summary.params, summary.a1, summary.a2
     );
+    if summary.method != crate::Method::Rk4 {
+        text.push_str(&format!(
+            "integrated by {}, sampled every dt = {}\n",
+            summary.method, summary.dt
+        ));
+    }
     let period = summary
         .period
         .map_or(String::new(), |k| format!(" (period {k})"));

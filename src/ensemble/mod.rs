@@ -46,6 +46,7 @@
 pub(crate) mod convergence;
 pub(crate) mod kernel;
 pub(crate) mod recurrence;
+mod window_harmonics;
 
 use crate::analysis::{
     harmonics, regime, Diagnosis, DiagnosticsOptions, EarlyStop, ExponentConvergence,
@@ -193,8 +194,8 @@ impl Jobs for Queue<'_> {
 /// Runs `jobs` to the end on this thread, [`LANES`] at a time, with the AVX2 build of the
 /// loop when the processor has it — or, when the options need what the lanes do not compute
 /// (the four-exponent spectrum, the frequency spectrum), one at a time through
-/// [`Run::diagnose`]. Once `ctl.stop` is set, runs in flight are dropped (their keys never
-/// finish) and no run starts.
+/// [`Run::diagnose`]; so are runs integrated by another method than RK4. Once `ctl.stop` is
+/// set, runs in flight are dropped (their keys never finish) and no run starts.
 pub(crate) fn drive<J: Jobs>(jobs: &mut J, opts: &DiagnosticsOptions, ctl: &Control) {
     if needs_every_step(opts) {
         while !ctl.stopped() {
@@ -209,7 +210,47 @@ pub(crate) fn drive<J: Jobs>(jobs: &mut J, opts: &DiagnosticsOptions, ctl: &Cont
         }
         return;
     }
-    pulp::Arch::new().dispatch(Lanes { jobs, opts, ctl });
+    let mut jobs = AdaptiveApart { jobs, opts, ctl };
+    pulp::Arch::new().dispatch(Lanes {
+        jobs: &mut jobs,
+        opts,
+        ctl,
+    });
+}
+
+/// A job source as the lanes see it: the lanes integrate by RK4 alone, so a run of another
+/// method ([`crate::Method::Dop853`]) is diagnosed through [`Run::diagnose`] as soon as it
+/// comes, on this thread, and only RK4 runs are handed on.
+struct AdaptiveApart<'a, J> {
+    jobs: &'a mut J,
+    opts: &'a DiagnosticsOptions,
+    ctl: &'a Control<'a>,
+}
+
+impl<J: Jobs> Jobs for AdaptiveApart<'_, J> {
+    fn next(&mut self) -> Option<(usize, Run)> {
+        loop {
+            let (key, run) = self.jobs.next()?;
+            if run.spec().method == crate::Method::Rk4 {
+                return Some((key, run));
+            }
+            let jobs = &mut *self.jobs;
+            let d = run.diagnose(self.opts, &mut SectionsTo { jobs, key }, self.ctl.stop);
+            if d.outcome.ending.is_interrupted() {
+                return None;
+            }
+            self.jobs.finish(key, d);
+        }
+    }
+    fn finish(&mut self, key: usize, diagnosis: Diagnosis) {
+        self.jobs.finish(key, diagnosis);
+    }
+    fn known_attractors(&self) -> Option<&KnownAttractors> {
+        self.jobs.known_attractors()
+    }
+    fn on_section(&mut self, key: usize, section: &Section) {
+        self.jobs.on_section(key, section);
+    }
 }
 
 /// Runs every run of `groups` (job sources of at most [`LANES`] runs each, all started at
@@ -402,6 +443,10 @@ struct LaneRun {
     reached: Option<usize>,
     /// With the Lyapunov exponent: Benettin's sums, as [`crate::analysis::lyapunov`] keeps them.
     exponent: Option<ExponentSums>,
+    /// The steady window's whole roll cycles, as its first section's index and its forcing
+    /// periods, and once the window is closed, the harmonics over them.
+    harmonic_window: Option<(u64, u64)>,
+    harmonics: Option<crate::analysis::Harmonics>,
 }
 
 /// The log stretch of a lane's tangent vector, summed at each renormalisation over the run and
@@ -457,6 +502,8 @@ struct Batch<S: Simd, const L: usize, const TANGENT: bool> {
     /// window from then on (over the converged cycle after an early stop).
     a1: [f64; L],
     a2: [f64; L],
+    /// The harmonic sums of the lanes inside their windows.
+    window_sums: window_harmonics::WindowSums<L>,
 }
 
 impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
@@ -483,6 +530,7 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
             window_pending: [f64::INFINITY; L],
             a1: [0.0; L],
             a2: [0.0; L],
+            window_sums: window_harmonics::WindowSums::default(),
         }
     }
 
@@ -589,7 +637,14 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
             recurrence: Recurrence::default(),
             reached: None,
             exponent: None,
+            harmonic_window: harmonics::HarmonicSums::window_periods(
+                run.params().omega,
+                window_start,
+                spec.t_end,
+            ),
+            harmonics: None,
         };
+        self.window_sums.clear(lane);
         self.renormalise_in[lane] = f64::INFINITY;
         if TANGENT {
             let p = run.params();
@@ -717,6 +772,20 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
                     self.resync_in[i] = RESYNC_EVERY;
                 }
             }
+        }
+        // Inside the steady windows: the harmonics' trapezoids of the step.
+        if self.window_sums.any_open() {
+            let resync_in = &self.resync_in;
+            let fresh = |i: usize| resync_in[i] == RESYNC_EVERY;
+            let resynced = !regular || any_set(s, resync_due);
+            self.window_sums.step(
+                &t_next,
+                &self.y,
+                (&self.forcing_sin, &self.forcing_cos),
+                (&turns.half.0, &turns.half.1),
+                resynced.then_some(&fresh as &dyn Fn(usize) -> bool),
+                &self.params.omega,
+            );
         }
         // Branch-free checks of every lane (the scalar pass below runs only when one fires).
         let mut fired_any = s.splat_u64s(0);
@@ -935,6 +1004,18 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
                 if !state.iter().all(|v| v.is_finite()) {
                     continue;
                 }
+                if let Some((first, periods)) = lane_run.harmonic_window {
+                    let omega = self.params.omega[lane];
+                    if k == first {
+                        self.window_sums
+                            .open(lane, omega, t_k, &state, self.t[lane]);
+                    } else if k == first + periods {
+                        lane_run.harmonics =
+                            self.window_sums.close(lane, omega, t_k, &state, periods);
+                    } else {
+                        self.window_sums.section(lane, omega, t_k, &state);
+                    }
+                }
                 let section = Section {
                     k,
                     t: t_k,
@@ -1018,8 +1099,10 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
             }
             _ => None,
         };
-        // A converged run's harmonics are its orbit's, over one cycle from its first section.
-        let harmonics = converged.as_ref().and_then(|(_, stop)| {
+        // A converged run's harmonics are its orbit's, over one cycle from its first section;
+        // another's, those its window's sums closed on.
+        self.window_sums.clear(lane);
+        let cycle_harmonics = converged.as_ref().and_then(|(_, stop)| {
             let (_, first) = *lane_run.cycle.first()?;
             let period = stop.map_or(1, |s| s.period);
             let run = &lane_run.run;
@@ -1030,6 +1113,7 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
                 run.spec().dt,
             ))
         });
+        let harmonics = cycle_harmonics.or(lane_run.harmonics);
         let (sections, early_stop) =
             converged.unwrap_or_else(|| (lane_run.sections.into_sections(), None));
         let lyapunov = lane_run
@@ -1211,6 +1295,54 @@ mod tests {
             worst < 1e-12,
             "lanes and plain path differ by {worst:e} relative"
         );
+    }
+
+    #[test]
+    fn the_lanes_harmonics_are_the_plain_paths_for_runs_taken_to_their_end() {
+        // Periodic runs at full length, a chaotic one, the same with the exponent (the
+        // tangent lanes), and in one-lane batches: the window's sums agree with the plain
+        // path's to rounding.
+        let cases = [
+            run(0.51, 0.004, IC_A, 300.0),
+            run(0.46, 0.004, IC_B, 300.0),
+            run(0.58, 0.02, IC_B, 300.0),
+            run(0.42, 0.03, IC_A, 300.0),
+        ];
+        let with_exponent = DiagnosticsOptions {
+            lyapunov: true,
+            ..full_length()
+        };
+        for opts in [full_length(), with_exponent] {
+            let lanes = diagnose_all(&cases, &opts, &Control::default());
+            let one_lane = scalar::<1>(&cases, &opts);
+            for ((run, lane), single) in cases.iter().zip(&lanes).zip(&one_lane) {
+                let plain = run.diagnose(&opts, &mut (), None).harmonics.unwrap();
+                for h in [lane, single] {
+                    let h = h.as_ref().unwrap().harmonics.expect("harmonics in lanes");
+                    assert_eq!(h.periods, plain.periods);
+                    for (a, b) in [
+                        (h.pitch, plain.pitch),
+                        (h.roll, plain.roll),
+                        (h.pitch_mean, plain.pitch_mean),
+                    ] {
+                        assert!(
+                            (a - b).abs() < 1e-9 * plain.pitch.max(plain.roll),
+                            "{:?}: {h:?} against {plain:?}",
+                            run.params()
+                        );
+                    }
+                }
+            }
+        }
+        // A run that capsizes before its window closes has none, as on the plain path.
+        let capsizing = [RunSpec {
+            initial: State::new(0.0, 0.0, 1.5, 2.0),
+            ..*run(0.51, 0.004, IC_A, 300.0).spec()
+        }
+        .validate()
+        .unwrap()];
+        let lane = &diagnose_all(&capsizing, &full_length(), &Control::default())[0];
+        assert!(lane.as_ref().unwrap().harmonics.is_none());
     }
 
     #[test]

@@ -100,6 +100,19 @@ impl From<ModelError> for ExperimentError {
 }
 
 impl ExperimentError {
+    /// Refuses a run specification integrated by another method than RK4, for the
+    /// experiments that integrate by RK4 alone (`what`: how, in words).
+    pub(crate) fn rk4_only(spec: &crate::RunSpec, what: &str) -> Result<(), Self> {
+        match spec.method {
+            crate::Method::Rk4 => Ok(()),
+            method => Err(Self::setting(
+                ScanSetting::Option("method"),
+                method.name(),
+                format!("must be rk4: {what}"),
+            )),
+        }
+    }
+
     pub(crate) fn setting(
         setting: ScanSetting,
         value: impl fmt::Display,

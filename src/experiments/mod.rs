@@ -55,6 +55,7 @@ mod range;
 mod runs;
 pub mod shard;
 pub mod tracking;
+pub mod verification;
 
 pub mod atlas;
 pub mod basin;

@@ -184,9 +184,13 @@ pub fn linspace(from: f64, to: f64, n: usize) -> Vec<f64> {
     }
 }
 
-/// `T = 3000, dt = 0.01`: the run settings a figure title names.
+/// `T = 3000, dt = 0.01`: the run settings a figure title names (and the integrator, when it
+/// is not the paper's RK4: `T = 3000, DOP853 (rtol 1e-10, atol 1e-12) sampled every 0.01`).
 pub(crate) fn settings(spec: &RunSpec) -> String {
-    format!("T = {}, dt = {}", spec.t_end, spec.dt)
+    match spec.method {
+        crate::Method::Rk4 => format!("T = {}, dt = {}", spec.t_end, spec.dt),
+        method => format!("T = {}, {method} sampled every {}", spec.t_end, spec.dt),
+    }
 }
 
 #[cfg(test)]

@@ -236,9 +236,11 @@ pub struct RunSummary {
     pub t_end: f64,
     /// Time of the last valid state.
     pub t_reached: f64,
-    /// Step length.
+    /// Step length (with an adaptive method: the output step).
     pub dt: f64,
-    /// Steps integrated.
+    /// The integrator.
+    pub method: crate::Method,
+    /// Steps integrated (with an adaptive method: output steps).
     pub steps: u64,
     /// Samples (states) written to the recording.
     pub samples_logged: u64,
@@ -337,6 +339,7 @@ impl RunSummary {
             t_end: spec.t_end,
             t_reached: diagnosis.outcome.t_last,
             dt: spec.dt,
+            method: spec.method,
             steps: diagnosis.outcome.steps,
             samples_logged: counts.0,
             sections_logged: counts.1,
@@ -367,7 +370,8 @@ impl RunSummary {
              **Parameters:** {}\n\n\
              | setting | value |\n|---|---|\n\
              | initial (x, ẋ, φ, φ̇) | ({x}, {xd}, {phi}, {phid}) |\n\
-             | t_end, dt | {}, {} |\n| steady window | last {} of the run |\n\n\
+             | t_end, dt | {}, {} |\n| integrator | {} |\n\
+             | steady window | last {} of the run |\n\n\
              | result | value |\n|---|---|\n\
              | a1 = max abs(x) | {:.6} |\n| a2 = max abs(φ) [rad] | {:.6} |\n\
              | regime | {}{} |\n| roll excited | {} |\n\
@@ -377,6 +381,7 @@ impl RunSummary {
             self.params,
             self.t_end,
             self.dt,
+            self.method,
             self.steady_fraction,
             self.a1,
             self.a2,

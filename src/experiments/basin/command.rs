@@ -4,9 +4,12 @@
 use super::{Axis, Basin, BasinSpec};
 use crate::cli::execute::ExperimentCommand;
 use crate::cli::options::{
-    parse_ic, parse_range, parse_resolution, ExperimentOptions, IntegrationArgs, ModelArgs,
+    parse_ic, parse_range, parse_resolution, ExperimentOptions, IntegrationArgs, MethodArgs,
+    ModelArgs,
 };
+use crate::cli::verify::VerifiedCommand;
 use crate::cli::Failure;
+use crate::integrator::Method;
 use crate::model::{State, IC_A};
 use crate::simulation::RunSpec;
 use clap::Args;
@@ -18,6 +21,8 @@ pub(crate) struct BasinCommand {
     model: ModelArgs,
     #[command(flatten)]
     integration: IntegrationArgs,
+    #[command(flatten)]
+    method: MethodArgs,
     #[command(flatten)]
     plane: PlaneArgs,
     /// Label a cell as soon as its sections follow, contracting, a periodic attractor that
@@ -38,9 +43,22 @@ impl ExperimentCommand for BasinCommand {
     }
 
     fn experiment(&self) -> Result<Basin, Failure> {
-        let base = self
-            .integration
-            .spec(self.model.params(), State::from(IC_A));
+        self.experiment_by(self.method.method()?)
+    }
+}
+
+impl VerifiedCommand for BasinCommand {
+    fn method(&self) -> Result<Method, Failure> {
+        Ok(self.method.method()?)
+    }
+
+    fn experiment_by(&self, method: Method) -> Result<Basin, Failure> {
+        let base = RunSpec {
+            method,
+            ..self
+                .integration
+                .spec(self.model.params(), State::from(IC_A))
+        };
         let mut spec = self.plane.basin(base)?;
         spec.diagnostics.early_stop = !self.options.engine.full_length;
         spec.recurrence = self.recurrence;

@@ -481,6 +481,96 @@ impl BasinResult {
     }
 }
 
+/// Each cell where it lies, its amplitudes and the attractor it reaches; another result's
+/// attractors are matched to this one's (see [`BasinResult::matching_attractor`]).
+impl super::verification::Verifiable for BasinResult {
+    fn fates(&self) -> Vec<super::verification::PointFate> {
+        self.cell_fates(|id| self.attractor_fate(id))
+    }
+
+    fn fates_of(&self, other: &Self) -> Vec<super::verification::PointFate> {
+        other.cell_fates(|id| match self.matching_attractor(&other.attractors[id]) {
+            Some(mine) => self.attractor_fate(mine),
+            None => format!(
+                "not found by the first: {}",
+                other.attractors[id].description
+            ),
+        })
+    }
+}
+
+/// Two attractors of one kind whose section points lie this far apart at most (the largest
+/// distance from a point of one to the nearest of the other) are the same attractor.
+const SAME_ATTRACTOR: f64 = 1e-2;
+
+impl BasinResult {
+    /// The cells where they lie, with their amplitudes and `fate(attractor id)`.
+    fn cell_fates(&self, fate: impl Fn(usize) -> String) -> Vec<super::verification::PointFate> {
+        self.cells
+            .iter()
+            .map(|c| super::verification::PointFate {
+                at: format!(
+                    "cell ({}, {}) at {} = {}, {} = {}",
+                    c.i,
+                    c.j,
+                    STATE_NAMES[self.spec.u.coord],
+                    crate::work::number(c.u),
+                    STATE_NAMES[self.spec.v.coord],
+                    crate::work::number(c.v)
+                ),
+                a1: c.a1,
+                a2: c.a2,
+                fate: fate(c.attractor),
+            })
+            .collect()
+    }
+
+    /// Attractor `id` in words.
+    fn attractor_fate(&self, id: usize) -> String {
+        format!("attractor {id}: {}", self.attractors[id].description)
+    }
+
+    /// The attractor of this result that `other` (found by another run of the basin) is: one
+    /// of the same regime, period, roll and settling whose section points lie within
+    /// 10⁻² of `other`'s (the largest distance from one of its points to the nearest of the
+    /// other's), the nearest such.
+    pub fn matching_attractor(&self, other: &Attractor) -> Option<usize> {
+        let distance = |a: &Attractor| {
+            other
+                .section_points
+                .iter()
+                .map(|p| {
+                    a.section_points
+                        .iter()
+                        .map(|q| (p - q).norm())
+                        .fold(f64::INFINITY, f64::min)
+                })
+                .fold(0.0, f64::max)
+        };
+        self.attractors
+            .iter()
+            .filter(|a| {
+                a.regime == other.regime
+                    && a.period == other.period
+                    && a.no_roll == other.no_roll
+                    && a.settled == other.settled
+            })
+            .map(|a| {
+                (
+                    a.id,
+                    if a.settled && a.regime == Regime::Periodic {
+                        distance(a)
+                    } else {
+                        0.0
+                    },
+                )
+            })
+            .filter(|&(_, d)| d <= SAME_ATTRACTOR)
+            .min_by(|x, y| x.1.total_cmp(&y.1))
+            .map(|(id, _)| id)
+    }
+}
+
 impl ExperimentResult for BasinResult {
     fn completeness(&self) -> Completeness {
         self.completeness

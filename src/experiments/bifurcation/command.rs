@@ -2,10 +2,15 @@
 
 use super::{Bifurcation, BifurcationSpec};
 use crate::cli::execute::ExperimentCommand;
-use crate::cli::options::{parse_ic, ExperimentOptions, IntegrationArgs, ModelArgs, RangeArgs};
+use crate::cli::options::{
+    parse_ic, ExperimentOptions, IntegrationArgs, MethodArgs, ModelArgs, RangeArgs,
+};
+use crate::cli::verify::VerifiedCommand;
 use crate::cli::Failure;
 use crate::experiments::NamedIc;
+use crate::integrator::Method;
 use crate::model::State;
+use crate::simulation::RunSpec;
 use clap::Args;
 
 /// Stroboscopic bifurcation diagrams: x and φ at t = k·2π/Ω against a parameter.
@@ -15,6 +20,8 @@ pub(crate) struct BifurcationCommand {
     model: ModelArgs,
     #[command(flatten)]
     integration: IntegrationArgs,
+    #[command(flatten)]
+    method: MethodArgs,
     #[command(flatten)]
     range: RangeArgs,
     /// The initial condition of every value (default: IC A).
@@ -36,9 +43,22 @@ impl ExperimentCommand for BifurcationCommand {
     }
 
     fn experiment(&self) -> Result<Bifurcation, Failure> {
-        let base = self
-            .integration
-            .spec(self.model.params(), State::from(self.ic));
+        self.experiment_by(self.method.method()?)
+    }
+}
+
+impl VerifiedCommand for BifurcationCommand {
+    fn method(&self) -> Result<Method, Failure> {
+        Ok(self.method.method()?)
+    }
+
+    fn experiment_by(&self, method: Method) -> Result<Bifurcation, Failure> {
+        let base = RunSpec {
+            method,
+            ..self
+                .integration
+                .spec(self.model.params(), State::from(self.ic))
+        };
         let mut spec = BifurcationSpec::new(base, self.range.range(121));
         spec.ic = NamedIc::new("IC", self.ic);
         spec.tracking = self.tracking;

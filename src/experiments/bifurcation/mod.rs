@@ -206,6 +206,22 @@ impl BifurcationResult {
     }
 }
 
+/// Each column where it lies, its run's amplitudes, its regime and period.
+impl super::verification::Verifiable for BifurcationResult {
+    fn fates(&self) -> Vec<super::verification::PointFate> {
+        let param = self.spec.range.param;
+        self.columns
+            .iter()
+            .map(|c| super::verification::PointFate {
+                at: format!("{} = {}", param.name(), crate::work::number(c.value)),
+                a1: c.a1,
+                a2: c.a2,
+                fate: super::verification::regime_fate(c.regime, c.period),
+            })
+            .collect()
+    }
+}
+
 impl ExperimentResult for BifurcationResult {
     fn completeness(&self) -> Completeness {
         self.completeness

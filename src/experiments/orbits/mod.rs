@@ -134,6 +134,7 @@ impl OrbitContinuationSpec {
 
     /// Checks the range, the start and the parameters at both ends.
     pub fn validate(&self) -> Result<OrbitContinuation, ExperimentError> {
+        ExperimentError::rk4_only(&self.base, "the shooting map integrates by RK4 at dt")?;
         if self.from == self.to {
             return Err(ExperimentError::setting(
                 ScanSetting::To,

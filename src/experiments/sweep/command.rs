@@ -2,10 +2,15 @@
 
 use super::{Sweep, SweepSpec, Tracking};
 use crate::cli::execute::ExperimentCommand;
-use crate::cli::options::{parse_ic, ExperimentOptions, IntegrationArgs, ModelArgs, RangeArgs};
+use crate::cli::options::{
+    parse_ic, ExperimentOptions, IntegrationArgs, MethodArgs, ModelArgs, RangeArgs,
+};
+use crate::cli::verify::VerifiedCommand;
 use crate::cli::Failure;
 use crate::experiments::NamedIc;
+use crate::integrator::Method;
 use crate::model::{State, IC_A};
+use crate::simulation::RunSpec;
 use clap::Args;
 
 /// Frequency-response curves: a1, a2 (regime, period, exponent) against a parameter.
@@ -15,6 +20,8 @@ pub(crate) struct SweepCommand {
     model: ModelArgs,
     #[command(flatten)]
     integration: IntegrationArgs,
+    #[command(flatten)]
+    method: MethodArgs,
     #[command(flatten)]
     range: RangeArgs,
     /// An initial condition x,xdot,phi,phidot; repeat for several (default: the paper's A and
@@ -45,9 +52,22 @@ impl ExperimentCommand for SweepCommand {
     }
 
     fn experiment(&self) -> Result<Sweep, Failure> {
-        let base = self
-            .integration
-            .spec(self.model.params(), State::from(IC_A));
+        self.experiment_by(self.method.method()?)
+    }
+}
+
+impl VerifiedCommand for SweepCommand {
+    fn method(&self) -> Result<Method, Failure> {
+        Ok(self.method.method()?)
+    }
+
+    fn experiment_by(&self, method: Method) -> Result<Sweep, Failure> {
+        let base = RunSpec {
+            method,
+            ..self
+                .integration
+                .spec(self.model.params(), State::from(IC_A))
+        };
         let mut spec = SweepSpec::new(base, self.range.range(81));
         spec.ics = NamedIc::labelled(&self.ic);
         spec.tracking = self.tracking;

@@ -444,6 +444,27 @@ impl SweepResult {
     }
 }
 
+/// Each row where it lies (the parameter's value and the IC or pass), its amplitudes, its
+/// regime and period and whether roll is excited.
+impl super::verification::Verifiable for SweepResult {
+    fn fates(&self) -> Vec<super::verification::PointFate> {
+        let param = self.spec.range.param;
+        self.rows
+            .iter()
+            .map(|r| super::verification::PointFate {
+                at: format!("{} = {}, {}", param.name(), number(r.value), r.ic),
+                a1: r.a1,
+                a2: r.a2,
+                fate: format!(
+                    "{}{}",
+                    super::verification::regime_fate(r.regime, r.period),
+                    if r.roll_excited { "" } else { ", no roll" }
+                ),
+            })
+            .collect()
+    }
+}
+
 impl ExperimentResult for SweepResult {
     fn completeness(&self) -> Completeness {
         self.completeness

@@ -105,8 +105,11 @@ fn the_table_has_exactly_its_columns() {
     assert_eq!(first.len(), 13);
     assert_eq!(first[0], "0.45");
     assert_eq!(first[1], "A");
-    // With the exponent a run goes to its end: no converged cycle, no harmonics (yet).
-    assert_eq!(&first[4..7], ["", "", ""], "{first:?}");
+    // With the exponent a run goes to its end: its harmonics are its window's, summed in
+    // the lanes.
+    for harmonic in &first[4..7] {
+        assert!(harmonic.parse::<f64>().is_ok_and(|h| h > 0.0), "{first:?}");
+    }
     assert!(first[9].parse::<f64>().is_ok(), "{first:?}");
     assert!(
         first[10].parse::<f64>().is_ok_and(|u| u >= 0.0),

@@ -32,6 +32,7 @@ impl EnvelopeSpec {
     /// Checks the run.
     pub fn validate(&self) -> Result<Envelope, ExperimentError> {
         let run = self.run.validate()?;
+        ExperimentError::rk4_only(&self.run, "the model's envelope is integrated by RK4 at dt")?;
         let flow = SlowFlow::new(&self.run.params)?;
         Ok(Envelope {
             spec: self.clone(),

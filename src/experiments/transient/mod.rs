@@ -128,6 +128,7 @@ impl TransientSpec {
     /// start, and returns the study with its initial conditions drawn.
     pub fn validate(&self) -> Result<Transient, ExperimentError> {
         let run = self.base.validate()?;
+        ExperimentError::rk4_only(&self.base, "the trajectories go in lockstep in RK4's lanes")?;
         let initials = self.ensemble.initials(&self.base, self.seed)?;
         if initials.is_empty() || initials.len() > MAX_TRAJECTORIES {
             return Err(ExperimentError::setting(

@@ -1,0 +1,325 @@
+//! The second integrator, DOP853, against the paper's RK4 and against itself: on the paper's
+//! periodic points the two agree on a1, a2 to 1e-7; DOP853's global error falls as its
+//! tolerance does; its stroboscopic sections are the solution at θ = 2πk; its Lyapunov
+//! exponent is RK4's; an experiment's DOP853 runs (off the SIMD lanes) are what one run gives;
+//! and `pitchroll verify` compares the two on every point.
+
+mod common;
+
+use pitchroll::experiments::sweep::SweepSpec;
+use pitchroll::experiments::verification::Verification;
+use pitchroll::experiments::{Experiment, NamedIc, ParamRange};
+use pitchroll::{
+    Control, DiagnosticsOptions, Dop853, Method, Param, Params, Regime, RunSpec, SectionCollector,
+    State, Tolerances, IC_A, IC_B,
+};
+
+fn dop853(rtol: f64, atol: f64) -> Method {
+    Method::Dop853 { rtol, atol }
+}
+
+fn fig3(t_end: f64, method: Method) -> RunSpec {
+    RunSpec {
+        t_end,
+        method,
+        ..RunSpec::paper(Params::default(), State::from(IC_A))
+    }
+}
+
+/// Fig 1a's sweep (ω2 from 0.40 to 0.60, f1 = 0.004, Ω = 1.04, ICs A and B) by `method`.
+fn fig1a_sweep(method: Method) -> pitchroll::experiments::sweep::SweepResult {
+    let base = RunSpec {
+        method,
+        ..RunSpec::paper(Params::default(), State::from(IC_A))
+    };
+    let mut spec = SweepSpec::new(base, ParamRange::new(Param::Omega2, 0.40, 0.60, 11));
+    spec.ics = vec![NamedIc::new("A", IC_A), NamedIc::new("B", IC_B)];
+    spec.validate().unwrap().run(Control::default())
+}
+
+#[test]
+fn dop853_at_rtol_1e10_agrees_with_rk4_on_the_papers_periodic_points_to_1e7() {
+    let rk4 = fig1a_sweep(Method::Rk4);
+    let dop = fig1a_sweep(dop853(1e-10, 1e-12));
+    assert!(rk4.completeness.is_complete() && dop.completeness.is_complete());
+    let verification = Verification::between(&rk4, &dop, [Method::Rk4, dop853(1e-10, 1e-12)])
+        .expect("one experiment's points");
+    let mut periodic = 0;
+    for (row, [a, b]) in rk4.rows.iter().zip(&verification.points) {
+        if row.regime != Regime::Periodic {
+            continue;
+        }
+        periodic += 1;
+        assert!(
+            (a.a1 - b.a1).abs() < 1e-7 && (a.a2 - b.a2).abs() < 1e-7,
+            "{}: a1 {} against {}, a2 {} against {}",
+            a.at,
+            a.a1,
+            b.a1,
+            a.a2,
+            b.a2
+        );
+        assert_eq!(a.fate, b.fate, "{}", a.at);
+    }
+    assert!(periodic >= 18, "only {periodic} of 22 points periodic");
+    // Fig 3's run itself.
+    let opts = DiagnosticsOptions::default();
+    let a = fig3(3000.0, Method::Rk4).validate().unwrap();
+    let b = fig3(3000.0, dop853(1e-10, 1e-12)).validate().unwrap();
+    let (da, db) = (
+        a.diagnose(&opts, &mut (), None),
+        b.diagnose(&opts, &mut (), None),
+    );
+    assert!((da.a1 - db.a1).abs() < 1e-7, "{} against {}", da.a1, db.a1);
+    assert!((da.a2 - db.a2).abs() < 1e-7, "{} against {}", da.a2, db.a2);
+    assert_eq!(db.classification.period, Some(2));
+}
+
+#[test]
+fn an_experiments_dop853_runs_are_what_one_run_gives() {
+    // The sweep's DOP853 runs go through the plain path beside the RK4 lanes: each point is
+    // the run's own diagnosis, to the bit.
+    let method = dop853(1e-9, 1e-11);
+    let sweep = fig1a_sweep(method);
+    for row in sweep.rows.iter().step_by(5) {
+        let initial = if row.ic == "A" { IC_A } else { IC_B };
+        let run = RunSpec {
+            method,
+            ..RunSpec::paper(
+                Params {
+                    omega2: row.value,
+                    ..Params::default()
+                },
+                State::from(initial),
+            )
+        }
+        .validate()
+        .unwrap();
+        let d = run.diagnose(&DiagnosticsOptions::default(), &mut (), None);
+        assert_eq!(
+            (d.a1, d.a2),
+            (row.a1, row.a2),
+            "ω2 = {}, IC {}",
+            row.value,
+            row.ic
+        );
+        assert_eq!(d.classification.regime, row.regime);
+    }
+}
+
+#[test]
+fn dop853s_global_error_falls_as_its_tolerance_does() {
+    let end = |method| {
+        fig3(200.0, method)
+            .validate()
+            .unwrap()
+            .simulate(&mut (), None)
+            .last_state
+    };
+    let reference = end(dop853(1e-14, 1e-16));
+    let mut last = f64::INFINITY;
+    for rtol in [1e-6, 1e-8, 1e-10, 1e-12] {
+        let error = (end(dop853(rtol, rtol * 1e-2)) - reference).norm();
+        assert!(
+            error < last / 10.0,
+            "rtol {rtol:e}: error {error:e} after {last:e}"
+        );
+        assert!(error < 1e3 * rtol, "rtol {rtol:e}: error {error:e}");
+        last = error;
+    }
+    // And RK4 at the paper's dt is where DOP853 at about 1e-9 is: its error is dt⁴-small.
+    let rk4 = (end(Method::Rk4) - reference).norm();
+    assert!(rk4 < 1e-6, "RK4's error {rk4:e}");
+}
+
+#[test]
+fn dop853s_sections_are_the_solution_at_theta_2_pi_k() {
+    let spec = fig3(100.0, dop853(1e-12, 1e-14));
+    let run = spec.validate().unwrap();
+    let mut sections = SectionCollector::new(0.0, 1000);
+    run.simulate(&mut sections, None);
+    let sections = sections.into_sections();
+    let omega = spec.params.omega;
+    let period = spec.params.forcing_period();
+    assert_eq!(sections.len(), (100.0 / period).floor() as usize + 1);
+    let system = pitchroll::PitchRoll::new(spec.params).unwrap();
+    for section in sections.iter().skip(1) {
+        let theta = 2.0 * std::f64::consts::PI * section.k as f64;
+        assert!(
+            (omega * section.t - theta).abs() <= 1e-12 * theta,
+            "section {} at θ − 2πk = {:e}",
+            section.k,
+            omega * section.t - theta
+        );
+        // An integration that ends exactly there, by its own steps, gives the same state.
+        let mut solver = Dop853::new(
+            &system,
+            0.0,
+            spec.initial,
+            Tolerances {
+                rtol: 1e-12,
+                atol: 1e-14,
+            },
+            section.t,
+        );
+        let at_section = solver.solution_at(&system, section.t).unwrap();
+        assert_eq!(solver.t(), section.t);
+        let gap = (at_section - section.state).norm();
+        assert!(
+            gap < 1e-9,
+            "section {}: {gap:e} from the solution there",
+            section.k
+        );
+    }
+}
+
+#[test]
+fn dop853s_lyapunov_exponent_is_rk4s() {
+    let opts = DiagnosticsOptions {
+        lyapunov: true,
+        ..DiagnosticsOptions::default()
+    };
+    let exponent = |method| {
+        let d = fig3(3000.0, method)
+            .validate()
+            .unwrap()
+            .diagnose(&opts, &mut (), None);
+        (
+            d.lyapunov.unwrap(),
+            d.lyapunov_convergence.unwrap().uncertainty(),
+        )
+    };
+    let (rk4, u) = exponent(Method::Rk4);
+    let (dop, _) = exponent(dop853(1e-10, 1e-12));
+    assert!(
+        (rk4 - dop).abs() < 0.1 * u,
+        "RK4 {rk4} against DOP853 {dop} (the estimate's own uncertainty {u})"
+    );
+}
+
+#[test]
+fn bad_tolerances_are_refused_before_any_work() {
+    for (args, needle) in [
+        (vec!["--rtol", "1e-8"], "give them with --method dop853"),
+        (
+            vec!["--method", "dop853", "--rtol", "1e-20"],
+            "invalid --rtol = 1e-20: must lie in [1e-14, 0.1]",
+        ),
+        (
+            vec!["--method", "dop853", "--atol", "0"],
+            "invalid --atol = 0: must lie in (0, 1]",
+        ),
+        (vec!["--method", "rk5"], "invalid value 'rk5'"),
+    ] {
+        let dir = common::temp_dir();
+        let rrd = common::path_in(&dir, "run.rrd");
+        let mut all = vec!["run", "--t-end", "10", "--rrd", rrd.to_str().unwrap()];
+        all.extend(args.iter().copied());
+        let out = common::run(&all);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{all:?}: {stderr}");
+        assert!(stderr.contains(needle), "{all:?}: {stderr}");
+        assert!(std::fs::read_dir(dir.path()).unwrap().next().is_none());
+    }
+}
+
+#[test]
+fn a_dop853_run_says_how_it_was_integrated() {
+    let dir = common::temp_dir();
+    let json = common::path_in(&dir, "run.json");
+    let rrd = common::path_in(&dir, "run.rrd");
+    let out = common::run(&[
+        "run",
+        "--t-end",
+        "300",
+        "--method",
+        "dop853",
+        "--rtol",
+        "1e-9",
+        "--json",
+        json.to_str().unwrap(),
+        "--rrd",
+        rrd.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("integrated by DOP853 (rtol 1e-9, atol 1e-12), sampled every dt = 0.01"),
+        "{stdout}"
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(summary["method"]["name"], "dop853");
+    assert_eq!(summary["method"]["rtol"], 1e-9);
+    assert_eq!(summary["steps"], 30000);
+}
+
+#[test]
+fn verify_compares_a_sweep_by_both_methods_point_by_point() {
+    let dir = common::temp_dir();
+    let csv = common::path_in(&dir, "verify.csv");
+    let out = common::run(&[
+        "verify",
+        "sweep",
+        "--param",
+        "omega2",
+        "--from",
+        "0.45",
+        "--to",
+        "0.55",
+        "--points",
+        "5",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        stdout.contains("10 points by RK4 (first) and by DOP853 (rtol 1e-10, atol 1e-12)"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("0 of 10 points change their fate"),
+        "{stdout}"
+    );
+    let largest: f64 = stdout
+        .lines()
+        .find_map(|l| l.strip_prefix("largest |Δa1| = "))
+        .and_then(|rest| rest.split_whitespace().next())
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("no largest |Δa1| in {stdout}"));
+    assert!(largest < 1e-7, "{stdout}");
+    let table = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = table.lines();
+    assert_eq!(
+        lines.next(),
+        Some("point,a1_first,a1_second,a1_difference,a2_first,a2_second,a2_difference,fate_first,fate_second,changed")
+    );
+    assert_eq!(lines.filter(|l| l.ends_with(",false")).count(), 10);
+    // The experiment's other outputs are not verify's to write.
+    let refused = common::run(&[
+        "verify", "sweep", "--param", "omega2", "--from", "0.45", "--to", "0.55", "--points", "5",
+        "--shard", "0/2",
+    ]);
+    assert_eq!(refused.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("--shard is not taken"));
+}
+
+#[test]
+fn the_experiments_that_integrate_by_rk4_alone_refuse_dop853() {
+    use pitchroll::experiments::orbits::OrbitContinuationSpec;
+    let base = fig3(3000.0, Method::dop853());
+    let e = OrbitContinuationSpec::new(base, Param::Omega2, 0.40, 0.60)
+        .validate()
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("method") && e.contains("must be rk4"), "{e}");
+}
