@@ -52,8 +52,8 @@ pub use analysis::{Diagnosis, DiagnosticsOptions, EarlyStop, Regime, SECTION_LIM
 pub use cli::main as command_line;
 pub use ensemble::{diagnose_all, LANES};
 pub use integrator::{
-    Dop853, Method, Rk4, StepCounts, StepSizeUnderflow, Stepper, Tolerances, VectorField,
-    DEFAULT_TOLERANCES, TIGHTEST_RTOL,
+    Dop853, Method, MethodError, Rk4, StepCounts, StepSizeUnderflow, Stepper, Tolerances,
+    VectorField, DEFAULT_TOLERANCES, TIGHTEST_RTOL,
 };
 pub use model::{
     validate_state, Domain, ForcedSystem, ModelError, Param, Params, PitchRoll, Ramp,

@@ -4,7 +4,7 @@
 
 use crate::experiments::shard::Shard;
 use crate::experiments::ParamRange;
-use crate::integrator::Method;
+use crate::integrator::{Method, MethodError};
 use crate::model::{Param, Params, State};
 use crate::simulation::RunSpec;
 use clap::Args;
@@ -129,10 +129,12 @@ impl MethodArgs {
             MethodName::Rk4 => "rk4",
             MethodName::Dop853 => "dop853",
         };
-        Method::from_name(name, self.rtol, self.atol).map_err(|e| {
-            e.replace("rtol and atol", "--rtol and --atol")
-                .replace("the method dop853", "--method dop853")
-                .replace("the step dt", "--dt")
+        Method::from_name(name, self.rtol, self.atol).map_err(|e| match e {
+            MethodError::TolerancesWithRk4 => "--rtol and --atol are DOP853's tolerances: give \
+                                               them with --method dop853 (RK4's accuracy is set \
+                                               by --dt)"
+                .to_owned(),
+            other => other.to_string(),
         })
     }
 

@@ -54,6 +54,12 @@ pub struct PointsDiffer {
     pub at: usize,
 }
 
+/// An amplitude of a point, by name.
+type Amplitude = (&'static str, fn(&PointFate) -> f64);
+
+/// The two amplitudes compared.
+const AMPLITUDES: [Amplitude; 2] = [("a1", |p| p.a1), ("a2", |p| p.a2)];
+
 /// Every point by both methods (see the module documentation).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Verification {
@@ -97,7 +103,7 @@ impl Verification {
 
     /// The largest difference in a1 and in a2 (`None` without points with both finite).
     pub fn largest_differences(&self) -> [Option<LargestDifference>; 2] {
-        let largest = |amplitude: fn(&PointFate) -> f64| {
+        AMPLITUDES.map(|(_, amplitude)| {
             self.points
                 .iter()
                 .enumerate()
@@ -108,8 +114,7 @@ impl Verification {
                         .then_some(LargestDifference { difference, point })
                 })
                 .max_by(|x, y| x.difference.total_cmp(&y.difference))
-        };
-        [largest(|p| p.a1), largest(|p| p.a2)]
+        })
     }
 
     /// The points whose fate differs between the methods, by index.
@@ -161,7 +166,7 @@ impl Verification {
             "{} points by {first} (first) and by {second} (second)\n",
             self.points.len()
         );
-        for (name, largest) in ["a1", "a2"].iter().zip(self.largest_differences()) {
+        for ((name, amplitude), largest) in AMPLITUDES.iter().zip(self.largest_differences()) {
             match largest {
                 Some(LargestDifference { difference, point }) => {
                     let [p, q] = &self.points[point];
@@ -169,8 +174,8 @@ impl Verification {
                         text,
                         "largest |Δ{name}| = {difference:.3e} at {} ({} against {})",
                         p.at,
-                        number(if *name == "a1" { p.a1 } else { p.a2 }),
-                        number(if *name == "a1" { q.a1 } else { q.a2 }),
+                        number(amplitude(p)),
+                        number(amplitude(q)),
                     );
                 }
                 None => {

@@ -301,26 +301,20 @@ impl<const N: usize> Dop853<N> {
         tolerances: Tolerances,
         t_bound: f64,
     ) -> Self {
-        let f = field.eval(t0, &y0);
         let mut solver = Self {
             tolerances,
             t_bound,
             t: t0,
             y: y0,
-            f,
+            f: SVector::zeros(),
             h: 0.0,
             rejected_last: false,
             t_start: t0,
             length: 0.0,
-            cont: [y0; 8],
-            counts: StepCounts {
-                evaluations: 1,
-                ..StepCounts::default()
-            },
+            cont: [SVector::zeros(); 8],
+            counts: StepCounts::default(),
         };
-        for c in &mut solver.cont[1..] {
-            *c = SVector::zeros();
-        }
+        solver.restart(field, t0, y0);
         solver.h = solver.first_step(field);
         solver
     }
@@ -334,10 +328,8 @@ impl<const N: usize> Dop853<N> {
         self.counts.evaluations += 1;
         self.t_start = t;
         self.length = 0.0;
-        self.cont = [y; 8];
-        for c in &mut self.cont[1..] {
-            *c = SVector::zeros();
-        }
+        self.cont = [SVector::zeros(); 8];
+        self.cont[0] = y;
         self.rejected_last = false;
     }
 

@@ -140,21 +140,21 @@ impl Method {
     /// `rtol` and `atol` where given and [`DEFAULT_TOLERANCES`] where not. Tolerances given
     /// with RK4, and other names, are refused (the tolerances' ranges are checked with the
     /// run, by [`crate::RunSpec::validate`]).
-    pub fn from_name(name: &str, rtol: Option<f64>, atol: Option<f64>) -> Result<Self, String> {
+    pub fn from_name(
+        name: &str,
+        rtol: Option<f64>,
+        atol: Option<f64>,
+    ) -> Result<Self, MethodError> {
         match name {
             "rk4" => match (rtol, atol) {
                 (None, None) => Ok(Method::Rk4),
-                _ => Err(
-                    "rtol and atol are DOP853's tolerances: give them with the method \
-                          dop853 (RK4's accuracy is set by the step dt)"
-                        .into(),
-                ),
+                _ => Err(MethodError::TolerancesWithRk4),
             },
             "dop853" => Ok(Method::Dop853 {
                 rtol: rtol.unwrap_or(DEFAULT_TOLERANCES.rtol),
                 atol: atol.unwrap_or(DEFAULT_TOLERANCES.atol),
             }),
-            other => Err(format!("unknown method {other:?}: rk4 or dop853")),
+            other => Err(MethodError::Unknown(other.to_owned())),
         }
     }
 
@@ -174,6 +174,20 @@ impl Method {
             Method::Dop853 { .. } => "dop853",
         }
     }
+}
+
+/// A method that [`Method::from_name`] cannot make.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum MethodError {
+    /// Tolerances were given with RK4, which has none.
+    #[error(
+        "rtol and atol are DOP853's tolerances: give them with the method dop853 (RK4's \
+         accuracy is set by the step dt)"
+    )]
+    TolerancesWithRk4,
+    /// No method has this name.
+    #[error("unknown method {0:?}: rk4 or dop853")]
+    Unknown(String),
 }
 
 impl fmt::Display for Method {
