@@ -401,10 +401,16 @@ fn timelines_past_the_i64_range_are_refused_up_front() {
 #[test]
 fn a_basin_keeps_only_a_label_per_cell() {
     let dir = temp_dir();
+    // glibc's malloc raises its mmap threshold to the largest block freed and keeps later
+    // blocks of that size in its heap, where what is freed stays resident: the peak then
+    // swings from run to run (270 to 300 bytes a cell in four runs of one build, 240 to 310
+    // across this week's builds). A fixed threshold returns freed large blocks at once, so the
+    // peak is what the basin keeps.
     let measure = |res: &str| {
         let (status, peak, _) = peak_memory(
             pitchroll()
                 .current_dir(dir.path())
+                .env("MALLOC_MMAP_THRESHOLD_", "65536")
                 .args(["basin", "--t-end", "5", "--res", res]),
         );
         assert!(status.success(), "basin --res {res}: {status:?}");
@@ -419,7 +425,12 @@ fn a_basin_keeps_only_a_label_per_cell() {
         small as f64 / 1e6,
         large as f64 / 1e6
     );
-    assert!(per_cell < 250.0, "{per_cell:.0} bytes a cell");
+    // A cell's result, and the cell's index in the lists of units run and to run.
+    let kept = std::mem::size_of::<pitchroll::experiments::basin::BasinCell>() + 16;
+    assert!(
+        per_cell < 2.0 * kept as f64,
+        "{per_cell:.0} bytes a cell, against the {kept} a cell's result and index take"
+    );
 }
 
 #[test]
