@@ -2,21 +2,20 @@
 //! response against the continuation's exact flips of the no-roll orbit.
 
 use pitchroll::continuation::{continue_orbit, BifurcationKind, Settings};
+use pitchroll::experiments::orbits::OrbitContinuationSpec;
 use pitchroll::theory::{roll_free_boundaries, SlowFlow};
-use pitchroll::{Param, Params, State};
+use pitchroll::{Control, Param, Params, RunSpec, State};
 
-/// The flips of the no-roll (period-1) orbit continued in `param` over `from..to`, ascending.
+/// The flips of the no-roll (period-1) orbit that `pitchroll continue` finds over `from..to`
+/// (and half the range beyond each end), ascending. Near the pitch resonance at larger forcing
+/// (figs 6c, 6d) the no-roll orbit's pitch swing reaches the spring's length and Newton stops
+/// there; the experiment then continues the no-roll orbit from the range's other end too.
 fn flips(base: &Params, param: Param, from: f64, to: f64) -> Vec<f64> {
-    let settings = Settings::new(param, from, to);
-    let diagram = continue_orbit(
-        &base.with(param, from),
-        &State::zeros(),
-        from,
-        1,
-        settings,
-        None,
-    )
-    .expect("the no-roll orbit");
+    let result = OrbitContinuationSpec::new(RunSpec::paper(*base, State::zeros()), param, from, to)
+        .validate()
+        .expect("a valid continuation")
+        .run(Control::default());
+    let diagram = result.diagram.expect("the no-roll orbit");
     let mut values: Vec<f64> = diagram
         .bifurcations
         .iter()
@@ -206,10 +205,10 @@ fn a_run_the_ensemble_and_the_orbit_give_the_same_harmonics() {
 /// The flip boundaries of figs 1a–d (ω2 at Ω = 1.04) and 6a–d (Ω at ω2 = 0.51): the theory's
 /// against the continuation's (over the panel's range with half of it beyond each end),
 /// printed (`cargo test --release --test theory -- --nocapture`) for REPRODUCTION.md. In
-/// figs 1a–c and 6a–b, the same boundaries, each within 2 % of the panel's range; the others
-/// are printed, not asserted: at f1 = 0.02 (figs 1d, 6d) the pitch amplitude at the flips is
-/// near 0.25 and the theory's boundaries are far off, and in fig 6c the continuation finds
-/// one flip of the two the theory puts in the range.
+/// figs 1a–c and 6a–c, the same boundaries, each within 2 % of the panel's range (pitch
+/// amplitudes at the flips up to 0.10). At f1 = 0.02 they are printed, not asserted: the
+/// theory's error grows as the square of the pitch amplitude at the flips, 0.245 in fig 1d
+/// (12.9 % measured), 0.14 and 0.10 in fig 6d (2.2 %).
 #[test]
 fn the_paper_panels_flips_against_the_theory() {
     let panels = [
@@ -258,7 +257,7 @@ fn the_paper_panels_flips_against_the_theory() {
             show(&theory),
             show(&numbers)
         );
-        if ["1a", "1b", "1c", "6a", "6b"].contains(&fig) {
+        if ["1a", "1b", "1c", "6a", "6b", "6c"].contains(&fig) {
             let error =
                 error.unwrap_or_else(|| panic!("fig {fig}: {theory:?} against {numbers:?}"));
             assert!(error < 0.02, "fig {fig}: {error}");
