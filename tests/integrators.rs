@@ -215,10 +215,7 @@ fn bad_tolerances_are_refused_before_any_work() {
         let rrd = common::path_in(&dir, "run.rrd");
         let mut all = vec!["run", "--t-end", "10", "--rrd", rrd.to_str().unwrap()];
         all.extend(args.iter().copied());
-        let out = common::run(&all);
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{all:?}: {stderr}");
-        assert!(stderr.contains(needle), "{all:?}: {stderr}");
+        common::refused(&common::run(&all), needle);
         assert!(std::fs::read_dir(dir.path()).unwrap().next().is_none());
     }
 }
@@ -241,11 +238,7 @@ fn a_dop853_run_says_how_it_was_integrated() {
         "--rrd",
         rrd.to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    common::succeeded(&out);
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(
         stdout.contains("integrated by DOP853 (rtol 1e-9, atol 1e-12), sampled every dt = 0.01"),
@@ -276,12 +269,8 @@ fn verify_compares_a_sweep_by_both_methods_point_by_point() {
         "--csv",
         csv.to_str().unwrap(),
     ]);
+    common::succeeded(&out);
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     assert!(
         stdout.contains("10 points by RK4 (first) and by DOP853 (rtol 1e-10, atol 1e-12)"),
         "{stdout}"
@@ -309,8 +298,7 @@ fn verify_compares_a_sweep_by_both_methods_point_by_point() {
         "verify", "sweep", "--param", "omega2", "--from", "0.45", "--to", "0.55", "--points", "5",
         "--shard", "0/2",
     ]);
-    assert_eq!(refused.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&refused.stderr).contains("--shard is not taken"));
+    common::refused(&refused, "--shard is not taken");
 }
 
 #[test]
