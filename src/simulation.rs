@@ -20,7 +20,7 @@
 //! # Ok::<(), pitchroll::SpecError>(())
 //! ```
 
-use crate::integrator::{Integrator, Method, TIGHTEST_RTOL};
+use crate::integrator::{Integrator, Method, Tolerances, TIGHTEST_RTOL};
 use crate::model::{
     validate_state, ForcedSystem, ModelError, Param, Params, PitchRoll, Ramp, RampedPitchRoll,
     State, PHI, X,
@@ -206,7 +206,7 @@ impl RunSpec {
             self.capsize_angle > 0.0 && self.capsize_angle <= std::f64::consts::PI,
             "must be an angle in degrees in (0, 180]".into(),
         )?;
-        if let Method::Dop853 { rtol, atol } = self.method {
+        if let Method::Dop853(Tolerances { rtol, atol }) = self.method {
             setting(
                 RunSetting::Rtol,
                 rtol,

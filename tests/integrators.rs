@@ -15,7 +15,7 @@ use pitchroll::{
 };
 
 fn dop853(rtol: f64, atol: f64) -> Method {
-    Method::Dop853 { rtol, atol }
+    Method::Dop853(Tolerances { rtol, atol })
 }
 
 fn fig3(t_end: f64, method: Method) -> RunSpec {

@@ -240,7 +240,7 @@ const MOST_GROWTH: f64 = 6.0;
 
 /// The tolerances of an adaptive step: each component's local error is held below
 /// `atol + rtol·|y|` (in the root-mean-square norm over the components).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Tolerances {
     /// The relative tolerance.
     pub rtol: f64,

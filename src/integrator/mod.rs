@@ -109,12 +109,7 @@ pub enum Method {
     #[default]
     Rk4,
     /// DOP853 with these tolerances.
-    Dop853 {
-        /// The relative tolerance.
-        rtol: f64,
-        /// The absolute tolerance.
-        atol: f64,
-    },
+    Dop853(Tolerances),
 }
 
 /// The tolerances of `--method dop853` unless told otherwise.
@@ -130,10 +125,7 @@ pub const TIGHTEST_RTOL: f64 = 1e-14;
 impl Method {
     /// DOP853 with the default tolerances ([`DEFAULT_TOLERANCES`]).
     pub fn dop853() -> Self {
-        Method::Dop853 {
-            rtol: DEFAULT_TOLERANCES.rtol,
-            atol: DEFAULT_TOLERANCES.atol,
-        }
+        Method::Dop853(DEFAULT_TOLERANCES)
     }
 
     /// The method named `name` (`rk4` or `dop853`, as `--method` takes it), DOP853 with
@@ -150,10 +142,10 @@ impl Method {
                 (None, None) => Ok(Method::Rk4),
                 _ => Err(MethodError::TolerancesWithRk4),
             },
-            "dop853" => Ok(Method::Dop853 {
+            "dop853" => Ok(Method::Dop853(Tolerances {
                 rtol: rtol.unwrap_or(DEFAULT_TOLERANCES.rtol),
                 atol: atol.unwrap_or(DEFAULT_TOLERANCES.atol),
-            }),
+            })),
             other => Err(MethodError::Unknown(other.to_owned())),
         }
     }
@@ -163,7 +155,7 @@ impl Method {
     pub fn other(&self) -> Self {
         match self {
             Method::Rk4 => Method::dop853(),
-            Method::Dop853 { .. } => Method::Rk4,
+            Method::Dop853(_) => Method::Rk4,
         }
     }
 
@@ -171,7 +163,7 @@ impl Method {
     pub fn name(&self) -> &'static str {
         match self {
             Method::Rk4 => "rk4",
-            Method::Dop853 { .. } => "dop853",
+            Method::Dop853(_) => "dop853",
         }
     }
 }
@@ -194,7 +186,9 @@ impl fmt::Display for Method {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Method::Rk4 => f.write_str("RK4"),
-            Method::Dop853 { rtol, atol } => write!(f, "DOP853 (rtol {rtol:e}, atol {atol:e})"),
+            Method::Dop853(Tolerances { rtol, atol }) => {
+                write!(f, "DOP853 (rtol {rtol:e}, atol {atol:e})")
+            }
         }
     }
 }
@@ -237,14 +231,8 @@ impl<const D: usize> Integrator<D> {
                 stepper: Rk4::new(dt),
                 y: y0,
             },
-            Method::Dop853 { rtol, atol } => Integrator::Dop853 {
-                solver: Box::new(Dop853::new(
-                    field,
-                    t0,
-                    y0,
-                    Tolerances { rtol, atol },
-                    t_bound,
-                )),
+            Method::Dop853(tolerances) => Integrator::Dop853 {
+                solver: Box::new(Dop853::new(field, t0, y0, tolerances, t_bound)),
                 y: y0,
             },
         }
