@@ -95,6 +95,16 @@ impl fmt::Display for Regime {
     }
 }
 
+impl Regime {
+    /// The regime in words with its period where it has one: `periodic, period 2`, `chaotic`.
+    pub fn with_period(self, period: Option<u32>) -> String {
+        match period {
+            Some(k) => format!("{self}, period {k}"),
+            None => self.to_string(),
+        }
+    }
+}
+
 /// The verdict on a window.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Classification {

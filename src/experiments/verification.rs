@@ -201,14 +201,6 @@ impl Verification {
     }
 }
 
-/// A run's fate in words: its regime, and its period when periodic.
-pub(crate) fn regime_fate(regime: crate::Regime, period: Option<u32>) -> String {
-    match period {
-        Some(k) => format!("{regime}, period {k}"),
-        None => regime.to_string(),
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -543,13 +543,15 @@ impl Logger {
 }
 
 fn describe_guess(c: &Classification) -> String {
-    let period = c.period.map_or(String::new(), |k| format!(", period {k}"));
     let roll = if c.roll_excited {
         "roll on"
     } else {
         "roll off"
     };
-    format!("running verdict: {}{period} ({roll})", c.regime)
+    format!(
+        "running verdict: {} ({roll})",
+        c.regime.with_period(c.period)
+    )
 }
 
 /// The event's time, text and level; with a ramp, the text ends with the drifting

@@ -97,9 +97,6 @@ fn log_maps(
             &format!("atlas/{label}/{what}/cells"),
             (width, height),
             cells.iter().map(|c| {
-                let period = c
-                    .period
-                    .map_or_else(String::new, |p| format!(", period {p}"));
                 let colour = if what == "regime" {
                     MOTION_CLASSES[c.class()].0
                 } else {
@@ -109,10 +106,10 @@ fn log_maps(
                     (c.i, c.j),
                     colour,
                     format!(
-                        "{x} = {}, {y} = {}: {}{period}, a1 = {:.4}, a2 = {:.4}",
+                        "{x} = {}, {y} = {}: {}, a1 = {:.4}, a2 = {:.4}",
                         short(c.x),
                         short(c.y),
-                        c.regime,
+                        c.regime.with_period(c.period),
                         c.a1,
                         c.a2
                     ),

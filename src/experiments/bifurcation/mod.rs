@@ -216,7 +216,7 @@ impl super::verification::Verifiable for BifurcationResult {
                 at: format!("{} = {}", param.name(), crate::work::number(c.value)),
                 a1: c.a1,
                 a2: c.a2,
-                fate: super::verification::regime_fate(c.regime, c.period),
+                fate: c.regime.with_period(c.period),
             })
             .collect()
     }

@@ -457,7 +457,7 @@ impl super::verification::Verifiable for SweepResult {
                 a2: r.a2,
                 fate: format!(
                     "{}{}",
-                    super::verification::regime_fate(r.regime, r.period),
+                    r.regime.with_period(r.period),
                     if r.roll_excited { "" } else { ", no roll" }
                 ),
             })

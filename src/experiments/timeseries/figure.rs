@@ -46,21 +46,17 @@ fn draw_timeseries_on(root: &Area, s: &TimeSeriesResult, title_text: &str) -> Dr
             &[(series[k].clone(), colours[k], false)],
         )?;
     }
-    let period = s
-        .period
-        .map(|p| format!(", period {p}"))
-        .unwrap_or_default();
     let lyap = s
         .lyapunov
         .map(|l| format!(", λ₁ = {l:.2e}"))
         .unwrap_or_default();
     info.draw(&Text::new(
         format!(
-            "steady window (last {}%): a₁ = {:.4}, a₂ = {:.4}, {}{period}{lyap}",
+            "steady window (last {}%): a₁ = {:.4}, a₂ = {:.4}, {}{lyap}",
             (s.spec.run.steady_fraction * 100.0).round(),
             s.a1,
             s.a2,
-            s.regime
+            s.regime.with_period(s.period)
         ),
         (30, 8),
         font(18),
