@@ -264,7 +264,7 @@ impl Basin {
             tolerance: spec.tolerance,
             relative_tolerance: spec.relative_tolerance,
         };
-        let mut cells: Vec<BasinCell> = Vec::with_capacity(planned);
+        let mut cells: Vec<BasinCell> = Vec::new();
         for (k, run) in runs.enumerate() {
             let Some(run) = run else { continue };
             let (i, j) = (k % nu, k / nu);
