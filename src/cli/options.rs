@@ -10,44 +10,59 @@ use crate::simulation::RunSpec;
 use clap::Args;
 use std::path::PathBuf;
 
-/// The seven model parameters, by their flag names.
-#[derive(Debug, Clone, Args)]
+/// The seven model parameters, by their flag names (`--omega2`), each with the help and the
+/// default of the model's parameter table ([`Param::description`], [`Param::default_value`]).
+#[derive(Debug, Clone)]
 pub(crate) struct ModelArgs {
-    /// Natural frequency of pitch, ω1.
-    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
-    pub omega1: f64,
-    /// Natural frequency of roll, ω2 (internal resonance at ω1 = 2·ω2).
-    #[arg(long, default_value_t = 0.51, allow_negative_numbers = true)]
-    pub omega2: f64,
-    /// Linear damping of pitch, c1.
-    #[arg(long, default_value_t = 0.005, allow_negative_numbers = true)]
-    pub c1: f64,
-    /// Linear damping of roll, c2.
-    #[arg(long, default_value_t = 0.005, allow_negative_numbers = true)]
-    pub c2: f64,
-    /// Forcing amplitude on pitch, f1.
-    #[arg(long, default_value_t = 0.004, allow_negative_numbers = true)]
-    pub f1: f64,
-    /// Forcing amplitude on roll, f2.
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-    pub f2: f64,
-    /// Excitation (encounter) frequency, Ω.
-    #[arg(long, default_value_t = 1.04, allow_negative_numbers = true)]
-    pub omega: f64,
+    params: Params,
 }
 
 impl ModelArgs {
     /// The parameters as the model takes them.
     pub(crate) fn params(&self) -> Params {
-        Params {
-            omega1: self.omega1,
-            omega2: self.omega2,
-            c1: self.c1,
-            c2: self.c2,
-            f1: self.f1,
-            f2: self.f2,
-            omega: self.omega,
+        self.params
+    }
+}
+
+impl clap::FromArgMatches for ModelArgs {
+    fn from_arg_matches(matches: &clap::ArgMatches) -> Result<Self, clap::Error> {
+        let mut args = Self {
+            params: Params::default(),
+        };
+        args.update_from_arg_matches(matches)?;
+        Ok(args)
+    }
+
+    fn update_from_arg_matches(&mut self, matches: &clap::ArgMatches) -> Result<(), clap::Error> {
+        for param in Param::ALL {
+            if let Some(value) = matches.get_one::<f64>(param.name()) {
+                self.params.set(param, *value);
+            }
         }
+        Ok(())
+    }
+}
+
+impl Args for ModelArgs {
+    fn augment_args(command: clap::Command) -> clap::Command {
+        Param::ALL.into_iter().fold(command, |command, param| {
+            command.arg(
+                clap::Arg::new(param.name())
+                    .long(param.name())
+                    .value_name(param.name().to_uppercase())
+                    .value_parser(clap::value_parser!(f64))
+                    .allow_negative_numbers(true)
+                    .help(format!(
+                        "{} [default: {}]",
+                        param.description(),
+                        param.default_value()
+                    )),
+            )
+        })
+    }
+
+    fn augment_args_for_update(command: clap::Command) -> clap::Command {
+        Self::augment_args(command)
     }
 }
 
