@@ -3,15 +3,13 @@
 import csv
 import inspect
 import math
-import os
-import shutil
-import subprocess
 
 import numpy as np
 import pytest
 
 import pitchroll
 from pitchroll import _pitchroll
+from conftest import rerun
 
 SWEEP = dict(param="omega2", start=0.44, stop=0.52, points=5, t_end=600.0)
 SWEEP_FLAGS = ["--param", "omega2", "--from", "0.44", "--to", "0.52", "--points", "5", "--t-end", "600"]
@@ -80,15 +78,10 @@ def test_a_basin_is_the_command_lines_byte_for_byte(cli, tmp_path):
     for name in ["csv", "attractors.csv", "png"]:
         assert (tmp_path / f"py.{name}").read_bytes() == (out / f"basin.{name}").read_bytes(), name
     # The recording: the official reader takes it, and it holds what the CLI's does.
-    rerun = os.environ.get("RERUN_CLI") or shutil.which("rerun")
-    assert rerun, "the rerun CLI (rerun-sdk==0.36.3) is needed: set RERUN_CLI"
     for rrd in [tmp_path / "py.rrd", out / "basin.rrd"]:
-        subprocess.run([rerun, "rrd", "verify", str(rrd)], check=True, capture_output=True)
+        rerun("rrd", "verify", rrd)
     entities = lambda rrd: sorted(
-        line.split(" - ")[1]
-        for line in subprocess.run(
-            [rerun, "rrd", "print", str(rrd)], check=True, capture_output=True, text=True
-        ).stdout.splitlines()
+        line.split(" - ")[1] for line in rerun("rrd", "print", rrd).splitlines()
         if line.startswith("Chunk(")
     )
     assert entities(tmp_path / "py.rrd") == entities(out / "basin.rrd")

@@ -4,38 +4,20 @@ for bit."""
 import json
 import os
 import pickle
-import shutil
+import signal
+import socket
 import subprocess
+import time
 
 import numpy as np
 import pytest
 
 import pitchroll
+from conftest import chunk_rows, default_sigint, rerun, rerun_cli
 from test_experiments import assert_columns_equal
 
 RUN = dict(omega2=0.46, t_end=300.0, ic=(0.1, 0.0, 0.2, 0.0))
 RUN_FLAGS = ["--omega2", "0.46", "--t-end", "300", "--ic", "0.1,0,0.2,0"]
-
-
-def rerun_cli():
-    rerun = os.environ.get("RERUN_CLI") or shutil.which("rerun")
-    assert rerun, "the rerun CLI (rerun-sdk==0.36.3) is needed: set RERUN_CLI"
-    return rerun
-
-
-def chunk_rows(rrd):
-    """Rows logged per entity, as the official reader prints the recording's chunks (`Chunk(…)
-    with N rows (…) - /entity - …`), however they are chunked."""
-    printed = subprocess.run(
-        [rerun_cli(), "rrd", "print", str(rrd)], check=True, capture_output=True, text=True
-    ).stdout
-    rows = {}
-    for line in printed.splitlines():
-        if line.startswith("Chunk("):
-            count = int(line.split(" with ", 1)[1].split(" rows", 1)[0])
-            entity = line.split(" - ")[1]
-            rows[entity] = rows.get(entity, 0) + count
-    return rows
 
 
 def inspected(cli, rrd):
@@ -66,8 +48,7 @@ def test_a_run_is_the_command_lines_bit_for_bit(cli, tmp_path):
     for name in ["csv", "sections.csv"]:
         assert (tmp_path / f"py.{name}").read_bytes() == (out / f"run.{name}").read_bytes(), name
     # The recording written afterwards holds what the run's own holds, row for row.
-    subprocess.run([rerun_cli(), "rrd", "verify", str(tmp_path / "py.rrd")], check=True,
-                   capture_output=True)
+    rerun("rrd", "verify", tmp_path / "py.rrd")
     assert chunk_rows(tmp_path / "py.rrd") == chunk_rows(out / "run.rrd")
     assert inspected(cli, tmp_path / "py.rrd") == inspected(cli, out / "run.rrd")
 
@@ -241,18 +222,17 @@ def test_a_paper_panel_is_the_command_lines(cli, tmp_path):
 
 
 def test_a_run_streams_live_to_a_viewer(cli, tmp_path):
-    import signal
-    import socket
-    import time
-
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
     saved = tmp_path / "received.rrd"
+    # Stopped by SIGINT (it then writes the end of its file), so that is set to its default
+    # action in the server, whatever this process inherited.
     server = subprocess.Popen(
         [rerun_cli(), "--serve-grpc", "--bind", "127.0.0.1", "--port", str(port), "--save",
          str(saved)],
-        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True,
+        stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+        start_new_session=True, preexec_fn=default_sigint,
     )
     try:
         deadline = time.monotonic() + 60
@@ -261,7 +241,8 @@ def test_a_run_streams_live_to_a_viewer(cli, tmp_path):
                 socket.create_connection(("127.0.0.1", port), timeout=1).close()
                 break
             except OSError:
-                assert time.monotonic() < deadline, "the rerun server did not come up"
+                assert server.poll() is None, f"the rerun server ended: {server.returncode}"
+                assert time.monotonic() < deadline, "the rerun server did not come up in 60 s"
                 time.sleep(0.1)
         result = pitchroll.run(**RUN, live=f"rerun+http://127.0.0.1:{port}/proxy",
                                rrd=tmp_path / "run.rrd")
@@ -281,7 +262,12 @@ def test_a_run_streams_live_to_a_viewer(cli, tmp_path):
             time.sleep(0.2)
     finally:
         os.killpg(server.pid, signal.SIGINT)
-        server.wait(timeout=30)
+        try:
+            server.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            os.killpg(server.pid, signal.SIGKILL)
+            server.wait(timeout=30)
+            pytest.fail("the rerun server did not stop within 30 s of SIGINT")
     # What the viewer got is what the file holds.
     assert chunk_rows(saved).get("/series/x") == chunk_rows(tmp_path / "run.rrd")["/series/x"]
 
