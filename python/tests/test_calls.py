@@ -24,11 +24,13 @@ def test_the_gil_is_released_while_the_library_works():
         target=lambda: (pitchroll.basin(**LONG_BASIN, threads=1), done.set())
     )
     ticks = 0
+    deadline = time.monotonic() + 600
     worker.start()
     while not done.is_set():
+        assert time.monotonic() < deadline, f"the call still running after 10 minutes ({ticks})"
         ticks += 1
         time.sleep(0.001)
-    worker.join()
+    worker.join(timeout=60)
     assert ticks > 100, f"the main thread ran {ticks} times during the call"
 
 
