@@ -6,36 +6,24 @@
 
 mod common;
 
-use common::{path_in, pitchroll, recording_contents, refused, signal, succeeded, temp_dir};
-use std::io::Read;
+use common::{
+    output_of, path_in, pitchroll, recording_contents, refused, signal, succeeded, temp_dir,
+    wait_at_most, Ended, COMMAND_DEADLINE, EVENT_DEADLINE,
+};
 use std::path::{Path, PathBuf};
-use std::process::{Child, ExitStatus, Stdio};
-use std::time::{Duration, Instant};
+use std::process::{Child, Stdio};
+use std::time::Duration;
 
-/// How a measured run ended: its status, its standard error, the CPU time it used.
-struct Measured {
-    status: ExitStatus,
-    stderr: String,
-    cpu: Duration,
-}
-
-/// Waits for `child` (its standard error piped) and reads what it used of the CPU.
-fn measure(mut child: Child) -> Measured {
-    let mut stderr = child.stderr.take().expect("standard error is piped");
-    let reader = std::thread::spawn(move || {
-        let mut text = String::new();
-        stderr
-            .read_to_string(&mut text)
-            .expect("standard error reads");
-        text
-    });
-    let (status, usage) = common::wait_with_usage(&child);
-    let time = |t: libc::timeval| Duration::new(t.tv_sec as u64, t.tv_usec as u32 * 1000);
-    Measured {
-        status,
-        stderr: reader.join().expect("the reader ends"),
-        cpu: time(usage.ru_utime) + time(usage.ru_stime),
-    }
+/// Waits for `child` to end (at most [`COMMAND_DEADLINE`]): how it ended, with the CPU time it
+/// used.
+fn measure(child: Child) -> Ended {
+    let ended = wait_at_most(child, COMMAND_DEADLINE);
+    assert!(
+        !ended.killed,
+        "ran past {COMMAND_DEADLINE:?}:\n{}",
+        ended.stderr()
+    );
+    ended
 }
 
 /// Starts pitchroll with `args`, its standard error piped (reaped by [`measure`]).
@@ -62,53 +50,68 @@ impl Draws {
     }
 }
 
-/// Whether the checkpoint at `path` holds a record of units after its header: its first
-/// record's length (8 bytes, little-endian, then a 4-byte checksum) says where the header ends.
-fn holds_units(path: &Path) -> bool {
-    let Ok(bytes) = std::fs::read(path) else {
-        return false;
-    };
-    bytes.len() >= 12
-        && bytes.len() as u64 > 12 + u64::from_le_bytes(bytes[..8].try_into().unwrap()) + 12
+/// The whole records of the checkpoint at `path` (none if there is none): its header, then a
+/// record for each batch of units. Each record is its length (8 bytes, little-endian), a 4-byte
+/// checksum and its bytes; a record cut short at the end is not counted.
+fn records(path: &Path) -> usize {
+    let bytes = std::fs::read(path).unwrap_or_default();
+    let (mut at, mut whole) = (0, 0);
+    while let Some(length) = bytes.get(at..at + 8) {
+        let length = u64::from_le_bytes(length.try_into().unwrap()) as usize;
+        at += 12 + length;
+        if at > bytes.len() {
+            break;
+        }
+        whole += 1;
+    }
+    whole
 }
 
-/// Starts `args`, waits until its checkpoint `checkpoint` holds units, then kills it with
-/// SIGKILL after a further delay drawn from `draws` below `most`; asserts it was still running
-/// (the kill came mid-work) and that none of `outputs` exists, torn or whole.
+/// Starts `args`, waits until its checkpoint `checkpoint` holds more records than the
+/// `records_before` that were there when it started (it has appended units of its own), then
+/// kills it with SIGKILL after a further delay drawn from `draws` below `most`; asserts it was
+/// still running (the kill came mid-work) and that none of `outputs` exists, torn or whole.
+/// The checkpoint's records after the kill.
 fn kill_mid_work(
     args: &[String],
     checkpoint: &Path,
+    records_before: usize,
     outputs: &[PathBuf],
     draws: &mut Draws,
     most: Duration,
-) {
+) -> usize {
     let mut child = start(args);
-    let deadline = Instant::now() + Duration::from_secs(600);
-    while !holds_units(checkpoint) {
-        assert!(
-            child.try_wait().unwrap().is_none(),
-            "{args:?} ended before its checkpoint held units"
-        );
-        assert!(Instant::now() < deadline, "no units reached {checkpoint:?}");
-        std::thread::sleep(Duration::from_millis(10));
-    }
+    // The header and a batch of units, or a batch more than the last kill left.
+    let wanted = records_before.max(1) + 1;
+    common::wait_for(EVENT_DEADLINE, "new units in the checkpoint", || {
+        records(checkpoint) >= wanted || !matches!(child.try_wait(), Ok(None))
+    });
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "{args:?} ended before its checkpoint held new units"
+    );
     let delay = draws.up_to(most);
     std::thread::sleep(delay);
     assert!(
         child.try_wait().unwrap().is_none(),
-        "{args:?} finished within {delay:?} of its first units: the kill must come mid-work"
+        "{args:?} finished within {delay:?} of its first new units: the kill must come mid-work"
     );
     signal("-KILL", child.id());
     let killed = measure(child);
-    assert!(!killed.status.success());
+    assert!(!killed.output.status.success());
     for output in outputs {
         assert!(
             !output.exists(),
-            "{} exists after a kill {delay:?} after the first units",
+            "{} exists after a kill {delay:?} after the first new units",
             output.display()
         );
     }
-    assert!(checkpoint.exists(), "the kill leaves the checkpoint");
+    let left = records(checkpoint);
+    assert!(
+        left >= wanted,
+        "the kill leaves the checkpoint with its new units: {left} records"
+    );
+    left
 }
 
 /// `args` with the outputs `dir/STEM.{csv,png,rrd}`.
@@ -135,11 +138,10 @@ fn with_outputs(args: &[&str], dir: &Path, stem: &str) -> Vec<String> {
 fn killed_and_resumed_equals_whole(args: &[&str], tables: &[&str], seed: u64, kills: usize) {
     let dir = temp_dir();
     let whole = measure(start(&with_outputs(args, dir.path(), "whole")));
-    assert!(whole.status.success(), "{}", whole.stderr);
+    let stderr = succeeded(&whole.output);
     assert!(
-        whole.stderr.contains("checkpoint") && whole.stderr.contains("(a new checkpoint)"),
-        "the first lines name the checkpoint: {}",
-        whole.stderr
+        stderr.contains("checkpoint") && stderr.contains("(a new checkpoint)"),
+        "the first lines name the checkpoint: {stderr}"
     );
     assert!(
         !path_in(&dir, "whole.checkpoint").exists(),
@@ -154,19 +156,21 @@ fn killed_and_resumed_equals_whole(args: &[&str], tables: &[&str], seed: u64, ki
         .collect();
     let mut draws = Draws(seed);
     let resume: Vec<String> = cut.iter().cloned().chain(["--resume".into()]).collect();
+    let mut left = 0;
     for kill in 0..kills {
         let args = if kill == 0 { &cut } else { &resume };
-        kill_mid_work(
+        left = kill_mid_work(
             args,
             &checkpoint,
+            left,
             &outputs,
             &mut draws,
             Duration::from_millis(1500),
         );
     }
     let resumed = measure(start(&resume));
-    assert!(resumed.status.success(), "{}", resumed.stderr);
-    assert!(resumed.stderr.contains("resuming: "), "{}", resumed.stderr);
+    let stderr = succeeded(&resumed.output);
+    assert!(stderr.contains("resuming: "), "{stderr}");
     for table in tables {
         let name = |stem: &str| path_in(&dir, &format!("{stem}{table}.csv"));
         let (a, b) = (
@@ -267,27 +271,24 @@ fn ctrl_c_prints_the_command_that_resumes_and_that_command_finishes_the_work() {
     let dir = temp_dir();
     let args = ["basin", "--res", "48x48", "--t-end", "2000"];
     let whole = with_outputs(&args, dir.path(), "whole");
-    succeeded(&pitchroll().args(&whole).output().unwrap());
+    succeeded(&output_of(pitchroll().args(&whole)));
     let cut = with_outputs(&args, dir.path(), "cut");
     let checkpoint = path_in(&dir, "cut.checkpoint");
-    let child = start(&cut);
-    while !holds_units(&checkpoint) {
-        std::thread::sleep(Duration::from_millis(10));
-    }
+    let mut child = start(&cut);
+    common::wait_for(EVENT_DEADLINE, "units in the checkpoint", || {
+        records(&checkpoint) >= 2 || !matches!(child.try_wait(), Ok(None))
+    });
     signal("-INT", child.id());
     let stopped = measure(child);
-    assert_eq!(stopped.status.code(), Some(130), "{}", stopped.stderr);
-    let (_, command) = stopped
-        .stderr
+    let stderr = stopped.stderr();
+    assert_eq!(stopped.output.status.code(), Some(130), "{stderr}");
+    let (_, command) = stderr
         .split_once("continue with:\n  ")
-        .unwrap_or_else(|| panic!("no resume command in: {}", stopped.stderr));
+        .unwrap_or_else(|| panic!("no resume command in: {stderr}"));
     let command = command.lines().next().unwrap();
     assert!(command.ends_with(" --resume"), "{command}");
     // The command, as a user pastes it into a shell.
-    let resumed = std::process::Command::new("sh")
-        .args(["-c", command])
-        .output()
-        .unwrap();
+    let resumed = output_of(std::process::Command::new("sh").args(["-c", command]));
     let stderr = succeeded(&resumed);
     assert!(stderr.contains("resuming: "), "{stderr}");
     for file in ["csv", "attractors.csv", "png"] {
@@ -308,7 +309,7 @@ fn checkpoints_that_are_not_this_experiments_are_refused_by_name() {
     let checkpoint = path_in(&dir, "b.checkpoint");
     let csv = path_in(&dir, "b.csv");
     // --resume with nothing to resume starts afresh, and says so.
-    let fresh = succeeded(&pitchroll().args(resuming("0.004")).output().unwrap());
+    let fresh = succeeded(&output_of(pitchroll().args(resuming("0.004"))));
     assert!(
         fresh.contains("no checkpoint to resume: starting afresh"),
         "{fresh}"
@@ -318,18 +319,19 @@ fn checkpoints_that_are_not_this_experiments_are_refused_by_name() {
     kill_mid_work(
         &basin("0.004"),
         &checkpoint,
+        0,
         &[],
         &mut Draws(1),
         Duration::ZERO,
     );
     let left = std::fs::read(&checkpoint).unwrap();
     let stderr = refused(
-        &pitchroll().args(basin("0.004")).output().unwrap(),
+        &output_of(pitchroll().args(basin("0.004"))),
         "b.checkpoint exists",
     );
     assert!(stderr.contains("--resume"), "{stderr}");
     let stderr = refused(
-        &pitchroll().args(resuming("0.005")).output().unwrap(),
+        &output_of(pitchroll().args(resuming("0.005"))),
         "is not a checkpoint of this experiment",
     );
     assert!(stderr.contains("spec"), "{stderr}");
@@ -342,14 +344,14 @@ fn checkpoints_that_are_not_this_experiments_are_refused_by_name() {
     bytes[40] ^= 0x55;
     std::fs::write(&checkpoint, &bytes).unwrap();
     refused(
-        &pitchroll().args(resuming("0.004")).output().unwrap(),
+        &output_of(pitchroll().args(resuming("0.004"))),
         "is not a usable checkpoint",
     );
     // Cut inside its last record: the torn end is dropped and run again, and the outputs are
     // the whole run's.
     std::fs::write(&checkpoint, &left[..left.len() - 7]).unwrap();
     std::fs::remove_file(&csv).unwrap();
-    let stderr = succeeded(&pitchroll().args(resuming("0.004")).output().unwrap());
+    let stderr = succeeded(&output_of(pitchroll().args(resuming("0.004"))));
     assert!(stderr.contains("its last record was torn"), "{stderr}");
     assert!(std::fs::read(&csv).unwrap() == whole);
     assert!(!checkpoint.exists());

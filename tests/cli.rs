@@ -1,30 +1,26 @@
-//! The command line as a user meets it: bad input gets a clear error and a non-zero exit,
-//! never a panic; the default run writes into `recordings/`; Ctrl-C keeps what was simulated.
+//! The command line as a user meets it: bad input gets a clear error and exit code 2, never a
+//! panic; the default run writes into `recordings/`; Ctrl-C keeps what was simulated.
 
 mod common;
 
-use common::{assert_rerun_verifies, interrupt, path_in, pitchroll, run, succeeded, temp_dir};
-use std::time::{Duration, Instant};
+use common::{
+    assert_rerun_verifies, interrupt, output_of, path_in, pitchroll, refused, run, succeeded,
+    temp_dir, wait_at_most, EVENT_DEADLINE,
+};
+use std::time::Duration;
 
-/// Runs `pitchroll run` with a short run and `extra` flags, expecting a refusal that names
-/// `needle`.
-fn refused(extra: &[&str], needle: &str) {
+/// Runs `pitchroll run` with a short run and `extra` flags, expecting a refusal (exit code 2)
+/// that names `needle` and leaves no file.
+fn run_refused(extra: &[&str], needle: &str) {
     let dir = temp_dir();
     let rrd = path_in(&dir, "out.rrd");
     let mut args = vec!["run", "--t-end", "10", "--rrd", rrd.to_str().unwrap()];
     args.extend_from_slice(extra);
-    let output = run(&args);
-    let stderr = String::from_utf8_lossy(&output.stderr);
+    refused(&run(&args), needle);
     assert!(
-        !output.status.success(),
-        "{extra:?} was accepted; stderr: {stderr}"
+        std::fs::read_dir(dir.path()).unwrap().next().is_none(),
+        "{extra:?} left a file"
     );
-    assert!(
-        stderr.contains(needle),
-        "{extra:?}: the error should name {needle:?}; stderr: {stderr}"
-    );
-    assert!(!stderr.contains("panicked"), "{extra:?} panicked: {stderr}");
-    assert!(!rrd.exists(), "{extra:?} left an output file");
 }
 
 #[test]
@@ -68,7 +64,7 @@ fn bad_flags_are_refused_by_name() {
         (&["--connect", "not a url"], "--connect"),
     ];
     for (flags, needle) in cases {
-        refused(flags, needle);
+        run_refused(flags, needle);
     }
 }
 
@@ -85,10 +81,7 @@ fn unwritable_outputs_are_refused_before_any_work() {
         "--rrd",
         inside_a_file.to_str().unwrap(),
     ]);
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(!output.status.success());
-    assert!(stderr.contains("cannot write the recording"), "{stderr}");
-    assert!(!stderr.contains("panicked"), "{stderr}");
+    refused(&output, "cannot write the recording");
 
     let rrd = path_in(&dir, "fine.rrd");
     let json = blocker.join("summary.json");
@@ -101,9 +94,7 @@ fn unwritable_outputs_are_refused_before_any_work() {
         "--json",
         json.to_str().unwrap(),
     ]);
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(!output.status.success());
-    assert!(stderr.contains("--json"), "{stderr}");
+    refused(&output, "--json");
     assert!(
         !rrd.exists(),
         "nothing is recorded when the summary cannot be written"
@@ -115,29 +106,22 @@ fn inspect_refuses_what_is_not_a_recording() {
     let dir = temp_dir();
     let missing = path_in(&dir, "missing.rrd");
     let output = run(&["inspect", missing.to_str().unwrap()]);
-    assert!(!output.status.success());
-    assert!(String::from_utf8_lossy(&output.stderr).contains("cannot open"));
+    refused(&output, "cannot open");
 
     let junk = path_in(&dir, "junk.rrd");
     std::fs::write(&junk, "this is not a recording").unwrap();
     let output = run(&["inspect", junk.to_str().unwrap()]);
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(!output.status.success());
-    assert!(
-        stderr.contains("not a readable Rerun recording"),
-        "{stderr}"
-    );
-    assert!(!stderr.contains("panicked"), "{stderr}");
+    refused(&output, "not a readable Rerun recording");
 }
 
 #[test]
 fn the_default_run_writes_into_recordings_and_prints_the_summary() {
     let dir = temp_dir();
-    let output = pitchroll()
-        .current_dir(dir.path())
-        .args(["run", "--t-end", "100", "--json", "-"])
-        .output()
-        .unwrap();
+    let output = output_of(
+        pitchroll()
+            .current_dir(dir.path())
+            .args(["run", "--t-end", "100", "--json", "-"]),
+    );
     succeeded(&output);
     let summary: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
     for key in [
@@ -214,18 +198,33 @@ fn ctrl_c_in_a_realtime_run_keeps_everything_simulated() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    // Let it simulate a while: at 40 time units per second, about 60 units.
-    std::thread::sleep(Duration::from_millis(1500));
+    // Let it simulate a while: until the table it writes as it runs has reached t = 20 (half
+    // a second at 40 time units per second).
+    let written = pitchroll::partial_path(&csv);
+    let reached = || {
+        let table = std::fs::read_to_string(&written).unwrap_or_default();
+        let whole_lines = table.rsplit_once('\n').map_or("", |(whole, _)| whole);
+        whole_lines
+            .lines()
+            .last()
+            .and_then(|row| row.split(',').next()?.parse::<f64>().ok())
+            .unwrap_or(0.0)
+    };
+    common::wait_for(EVENT_DEADLINE, "the run to reach t = 20", || {
+        reached() >= 20.0
+    });
+    let asked_at = reached();
     assert!(
         rrd.with_extension("rrd.partial").exists(),
         "the run is under way"
     );
     interrupt(child.id());
-    let started = Instant::now();
-    let output = child.wait_with_output().unwrap();
+    let ended = wait_at_most(child, Duration::from_secs(60));
+    let output = ended.output;
     assert!(
-        started.elapsed() < Duration::from_secs(10),
-        "the run stops promptly"
+        ended.elapsed < Duration::from_secs(10),
+        "the run stops promptly: {:?}",
+        ended.elapsed
     );
     assert_eq!(
         output.status.code(),
@@ -236,8 +235,13 @@ fn ctrl_c_in_a_realtime_run_keeps_everything_simulated() {
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert_eq!(summary["ending"]["reason"], "interrupted");
+    // It stopped where it was when asked (its table lags behind it by a buffer's rows), and
+    // not much later: at 40 time units a second, within the 10 s it had to stop.
     let t = summary["ending"]["t"].as_f64().unwrap();
-    assert!(t > 20.0 && t < 200.0, "stopped at t = {t}");
+    assert!(
+        t >= asked_at && t < asked_at + 400.0,
+        "stopped at t = {t}, asked at t = {asked_at} or a little later"
+    );
     let recorded = pitchroll::recording::read_series(&rrd).unwrap();
     assert_eq!(
         recorded.steps.len() as u64,
@@ -277,19 +281,14 @@ fn ctrl_c_in_a_realtime_run_keeps_everything_simulated() {
 #[test]
 fn spawn_without_a_viewer_says_how_to_install_one() {
     let dir = temp_dir();
-    let output = pitchroll()
-        .current_dir(dir.path())
-        .env("PATH", dir.path())
-        .args(["run", "--t-end", "10", "--spawn"])
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(!output.status.success());
-    assert!(
-        stderr.contains("--spawn") && stderr.contains("pip install rerun-sdk==0.36.3"),
-        "{stderr}"
+    let output = output_of(
+        pitchroll()
+            .current_dir(dir.path())
+            .env("PATH", dir.path())
+            .args(["run", "--t-end", "10", "--spawn"]),
     );
-    assert!(!stderr.contains("panicked"), "{stderr}");
+    let stderr = refused(&output, "pip install rerun-sdk==0.36.3");
+    assert!(stderr.contains("--spawn"), "{stderr}");
 }
 
 #[test]
@@ -297,17 +296,16 @@ fn serve_refuses_a_port_in_use() {
     let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
     let port = listener.local_addr().unwrap().port().to_string();
     let dir = temp_dir();
-    let output = pitchroll()
-        .current_dir(dir.path())
-        .args(["run", "--t-end", "10", "--serve", "--serve-port", &port])
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(!output.status.success());
-    assert!(
-        stderr.contains("--serve") && stderr.contains(&port),
-        "{stderr}"
-    );
+    let output = output_of(pitchroll().current_dir(dir.path()).args([
+        "run",
+        "--t-end",
+        "10",
+        "--serve",
+        "--serve-port",
+        &port,
+    ]));
+    let stderr = refused(&output, "--serve");
+    assert!(stderr.contains(&port), "{stderr}");
 }
 
 #[test]
@@ -316,11 +314,8 @@ fn outputs_that_are_not_regular_files_are_refused_not_replaced() {
     // device (such as /dev/null) must be refused rather than replaced by a plain file.
     let dir = temp_dir();
     let fifo = path_in(&dir, "pipe");
-    let made = std::process::Command::new("mkfifo")
-        .arg(&fifo)
-        .status()
-        .unwrap();
-    assert!(made.success());
+    let made = output_of(std::process::Command::new("mkfifo").arg(&fifo));
+    assert!(made.status.success());
     for (flag, path) in [
         ("--rrd", dir.path().to_path_buf()),
         ("--rrd", fifo.clone()),
@@ -332,15 +327,10 @@ fn outputs_that_are_not_regular_files_are_refused_not_replaced() {
         if flag == "--json" {
             let rrd = path_in(&dir, "fine.rrd");
             let output = run(&[&args[..], &["--rrd", rrd.to_str().unwrap()]].concat());
-            let stderr = String::from_utf8_lossy(&output.stderr);
-            assert!(!output.status.success(), "{flag} {path} accepted");
-            assert!(stderr.contains("not a regular file"), "{stderr}");
+            refused(&output, "not a regular file");
             continue;
         }
-        let output = run(&args);
-        let stderr = String::from_utf8_lossy(&output.stderr);
-        assert!(!output.status.success(), "{flag} {path} accepted");
-        assert!(stderr.contains("not a regular file"), "{stderr}");
+        refused(&run(&args), "not a regular file");
     }
     let meta = std::fs::symlink_metadata(&fifo).unwrap();
     assert!(!meta.is_file(), "the pipe is still a pipe");
@@ -357,9 +347,7 @@ fn a_bad_ramp_is_refused_by_name_before_any_work() {
         ("f1:0", "expected param:from:to"),
         ("f1:0:x", "\"x\" is not a number"),
     ] {
-        refused(&["--ramp", ramp], needle);
-        let output = run(&["run", "--t-end", "10", "--ramp", ramp]);
-        assert_eq!(output.status.code(), Some(2), "--ramp {ramp}");
+        run_refused(&["--ramp", ramp], needle);
     }
 }
 

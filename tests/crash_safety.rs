@@ -2,13 +2,17 @@
 //! instants — while it computes and keeps its checkpoint, and while it writes its outputs —
 //! never leaves a torn file under a final name: each of its outputs (the CSV tables, the PNG,
 //! the JSON document, the recording, a shard's part) is there whole, byte for byte the
-//! uninterrupted run's (a recording: as the official reader reads it), or not there at all;
-//! and `--resume` from whatever each kill left ends with the uninterrupted run's files, no
+//! uninterrupted run's (a recording: as the official reader reads it), or not there at all,
+//! the ones there being the first it writes, and the checkpoint kept until all are there; and
+//! `--resume` from whatever each kill left ends with the uninterrupted run's files, no
 //! checkpoint and no temporary file left.
 
 mod common;
 
-use common::{assert_rerun_verifies, pitchroll, recording_contents, signal, succeeded, temp_dir};
+use common::{
+    assert_rerun_verifies, output_of, pitchroll, recording_contents, signal, succeeded, temp_dir,
+    COMMAND_DEADLINE,
+};
 use std::path::Path;
 use std::process::{Child, Stdio};
 use std::time::{Duration, Instant};
@@ -32,8 +36,12 @@ struct Writer<'a> {
     args: &'a [&'a str],
     /// The output flags, `{dir}` standing for the folder written into.
     outputs: &'a [&'a str],
-    /// The files written, relative to the folder.
+    /// The files written, relative to the folder, in the order they are written (the
+    /// checkpoint is removed once they all are).
     files: &'a [&'a str],
+    /// How many of the kills must have left a checkpoint holding units, for the resumes to
+    /// take (units reach the checkpoint every second, or as their block of runs finishes).
+    resumes_with_units: usize,
 }
 
 impl Writer<'_> {
@@ -65,8 +73,10 @@ fn writing_outputs(dir: &Path) -> bool {
     })
 }
 
-/// Waits until `child` ends or `until` holds (checked every millisecond); whether it still runs.
+/// Waits until `child` ends or `until` holds (checked every millisecond, at most
+/// [`COMMAND_DEADLINE`]); whether it still runs.
 fn running_until(child: &mut Child, until: impl Fn() -> bool) -> bool {
+    let started = Instant::now();
     loop {
         if child.try_wait().unwrap().is_some() {
             return false;
@@ -74,6 +84,10 @@ fn running_until(child: &mut Child, until: impl Fn() -> bool) -> bool {
         if until() {
             return true;
         }
+        assert!(
+            started.elapsed() < COMMAND_DEADLINE,
+            "the run neither ended nor got there within {COMMAND_DEADLINE:?}"
+        );
         std::thread::sleep(Duration::from_millis(1));
     }
 }
@@ -98,18 +112,75 @@ impl Contents {
 }
 
 /// Asserts that every file of `writer` in `dir` holds what `whole` (the whole run's, in the
-/// order of `writer.files`) does; `present_only`: a missing file is allowed.
-fn same_files(writer: &Writer, dir: &Path, whole: &[Contents], present_only: bool, when: &str) {
+/// order of `writer.files`) does.
+fn same_files(writer: &Writer, dir: &Path, whole: &[Contents], when: &str) {
     for (file, whole) in writer.files.iter().zip(whole) {
-        let path = dir.join(file);
-        if present_only && !path.exists() {
-            continue;
-        }
         assert!(
-            Contents::of(&path) == *whole,
-            "{when}: {file} is there but is not the whole run's"
+            Contents::of(&dir.join(file)) == *whole,
+            "{when}: {file} is not the whole run's"
         );
     }
+}
+
+/// Whether the checkpoint is in `dir`.
+fn has_checkpoint(dir: &Path) -> bool {
+    std::fs::read_dir(dir).unwrap().any(|e| {
+        let name = e.unwrap().file_name().to_string_lossy().into_owned();
+        name.ends_with(".checkpoint")
+    })
+}
+
+/// What a kill left in `dir`, checked against what is allowed: the outputs there are the first
+/// ones `writer` writes, each the whole run's (`whole`); the checkpoint, if it was there before
+/// the kill (`checkpointed`), is still there unless every output is; anything under a
+/// temporary name is an output's still to write or the checkpoint's. Whether the kill came
+/// while the outputs were written: some there but not all, or one under its temporary name.
+fn check_what_a_kill_left(
+    writer: &Writer,
+    dir: &Path,
+    whole: &[Contents],
+    checkpointed: bool,
+    when: &str,
+) -> bool {
+    let names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    let there = |name: &str| names.iter().any(|n| n == name);
+    let written = writer.files.iter().take_while(|f| there(f)).count();
+    let (done, missing) = writer.files.split_at(written);
+    assert!(
+        missing.iter().all(|f| !there(f)),
+        "{when}: {missing:?} are not all missing, though {:?} is: {names:?}",
+        missing.first()
+    );
+    same_files(
+        &Writer {
+            files: done,
+            ..*writer
+        },
+        dir,
+        whole,
+        when,
+    );
+    if checkpointed && written < writer.files.len() {
+        assert!(
+            has_checkpoint(dir),
+            "{when}: outputs missing, the checkpoint gone: {names:?}"
+        );
+    }
+    let partials: Vec<&String> = names.iter().filter(|n| n.ends_with(".partial")).collect();
+    assert!(
+        partials.iter().all(|p| {
+            p.ends_with(".checkpoint.partial")
+                || missing
+                    .iter()
+                    .any(|f| p.strip_suffix(".partial") == Some(f))
+        }),
+        "{when}: temporary files not of an output still to write: {partials:?}"
+    );
+    (written > 0 && written < writer.files.len())
+        || partials.iter().any(|p| !p.contains(".checkpoint"))
 }
 
 /// Runs `writer` whole, then `kills` times from scratch, each killed with SIGKILL (a kill that
@@ -120,12 +191,9 @@ fn same_files(writer: &Writer, dir: &Path, whole: &[Contents], present_only: boo
 fn survives_kills(writer: &Writer, seed: u64, kills: usize) {
     let whole_dir = temp_dir();
     let started = Instant::now();
-    succeeded(
-        &pitchroll()
-            .args(writer.command(whole_dir.path()))
-            .output()
-            .unwrap(),
-    );
+    succeeded(&output_of(
+        pitchroll().args(writer.command(whole_dir.path())),
+    ));
     let span = started.elapsed();
     let whole: Vec<Contents> = writer
         .files
@@ -134,8 +202,9 @@ fn survives_kills(writer: &Writer, seed: u64, kills: usize) {
         .collect();
     let mut draws = Draws(seed);
     let (mut killed, mut attempts, mut while_writing) = (0, 0, 0);
-    // Kills that left some outputs under their final names, and some under temporary ones.
-    let (mut outputs_left, mut partials_left) = (0, 0);
+    // Kills that came while the outputs were written, and kills after which the resume took
+    // units from the checkpoint.
+    let (mut mid_writing, mut resumed_units) = (0, 0);
     while killed < kills {
         attempts += 1;
         assert!(
@@ -159,36 +228,30 @@ fn survives_kills(writer: &Writer, seed: u64, kills: usize) {
             let running = running_until(&mut child, || Instant::now() >= deadline);
             (running, format!("killed {at:?} after its start"))
         };
+        // The checkpoint, once there, stays until every output is written.
+        let checkpointed = has_checkpoint(dir.path());
         if running && child.try_wait().unwrap().is_none() {
             signal("-KILL", child.id());
         }
-        let status = child.wait().unwrap();
+        let status = common::kill_and_reap(child);
         if status.success() {
             continue;
         }
         killed += 1;
         while_writing += usize::from(in_writing);
-        let names: Vec<String> = std::fs::read_dir(dir.path())
-            .unwrap()
-            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-            .collect();
-        if writer.files.iter().any(|f| names.iter().any(|n| n == f)) {
-            outputs_left += 1;
-        }
-        if names.iter().any(|n| n.ends_with(".partial")) {
-            partials_left += 1;
-        }
-        same_files(writer, dir.path(), &whole, true, &when);
-        let mut resume = writer.command(dir.path());
-        resume.push("--resume".into());
-        succeeded(&pitchroll().args(&resume).output().unwrap());
-        same_files(
+        mid_writing += usize::from(check_what_a_kill_left(
             writer,
             dir.path(),
             &whole,
-            false,
-            &format!("resumed, {when}"),
-        );
+            checkpointed,
+            &when,
+        ));
+        let mut resume = writer.command(dir.path());
+        resume.push("--resume".into());
+        let resumed = succeeded(&output_of(pitchroll().args(&resume)));
+        resumed_units +=
+            usize::from(resumed.contains("resuming: ") && !resumed.contains("resuming: 0 of"));
+        same_files(writer, dir.path(), &whole, &format!("resumed, {when}"));
         let left: Vec<_> = std::fs::read_dir(dir.path())
             .unwrap()
             .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
@@ -197,10 +260,20 @@ fn survives_kills(writer: &Writer, seed: u64, kills: usize) {
         assert!(left.is_empty(), "{when}: left behind {left:?}");
     }
     eprintln!(
-        "{}: {killed} kills in {attempts} attempts ({while_writing} while writing the outputs; \
-         {outputs_left} left outputs written, {partials_left} left temporary files); the whole \
-         run {span:?}",
+        "{}: {killed} kills in {attempts} attempts ({while_writing} once it began writing the \
+         outputs, {mid_writing} while it wrote them; {resumed_units} resumed units from the \
+         checkpoint); the whole run {span:?}",
         writer.args.join(" ")
+    );
+    // The scenarios named happened: kills while the outputs were being written (most of the
+    // third of the kills aimed there), and resumes from a checkpoint that held units.
+    assert!(
+        mid_writing >= kills / 6,
+        "only {mid_writing} of {killed} kills came while the outputs were written"
+    );
+    assert!(
+        resumed_units >= writer.resumes_with_units,
+        "only {resumed_units} of {killed} resumes took units from the checkpoint"
     );
 }
 
@@ -218,6 +291,9 @@ fn a_basins_tables_figure_recording_and_checkpoint_survive_two_dozen_kills() {
                 "{dir}/b.rrd",
             ],
             files: &["b.csv", "b.attractors.csv", "b.png", "b.rrd"],
+            // Its work takes seconds: most kills come after its first units (19 of 24 on
+            // 2026-12-24, on a loaded machine).
+            resumes_with_units: 8,
         },
         0xC0FF_EE01,
         24,
@@ -238,6 +314,9 @@ fn a_shards_part_rows_recording_and_checkpoint_survive_two_dozen_kills() {
                 "s.shard-1-of-2.attractors.csv",
                 "s.shard-1-of-2.rrd",
             ],
+            // Its work takes under a second: its units reach the checkpoint as it writes its
+            // outputs (2 of 24 kills found them there on 2026-12-24). The basin above resumes.
+            resumes_with_units: 0,
         },
         0xC0FF_EE02,
         24,
@@ -270,15 +349,18 @@ fn a_transient_studys_json_tables_figure_and_recording_survive_two_dozen_kills()
                 "{dir}/t.rrd",
             ],
             files: &[
-                "t.json",
                 "t.csv",
+                "t.attractors.csv",
                 "t.survival.csv",
                 "t.escape.csv",
                 "t.saddle.csv",
-                "t.attractors.csv",
                 "t.png",
                 "t.rrd",
+                "t.json",
             ],
+            // Its 200 runs are one block, done as it starts writing its outputs: their units
+            // reach the checkpoint only then (no kill of 24 found them there on 2026-12-24).
+            resumes_with_units: 0,
         },
         0xC0FF_EE03,
         24,

@@ -493,32 +493,80 @@ fn the_safe_fraction_is_the_basins_share_of_cells_that_do_not_capsize() {
     );
     let r = spec.validate().unwrap().run(Control::default());
     assert_eq!(r.points.len(), 3);
+    let n = 12;
     for p in &r.points {
-        let mut basin = capsize_plane(12);
+        let mut basin = capsize_plane(n);
         basin.base.params = basin.base.params.with(Param::F1, p.value);
         let b = basin.validate().unwrap().run(Control::default());
-        let safe = b
+        let is_safe = |c: &&pitchroll::experiments::basin::BasinCell| {
+            !matches!(c.regime, Regime::Capsized | Regime::Diverged)
+        };
+        let safe: Vec<(f64, f64)> = b
             .cells
             .iter()
-            .filter(|c| !matches!(c.regime, Regime::Capsized | Regime::Diverged))
-            .count();
+            .filter(is_safe)
+            .map(|c| (c.i as f64 / (n - 1) as f64, c.j as f64 / (n - 1) as f64))
+            .collect();
         assert_eq!(
             p.safe_fraction,
-            safe as f64 / b.cells.len() as f64,
+            safe.len() as f64 / b.cells.len() as f64,
             "f1 = {}",
             p.value
         );
+        // The raw measures of this basin, computed here from its cells: the safe area (cells
+        // × a cell's area, in the plane scaled to the unit square), and the largest safe disc
+        // (the safe cell farthest from every capsizing cell and from the window's edge).
+        let capsizing: Vec<(f64, f64)> = b
+            .cells
+            .iter()
+            .filter(|c| !is_safe(c))
+            .map(|c| (c.i as f64 / (n - 1) as f64, c.j as f64 / (n - 1) as f64))
+            .collect();
+        let clearance = |&(x, y): &(f64, f64)| {
+            let edge = x.min(1.0 - x).min(y).min(1.0 - y);
+            capsizing
+                .iter()
+                .map(|&(a, b)| (x - a).hypot(y - b))
+                .fold(edge, f64::min)
+        };
+        let largest_disc = safe.iter().map(clearance).fold(0.0, f64::max);
+        let area = safe.len() as f64 / ((n - 1) * (n - 1)) as f64;
+        assert!(
+            (p.raw.safe_area - area).abs() < 1e-12,
+            "f1 = {}: {:?}, safe area {area}",
+            p.value,
+            p.raw
+        );
+        assert!(
+            (p.raw.integrity_factor - largest_disc).abs() < 1e-12,
+            "f1 = {}: {:?}, largest safe disc {largest_disc}",
+            p.value,
+            p.raw
+        );
     }
-    // Forcing erodes the safe basin here, and the measures start at 1.
+    // The normalised measures are each raw one over the first point's.
+    let first = r.points[0].raw;
+    assert!(first.safe_area > 0.0 && first.integrity_factor > 0.0 && first.lim > 0.0);
+    for p in &r.points {
+        let normalised = [
+            (p.gim, p.raw.safe_area / first.safe_area),
+            (p.lim, p.raw.lim / first.lim),
+            (
+                p.integrity_factor,
+                p.raw.integrity_factor / first.integrity_factor,
+            ),
+        ];
+        for (measure, expected) in normalised {
+            assert!(
+                (measure - expected).abs() < 1e-12,
+                "f1 = {}: {measure} against {expected}",
+                p.value
+            );
+        }
+    }
+    // Forcing erodes the safe basin here.
     assert!(r.points[2].safe_fraction < r.points[0].safe_fraction);
-    assert_eq!(
-        (
-            r.points[0].gim,
-            r.points[0].lim,
-            r.points[0].integrity_factor
-        ),
-        (1.0, 1.0, 1.0)
-    );
+    assert!(r.points[2].gim < 1.0, "{:?}", r.points[2]);
 }
 
 #[test]

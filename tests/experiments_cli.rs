@@ -3,7 +3,10 @@
 
 mod common;
 
-use common::{interrupt, path_in, pitchroll, refused, run, succeeded, temp_dir, ExperimentFiles};
+use common::{
+    interrupt, path_in, pitchroll, refused, run, succeeded, temp_dir, wait_at_most,
+    ExperimentFiles, Lines, EVENT_DEADLINE,
+};
 
 #[test]
 fn sweep_writes_csv_png_and_a_recording() {
@@ -215,9 +218,60 @@ fn integrity_writes_the_erosion_curves() {
     ]);
     let mut lines = text.lines();
     assert_eq!(lines.next(), Some("value,safe_fraction,gim,lim,if"));
-    let first: Vec<&str> = lines.next().unwrap().split(',').collect();
-    assert_eq!(&first[2..], ["1", "1", "1"], "{text}");
-    assert_eq!(lines.count(), 2);
+    // A measure with no value (LIM with no safe attractor left) is an empty field.
+    let number = |v: &str| {
+        if v.is_empty() {
+            f64::NAN
+        } else {
+            v.parse().unwrap()
+        }
+    };
+    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(number).collect()).collect();
+    assert_eq!(rows.len(), 3, "{text}");
+    // The safe fraction at the first value is the share of the cells of the same basin, run
+    // by `basin` with the study's capsize angle, that do not capsize …
+    let basin_csv = path_in(&dir, "b.csv");
+    succeeded(&run(&[
+        "basin",
+        "--omega2",
+        "0.46",
+        "--f1",
+        "0.004",
+        "--res",
+        "6x6",
+        "--t-end",
+        "300",
+        "--capsize-angle",
+        "40",
+        "--csv",
+        basin_csv.to_str().unwrap(),
+    ]));
+    let basin = std::fs::read_to_string(&basin_csv).unwrap();
+    let regimes: Vec<&str> = basin
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(4).unwrap())
+        .collect();
+    assert_eq!(regimes.len(), 36, "{basin}");
+    let safe = regimes
+        .iter()
+        .filter(|r| !matches!(**r, "capsized" | "diverged"))
+        .count();
+    assert!(safe > 0 && safe < 36, "a basin partly safe: {regimes:?}");
+    assert_eq!(rows[0][1], safe as f64 / 36.0, "{text}");
+    // … the measures are normalised by the first value's (which makes its own 1), and the
+    // safe area (GIM) of a grid is its safe fraction times the grid's area.
+    assert_eq!(&rows[0][2..], [1.0, 1.0, 1.0], "{text}");
+    for row in &rows {
+        let gim = row[1] / rows[0][1];
+        assert!(
+            (row[2] - gim).abs() < 1e-9,
+            "GIM {} against {gim}: {text}",
+            row[2]
+        );
+    }
+    // Forcing erodes it.
+    assert!(rows[2][1] < rows[0][1], "{text}");
 }
 
 #[test]
@@ -339,13 +393,12 @@ fn ctrl_c_keeps_the_finished_points_marked_incomplete() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    let mut stderr = std::io::BufReader::new(child.stderr.take().unwrap());
-    common::read_until(&mut stderr, "/90000 runs");
+    let mut stderr = Lines::of(child.stderr.take().unwrap());
+    stderr.until("/90000 runs", EVENT_DEADLINE);
     interrupt(child.id());
-    let status = child.wait().unwrap();
-    let mut rest = String::new();
-    std::io::Read::read_to_string(&mut stderr, &mut rest).unwrap();
-    assert_eq!(status.code(), Some(130), "{rest}");
+    let ended = wait_at_most(child, std::time::Duration::from_secs(120));
+    let rest = stderr.rest(std::time::Duration::from_secs(10));
+    assert_eq!(ended.output.status.code(), Some(130), "{rest}");
     let text = std::fs::read_to_string(&csv).unwrap();
     let first = text.lines().next().unwrap();
     assert!(first.starts_with("# incomplete:"), "{first}");

@@ -6,11 +6,11 @@
 mod common;
 
 use common::{
-    free_port, interrupt, path_in, peak_memory, pitchroll, read_until, run, run_at_most,
-    signal_group, start_rerun_server, stop_group, succeeded, temp_dir, wait_at_most, wait_for_file,
+    free_port, interrupt, measure, output_of, path_in, pitchroll, run, run_at_most, signal_group,
+    start_rerun_server, stop_group, succeeded, temp_dir, wait_at_most, wait_for, wait_for_file,
+    with_default_signals, Lines, EVENT_DEADLINE,
 };
 use pitchroll::partial_path;
-use std::io::BufReader;
 use std::path::Path;
 use std::process::{Child, Stdio};
 use std::time::{Duration, Instant};
@@ -58,17 +58,18 @@ fn a_failed_file_write_keeps_no_final_name_and_exits_non_zero_even_while_serving
         rrd.display(),
         json_path.display()
     );
-    let mut child = std::process::Command::new("bash")
-        .args(["-c", &script])
+    let mut child = with_default_signals(std::process::Command::new("bash").args(["-c", &script]))
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    let mut stderr = BufReader::new(child.stderr.take().unwrap());
-    let (_, mut printed) = read_until(&mut stderr, "still serving");
+    let mut stderr = Lines::of(child.stderr.take().unwrap());
+    stderr.until("still serving", EVENT_DEADLINE);
     interrupt(child.id());
-    let status = child.wait().unwrap();
-    std::io::Read::read_to_string(&mut stderr, &mut printed).unwrap();
+    let ended = wait_at_most(child, Duration::from_secs(60));
+    let printed = stderr.rest(Duration::from_secs(10)).to_owned();
+    let status = ended.output.status;
+    assert!(!ended.killed, "Ctrl-C did not end it:\n{printed}");
     assert!(
         !status.success(),
         "exit code {status:?}; stderr:\n{printed}"
@@ -90,22 +91,13 @@ fn a_failed_file_write_keeps_no_final_name_and_exits_non_zero_even_while_serving
 
 // 2. Viewers that are absent, go away, or stall.
 
-#[test]
-fn connect_to_an_address_where_nothing_listens_is_refused_at_once() {
-    let dir = temp_dir();
-    let rrd = path_in(&dir, "never.rrd");
-    let url = format!("rerun+http://127.0.0.1:{}/proxy", free_port());
+/// `run --connect URL` (a short run, its recording in `dir`), refused: how long it took.
+fn connect_refused(dir: &tempfile::TempDir, url: &str) -> Duration {
+    let rrd = path_in(dir, "never.rrd");
+    let args = ["run", "--t-end", "100", "--connect", url, "--rrd"];
     let ended = run_at_most(
-        &[
-            "run",
-            "--t-end",
-            "100",
-            "--connect",
-            &url,
-            "--rrd",
-            rrd.to_str().unwrap(),
-        ],
-        Duration::from_secs(20),
+        &[&args[..], &[rrd.to_str().unwrap()]].concat(),
+        Duration::from_secs(60),
     );
     let stderr = ended.stderr();
     assert!(!ended.killed, "it hung");
@@ -116,22 +108,54 @@ fn connect_to_an_address_where_nothing_listens_is_refused_at_once() {
             && stderr.contains("--spawn"),
         "{stderr}"
     );
-    assert!(
-        ended.elapsed < Duration::from_secs(5),
-        "{:?}",
-        ended.elapsed
-    );
     assert!(entries(dir.path()).is_empty(), "{:?}", entries(dir.path()));
+    ended.elapsed
+}
+
+/// What the command needs beside its wait for a viewer: starting and refusing take a few
+/// milliseconds on a quiet machine, this much on a loaded one.
+const START_ON_A_LOADED_MACHINE: Duration = Duration::from_secs(3);
+
+#[test]
+fn connect_to_an_address_where_nothing_listens_is_refused_at_once() {
+    let dir = temp_dir();
+    let url = format!("rerun+http://127.0.0.1:{}/proxy", free_port());
+    let took = connect_refused(&dir, &url);
+    assert!(took < START_ON_A_LOADED_MACHINE, "{took:?}");
+}
+
+#[test]
+fn connect_to_an_address_that_never_answers_is_refused_after_the_connect_timeout() {
+    use std::os::fd::AsRawFd;
+    let dir = temp_dir();
+    // A listener whose queue of connections not yet accepted (backlog 0: one) is full: the
+    // kernel drops the next connection's SYN, and a connection attempt waits, unanswered.
+    let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    // SAFETY: listen on the listener's own socket, which it keeps open.
+    assert_eq!(unsafe { libc::listen(listener.as_raw_fd(), 0) }, 0);
+    let address = listener.local_addr().unwrap();
+    let _queued = std::net::TcpStream::connect(address).unwrap();
+    let unanswered = std::net::TcpStream::connect_timeout(&address, Duration::from_millis(300));
+    assert!(unanswered.is_err(), "the listener still answers");
+    let url = format!("rerun+http://127.0.0.1:{}/proxy", address.port());
+    let took = connect_refused(&dir, &url);
+    let timeout = pitchroll::recording::CONNECT_TIMEOUT;
+    assert!(
+        took >= timeout && took < timeout + START_ON_A_LOADED_MACHINE,
+        "refused {took:?} after the start, the connection attempt being given {timeout:?}"
+    );
 }
 
 #[test]
 fn a_viewer_that_goes_away_is_named_once_with_the_model_time_and_the_file_keeps_everything() {
     let dir = temp_dir();
     let port = free_port();
-    let mut server = start_rerun_server(port, None);
+    let received = path_in(&dir, "received.rrd");
+    let server = start_rerun_server(port, Some(&received));
     let rrd = path_in(&dir, "kept.rrd");
     let json_path = path_in(&dir, "kept.json");
     let url = format!("rerun+http://127.0.0.1:{port}/proxy");
+    // 300 time units at 100 a second: three seconds of streaming.
     let child = start_run(
         &[
             "run",
@@ -145,11 +169,10 @@ fn a_viewer_that_goes_away_is_named_once_with_the_model_time_and_the_file_keeps_
         &rrd,
         Some(&json_path),
     );
-    wait_for_file(&partial_path(&rrd), Duration::from_secs(30));
-    std::thread::sleep(Duration::from_millis(500));
+    common::wait_for_samples(&received, EVENT_DEADLINE);
     signal_group("-KILL", server.id()); // the viewer vanishes mid-run
-    server.wait().unwrap();
-    let ended = wait_at_most(child, Duration::from_secs(60));
+    common::kill_and_reap(server);
+    let ended = wait_at_most(child, Duration::from_secs(120));
     let stderr = ended.stderr();
     assert!(ended.output.status.success(), "{stderr}");
     let warnings: Vec<&str> = stderr
@@ -176,31 +199,37 @@ fn a_viewer_that_goes_away_is_named_once_with_the_model_time_and_the_file_keeps_
 fn a_stalled_viewer_never_makes_the_run_or_its_end_hang() {
     let dir = temp_dir();
     let port = free_port();
-    let mut server = start_rerun_server(port, None);
+    let server = start_rerun_server(port, None);
     let rrd = path_in(&dir, "stalled.rrd");
     let json_path = path_in(&dir, "stalled.json");
     let url = format!("rerun+http://127.0.0.1:{port}/proxy");
     // The standard run: 300 001 samples, about 30 MB over the wire, far more than the socket
-    // buffers hold.
-    let child = start_run(&["run", "--connect", &url], &rrd, Some(&json_path));
-    wait_for_file(&partial_path(&rrd), Duration::from_secs(30));
+    // buffers and the queues hold.
+    let mut child = start_run(&["run", "--connect", &url], &rrd, Some(&json_path));
+    let mut stderr = Lines::of(child.stderr.take().unwrap());
+    wait_for_file(&partial_path(&rrd), EVENT_DEADLINE);
     signal_group("-STOP", server.id()); // the viewer stops reading, its socket stays open
-    let ended = wait_at_most(child, Duration::from_secs(90));
+    let stalled = Instant::now();
+    let (_, given_up) = stderr.until_at("went away", Duration::from_secs(120));
+    let ended = wait_at_most(child, Duration::from_secs(120));
     signal_group("-CONT", server.id());
     signal_group("-KILL", server.id());
-    server.wait().unwrap();
-    let stderr = ended.stderr();
+    common::kill_and_reap(server);
+    let stderr = stderr.rest(Duration::from_secs(10));
     assert!(
         !ended.killed,
         "the run hung behind a stalled viewer:\n{stderr}"
     );
     assert!(ended.output.status.success(), "{stderr}");
+    // The run fills what waits for the viewer (its queue, the connection's buffers: a few
+    // megabytes, a second's work or less on a quiet machine), then waits the stall timeout out
+    // before it gives the viewer up: no sooner, and not much later.
+    let held = given_up - stalled;
+    let timeout = pitchroll::recording::STALL_TIMEOUT;
     assert!(
-        ended.elapsed < Duration::from_secs(45),
-        "bounded: {:?}",
-        ended.elapsed
+        held >= timeout && held < timeout + Duration::from_secs(30),
+        "given up {held:?} after the viewer stalled, the stall timeout being {timeout:?}"
     );
-    assert!(stderr.contains("went away"), "{stderr}");
     let summary = json(&json_path);
     assert!(summary["viewers"][0]["lost"].is_string(), "{summary}");
     let recorded = pitchroll::recording::read_series(&rrd).unwrap();
@@ -214,25 +243,30 @@ fn a_stalled_viewer_never_makes_the_run_or_its_end_hang() {
 // 3. Ctrl-C is answered promptly.
 
 #[test]
-fn ctrl_c_is_answered_within_a_fifth_of_a_second_at_the_slowest_pace() {
+fn ctrl_c_is_answered_at_once_at_the_slowest_pace() {
     let dir = temp_dir();
     let rrd = path_in(&dir, "slow.rrd");
     let json_path = path_in(&dir, "slow.json");
-    // One step every ten seconds of wall time.
+    // One step every 100 s of wall time: a pacing that waited for the next step, or a Ctrl-C
+    // that never reached the run, would keep it going for 100 s, or until it is killed.
     let child = start_run(
-        &["run", "--t-end", "10", "--realtime", "0.001"],
+        &["run", "--t-end", "10", "--realtime", "0.0001"],
         &rrd,
         Some(&json_path),
     );
-    wait_for_file(&partial_path(&rrd), Duration::from_secs(30));
-    std::thread::sleep(Duration::from_millis(300));
+    // The handler is installed before anything is written.
+    wait_for_file(&partial_path(&rrd), EVENT_DEADLINE);
     let asked = Instant::now();
     interrupt(child.id());
-    let ended = wait_at_most(child, Duration::from_secs(30));
+    let ended = wait_at_most(child, Duration::from_secs(120));
     let answered = asked.elapsed();
+    eprintln!("stopped, recorded and summarised {answered:?} after Ctrl-C");
     assert_eq!(ended.output.status.code(), Some(130), "{}", ended.stderr());
+    // Stopping takes a slice of the pacing's wait (20 ms); finishing the file and the summary
+    // (synced to disk) the rest: tens of milliseconds on a quiet machine, seconds at worst
+    // beside other tests' writing.
     assert!(
-        answered < Duration::from_millis(500),
+        answered < Duration::from_secs(5),
         "stopped, recorded and summarised {answered:?} after Ctrl-C"
     );
     assert_eq!(json(&json_path)["ending"]["reason"], "interrupted");
@@ -243,10 +277,12 @@ fn ctrl_c_is_answered_within_a_fifth_of_a_second_at_the_slowest_pace() {
 fn a_second_ctrl_c_abandons_the_end_but_leaves_no_temporary_file() {
     let dir = temp_dir();
     let port = free_port();
-    let mut server = start_rerun_server(port, None);
+    let received = path_in(&dir, "received.rrd");
+    let server = start_rerun_server(port, Some(&received));
     let rrd = path_in(&dir, "twice.rrd");
+    let csv = path_in(&dir, "twice.csv");
     let url = format!("rerun+http://127.0.0.1:{port}/proxy");
-    let child = start_run(
+    let mut child = start_run(
         &[
             "run",
             "--t-end",
@@ -255,34 +291,54 @@ fn a_second_ctrl_c_abandons_the_end_but_leaves_no_temporary_file() {
             "100",
             "--connect",
             &url,
+            "--csv",
+            csv.to_str().unwrap(),
         ],
         &rrd,
         None,
     );
-    wait_for_file(&partial_path(&rrd), Duration::from_secs(30));
-    std::thread::sleep(Duration::from_millis(300));
-    // A stalled viewer holds the end of the run (the first Ctrl-C) up for seconds …
+    let mut stderr = Lines::of(child.stderr.take().unwrap());
+    common::wait_for_samples(&received, EVENT_DEADLINE);
+    // A stalled viewer holds the end of the run (the first Ctrl-C) up for up to 20 s, while
+    // it is given what the run made since it stalled: a megabyte, more than the connection
+    // takes on its own …
     signal_group("-STOP", server.id());
-    std::thread::sleep(Duration::from_millis(300));
-    interrupt(child.id());
-    std::thread::sleep(Duration::from_millis(500));
-    // … and the second one abandons it.
-    let asked = Instant::now();
+    let size = |path: &Path| std::fs::metadata(path).map_or(0, |m| m.len());
+    let before = size(&partial_path(&rrd));
+    wait_for(EVENT_DEADLINE, "a megabyte more in the recording", || {
+        size(&partial_path(&rrd)) > before + 1_000_000
+    });
+    common::interrupt_taken(child.id());
+    // … and a second Ctrl-C, while it still ends, its outputs still under their temporary
+    // names, abandons them.
+    let ending = child.try_wait().unwrap().is_none() && partial_path(&rrd).exists();
+    assert!(
+        ending,
+        "the end did not wait for the stalled viewer:\n{}",
+        stderr.seen()
+    );
     interrupt(child.id());
     let ended = wait_at_most(child, Duration::from_secs(60));
     signal_group("-CONT", server.id());
     signal_group("-KILL", server.id());
-    server.wait().unwrap();
-    assert_eq!(ended.output.status.code(), Some(130), "{}", ended.stderr());
+    common::kill_and_reap(server);
+    let stderr = stderr.rest(Duration::from_secs(10));
+    assert_eq!(ended.output.status.code(), Some(130), "{stderr}");
     assert!(
-        asked.elapsed() < Duration::from_secs(2),
-        "{:?}",
-        asked.elapsed()
+        stderr.contains("interrupted again: outputs not yet complete were abandoned"),
+        "{stderr}"
     );
+    // At once, where the end would have waited 20 s for the viewer.
     assert!(
-        entries(dir.path()).iter().all(|n| !n.ends_with(".partial")),
-        "{:?}",
-        entries(dir.path())
+        ended.elapsed < Duration::from_secs(10),
+        "ended {:?} after the second Ctrl-C",
+        ended.elapsed
+    );
+    let left = entries(dir.path());
+    assert_eq!(
+        left,
+        ["received.rrd"],
+        "neither finished nor temporary files"
     );
 }
 
@@ -291,10 +347,10 @@ fn sigterm_stops_a_run_like_ctrl_c() {
     let dir = temp_dir();
     let rrd = path_in(&dir, "term.rrd");
     let child = start_run(&["run", "--t-end", "1000", "--realtime", "50"], &rrd, None);
-    wait_for_file(&partial_path(&rrd), Duration::from_secs(30));
-    std::thread::sleep(Duration::from_millis(300));
+    // The handler is installed before anything is written.
+    wait_for_file(&partial_path(&rrd), EVENT_DEADLINE);
     common::signal("-TERM", child.id());
-    let ended = wait_at_most(child, Duration::from_secs(10));
+    let ended = wait_at_most(child, Duration::from_secs(60));
     assert_eq!(ended.output.status.code(), Some(130), "{}", ended.stderr());
     common::assert_rerun_verifies(&rrd);
 }
@@ -334,20 +390,20 @@ fn early_failures_leave_no_file_behind() {
         );
     }
     // --spawn with no viewer installed.
-    let output = pitchroll()
-        .env("PATH", dir.path().join("nothing-here"))
-        .args([
-            "run",
-            "--t-end",
-            "10",
-            "--spawn",
-            "--spawn-port",
-            &free_port().to_string(),
-        ])
-        .arg("--rrd")
-        .arg(&rrd)
-        .output()
-        .unwrap();
+    let output = output_of(
+        pitchroll()
+            .env("PATH", dir.path().join("nothing-here"))
+            .args([
+                "run",
+                "--t-end",
+                "10",
+                "--spawn",
+                "--spawn-port",
+                &free_port().to_string(),
+            ])
+            .arg("--rrd")
+            .arg(&rrd),
+    );
     assert_eq!(output.status.code(), Some(2));
     assert!(entries(dir.path()).is_empty(), "{:?}", entries(dir.path()));
 }
@@ -357,20 +413,23 @@ fn early_failures_leave_no_file_behind() {
 #[test]
 fn a_long_run_keeps_bounded_memory_and_takes_linear_time() {
     let dir = temp_dir();
-    let measure = |t_end: &str| {
+    // Time as CPU time (the kernel's count for the process): unlike wall time, it does not
+    // grow when other tests share the cores.
+    let long_run = |t_end: &str| {
         let rrd = path_in(&dir, &format!("long{t_end}.rrd"));
-        let (status, peak, elapsed) = peak_memory(
+        let ended = measure(
             pitchroll()
                 .args(["run", "--t-end", t_end, "--log-every", "100000", "--rrd"])
                 .arg(&rrd),
         );
+        let status = ended.output.status;
         assert!(status.success(), "run --t-end {t_end}: {status:?}");
-        (peak, elapsed)
+        (ended.peak_memory, ended.cpu)
     };
-    let (short_peak, short_time) = measure("200000");
-    let (long_peak, long_time) = measure("2000000");
+    let (short_peak, short_time) = long_run("200000");
+    let (long_peak, long_time) = long_run("2000000");
     eprintln!(
-        "t_end 2e5: {:.1} MB in {short_time:?}; t_end 2e6: {:.1} MB in {long_time:?}",
+        "t_end 2e5: {:.1} MB in {short_time:?} of CPU; t_end 2e6: {:.1} MB in {long_time:?}",
         short_peak as f64 / 1e6,
         long_peak as f64 / 1e6
     );
@@ -382,7 +441,7 @@ fn a_long_run_keeps_bounded_memory_and_takes_linear_time() {
     let ratio = long_time.as_secs_f64() / short_time.as_secs_f64();
     assert!(
         (6.0..14.0).contains(&ratio),
-        "ten times the run took {ratio:.1} times as long"
+        "ten times the run took {ratio:.1} times the CPU time"
     );
 }
 
@@ -406,27 +465,31 @@ fn a_basin_keeps_only_a_label_per_cell() {
     // swings from run to run (270 to 300 bytes a cell in four runs of one build, 240 to 310
     // across this week's builds). A fixed threshold returns freed large blocks at once, so the
     // peak is what the basin keeps.
-    let measure = |res: &str| {
-        let (status, peak, _) = peak_memory(
+    let peak = |res: &str| {
+        let ended = measure(
             pitchroll()
                 .current_dir(dir.path())
                 .env("MALLOC_MMAP_THRESHOLD_", "65536")
                 .args(["basin", "--t-end", "5", "--res", res]),
         );
+        let status = ended.output.status;
         assert!(status.success(), "basin --res {res}: {status:?}");
-        peak
+        ended.peak_memory
     };
     // Both beyond the 200 × 200 cells whose values the recording labels (a constant cost).
-    let small = measure("250x250");
-    let large = measure("400x400");
+    let small = peak("250x250");
+    let large = peak("400x400");
     let per_cell = (large as f64 - small as f64) / (160_000.0 - 62_500.0);
     eprintln!(
         "basin peak memory: {:.1} MB at 250x250, {:.1} MB at 400x400: {per_cell:.0} bytes a cell",
         small as f64 / 1e6,
         large as f64 / 1e6
     );
-    // A cell's result, and the cell's index in the lists of units run and to run.
-    let kept = std::mem::size_of::<pitchroll::experiments::basin::BasinCell>() + 16;
+    // A cell's result (the 72 bytes the README quotes: its label, amplitudes and integrated
+    // time), and the cell's index in the lists of units run and to run.
+    let result = std::mem::size_of::<pitchroll::experiments::basin::BasinCell>();
+    assert_eq!(result, 72, "a cell's result");
+    let kept = result + 16;
     assert!(
         per_cell < 2.0 * kept as f64,
         "{per_cell:.0} bytes a cell, against the {kept} a cell's result and index take"
@@ -543,21 +606,25 @@ fn unusable_outputs_are_refused_before_any_integration() {
     for (extra, needle) in cases {
         let mut args = basin.to_vec();
         args.extend(extra.iter().copied());
-        let started = Instant::now();
-        let output = pitchroll()
+        let child = pitchroll()
             .current_dir(dir.path())
             .args(&args)
-            .output()
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
             .unwrap();
-        let stderr = String::from_utf8_lossy(&output.stderr);
-        assert_eq!(output.status.code(), Some(2), "{extra:?}: {stderr}");
+        let ended = wait_at_most(child, common::COMMAND_DEADLINE);
+        let stderr = ended.stderr();
+        assert_eq!(ended.output.status.code(), Some(2), "{extra:?}: {stderr}");
         assert!(
             stderr.contains(needle),
             "{extra:?} should name {needle}: {stderr}"
         );
+        // The basin's work is about half a minute of CPU time, a refusal milliseconds.
         assert!(
-            started.elapsed() < Duration::from_secs(3),
-            "{extra:?} did the work first"
+            ended.cpu < Duration::from_secs(2),
+            "{extra:?} did the work first: {:?} of CPU",
+            ended.cpu
         );
         assert!(!path_in(&dir, "c.csv").exists() && !path_in(&dir, "b.csv").exists());
     }
@@ -730,8 +797,8 @@ fn serve_port_zero_prints_the_port_it_really_listens_on() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    let mut stderr = BufReader::new(served.stderr.take().unwrap());
-    let (line, _) = read_until(&mut stderr, "serving on");
+    let mut stderr = Lines::of(served.stderr.take().unwrap());
+    let line = stderr.until("serving on", EVENT_DEADLINE);
     let port: u16 = line
         .split("127.0.0.1:")
         .nth(1)
@@ -739,8 +806,13 @@ fn serve_port_zero_prints_the_port_it_really_listens_on() {
         .and_then(|p| p.parse().ok())
         .unwrap_or_else(|| panic!("no port in {line:?}"));
     assert_ne!(port, 0, "{line}");
-    read_until(&mut stderr, "still serving");
+    stderr.until("still serving", EVENT_DEADLINE);
     assert!(std::net::TcpStream::connect(("127.0.0.1", port)).is_ok());
     interrupt(served.id());
-    assert!(served.wait().unwrap().success());
+    let ended = wait_at_most(served, Duration::from_secs(60));
+    assert!(
+        ended.output.status.success(),
+        "{}",
+        stderr.rest(Duration::from_secs(10))
+    );
 }

@@ -8,7 +8,7 @@ mod common;
 
 use common::{
     free_port, interrupt, path_in, run, signal_group, start_rerun_server, stop_group, succeeded,
-    temp_dir,
+    temp_dir, wait_at_most, Lines, EVENT_DEADLINE,
 };
 use std::path::Path;
 use std::time::Duration;
@@ -28,12 +28,7 @@ fn every_sample_streamed_to_a_grpc_server_arrives() {
     // wait (at most a minute) for the file to hold what was sent.
     let sent = summary["samples_logged"].as_u64().unwrap() as usize;
     let saved = || pitchroll::recording::read_series(&received).map_or(0, |s| s.steps.len());
-    let deadline = std::time::Instant::now() + Duration::from_secs(60);
-    while saved() < sent && std::time::Instant::now() < deadline {
-        std::thread::sleep(Duration::from_millis(200));
-    }
-    // The server's exit code on SIGINT is its own business; what it saved is what counts.
-    stop_group(server);
+    stop_when(server, || saved() >= sent);
     let recorded =
         pitchroll::recording::read_series(&received).expect("the server saved what it received");
     assert_eq!(
@@ -49,9 +44,11 @@ fn every_sample_streamed_to_a_grpc_server_arrives() {
 fn a_viewer_that_goes_away_costs_the_file_nothing() {
     let dir = temp_dir();
     let port = free_port();
-    let mut server = start_rerun_server(port, None);
+    let received = path_in(&dir, "received.rrd");
+    let server = start_rerun_server(port, Some(&received));
     let rrd = path_in(&dir, "kept.rrd");
     let url = format!("rerun+http://127.0.0.1:{port}/proxy");
+    // 150 time units at 100 a second: a second and a half of streaming.
     let child = common::pitchroll()
         .args([
             "run",
@@ -67,16 +64,27 @@ fn a_viewer_that_goes_away_costs_the_file_nothing() {
         .arg("--rrd")
         .arg(&rrd)
         .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    std::thread::sleep(Duration::from_millis(500));
-    signal_group("-KILL", server.id()); // the viewer vanishes mid-run
-    server.wait().unwrap();
-    let output = child.wait_with_output().unwrap();
-    assert!(output.status.success());
+    // Once the viewer has samples, it vanishes mid-run.
+    common::wait_for_samples(&received, EVENT_DEADLINE);
+    signal_group("-KILL", server.id());
+    common::kill_and_reap(server);
+    let ended = wait_at_most(child, Duration::from_secs(120));
+    let output = ended.output;
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
     let summary: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
     assert_eq!(summary["ending"]["reason"], "completed");
+    // The viewer was lost before the run's end, and said so.
+    let viewer = &summary["viewers"][0];
+    assert!(viewer["lost"].is_string(), "{summary}");
+    let lost_at = viewer["lost_at_t"].as_f64().unwrap();
+    assert!(lost_at > 0.0 && lost_at < 150.0, "{summary}");
     let recorded = pitchroll::recording::read_series(&rrd).unwrap();
     assert_eq!(recorded.steps.len(), 15_001, "the file holds the whole run");
     common::assert_rerun_verifies(&rrd);
@@ -89,12 +97,7 @@ fn served_run(
     dir: &tempfile::TempDir,
     port: u16,
     extra: &[&str],
-) -> (
-    std::process::Child,
-    std::io::BufReader<std::process::ChildStderr>,
-    String,
-) {
-    use std::io::BufRead;
+) -> (std::process::Child, Lines, String) {
     let mut served = common::pitchroll()
         .args(["run", "--serve", "--serve-port"])
         .arg(port.to_string())
@@ -106,21 +109,14 @@ fn served_run(
         .spawn()
         .unwrap();
     // Wait for the run to finish: the server then keeps serving until Ctrl-C.
-    let mut stderr = std::io::BufReader::new(served.stderr.take().unwrap());
-    let mut line = String::new();
-    while !line.contains("still serving") {
-        line.clear();
-        assert!(
-            stderr.read_line(&mut line).unwrap() > 0,
-            "pitchroll ended early"
-        );
-    }
+    let mut stderr = Lines::of(served.stderr.take().unwrap());
+    let line = stderr.until("still serving", EVENT_DEADLINE);
     (served, stderr, line)
 }
 
 /// The steps of the samples the official viewer, in its headless saving mode (bound to
 /// 127.0.0.1 like everything here), pulls from the server at `port` into `pulled`, once
-/// `enough` holds of them (at most a minute).
+/// `enough` holds of them (at most two minutes).
 fn pulled_steps(port: u16, pulled: &Path, enough: impl Fn(&[i64]) -> bool) -> Vec<i64> {
     let viewer = common::rerun_cli_group()
         .arg(format!("rerun+http://127.0.0.1:{port}/proxy"))
@@ -133,11 +129,7 @@ fn pulled_steps(port: u16, pulled: &Path, enough: impl Fn(&[i64]) -> bool) -> Ve
         .spawn()
         .unwrap();
     let steps = || pitchroll::recording::read_series(pulled).map_or(vec![], |s| s.steps);
-    let deadline = std::time::Instant::now() + Duration::from_secs(60);
-    while !enough(&steps()) && std::time::Instant::now() < deadline {
-        std::thread::sleep(Duration::from_millis(300));
-    }
-    stop_group(viewer);
+    stop_when(viewer, || enough(&steps()));
     steps()
 }
 
@@ -145,7 +137,7 @@ fn pulled_steps(port: u16, pulled: &Path, enough: impl Fn(&[i64]) -> bool) -> Ve
 fn a_viewer_pulls_the_whole_run_from_the_served_grpc_server() {
     let dir = temp_dir();
     let port = free_port();
-    let (mut served, _, line) = served_run(&dir, port, &["--t-end", "50"]);
+    let (served, _stderr, line) = served_run(&dir, port, &["--t-end", "50"]);
     assert!(line.contains("holds the whole stream"), "{line}");
     let pulled = path_in(&dir, "pulled.rrd");
     let steps = pulled_steps(port, &pulled, |s| s.len() >= 5001);
@@ -155,19 +147,18 @@ fn a_viewer_pulls_the_whole_run_from_the_served_grpc_server() {
         "the viewer received every sample from the served run"
     );
     interrupt(served.id());
-    let status = served.wait().unwrap();
+    let ended = wait_at_most(served, Duration::from_secs(60));
     assert!(
-        status.success(),
+        ended.output.status.success(),
         "pitchroll --serve ends cleanly on Ctrl-C after the run"
     );
 }
 
 #[test]
 fn a_viewer_joining_a_server_past_its_memory_limit_gets_the_end_and_is_told_what_it_missed() {
-    use std::io::Read;
     let dir = temp_dir();
     let port = free_port();
-    let (mut served, mut stderr, line) = served_run(
+    let (served, mut stderr, line) = served_run(
         &dir,
         port,
         &["--t-end", "1000", "--serve-memory-limit", "2MiB"],
@@ -189,18 +180,19 @@ fn a_viewer_joining_a_server_past_its_memory_limit_gets_the_end_and_is_told_what
         steps[0]
     );
     interrupt(served.id());
-    let mut rest = String::new();
-    stderr.read_to_string(&mut rest).unwrap();
-    assert!(served.wait().unwrap().success());
+    let ended = wait_at_most(served, Duration::from_secs(60));
+    let rest = stderr.rest(Duration::from_secs(10));
+    assert!(ended.output.status.success(), "{rest}");
     assert!(
         rest.contains("warning: the server dropped the oldest"),
         "the summary says it: {rest}"
     );
 }
 
-/// Waits (at most a minute) until `ready` holds of the server's saved file, then stops it.
+/// Waits (at most two minutes) until `ready` holds of what a server or viewer saved, then
+/// stops it (what it saved is checked after: its exit code on SIGINT is its own business).
 fn stop_when(server: std::process::Child, ready: impl Fn() -> bool) {
-    let deadline = std::time::Instant::now() + Duration::from_secs(60);
+    let deadline = std::time::Instant::now() + EVENT_DEADLINE;
     while !ready() && std::time::Instant::now() < deadline {
         std::thread::sleep(Duration::from_millis(200));
     }
@@ -498,7 +490,6 @@ fn http_get(port: u16, path: &str) -> (String, Vec<u8>) {
 
 #[test]
 fn web_hosts_the_viewer_for_the_served_stream_until_ctrl_c() {
-    use std::io::BufReader;
     let dir = temp_dir();
     let rrd = path_in(&dir, "web.rrd");
     let (web, stream) = (free_port(), free_port());
@@ -512,8 +503,8 @@ fn web_hosts_the_viewer_for_the_served_stream_until_ctrl_c() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    let mut stderr = BufReader::new(child.stderr.take().unwrap());
-    let (line, _) = common::read_until(&mut stderr, "web viewer on");
+    let mut stderr = Lines::of(child.stderr.take().unwrap());
+    let line = stderr.until("web viewer on", EVENT_DEADLINE);
     let url = format!("http://127.0.0.1:{web}/?url=rerun%2Bhttp://127.0.0.1:{stream}/proxy");
     assert!(line.contains(&url), "{line}");
     assert!(
@@ -535,11 +526,16 @@ fn web_hosts_the_viewer_for_the_served_stream_until_ctrl_c() {
     );
     // Once the run is done the stream stays served (for a browser that joins late) until
     // Ctrl-C, and the file is whole.
-    let (_, _) = common::read_until(&mut stderr, "still serving");
+    stderr.until("still serving", EVENT_DEADLINE);
     let (status, _) = http_get(web, "/");
     assert!(status.contains("200"), "{status}");
     interrupt(child.id());
-    assert!(child.wait().unwrap().success());
+    let ended = wait_at_most(child, Duration::from_secs(60));
+    assert!(
+        ended.output.status.success(),
+        "{}",
+        stderr.rest(Duration::from_secs(10))
+    );
     common::assert_rerun_verifies(&rrd);
     assert!(
         std::net::TcpListener::bind(("127.0.0.1", web)).is_ok(),

@@ -4,8 +4,7 @@
 
 mod common;
 
-use common::{assert_rerun_verifies, path_in, pitchroll, run, signal, succeeded, temp_dir};
-use std::time::{Duration, Instant};
+use common::{assert_rerun_verifies, path_in, pitchroll, run, succeeded, temp_dir, EVENT_DEADLINE};
 
 #[test]
 fn a_killed_runs_recording_is_salvaged_whole() {
@@ -20,13 +19,12 @@ fn a_killed_runs_recording_is_salvaged_whole() {
         .spawn()
         .unwrap();
     // Killed once a few megabytes are written: the writer is mid-stream.
-    let deadline = Instant::now() + Duration::from_secs(120);
-    while std::fs::metadata(&partial).map_or(0, |m| m.len()) < 4_000_000 {
-        assert!(Instant::now() < deadline, "the run writes its recording");
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    signal("-KILL", child.id());
-    child.wait().unwrap();
+    common::wait_for(EVENT_DEADLINE, "4 MB of recording", || {
+        std::fs::metadata(&partial).map_or(0, |m| m.len()) >= 4_000_000
+            || !matches!(child.try_wait(), Ok(None))
+    });
+    assert!(child.try_wait().unwrap().is_none(), "the run ended early");
+    common::kill_and_reap(child);
     assert!(
         !rrd.exists() && partial.exists(),
         "a killed run leaves only the .partial"

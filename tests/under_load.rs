@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{path_in, peak_memory, pitchroll, temp_dir, MachineLoad};
+use common::{measure, path_in, pitchroll, temp_dir, MachineLoad};
 
 #[test]
 fn a_run_that_outpaces_its_file_keeps_bounded_memory_on_a_loaded_machine() {
@@ -12,20 +12,21 @@ fn a_run_that_outpaces_its_file_keeps_bounded_memory_on_a_loaded_machine() {
     // in bytes, 48 MB at T = 2000 and 184–208 MB at T = 8000, the more the slower the writer).
     let dir = temp_dir();
     let _load = MachineLoad::start();
-    let measure = |t_end: &str| {
+    let dense_run = |t_end: &str| {
         let rrd = path_in(&dir, &format!("dense{t_end}.rrd"));
-        let (status, peak, _) = peak_memory(
+        let ended = measure(
             pitchroll()
                 .args(["run", "--t-end", t_end, "--log-every", "1", "--rrd"])
                 .arg(&rrd),
         );
+        let status = ended.output.status;
         assert!(status.success(), "run --t-end {t_end}: {status:?}");
         let written = std::fs::metadata(&rrd).unwrap().len();
         std::fs::remove_file(&rrd).unwrap();
-        (peak, written)
+        (ended.peak_memory, written)
     };
-    let (short_peak, short_file) = measure("2000");
-    let (long_peak, long_file) = measure("8000");
+    let (short_peak, short_file) = dense_run("2000");
+    let (long_peak, long_file) = dense_run("8000");
     eprintln!(
         "every step logged, machine loaded: T = 2000: {:.1} MB peak ({:.0} MB file); \
          T = 8000: {:.1} MB peak ({:.0} MB file)",

@@ -7,12 +7,14 @@
 
 mod common;
 
-use common::{free_port, interrupt, path_in, read_until, temp_dir};
-use std::io::BufReader;
+use common::{free_port, interrupt, output_of, path_in, temp_dir, wait_at_most, Lines};
 use std::os::unix::process::CommandExt;
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
+
+/// How long the browsers, the display and the viewer may take to come up and show the map.
+const SHOW_DEADLINE: Duration = Duration::from_secs(180);
 
 /// The basin's classes as the viewer draws them (`palette::NO_ROLL`, the first roll colour).
 const YELLOW: [u8; 3] = [255, 221, 0];
@@ -20,36 +22,52 @@ const DARK_BLUE: [u8; 3] = [25, 55, 140];
 
 /// A child process in a group of its own, stopped with its whole group when dropped (Chromium
 /// starts a dozen processes).
-struct Group(Child);
+struct Group(Option<Child>);
 
 impl Drop for Group {
     /// SIGTERM to the group (Xvfb then removes its socket and lock), SIGKILL after 10 s.
     fn drop(&mut self) {
-        let group = format!("-{}", self.0.id());
-        let kill = |sig: &str| {
-            let _ = Command::new("kill")
-                .args([sig, "--", &group])
-                .stderr(Stdio::null())
-                .status();
-        };
-        kill("-TERM");
-        let deadline = Instant::now() + Duration::from_secs(10);
-        while matches!(self.0.try_wait(), Ok(None)) && Instant::now() < deadline {
-            std::thread::sleep(Duration::from_millis(50));
+        if let Some(child) = self.0.take() {
+            common::end_group(child, "-TERM", Duration::from_secs(10));
         }
-        kill("-KILL");
-        let _ = self.0.wait();
     }
 }
 
-/// The pitchroll under test, interrupted (Ctrl-C) and waited for however the test ends.
-struct Interrupted(Child);
+/// The pitchroll under test, interrupted (Ctrl-C) and waited for however the test ends; its
+/// standard error read as it comes.
+struct Interrupted {
+    child: Option<Child>,
+    stderr: Lines,
+}
+
+impl Interrupted {
+    fn start(command: &mut Command) -> Self {
+        let mut child = command
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let stderr = Lines::of(child.stderr.take().unwrap());
+        Self {
+            child: Some(child),
+            stderr,
+        }
+    }
+
+    /// Ctrl-C, and whether it then ended with success (at most a minute).
+    fn stop(&mut self) -> bool {
+        let child = self.child.take().expect("not stopped yet");
+        interrupt(child.id());
+        let ended = wait_at_most(child, Duration::from_secs(60));
+        !ended.killed && ended.output.status.success()
+    }
+}
 
 impl Drop for Interrupted {
     fn drop(&mut self) {
-        if matches!(self.0.try_wait(), Ok(None)) {
-            interrupt(self.0.id());
-            let _ = self.0.wait();
+        if let Some(child) = self.child.take() {
+            interrupt(child.id());
+            wait_at_most(child, Duration::from_secs(60));
         }
     }
 }
@@ -59,12 +77,13 @@ fn in_group(mut command: Command) -> Group {
         .process_group(0)
         .stdout(Stdio::null())
         .stderr(Stdio::null());
-    Group(command.spawn().unwrap_or_else(|e| {
+    common::with_default_signals(&mut command);
+    Group(Some(command.spawn().unwrap_or_else(|e| {
         panic!(
             "{:?} does not start ({e}): `.ci/run` installs chromium, xvfb and imagemagick",
             command.get_program()
         )
-    }))
+    })))
 }
 
 /// A virtual display: its number and the Xvfb serving it.
@@ -120,13 +139,13 @@ fn browser(display: u32, url: &str, profile: &Path) -> Group {
 
 /// The display's pixels of each colour (within a tolerance per channel), from a screenshot.
 fn count_colours(display: u32, shot: &Path) -> (usize, usize) {
-    let status = Command::new("import")
-        .env("DISPLAY", format!(":{display}"))
-        .args(["-window", "root"])
-        .arg(format!("PNG24:{}", shot.display()))
-        .status()
-        .expect("ImageMagick's `import` runs (`.ci/run` installs imagemagick)");
-    if !status.success() {
+    let shot_taken = output_of(
+        Command::new("import")
+            .env("DISPLAY", format!(":{display}"))
+            .args(["-window", "root"])
+            .arg(format!("PNG24:{}", shot.display())),
+    );
+    if !shot_taken.status.success() {
         return (0, 0);
     }
     let mut decoder =
@@ -154,7 +173,7 @@ fn count_colours(display: u32, shot: &Path) -> (usize, usize) {
 /// Screenshots every two seconds (at most three minutes: the machine may be loaded) until the
 /// map shows; the last counts.
 fn until_the_map_shows(display: u32, shot: &Path) -> (usize, usize) {
-    let deadline = Instant::now() + Duration::from_secs(180);
+    let deadline = Instant::now() + SHOW_DEADLINE;
     loop {
         let (yellow, blue) = count_colours(display, shot);
         if yellow > 1000 && blue > 50_000 || Instant::now() > deadline {
@@ -197,9 +216,8 @@ fn a_basin_with_web_shows_in_real_browsers_live_late_and_from_its_file() {
         .arg(path_in(&dir, "basin.rrd"))
         .stdout(Stdio::null())
         .stderr(Stdio::piped());
-    let mut basin = Interrupted(basin.spawn().unwrap());
-    let mut stderr = BufReader::new(basin.0.stderr.take().unwrap());
-    let (line, _) = read_until(&mut stderr, "web viewer on");
+    let mut basin = Interrupted::start(&mut basin);
+    let line = basin.stderr.until("web viewer on", SHOW_DEADLINE);
     let url = format!("http://127.0.0.1:{web}/?url=rerun%2Bhttp://127.0.0.1:{stream}/proxy");
     assert!(line.contains(&url), "{line}");
     let (display, _xvfb) = virtual_display();
@@ -207,14 +225,15 @@ fn a_basin_with_web_shows_in_real_browsers_live_late_and_from_its_file() {
     {
         // A browser watching from the start: once the basin is done, its map is there.
         let _watching = browser(display, &url, &path_in(&dir, "profile-1"));
-        read_until(&mut stderr, "still serving");
+        basin
+            .stderr
+            .until("still serving", common::COMMAND_DEADLINE);
         assert_the_basin_shows(until_the_map_shows(display, &shot), "the browser watching");
     }
     // A browser joining once the work is done gets the whole stream from the server.
     let _late = browser(display, &url, &path_in(&dir, "profile-2"));
     assert_the_basin_shows(until_the_map_shows(display, &shot), "the late browser");
-    interrupt(basin.0.id());
-    assert!(basin.0.wait().unwrap().success());
+    assert!(basin.stop(), "{}", basin.stderr.seen());
     drop(_late);
     // The recording it wrote, served by `view --web` to a third browser.
     let (web, stream) = (free_port(), free_port());
@@ -225,19 +244,17 @@ fn a_basin_with_web_shows_in_real_browsers_live_late_and_from_its_file() {
         .args(["--serve-port", &stream.to_string()])
         .stdout(Stdio::null())
         .stderr(Stdio::piped());
-    let mut view = Interrupted(view.spawn().unwrap());
-    let mut stderr = BufReader::new(view.0.stderr.take().unwrap());
-    let (line, _) = read_until(&mut stderr, "web viewer on");
+    let mut view = Interrupted::start(&mut view);
+    let line = view.stderr.until("web viewer on", SHOW_DEADLINE);
     let url = format!("http://127.0.0.1:{web}/?url=rerun%2Bhttp://127.0.0.1:{stream}/proxy");
     assert!(line.contains(&url), "{line}");
-    read_until(&mut stderr, "press Ctrl-C to stop");
+    view.stderr.until("press Ctrl-C to stop", SHOW_DEADLINE);
     let _viewing = browser(display, &url, &path_in(&dir, "profile-3"));
     assert_the_basin_shows(
         until_the_map_shows(display, &shot),
         "the recording's viewer",
     );
-    interrupt(view.0.id());
-    assert!(view.0.wait().unwrap().success());
+    assert!(view.stop(), "{}", view.stderr.seen());
 }
 
 #[test]
@@ -254,12 +271,12 @@ fn view_refuses_what_it_cannot_show_by_name() {
         common::refused(&output, needle);
     }
     // Without --web and without a native viewer: how to get one, or to use --web.
-    let output = common::pitchroll()
-        .args(["view", not_rrd.to_str().unwrap()])
-        .env("PATH", "/nonexistent")
-        .env_remove("RERUN_CLI")
-        .output()
-        .unwrap();
+    let output = output_of(
+        common::pitchroll()
+            .args(["view", not_rrd.to_str().unwrap()])
+            .env("PATH", "/nonexistent")
+            .env_remove("RERUN_CLI"),
+    );
     let stderr = common::refused(&output, "pip install rerun-sdk==0.36.3");
     assert!(stderr.contains("--web"), "{stderr}");
 }

@@ -1,17 +1,74 @@
 //! Helpers shared by the integration tests.
+//!
+//! Nothing a test waits for can hang it: every wait on a child process, on what it prints or
+//! on a file has a deadline, past which the child is killed and the test fails saying what it
+//! saw. Children a test signals get SIGINT and SIGTERM at their default dispositions, whatever
+//! the test process inherited.
 #![allow(dead_code)] // each test binary uses a different subset
 
+use std::io::{BufRead, Read};
+use std::os::unix::process::{CommandExt, ExitStatusExt};
 use std::path::PathBuf;
-use std::process::{Command, Output};
+use std::process::{Child, Command, ExitStatus, Output, Stdio};
+use std::sync::{mpsc, Arc, Mutex};
+use std::time::{Duration, Instant};
 
-/// The pitchroll binary under test.
-pub fn pitchroll() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_pitchroll"))
+/// The longest a command a test runs to its end may take. The longest of them, the whole runs
+/// the kill tests compare with (a basin of 60 × 60 runs of T = 3000), take under a minute on a
+/// quiet 2-core machine; this leaves ten times that for a loaded one.
+pub const COMMAND_DEADLINE: Duration = Duration::from_secs(600);
+
+/// The longest a test waits for a line, a file or a server that a running child is to produce
+/// (the first progress line of a large basin, a server coming up): seconds on a quiet machine.
+pub const EVENT_DEADLINE: Duration = Duration::from_secs(120);
+
+/// `command` with SIGINT and SIGTERM at their default dispositions in the child. A shell
+/// starting the tests in the background (`… &`) ignores SIGINT, an ignored signal stays
+/// ignored across `exec`, and a test that sends one to the child would never be answered.
+pub fn with_default_signals(command: &mut Command) -> &mut Command {
+    // SAFETY: `signal` is async-signal-safe, as a `pre_exec` hook must be.
+    unsafe {
+        command.pre_exec(|| {
+            libc::signal(libc::SIGINT, libc::SIG_DFL);
+            libc::signal(libc::SIGTERM, libc::SIG_DFL);
+            Ok(())
+        });
+    }
+    command
 }
 
-/// Runs pitchroll with `args`, returning its output.
+/// The pitchroll binary under test, SIGINT and SIGTERM at their defaults (see
+/// [`with_default_signals`]).
+pub fn pitchroll() -> Command {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_pitchroll"));
+    with_default_signals(&mut command);
+    command
+}
+
+/// Runs `command` to its end (at most [`COMMAND_DEADLINE`]), its standard input empty, and
+/// returns its output; fails, with what it printed, if it had to be killed.
+pub fn output_of(command: &mut Command) -> Output {
+    let program = command.get_program().to_string_lossy().into_owned();
+    let child = command
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap_or_else(|e| panic!("{program} does not start: {e}"));
+    let ended = wait_at_most(child, COMMAND_DEADLINE);
+    assert!(
+        !ended.killed,
+        "{program} {:?} ran past {COMMAND_DEADLINE:?} and was killed; it printed:\n{}{}",
+        command.get_args().collect::<Vec<_>>(),
+        String::from_utf8_lossy(&ended.output.stdout),
+        ended.stderr()
+    );
+    ended.output
+}
+
+/// Runs pitchroll with `args` to its end (at most [`COMMAND_DEADLINE`]), returning its output.
 pub fn run(args: &[&str]) -> Output {
-    pitchroll().args(args).output().expect("pitchroll starts")
+    output_of(pitchroll().args(args))
 }
 
 /// The official `rerun` command-line tool (from `rerun-sdk==0.36.3`), which `.ci/run`
@@ -25,11 +82,7 @@ pub fn rerun_cli() -> Command {
 
 /// Asserts that the official `rerun rrd verify` accepts `path`.
 pub fn assert_rerun_verifies(path: &std::path::Path) {
-    let output = rerun_cli()
-        .args(["rrd", "verify"])
-        .arg(path)
-        .output()
-        .expect("the `rerun` CLI (pip install rerun-sdk==0.36.3; .ci/run installs it) runs");
+    let output = output_of(rerun_cli().args(["rrd", "verify"]).arg(path));
     assert!(
         output.status.success(),
         "rerun rrd verify {} failed:\n{}{}",
@@ -60,69 +113,125 @@ pub fn free_port() -> u16 {
 
 /// Sends SIGINT (Ctrl-C) to a process.
 pub fn interrupt(pid: u32) {
-    send("-INT", &pid.to_string());
+    send("-INT", pid as libc::pid_t);
+}
+
+/// Sends SIGINT (Ctrl-C) to a process and waits (at most [`EVENT_DEADLINE`]) until it has
+/// taken it: the signal no longer pending (Linux's `/proc/PID/status`). Two signals sent in a
+/// row may merge into one while the first is pending; after this, the next is a second Ctrl-C.
+pub fn interrupt_taken(pid: u32) {
+    interrupt(pid);
+    let status = format!("/proc/{pid}/status");
+    let sigint = 1u64 << (libc::SIGINT - 1);
+    let pending = || {
+        let text = std::fs::read_to_string(&status).unwrap_or_default();
+        text.lines()
+            .filter_map(|l| {
+                l.strip_prefix("SigPnd:")
+                    .or_else(|| l.strip_prefix("ShdPnd:"))
+            })
+            .any(|mask| u64::from_str_radix(mask.trim(), 16).is_ok_and(|m| m & sigint != 0))
+    };
+    wait_for(
+        EVENT_DEADLINE,
+        &format!("process {pid} to take SIGINT"),
+        || !pending(),
+    );
 }
 
 /// Sends `sig` to the process group led by `pid`: the `rerun` command from PyPI is a wrapper
 /// that starts the real binary as a child, and both must get the signal.
 pub fn signal_group(sig: &str, pid: u32) {
-    send(sig, &format!("-{pid}"));
+    send(sig, -(pid as libc::pid_t));
 }
 
 /// Stops a process started in its own group (a `rerun` server or viewer): SIGINT to the group,
 /// then, if it has not exited within 20 s, SIGKILL, so that a test never waits on it forever.
-pub fn stop_group(mut child: std::process::Child) {
-    signal_group("-INT", child.id());
-    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(20);
-    while child
-        .try_wait()
-        .expect("the child can be waited for")
-        .is_none()
-    {
-        if std::time::Instant::now() > deadline {
-            signal_group("-KILL", child.id());
-            child.wait().expect("the child can be waited for");
-            return;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(50));
+pub fn stop_group(child: Child) {
+    end_group(child, "-INT", Duration::from_secs(20));
+}
+
+/// Sends `sig` to the group led by `child` and waits at most `grace` for `child` to exit; then
+/// SIGKILL to the group, and `child` is reaped.
+pub fn end_group(mut child: Child, sig: &str, grace: Duration) {
+    let group = -(child.id() as libc::pid_t);
+    // The group may be gone already (its leader exited): nothing to signal then.
+    // SAFETY: kill only sends a signal.
+    unsafe { libc::kill(group, signal_number(sig)) };
+    if exited_within(&mut child, grace).is_none() {
+        // SAFETY: as above.
+        unsafe { libc::kill(group, libc::SIGKILL) };
+        kill_and_reap(child);
     }
+}
+
+/// Polls `child` until it exits, at most `deadline`: its exit status, or `None` if it still
+/// runs.
+pub fn exited_within(child: &mut Child, deadline: Duration) -> Option<ExitStatus> {
+    let started = Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().expect("the child can be waited for") {
+            return Some(status);
+        }
+        if started.elapsed() > deadline {
+            return None;
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+/// Kills `child` with SIGKILL (if it still runs) and reaps it. A killed process exits at once
+/// (it cannot catch SIGKILL); one that does not within a minute fails the test rather than
+/// hang it.
+pub fn kill_and_reap(mut child: Child) -> ExitStatus {
+    child.kill().ok();
+    exited_within(&mut child, Duration::from_secs(60))
+        .unwrap_or_else(|| panic!("process {} survived SIGKILL for a minute", child.id()))
 }
 
 /// Sends `sig` (`-INT`, `-TERM`, …) to the process `pid`.
 pub fn signal(sig: &str, pid: u32) {
-    send(sig, &pid.to_string());
+    send(sig, pid as libc::pid_t);
 }
 
-fn send(sig: &str, target: &str) {
-    let status = Command::new("kill")
-        .args([sig, "--", target])
-        .status()
-        .expect("kill runs");
-    assert!(status.success(), "kill {sig} {target}");
+/// The number of the signal `kill` names `sig` (`-INT`, `-TERM`, `-KILL`, `-STOP`, `-CONT`).
+fn signal_number(sig: &str) -> libc::c_int {
+    match sig {
+        "-INT" => libc::SIGINT,
+        "-TERM" => libc::SIGTERM,
+        "-KILL" => libc::SIGKILL,
+        "-STOP" => libc::SIGSTOP,
+        "-CONT" => libc::SIGCONT,
+        _ => panic!("no signal {sig} here"),
+    }
+}
+
+/// Sends `sig` to `target`: a process id, or minus a process group's.
+fn send(sig: &str, target: libc::pid_t) {
+    // SAFETY: kill only sends a signal.
+    let sent = unsafe { libc::kill(target, signal_number(sig)) };
+    assert_eq!(
+        sent,
+        0,
+        "kill {sig} {target}: {}",
+        std::io::Error::last_os_error()
+    );
 }
 
 /// The official `rerun` command in a process group of its own, so that [`signal_group`]
-/// reaches the real binary behind PyPI's wrapper.
+/// reaches the real binary behind PyPI's wrapper, SIGINT and SIGTERM at their defaults (see
+/// [`with_default_signals`]: its stop by SIGINT must arrive).
 pub fn rerun_cli_group() -> Command {
-    use std::os::unix::process::CommandExt;
     let mut command = rerun_cli();
     command.process_group(0);
-    // A shell starting the tests in the background (`… &`) ignores SIGINT, and an ignored
-    // signal stays ignored across `exec`: the stop by SIGINT would never arrive.
-    // SAFETY: `signal` is async-signal-safe, as a `pre_exec` hook must be.
-    unsafe {
-        command.pre_exec(|| {
-            libc::signal(libc::SIGINT, libc::SIG_DFL);
-            Ok(())
-        });
-    }
+    with_default_signals(&mut command);
     command
 }
 
 /// Starts the official `rerun --serve-grpc` server on 127.0.0.1:`port`, saving what it receives
 /// to `save` if given, and waits until it accepts connections. It runs in a process group of
 /// its own: stop it with [`stop_group`].
-pub fn start_rerun_server(port: u16, save: Option<&std::path::Path>) -> std::process::Child {
+pub fn start_rerun_server(port: u16, save: Option<&std::path::Path>) -> Child {
     let mut command = rerun_cli_group();
     command.args([
         "--serve-grpc",
@@ -134,29 +243,36 @@ pub fn start_rerun_server(port: u16, save: Option<&std::path::Path>) -> std::pro
     if let Some(path) = save {
         command.arg("--save").arg(path);
     }
-    let server = command
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
+    let mut server = command
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
         .spawn()
         .expect("the `rerun` CLI (pip install rerun-sdk==0.36.3) starts");
-    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+    let deadline = Instant::now() + EVENT_DEADLINE;
     while std::net::TcpStream::connect(("127.0.0.1", port)).is_err() {
-        assert!(
-            std::time::Instant::now() < deadline,
-            "the rerun server did not come up"
-        );
-        std::thread::sleep(std::time::Duration::from_millis(100));
+        if let Ok(Some(status)) = server.try_wait() {
+            panic!("the rerun server on port {port} ended before it listened: {status}");
+        }
+        if Instant::now() > deadline {
+            stop_group(server);
+            panic!("the rerun server did not listen on port {port} within {EVENT_DEADLINE:?}");
+        }
+        std::thread::sleep(Duration::from_millis(50));
     }
     server
 }
 
-/// How a child process ended: its output, how long it ran, and whether it had to be killed
-/// after the deadline.
+/// How a child process ended: its output, how long it ran, what it used of the machine, and
+/// whether it had to be killed after the deadline.
 pub struct Ended {
-    /// Its exit status and what it printed.
+    /// Its exit status and what it printed (what it printed on a pipe left to the caller: none).
     pub output: Output,
-    /// Wall time from the start to the end.
-    pub elapsed: std::time::Duration,
+    /// Wall time from the start of the wait to the end.
+    pub elapsed: Duration,
+    /// The CPU time it used, user and system, as the kernel counts it (`wait4`'s `rusage`).
+    pub cpu: Duration,
+    /// Its peak resident memory in bytes (the kernel's `ru_maxrss`).
+    pub peak_memory: u64,
     /// `true` if it ran past the deadline and was killed.
     pub killed: bool,
 }
@@ -168,66 +284,129 @@ impl Ended {
     }
 }
 
-/// Waits for `child` at most `deadline`, killing it if it runs longer.
-pub fn wait_at_most(mut child: std::process::Child, deadline: std::time::Duration) -> Ended {
-    let started = std::time::Instant::now();
+/// What a child writes on one of its pipes, read on a thread of its own as it comes: the child
+/// never blocks on a full pipe, and the test never on a read.
+struct Collector {
+    bytes: Arc<Mutex<Vec<u8>>>,
+    ended: mpsc::Receiver<()>,
+}
+
+impl Collector {
+    fn of(pipe: Option<impl Read + Send + 'static>) -> Self {
+        let bytes = Arc::new(Mutex::new(Vec::new()));
+        let (tx, ended) = mpsc::channel();
+        if let Some(mut pipe) = pipe {
+            let into = Arc::clone(&bytes);
+            std::thread::spawn(move || {
+                let mut buffer = [0; 65536];
+                while let Ok(n @ 1..) = pipe.read(&mut buffer) {
+                    into.lock().unwrap().extend_from_slice(&buffer[..n]);
+                }
+                tx.send(()).ok();
+            });
+        }
+        Self { bytes, ended }
+    }
+
+    /// What was read, once the pipe has ended or (a process the child started still holds it)
+    /// after at most `grace`.
+    fn take(self, grace: Duration) -> Vec<u8> {
+        self.ended.recv_timeout(grace).ok();
+        std::mem::take(&mut *self.bytes.lock().unwrap())
+    }
+}
+
+/// Reaps `child` with `wait4` (which also gives what it used of the machine), waiting at most
+/// `deadline`; a child still running then is killed with SIGKILL and reaped. Its exit status,
+/// its usage, and whether it was killed. The child is reaped here: the caller must not wait
+/// for it again.
+fn reap(child: &Child, deadline: Duration) -> (ExitStatus, libc::rusage, bool) {
+    let pid = child.id() as libc::pid_t;
+    let started = Instant::now();
     let mut killed = false;
     loop {
-        if child
-            .try_wait()
-            .expect("the child can be waited for")
-            .is_some()
-        {
-            break;
+        let mut status = 0;
+        // SAFETY: rusage is plain data; wait4 fills it for the child started by the caller.
+        let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+        let reaped = unsafe { libc::wait4(pid, &mut status, libc::WNOHANG, &mut usage) };
+        if reaped == pid {
+            return (ExitStatus::from_raw(status), usage, killed);
         }
-        if started.elapsed() > deadline {
-            child.kill().ok();
+        assert_eq!(
+            reaped,
+            0,
+            "wait4 on {pid}: {}",
+            std::io::Error::last_os_error()
+        );
+        if !killed && started.elapsed() > deadline {
+            // SAFETY: the child is not reaped yet, so its pid is still its own.
+            unsafe { libc::kill(pid, libc::SIGKILL) };
             killed = true;
-            break;
         }
-        std::thread::sleep(std::time::Duration::from_millis(10));
+        assert!(
+            started.elapsed() < deadline + Duration::from_secs(60),
+            "process {pid} survived SIGKILL for a minute"
+        );
+        std::thread::sleep(Duration::from_millis(5));
     }
-    let output = child
-        .wait_with_output()
-        .expect("the child's output is read");
+}
+
+fn cpu_time(usage: &libc::rusage) -> Duration {
+    let time = |t: libc::timeval| Duration::new(t.tv_sec as u64, t.tv_usec as u32 * 1000);
+    time(usage.ru_utime) + time(usage.ru_stime)
+}
+
+/// Waits for `child` at most `deadline`, killing it if it runs longer; what it printed on the
+/// pipes it was given is read as it comes.
+pub fn wait_at_most(mut child: Child, deadline: Duration) -> Ended {
+    let started = Instant::now();
+    let stdout = Collector::of(child.stdout.take());
+    let stderr = Collector::of(child.stderr.take());
+    let (status, usage, killed) = reap(&child, deadline);
+    let grace = Duration::from_secs(5);
+    let output = Output {
+        status,
+        stdout: stdout.take(grace),
+        stderr: stderr.take(grace),
+    };
     Ended {
         output,
         elapsed: started.elapsed(),
+        cpu: cpu_time(&usage),
+        peak_memory: usage.ru_maxrss as u64 * 1024,
         killed,
     }
 }
 
 /// Runs pitchroll with `args`, killing it after `deadline`.
-pub fn run_at_most(args: &[&str], deadline: std::time::Duration) -> Ended {
+pub fn run_at_most(args: &[&str], deadline: Duration) -> Ended {
     let child = pitchroll()
         .args(args)
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
         .spawn()
         .expect("pitchroll starts");
     wait_at_most(child, deadline)
 }
 
-/// Runs `command` to its end and returns its exit status, its peak resident memory in bytes
-/// (the kernel's `ru_maxrss`) and its wall time.
-pub fn peak_memory(command: &mut Command) -> (std::process::ExitStatus, u64, std::time::Duration) {
-    let started = std::time::Instant::now();
-    #[expect(
-        clippy::zombie_processes,
-        reason = "the child is reaped by wait4 in wait_with_usage, which also reads its peak memory"
-    )]
+/// Runs `command` to its end (at most [`COMMAND_DEADLINE`]), what it prints discarded; how it
+/// ended, with its peak resident memory and CPU time.
+pub fn measure(command: &mut Command) -> Ended {
     let child = command
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
         .spawn()
         .expect("the command starts");
-    let (status, usage) = wait_with_usage(&child);
-    (status, usage.ru_maxrss as u64 * 1024, started.elapsed())
+    let ended = wait_at_most(child, COMMAND_DEADLINE);
+    assert!(!ended.killed, "ran past {COMMAND_DEADLINE:?}");
+    ended
 }
 
 /// Busy processes, two for each core, loading the machine as a parallel build does; stopped
 /// when dropped.
-pub struct MachineLoad(Vec<std::process::Child>);
+pub struct MachineLoad(Vec<Child>);
 
 impl MachineLoad {
     /// Starts loading the machine.
@@ -248,53 +427,121 @@ impl MachineLoad {
 
 impl Drop for MachineLoad {
     fn drop(&mut self) {
-        for child in &mut self.0 {
-            child.kill().ok();
-            child.wait().ok();
+        for child in self.0.drain(..) {
+            kill_and_reap(child);
         }
     }
-}
-
-/// Reaps `child` (its pipes left to the caller) and returns its exit status and what it used
-/// of the machine, as the kernel counts it (`wait4`'s `rusage`: CPU time, peak memory).
-pub fn wait_with_usage(child: &std::process::Child) -> (std::process::ExitStatus, libc::rusage) {
-    use std::os::unix::process::ExitStatusExt;
-    let mut status = 0;
-    // SAFETY: rusage is plain data; wait4 fills it for the child started by the caller and
-    // reaped here.
-    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
-    let pid = unsafe { libc::wait4(child.id() as i32, &mut status, 0, &mut usage) };
-    assert_eq!(pid, child.id() as i32, "wait4 reaps the child");
-    (std::process::ExitStatus::from_raw(status), usage)
 }
 
 /// Waits until `path` exists (a run has started writing), at most `deadline`.
-pub fn wait_for_file(path: &std::path::Path, deadline: std::time::Duration) {
-    let started = std::time::Instant::now();
-    while !path.exists() {
+pub fn wait_for_file(path: &std::path::Path, deadline: Duration) {
+    wait_for(deadline, &format!("{} to appear", path.display()), || {
+        path.exists()
+    });
+}
+
+/// Waits until the recording at `path` (a server saving what it receives) holds samples of a
+/// run, at most `deadline`.
+pub fn wait_for_samples(path: &std::path::Path, deadline: Duration) {
+    wait_for(deadline, &format!("samples in {}", path.display()), || {
+        pitchroll::recording::read_series(path).is_ok_and(|s| !s.steps.is_empty())
+    });
+}
+
+/// Polls `ready` every 10 ms until it holds; fails, naming `what` was awaited, if it does not
+/// within `deadline`.
+pub fn wait_for(deadline: Duration, what: &str, mut ready: impl FnMut() -> bool) {
+    let started = Instant::now();
+    while !ready() {
         assert!(
             started.elapsed() < deadline,
-            "{} did not appear",
-            path.display()
+            "waited {deadline:?} for {what}"
         );
-        std::thread::sleep(std::time::Duration::from_millis(10));
+        std::thread::sleep(Duration::from_millis(10));
     }
 }
 
-/// Reads lines from `reader` until one contains `needle`; returns it, and everything read.
-pub fn read_until(reader: &mut impl std::io::BufRead, needle: &str) -> (String, String) {
-    let mut all = String::new();
-    loop {
-        let mut line = String::new();
-        let n = reader.read_line(&mut line).expect("the output can be read");
-        assert!(
-            n > 0,
-            "ended before printing {needle:?}; it printed:\n{all}"
-        );
-        all.push_str(&line);
-        if line.contains(needle) {
-            return (line, all);
+/// The lines a child prints on a pipe, read on a thread of its own as they come, each with the
+/// instant it was read: waiting for one has a deadline.
+pub struct Lines {
+    lines: mpsc::Receiver<(String, Instant)>,
+    seen: String,
+    ended: bool,
+}
+
+impl Lines {
+    /// Reads `pipe` (a child's standard error, say) line by line.
+    pub fn of(pipe: impl Read + Send + 'static) -> Self {
+        let (tx, lines) = mpsc::channel();
+        std::thread::spawn(move || {
+            let mut pipe = std::io::BufReader::new(pipe);
+            let mut line = Vec::new();
+            while let Ok(1..) = pipe.read_until(b'\n', &mut line) {
+                let text = String::from_utf8_lossy(&line).into_owned();
+                // Read on when no one listens any more: the child never blocks on its pipe.
+                tx.send((text, Instant::now())).ok();
+                line.clear();
+            }
+        });
+        Self {
+            lines,
+            seen: String::new(),
+            ended: false,
         }
+    }
+
+    /// Everything read so far.
+    pub fn seen(&self) -> &str {
+        &self.seen
+    }
+
+    /// Waits at most `deadline` for a line that contains `needle`; that line and when it was
+    /// read. Fails, with everything read, if the pipe ends or the deadline passes first.
+    pub fn until_at(&mut self, needle: &str, deadline: Duration) -> (String, Instant) {
+        let until = Instant::now() + deadline;
+        loop {
+            let left = until.saturating_duration_since(Instant::now());
+            match self.lines.recv_timeout(left) {
+                Ok((line, at)) => {
+                    self.seen.push_str(&line);
+                    if line.contains(needle) {
+                        return (line, at);
+                    }
+                }
+                Err(mpsc::RecvTimeoutError::Timeout) => panic!(
+                    "no line with {needle:?} within {deadline:?}; it printed:\n{}",
+                    self.seen
+                ),
+                Err(mpsc::RecvTimeoutError::Disconnected) => panic!(
+                    "it ended before printing {needle:?}; it printed:\n{}",
+                    self.seen
+                ),
+            }
+        }
+    }
+
+    /// Waits at most `deadline` for a line that contains `needle`; that line. Fails, with
+    /// everything read, if the pipe ends or the deadline passes first.
+    pub fn until(&mut self, needle: &str, deadline: Duration) -> String {
+        self.until_at(needle, deadline).0
+    }
+
+    /// Everything read, once the pipe has ended (at most `deadline` from now; fails, with what
+    /// was read, past it).
+    pub fn rest(&mut self, deadline: Duration) -> &str {
+        let until = Instant::now() + deadline;
+        while !self.ended {
+            let left = until.saturating_duration_since(Instant::now());
+            match self.lines.recv_timeout(left) {
+                Ok((line, _)) => self.seen.push_str(&line),
+                Err(mpsc::RecvTimeoutError::Disconnected) => self.ended = true,
+                Err(mpsc::RecvTimeoutError::Timeout) => panic!(
+                    "the output did not end within {deadline:?}; it printed:\n{}",
+                    self.seen
+                ),
+            }
+        }
+        &self.seen
     }
 }
 
@@ -388,11 +635,7 @@ pub fn fig2b_plane(t_end: f64, n: usize, m: usize) -> pitchroll::experiments::ba
 /// sorted order: the order in which the chunks of different entities reach the file is the
 /// batcher's, and where the blueprint's items fall among the recording's is the sinks' timing.
 pub fn recording_contents(path: &std::path::Path) -> Vec<String> {
-    let output = rerun_cli()
-        .args(["rrd", "print", "-vv"])
-        .arg(path)
-        .output()
-        .expect("the rerun CLI runs");
+    let output = output_of(rerun_cli().args(["rrd", "print", "-vv"]).arg(path));
     assert!(output.status.success(), "{output:?}");
     let text = String::from_utf8(output.stdout).unwrap();
     assert!(text.lines().count() > 50, "{text}");
