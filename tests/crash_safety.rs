@@ -73,16 +73,19 @@ fn writing_outputs(dir: &Path) -> bool {
     })
 }
 
-/// Waits until `child` ends or `until` holds (checked every millisecond, at most
-/// [`COMMAND_DEADLINE`]); whether it still runs.
-fn running_until(child: &mut Child, until: impl Fn() -> bool) -> bool {
+/// Waits until `child`, writing into `dir`, ends or `until` holds (checked every millisecond,
+/// at most [`COMMAND_DEADLINE`]); whether it still runs, and whether its checkpoint was seen in
+/// `dir` meanwhile.
+fn running_until(child: &mut Child, dir: &Path, until: impl Fn() -> bool) -> (bool, bool) {
     let started = Instant::now();
+    let mut checkpoint_seen = false;
     loop {
+        checkpoint_seen |= has_checkpoint(dir);
         if child.try_wait().unwrap().is_some() {
-            return false;
+            return (false, checkpoint_seen);
         }
         if until() {
-            return true;
+            return (true, checkpoint_seen);
         }
         assert!(
             started.elapsed() < COMMAND_DEADLINE,
@@ -131,7 +134,7 @@ fn has_checkpoint(dir: &Path) -> bool {
 }
 
 /// What a kill left in `dir`, checked against what is allowed: the outputs there are the first
-/// ones `writer` writes, each the whole run's (`whole`); the checkpoint, if it was there before
+/// ones `writer` writes, each the whole run's (`whole`); the checkpoint, if it was seen before
 /// the kill (`checkpointed`), is still there unless every output is; anything under a
 /// temporary name is an output's still to write or the checkpoint's. Whether the kill came
 /// while the outputs were written: some there but not all, or one under its temporary name.
@@ -214,22 +217,19 @@ fn survives_kills(writer: &Writer, seed: u64, kills: usize) {
         let dir = temp_dir();
         let mut child = writer.spawn(dir.path());
         let in_writing = attempts % 3 == 0;
-        let (running, when) = if in_writing {
-            let running = running_until(&mut child, || writing_outputs(dir.path()));
+        let ((running, seen), when) = if in_writing {
+            let watched = running_until(&mut child, dir.path(), || writing_outputs(dir.path()));
             let delay = Duration::from_secs_f64(0.02 * draws.unit());
             std::thread::sleep(delay);
-            (
-                running,
-                format!("killed {delay:?} into writing its outputs"),
-            )
+            (watched, format!("killed {delay:?} into writing its outputs"))
         } else {
             let at = span.mul_f64(draws.unit());
             let deadline = Instant::now() + at;
-            let running = running_until(&mut child, || Instant::now() >= deadline);
-            (running, format!("killed {at:?} after its start"))
+            let watched = running_until(&mut child, dir.path(), || Instant::now() >= deadline);
+            (watched, format!("killed {at:?} after its start"))
         };
         // The checkpoint, once there, stays until every output is written.
-        let checkpointed = has_checkpoint(dir.path());
+        let checkpointed = seen || has_checkpoint(dir.path());
         if running && child.try_wait().unwrap().is_none() {
             signal("-KILL", child.id());
         }
