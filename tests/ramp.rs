@@ -133,13 +133,15 @@ fn below_the_flip_a_slow_ramp_lies_on_the_static_diagram() {
         worst = worst.max((x - orbit.x_at(f1)).abs());
         assert!(phi.abs() < 1e-3, "roll {phi} at f1 = {f1}");
     }
+    // Measured: 1.8e-5 (the orbit's x interpolated between its continued points).
     assert!(
-        worst < 1e-3,
+        worst < 3e-5,
         "the ramp's x is {worst} off the no-roll orbit's"
     );
 
     // Against the paper's static diagram (every value from IC A, T = 3000), where it has no
-    // roll: at each of its values, the ramp's nearest section.
+    // roll: at each of its values, the ramp's nearest section. Measured: within 2.0e-4, the
+    // diagram's runs still carrying IC A's transient at T = 3000.
     let diagram = BifurcationSpec::new(
         RunSpec::paper(fig8(), State::from(IC_A)),
         ParamRange::new(Param::F1, 0.0, 0.03, 121),
@@ -164,7 +166,7 @@ fn below_the_flip_a_slow_ramp_lies_on_the_static_diagram() {
         for &(x, _) in &column.points {
             worst_static = worst_static.max((x - nearest.1).abs());
             assert!(
-                (x - nearest.1).abs() < 1e-3,
+                (x - nearest.1).abs() < 3e-4,
                 "at f1 = {}: static x = {x}, ramp x = {} (at f1 = {})",
                 column.value,
                 nearest.1,

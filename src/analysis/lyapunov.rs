@@ -426,7 +426,7 @@ mod tests {
             let flow = integrated(&run, LargestExponentFlow::for_run(&run));
             let lambda = flow.largest_exponent().unwrap();
             assert!(
-                ((lambda - expected) / expected).abs() < 0.05,
+                ((lambda - expected) / expected).abs() < 0.01,
                 "c1 = {c1}, c2 = {c2}: exponent {lambda}, expected {expected}"
             );
             assert!((flow.averaging_start() - run.steady_start()).abs() <= run.spec().dt);
@@ -507,7 +507,7 @@ mod tests {
     fn spectrum_sums_to_the_divergence_and_leads_with_the_largest_exponent() {
         // Chaotic motion (fig 5 in its steady window): the leading direction is well separated
         // (λ1 − λ2 ≈ 0.01), so QR's first vector and Benettin's single vector align during
-        // the transient and give the same exponent (measured: equal to 2e-16).
+        // the transient and give the same exponent (measured: equal to 1.7e-16).
         let fig5 = Params {
             omega2: 0.47,
             f1: 0.02,
@@ -516,20 +516,20 @@ mod tests {
         // Periodic motion (fig 3): the leading Floquet exponents are nearly equal (the
         // spectrum is about −0.0023, −0.0024, −0.0026, −0.0027), so the two vectors need not
         // align and their estimates differ by the finite-window ripple of vectors turning in
-        // that plane: 1.3e-3 apart on the paper's 300-unit window, 5e-6 on a 6000-unit one.
+        // that plane: 1.3e-3 apart on the paper's 300-unit window, 4.5e-6 on a 6000-unit one.
         let fig3 = Params {
             omega2: 0.51,
             ..Params::default()
         };
         let cases = [
-            (RunSpec::paper(fig5, State::from(IC_A)), 1e-5),
+            (RunSpec::paper(fig5, State::from(IC_A)), 1e-15),
             (
                 RunSpec {
                     t_end: 12_000.0,
                     steady_fraction: 0.5,
                     ..RunSpec::paper(fig3, State::from(IC_A))
                 },
-                1e-4,
+                1e-5,
             ),
         ];
         for (spec, tolerance) in cases {

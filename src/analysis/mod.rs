@@ -300,9 +300,10 @@ mod tests {
             "{:?}",
             d.lyapunov
         );
+        // Measured: 8.9e-6 and 4.1e-5 off, relative.
         let f = d.frequencies.unwrap();
-        assert!((f.x / 1.04 - 1.0).abs() < 0.005, "pitch at {}", f.x);
-        assert!((f.phi / 0.52 - 1.0).abs() < 0.005, "roll at {}", f.phi);
+        assert!((f.x / 1.04 - 1.0).abs() < 1e-4, "pitch at {}", f.x);
+        assert!((f.phi / 0.52 - 1.0).abs() < 1e-4, "roll at {}", f.phi);
         let spectra = d.spectra.unwrap();
         assert!(spectra.omega.last().unwrap() <= &(3.0 * 1.04));
         assert!(spectra.omega.len() < 400);
@@ -318,7 +319,7 @@ mod tests {
         assert_eq!(d.classification.period, Some(2));
         assert!(d.lyapunov.unwrap() < -regime::NEUTRAL_EXPONENT);
         let f = d.frequencies.unwrap();
-        assert!((f.x / 1.04 - 1.0).abs() < 0.005 && (f.phi / 0.52 - 1.0).abs() < 0.005);
+        assert!((f.x / 1.04 - 1.0).abs() < 1e-4 && (f.phi / 0.52 - 1.0).abs() < 1e-4);
     }
 
     #[test]

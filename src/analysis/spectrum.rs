@@ -338,7 +338,7 @@ mod tests {
             assert!(*spectra.omega.last().unwrap() <= 3.0);
         }
         // Measured: 1.5·10⁻⁴ at worst (the lowest roll frequencies, nearest the mirror image).
-        assert!(worst < 5e-4, "worst relative error {worst}");
+        assert!(worst < 2e-4, "worst relative error {worst}");
     }
 
     #[test]

@@ -936,9 +936,10 @@ mod tests {
     }
 
     #[test]
-    fn the_flips_are_located_to_a_millionth_of_the_parameter() {
+    fn the_flips_are_located_to_a_ten_millionth_of_the_parameter() {
         // Independently: the no-roll orbit converged at fixed ω2, and the ω2 where the
-        // roll block's real multiplier passes −1 found by bisection to 1e-10.
+        // roll block's real multiplier passes −1 found by bisection to 1e-10. Measured: the
+        // flips within 2.2e-8 and 8.3e-9 of it (LOCATION_TOLERANCE is 1e-7).
         let roll_multiplier = |omega2: f64| {
             let system = PitchRoll::new(Params::default().with(Param::Omega2, omega2)).unwrap();
             let orbit = Shooting::for_step(&system, 0.01)
@@ -964,7 +965,7 @@ mod tests {
                 }
             }
             assert!(
-                (flip - lo).abs() < 1e-6,
+                (flip - lo).abs() < LOCATION_TOLERANCE,
                 "flip at {flip}, independently {lo}"
             );
         }

@@ -1528,7 +1528,8 @@ mod tests {
                 // The trajectories part after ~10⁻¹⁴ grows: the same chaos, another estimate.
                 assert!(l > 0.0 && (l - p).abs() < 0.3 * p, "run {i}: {l} vs {p}");
             } else {
-                assert!((l - p).abs() < 1e-9, "run {i}: {l} vs {p}");
+                // Measured: within 1.5e-16.
+                assert!((l - p).abs() < 1e-14, "run {i}: {l} vs {p}");
             }
         }
         assert!(lanes[0].as_ref().unwrap().lyapunov.unwrap() < -1e-3);

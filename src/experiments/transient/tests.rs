@@ -204,6 +204,17 @@ fn a_chaotic_transients_escape_rate_depends_neither_on_the_distance_nor_on_the_s
     assert!(lyapunov.mean > 5.0 * lyapunov.error, "{summary}");
     let kg = r.distances[0].kantz_grassberger.unwrap();
     assert!(kg.ks_entropy > 0.0 && (0.0..1.0).contains(&kg.partial_dimension));
+    // The numbers README.md quotes ("Transients"), to the digits it quotes them: κ = 1.20–1.26
+    // × 10⁻³ at every δ, each interval within 1.04–1.44 × 10⁻³, |μ| = 1.92 × 10⁻³, λ = 0.0159
+    // ± 0.0003.
+    let rounds_to = |value: f64, quoted: f64, unit: f64| (value - quoted).abs() <= 0.5 * unit;
+    for e in &escapes {
+        assert!((1.195e-3..1.265e-3).contains(&e.kappa), "{summary}");
+        assert!(e.kappa_interval[0] >= 1.035e-3 && e.kappa_interval[1] < 1.445e-3);
+    }
+    assert!(rounds_to(mu, 1.92e-3, 1e-5), "{summary}");
+    assert!(rounds_to(lyapunov.mean, 0.0159, 1e-4), "{lyapunov:?}");
+    assert!(rounds_to(lyapunov.error, 0.0003, 1e-4), "{lyapunov:?}");
 
     // dt halved: the same escape rate, and most lifetimes within one forcing period.
     let half = chaotic_transient(0.005, 400)
@@ -216,6 +227,14 @@ fn a_chaotic_transients_escape_rate_depends_neither_on_the_distance_nor_on_the_s
         "{summary}\n{}",
         half.summary()
     );
+    // As quoted: κ = 1.23–1.27 × 10⁻³ at every δ, λ = 0.0156 ± 0.0003.
+    for d in &half.distances {
+        let kappa = d.escape.unwrap().kappa;
+        assert!((1.225e-3..1.275e-3).contains(&kappa), "{}", half.summary());
+    }
+    let lyapunov = half.saddle.lyapunov.unwrap();
+    assert!(rounds_to(lyapunov.mean, 0.0156, 1e-4), "{lyapunov:?}");
+    assert!(rounds_to(lyapunov.error, 0.0003, 1e-4), "{lyapunov:?}");
     let period = r.spec.base.params.forcing_period();
     let (mut both, mut close) = (0, 0);
     for ((_, a), (_, b)) in r.trajectories.iter().zip(&half.trajectories) {
