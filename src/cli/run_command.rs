@@ -251,6 +251,13 @@ fn summary_lines(summary: &RunSummary) -> String {
             .map_or(String::new(), |c| format!(" {c}"));
         text.push_str(&format!("largest Lyapunov exponent: {l:.6}{trust}\n"));
     }
+    if let Some(spectrum) = &summary.lyapunov_spectrum {
+        let exponents: Vec<String> = spectrum.iter().map(|l| format!("{l:+.6}")).collect();
+        text.push_str(&format!(
+            "Lyapunov spectrum (QR): {}\n",
+            exponents.join(", ")
+        ));
+    }
     if let (Some(f), Some(k)) = (summary.floquet_exponent, summary.period) {
         text.push_str(&format!(
             "Floquet exponent of the period-{k} orbit it settled on: {f:.6} (what the exponent converges to)\n"
