@@ -311,3 +311,236 @@ fn the_experiments_that_integrate_by_rk4_alone_refuse_dop853() {
         .to_string();
     assert!(e.contains("method") && e.contains("must be rk4"), "{e}");
 }
+
+/// Fig 2b's basin (ω2 = 0.46, f1 = 0.004) on a 6 × 6 grid of its plane, T = 3000, by
+/// `method`: 31 cells reach the period-2 roll, 5 the no-roll orbit.
+fn fig2b_basin(method: Method) -> pitchroll::experiments::basin::BasinResult {
+    let mut spec = common::fig2b_plane(3000.0, 6, 6);
+    spec.base.method = method;
+    spec.validate().unwrap().run(Control::default())
+}
+
+/// `result` with its attractors renumbered, each id one higher, after a decoy given id 0: a
+/// copy of its roll attractor of the same kind (regime, period, roll, settling) whose section
+/// points lie 0.05 off in x — one that only the section points tell from the real one.
+fn relabelled_with_a_decoy(
+    result: &pitchroll::experiments::basin::BasinResult,
+) -> pitchroll::experiments::basin::BasinResult {
+    let mut out = result.clone();
+    let new_id = |old: usize| old + 1;
+    let roll = result
+        .attractors
+        .iter()
+        .find(|a| !a.no_roll && a.settled)
+        .expect("a roll attractor");
+    let mut decoy = roll.clone();
+    decoy.id = 0;
+    decoy.cells = 0;
+    for point in &mut decoy.section_points {
+        point[pitchroll::X] += 0.05;
+    }
+    out.attractors = std::iter::once(decoy)
+        .chain(result.attractors.iter().map(|a| {
+            let mut a = a.clone();
+            a.id = new_id(a.id);
+            a.mirror_of = a.mirror_of.map(new_id);
+            a
+        }))
+        .collect();
+    for cell in &mut out.cells {
+        cell.attractor = new_id(cell.attractor);
+    }
+    out
+}
+
+#[test]
+fn verify_matches_a_basins_attractors_by_their_section_points_whatever_their_ids() {
+    let methods = [Method::Rk4, Method::dop853()];
+    let (rk4, dop) = (fig2b_basin(methods[0]), fig2b_basin(methods[1]));
+    let v = Verification::between(&rk4, &dop, methods).unwrap();
+    assert!(v.changed().is_empty(), "{}", v.summary());
+    let fates: std::collections::BTreeSet<&str> =
+        v.points.iter().map(|[p, _]| p.fate.as_str()).collect();
+    assert_eq!(fates.len(), 2, "both attractors are reached: {fates:?}");
+
+    // The second result's attractors renumbered, with a decoy of the roll attractor's kind
+    // first: by their ids the two results would disagree on every cell; matched by their
+    // section points, every cell's fate is the same as before.
+    let relabelled = relabelled_with_a_decoy(&dop);
+    let own_terms = pitchroll::experiments::verification::Verifiable::fates(&relabelled);
+    assert!(
+        v.points
+            .iter()
+            .zip(&own_terms)
+            .all(|([p, _], q)| p.fate != q.fate),
+        "the relabelling changes every cell's attractor id"
+    );
+    let matched = Verification::between(&rk4, &relabelled, methods).unwrap();
+    assert_eq!(matched.points, v.points, "{}", matched.summary());
+}
+
+#[test]
+fn verify_reports_a_basin_cell_whose_attractor_changes() {
+    let methods = [Method::Rk4, Method::dop853()];
+    let (rk4, dop) = (fig2b_basin(methods[0]), fig2b_basin(methods[1]));
+    let roll = dop.attractors.iter().find(|a| !a.no_roll).unwrap().id;
+    let still = dop.attractors.iter().find(|a| a.no_roll).unwrap().id;
+
+    // One cell reaching the other attractor: that cell changes, named with both fates.
+    let mut switched = dop.clone();
+    let cell = switched
+        .cells
+        .iter()
+        .position(|c| c.attractor == roll)
+        .unwrap();
+    switched.cells[cell].attractor = still;
+    let v = Verification::between(&rk4, &switched, methods).unwrap();
+    assert_eq!(v.changed(), vec![cell], "{}", v.summary());
+    let [p, q] = &v.points[cell];
+    let summary = v.summary();
+    assert!(
+        summary.contains("1 of 36 points change their fate"),
+        "{summary}"
+    );
+    assert!(
+        summary.contains(&format!("  {}: {} → {}", p.at, p.fate, q.fate)),
+        "{summary}"
+    );
+
+    // The roll attractor 0.05 off where the first found it: none of its cells is matched.
+    let mut moved = dop.clone();
+    for point in &mut moved.attractors[roll].section_points {
+        point[pitchroll::X] += 0.05;
+    }
+    let v = Verification::between(&rk4, &moved, methods).unwrap();
+    let cells = dop.attractors[roll].cells;
+    assert_eq!(v.changed().len(), cells, "{}", v.summary());
+    for &i in &v.changed() {
+        assert!(
+            v.points[i][1].fate.starts_with("not found by the first: "),
+            "{:?}",
+            v.points[i]
+        );
+    }
+}
+
+/// The rows of a CSV file, its header first.
+fn csv_rows(path: &std::path::Path) -> Vec<Vec<String>> {
+    csv::ReaderBuilder::new()
+        .has_headers(false)
+        .from_path(path)
+        .unwrap()
+        .records()
+        .map(|r| r.unwrap().iter().map(str::to_owned).collect())
+        .collect()
+}
+
+#[test]
+fn verify_basin_writes_the_librarys_comparison_of_the_two_methods() {
+    let dir = common::temp_dir();
+    let csv = common::path_in(&dir, "verify.csv");
+    let out = common::run(&[
+        "verify",
+        "basin",
+        "--omega2",
+        "0.46",
+        "--f1",
+        "0.004",
+        "--res",
+        "6x6",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    common::succeeded(&out);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("0 of 36 points change their fate"),
+        "{stdout}"
+    );
+    let methods = [Method::Rk4, Method::dop853()];
+    let first = fig2b_basin(methods[0]);
+    let v = Verification::between(&first, &fig2b_basin(methods[1]), methods).unwrap();
+    let library = common::path_in(&dir, "library.csv");
+    pitchroll::write_csv(&library, first.completeness, v.table()).unwrap();
+    assert_eq!(
+        std::fs::read(&csv).unwrap(),
+        std::fs::read(&library).unwrap(),
+        "the command's table and the library's"
+    );
+    let rows = csv_rows(&csv);
+    assert_eq!(rows.len(), 1 + 36);
+    assert!(rows[1..].iter().all(|r| r[7] == r[8] && r[9] == "false"));
+}
+
+#[test]
+fn verify_bifurcation_reports_the_points_whose_fate_changes() {
+    // Fig 1d's chaotic band (f1 = 0.02, ω2 from 0.41 to 0.46), 11 values from IC A: where the
+    // motion is a long chaotic transient, whether a run has settled by T = 3000 is not a
+    // property the two integrators agree on (REPRODUCTION.md, "A second integrator").
+    let dir = common::temp_dir();
+    let csv = common::path_in(&dir, "verify.csv");
+    let out = common::run(&[
+        "verify",
+        "bifurcation",
+        "--param",
+        "omega2",
+        "--from",
+        "0.41",
+        "--to",
+        "0.46",
+        "--points",
+        "11",
+        "--f1",
+        "0.02",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    common::succeeded(&out);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let rows = csv_rows(&csv);
+    assert_eq!(rows.len(), 1 + 11);
+    let changed: Vec<&Vec<String>> = rows[1..].iter().filter(|r| r[9] == "true").collect();
+    assert!(
+        !changed.is_empty(),
+        "no fate changes in the chaotic band:\n{stdout}"
+    );
+    assert!(
+        stdout.contains(&format!("{} of 11 points change their fate", changed.len())),
+        "{stdout}"
+    );
+    for row in &changed {
+        assert_ne!(row[7], row[8]);
+        assert!(
+            stdout.contains(&format!("  {}: {} → {}", row[0], row[7], row[8])),
+            "{row:?} not in:\n{stdout}"
+        );
+    }
+    // Every point's fate is its regime by each method, and the table is the library's.
+    use pitchroll::experiments::bifurcation::BifurcationSpec;
+    let by = |method| {
+        let base = RunSpec {
+            method,
+            ..RunSpec::paper(
+                Params {
+                    f1: 0.02,
+                    ..Params::default()
+                },
+                State::from(IC_A),
+            )
+        };
+        BifurcationSpec::new(base, ParamRange::new(Param::Omega2, 0.41, 0.46, 11))
+            .validate()
+            .unwrap()
+            .run(Control::default())
+    };
+    let methods = [Method::Rk4, Method::dop853()];
+    let first = by(methods[0]);
+    let v = Verification::between(&first, &by(methods[1]), methods).unwrap();
+    let library = common::path_in(&dir, "library.csv");
+    pitchroll::write_csv(&library, first.completeness, v.table()).unwrap();
+    assert_eq!(
+        std::fs::read(&csv).unwrap(),
+        std::fs::read(&library).unwrap(),
+        "the command's table and the library's"
+    );
+}
