@@ -7,7 +7,7 @@
 //! outputs are whole, and continues from it with `--resume`.
 
 use super::failure::{Failure, INTERRUPTED};
-use super::files::{check, check_cost, outputs, SMALLER};
+use super::files::{check, check_cost, check_overwrites, outputs, SMALLER};
 use super::options::{ExperimentOptions, ViewerArgs};
 use super::progress::Reporter;
 use super::{open_recording, serve_until_stopped, STOP};
@@ -41,6 +41,10 @@ pub(crate) trait ExperimentCommand {
     fn json(&self) -> Option<&Path> {
         None
     }
+    /// The files it reads, each with its flag: no output may overwrite them.
+    fn inputs(&self) -> Vec<(&'static str, &Path)> {
+        Vec::new()
+    }
     /// Runs the experiment whole a way of its own, when its flags ask for one (a transient
     /// study's cloud, streamed as it runs: [`run_recorded`]); `None`: the one path.
     fn run_own_way(
@@ -63,6 +67,7 @@ impl<C: ExperimentCommand> Execute for C {
             .json()
             .filter(|p| p.as_os_str() != "-")
             .map(Path::to_path_buf);
+        check_overwrites(&files, &experiment, &self.inputs(), options.shard.shard)?;
         let resume = options.resume.resume;
         match options.shard.shard {
             None => {

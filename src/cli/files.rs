@@ -5,9 +5,10 @@
 
 use super::failure::{chain, Failure};
 use super::options::OutputArgs;
-use crate::experiments::{OutputKind, Outputs, OutputsError, Plan};
+use crate::experiments::shard::Shard;
+use crate::experiments::{OutputKind, Outputs, OutputsError, PartFiles, Plan};
 use crate::work::Estimate;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// The outputs of command `command`: the flags' paths, by default `recordings/<command>.*`.
 pub(crate) fn outputs(args: &OutputArgs, command: &str) -> Outputs {
@@ -51,6 +52,63 @@ pub(crate) fn check(outputs: &Outputs, experiment: &dyn Plan) -> Result<(), Fail
         }
         _ => Failure::failed(&e),
     })
+}
+
+/// Refuses, before any work, an output that would overwrite a file the command reads
+/// (`inputs`: each with its flag) or the checkpoint of a whole experiment (`NAME.checkpoint`
+/// beside `--csv`'s `NAME.csv`); a shard's files (`shard`) are its part's.
+pub(crate) fn check_overwrites(
+    outputs: &Outputs,
+    experiment: &dyn Plan,
+    inputs: &[(&str, &Path)],
+    shard: Option<Shard>,
+) -> Result<(), Failure> {
+    let written: Vec<(&str, PathBuf)> = match shard {
+        None => outputs
+            .files(experiment)
+            .into_iter()
+            .map(|(kind, path)| (flag(kind), path))
+            .collect(),
+        Some(shard) => {
+            let part = PartFiles::new(&outputs.csv, shard);
+            let flag = "--csv (a shard's file)";
+            vec![(flag, part.csv), (flag, part.rrd), (flag, part.part)]
+        }
+    };
+    if shard.is_none() {
+        let checkpoint = outputs.checkpoint();
+        if let Some((flag, _)) = written.iter().find(|(_, p)| same_file(p, &checkpoint)) {
+            return Err(Failure::refused(format!(
+                "{flag} names the checkpoint {}, which keeps the finished units beside --csv \
+                 (NAME.checkpoint for NAME.csv): name another file",
+                checkpoint.display()
+            )));
+        }
+    }
+    for (input, path) in inputs {
+        if let Some((flag, _)) = written.iter().find(|(_, p)| same_file(p, path)) {
+            return Err(Failure::refused(format!(
+                "{flag} and {input} name the same file {}: an output must not overwrite what \
+                 the command reads",
+                path.display()
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Whether `a` and `b` name one file: the same path, or the same name in the same folder
+/// reached another way (the folders resolved; the names themselves not followed, as a file
+/// is written in place of a link).
+fn same_file(a: &Path, b: &Path) -> bool {
+    let resolved = |p: &Path| {
+        let folder = p
+            .parent()
+            .filter(|d| !d.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        Some(std::fs::canonicalize(folder).ok()?.join(p.file_name()?))
+    };
+    a == b || matches!((resolved(a), resolved(b)), (Some(x), Some(y)) if x == y)
 }
 
 pub(crate) use crate::work::available_memory;

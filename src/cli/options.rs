@@ -149,6 +149,7 @@ impl MethodArgs {
 
 /// The viewers a run or an experiment streams to, live, besides its file.
 #[derive(Debug, Clone, Args)]
+#[command(group(clap::ArgGroup::new("server").args(["serve", "web"]).multiple(true)))]
 pub(crate) struct ViewerArgs {
     /// Stream to a running Rerun viewer or server.
     #[arg(long, num_args = 0..=1, default_missing_value = crate::recording::DEFAULT_CONNECT_URL, value_name = "URL")]
@@ -171,7 +172,7 @@ pub(crate) struct ViewerArgs {
     /// sees only what comes after it joins) or unlimited. Past it, the server drops the
     /// oldest data: a viewer that joins then misses the start of the stream (the summary
     /// says how much).
-    #[arg(long, value_name = "SIZE", value_parser = parse_memory_limit)]
+    #[arg(long, value_name = "SIZE", value_parser = parse_memory_limit, requires = "server")]
     pub serve_memory_limit: Option<rerun::MemoryLimit>,
     /// Host Rerun's web viewer on 127.0.0.1 (with the `--serve` server it shows): any browser
     /// opens the printed URL, nothing to install; from another machine, through the printed

@@ -87,6 +87,13 @@ impl ExperimentCommand for TransientCommand {
         self.json.as_deref()
     }
 
+    fn inputs(&self) -> Vec<(&'static str, &std::path::Path)> {
+        self.ics_from
+            .iter()
+            .map(|path| ("--ics-from", path.as_path()))
+            .collect()
+    }
+
     fn run_own_way(
         &self,
         study: &Transient,
