@@ -9,20 +9,40 @@
 
 mod common;
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// The example `name` as `cargo test` builds it: in the `examples` folder beside the `deps`
-/// folder this test runs from.
+/// folder this test runs from, newer than every source it was built from (its dep-info file,
+/// `NAME.d`, lists them): `cargo test --test examples` alone does not rebuild the examples, and
+/// a stale one would test old code.
 fn example(name: &str) -> Command {
     let exe = std::env::current_exe().unwrap();
-    let profile = exe.parent().and_then(|deps| deps.parent()).unwrap();
-    let path: PathBuf = profile.join("examples").join(name);
-    assert!(
-        path.exists(),
-        "{} is not built (cargo test builds the examples; or cargo build --release --examples)",
-        path.display()
-    );
+    let examples = exe
+        .parent()
+        .and_then(|deps| deps.parent())
+        .unwrap()
+        .join("examples");
+    let path: PathBuf = examples.join(name);
+    let modified = |p: &Path| std::fs::metadata(p).and_then(|m| m.modified()).ok();
+    let built = modified(&path).unwrap_or_else(|| {
+        panic!(
+            "{} is not built: build the examples (cargo test without --test, or cargo build \
+             --release --examples)",
+            path.display()
+        )
+    });
+    let info = std::fs::read_to_string(examples.join(format!("{name}.d"))).unwrap();
+    let (_, sources) = info.split_once(": ").unwrap();
+    for source in sources.split_whitespace().map(Path::new) {
+        assert!(
+            modified(source).is_none_or(|t| t <= built),
+            "{} is older than {}: rebuild the examples (cargo test without --test, or cargo \
+             build --release --examples)",
+            path.display(),
+            source.display()
+        );
+    }
     Command::new(path)
 }
 
@@ -87,12 +107,18 @@ fn the_small_basin_example_writes_the_tables_pitchroll_basin_writes() {
             pitchroll::companion_path(&files.csv, "attractors"),
         ),
     ] {
-        assert_eq!(
+        let (ours, theirs) = (
             std::fs::read_to_string(&example_table).unwrap(),
             std::fs::read_to_string(&command_table).unwrap(),
-            "{} and {}",
+        );
+        let differing = ours.lines().zip(theirs.lines()).find(|(a, b)| a != b);
+        assert!(
+            ours == theirs,
+            "{} ({} lines) and {} ({} lines) differ, first at {differing:?}",
             example_table.display(),
-            command_table.display()
+            ours.lines().count(),
+            command_table.display(),
+            theirs.lines().count()
         );
     }
     // Fig 2b's two attractors, as the example's documentation says.

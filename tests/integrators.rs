@@ -363,9 +363,8 @@ fn verify_matches_a_basins_attractors_by_their_section_points_whatever_their_ids
         v.points.iter().map(|[p, _]| p.fate.as_str()).collect();
     assert_eq!(fates.len(), 2, "both attractors are reached: {fates:?}");
 
-    // The second result's attractors renumbered, with a decoy of the roll attractor's kind
-    // first: by their ids the two results would disagree on every cell; matched by their
-    // section points, every cell's fate is the same as before.
+    // The second result's attractors renumbered: by their ids the two results would disagree
+    // on every cell; matched by their section points, every cell's fate is the same as before.
     let relabelled = relabelled_with_a_decoy(&dop);
     let own_terms = pitchroll::experiments::verification::Verifiable::fates(&relabelled);
     assert!(
@@ -377,6 +376,21 @@ fn verify_matches_a_basins_attractors_by_their_section_points_whatever_their_ids
     );
     let matched = Verification::between(&rk4, &relabelled, methods).unwrap();
     assert_eq!(matched.points, v.points, "{}", matched.summary());
+
+    // The first result's renumbered, its decoy before the real roll attractor: the second's
+    // roll attractor is matched to the real one, the nearer, never to the decoy.
+    let first = relabelled_with_a_decoy(&rk4);
+    let matched = Verification::between(&first, &dop, methods).unwrap();
+    assert!(matched.changed().is_empty(), "{}", matched.summary());
+    let decoy = "attractor 0:";
+    assert!(
+        matched
+            .points
+            .iter()
+            .all(|[p, q]| !p.fate.starts_with(decoy) && !q.fate.starts_with(decoy)),
+        "{}",
+        matched.summary()
+    );
 }
 
 #[test]
