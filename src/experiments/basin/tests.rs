@@ -39,6 +39,8 @@ fn cells_that_have_not_settled_form_one_class_not_one_attractor_each() {
         "{}",
         unsettled.description
     );
+    // The unsettled class is grey in the figures and the recordings.
+    #[cfg(any(feature = "figures", feature = "recording"))]
     assert_eq!(r.attractor_colours()[0], [200, 200, 200]);
     // Settled cells keep their attractors, and the unsettled class (if any) comes last.
     let settled = fig2b_plane(3000.0, 3)

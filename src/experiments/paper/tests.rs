@@ -1,6 +1,7 @@
 //! The preset table: every panel valid, listed, and as the paper describes it.
 
 use super::{ids, list, preset, with_continuation, PresetOptions};
+#[cfg(feature = "figures")]
 use crate::output::write_csv;
 use crate::work::Control;
 use std::sync::atomic::AtomicBool;
