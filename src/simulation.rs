@@ -1029,7 +1029,9 @@ mod tests {
             },
             ..spec(10.0)
         };
-        assert!(bad_f1.ramped(ramp(Param::F1, 0.0, 0.01)).is_ok());
+        let run = bad_f1.ramped(ramp(Param::F1, 0.0, 0.01)).unwrap();
+        assert_eq!(run.params().f1, 0.0);
+        assert_eq!(*run.system().ramp(), ramp(Param::F1, 0.0, 0.01));
         let e = spec(-1.0).ramped(ramp(Param::F1, 0.0, 0.01)).unwrap_err();
         assert!(
             matches!(

@@ -47,7 +47,17 @@ fn presets_are_all_valid_and_listed() {
         continuation: true,
         ..PresetOptions::default()
     };
-    assert!(preset("fig6b", &continued).is_ok());
+    let p = preset("fig6b", &continued).unwrap();
+    assert_eq!((p.id, p.continuation), ("fig6b", true));
+    assert_eq!(p.output_name(), "fig6b-continuation");
+    let title = p
+        .experiment
+        .run_any(Control::new(&AtomicBool::new(true)))
+        .title();
+    assert!(
+        title.starts_with("Fig. 6b: periodic orbits continued in Ω"),
+        "{title}"
+    );
     assert!(preset("fig10a", &continued).is_err());
 }
 

@@ -110,10 +110,28 @@ fn the_table_has_exactly_its_columns() {
     for harmonic in &first[4..7] {
         assert!(harmonic.parse::<f64>().is_ok_and(|h| h > 0.0), "{first:?}");
     }
-    assert!(first[9].parse::<f64>().is_ok(), "{first:?}");
+    // The exponent and its uncertainty are the run's own (the plain path's, to the lanes'
+    // rounding).
+    let run = RunSpec {
+        params: spec.base.params.with(Param::Omega2, 0.45),
+        ..spec.base
+    }
+    .validate()
+    .unwrap()
+    .diagnose(&spec.diagnostics, &mut (), None);
+    let exponent = run.lyapunov.unwrap();
+    let uncertainty = run.lyapunov_convergence.unwrap().uncertainty();
     assert!(
-        first[10].parse::<f64>().is_ok_and(|u| u >= 0.0),
-        "{first:?}"
+        first[9]
+            .parse::<f64>()
+            .is_ok_and(|l| (l - exponent).abs() < 1e-9),
+        "{first:?}: the run's exponent is {exponent}"
+    );
+    assert!(
+        first[10]
+            .parse::<f64>()
+            .is_ok_and(|u| (u - uncertainty).abs() < 1e-9 && u > 0.0),
+        "{first:?}: the run's uncertainty is {uncertainty}"
     );
     assert_eq!(first[12].parse::<f64>(), Ok(spec.base.t_end), "{first:?}");
 }
