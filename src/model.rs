@@ -694,6 +694,21 @@ impl ForcedSystem for RampedPitchRoll {
     }
 }
 
+/// Parameters away from the paper's special values (ω1 = 1, where ω1 = ω1²; c1 = c2; f2 = 0),
+/// for the tests: a dropped or mis-squared ω1, swapped dampings or a lost roll forcing change
+/// what is computed with them. Near the internal resonance (Ω ≈ ω1 ≈ 2·ω2), where the
+/// roll-free response is unstable.
+#[cfg(test)]
+pub(crate) const OFF_PAPER: Params = Params {
+    omega1: 1.2,
+    omega2: 0.6,
+    c1: 0.008,
+    c2: 0.003,
+    f1: 0.003,
+    f2: 0.004,
+    omega: 1.22,
+};
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -856,5 +871,92 @@ mod tests {
             p.except(&[Param::Omega2, Param::F2]).to_string(),
             "ω₁ = 1, c₁ = 0.005, c₂ = 0.005, f₁ = 0.004, Ω = 1.04"
         );
+    }
+
+    /// States inside the domain: pitch stretched and compressed, roll small and large,
+    /// rates of both signs.
+    const STATES: [[f64; 4]; 4] = [
+        [0.13, -0.07, 0.4, 0.21],
+        [-0.35, 0.3, -1.2, -0.6],
+        [0.6, 0.05, 2.5, 1.4],
+        [0.0, 0.0, 0.0, 0.0],
+    ];
+
+    #[test]
+    fn the_jacobian_matches_finite_differences_off_the_papers_values() {
+        let sys = PitchRoll::new(OFF_PAPER).unwrap();
+        for state in STATES {
+            let y = State::from(state);
+            for t in [0.0, 1.7, 4.1] {
+                let (derivative, jacobian) = sys.derivative_and_jacobian(t, &y);
+                assert_eq!(derivative, sys.derivative(t, &y));
+                assert_eq!(jacobian, sys.jacobian(t, &y));
+                for j in 0..4 {
+                    let h = 1e-6;
+                    let (mut up, mut down) = (y, y);
+                    up[j] += h;
+                    down[j] -= h;
+                    let column = (sys.derivative(t, &up) - sys.derivative(t, &down)) / (2.0 * h);
+                    for i in 0..4 {
+                        assert!(
+                            (jacobian[(i, j)] - column[i]).abs() < 1e-8 * (1.0 + column[i].abs()),
+                            "at {y:?}, t = {t}: J[{i},{j}] = {} but finite differences give {}",
+                            jacobian[(i, j)],
+                            column[i]
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_energy_changes_at_the_forcings_power_less_the_dampings() {
+        // Along the flow, dE/dt = (f1·ẋ + f2·φ̇)·cos(Ω t) − c1·ẋ² − c2·φ̇² (the power balance
+        // of (1a)–(1b)); here from E's change over ±h along the derivative.
+        let sys = PitchRoll::new(OFF_PAPER).unwrap();
+        let p = OFF_PAPER;
+        for state in STATES {
+            let y = State::from(state);
+            for t in [0.0, 0.9, 2.3] {
+                let v = sys.derivative(t, &y);
+                let h = 1e-5;
+                let rate = (sys.energy(&(y + v * h)) - sys.energy(&(y - v * h))) / (2.0 * h);
+                let (xd, phid) = (y[X_DOT], y[PHI_DOT]);
+                let power = (p.f1 * xd + p.f2 * phid) * (p.omega * t).cos()
+                    - p.c1 * xd * xd
+                    - p.c2 * phid * phid;
+                assert!(
+                    (rate - power).abs() < 1e-8,
+                    "at {y:?}, t = {t}: dE/dt = {rate}, the power balance {power}"
+                );
+            }
+        }
+        // The energy itself: a spring stretched by x at rest stores ½ω1²x²; a pendulum at
+        // rest at φ, ω2²(1 + x)(1 − cos φ).
+        let stretched = sys.energy(&State::new(0.3, 0.0, 0.0, 0.0));
+        assert!((stretched - 0.5 * 1.44 * 0.09).abs() < 1e-15);
+        let swung = sys.energy(&State::new(0.0, 0.0, 0.5, 0.0));
+        assert!((swung - 0.36 * (1.0 - 0.5f64.cos())).abs() < 1e-15);
+    }
+
+    #[test]
+    fn the_linear_pitch_amplitude_is_that_of_the_forced_damped_oscillator() {
+        // With φ ≡ 0 the pitch is ẍ + c1·ẋ + ω1²·x = f1·cos Ωt: x = a1·cos(Ωt − δ) solves it
+        // when (ω1² − Ω²)·a1 = f1·cos δ and c1·Ω·a1 = f1·sin δ.
+        let sys = PitchRoll::new(OFF_PAPER).unwrap();
+        let p = OFF_PAPER;
+        let a1 = sys.linear_pitch_amplitude();
+        let delta = (p.c1 * p.omega).atan2(p.omega1 * p.omega1 - p.omega * p.omega);
+        for t in [0.0, 0.7, 3.0] {
+            let phase = p.omega * t - delta;
+            let y = State::new(a1 * phase.cos(), -p.omega * a1 * phase.sin(), 0.0, 0.0);
+            let xdd = -p.omega * p.omega * a1 * phase.cos();
+            // The roll forcing f2 moves φ̈ only.
+            assert!(
+                (sys.derivative(t, &y)[X_DOT] - xdd).abs() < 1e-15,
+                "t = {t}"
+            );
+        }
     }
 }

@@ -637,6 +637,7 @@ fn real_roots(c: &[f64]) -> Vec<f64> {
 mod tests {
     use super::*;
     use crate::integrator::{Rk4, Stepper};
+    use crate::model::{PitchRoll, OFF_PAPER};
 
     fn fig1a(omega2: f64) -> Params {
         Params {
@@ -851,5 +852,181 @@ mod tests {
         for (got, want) in r.iter().zip([-3.0, 1.0, 2.0]) {
             assert!((got - want).abs() < 1e-13);
         }
+    }
+
+    /// Slow states of a few sizes and phases, pitch and roll both present.
+    const SLOW_STATES: [[f64; 4]; 3] = [
+        [0.031, -0.012, 0.21, 0.07],
+        [-0.004, 0.05, -0.03, 0.11],
+        [0.02, 0.0, 0.0, -0.3],
+    ];
+
+    #[test]
+    fn the_jacobian_is_the_vector_fields_derivative_off_the_papers_values() {
+        let flow = SlowFlow::new(&OFF_PAPER).unwrap();
+        for z in SLOW_STATES {
+            let z = SlowState::from(z);
+            let m = flow.jacobian(&z);
+            for k in 0..4 {
+                let e = SlowState::ith(k, 1e-6);
+                let fd = (flow.eval(0.0, &(z + e)) - flow.eval(0.0, &(z - e))) / 2e-6;
+                for r in 0..4 {
+                    assert!(
+                        (m[(r, k)] - fd[r]).abs() < 1e-9,
+                        "at {z:?} ({r}, {k}): {} vs {}",
+                        m[(r, k)],
+                        fd[r]
+                    );
+                }
+            }
+        }
+    }
+
+    /// The slow state's rates from the model itself: on the model's state `y` at time `t`,
+    /// `dX/dt = −(i/Ω)·(ẍ + Ω²x)·e^{−iΩt}` and `dY/dt = −(2i/Ω)·(φ̈ + Ω²φ/4)·e^{−iΩt/2}`
+    /// exactly (differentiating [`SlowFlow::slow_state`]), averaged over a roll period
+    /// `4π/Ω` of the first-order motion of `z` ([`SlowFlow::model_state`]) by the
+    /// trapezoidal rule, exact for the motion's harmonics.
+    fn averaged_model_rates(flow: &SlowFlow, z: &SlowState) -> SlowState {
+        let p = flow.params();
+        let model = PitchRoll::new(*p).unwrap();
+        let w = p.omega;
+        let n = 256;
+        let mut sum = SlowState::zeros();
+        for j in 0..n {
+            let t = 4.0 * std::f64::consts::PI / w * j as f64 / n as f64;
+            let y = flow.model_state(t, z);
+            let d = model.derivative(t, &y);
+            let pitch = Complex::new(0.0, -1.0 / w)
+                * (d[X_DOT] + w * w * y[X])
+                * Complex::from_polar(1.0, -w * t);
+            let roll = Complex::new(0.0, -2.0 / w)
+                * (d[PHI_DOT] + w * w / 4.0 * y[PHI])
+                * Complex::from_polar(1.0, -w * t / 2.0);
+            sum += SlowState::new(pitch.re, pitch.im, roll.re, roll.im);
+        }
+        sum / n as f64
+    }
+
+    #[test]
+    fn the_slow_flow_is_the_models_rate_averaged_over_its_first_order_motion() {
+        // Off the paper's values and at one of its panels: the averaged rates at rest are
+        // the forcing's (f2, at Ω, off roll's resonance, drops out); their derivative there is
+        // the slow flow's linear part (detunings, dampings); their second difference at zero
+        // damping its quadratic part (the couplings k1, k2) — each to the size of the next
+        // order, the cubic terms the slow flow leaves out.
+        for params in [OFF_PAPER, fig1a(0.47)] {
+            let flow = SlowFlow::new(&params).unwrap();
+            let rest = SlowState::zeros();
+            let forcing = averaged_model_rates(&flow, &rest);
+            assert!(
+                (forcing - flow.eval(0.0, &rest)).amax() < 1e-15,
+                "{params:?}: {forcing:?} against {:?}",
+                flow.eval(0.0, &rest)
+            );
+            let h = 1e-4;
+            let linear = flow.jacobian(&rest);
+            for k in 0..4 {
+                let e = SlowState::ith(k, h);
+                let column = (averaged_model_rates(&flow, &e) - averaged_model_rates(&flow, &-e))
+                    / (2.0 * h);
+                assert!(
+                    (column - linear.column(k)).amax() < 1e-8,
+                    "{params:?}, column {k}: {column:?} against {:?}",
+                    linear.column(k)
+                );
+            }
+            let undamped = SlowFlow::new(&Params {
+                c1: 0.0,
+                c2: 0.0,
+                ..params
+            })
+            .unwrap();
+            for z in SLOW_STATES {
+                let z = SlowState::from(z);
+                let second = |rates: &dyn Fn(&SlowState) -> SlowState| {
+                    (rates(&(z * h)) + rates(&(-z * h)) - 2.0 * rates(&rest)) / (2.0 * h * h)
+                };
+                let model = second(&|v| averaged_model_rates(&undamped, v));
+                let theory = second(&|v| undamped.eval(0.0, v));
+                assert!(
+                    (model - theory).amax() < 1e-6,
+                    "{params:?} at {z:?}: {model:?} against {theory:?}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_pitch_mean_is_the_mean_the_roll_drives_in_the_pitch_equation() {
+        // Averaged over a roll cycle φ = a2·cos(Ωt/2) with x ≡ 0, the pitch equation's
+        // mean is ω1²·x̄ = ⟨φ̇² − ω2²·(1 − cos φ)⟩, to order a2⁴.
+        let flow = SlowFlow::new(&OFF_PAPER).unwrap();
+        let p = OFF_PAPER;
+        let model = PitchRoll::new(p).unwrap();
+        for a2 in [1e-2, 3e-3] {
+            let z = SlowState::new(0.0, 0.0, a2, 0.0);
+            let n = 256;
+            let mut sum = 0.0;
+            for j in 0..n {
+                let t = 4.0 * std::f64::consts::PI / p.omega * j as f64 / n as f64;
+                let y = flow.model_state(t, &z);
+                // ẍ less its forcing and linear terms: the roll's drive.
+                let free = State::new(0.0, 0.0, y[PHI], y[PHI_DOT]);
+                let drive = model.derivative(t, &free)[X_DOT] - p.f1 * (p.omega * t).cos();
+                sum += drive / (p.omega1 * p.omega1);
+            }
+            let mean = sum / n as f64;
+            assert!(
+                (mean - flow.pitch_mean(a2)).abs() < 1e-4 * flow.pitch_mean(a2).abs(),
+                "a2 = {a2}: {mean} against {}",
+                flow.pitch_mean(a2)
+            );
+        }
+    }
+
+    #[test]
+    fn fixed_points_and_boundaries_off_the_papers_values() {
+        let flow = SlowFlow::new(&OFF_PAPER).unwrap();
+        let coupled = flow.coupled();
+        assert!(!coupled.is_empty());
+        for fp in flow.fixed_points() {
+            let rate = flow.eval(0.0, &fp.state).norm();
+            assert!(rate < 1e-14, "{:?}: |rate| = {rate}", fp.branch);
+            let (a1, a2) = amplitudes(&fp.state);
+            assert_eq!((fp.a1, fp.a2), (a1, a2));
+        }
+        for fp in &coupled {
+            assert!((fp.a1 - flow.saturated_pitch()).abs() < 1e-14);
+        }
+        let rf = flow.roll_free();
+        let linear = PitchRoll::new(OFF_PAPER).unwrap().linear_pitch_amplitude();
+        assert!((rf.a1 - linear).abs() < 1e-15 && (rf.a1 - flow.roll_free_pitch()).abs() < 1e-15);
+        assert_eq!(rf.stable(), rf.a1 < flow.saturated_pitch());
+        // The closed-form boundaries in every parameter: where the roll-free growth rate
+        // passes zero.
+        for param in [
+            Param::Omega2,
+            Param::Omega,
+            Param::F1,
+            Param::C1,
+            Param::C2,
+            Param::Omega1,
+        ] {
+            let roots = roll_free_boundaries(&OFF_PAPER, param);
+            assert!(!roots.is_empty(), "{param}");
+            for v in roots {
+                let at = |v: f64| {
+                    SlowFlow::new(&OFF_PAPER.with(param, v))
+                        .unwrap()
+                        .roll_free()
+                        .growth_rate()
+                };
+                let h = 1e-6 * v.abs().max(1e-3);
+                assert!(at(v).abs() < 1e-9, "{param} = {v}: rate {}", at(v));
+                assert!(at(v - h).signum() != at(v + h).signum(), "{param} = {v}");
+            }
+        }
+        assert!(roll_free_boundaries(&OFF_PAPER, Param::F2).is_empty());
     }
 }

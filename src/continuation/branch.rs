@@ -1110,4 +1110,52 @@ mod tests {
         }
         assert!(checked >= 6);
     }
+
+    #[test]
+    fn a_branch_continued_off_the_papers_values_is_made_of_orbits_plain_steps_repeat() {
+        // Continued in ω1 itself, with c1 ≠ c2 and f2 ≠ 0: every point of the branch is an
+        // orbit of its own ω1 — plain RK4 steps over its period bring it back — and the
+        // branch passes the middle of the range where Newton, started afresh, finds the same
+        // orbit.
+        let base = crate::model::OFF_PAPER;
+        let settings = Settings {
+            max_period: 1,
+            margin: 0.0,
+            ..Settings::new(Param::Omega1, 1.25, 1.4)
+        };
+        let start = base.with(Param::Omega1, 1.25);
+        let d = continue_orbit(&start, &State::zeros(), 1.25, 1, settings, None).unwrap();
+        let branch = &d.branches[0];
+        assert_eq!(branch.ends.1, BranchEnd::LeftRange, "{:?}", branch.ends);
+        assert!(branch.points.len() > 5);
+        let last = branch.points.last().unwrap().value;
+        assert!((last - 1.4).abs() < 1e-9, "the branch ends at ω1 = {last}");
+        for point in &branch.points {
+            let system = PitchRoll::new(base.with(Param::Omega1, point.value)).unwrap();
+            let n = (base.forcing_period() / settings.dt).ceil() as usize;
+            let h = base.forcing_period() / n as f64;
+            let mut stepper = crate::integrator::Rk4::new(h);
+            let mut y = point.orbit.point;
+            for i in 0..n {
+                crate::integrator::Stepper::step_by(&mut stepper, &system, i as f64 * h, &mut y, h);
+            }
+            assert!(
+                (y - point.orbit.point).amax() < 1e-9,
+                "ω1 = {}: {y:?} against {:?}",
+                point.value,
+                point.orbit.point
+            );
+        }
+        let middle = branch
+            .points
+            .iter()
+            .min_by(|a, b| (a.value - 1.3).abs().total_cmp(&(b.value - 1.3).abs()))
+            .unwrap();
+        let system = PitchRoll::new(base.with(Param::Omega1, middle.value)).unwrap();
+        let afresh = Shooting::for_step(&system, settings.dt)
+            .converge(&system, &State::zeros(), 1)
+            .unwrap();
+        assert!((afresh.point - middle.orbit.point).amax() < 1e-9);
+        assert!((afresh.max_abs_multiplier() - middle.orbit.max_abs_multiplier()).abs() < 1e-9);
+    }
 }

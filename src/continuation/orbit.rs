@@ -451,4 +451,96 @@ mod tests {
             assert_eq!(orbit.stable(), omega2 == 0.40);
         }
     }
+
+    #[test]
+    fn off_the_papers_values_newton_finds_the_closed_form_no_roll_orbit_and_its_multipliers() {
+        // ω1 ≠ 1 and c1 ≠ c2 (f2 = 0 keeps the no-roll plane invariant): the orbit, its
+        // amplitude and its pitch multipliers exp((−c1/2 ± i·ω_d)·T), ω_d² = ω1² − c1²/4.
+        let p = Params {
+            f2: 0.0,
+            ..crate::model::OFF_PAPER
+        };
+        let system = PitchRoll::new(p).unwrap();
+        let shooting = Shooting::for_step(&system, 0.01);
+        let orbit = shooting.converge(&system, &State::zeros(), 1).unwrap();
+        let exact = no_roll_orbit(&p);
+        assert!(
+            (orbit.point - exact).amax() < 1e-9,
+            "{:?} against {:?}",
+            orbit.point,
+            exact
+        );
+        assert!((orbit.a1 - system.linear_pitch_amplitude()).abs() < 1e-6);
+        assert!((orbit.harmonics.pitch - system.linear_pitch_amplitude()).abs() < 1e-6);
+        let period = p.forcing_period();
+        let omega_d = (p.omega1 * p.omega1 - p.c1 * p.c1 / 4.0).sqrt();
+        let expected = Complex::from_polar((-p.c1 / 2.0 * period).exp(), omega_d * period);
+        for mu in orbit
+            .monodromy
+            .fixed_view::<2, 2>(0, 0)
+            .complex_eigenvalues()
+            .iter()
+        {
+            // RK4's phase error over the period, ω_d⁵·h⁴·T/120: 10⁻⁹ here.
+            let closest = (mu - expected).norm().min((mu - expected.conj()).norm());
+            assert!(closest < 5e-9, "{mu} against {expected}");
+        }
+        // The roll block: its determinant by Liouville, exp(−∫ (c2/r² + 2ẋ/r) dt), here
+        // against the independent integration of the linearised roll equation.
+        let roll = orbit.monodromy.fixed_view::<2, 2>(2, 2).determinant();
+        let independent = linearised_roll_monodromy(&p).determinant();
+        assert!(
+            (roll - independent).abs() < 1e-7 * independent.abs(),
+            "{roll} against {independent}"
+        );
+    }
+
+    #[test]
+    fn the_monodromy_is_the_maps_derivative_and_the_orbit_a_run_repeats() {
+        // Off the paper's values, f2 ≠ 0 among them (the orbit rolls at Ω): the monodromy
+        // matrix against central differences of the map, its multipliers against those of
+        // the differences, and the orbit against plain RK4 steps over its period.
+        let p = crate::model::OFF_PAPER;
+        let system = PitchRoll::new(p).unwrap();
+        let shooting = Shooting::for_step(&system, 0.01);
+        let orbit = shooting.converge(&system, &State::zeros(), 1).unwrap();
+        assert!(orbit.a2 > 1e-4, "f2 rolls the orbit: a2 = {}", orbit.a2);
+        let h = 1e-6;
+        let mut differences = Matrix4::zeros();
+        for j in 0..4 {
+            let mut up = orbit.point;
+            let mut down = orbit.point;
+            up[j] += h;
+            down[j] -= h;
+            let column = (shooting.map(&system, &up, 1, false).state
+                - shooting.map(&system, &down, 1, false).state)
+                / (2.0 * h);
+            differences.set_column(j, &column);
+        }
+        assert!(
+            (orbit.monodromy - differences).amax() < 1e-7,
+            "{} against {differences}",
+            orbit.monodromy
+        );
+        for (mu, nu) in orbit
+            .multipliers
+            .iter()
+            .zip(floquet_multipliers(&differences).iter())
+        {
+            assert!((mu - nu).norm() < 1e-6, "{mu} against {nu}");
+        }
+        let n = shooting.steps_per_period;
+        let step = p.forcing_period() / n as f64;
+        let mut stepper = Rk4::new(step);
+        let mut y = orbit.point;
+        for i in 0..n {
+            stepper.step_by(&system, i as f64 * step, &mut y, step);
+        }
+        assert!(
+            (y - orbit.point).amax() < 1e-10,
+            "{y:?} against {:?}",
+            orbit.point
+        );
+        assert!(orbit.residual <= 1e-10);
+    }
 }

@@ -824,4 +824,105 @@ mod tests {
             );
         }
     }
+
+    #[test]
+    fn lanes_of_different_systems_follow_the_scalar_rk4_and_its_tangent_equations() {
+        // Four lanes, each its own system off the paper's values (ω1 ≠ 1, c1 ≠ c2, f2 ≠ 0),
+        // state, step and tangent vector, against the plain path: RK4 on the model and on
+        // its tangent equations (the extended system the plain Lyapunov flow integrates).
+        use crate::analysis::lyapunov::TangentField;
+        use crate::model::OFF_PAPER;
+        use nalgebra::SVector;
+        let systems = [
+            OFF_PAPER,
+            Params {
+                omega1: 0.8,
+                c1: 0.002,
+                c2: 0.011,
+                f2: 0.02,
+                ..OFF_PAPER
+            },
+            Params {
+                omega2: 0.45,
+                omega: 0.93,
+                f1: 0.02,
+                ..OFF_PAPER
+            },
+            Params {
+                omega1: 1.5,
+                omega2: 0.7,
+                f2: 0.0,
+                ..OFF_PAPER
+            },
+        ];
+        let states = [
+            [0.2, 0.04, 0.1, 0.02],
+            [-0.3, 0.2, 1.1, -0.3],
+            [0.1, -0.05, -0.6, 0.9],
+            [0.05, 0.0, 0.02, 0.0],
+        ];
+        let tangents = [
+            [1.0, 0.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0, 0.0],
+            [0.0, 0.0, 1.0, 0.0],
+            [0.5, -0.5, 0.5, 0.5],
+        ];
+        let h = [0.01, 0.013, 0.007, 0.011];
+        let mut lanes = LaneParams::<4>::default();
+        let mut y: LaneStates<4> = [[0.0; 4]; 4];
+        let mut v: LaneStates<4> = [[0.0; 4]; 4];
+        let mut plain = [SVector::<f64, 8>::zeros(); 4];
+        for lane in 0..4 {
+            lanes.set(lane, &systems[lane]);
+            for c in 0..4 {
+                y[c][lane] = states[lane][c];
+                v[c][lane] = tangents[lane][c];
+                plain[lane][c] = states[lane][c];
+                plain[lane][4 + c] = tangents[lane][c];
+            }
+        }
+        let models = systems.map(|p| PitchRoll::new(p).unwrap());
+        let turns = Turns::of(Scalar, &lanes, &h);
+        for n in 0..600 {
+            let t: [f64; 4] = std::array::from_fn(|lane| n as f64 * h[lane]);
+            for lane in 0..4 {
+                let field = TangentField::new(&models[lane]);
+                let mut stepper = crate::integrator::Rk4::new(h[lane]);
+                crate::integrator::Stepper::step_by(
+                    &mut stepper,
+                    &field,
+                    t[lane],
+                    &mut plain[lane],
+                    h[lane],
+                );
+            }
+            let (sin_f, cos_f) = forcing_phase(Scalar, &lanes, &t);
+            rk4(
+                Scalar,
+                &lanes,
+                &mut y,
+                (&sin_f, &cos_f),
+                &h,
+                &turns,
+                Some(&mut v),
+            );
+        }
+        for lane in 0..4 {
+            let scale = plain[lane].fixed_rows::<4>(4).amax();
+            for c in 0..4 {
+                assert!(
+                    (y[c][lane] - plain[lane][c]).abs() <= 1e-12,
+                    "lane {lane}, component {c}: {} against {}",
+                    y[c][lane],
+                    plain[lane][c]
+                );
+                assert!(
+                    (v[c][lane] - plain[lane][4 + c]).abs() <= 1e-11 * scale,
+                    "lane {lane}, tangent component {c}: {} against {}",
+                    v[c][lane],
+                    plain[lane][4 + c]
+                );
+            }
+        }
+    }
 }

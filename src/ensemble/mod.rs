@@ -1651,4 +1651,94 @@ mod tests {
         let got = diagnose_all(&runs, &DiagnosticsOptions::default(), &Control::new(&stop));
         assert!(got.iter().all(Option::is_none));
     }
+
+    #[test]
+    fn off_the_papers_values_the_lanes_agree_with_the_plain_path() {
+        // ω1 ≠ 1, c1 ≠ c2, f2 ≠ 0 (crate::model::OFF_PAPER and neighbours), with the largest
+        // exponent: the lanes' states, harmonics, exponent and log stretch (in the energy
+        // norm, whose weights are ω1 and ω2) against the plain path's, as at the paper's
+        // values.
+        use crate::model::OFF_PAPER;
+        let opts = DiagnosticsOptions {
+            lyapunov: true,
+            ..full_length()
+        };
+        let at = |params: Params, ic: [f64; 4]| {
+            RunSpec {
+                t_end: 300.0,
+                ..RunSpec::paper(params, State::from(ic))
+            }
+            .validate()
+            .unwrap()
+        };
+        let runs = [
+            at(OFF_PAPER, IC_A),
+            at(OFF_PAPER, IC_B),
+            at(
+                Params {
+                    omega1: 0.8,
+                    omega2: 0.41,
+                    omega: 0.83,
+                    c1: 0.002,
+                    c2: 0.011,
+                    f2: 0.02,
+                    ..OFF_PAPER
+                },
+                IC_A,
+            ),
+            at(
+                Params {
+                    omega1: 1.5,
+                    omega2: 0.7,
+                    omega: 1.45,
+                    f1: 0.01,
+                    ..OFF_PAPER
+                },
+                IC_B,
+            ),
+        ];
+        let mut lanes = Stretches {
+            runs: &runs,
+            next: 0,
+            stretches: vec![Vec::new(); runs.len()],
+        };
+        drive(&mut lanes, &opts, &Control::default());
+        let diagnosed = diagnose_all(&runs, &opts, &Control::default());
+        for (i, (run, lane)) in runs.iter().zip(&diagnosed).enumerate() {
+            let mut stretches = Vec::new();
+            let plain = run.diagnose(&opts, &mut SectionsOf(&mut stretches), None);
+            let lane = lane.as_ref().unwrap();
+            assert_eq!(lane.outcome.steps, plain.outcome.steps, "run {i}");
+            let scale = plain.outcome.last_state.amax();
+            assert!(
+                (lane.outcome.last_state - plain.outcome.last_state).amax() < 1e-10 * scale,
+                "run {i}: {:?} against {:?}",
+                lane.outcome.last_state,
+                plain.outcome.last_state
+            );
+            assert_eq!(lane.classification, plain.classification, "run {i}");
+            let (h, ph) = (lane.harmonics.unwrap(), plain.harmonics.unwrap());
+            for (a, b) in [
+                (h.pitch, ph.pitch),
+                (h.roll, ph.roll),
+                (h.pitch_mean, ph.pitch_mean),
+            ] {
+                assert!(
+                    (a - b).abs() < 1e-9 * ph.pitch.max(ph.roll),
+                    "run {i}: {h:?} against {ph:?}"
+                );
+            }
+            let (l, p) = (lane.lyapunov.unwrap(), plain.lyapunov.unwrap());
+            assert!((l - p).abs() < 1e-9, "run {i}: exponent {l} against {p}");
+            assert_eq!(lanes.stretches[i].len(), stretches.len(), "run {i}");
+            for (l, p) in lanes.stretches[i].iter().zip(&stretches) {
+                assert_eq!(l.0, p.0);
+                let (l, p) = (l.1.unwrap(), p.1.unwrap());
+                assert!(
+                    (l - p).abs() < 1e-9 * (1.0 + p.abs()),
+                    "run {i}: {l} vs {p}"
+                );
+            }
+        }
+    }
 }
