@@ -959,4 +959,21 @@ mod tests {
             );
         }
     }
+
+    #[test]
+    fn frequencies_must_be_positive_dampings_and_forcings_may_be_zero() {
+        for param in Param::ALL {
+            let positive = matches!(param, Param::Omega1 | Param::Omega2 | Param::Omega);
+            let refused = |value: f64| Err(ModelError::Parameter { param, value });
+            assert_eq!(
+                param.check(0.0),
+                if positive { refused(0.0) } else { Ok(()) },
+                "{param}"
+            );
+            assert_eq!(param.check(1e-300), Ok(()), "{param}");
+            assert_eq!(param.check(-1e-300), refused(-1e-300), "{param}");
+            assert_eq!(param.check(f64::INFINITY), refused(f64::INFINITY), "{param}");
+            assert!(param.check(f64::NAN).is_err(), "{param}");
+        }
+    }
 }
