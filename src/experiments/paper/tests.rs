@@ -1,6 +1,7 @@
 //! The preset table: every panel valid, listed, and as the paper describes it.
 
 use super::{ids, list, preset, with_continuation, PresetOptions};
+#[cfg(feature = "figures")]
 use crate::output::write_csv;
 use crate::work::Control;
 use std::sync::atomic::AtomicBool;
@@ -46,7 +47,17 @@ fn presets_are_all_valid_and_listed() {
         continuation: true,
         ..PresetOptions::default()
     };
-    assert!(preset("fig6b", &continued).is_ok());
+    let p = preset("fig6b", &continued).unwrap();
+    assert_eq!((p.id, p.continuation), ("fig6b", true));
+    assert_eq!(p.output_name(), "fig6b-continuation");
+    let title = p
+        .experiment
+        .run_any(Control::new(&AtomicBool::new(true)))
+        .title();
+    assert!(
+        title.starts_with("Fig. 6b: periodic orbits continued in Ω"),
+        "{title}"
+    );
     assert!(preset("fig10a", &continued).is_err());
 }
 
