@@ -972,7 +972,11 @@ mod tests {
             );
             assert_eq!(param.check(1e-300), Ok(()), "{param}");
             assert_eq!(param.check(-1e-300), refused(-1e-300), "{param}");
-            assert_eq!(param.check(f64::INFINITY), refused(f64::INFINITY), "{param}");
+            assert_eq!(
+                param.check(f64::INFINITY),
+                refused(f64::INFINITY),
+                "{param}"
+            );
             assert!(param.check(f64::NAN).is_err(), "{param}");
         }
     }

@@ -221,7 +221,10 @@ fn survives_kills(writer: &Writer, seed: u64, kills: usize) {
             let watched = running_until(&mut child, dir.path(), || writing_outputs(dir.path()));
             let delay = Duration::from_secs_f64(0.02 * draws.unit());
             std::thread::sleep(delay);
-            (watched, format!("killed {delay:?} into writing its outputs"))
+            (
+                watched,
+                format!("killed {delay:?} into writing its outputs"),
+            )
         } else {
             let at = span.mul_f64(draws.unit());
             let deadline = Instant::now() + at;
