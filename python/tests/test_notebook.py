@@ -158,6 +158,18 @@ def test_what_the_notebooks_text_says_of_its_results_holds(command_line):
     # Section 3: "At T = 3000 the motion is chaotic by every measure: a positive exponent".
     summary = json.loads((command_line / "run.json").read_text())
     assert summary["regime"] == "chaotic" and summary["lyapunov"] > 0, summary
+    # Section 4: "at the weakest forcing it spans ω2 = 0.46–0.52 (at 0.53 the run has not
+    # settled by T = 3000) ... B, whose roll tongue is narrower at weak forcing".
+    atlas = read_csv(command_line / "atlas.csv")
+    weakest = min(float(y) for y in atlas["y"])
+    cells = {ic: {round(float(x), 2): (regime, period) for x, y, i, regime, period in zip(
+        atlas["x"], atlas["y"], atlas["ic"], atlas["regime"], atlas["period"])
+        if i == ic and float(y) == weakest} for ic in "AB"}
+    tongue = {ic: sorted(x for x, (_, period) in cells[ic].items() if period == "2")
+              for ic in "AB"}
+    assert tongue["A"] == [round(0.46 + 0.01 * k, 2) for k in range(7)], cells["A"]
+    assert cells["A"][0.53][0] == "transient", cells["A"]
+    assert set(tongue["B"]) < set(tongue["A"]), tongue
 
 
 def test_the_viewer_cell_displayed_the_viewer(executed):
