@@ -48,7 +48,7 @@ fn example(name: &str) -> Command {
 
 #[test]
 fn the_fig3_example_prints_what_pitchroll_run_gives() {
-    let output = example("fig3").output().unwrap();
+    let output = common::output_of(&mut example("fig3"));
     let printed = common::succeeded(&output);
     let stdout = String::from_utf8_lossy(&output.stdout);
     let run = common::run(&["run", "--lyapunov", "--log-every", "1000", "--json", "-"]);
@@ -89,7 +89,7 @@ fn the_fig3_example_prints_what_pitchroll_run_gives() {
 fn the_small_basin_example_writes_the_tables_pitchroll_basin_writes() {
     let dir = common::temp_dir();
     let ours = common::path_in(&dir, "example.csv");
-    let output = example("small_basin").arg(&ours).output().unwrap();
+    let output = common::output_of(example("small_basin").arg(&ours));
     common::succeeded(&output);
     let stdout = String::from_utf8_lossy(&output.stdout);
     assert!(

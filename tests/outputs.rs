@@ -27,11 +27,7 @@ fn contents(dir: &Path) -> BTreeMap<String, Vec<u8>> {
 /// and that `dir` holds exactly what it held before; the message.
 fn refused_leaving_nothing(dir: &Path, args: &[&str], needle: &str) -> String {
     let before = contents(dir);
-    let output = common::pitchroll()
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("pitchroll starts");
+    let output = common::output_of(common::pitchroll().args(args).current_dir(dir));
     let message = common::refused(&output, needle);
     assert_eq!(
         contents(dir),

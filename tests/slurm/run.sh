@@ -46,6 +46,8 @@ finish() {
   exit "$rc"
 }
 trap finish EXIT
+# Stopped (CI's stage limit, or CI ending without it), it still stops the cluster.
+trap 'exit 143' TERM
 
 # Prints the jobs' output files under $1 and the daemons' logs, then fails.
 fail() {
