@@ -327,6 +327,42 @@ mod tests {
         assert!((ratio - 16.0).abs() < 1.0, "error ratio {ratio}");
     }
 
+    /// The oscillator driven at twice its frequency, `ẍ + x = cos 2t`, from rest at x = 1:
+    /// `x = (4/3)·cos t − (1/3)·cos 2t` exactly. Its field depends on time, as a forced model's
+    /// does: RK4 must take each stage's time right to stay fourth order.
+    fn driven(t: f64, y: &Vector2<f64>) -> Vector2<f64> {
+        Vector2::new(y[1], -y[0] + (2.0 * t).cos())
+    }
+
+    fn driven_error_at(t_end: f64, n: usize) -> f64 {
+        let dt = t_end / n as f64;
+        let mut stepper = Rk4::new(dt);
+        let mut y = Vector2::new(1.0, 0.0);
+        for i in 0..n {
+            stepper.step(&driven, i as f64 * dt, &mut y);
+        }
+        let exact = Vector2::new(
+            4.0 / 3.0 * t_end.cos() - (2.0 * t_end).cos() / 3.0,
+            -4.0 / 3.0 * t_end.sin() + 2.0 / 3.0 * (2.0 * t_end).sin(),
+        );
+        (y - exact).norm()
+    }
+
+    #[test]
+    fn rk4_is_fourth_order_on_a_driven_oscillator() {
+        let coarse = driven_error_at(10.0, 100);
+        let fine = driven_error_at(10.0, 200);
+        let ratio = coarse / fine;
+        assert!(
+            (ratio - 16.0).abs() < 1.0,
+            "error ratio {ratio} ({coarse:e}, {fine:e})"
+        );
+        assert!(
+            fine < 1.5e-6,
+            "error {fine:e} at dt = 0.05 (7.4e-7 measured)"
+        );
+    }
+
     #[test]
     fn step_by_lands_on_the_requested_time() {
         let mut stepper = Rk4::new(0.1);
