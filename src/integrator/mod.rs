@@ -341,11 +341,7 @@ mod tests {
         for i in 0..n {
             stepper.step(&driven, i as f64 * dt, &mut y);
         }
-        let exact = Vector2::new(
-            4.0 / 3.0 * t_end.cos() - (2.0 * t_end).cos() / 3.0,
-            -4.0 / 3.0 * t_end.sin() + 2.0 / 3.0 * (2.0 * t_end).sin(),
-        );
-        (y - exact).norm()
+        (y - driven_exact(t_end)).norm()
     }
 
     #[test]
@@ -361,6 +357,86 @@ mod tests {
             fine < 1.5e-6,
             "error {fine:e} at dt = 0.05 (7.4e-7 measured)"
         );
+    }
+
+    /// The driven oscillator's exact state at `t`.
+    fn driven_exact(t: f64) -> Vector2<f64> {
+        Vector2::new(
+            4.0 / 3.0 * t.cos() - (2.0 * t).cos() / 3.0,
+            -4.0 / 3.0 * t.sin() + 2.0 / 3.0 * (2.0 * t).sin(),
+        )
+    }
+
+    #[test]
+    fn methods_are_named_as_method_takes_them_and_tolerances_go_with_dop853_alone() {
+        assert_eq!(Method::dop853(), Method::Dop853(DEFAULT_TOLERANCES));
+        assert_eq!(Method::from_name("rk4", None, None), Ok(Method::Rk4));
+        assert_eq!(
+            Method::from_name("dop853", None, None),
+            Ok(Method::dop853())
+        );
+        let given = Tolerances {
+            rtol: 1e-9,
+            atol: DEFAULT_TOLERANCES.atol,
+        };
+        assert_eq!(
+            Method::from_name("dop853", Some(1e-9), None),
+            Ok(Method::Dop853(given))
+        );
+        for (rtol, atol) in [(Some(1e-9), None), (None, Some(1e-9))] {
+            assert_eq!(
+                Method::from_name("rk4", rtol, atol),
+                Err(MethodError::TolerancesWithRk4)
+            );
+        }
+        assert_eq!(
+            Method::from_name("euler", None, None),
+            Err(MethodError::Unknown("euler".into()))
+        );
+        assert_eq!(
+            (Method::Rk4.name(), Method::dop853().name()),
+            ("rk4", "dop853")
+        );
+        assert_eq!(Method::Rk4.other(), Method::dop853());
+        assert_eq!(Method::Dop853(given).other(), Method::Rk4);
+    }
+
+    #[test]
+    fn both_methods_advance_probe_and_restart_on_the_exact_solution() {
+        for method in [Method::Rk4, Method::dop853()] {
+            let tolerance = if method == Method::Rk4 { 1e-6 } else { 1e-9 };
+            let (dt, t_end) = (0.05, 4.0);
+            let mut integrator =
+                Integrator::new(method, dt, &driven, 0.0, driven_exact(0.0), t_end);
+            for i in 0..40 {
+                let t = i as f64 * dt;
+                let before = *integrator.state();
+                // A probe part way gives the state there and leaves the output time alone.
+                let probed = integrator.probe(&driven, t, 0.3 * dt);
+                assert!(
+                    (probed - driven_exact(t + 0.3 * dt)).norm() < tolerance,
+                    "{method}"
+                );
+                assert_eq!(*integrator.state(), before, "{method}");
+                integrator.advance(&driven, t, dt);
+                let error = (integrator.state() - driven_exact(t + dt)).norm();
+                assert!(error < tolerance, "{method}: {error:e} at t = {}", t + dt);
+            }
+            // Restarted at t = 2 from another state, it goes on as a fresh start there does.
+            let (t, restart) = (2.0, Vector2::new(0.5, -0.25));
+            integrator.reset(&driven, t, restart);
+            let mut fresh = Integrator::new(method, dt, &driven, t, restart, t_end);
+            for i in 0..20 {
+                let s = t + i as f64 * dt;
+                integrator.advance(&driven, s, dt);
+                fresh.advance(&driven, s, dt);
+            }
+            // RK4 to the bit; DOP853 within its tolerance (its restarted step size is not a
+            // fresh start's: 1.3e-11 apart here).
+            let apart = (integrator.state() - fresh.state()).norm();
+            let agree = if method == Method::Rk4 { 0.0 } else { 1e-9 };
+            assert!(apart <= agree, "{method}: {apart:e} from a fresh start");
+        }
     }
 
     #[test]
