@@ -309,20 +309,27 @@ mod tests {
         Vector2::new(y[1], -y[0])
     }
 
-    fn error_at(t_end: f64, n: usize) -> f64 {
+    /// RK4's error at `t_end` after `n` steps of `field` from `(1, 0)` at 0, against `exact`.
+    fn error_at(
+        field: fn(f64, &Vector2<f64>) -> Vector2<f64>,
+        exact: fn(f64) -> Vector2<f64>,
+        t_end: f64,
+        n: usize,
+    ) -> f64 {
         let dt = t_end / n as f64;
         let mut stepper = Rk4::new(dt);
         let mut y = Vector2::new(1.0, 0.0);
         for i in 0..n {
-            stepper.step(&oscillator, i as f64 * dt, &mut y);
+            stepper.step(&field, i as f64 * dt, &mut y);
         }
-        (y - Vector2::new(t_end.cos(), -t_end.sin())).norm()
+        (y - exact(t_end)).norm()
     }
 
     #[test]
     fn rk4_is_fourth_order_on_the_harmonic_oscillator() {
-        let coarse = error_at(10.0, 100);
-        let fine = error_at(10.0, 200);
+        let exact = |t: f64| Vector2::new(t.cos(), -t.sin());
+        let coarse = error_at(oscillator, exact, 10.0, 100);
+        let fine = error_at(oscillator, exact, 10.0, 200);
         let ratio = coarse / fine;
         assert!((ratio - 16.0).abs() < 1.0, "error ratio {ratio}");
     }
@@ -334,20 +341,10 @@ mod tests {
         Vector2::new(y[1], -y[0] + (2.0 * t).cos())
     }
 
-    fn driven_error_at(t_end: f64, n: usize) -> f64 {
-        let dt = t_end / n as f64;
-        let mut stepper = Rk4::new(dt);
-        let mut y = Vector2::new(1.0, 0.0);
-        for i in 0..n {
-            stepper.step(&driven, i as f64 * dt, &mut y);
-        }
-        (y - driven_exact(t_end)).norm()
-    }
-
     #[test]
     fn rk4_is_fourth_order_on_a_driven_oscillator() {
-        let coarse = driven_error_at(10.0, 100);
-        let fine = driven_error_at(10.0, 200);
+        let coarse = error_at(driven, driven_exact, 10.0, 100);
+        let fine = error_at(driven, driven_exact, 10.0, 200);
         let ratio = coarse / fine;
         assert!(
             (ratio - 16.0).abs() < 1.0,
