@@ -305,8 +305,22 @@ mod tests {
         assert!((f.x / 1.04 - 1.0).abs() < 1e-4, "pitch at {}", f.x);
         assert!((f.phi / 0.52 - 1.0).abs() < 1e-4, "roll at {}", f.phi);
         let spectra = d.spectra.unwrap();
-        assert!(spectra.omega.last().unwrap() <= &(3.0 * 1.04));
+        // The spectra reach up to 3Ω, within one bin of the window's (2π/300).
+        let top = *spectra.omega.last().unwrap();
+        assert!(
+            top <= 3.0 * 1.04 && top > 3.0 * 1.04 - 0.05,
+            "spectra up to {top}"
+        );
         assert!(spectra.omega.len() < 400);
+        // Ω holds still: the harmonics over the window's whole roll cycles are there, the
+        // roll's at Ω/2 that of a nearly sinusoidal roll of amplitude a2.
+        let h = d.harmonics.expect("harmonics of a fixed-Ω run");
+        assert!(h.periods > 0 && h.periods % 2 == 0, "{h:?}");
+        assert!(
+            (h.roll / d.a2 - 1.0).abs() < 0.1,
+            "{h:?} against a2 = {}",
+            d.a2
+        );
     }
 
     #[test]
