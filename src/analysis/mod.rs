@@ -315,7 +315,7 @@ mod tests {
         // Ω holds still: the harmonics over the window's whole roll cycles are there, the
         // roll's at Ω/2 that of a nearly sinusoidal roll of amplitude a2.
         let h = d.harmonics.expect("harmonics of a fixed-Ω run");
-        assert!(h.periods > 0 && h.periods % 2 == 0, "{h:?}");
+        assert!(h.periods > 0 && h.periods.is_multiple_of(2), "{h:?}");
         assert!(
             (h.roll / d.a2 - 1.0).abs() < 0.1,
             "{h:?} against a2 = {}",
