@@ -718,9 +718,9 @@ mod tests {
         assert_eq!(rf.stable(), rf.a1 < flow.saturated_pitch());
     }
 
-    #[test]
-    fn the_boundaries_are_where_the_roll_free_branch_changes_stability() {
-        let base = Params::default();
+    /// The closed-form boundaries about `base` in every parameter are where the roll-free
+    /// growth rate passes zero (none in f2, which the roll-free branch does not feel).
+    fn assert_boundaries_change_stability(base: &Params) {
         for param in [
             Param::Omega2,
             Param::Omega,
@@ -729,7 +729,7 @@ mod tests {
             Param::C2,
             Param::Omega1,
         ] {
-            let roots = roll_free_boundaries(&base, param);
+            let roots = roll_free_boundaries(base, param);
             assert!(!roots.is_empty(), "{param}");
             for v in roots {
                 let at = |v: f64| {
@@ -743,7 +743,13 @@ mod tests {
                 assert!(at(v - h).signum() != at(v + h).signum(), "{param} = {v}");
             }
         }
-        assert!(roll_free_boundaries(&base, Param::F2).is_empty());
+        assert!(roll_free_boundaries(base, Param::F2).is_empty());
+    }
+
+    #[test]
+    fn the_boundaries_are_where_the_roll_free_branch_changes_stability() {
+        let base = Params::default();
+        assert_boundaries_change_stability(&base);
         // Fig 1a's unstable range, as docs/MODEL.md states it.
         let b = roll_free_boundaries(&base, Param::Omega2);
         assert_eq!(b.len(), 2);
@@ -1005,28 +1011,6 @@ mod tests {
         assert_eq!(rf.stable(), rf.a1 < flow.saturated_pitch());
         // The closed-form boundaries in every parameter: where the roll-free growth rate
         // passes zero.
-        for param in [
-            Param::Omega2,
-            Param::Omega,
-            Param::F1,
-            Param::C1,
-            Param::C2,
-            Param::Omega1,
-        ] {
-            let roots = roll_free_boundaries(&OFF_PAPER, param);
-            assert!(!roots.is_empty(), "{param}");
-            for v in roots {
-                let at = |v: f64| {
-                    SlowFlow::new(&OFF_PAPER.with(param, v))
-                        .unwrap()
-                        .roll_free()
-                        .growth_rate()
-                };
-                let h = 1e-6 * v.abs().max(1e-3);
-                assert!(at(v).abs() < 1e-9, "{param} = {v}: rate {}", at(v));
-                assert!(at(v - h).signum() != at(v + h).signum(), "{param} = {v}");
-            }
-        }
-        assert!(roll_free_boundaries(&OFF_PAPER, Param::F2).is_empty());
+        assert_boundaries_change_stability(&OFF_PAPER);
     }
 }
