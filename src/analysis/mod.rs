@@ -300,12 +300,27 @@ mod tests {
             "{:?}",
             d.lyapunov
         );
+        // Measured: 8.9e-6 and 4.1e-5 off, relative.
         let f = d.frequencies.unwrap();
-        assert!((f.x / 1.04 - 1.0).abs() < 0.005, "pitch at {}", f.x);
-        assert!((f.phi / 0.52 - 1.0).abs() < 0.005, "roll at {}", f.phi);
+        assert!((f.x / 1.04 - 1.0).abs() < 1e-4, "pitch at {}", f.x);
+        assert!((f.phi / 0.52 - 1.0).abs() < 1e-4, "roll at {}", f.phi);
         let spectra = d.spectra.unwrap();
-        assert!(spectra.omega.last().unwrap() <= &(3.0 * 1.04));
+        // The spectra reach up to 3Ω, within one bin of the window's (2π/300).
+        let top = *spectra.omega.last().unwrap();
+        assert!(
+            top <= 3.0 * 1.04 && top > 3.0 * 1.04 - 0.05,
+            "spectra up to {top}"
+        );
         assert!(spectra.omega.len() < 400);
+        // Ω holds still: the harmonics over the window's whole roll cycles are there, the
+        // roll's at Ω/2 that of a nearly sinusoidal roll of amplitude a2.
+        let h = d.harmonics.expect("harmonics of a fixed-Ω run");
+        assert!(h.periods > 0 && h.periods.is_multiple_of(2), "{h:?}");
+        assert!(
+            (h.roll / d.a2 - 1.0).abs() < 0.1,
+            "{h:?} against a2 = {}",
+            d.a2
+        );
     }
 
     #[test]
@@ -318,7 +333,7 @@ mod tests {
         assert_eq!(d.classification.period, Some(2));
         assert!(d.lyapunov.unwrap() < -regime::NEUTRAL_EXPONENT);
         let f = d.frequencies.unwrap();
-        assert!((f.x / 1.04 - 1.0).abs() < 0.005 && (f.phi / 0.52 - 1.0).abs() < 0.005);
+        assert!((f.x / 1.04 - 1.0).abs() < 1e-4 && (f.phi / 0.52 - 1.0).abs() < 1e-4);
     }
 
     #[test]

@@ -309,22 +309,131 @@ mod tests {
         Vector2::new(y[1], -y[0])
     }
 
-    fn error_at(t_end: f64, n: usize) -> f64 {
+    /// RK4's error at `t_end` after `n` steps of `field` from `(1, 0)` at 0, against `exact`.
+    fn error_at(
+        field: fn(f64, &Vector2<f64>) -> Vector2<f64>,
+        exact: fn(f64) -> Vector2<f64>,
+        t_end: f64,
+        n: usize,
+    ) -> f64 {
         let dt = t_end / n as f64;
         let mut stepper = Rk4::new(dt);
         let mut y = Vector2::new(1.0, 0.0);
         for i in 0..n {
-            stepper.step(&oscillator, i as f64 * dt, &mut y);
+            stepper.step(&field, i as f64 * dt, &mut y);
         }
-        (y - Vector2::new(t_end.cos(), -t_end.sin())).norm()
+        (y - exact(t_end)).norm()
     }
 
     #[test]
     fn rk4_is_fourth_order_on_the_harmonic_oscillator() {
-        let coarse = error_at(10.0, 100);
-        let fine = error_at(10.0, 200);
+        let exact = |t: f64| Vector2::new(t.cos(), -t.sin());
+        let coarse = error_at(oscillator, exact, 10.0, 100);
+        let fine = error_at(oscillator, exact, 10.0, 200);
         let ratio = coarse / fine;
         assert!((ratio - 16.0).abs() < 1.0, "error ratio {ratio}");
+    }
+
+    /// The oscillator driven at twice its frequency, `ẍ + x = cos 2t`, from rest at x = 1:
+    /// `x = (4/3)·cos t − (1/3)·cos 2t` exactly. Its field depends on time, as a forced model's
+    /// does: RK4 must take each stage's time right to stay fourth order.
+    fn driven(t: f64, y: &Vector2<f64>) -> Vector2<f64> {
+        Vector2::new(y[1], -y[0] + (2.0 * t).cos())
+    }
+
+    #[test]
+    fn rk4_is_fourth_order_on_a_driven_oscillator() {
+        let coarse = error_at(driven, driven_exact, 10.0, 100);
+        let fine = error_at(driven, driven_exact, 10.0, 200);
+        let ratio = coarse / fine;
+        assert!(
+            (ratio - 16.0).abs() < 1.0,
+            "error ratio {ratio} ({coarse:e}, {fine:e})"
+        );
+        assert!(
+            fine < 1.5e-6,
+            "error {fine:e} at dt = 0.05 (7.4e-7 measured)"
+        );
+    }
+
+    /// The driven oscillator's exact state at `t`.
+    fn driven_exact(t: f64) -> Vector2<f64> {
+        Vector2::new(
+            4.0 / 3.0 * t.cos() - (2.0 * t).cos() / 3.0,
+            -4.0 / 3.0 * t.sin() + 2.0 / 3.0 * (2.0 * t).sin(),
+        )
+    }
+
+    #[test]
+    fn methods_are_named_as_method_takes_them_and_tolerances_go_with_dop853_alone() {
+        assert_eq!(Method::dop853(), Method::Dop853(DEFAULT_TOLERANCES));
+        assert_eq!(Method::from_name("rk4", None, None), Ok(Method::Rk4));
+        assert_eq!(
+            Method::from_name("dop853", None, None),
+            Ok(Method::dop853())
+        );
+        let given = Tolerances {
+            rtol: 1e-9,
+            atol: DEFAULT_TOLERANCES.atol,
+        };
+        assert_eq!(
+            Method::from_name("dop853", Some(1e-9), None),
+            Ok(Method::Dop853(given))
+        );
+        for (rtol, atol) in [(Some(1e-9), None), (None, Some(1e-9))] {
+            assert_eq!(
+                Method::from_name("rk4", rtol, atol),
+                Err(MethodError::TolerancesWithRk4)
+            );
+        }
+        assert_eq!(
+            Method::from_name("euler", None, None),
+            Err(MethodError::Unknown("euler".into()))
+        );
+        assert_eq!(
+            (Method::Rk4.name(), Method::dop853().name()),
+            ("rk4", "dop853")
+        );
+        assert_eq!(Method::Rk4.other(), Method::dop853());
+        assert_eq!(Method::Dop853(given).other(), Method::Rk4);
+    }
+
+    #[test]
+    fn both_methods_advance_probe_and_restart_on_the_exact_solution() {
+        for method in [Method::Rk4, Method::dop853()] {
+            let tolerance = if method == Method::Rk4 { 1e-6 } else { 1e-9 };
+            let (dt, t_end) = (0.05, 4.0);
+            let mut integrator =
+                Integrator::new(method, dt, &driven, 0.0, driven_exact(0.0), t_end);
+            for i in 0..40 {
+                let t = i as f64 * dt;
+                let before = *integrator.state();
+                // A probe part way gives the state there and leaves the output time alone.
+                let probed = integrator.probe(&driven, t, 0.3 * dt);
+                assert!(
+                    (probed - driven_exact(t + 0.3 * dt)).norm() < tolerance,
+                    "{method}"
+                );
+                assert_eq!(*integrator.state(), before, "{method}");
+                integrator.advance(&driven, t, dt);
+                let error = (integrator.state() - driven_exact(t + dt)).norm();
+                assert!(error < tolerance, "{method}: {error:e} at t = {}", t + dt);
+            }
+            // Restarted at t = 2 from another state, it goes on as a fresh start there does.
+            let (t, restart) = (2.0, Vector2::new(0.5, -0.25));
+            integrator.reset(&driven, t, restart);
+            let mut fresh = Integrator::new(method, dt, &driven, t, restart, t_end);
+            for i in 0..20 {
+                let s = t + i as f64 * dt;
+                integrator.advance(&driven, s, dt);
+                fresh.advance(&driven, s, dt);
+            }
+            // RK4 to the bit; DOP853 within its tolerance (its restarted step size is not a
+            // fresh start's: 1.3e-11 apart here).
+            let apart = (integrator.state() - fresh.state()).norm();
+            let agree = if method == Method::Rk4 { 0.0 } else { 1e-9 };
+            assert!(apart <= agree, "{method}: {apart:e} from a fresh start");
+        }
     }
 
     #[test]
