@@ -19,7 +19,7 @@ use std::path::Path;
 
 /// README.md.
 fn readme() -> String {
-    std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap()
+    std::fs::read_to_string(common::repository().join("README.md")).unwrap()
 }
 
 /// Whether `word` is a snake_case name (a JSON key, a timeline).

@@ -8,6 +8,8 @@
 //! `python/tests/test_run.py::test_…`), and runs one with `cargo test --release --test FILE
 //! [NAME]`.
 
+mod common;
+
 use std::path::{Component, Path, PathBuf};
 
 const DOCUMENTS: [&str; 4] = [
@@ -18,7 +20,7 @@ const DOCUMENTS: [&str; 4] = [
 ];
 
 fn documents() -> Vec<PathBuf> {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let root = &common::repository();
     let mut files: Vec<PathBuf> = DOCUMENTS.iter().map(|d| root.join(d)).collect();
     for entry in std::fs::read_dir(root.join("docs")).unwrap() {
         let path = entry.unwrap().path();
@@ -59,7 +61,7 @@ fn normalise(path: &Path) -> PathBuf {
 
 #[test]
 fn every_link_in_the_documentation_resolves_inside_the_repository() {
-    let root = normalise(Path::new(env!("CARGO_MANIFEST_DIR")));
+    let root = normalise(&common::repository());
     let mut checked = 0;
     for doc in documents() {
         let text = std::fs::read_to_string(&doc).unwrap();
@@ -93,7 +95,7 @@ fn every_link_in_the_documentation_resolves_inside_the_repository() {
 
 #[test]
 fn the_model_and_the_papers_experiments_are_described_in_docs() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let root = &common::repository();
     let model = std::fs::read_to_string(root.join("docs/MODEL.md")).unwrap();
     for needle in ["(1 + x)²·φ̈", "IC", "fig", "a1 = f1 / sqrt"] {
         assert!(model.contains(needle), "docs/MODEL.md lacks {needle:?}");
@@ -193,7 +195,7 @@ fn sources(dir: &Path, out: &mut Vec<PathBuf>) {
 
 #[test]
 fn every_test_the_documentation_cites_exists() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let root = &common::repository();
     // Every test of the repository, and every word of its code and manifests.
     let mut files = Vec::new();
     for dir in ["src", "tests", "benches", "examples", "python", "scripts"] {

@@ -55,7 +55,7 @@ fn paper_all_and_its_continuation_write_the_tables_of_docs_paper_byte_for_byte()
         "--out",
         out,
     ]));
-    let committed = tables(&Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/paper"));
+    let committed = tables(&common::repository().join("docs/paper"));
     let computed = tables(dir.path());
     // 25 presets' tables (a basin's attractors beside its cells) and 8 panels' continuations
     // (branches, bifurcations, sweep).

@@ -13,6 +13,16 @@ use std::process::{Child, Command, ExitStatus, Output, Stdio};
 use std::sync::{mpsc, Arc, Mutex};
 use std::time::{Duration, Instant};
 
+/// The checkout under test: its README, docs and committed tables. Read when the test runs
+/// (cargo and nextest give the test `CARGO_MANIFEST_DIR`), not when it was compiled: cargo
+/// reuses a test binary built from the same sources in another clone sharing the target
+/// directory, and `env!` would have it read that clone's files (gone with it, or others).
+pub fn repository() -> PathBuf {
+    std::env::var_os("CARGO_MANIFEST_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")))
+}
+
 /// The longest a command a test runs to its end may take. The longest of them, the whole runs
 /// the kill tests compare with (a basin of 60 × 60 runs of T = 3000), take under a minute on a
 /// quiet 2-core machine; this leaves ten times that for a loaded one.
