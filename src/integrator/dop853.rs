@@ -638,6 +638,74 @@ mod tests {
     }
 
     #[test]
+    fn it_counts_every_evaluation_of_the_field_and_every_step() {
+        // A field that counts its own calls: the solver's count is the same number through
+        // the start (with its first-step estimate), rejected and accepted steps, and a restart.
+        let calls = std::cell::Cell::new(0u64);
+        let field = |_t: f64, y: &Vector2<f64>| {
+            calls.set(calls.get() + 1);
+            Vector2::new(y[1], -y[0])
+        };
+        let mut solver = Dop853::new(&field, 0.0, Vector2::new(1.0, 0.0), tolerances(1e-10), 9.0);
+        assert_eq!(solver.counts().evaluations, calls.get());
+        assert_eq!(
+            calls.get(),
+            2,
+            "the start's derivative and the first step's estimate"
+        );
+        // A first step far too long: rejected, then shorter ones until one is accepted.
+        solver.h = 4.0;
+        solver.step(&field).unwrap();
+        let counts = solver.counts();
+        assert!(counts.rejected >= 1, "{counts:?}");
+        assert_eq!((counts.accepted, counts.evaluations), (1, calls.get()));
+        solver.restart(&field, solver.t(), *solver.y());
+        assert_eq!(solver.counts().evaluations, calls.get());
+        let mut steps = 1;
+        while solver.t() < 9.0 {
+            solver.step(&field).unwrap();
+            steps += 1;
+        }
+        let counts = solver.counts();
+        assert_eq!((counts.accepted, counts.evaluations), (steps, calls.get()));
+    }
+
+    #[test]
+    fn the_error_weights_and_the_first_step_are_hairers() {
+        // Away from |y| = 1 and rtol = atol, where a weight's `rtol·|y|` and `rtol/|y|` agree.
+        let tol = Tolerances {
+            rtol: 1e-6,
+            atol: 1e-9,
+        };
+        let y0 = Vector2::new(300.0, -0.5);
+        let solver = Dop853::new(&oscillator, 0.0, y0, tol, 100.0);
+        let weights = solver.scale(&Vector2::new(2.0, -7.0), &Vector2::new(-5.0, 3.0));
+        assert_eq!(
+            weights,
+            Vector2::new(1.0 / (1e-9 + 1e-6 * 5.0), 1.0 / (1e-9 + 1e-6 * 7.0))
+        );
+        // HINIT of Hairer's dop853.f, as written there: norms over `sk = atol + rtol·|y0|`.
+        let f0 = oscillator(0.0, &y0);
+        let sk = y0.map(|y| tol.atol + tol.rtol * y.abs());
+        let dnf: f64 = (0..2).map(|i| (f0[i] / sk[i]).powi(2)).sum();
+        let dny: f64 = (0..2).map(|i| (y0[i] / sk[i]).powi(2)).sum();
+        let h = (dny / dnf).sqrt() * 0.01;
+        let f1 = oscillator(h, &(y0 + h * f0));
+        let der2 = (0..2)
+            .map(|i| ((f1[i] - f0[i]) / sk[i]).powi(2))
+            .sum::<f64>()
+            .sqrt()
+            / h;
+        let h1 = (0.01 / der2.max(dnf.sqrt())).powf(1.0 / 8.0);
+        let hinit = (100.0 * h).min(h1).min(100.0);
+        assert!(
+            (solver.h - hinit).abs() <= 1e-12 * hinit,
+            "{} against {hinit}",
+            solver.h
+        );
+    }
+
+    #[test]
     fn a_singular_solution_is_an_error_not_a_hang() {
         // ẏ = y², y(0) = 1: y = 1/(1 − t), singular at t = 1.
         let blowup = |_t: f64, y: &nalgebra::Vector1<f64>| nalgebra::Vector1::new(y[0] * y[0]);
