@@ -670,39 +670,84 @@ mod tests {
         assert_eq!((counts.accepted, counts.evaluations), (steps, calls.get()));
     }
 
-    #[test]
-    fn the_error_weights_and_the_first_step_are_hairers() {
-        // Away from |y| = 1 and rtol = atol, where a weight's `rtol·|y|` and `rtol/|y|` agree.
-        let tol = Tolerances {
-            rtol: 1e-6,
-            atol: 1e-9,
-        };
-        let y0 = Vector2::new(300.0, -0.5);
-        let solver = Dop853::new(&oscillator, 0.0, y0, tol, 100.0);
-        let weights = solver.scale(&Vector2::new(2.0, -7.0), &Vector2::new(-5.0, 3.0));
-        assert_eq!(
-            weights,
-            Vector2::new(1.0 / (1e-9 + 1e-6 * 5.0), 1.0 / (1e-9 + 1e-6 * 7.0))
-        );
-        // HINIT of Hairer's dop853.f, as written there: norms over `sk = atol + rtol·|y0|`.
-        let f0 = oscillator(0.0, &y0);
+    /// HINIT of Hairer's dop853.f, as written there (norms over `sk = atol + rtol·|y0|`, its
+    /// branches for a vanishing derivative or state): the first step from `(t0, y0)`.
+    fn hinit(
+        field: &dyn Fn(f64, &Vector2<f64>) -> Vector2<f64>,
+        t0: f64,
+        y0: Vector2<f64>,
+        tol: Tolerances,
+        t_bound: f64,
+    ) -> f64 {
+        let hmax = t_bound - t0;
+        let f0 = field(t0, &y0);
         let sk = y0.map(|y| tol.atol + tol.rtol * y.abs());
         let dnf: f64 = (0..2).map(|i| (f0[i] / sk[i]).powi(2)).sum();
         let dny: f64 = (0..2).map(|i| (y0[i] / sk[i]).powi(2)).sum();
-        let h = (dny / dnf).sqrt() * 0.01;
-        let f1 = oscillator(h, &(y0 + h * f0));
+        let mut h = if dnf <= 1e-10 || dny <= 1e-10 {
+            1e-6
+        } else {
+            (dny / dnf).sqrt() * 0.01
+        };
+        h = h.min(hmax);
+        let f1 = field(t0 + h, &(y0 + h * f0));
         let der2 = (0..2)
             .map(|i| ((f1[i] - f0[i]) / sk[i]).powi(2))
             .sum::<f64>()
             .sqrt()
             / h;
-        let h1 = (0.01 / der2.max(dnf.sqrt())).powf(1.0 / 8.0);
-        let hinit = (100.0 * h).min(h1).min(100.0);
-        assert!(
-            (solver.h - hinit).abs() <= 1e-12 * hinit,
-            "{} against {hinit}",
-            solver.h
+        let der12 = der2.abs().max(dnf.sqrt());
+        let h1 = if der12 <= 1e-15 {
+            (h * 1e-3).max(1e-6)
+        } else {
+            (0.01 / der12).powf(1.0 / 8.0)
+        };
+        (100.0 * h).min(h1).min(hmax)
+    }
+
+    #[test]
+    fn the_error_weights_and_the_first_step_are_hairers() {
+        // Away from |y| = 1, rtol = atol and t = 0, where `rtol·|y|` and `rtol/|y|`, or the
+        // room left to the bound and the bound itself, agree.
+        let tol = Tolerances {
+            rtol: 1e-6,
+            atol: 1e-9,
+        };
+        let y0 = Vector2::new(300.0, -0.5);
+        let solver = Dop853::new(&oscillator, 2.0, y0, tol, 100.0);
+        let weights = solver.scale(&Vector2::new(2.0, -7.0), &Vector2::new(-5.0, 3.0));
+        assert_eq!(
+            weights,
+            Vector2::new(1.0 / (1e-9 + 1e-6 * 5.0), 1.0 / (1e-9 + 1e-6 * 7.0))
         );
+        let constant = |_t: f64, _y: &Vector2<f64>| Vector2::new(1.0, -2.0);
+        let still = |_t: f64, _y: &Vector2<f64>| Vector2::zeros();
+        type Field = fn(f64, &Vector2<f64>) -> Vector2<f64>;
+        let cases: [(&str, Field, Vector2<f64>, f64); 4] = [
+            ("the oscillator", oscillator, y0, 100.0),
+            ("the oscillator near its bound", oscillator, y0, 2.0 + 1e-4),
+            (
+                "a constant field from 0 (no state to scale)",
+                constant,
+                Vector2::zeros(),
+                100.0,
+            ),
+            (
+                "a field that vanishes (no derivative)",
+                still,
+                Vector2::new(1.0, 1.0),
+                100.0,
+            ),
+        ];
+        for (case, field, y0, t_bound) in cases {
+            let solver = Dop853::new(&field, 2.0, y0, tol, t_bound);
+            let expected = hinit(&field, 2.0, y0, tol, t_bound);
+            assert!(
+                (solver.h - expected).abs() <= 1e-12 * expected,
+                "{case}: {} against HINIT's {expected}",
+                solver.h
+            );
+        }
     }
 
     #[test]
