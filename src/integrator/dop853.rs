@@ -722,8 +722,11 @@ mod tests {
         );
         let constant = |_t: f64, _y: &Vector2<f64>| Vector2::new(1.0, -2.0);
         let still = |_t: f64, _y: &Vector2<f64>| Vector2::zeros();
+        // Its derivative's change over the Euler step (HINIT's `der2`, taken at t0 + h)
+        // outweighs the derivative itself.
+        let fast = |t: f64, y: &Vector2<f64>| Vector2::new((1000.0 * t).sin(), y[0]);
         type Field = fn(f64, &Vector2<f64>) -> Vector2<f64>;
-        let cases: [(&str, Field, Vector2<f64>, f64); 4] = [
+        let cases: [(&str, Field, Vector2<f64>, f64); 5] = [
             ("the oscillator", oscillator, y0, 100.0),
             ("the oscillator near its bound", oscillator, y0, 2.0 + 1e-4),
             (
@@ -735,6 +738,12 @@ mod tests {
             (
                 "a field that vanishes (no derivative)",
                 still,
+                Vector2::new(1.0, 1.0),
+                100.0,
+            ),
+            (
+                "a field that varies fast in time",
+                fast,
                 Vector2::new(1.0, 1.0),
                 100.0,
             ),
