@@ -668,6 +668,14 @@ mod tests {
         }
         let counts = solver.counts();
         assert_eq!((counts.accepted, counts.evaluations), (steps, calls.get()));
+        // Each attempt evaluates its 11 new stages, an accepted one 4 more (the derivative at
+        // its end and the dense output's 3 stages); the start 2, the restart 1: so the
+        // rejections are counted as they happened.
+        assert_eq!(
+            counts.evaluations,
+            3 + 11 * (counts.accepted + counts.rejected) + 4 * counts.accepted,
+            "{counts:?}"
+        );
     }
 
     /// HINIT of Hairer's dop853.f, as written there (norms over `sk = atol + rtol·|y0|`, its
