@@ -39,9 +39,10 @@ struct Writer<'a> {
     /// The files written, relative to the folder, in the order they are written (the
     /// checkpoint is removed once they all are).
     files: &'a [&'a str],
-    /// How many of the kills must have left a checkpoint holding units, for the resumes to
-    /// take (units reach the checkpoint every second, or as their block of runs finishes).
-    resumes_with_units: usize,
+    /// Whether units reach its checkpoint while it runs (every second, as the basin's do),
+    /// not only as its one block of runs finishes: then a third of the kills come once the
+    /// checkpoint is there, and each of their resumes must take units from it.
+    journals_while_running: bool,
 }
 
 impl Writer<'_> {
@@ -64,13 +65,24 @@ impl Writer<'_> {
     }
 }
 
-/// Whether an output is being written in `dir`: a file under its temporary name that is not
-/// the checkpoint's (whose header is created, whole, when the run starts).
-fn writing_outputs(dir: &Path) -> bool {
-    std::fs::read_dir(dir).unwrap().any(|e| {
-        let name = e.unwrap().file_name().to_string_lossy().into_owned();
-        name.ends_with(".partial") && !name.contains(".checkpoint")
-    })
+/// Whether the writing of the outputs has begun in `dir`: the first of them is there under its
+/// own name. (Not a file under a temporary name: before any work, the run checks that each
+/// output can be written by creating its temporary file and removing it at once.)
+fn writing_began(writer: &Writer, dir: &Path) -> bool {
+    dir.join(writer.files[0]).exists()
+}
+
+/// Where in a run a kill is aimed.
+#[derive(Clone, Copy, PartialEq)]
+enum Aim {
+    /// At an instant drawn over the whole run's duration.
+    Anywhere,
+    /// A drawn 5–25 ms after the checkpoint appeared: it is created with the first batch of
+    /// units (its header written and renamed, then the batch's record appended at once).
+    UnitsJournaled,
+    /// At an instant drawn over the time the whole run took to write its outputs after the
+    /// first, once that first one is written.
+    Writing,
 }
 
 /// Waits until `child`, writing into `dir`, ends or `until` holds (checked every millisecond,
@@ -187,17 +199,30 @@ fn check_what_a_kill_left(
 }
 
 /// Runs `writer` whole, then `kills` times from scratch, each killed with SIGKILL (a kill that
-/// found the run already ended is drawn again): two in three at an instant drawn from `seed`
-/// over the whole run's duration, one in three once it has begun writing its outputs, after a
-/// drawn delay of up to 20 ms. After each kill every file present is the whole run's; then
-/// `--resume` ends with every file the whole run's and nothing else left.
+/// found the run already ended is drawn again), aimed in turn ([`Aim`]): at an instant drawn
+/// from `seed` over the whole run's duration; once its checkpoint holds units (if the writer
+/// journals while it runs; else anywhere again); once it has written its first output. After
+/// each kill every file present is the whole run's; then `--resume` ends with every file the
+/// whole run's and nothing else left, and after a kill once units were journaled, it says it
+/// took units from the checkpoint.
 fn survives_kills(writer: &Writer, seed: u64, kills: usize) {
     let whole_dir = temp_dir();
     let started = Instant::now();
-    succeeded(&output_of(
-        pitchroll().args(writer.command(whole_dir.path())),
-    ));
+    let mut child = writer.spawn(whole_dir.path());
+    // How long it takes to write its outputs after the first one: the kills aimed at the
+    // writing are drawn over that time, on a fast machine or a slow one.
+    let (writing, _) = running_until(&mut child, whole_dir.path(), || {
+        writing_began(writer, whole_dir.path())
+    });
+    let first_written_at = started.elapsed();
+    let ended = common::wait_at_most(child, COMMAND_DEADLINE);
+    assert!(
+        ended.output.status.success() && !ended.killed,
+        "the whole run failed"
+    );
     let span = started.elapsed();
+    assert!(writing, "the whole run was never seen writing its outputs");
+    let writing_time = span - first_written_at;
     let whole: Vec<Contents> = writer
         .files
         .iter()
@@ -207,7 +232,7 @@ fn survives_kills(writer: &Writer, seed: u64, kills: usize) {
     let (mut killed, mut attempts, mut while_writing) = (0, 0, 0);
     // Kills that came while the outputs were written, and kills after which the resume took
     // units from the checkpoint.
-    let (mut mid_writing, mut resumed_units) = (0, 0);
+    let (mut mid_writing, mut resumed_units, mut aimed_at_units) = (0, 0, 0);
     while killed < kills {
         attempts += 1;
         assert!(
@@ -216,20 +241,37 @@ fn survives_kills(writer: &Writer, seed: u64, kills: usize) {
         );
         let dir = temp_dir();
         let mut child = writer.spawn(dir.path());
-        let in_writing = attempts % 3 == 0;
-        let ((running, seen), when) = if in_writing {
-            let watched = running_until(&mut child, dir.path(), || writing_outputs(dir.path()));
-            let delay = Duration::from_secs_f64(0.02 * draws.unit());
-            std::thread::sleep(delay);
-            (
-                watched,
-                format!("killed {delay:?} into writing its outputs"),
-            )
-        } else {
-            let at = span.mul_f64(draws.unit());
-            let deadline = Instant::now() + at;
-            let watched = running_until(&mut child, dir.path(), || Instant::now() >= deadline);
-            (watched, format!("killed {at:?} after its start"))
+        let aim = match attempts % 3 {
+            0 => Aim::Writing,
+            1 if writer.journals_while_running => Aim::UnitsJournaled,
+            _ => Aim::Anywhere,
+        };
+        let ((running, seen), when) = match aim {
+            Aim::Writing => {
+                let watched =
+                    running_until(&mut child, dir.path(), || writing_began(writer, dir.path()));
+                let delay = writing_time.mul_f64(draws.unit());
+                std::thread::sleep(delay);
+                (
+                    watched,
+                    format!("killed {delay:?} into writing its outputs"),
+                )
+            }
+            Aim::UnitsJournaled => {
+                let watched = running_until(&mut child, dir.path(), || has_checkpoint(dir.path()));
+                let delay = Duration::from_secs_f64(0.005 + 0.02 * draws.unit());
+                std::thread::sleep(delay);
+                (
+                    watched,
+                    format!("killed {delay:?} after its checkpoint appeared"),
+                )
+            }
+            Aim::Anywhere => {
+                let at = span.mul_f64(draws.unit());
+                let deadline = Instant::now() + at;
+                let watched = running_until(&mut child, dir.path(), || Instant::now() >= deadline);
+                (watched, format!("killed {at:?} after its start"))
+            }
         };
         // The checkpoint, once there, stays until every output is written.
         let checkpointed = seen || has_checkpoint(dir.path());
@@ -241,7 +283,7 @@ fn survives_kills(writer: &Writer, seed: u64, kills: usize) {
             continue;
         }
         killed += 1;
-        while_writing += usize::from(in_writing);
+        while_writing += usize::from(aim == Aim::Writing);
         mid_writing += usize::from(check_what_a_kill_left(
             writer,
             dir.path(),
@@ -252,8 +294,13 @@ fn survives_kills(writer: &Writer, seed: u64, kills: usize) {
         let mut resume = writer.command(dir.path());
         resume.push("--resume".into());
         let resumed = succeeded(&output_of(pitchroll().args(&resume)));
-        resumed_units +=
-            usize::from(resumed.contains("resuming: ") && !resumed.contains("resuming: 0 of"));
+        let took_units = resumed.contains("resuming: ") && !resumed.contains("resuming: 0 of");
+        assert!(
+            took_units || aim != Aim::UnitsJournaled,
+            "{when}: the resume took no units from the checkpoint: {resumed}"
+        );
+        resumed_units += usize::from(took_units);
+        aimed_at_units += usize::from(aim == Aim::UnitsJournaled);
         same_files(writer, dir.path(), &whole, &format!("resumed, {when}"));
         let left: Vec<_> = std::fs::read_dir(dir.path())
             .unwrap()
@@ -263,9 +310,10 @@ fn survives_kills(writer: &Writer, seed: u64, kills: usize) {
         assert!(left.is_empty(), "{when}: left behind {left:?}");
     }
     eprintln!(
-        "{}: {killed} kills in {attempts} attempts ({while_writing} once it began writing the \
-         outputs, {mid_writing} while it wrote them; {resumed_units} resumed units from the \
-         checkpoint); the whole run {span:?}",
+        "{}: {killed} kills in {attempts} attempts ({while_writing} once it had written its first \
+         output, {mid_writing} while it wrote the others; {aimed_at_units} once the checkpoint held \
+         units; {resumed_units} resumes took units from it); the whole run {span:?}, its \
+         writing {writing_time:?}",
         writer.args.join(" ")
     );
     // The scenarios named happened: kills while the outputs were being written (most of the
@@ -274,17 +322,19 @@ fn survives_kills(writer: &Writer, seed: u64, kills: usize) {
         mid_writing >= kills / 6,
         "only {mid_writing} of {killed} kills came while the outputs were written"
     );
-    assert!(
-        resumed_units >= writer.resumes_with_units,
-        "only {resumed_units} of {killed} resumes took units from the checkpoint"
-    );
+    if writer.journals_while_running {
+        assert!(
+            aimed_at_units >= kills / 4,
+            "only {aimed_at_units} of {killed} kills came once the checkpoint held units"
+        );
+    }
 }
 
 #[test]
 fn a_basins_tables_figure_recording_and_checkpoint_survive_two_dozen_kills() {
     survives_kills(
         &Writer {
-            args: &["basin", "--res", "40x40", "--t-end", "300"],
+            args: &["basin", "--res", "40x40", "--t-end", "500"],
             outputs: &[
                 "--csv",
                 "{dir}/b.csv",
@@ -294,9 +344,9 @@ fn a_basins_tables_figure_recording_and_checkpoint_survive_two_dozen_kills() {
                 "{dir}/b.rrd",
             ],
             files: &["b.csv", "b.attractors.csv", "b.png", "b.rrd"],
-            // Its work takes seconds: most kills come after its first units (19 of 24 on
-            // 2026-12-24, on a loaded machine).
-            resumes_with_units: 8,
+            // Its work takes seconds (1.9 s alone on 2026-12-24), its units reach the checkpoint
+            // every second.
+            journals_while_running: true,
         },
         0xC0FF_EE01,
         24,
@@ -319,7 +369,7 @@ fn a_shards_part_rows_recording_and_checkpoint_survive_two_dozen_kills() {
             ],
             // Its work takes under a second: its units reach the checkpoint as it writes its
             // outputs (2 of 24 kills found them there on 2026-12-24). The basin above resumes.
-            resumes_with_units: 0,
+            journals_while_running: false,
         },
         0xC0FF_EE02,
         24,
@@ -363,7 +413,7 @@ fn a_transient_studys_json_tables_figure_and_recording_survive_two_dozen_kills()
             ],
             // Its 200 runs are one block, done as it starts writing its outputs: their units
             // reach the checkpoint only then (no kill of 24 found them there on 2026-12-24).
-            resumes_with_units: 0,
+            journals_while_running: false,
         },
         0xC0FF_EE03,
         24,
