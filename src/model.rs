@@ -28,6 +28,7 @@
 //! # Ok::<(), pitchroll::ModelError>(())
 //! ```
 
+
 use crate::integrator::VectorField;
 use nalgebra::{Matrix4, Vector4};
 use std::f64::consts::TAU;
@@ -59,39 +60,6 @@ pub const IC_B: [f64; 4] = [0.02, -0.04, 0.03, 0.02];
 /// millionths, held in an `i64`.
 pub const MAX_PARAMETER_VALUE: f64 = 1e12;
 
-/// One of the model's seven parameters.
-///
-/// The only way a parameter is named: its [`Param::name`] is what files, recordings and the
-/// command line call it (`omega2`), its [`Param::symbol`] what figures show (`ω₂`).
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize,
-)]
-#[serde(rename_all = "lowercase")]
-#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
-pub enum Param {
-    /// Natural frequency of pitch, ω1 (the paper scales time so that ω1 = 1).
-    #[cfg_attr(feature = "cli", value(name = "omega1"))]
-    Omega1,
-    /// Natural frequency of roll, ω2 (internal resonance at ω1 = 2·ω2).
-    #[cfg_attr(feature = "cli", value(name = "omega2"))]
-    Omega2,
-    /// Linear damping of pitch, c1.
-    #[cfg_attr(feature = "cli", value(name = "c1"))]
-    C1,
-    /// Linear damping of roll, c2.
-    #[cfg_attr(feature = "cli", value(name = "c2"))]
-    C2,
-    /// Forcing amplitude on pitch, f1.
-    #[cfg_attr(feature = "cli", value(name = "f1"))]
-    F1,
-    /// Forcing amplitude on roll, f2 (zero throughout the paper).
-    #[cfg_attr(feature = "cli", value(name = "f2"))]
-    F2,
-    /// Excitation (encounter) frequency, Ω.
-    #[cfg_attr(feature = "cli", value(name = "omega"))]
-    Omega,
-}
-
 /// Which values a parameter may take.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Domain {
@@ -120,65 +88,113 @@ impl Domain {
     }
 }
 
+/// The model's parameters, written once: each one's variant of [`Param`], its field of
+/// [`Params`] (also its name in files, recordings, on the command line and in Python), its
+/// symbol in figures, its meaning, its [`Domain`], its default (the paper's fig 3
+/// neighbourhood, `pitchroll run`'s defaults) and its description (the doc comment, also the
+/// help of its flag). Everything else about a parameter — [`Param`]'s methods, [`Params`] and
+/// its `Default`, the command line's flags, the Python keywords' defaults — is made from this
+/// table.
+macro_rules! parameters {
+    ($($(#[doc = $doc:literal])+ $variant:ident $field:ident $symbol:literal $meaning:literal
+       $domain:ident $default:literal;)+) => {
+        /// One of the model's seven parameters.
+        ///
+        /// The only way a parameter is named: its [`Param::name`] is what files, recordings and
+        /// the command line call it (`omega2`), its [`Param::symbol`] what figures show (`ω₂`).
+        #[derive(
+            Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize,
+            serde::Deserialize,
+        )]
+        #[serde(rename_all = "lowercase")]
+        #[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
+        pub enum Param {
+            $($(#[doc = $doc])+
+            #[cfg_attr(feature = "cli", value(name = stringify!($field)))]
+            $variant,)+
+        }
+
+        impl Param {
+            /// The seven parameters, in the order of [`Params`]' fields.
+            pub const ALL: [Param; 7] = [$(Param::$variant),+];
+
+            /// The parameter's name in files, recordings and on the command line (`omega2`).
+            pub const fn name(self) -> &'static str {
+                match self { $(Param::$variant => stringify!($field)),+ }
+            }
+
+            /// The parameter's symbol, for figures and summaries (`ω₂`).
+            pub const fn symbol(self) -> &'static str {
+                match self { $(Param::$variant => $symbol),+ }
+            }
+
+            /// What the parameter is, in words.
+            pub const fn meaning(self) -> &'static str {
+                match self { $(Param::$variant => $meaning),+ }
+            }
+
+            /// The parameter's description, as its documentation and its flag's help give it.
+            pub const fn description(self) -> &'static str {
+                match self { $(Param::$variant => concat!($($doc),+).trim_ascii()),+ }
+            }
+
+            /// The values the parameter may take.
+            pub const fn domain(self) -> Domain {
+                match self { $(Param::$variant => Domain::$domain),+ }
+            }
+
+            /// The parameter's default (`pitchroll run`'s: the paper's fig 3 neighbourhood).
+            pub const fn default_value(self) -> f64 {
+                match self { $(Param::$variant => $default),+ }
+            }
+        }
+
+        /// The seven parameters of the model.
+        #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+        pub struct Params {
+            $($(#[doc = $doc])+ pub $field: f64,)+
+        }
+
+        impl Default for Params {
+            /// The defaults of `pitchroll run`: the paper's fig 3 neighbourhood
+            /// (ω1 = 1, ω2 = 0.51, c1 = c2 = 0.005, f1 = 0.004, f2 = 0, Ω = 1.04).
+            fn default() -> Self {
+                Self { $($field: $default),+ }
+            }
+        }
+
+        impl Params {
+            /// The value of a parameter.
+            pub fn get(&self, param: Param) -> f64 {
+                match param { $(Param::$variant => self.$field),+ }
+            }
+
+            /// Sets a parameter.
+            pub fn set(&mut self, param: Param, value: f64) {
+                *match param { $(Param::$variant => &mut self.$field),+ } = value;
+            }
+        }
+    };
+}
+
+parameters! {
+    /// Natural frequency of pitch, ω1 (the paper scales time so that ω1 = 1).
+    Omega1 omega1 "ω₁" "natural frequency of pitch" Positive 1.0;
+    /// Natural frequency of roll, ω2 (internal resonance at ω1 = 2·ω2).
+    Omega2 omega2 "ω₂" "natural frequency of roll" Positive 0.51;
+    /// Linear damping of pitch, c1.
+    C1 c1 "c₁" "linear damping of pitch" NonNegative 0.005;
+    /// Linear damping of roll, c2.
+    C2 c2 "c₂" "linear damping of roll" NonNegative 0.005;
+    /// Forcing amplitude on pitch, f1.
+    F1 f1 "f₁" "forcing amplitude on pitch" NonNegative 0.004;
+    /// Forcing amplitude on roll, f2 (zero throughout the paper).
+    F2 f2 "f₂" "forcing amplitude on roll" NonNegative 0.0;
+    /// Excitation (encounter) frequency, Ω.
+    Omega omega "Ω" "excitation (encounter) frequency" Positive 1.04;
+}
+
 impl Param {
-    /// The seven parameters, in the order of [`Params`]' fields.
-    pub const ALL: [Param; 7] = [
-        Param::Omega1,
-        Param::Omega2,
-        Param::C1,
-        Param::C2,
-        Param::F1,
-        Param::F2,
-        Param::Omega,
-    ];
-
-    /// The parameter's name in files, recordings and on the command line (`omega2`).
-    pub const fn name(self) -> &'static str {
-        match self {
-            Param::Omega1 => "omega1",
-            Param::Omega2 => "omega2",
-            Param::C1 => "c1",
-            Param::C2 => "c2",
-            Param::F1 => "f1",
-            Param::F2 => "f2",
-            Param::Omega => "omega",
-        }
-    }
-
-    /// The parameter's symbol, for figures and summaries (`ω₂`).
-    pub const fn symbol(self) -> &'static str {
-        match self {
-            Param::Omega1 => "ω₁",
-            Param::Omega2 => "ω₂",
-            Param::C1 => "c₁",
-            Param::C2 => "c₂",
-            Param::F1 => "f₁",
-            Param::F2 => "f₂",
-            Param::Omega => "Ω",
-        }
-    }
-
-    /// What the parameter is, in words.
-    pub const fn meaning(self) -> &'static str {
-        match self {
-            Param::Omega1 => "natural frequency of pitch",
-            Param::Omega2 => "natural frequency of roll",
-            Param::C1 => "linear damping of pitch",
-            Param::C2 => "linear damping of roll",
-            Param::F1 => "forcing amplitude on pitch",
-            Param::F2 => "forcing amplitude on roll",
-            Param::Omega => "excitation (encounter) frequency",
-        }
-    }
-
-    /// The values the parameter may take.
-    pub const fn domain(self) -> Domain {
-        match self {
-            Param::Omega1 | Param::Omega2 | Param::Omega => Domain::Positive,
-            Param::C1 | Param::C2 | Param::F1 | Param::F2 => Domain::NonNegative,
-        }
-    }
-
     /// Checks a value of this parameter against its [`Domain`].
     pub fn check(self, value: f64) -> Result<(), ModelError> {
         if self.domain().contains(value) {
@@ -236,41 +252,6 @@ pub enum ModelError {
     },
 }
 
-/// The seven parameters of the model.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct Params {
-    /// Natural frequency of pitch, ω1 (the paper scales time so that ω1 = 1).
-    pub omega1: f64,
-    /// Natural frequency of roll, ω2 (internal resonance at ω1 = 2·ω2).
-    pub omega2: f64,
-    /// Linear damping of pitch, c1.
-    pub c1: f64,
-    /// Linear damping of roll, c2.
-    pub c2: f64,
-    /// Forcing amplitude on pitch, f1.
-    pub f1: f64,
-    /// Forcing amplitude on roll, f2 (zero throughout the paper).
-    pub f2: f64,
-    /// Excitation (encounter) frequency, Ω.
-    pub omega: f64,
-}
-
-impl Default for Params {
-    /// The defaults of `pitchroll run`: the paper's fig 3 neighbourhood
-    /// (ω1 = 1, ω2 = 0.51, c1 = c2 = 0.005, f1 = 0.004, f2 = 0, Ω = 1.04).
-    fn default() -> Self {
-        Self {
-            omega1: 1.0,
-            omega2: 0.51,
-            c1: 0.005,
-            c2: 0.005,
-            f1: 0.004,
-            f2: 0.0,
-            omega: 1.04,
-        }
-    }
-}
-
 impl Params {
     /// Checks every parameter against its [`Domain`], naming the first bad one.
     pub fn validate(&self) -> Result<(), ModelError> {
@@ -282,32 +263,6 @@ impl Params {
     /// The forcing period `2π/Ω`: the stroboscopic (Poincaré) sampling interval.
     pub fn forcing_period(&self) -> f64 {
         TAU / self.omega
-    }
-
-    /// The value of a parameter.
-    pub fn get(&self, param: Param) -> f64 {
-        match param {
-            Param::Omega1 => self.omega1,
-            Param::Omega2 => self.omega2,
-            Param::C1 => self.c1,
-            Param::C2 => self.c2,
-            Param::F1 => self.f1,
-            Param::F2 => self.f2,
-            Param::Omega => self.omega,
-        }
-    }
-
-    /// Sets a parameter.
-    pub fn set(&mut self, param: Param, value: f64) {
-        *match param {
-            Param::Omega1 => &mut self.omega1,
-            Param::Omega2 => &mut self.omega2,
-            Param::C1 => &mut self.c1,
-            Param::C2 => &mut self.c2,
-            Param::F1 => &mut self.f1,
-            Param::F2 => &mut self.f2,
-            Param::Omega => &mut self.omega,
-        } = value;
     }
 
     /// A copy with one parameter set to `value`.

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numbers
 import os
-from typing import Any, Dict, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, NamedTuple, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -43,6 +43,8 @@ __all__ = [
     "IC_A",
     "IC_B",
     "InvalidInput",
+    "PARAMETERS",
+    "Parameter",
     "Result",
     "RunResult",
     "SweepResult",
@@ -64,6 +66,30 @@ __all__ = [
     "presets",
     "__version__",
 ]
+
+class Parameter(NamedTuple):
+    """One of the model's parameters, as the library's table gives it: every function's
+    keyword of that ``name``, its default ``default``."""
+
+    name: str
+    """The keyword (and the command line's flag, ``--omega2``)."""
+    symbol: str
+    """Its symbol in figures and summaries (``ω₂``)."""
+    meaning: str
+    """What it is, in a few words."""
+    description: str
+    """Its description, as the command line's help gives it."""
+    domain: str
+    """The values it may take, in words."""
+    default: float
+    """Its default, every function's."""
+
+
+PARAMETERS: Tuple[Parameter, ...] = tuple(Parameter(**p) for p in _pitchroll.parameters())
+"""The model's parameters, in order: the keywords every function takes for the model, with
+their defaults, made from the library's table of them."""
+
+_DEFAULT: Dict[str, float] = {p.name: p.default for p in PARAMETERS}
 
 IC_A: Tuple[float, float, float, float] = (0.2, 0.04, 0.1, 0.02)
 """The paper's initial condition A: (x, ẋ, φ, φ̇)."""
@@ -203,9 +229,8 @@ def _threads(value: Any) -> Optional[int]:
     return threads
 
 
-def _model(omega1, omega2, c1, c2, f1, f2, omega) -> Dict[str, float]:
-    given = dict(omega1=omega1, omega2=omega2, c1=c1, c2=c2, f1=f1, f2=f2, omega=omega)
-    return {name: _real(name, value) for name, value in given.items()}
+def _model(**given: Any) -> Dict[str, float]:
+    return {p.name: _real(p.name, given[p.name]) for p in PARAMETERS}
 
 
 def _integration(
@@ -282,13 +307,13 @@ def _path_arg(name: str, value: Any) -> Optional[str]:
 
 def run(
     *,
-    omega1: float = 1.0,
-    omega2: float = 0.51,
-    c1: float = 0.005,
-    c2: float = 0.005,
-    f1: float = 0.004,
-    f2: float = 0.0,
-    omega: float = 1.04,
+    omega1: float = _DEFAULT["omega1"],
+    omega2: float = _DEFAULT["omega2"],
+    c1: float = _DEFAULT["c1"],
+    c2: float = _DEFAULT["c2"],
+    f1: float = _DEFAULT["f1"],
+    f2: float = _DEFAULT["f2"],
+    omega: float = _DEFAULT["omega"],
     t_end: float = 3000.0,
     dt: float = 0.01,
     steady_fraction: float = 0.1,
@@ -323,7 +348,9 @@ def run(
     and in ``sweep``, ``basin`` and ``bifurcation``. The model's parameters and the run's
     settings are the other keywords."""
     args = {
-        "model": _model(omega1, omega2, c1, c2, f1, f2, omega),
+        "model": _model(
+            omega1=omega1, omega2=omega2, c1=c1, c2=c2, f1=f1, f2=f2, omega=omega
+        ),
         "integration": _integration(
             t_end, dt, steady_fraction, capsize_angle, method, rtol, atol
         ),
@@ -357,13 +384,13 @@ def sweep(
     stop: float,
     points: int = 81,
     *,
-    omega1: float = 1.0,
-    omega2: float = 0.51,
-    c1: float = 0.005,
-    c2: float = 0.005,
-    f1: float = 0.004,
-    f2: float = 0.0,
-    omega: float = 1.04,
+    omega1: float = _DEFAULT["omega1"],
+    omega2: float = _DEFAULT["omega2"],
+    c1: float = _DEFAULT["c1"],
+    c2: float = _DEFAULT["c2"],
+    f1: float = _DEFAULT["f1"],
+    f2: float = _DEFAULT["f2"],
+    omega: float = _DEFAULT["omega"],
     t_end: float = 3000.0,
     dt: float = 0.01,
     steady_fraction: float = 0.1,
@@ -395,7 +422,9 @@ def sweep(
         "start": _real("start", start),
         "stop": _real("stop", stop),
         "points": _count("points", points),
-        "model": _model(omega1, omega2, c1, c2, f1, f2, omega),
+        "model": _model(
+            omega1=omega1, omega2=omega2, c1=c1, c2=c2, f1=f1, f2=f2, omega=omega
+        ),
         "integration": _integration(
             t_end, dt, steady_fraction, capsize_angle, method, rtol, atol
         ),
@@ -409,13 +438,13 @@ def sweep(
 
 def basin(
     *,
-    omega1: float = 1.0,
-    omega2: float = 0.51,
-    c1: float = 0.005,
-    c2: float = 0.005,
-    f1: float = 0.004,
-    f2: float = 0.0,
-    omega: float = 1.04,
+    omega1: float = _DEFAULT["omega1"],
+    omega2: float = _DEFAULT["omega2"],
+    c1: float = _DEFAULT["c1"],
+    c2: float = _DEFAULT["c2"],
+    f1: float = _DEFAULT["f1"],
+    f2: float = _DEFAULT["f2"],
+    omega: float = _DEFAULT["omega"],
     t_end: float = 3000.0,
     dt: float = 0.01,
     steady_fraction: float = 0.1,
@@ -444,7 +473,9 @@ def basin(
     ``recurrence`` labels a cell as soon as it follows an attractor pilot cells found (much
     faster at low damping); ``full_length`` runs every cell to ``t_end``."""
     args = {
-        "model": _model(omega1, omega2, c1, c2, f1, f2, omega),
+        "model": _model(
+            omega1=omega1, omega2=omega2, c1=c1, c2=c2, f1=f1, f2=f2, omega=omega
+        ),
         "integration": _integration(
             t_end, dt, steady_fraction, capsize_angle, method, rtol, atol
         ),
@@ -459,13 +490,13 @@ def atlas(
     x: Union[str, Tuple[str, float, float, int]],
     y: Union[str, Tuple[str, float, float, int]],
     *,
-    omega1: float = 1.0,
-    omega2: float = 0.51,
-    c1: float = 0.005,
-    c2: float = 0.005,
-    f1: float = 0.004,
-    f2: float = 0.0,
-    omega: float = 1.04,
+    omega1: float = _DEFAULT["omega1"],
+    omega2: float = _DEFAULT["omega2"],
+    c1: float = _DEFAULT["c1"],
+    c2: float = _DEFAULT["c2"],
+    f1: float = _DEFAULT["f1"],
+    f2: float = _DEFAULT["f2"],
+    omega: float = _DEFAULT["omega"],
     t_end: float = 3000.0,
     dt: float = 0.01,
     steady_fraction: float = 0.1,
@@ -483,7 +514,9 @@ def atlas(
     initial condition (default: A and B), with its regime, period, a1 and a2.
     ``continuation="rows"`` starts each cell from its left neighbour's final state."""
     args = {
-        "model": _model(omega1, omega2, c1, c2, f1, f2, omega),
+        "model": _model(
+            omega1=omega1, omega2=omega2, c1=c1, c2=c2, f1=f1, f2=f2, omega=omega
+        ),
         "integration": _integration(t_end, dt, steady_fraction, capsize_angle),
         "x": _range("x", x),
         "y": _range("y", y),
@@ -501,13 +534,13 @@ def bifurcation(
     stop: float,
     points: int = 121,
     *,
-    omega1: float = 1.0,
-    omega2: float = 0.51,
-    c1: float = 0.005,
-    c2: float = 0.005,
-    f1: float = 0.004,
-    f2: float = 0.0,
-    omega: float = 1.04,
+    omega1: float = _DEFAULT["omega1"],
+    omega2: float = _DEFAULT["omega2"],
+    c1: float = _DEFAULT["c1"],
+    c2: float = _DEFAULT["c2"],
+    f1: float = _DEFAULT["f1"],
+    f2: float = _DEFAULT["f2"],
+    omega: float = _DEFAULT["omega"],
     t_end: float = 3000.0,
     dt: float = 0.01,
     steady_fraction: float = 0.1,
@@ -526,7 +559,9 @@ def bifurcation(
     the run from ``ic`` at each of ``points`` values of ``param``, one row per section.
     ``continuation`` starts each value from the previous one's final state."""
     args = {
-        "model": _model(omega1, omega2, c1, c2, f1, f2, omega),
+        "model": _model(
+            omega1=omega1, omega2=omega2, c1=c1, c2=c2, f1=f1, f2=f2, omega=omega
+        ),
         "integration": _integration(
             t_end, dt, steady_fraction, capsize_angle, method, rtol, atol
         ),
@@ -546,13 +581,13 @@ def integrity(
     stop: float,
     points: int = 21,
     *,
-    omega1: float = 1.0,
-    omega2: float = 0.51,
-    c1: float = 0.005,
-    c2: float = 0.005,
-    f1: float = 0.004,
-    f2: float = 0.0,
-    omega: float = 1.04,
+    omega1: float = _DEFAULT["omega1"],
+    omega2: float = _DEFAULT["omega2"],
+    c1: float = _DEFAULT["c1"],
+    c2: float = _DEFAULT["c2"],
+    f1: float = _DEFAULT["f1"],
+    f2: float = _DEFAULT["f2"],
+    omega: float = _DEFAULT["omega"],
     t_end: float = 3000.0,
     dt: float = 0.01,
     steady_fraction: float = 0.1,
@@ -571,7 +606,9 @@ def integrity(
     conditions that do not capsize (beyond ``capsize_angle``, default 40°) at each of
     ``points`` values of ``param`` — the basin's integrity curve and its erosion."""
     args = {
-        "model": _model(omega1, omega2, c1, c2, f1, f2, omega),
+        "model": _model(
+            omega1=omega1, omega2=omega2, c1=c1, c2=c2, f1=f1, f2=f2, omega=omega
+        ),
         "integration": _integration(t_end, dt, steady_fraction, capsize_angle),
         "range": _range("range", (param, start, stop, points)),
         "plane": _plane_grid(plane, x_range, y_range, res, ic),
@@ -587,13 +624,13 @@ def continue_orbit(
     start: float,
     stop: float,
     *,
-    omega1: float = 1.0,
-    omega2: float = 0.51,
-    c1: float = 0.005,
-    c2: float = 0.005,
-    f1: float = 0.004,
-    f2: float = 0.0,
-    omega: float = 1.04,
+    omega1: float = _DEFAULT["omega1"],
+    omega2: float = _DEFAULT["omega2"],
+    c1: float = _DEFAULT["c1"],
+    c2: float = _DEFAULT["c2"],
+    f1: float = _DEFAULT["f1"],
+    f2: float = _DEFAULT["f2"],
+    omega: float = _DEFAULT["omega"],
     t_end: float = 3000.0,
     dt: float = 0.01,
     steady_fraction: float = 0.1,
@@ -616,7 +653,9 @@ def continue_orbit(
     if with_sweep is True:
         with_sweep = 81
     args = {
-        "model": _model(omega1, omega2, c1, c2, f1, f2, omega),
+        "model": _model(
+            omega1=omega1, omega2=omega2, c1=c1, c2=c2, f1=f1, f2=f2, omega=omega
+        ),
         "integration": _integration(t_end, dt, steady_fraction, capsize_angle),
         "param": _text("param", param),
         "start": _real("start", start),
@@ -651,13 +690,13 @@ def _deltas(value: Any) -> list:
 
 def transient(
     *,
-    omega1: float = 1.0,
-    omega2: float = 0.51,
-    c1: float = 0.005,
-    c2: float = 0.005,
-    f1: float = 0.004,
-    f2: float = 0.0,
-    omega: float = 1.04,
+    omega1: float = _DEFAULT["omega1"],
+    omega2: float = _DEFAULT["omega2"],
+    c1: float = _DEFAULT["c1"],
+    c2: float = _DEFAULT["c2"],
+    f1: float = _DEFAULT["f1"],
+    f2: float = _DEFAULT["f2"],
+    omega: float = _DEFAULT["omega"],
     t_end: float = 3000.0,
     dt: float = 0.01,
     steady_fraction: float = 0.1,
@@ -691,7 +730,9 @@ def transient(
     the median lifetime) and the saddle's states (at ``saddle_at``, default ``t_end``/4) are
     the companion tables."""
     args = {
-        "model": _model(omega1, omega2, c1, c2, f1, f2, omega),
+        "model": _model(
+            omega1=omega1, omega2=omega2, c1=c1, c2=c2, f1=f1, f2=f2, omega=omega
+        ),
         "integration": _integration(t_end, dt, steady_fraction, capsize_angle),
         "plane": _plane_grid(plane, x_range, y_range, res, ic),
         "n": _count("n", n),

@@ -27,45 +27,37 @@ pub fn spec_json<E: Divisible>(experiment: &E) -> String {
     experiment.specification().json()
 }
 
-/// The model's seven parameters.
-#[derive(FromPyObject)]
-#[pyo3(from_item_all)]
-pub struct Model {
-    omega1: f64,
-    omega2: f64,
-    c1: f64,
-    c2: f64,
-    f1: f64,
-    f2: f64,
-    omega: f64,
+/// The model's parameters, one item a parameter of the library's table ([`Param::ALL`]),
+/// by its name.
+pub struct Model(Params);
+
+impl<'a, 'py> FromPyObject<'a, 'py> for Model {
+    type Error = PyErr;
+
+    fn extract(model: pyo3::Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
+        let mut params = Params::default();
+        for param in Param::ALL {
+            let value = model.get_item(param.name())?.extract::<f64>().map_err(|_| {
+                pyo3::exceptions::PyTypeError::new_err(format!(
+                    "{} must be a real number",
+                    param.name()
+                ))
+            })?;
+            params.set(param, value);
+        }
+        Ok(Self(params))
+    }
 }
 
 impl Model {
     pub(crate) fn params(&self) -> Params {
-        Params {
-            omega1: self.omega1,
-            omega2: self.omega2,
-            c1: self.c1,
-            c2: self.c2,
-            f1: self.f1,
-            f2: self.f2,
-            omega: self.omega,
-        }
+        self.0
     }
 
     /// The library's defaults, into `d` by argument name.
     pub fn defaults_into(d: &Bound<'_, PyDict>) -> PyResult<()> {
-        let p = Params::default();
-        for (name, value) in [
-            ("omega1", p.omega1),
-            ("omega2", p.omega2),
-            ("c1", p.c1),
-            ("c2", p.c2),
-            ("f1", p.f1),
-            ("f2", p.f2),
-            ("omega", p.omega),
-        ] {
-            d.set_item(name, value)?;
+        for param in Param::ALL {
+            d.set_item(param.name(), param.default_value())?;
         }
         Ok(())
     }

@@ -252,6 +252,26 @@ fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     Ok(d)
 }
 
+/// The model's parameters as its table in the library gives them (`pitchroll::Param`), in
+/// order: name, symbol, meaning, description, domain and default of each. The Python
+/// functions' model keywords and their defaults are made from it.
+#[pyfunction]
+fn parameters(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
+    pitchroll::Param::ALL
+        .into_iter()
+        .map(|param| {
+            let d = PyDict::new(py);
+            d.set_item("name", param.name())?;
+            d.set_item("symbol", param.symbol())?;
+            d.set_item("meaning", param.meaning())?;
+            d.set_item("description", param.description())?;
+            d.set_item("domain", param.domain().describe())?;
+            d.set_item("default", param.default_value())?;
+            Ok(d)
+        })
+        .collect()
+}
+
 /// The native module.
 #[pymodule]
 fn _pitchroll(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -271,5 +291,6 @@ fn _pitchroll(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(presets, m)?)?;
     m.add_function(wrap_pyfunction!(restore, m)?)?;
     m.add_function(wrap_pyfunction!(defaults, m)?)?;
+    m.add_function(wrap_pyfunction!(parameters, m)?)?;
     Ok(())
 }

@@ -3,6 +3,7 @@
 import csv
 import inspect
 import math
+import subprocess
 
 import numpy as np
 import pytest
@@ -95,13 +96,43 @@ def test_a_basin_is_the_command_lines_byte_for_byte(cli, tmp_path):
     assert "cells" in result.report
 
 
+MODEL_FUNCTIONS = [pitchroll.run, pitchroll.sweep, pitchroll.basin, pitchroll.atlas,
+                   pitchroll.bifurcation, pitchroll.integrity, pitchroll.continue_orbit,
+                   pitchroll.transient]
+
+
+def test_every_function_takes_the_models_parameters_from_the_librarys_table(cli):
+    table = _pitchroll.parameters()
+    assert [p["name"] for p in table] == ["omega1", "omega2", "c1", "c2", "f1", "f2", "omega"]
+    assert pitchroll.PARAMETERS[1].symbol == "ω₂"
+    assert pitchroll.PARAMETERS[1].default == 0.51
+    assert "internal resonance" in pitchroll.PARAMETERS[1].description
+    # The table is the command line's: each flag's help holds its description and default.
+    help_text = subprocess.run([cli, "run", "--help"], capture_output=True, text=True,
+                               check=True, timeout=60).stdout
+    for p in pitchroll.PARAMETERS:
+        assert f"--{p.name} <{p.name.upper()}>" in help_text, p.name
+        assert f"[default: {p.default:g}]" in help_text, p.name
+    for function in MODEL_FUNCTIONS:
+        signature = inspect.signature(function).parameters
+        keywords = [name for name in signature if name in pitchroll._DEFAULT]
+        # Every parameter, in the table's order, keyword-only, its default the table's.
+        assert keywords == [p.name for p in pitchroll.PARAMETERS], function.__name__
+        for p in pitchroll.PARAMETERS:
+            keyword = signature[p.name]
+            assert keyword.kind is inspect.Parameter.KEYWORD_ONLY, (function.__name__, p.name)
+            assert keyword.default == p.default, (function.__name__, p.name)
+
+
 def test_the_defaults_are_the_command_lines(cli, tmp_path):
     defaults = _pitchroll.defaults()
+    for function in MODEL_FUNCTIONS:
+        parameters = inspect.signature(function).parameters
+        for name in ["omega1", "omega2", "c1", "c2", "f1", "f2", "omega", "t_end", "dt"]:
+            assert parameters[name].default == defaults[name], (function.__name__, name)
     for function in [pitchroll.sweep, pitchroll.basin]:
         parameters = inspect.signature(function).parameters
-        for name in ["omega1", "omega2", "c1", "c2", "f1", "f2", "omega", "t_end", "dt",
-                     "steady_fraction"]:
-            assert parameters[name].default == defaults[name], (function.__name__, name)
+        assert parameters["steady_fraction"].default == defaults["steady_fraction"]
         assert parameters["capsize_angle"].default is None  # 90°, as the library's
     assert defaults["capsize_angle"] == pytest.approx(90.0)
     assert pitchroll.IC_A == tuple(defaults["ic_a"])

@@ -10,44 +10,59 @@ use crate::simulation::RunSpec;
 use clap::Args;
 use std::path::PathBuf;
 
-/// The seven model parameters, by their flag names.
-#[derive(Debug, Clone, Args)]
+/// The seven model parameters, by their flag names (`--omega2`), each with the help and the
+/// default of the model's parameter table ([`Param::description`], [`Param::default_value`]).
+#[derive(Debug, Clone)]
 pub(crate) struct ModelArgs {
-    /// Natural frequency of pitch, ω1.
-    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
-    pub omega1: f64,
-    /// Natural frequency of roll, ω2 (internal resonance at ω1 = 2·ω2).
-    #[arg(long, default_value_t = 0.51, allow_negative_numbers = true)]
-    pub omega2: f64,
-    /// Linear damping of pitch, c1.
-    #[arg(long, default_value_t = 0.005, allow_negative_numbers = true)]
-    pub c1: f64,
-    /// Linear damping of roll, c2.
-    #[arg(long, default_value_t = 0.005, allow_negative_numbers = true)]
-    pub c2: f64,
-    /// Forcing amplitude on pitch, f1.
-    #[arg(long, default_value_t = 0.004, allow_negative_numbers = true)]
-    pub f1: f64,
-    /// Forcing amplitude on roll, f2.
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-    pub f2: f64,
-    /// Excitation (encounter) frequency, Ω.
-    #[arg(long, default_value_t = 1.04, allow_negative_numbers = true)]
-    pub omega: f64,
+    params: Params,
 }
 
 impl ModelArgs {
     /// The parameters as the model takes them.
     pub(crate) fn params(&self) -> Params {
-        Params {
-            omega1: self.omega1,
-            omega2: self.omega2,
-            c1: self.c1,
-            c2: self.c2,
-            f1: self.f1,
-            f2: self.f2,
-            omega: self.omega,
+        self.params
+    }
+}
+
+impl clap::FromArgMatches for ModelArgs {
+    fn from_arg_matches(matches: &clap::ArgMatches) -> Result<Self, clap::Error> {
+        let mut args = Self {
+            params: Params::default(),
+        };
+        args.update_from_arg_matches(matches)?;
+        Ok(args)
+    }
+
+    fn update_from_arg_matches(&mut self, matches: &clap::ArgMatches) -> Result<(), clap::Error> {
+        for param in Param::ALL {
+            if let Some(value) = matches.get_one::<f64>(param.name()) {
+                self.params.set(param, *value);
+            }
         }
+        Ok(())
+    }
+}
+
+impl Args for ModelArgs {
+    fn augment_args(command: clap::Command) -> clap::Command {
+        Param::ALL.into_iter().fold(command, |command, param| {
+            command.arg(
+                clap::Arg::new(param.name())
+                    .long(param.name())
+                    .value_name(param.name().to_uppercase())
+                    .value_parser(clap::value_parser!(f64))
+                    .allow_negative_numbers(true)
+                    .help(format!(
+                        "{} [default: {}]",
+                        param.description(),
+                        param.default_value()
+                    )),
+            )
+        })
+    }
+
+    fn augment_args_for_update(command: clap::Command) -> clap::Command {
+        Self::augment_args(command)
     }
 }
 
@@ -375,4 +390,45 @@ pub(crate) fn parse_resolution(text: &str) -> Result<(usize, usize), String> {
             .map_err(|_| format!("{s:?} is not a whole number of cells (in {text:?})"))
     };
     Ok((count(n)?, count(m)?))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ModelArgs;
+    use crate::model::{Param, Params};
+    use clap::{Args, FromArgMatches};
+
+    fn parse(flags: &[&str]) -> Result<Params, clap::Error> {
+        let command = ModelArgs::augment_args(clap::Command::new("pitchroll"));
+        let matches = command.try_get_matches_from(std::iter::once("pitchroll").chain(flags.iter().copied()))?;
+        Ok(ModelArgs::from_arg_matches(&matches)?.params())
+    }
+
+    #[test]
+    fn the_model_flags_are_the_parameter_table() {
+        // Nothing given: every default of the table.
+        assert_eq!(parse(&[]).unwrap(), Params::default());
+        for param in Param::ALL {
+            assert_eq!(Params::default().get(param), param.default_value());
+        }
+        // Each flag sets its own parameter, and only it; a negative number is a value (refused
+        // later by the model, with its domain), not a flag.
+        for (i, param) in Param::ALL.into_iter().enumerate() {
+            let value = format!("{}", -0.25 - i as f64);
+            let params = parse(&[&format!("--{}", param.name()), &value]).unwrap();
+            assert_eq!(params, Params::default().with(param, -0.25 - i as f64), "{param}");
+        }
+        // The help of each flag is the table's description and default.
+        let help = ModelArgs::augment_args(clap::Command::new("pitchroll"))
+            .render_help()
+            .to_string();
+        for param in Param::ALL {
+            let line = format!("{} [default: {}]", param.description(), param.default_value());
+            assert!(help.contains(&line), "{line:?} not in\n{help}");
+        }
+        assert!(help.contains("internal resonance at ω1 = 2·ω2) [default: 0.51]"));
+        // Not a number: clap's refusal, naming the flag.
+        let refused = parse(&["--omega2", "abc"]).unwrap_err().to_string();
+        assert!(refused.contains("--omega2"), "{refused}");
+    }
 }
