@@ -28,7 +28,6 @@
 //! # Ok::<(), pitchroll::ModelError>(())
 //! ```
 
-
 use crate::integrator::VectorField;
 use nalgebra::{Matrix4, Vector4};
 use std::f64::consts::TAU;

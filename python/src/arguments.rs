@@ -37,12 +37,15 @@ impl<'a, 'py> FromPyObject<'a, 'py> for Model {
     fn extract(model: pyo3::Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
         let mut params = Params::default();
         for param in Param::ALL {
-            let value = model.get_item(param.name())?.extract::<f64>().map_err(|_| {
-                pyo3::exceptions::PyTypeError::new_err(format!(
-                    "{} must be a real number",
-                    param.name()
-                ))
-            })?;
+            let value = model
+                .get_item(param.name())?
+                .extract::<f64>()
+                .map_err(|_| {
+                    pyo3::exceptions::PyTypeError::new_err(format!(
+                        "{} must be a real number",
+                        param.name()
+                    ))
+                })?;
             params.set(param, value);
         }
         Ok(Self(params))

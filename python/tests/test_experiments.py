@@ -3,7 +3,6 @@
 import csv
 import inspect
 import math
-import subprocess
 
 import numpy as np
 import pytest
@@ -108,8 +107,7 @@ def test_every_function_takes_the_models_parameters_from_the_librarys_table(cli)
     assert pitchroll.PARAMETERS[1].default == 0.51
     assert "internal resonance" in pitchroll.PARAMETERS[1].description
     # The table is the command line's: each flag's help holds its description and default.
-    help_text = subprocess.run([cli, "run", "--help"], capture_output=True, text=True,
-                               check=True, timeout=60).stdout
+    help_text = cli("run", "--help").stdout
     for p in pitchroll.PARAMETERS:
         assert f"--{p.name} <{p.name.upper()}>" in help_text, p.name
         assert f"[default: {p.default:g}]" in help_text, p.name

@@ -52,11 +52,8 @@ impl Args for ModelArgs {
                     .value_name(param.name().to_uppercase())
                     .value_parser(clap::value_parser!(f64))
                     .allow_negative_numbers(true)
-                    .help(format!(
-                        "{} [default: {}]",
-                        param.description(),
-                        param.default_value()
-                    )),
+                    .default_value(param.default_value().to_string())
+                    .help(param.description()),
             )
         })
     }
@@ -400,7 +397,8 @@ mod tests {
 
     fn parse(flags: &[&str]) -> Result<Params, clap::Error> {
         let command = ModelArgs::augment_args(clap::Command::new("pitchroll"));
-        let matches = command.try_get_matches_from(std::iter::once("pitchroll").chain(flags.iter().copied()))?;
+        let matches = command
+            .try_get_matches_from(std::iter::once("pitchroll").chain(flags.iter().copied()))?;
         Ok(ModelArgs::from_arg_matches(&matches)?.params())
     }
 
@@ -416,17 +414,25 @@ mod tests {
         for (i, param) in Param::ALL.into_iter().enumerate() {
             let value = format!("{}", -0.25 - i as f64);
             let params = parse(&[&format!("--{}", param.name()), &value]).unwrap();
-            assert_eq!(params, Params::default().with(param, -0.25 - i as f64), "{param}");
+            assert_eq!(
+                params,
+                Params::default().with(param, -0.25 - i as f64),
+                "{param}"
+            );
         }
         // The help of each flag is the table's description and default.
         let help = ModelArgs::augment_args(clap::Command::new("pitchroll"))
             .render_help()
             .to_string();
         for param in Param::ALL {
-            let line = format!("{} [default: {}]", param.description(), param.default_value());
+            let line = format!(
+                "{} [default: {}]",
+                param.description(),
+                param.default_value()
+            );
             assert!(help.contains(&line), "{line:?} not in\n{help}");
         }
-        assert!(help.contains("internal resonance at ω1 = 2·ω2) [default: 0.51]"));
+        assert!(help.contains("internal resonance at ω1 = 2·ω2). [default: 0.51]"));
         // Not a number: clap's refusal, naming the flag.
         let refused = parse(&["--omega2", "abc"]).unwrap_err().to_string();
         assert!(refused.contains("--omega2"), "{refused}");
