@@ -52,11 +52,8 @@ impl Args for ModelArgs {
                     .value_name(param.name().to_uppercase())
                     .value_parser(clap::value_parser!(f64))
                     .allow_negative_numbers(true)
-                    .help(format!(
-                        "{} [default: {}]",
-                        param.description(),
-                        param.default_value()
-                    )),
+                    .default_value(param.default_value().to_string())
+                    .help(param.description()),
             )
         })
     }
@@ -390,4 +387,54 @@ pub(crate) fn parse_resolution(text: &str) -> Result<(usize, usize), String> {
             .map_err(|_| format!("{s:?} is not a whole number of cells (in {text:?})"))
     };
     Ok((count(n)?, count(m)?))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ModelArgs;
+    use crate::model::{Param, Params};
+    use clap::{Args, FromArgMatches};
+
+    fn parse(flags: &[&str]) -> Result<Params, clap::Error> {
+        let command = ModelArgs::augment_args(clap::Command::new("pitchroll"));
+        let matches = command
+            .try_get_matches_from(std::iter::once("pitchroll").chain(flags.iter().copied()))?;
+        Ok(ModelArgs::from_arg_matches(&matches)?.params())
+    }
+
+    #[test]
+    fn the_model_flags_are_the_parameter_table() {
+        // Nothing given: every default of the table.
+        assert_eq!(parse(&[]).unwrap(), Params::default());
+        for param in Param::ALL {
+            assert_eq!(Params::default().get(param), param.default_value());
+        }
+        // Each flag sets its own parameter, and only it; a negative number is a value (refused
+        // later by the model, with its domain), not a flag.
+        for (i, param) in Param::ALL.into_iter().enumerate() {
+            let value = format!("{}", -0.25 - i as f64);
+            let params = parse(&[&format!("--{}", param.name()), &value]).unwrap();
+            assert_eq!(
+                params,
+                Params::default().with(param, -0.25 - i as f64),
+                "{param}"
+            );
+        }
+        // The help of each flag is the table's description and default.
+        let help = ModelArgs::augment_args(clap::Command::new("pitchroll"))
+            .render_help()
+            .to_string();
+        for param in Param::ALL {
+            let line = format!(
+                "{} [default: {}]",
+                param.description(),
+                param.default_value()
+            );
+            assert!(help.contains(&line), "{line:?} not in\n{help}");
+        }
+        assert!(help.contains("internal resonance at ω1 = 2·ω2). [default: 0.51]"));
+        // Not a number: clap's refusal, naming the flag.
+        let refused = parse(&["--omega2", "abc"]).unwrap_err().to_string();
+        assert!(refused.contains("--omega2"), "{refused}");
+    }
 }
