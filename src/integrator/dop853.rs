@@ -733,8 +733,11 @@ mod tests {
         // Its derivative's change over the Euler step (HINIT's `der2`, taken at t0 + h)
         // outweighs the derivative itself.
         let fast = |t: f64, y: &Vector2<f64>| Vector2::new((1000.0 * t).sin(), y[0]);
+        // Nonlinear in the state: the Euler step's direction (y0 + h·f0, not y0 − h·f0)
+        // changes the derivative's change, where for a linear field only its sign flips.
+        let square = |_t: f64, y: &Vector2<f64>| Vector2::new(y[0] * y[0], -y[1]);
         type Field = fn(f64, &Vector2<f64>) -> Vector2<f64>;
-        let cases: [(&str, Field, Vector2<f64>, f64); 5] = [
+        let cases: [(&str, Field, Vector2<f64>, f64); 6] = [
             ("the oscillator", oscillator, y0, 100.0),
             ("the oscillator near its bound", oscillator, y0, 2.0 + 1e-4),
             (
@@ -752,6 +755,12 @@ mod tests {
             (
                 "a field that varies fast in time",
                 fast,
+                Vector2::new(1.0, 1.0),
+                100.0,
+            ),
+            (
+                "a field nonlinear in the state",
+                square,
                 Vector2::new(1.0, 1.0),
                 100.0,
             ),
