@@ -218,7 +218,9 @@ fn survives_kills(writer: &Writer, seed: u64, kills: usize) {
     let ended = common::wait_at_most(child, COMMAND_DEADLINE);
     assert!(
         ended.output.status.success() && !ended.killed,
-        "the whole run failed"
+        "the whole run failed ({}, killed at the deadline: {})",
+        ended.output.status,
+        ended.killed
     );
     let span = started.elapsed();
     assert!(writing, "the whole run was never seen writing its outputs");

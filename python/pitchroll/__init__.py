@@ -67,6 +67,7 @@ __all__ = [
     "__version__",
 ]
 
+
 class Parameter(NamedTuple):
     """One of the model's parameters, as the library's table gives it: every function's
     keyword of that ``name``, its default ``default``."""

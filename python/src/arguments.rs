@@ -56,14 +56,6 @@ impl Model {
     pub(crate) fn params(&self) -> Params {
         self.0
     }
-
-    /// The library's defaults, into `d` by argument name.
-    pub fn defaults_into(d: &Bound<'_, PyDict>) -> PyResult<()> {
-        for param in Param::ALL {
-            d.set_item(param.name(), param.default_value())?;
-        }
-        Ok(())
-    }
 }
 
 /// How long, how finely and over which window each run is integrated and measured.

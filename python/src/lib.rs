@@ -10,8 +10,8 @@ mod run;
 mod work;
 
 use arguments::{
-    AtlasArgs, BasinArgs, BifurcationArgs, ContinueArgs, Integration, IntegrityArgs, Model,
-    SweepArgs, TransientArgs,
+    AtlasArgs, BasinArgs, BifurcationArgs, ContinueArgs, Integration, IntegrityArgs, SweepArgs,
+    TransientArgs,
 };
 use pitchroll::experiments::paper::PresetOptions;
 use pitchroll::experiments::{AnyExperiment, Experiment, ExperimentResult};
@@ -239,12 +239,12 @@ fn restore(kind: &str, args: &Bound<'_, PyAny>, state: &[u8]) -> PyResult<Native
     Ok(NativeResult::new(kind, spec, result.map_err(invalid)?))
 }
 
-/// The library's defaults of the model's parameters and of a run's settings (the paper's),
-/// which the Python functions' defaults must equal.
+/// The library's defaults of a run's settings (the paper's), its initial conditions and the
+/// transient's distances, which the Python functions' defaults must equal (the model's
+/// parameters': [`parameters`]).
 #[pyfunction]
 fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let d = PyDict::new(py);
-    Model::defaults_into(&d)?;
     Integration::defaults_into(&d)?;
     d.set_item("ic_a", pitchroll::IC_A)?;
     d.set_item("deltas", pitchroll::experiments::transient::DELTAS)?;

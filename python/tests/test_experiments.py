@@ -126,7 +126,8 @@ def test_the_defaults_are_the_command_lines(cli, tmp_path):
     defaults = _pitchroll.defaults()
     for function in MODEL_FUNCTIONS:
         parameters = inspect.signature(function).parameters
-        for name in ["omega1", "omega2", "c1", "c2", "f1", "f2", "omega", "t_end", "dt"]:
+        # The model's keywords: the table's (the test above).
+        for name in ["t_end", "dt"]:
             assert parameters[name].default == defaults[name], (function.__name__, name)
     for function in [pitchroll.sweep, pitchroll.basin]:
         parameters = inspect.signature(function).parameters
