@@ -2,7 +2,9 @@
 //!
 //! Every file pitchroll writes — CSV, PNG, JSON and `.rrd` — goes through one [`AtomicFile`]:
 //! the data is written to `NAME.partial` beside the target, created new (never through an
-//! existing file or symlink), synced, and renamed onto `NAME` only when complete. A writer
+//! existing file or symlink) and locked while it is written (a second process asked for the
+//! same output at the same time is refused, never left writing into a file the first removed),
+//! synced, and renamed onto `NAME` only when complete. A writer
 //! dropped before [`AtomicFile::commit`] removes its temporary file; every temporary file of
 //! the process is also known to [`remove_temporaries`], which a second Ctrl-C calls before the
 //! process exits.
@@ -130,9 +132,12 @@ pub struct AtomicFile {
 impl AtomicFile {
     /// Creates `PATH.partial` (and the folder if needed) for writing `path`.
     ///
-    /// The temporary file is created new (`O_EXCL`): an existing regular file of that name, left
-    /// by a run that was killed, is removed first; a symlink or anything else there is refused,
-    /// so nothing is ever written through a link this process did not make.
+    /// The temporary file is created new (`O_EXCL`) and holds an exclusive lock (`flock`)
+    /// until it is committed or dropped. An existing regular file of that name that nobody
+    /// holds locked, left by a run that was killed, is removed first; one another process
+    /// holds locked is that process's output being written, and is refused; a symlink or
+    /// anything else there is refused, so nothing is ever written through a link this
+    /// process did not make.
     pub fn create(path: &Path) -> Result<Self, OutputError> {
         let err = |e| OutputError::new(path, e);
         ensure_regular_file(path).map_err(err)?;
@@ -156,11 +161,17 @@ impl AtomicFile {
                         ),
                     )));
                 }
+                let stale = OpenOptions::new().read(true).open(&temp).map_err(err)?;
+                if let Err(std::fs::TryLockError::WouldBlock) = stale.try_lock() {
+                    return Err(err(being_written_elsewhere(&temp)));
+                }
                 std::fs::remove_file(&temp).map_err(err)?;
+                drop(stale);
                 create_new(&temp).map_err(err)?
             }
             other => other.map_err(err)?,
         };
+        lock_as_created(&file, &temp).map_err(err)?;
         temporaries().insert(temp.clone());
         Ok(Self {
             path: path.to_owned(),
@@ -187,8 +198,9 @@ impl AtomicFile {
             .map_err(|e| OutputError::new(&self.path, e.into_error()))?;
         file.sync_all()
             .map_err(|e| OutputError::new(&self.path, e))?;
-        drop(file);
+        // Renamed while still open, so still locked: the name is never free of its lock.
         std::fs::rename(&self.temp, &self.path).map_err(|e| OutputError::new(&self.path, e))?;
+        drop(file);
         temporaries().remove(&self.temp);
         self.temp = PathBuf::new();
         Ok(())
@@ -235,6 +247,33 @@ impl Drop for AtomicFile {
 
 fn create_new(path: &Path) -> io::Result<File> {
     OpenOptions::new().write(true).create_new(true).open(path)
+}
+
+fn being_written_elsewhere(temp: &Path) -> io::Error {
+    io::Error::new(
+        io::ErrorKind::ResourceBusy,
+        format!(
+            "another process is writing it now ({} is locked); wait for it to end, or write \
+             elsewhere",
+            temp.display()
+        ),
+    )
+}
+
+/// Locks the just created `file` at `temp` and checks that `temp` still names it: another
+/// process that took it for a killed run's leftover between its creation and the lock has
+/// either locked it first or removed it, and this process then refuses rather than write into
+/// a file that is not, or will not stay, at `temp`.
+fn lock_as_created(file: &File, temp: &Path) -> io::Result<()> {
+    use std::os::unix::fs::MetadataExt;
+    if let Err(std::fs::TryLockError::WouldBlock) = file.try_lock() {
+        return Err(being_written_elsewhere(temp));
+    }
+    let opened = file.metadata()?;
+    match std::fs::symlink_metadata(temp) {
+        Ok(named) if named.dev() == opened.dev() && named.ino() == opened.ino() => Ok(()),
+        _ => Err(being_written_elsewhere(temp)),
+    }
 }
 
 /// Writes `text` to `path` atomically.
@@ -320,6 +359,44 @@ mod tests {
             std::fs::read_dir(dir.path().join("sub")).unwrap().count(),
             0
         );
+    }
+
+    #[test]
+    fn a_partial_another_writer_holds_is_refused_and_left_to_it() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("run.rrd");
+        std::fs::write(partial_path(&path), "another process's output").unwrap();
+        let other = File::open(partial_path(&path)).unwrap();
+        other.lock().unwrap();
+        let err = AtomicFile::create(&path).unwrap_err();
+        assert_eq!(err.source.kind(), io::ErrorKind::ResourceBusy, "{err:?}");
+        assert!(err
+            .source
+            .to_string()
+            .contains("another process is writing it"));
+        assert!(check_writable(&path).is_err());
+        assert_eq!(
+            std::fs::read_to_string(partial_path(&path)).unwrap(),
+            "another process's output"
+        );
+        drop(other);
+        write_text(&path, "mine").unwrap();
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "mine");
+    }
+
+    #[test]
+    fn a_writer_holds_its_partial_locked_until_it_ends() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("run.rrd");
+        let first = AtomicFile::create(&path).unwrap();
+        let probe = File::open(partial_path(&path)).unwrap();
+        assert!(matches!(
+            probe.try_lock(),
+            Err(std::fs::TryLockError::WouldBlock)
+        ));
+        first.commit().unwrap();
+        assert!(path.exists() && !partial_path(&path).exists());
+        probe.try_lock().unwrap();
     }
 
     #[test]

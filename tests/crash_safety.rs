@@ -199,7 +199,8 @@ fn check_what_a_kill_left(
 }
 
 /// Runs `writer` whole, then `kills` times from scratch, each killed with SIGKILL (a kill that
-/// found the run already ended is drawn again), aimed in turn ([`Aim`]): at an instant drawn
+/// found the run already ended is aimed the same way and drawn again, one at the writing over
+/// half the span), aimed in turn ([`Aim`]): at an instant drawn
 /// from `seed` over the whole run's duration; once its checkpoint holds units (if the writer
 /// journals while it runs; else anywhere again); once it has written its first output. After
 /// each kill every file present is the whole run's; then `--resume` ends with every file the
@@ -231,6 +232,9 @@ fn survives_kills(writer: &Writer, seed: u64, kills: usize) {
         .map(|file| Contents::of(&whole_dir.path().join(file)))
         .collect();
     let mut draws = Draws(seed);
+    // The span the kills aimed at the writing are drawn over: halved each time one finds the
+    // run ended (its writing went faster than the whole run's did, on a machine less loaded).
+    let mut writing_span = writing_time;
     let (mut killed, mut attempts, mut while_writing) = (0, 0, 0);
     // Kills that came while the outputs were written, and kills after which the resume took
     // units from the checkpoint.
@@ -243,8 +247,10 @@ fn survives_kills(writer: &Writer, seed: u64, kills: usize) {
         );
         let dir = temp_dir();
         let mut child = writer.spawn(dir.path());
-        let aim = match attempts % 3 {
-            0 => Aim::Writing,
+        // Aimed by the kill it is to be, so that one that finds the run ended is aimed the
+        // same way again.
+        let aim = match killed % 3 {
+            2 => Aim::Writing,
             1 if writer.journals_while_running => Aim::UnitsJournaled,
             _ => Aim::Anywhere,
         };
@@ -252,7 +258,7 @@ fn survives_kills(writer: &Writer, seed: u64, kills: usize) {
             Aim::Writing => {
                 let watched =
                     running_until(&mut child, dir.path(), || writing_began(writer, dir.path()));
-                let delay = writing_time.mul_f64(draws.unit());
+                let delay = writing_span.mul_f64(draws.unit());
                 std::thread::sleep(delay);
                 (
                     watched,
@@ -282,6 +288,9 @@ fn survives_kills(writer: &Writer, seed: u64, kills: usize) {
         }
         let status = common::kill_and_reap(child);
         if status.success() {
+            if aim == Aim::Writing {
+                writing_span /= 2;
+            }
             continue;
         }
         killed += 1;

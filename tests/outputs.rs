@@ -1,10 +1,13 @@
 //! Where the commands write, and what they refuse to write over: two outputs that name one
 //! file, an output that names the command's input or its checkpoint, and a bad
 //! `--serve-memory-limit` are refused before any work — exit code 2, the value and what is
-//! allowed in the message, no panic, nothing written and the inputs untouched — and
-//! `salvage --out` writes the salvaged recording where it says and nowhere else.
+//! allowed in the message, no panic, nothing written and the inputs untouched; a second run
+//! asked to write a recording another run is writing is refused and leaves the first's
+//! recording whole; and `salvage --out` writes the salvaged recording where it says and
+//! nowhere else.
 //!
-//! Cost: a few short runs (T ≤ 300) and refusals; under 5 s.
+//! Cost: a few short runs (T ≤ 300), refusals, and one run stopped after a few seconds;
+//! under 10 s.
 
 mod common;
 
@@ -223,4 +226,37 @@ fn salvage_out_writes_the_whole_recording_there_and_nowhere_else() {
     for c in 0..4 {
         assert_eq!(saved.values[c][..], original.values[c][..n]);
     }
+}
+
+#[test]
+fn a_run_asked_for_a_recording_another_run_is_writing_is_refused_and_the_first_keeps_it() {
+    let dir = common::temp_dir();
+    let rrd = common::path_in(&dir, "same.rrd");
+    let partial = pitchroll::partial_path(&rrd);
+    let first = common::pitchroll()
+        .args(["run", "--t-end", "1000000", "--rrd"])
+        .arg(&rrd)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    common::wait_for(common::EVENT_DEADLINE, "the first run's recording", || {
+        std::fs::metadata(&partial).map_or(0, |m| m.len()) >= 100_000
+    });
+
+    let second = common::run(&["run", "--t-end", "100", "--rrd", rrd.to_str().unwrap()]);
+    let message = common::refused(&second, "another process is writing it now");
+    assert!(message.contains("same.rrd"), "{message}");
+    assert!(
+        partial.exists() && !rrd.exists(),
+        "the second run took the first's file"
+    );
+
+    common::interrupt_taken(first.id());
+    let ended = common::wait_at_most(first, common::COMMAND_DEADLINE);
+    assert_eq!(ended.output.status.code(), Some(130), "{}", ended.stderr());
+    assert!(!partial.exists());
+    common::assert_rerun_verifies(&rrd);
+    let series = pitchroll::recording::read_series(&rrd).unwrap();
+    assert!(!series.steps.is_empty());
 }

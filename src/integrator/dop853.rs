@@ -790,4 +790,180 @@ mod tests {
         let e = solver.solution_at(&blowup, 2.0).unwrap_err();
         assert!(e.t > 0.99 && e.t < 1.001, "{e}");
     }
+
+    /// What Hairer's `dop853.f` does on one problem (`tests/reference/hairer_dop853.py`
+    /// prints it, from SciPy 1.16.3, the last SciPy that runs Hairer's Fortran).
+    struct HairersSteps<const N: usize> {
+        /// NSTEP, NACCPT and NREJCT (the rejections after the first acceptance).
+        tried: u64,
+        accepted: u64,
+        rejected_after_the_first_acceptance: u64,
+        /// NFCN: evaluations, without the dense output's three stages a step (computed only
+        /// when dense output is asked for).
+        evaluations: u64,
+        /// The ends of the first eight accepted steps.
+        first_ends: [f64; 8],
+        /// The state at the end.
+        end: [f64; N],
+    }
+
+    /// Integrates like `dop853.f`, from 0 to `t_end`, and checks that the same steps are
+    /// taken: the first eight step ends to `ε / rtol` relative, the step counts exactly, the
+    /// final state to 1e-9. (The error estimate is a combination of the stages that cancels to
+    /// about `rtol` of them, so a summation order other than Fortran's changes it by about
+    /// `ε / rtol` relative, and the step, its eighth root, by less; a different controller
+    /// changes the steps by percents.)
+    fn takes_hairers_steps<const N: usize, F: VectorField<N>>(
+        name: &str,
+        field: &F,
+        y0: [f64; N],
+        t_end: f64,
+        tolerances: Tolerances,
+        hairer: HairersSteps<N>,
+    ) {
+        let mut solver = Dop853::new(field, 0.0, SVector::from(y0), tolerances, t_end);
+        let mut ends = Vec::new();
+        solver.step(field).unwrap();
+        let rejected_before_the_first_acceptance = solver.counts().rejected;
+        ends.push(solver.t());
+        while solver.t() < t_end {
+            solver.step(field).unwrap();
+            ends.push(solver.t());
+        }
+        for (k, (ours, theirs)) in ends.iter().zip(hairer.first_ends).enumerate() {
+            assert!(
+                (ours - theirs).abs() <= f64::EPSILON / tolerances.rtol * theirs,
+                "{name}: step {} ends at {ours}, Hairer's at {theirs}",
+                k + 1
+            );
+        }
+        let counts = solver.counts();
+        assert_eq!(
+            (
+                counts.accepted + counts.rejected,
+                counts.accepted,
+                counts.rejected - rejected_before_the_first_acceptance
+            ),
+            (
+                hairer.tried,
+                hairer.accepted,
+                hairer.rejected_after_the_first_acceptance
+            ),
+            "{name}: (tried, accepted, rejected after the first acceptance)"
+        );
+        // Ours: the start's derivative, HINIT's Euler step, 11 stages a try, the step's end
+        // and the dense output's three a step; dop853.f counts 2 for the first two.
+        assert_eq!(
+            counts.evaluations,
+            hairer.evaluations + 3 * hairer.accepted,
+            "{name}: evaluations"
+        );
+        let theirs = SVector::from(hairer.end);
+        assert!(
+            (solver.y() - theirs).amax() <= 1e-9 * theirs.amax(),
+            "{name}: ends at {}, Hairer's code at {theirs}",
+            solver.y()
+        );
+    }
+
+    #[test]
+    fn it_takes_hairers_steps() {
+        // The restricted three-body problem's periodic orbit: rejections all along.
+        const MU: f64 = 0.012277471;
+        let arenstorf = |_t: f64, y: &nalgebra::Vector4<f64>| {
+            let mup = 1.0 - MU;
+            let d1 = ((y[0] + MU).powi(2) + y[1] * y[1]).powf(1.5);
+            let d2 = ((y[0] - mup).powi(2) + y[1] * y[1]).powf(1.5);
+            nalgebra::Vector4::new(
+                y[2],
+                y[3],
+                y[0] + 2.0 * y[3] - mup * (y[0] + MU) / d1 - MU * (y[0] - mup) / d2,
+                y[1] - 2.0 * y[2] - mup * y[1] / d1 - MU * y[1] / d2,
+            )
+        };
+        takes_hairers_steps(
+            "Arenstorf",
+            &arenstorf,
+            [0.994, 0.0, 0.0, -2.00158510637908252240537862224],
+            17.0652165601579625588917206249,
+            tolerances(1e-7),
+            HairersSteps {
+                tried: 116,
+                accepted: 83,
+                rejected_after_the_first_acceptance: 32,
+                evaluations: 1361,
+                first_ends: [
+                    0.0016062465141270465,
+                    0.0030982751353369874,
+                    0.005311683155711354,
+                    0.007463506217802512,
+                    0.010582696586298585,
+                    0.014901055747152997,
+                    0.020794105125636935,
+                    0.0286121918880621,
+                ],
+                end: [
+                    0.9940016115886628,
+                    4.0977101750231705e-06,
+                    0.0006714465242376177,
+                    -2.001333790963211,
+                ],
+            },
+        );
+        // Van der Pol's oscillator at μ = 5: the step follows the relaxation.
+        let van_der_pol =
+            |_t: f64, y: &Vector2<f64>| Vector2::new(y[1], 5.0 * (1.0 - y[0] * y[0]) * y[1] - y[0]);
+        takes_hairers_steps(
+            "Van der Pol",
+            &van_der_pol,
+            [2.0, 0.0],
+            20.0,
+            tolerances(1e-6),
+            HairersSteps {
+                tried: 119,
+                accepted: 93,
+                rejected_after_the_first_acceptance: 26,
+                evaluations: 1404,
+                first_ends: [
+                    0.065365177118947,
+                    0.154664428072669,
+                    0.2504955282734751,
+                    0.3630234621340559,
+                    0.49775961536623264,
+                    0.6641703271183597,
+                    0.8748117137656595,
+                    1.1368179362347781,
+                ],
+                end: [-1.6012975142783283, 0.198326661631613],
+            },
+        );
+        // The harmonic oscillator at a tight tolerance: the growth bound and no rejection.
+        takes_hairers_steps(
+            "the oscillator",
+            &oscillator,
+            [1.0, 0.0],
+            9.0,
+            Tolerances {
+                rtol: 1e-10,
+                atol: 1e-12,
+            },
+            HairersSteps {
+                tried: 30,
+                accepted: 30,
+                rejected_after_the_first_acceptance: 0,
+                evaluations: 362,
+                first_ends: [
+                    0.009900990099009901,
+                    0.06930693069306931,
+                    0.40314643249640214,
+                    0.7368828287780549,
+                    1.062961034555186,
+                    1.3828198724322869,
+                    1.6971127109866897,
+                    2.0029910889954743,
+                ],
+                end: [-0.9111302618509483, -0.41211848529810646],
+            },
+        );
+    }
 }

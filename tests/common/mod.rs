@@ -48,11 +48,24 @@ pub fn with_default_signals(command: &mut Command) -> &mut Command {
 }
 
 /// The pitchroll binary under test, SIGINT and SIGTERM at their defaults (see
-/// [`with_default_signals`]).
+/// [`with_default_signals`]), working in the calling test's own folder ([`scratch_dir`]): the
+/// outputs it writes by default (`recordings/run.rrd`, …) never land in the checkout, where
+/// tests running side by side would write the same files at once.
 pub fn pitchroll() -> Command {
     let mut command = Command::new(env!("CARGO_BIN_EXE_pitchroll"));
     with_default_signals(&mut command);
+    command.current_dir(scratch_dir());
     command
+}
+
+thread_local! {
+    static SCRATCH: tempfile::TempDir = temp_dir();
+}
+
+/// The calling test's own temporary folder, removed when the test's thread ends (libtest and
+/// nextest run each test on a thread of its own).
+pub fn scratch_dir() -> PathBuf {
+    SCRATCH.with(|dir| dir.path().to_owned())
 }
 
 /// Runs `command` to its end (at most [`COMMAND_DEADLINE`]), its standard input empty, and
