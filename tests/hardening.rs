@@ -477,11 +477,16 @@ fn a_basin_keeps_only_a_label_per_cell() {
         ended.peak_memory
     };
     // Both beyond the 200 × 200 cells whose values the recording labels (a constant cost).
+    // The recording in flight to its file is bounded too, by Rerun's batcher (1.5 ×
+    // `BATCHER_BYTES`) and the file writer's 2 MiB queue, 8 MiB in all: it fills when the
+    // disk lags (on CI, beside the kill tests' syncs) and not otherwise, and 187 500 cells
+    // apart it is 45 bytes a cell at most (97 500 apart, 86 bytes: it once made a 400 × 400
+    // basin look like 186 bytes a cell).
     let small = peak("250x250");
-    let large = peak("400x400");
-    let per_cell = (large as f64 - small as f64) / (160_000.0 - 62_500.0);
+    let large = peak("500x500");
+    let per_cell = (large as f64 - small as f64) / (250_000.0 - 62_500.0);
     eprintln!(
-        "basin peak memory: {:.1} MB at 250x250, {:.1} MB at 400x400: {per_cell:.0} bytes a cell",
+        "basin peak memory: {:.1} MB at 250x250, {:.1} MB at 500x500: {per_cell:.0} bytes a cell",
         small as f64 / 1e6,
         large as f64 / 1e6
     );
