@@ -21,6 +21,7 @@
 //! ```
 
 use crate::integrator::{Integrator, Method, Tolerances, TIGHTEST_RTOL};
+use crate::model::ship::{Ship, ShipSpec};
 use crate::model::{
     validate_state, ForcedSystem, ModelError, Param, Params, PitchRoll, Ramp, RampedPitchRoll,
     State, PHI, X,
@@ -263,6 +264,18 @@ impl RunSpec {
         Ok(Run {
             spec: at(ramp.from),
             system: RampedPitchRoll::new(self.params, ramp, self.t_end),
+        })
+    }
+}
+
+impl RunSpec {
+    /// The run of `ship` at these parameters, checked as [`RunSpec::validate`] checks a run
+    /// of the paper's model.
+    pub fn with_ship(&self, ship: &'static ShipSpec) -> Result<Run<Ship>, SpecError> {
+        let run = self.validate()?;
+        Ok(Run {
+            spec: run.spec,
+            system: Ship::new(run.spec.params, ship),
         })
     }
 }
@@ -921,6 +934,110 @@ mod tests {
                 "{ramp}: the sections differ"
             );
         }
+    }
+
+    /// Every parameter away from 1 and 0, the two dampings and the two forcings apart.
+    fn away_from_one() -> Params {
+        Params {
+            omega1: 1.13,
+            omega2: 0.47,
+            c1: 0.007,
+            c2: 0.003,
+            f1: 0.02,
+            f2: 0.004,
+            omega: 1.05,
+        }
+    }
+
+    #[test]
+    fn the_pendulum_as_a_ship_is_the_papers_model_bit_for_bit() {
+        let pendulum = ShipSpec::pendulum().interned();
+        for params in [Params::default(), away_from_one()] {
+            for method in [
+                Method::Rk4,
+                Method::Dop853(crate::integrator::DEFAULT_TOLERANCES),
+            ] {
+                let base = RunSpec {
+                    method,
+                    ..RunSpec {
+                        params,
+                        ..spec(300.0)
+                    }
+                };
+                let (paper_outcome, paper) = everything(&base.validate().unwrap());
+                let (ship_outcome, ship) = everything(&base.with_ship(pendulum).unwrap());
+                assert_eq!(ship_outcome, paper_outcome, "{method} at {params:?}");
+                assert_eq!(ship.steps, paper.steps, "{method} at {params:?}: the steps");
+                assert_eq!(ship.sections, paper.sections, "{method}: the sections");
+            }
+        }
+    }
+
+    #[test]
+    fn a_ships_run_is_an_independent_integration_of_its_equations() {
+        // g(φ) = φ − 0.35·φ³ + 0.01·φ⁵, G = φ²/2 − 0.35·φ⁴/4 + 0.01·φ⁶/6, roll damping
+        // c2·φ̇ + 0.02·φ̇|φ̇| + 0.005·φ̇³: the equations written out here, by hand, integrated by
+        // DOP853 at rtol 1e-13, against the run's RK4 at a tenth of the paper's step.
+        let ship = ShipSpec {
+            name: "quintic".into(),
+            source: "test".into(),
+            righting: crate::model::righting::RightingArm::polynomial(vec![1.0, -0.35, 0.01])
+                .unwrap(),
+            quadratic_damping: 0.02,
+            cubic_damping: 0.005,
+        }
+        .interned();
+        let p = away_from_one();
+        let field = |t: f64, y: &State| {
+            let (x, xd, phi, phid) = (y[0], y[1], y[2], y[3]);
+            let r = 1.0 + x;
+            let g = phi - 0.35 * phi.powi(3) + 0.01 * phi.powi(5);
+            let big_g = phi.powi(2) / 2.0 - 0.35 * phi.powi(4) / 4.0 + 0.01 * phi.powi(6) / 6.0;
+            let drive = (p.omega * t).cos();
+            let damping = p.c2 * phid + 0.02 * phid * phid.abs() + 0.005 * phid.powi(3);
+            State::new(
+                xd,
+                p.f1 * drive - p.c1 * xd - p.omega1.powi(2) * x + r * phid * phid
+                    - p.omega2.powi(2) * big_g,
+                phid,
+                (p.f2 * drive - damping - 2.0 * r * xd * phid - p.omega2.powi(2) * r * g) / (r * r),
+            )
+        };
+        let t_end = 600.0;
+        let y0 = State::new(0.2, 0.04, 0.3, 0.02);
+        let mut reference = crate::integrator::Dop853::new(
+            &field,
+            0.0,
+            y0,
+            crate::integrator::Tolerances {
+                rtol: 1e-13,
+                atol: 1e-15,
+            },
+            t_end,
+        );
+        let run = RunSpec {
+            params: p,
+            initial: y0,
+            t_end,
+            dt: 0.001,
+            ..RunSpec::paper(p, y0)
+        }
+        .with_ship(ship)
+        .unwrap();
+        let (outcome, seen) = everything(&run);
+        assert!(
+            matches!(outcome.ending, Ending::Completed),
+            "{:?}",
+            outcome.ending
+        );
+        let mut worst: f64 = 0.0;
+        for &(_, t, y) in seen.steps.iter().step_by(10_000) {
+            let exact = reference.solution_at(&field, t).unwrap();
+            worst = worst.max((y - exact).amax());
+        }
+        let exact = reference.solution_at(&field, t_end).unwrap();
+        worst = worst.max((outcome.last_state - exact).amax());
+        assert!(worst < 1e-8, "the run is {worst:e} from the reference");
     }
 
     #[test]

@@ -14,7 +14,8 @@
 //! (the nonlinear terms add zeros: the same numbers but, at most, the sign of a zero).
 
 use super::righting::RightingArm;
-use super::{Params, State, PHI, PHI_DOT, X, X_DOT};
+use super::{ForcedSystem, Params, State, PHI, PHI_DOT, X, X_DOT};
+use crate::integrator::VectorField;
 use nalgebra::Matrix4;
 use std::sync::{Mutex, OnceLock};
 
@@ -103,9 +104,12 @@ impl Ship {
         let r = 1.0 + x;
         let w2sq = p.omega2 * p.omega2;
         let g = &self.ship.righting;
-        let xdd = pitch - p.c1 * xd - p.omega1 * p.omega1 * x + r * phid * phid
-            - w2sq * g.potential(phi);
-        let phidd = (roll - p.c2 * phid - self.nonlinear_damping(phid) - 2.0 * r * xd * phid
+        let xdd =
+            pitch - p.c1 * xd - p.omega1 * p.omega1 * x + r * phid * phid - w2sq * g.potential(phi);
+        let phidd = (roll
+            - p.c2 * phid
+            - self.nonlinear_damping(phid)
+            - 2.0 * r * xd * phid
             - w2sq * r * g.value(phi))
             / (r * r);
         State::new(xd, xdd, phid, phidd)
@@ -139,6 +143,32 @@ impl Ship {
         jacobian
     }
 
+    /// The forcing terms `(f1·cos Ωt, f2·cos Ωt)` at time `t`.
+    #[inline]
+    fn forcing_at(&self, t: f64) -> (f64, f64) {
+        let p = &self.params;
+        let forcing = (p.omega * t).cos();
+        (p.f1 * forcing, p.f2 * forcing)
+    }
+
+    /// The time derivative of the state at time `t`, under the harmonic forcing of its
+    /// parameters.
+    #[inline]
+    pub fn derivative(&self, t: f64, y: &State) -> State {
+        self.derivative_forced(y, self.forcing_at(t))
+    }
+
+    /// The derivative and the Jacobian at time `t`, under the harmonic forcing of its
+    /// parameters.
+    #[inline]
+    pub fn derivative_and_jacobian(&self, t: f64, y: &State) -> (State, Matrix4<f64>) {
+        let forcing = self.forcing_at(t);
+        (
+            self.derivative_forced(y, forcing),
+            self.jacobian_forced(y, forcing),
+        )
+    }
+
     /// The mechanical energy `½(ẋ² + (1+x)²φ̇²) + ½ω1²x² + ω2²(1+x)·G(φ)`: conserved without
     /// damping and forcing.
     pub fn energy(&self, y: &State) -> f64 {
@@ -148,6 +178,29 @@ impl Ship {
         0.5 * (xd * xd + r * r * phid * phid)
             + 0.5 * p.omega1 * p.omega1 * x * x
             + p.omega2 * p.omega2 * r * self.ship.righting.potential(phi)
+    }
+}
+
+impl VectorField<4> for Ship {
+    #[inline]
+    fn eval(&self, t: f64, y: &State) -> State {
+        self.derivative(t, y)
+    }
+}
+
+impl ForcedSystem for Ship {
+    fn params_at(&self, _t: f64) -> Params {
+        self.params
+    }
+
+    #[inline]
+    fn derivative_and_jacobian(&self, t: f64, y: &State) -> (State, Matrix4<f64>) {
+        Ship::derivative_and_jacobian(self, t, y)
+    }
+
+    /// `k · 2π/Ω`.
+    fn section_time(&self, k: u64) -> f64 {
+        k as f64 * self.params.forcing_period()
     }
 }
 
