@@ -17,7 +17,7 @@ use crate::analysis::lyapunov::TangentField;
 use crate::analysis::Harmonics;
 use crate::analysis::{Diagnosis, Regime};
 use crate::integrator::{Rk4, Stepper};
-use crate::model::{validate_state, ModelError, Params, PitchRoll, State, PHI, X};
+use crate::model::{validate_state, ForcedSystem, ModelError, Params, PitchRoll, State, PHI, X};
 use crate::simulation::Ending;
 use nalgebra::{Complex, Matrix4, SVector};
 
@@ -138,8 +138,18 @@ impl PeriodicOrbit {
 /// on ([`settled_orbit`], [`PeriodicOrbit::floquet_exponent`]): what the exponent converges
 /// to. `None` for a diagnosis without an exponent, or a run that settled on no orbit.
 pub fn settled_exponent(params: &Params, dt: f64, diagnosis: &Diagnosis) -> Option<f64> {
+    settled_exponent_of(&PitchRoll::new(*params).ok()?, dt, diagnosis)
+}
+
+/// [`settled_exponent`] for any system at fixed parameters (a ship, say).
+pub fn settled_exponent_of<S: ForcedSystem>(
+    system: &S,
+    dt: f64,
+    diagnosis: &Diagnosis,
+) -> Option<f64> {
     diagnosis.lyapunov?;
-    settled_orbit(params, dt, diagnosis).map(|orbit| orbit.floquet_exponent(params.omega))
+    settled_orbit_of(system, dt, diagnosis)
+        .map(|orbit| orbit.floquet_exponent(system.params_at(0.0).omega))
 }
 
 /// The periodic orbit a run settled on, converged by Newton from the run's last section with
@@ -147,13 +157,21 @@ pub fn settled_exponent(params: &Params, dt: f64, diagnosis: &Diagnosis) -> Opti
 /// the run's `dt`. `None` unless the run completed at fixed parameters `params` and was found
 /// periodic, or when Newton does not converge there.
 pub fn settled_orbit(params: &Params, dt: f64, diagnosis: &Diagnosis) -> Option<PeriodicOrbit> {
+    settled_orbit_of(&PitchRoll::new(*params).ok()?, dt, diagnosis)
+}
+
+/// [`settled_orbit`] for any system at fixed parameters (a ship, say).
+pub fn settled_orbit_of<S: ForcedSystem>(
+    system: &S,
+    dt: f64,
+    diagnosis: &Diagnosis,
+) -> Option<PeriodicOrbit> {
     let periodic = diagnosis.classification.regime == Regime::Periodic
         && diagnosis.outcome.ending == Ending::Completed;
     let k = diagnosis.classification.period.filter(|_| periodic)?;
     let last = diagnosis.sections.last()?;
-    let system = PitchRoll::new(*params).ok()?;
-    Shooting::for_step(&system, dt)
-        .converge(&system, &last.state, k)
+    Shooting::for_step(system, dt)
+        .converge(system, &last.state, k)
         .ok()
 }
 
@@ -188,9 +206,9 @@ impl MapImage {
 
 impl Shooting {
     /// Steps per period `⌈T/dt⌉` for the runs' step `dt`, converged to 10⁻¹⁰ in at most 30
-    /// iterations.
-    pub fn for_step(system: &PitchRoll, dt: f64) -> Self {
-        let period = system.params().forcing_period();
+    /// iterations, for a system at fixed parameters (its period is its first section's time).
+    pub fn for_step<S: ForcedSystem>(system: &S, dt: f64) -> Self {
+        let period = system.section_time(1);
         Self {
             steps_per_period: ((period / dt).ceil() as usize).max(1),
             tolerance: 1e-10,
@@ -199,15 +217,15 @@ impl Shooting {
     }
 
     /// `P^k(u)`, with `∂P^k/∂u` when `jacobian` is set, integrated from `t = 0`.
-    pub fn map(&self, system: &PitchRoll, u: &State, k: u32, jacobian: bool) -> MapImage {
-        let period = system.params().forcing_period();
+    pub fn map<S: ForcedSystem>(&self, system: &S, u: &State, k: u32, jacobian: bool) -> MapImage {
+        let period = system.section_time(1);
         let n = self.steps_per_period;
         let h = period / n as f64;
         let mut stepper = Rk4::new(h);
         let (mut a1, mut a2) = (u[X].abs(), u[PHI].abs());
         let mut shortest = 1.0 + u[X];
         let steps = n * k as usize;
-        let mut sums = HarmonicSums::new(system.params().omega, 0, u64::from(k));
+        let mut sums = HarmonicSums::new(system.params_at(0.0).omega, 0, u64::from(k));
         sums.add(0.0, u);
         if jacobian {
             let mut y = SVector::<f64, 20>::zeros();
@@ -257,7 +275,7 @@ impl Shooting {
 
     /// The smallest period `d` (a divisor of `k`) with which the orbit of period `k` through
     /// `u` repeats, to within 10⁻⁸ (a fixed point of `P` is one of `P^k` too).
-    pub fn minimal_period(&self, system: &PitchRoll, u: &State, k: u32) -> u32 {
+    pub fn minimal_period<S: ForcedSystem>(&self, system: &S, u: &State, k: u32) -> u32 {
         (1..k)
             .filter(|d| k.is_multiple_of(*d))
             .find(|&d| (self.map(system, u, d, false).state - u).amax() < 1e-8)
@@ -265,9 +283,9 @@ impl Shooting {
     }
 
     /// The orbit of period `k` near `guess`, by Newton's method on `P^k(u) − u = 0`.
-    pub fn converge(
+    pub fn converge<S: ForcedSystem>(
         &self,
-        system: &PitchRoll,
+        system: &S,
         guess: &State,
         k: u32,
     ) -> Result<PeriodicOrbit, ShootingError> {
@@ -337,6 +355,51 @@ mod tests {
         assert!(orbit.residual <= 1e-10);
         assert!((orbit.a1 - system.linear_pitch_amplitude()).abs() < 1e-6);
         assert_eq!(orbit.a2, 0.0);
+    }
+
+    #[test]
+    fn the_pendulum_as_a_ship_shoots_the_papers_roll_orbit_and_a_ships_curve_moves_it() {
+        // IC A's period-2 roll orbit at ω2 = 0.46, settled by a run and converged by Newton:
+        // the same orbit, bit for bit, through the ship with g = sin; a softening curve
+        // g = φ − 0.2φ³ (a smaller restoring moment at large heel) gives another orbit with a
+        // larger roll, and its own settled run's Floquet exponent.
+        use crate::model::ship::{Ship, ShipSpec};
+        let paper = fig1a(0.46);
+        let spec =
+            crate::simulation::RunSpec::paper(*paper.params(), State::from(crate::model::IC_A));
+        let options = crate::analysis::DiagnosticsOptions {
+            lyapunov: true,
+            ..Default::default()
+        };
+        let diagnosis = spec.validate().unwrap().diagnose(&options, &mut (), None);
+        let pendulum = Ship::new(*paper.params(), ShipSpec::pendulum().interned());
+        let theirs = settled_orbit_of(&paper, 0.01, &diagnosis).unwrap();
+        let ours = settled_orbit_of(&pendulum, 0.01, &diagnosis).unwrap();
+        assert_eq!(ours.point, theirs.point);
+        assert_eq!(ours.monodromy, theirs.monodromy);
+        assert_eq!(
+            settled_exponent_of(&pendulum, 0.01, &diagnosis),
+            settled_exponent(paper.params(), 0.01, &diagnosis)
+        );
+        let softening = ShipSpec {
+            name: "softening".into(),
+            source: "test".into(),
+            righting: crate::model::righting::RightingArm::polynomial(vec![1.0, -0.2]).unwrap(),
+            quadratic_damping: 0.0,
+            cubic_damping: 0.0,
+        }
+        .interned();
+        let ship_run = spec.with_ship(softening).unwrap();
+        let ship_diagnosis = ship_run.diagnose(&options, &mut (), None);
+        let orbit = settled_orbit_of(ship_run.system(), 0.01, &ship_diagnosis).unwrap();
+        assert_eq!(orbit.period, 2);
+        assert!(orbit.a2 > theirs.a2, "{} against {}", orbit.a2, theirs.a2);
+        let exponent = settled_exponent_of(ship_run.system(), 0.01, &ship_diagnosis).unwrap();
+        let lyapunov = ship_diagnosis.lyapunov.unwrap();
+        assert!(
+            (exponent - lyapunov).abs() < 2e-3,
+            "Floquet {exponent} against the run's Lyapunov exponent {lyapunov}"
+        );
     }
 
     #[test]
