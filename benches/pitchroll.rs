@@ -115,6 +115,7 @@ fn standard_run(c: &mut Criterion) {
     let streamed = StreamSpec {
         run: spec,
         ramp: None,
+        ship: None,
         diagnostics: DiagnosticsOptions {
             spectrum: true,
             ..DiagnosticsOptions::default()

@@ -30,6 +30,7 @@ fn options(t_end: f64, log_every: u64) -> StreamSpec {
             ..RunSpec::paper(Params::default(), State::from(IC_A))
         },
         ramp: None,
+        ship: None,
         diagnostics: DiagnosticsOptions::default(),
         log_every,
         realtime: None,

@@ -52,6 +52,7 @@ impl RunArgs {
                 .integration
                 .spec_by_method(self.model.params(), State::from(self.ic))?,
             ramp,
+            ship: None,
             diagnostics: DiagnosticsOptions {
                 lyapunov: self.lyapunov || self.lyapunov_spectrum,
                 lyapunov_spectrum: self.lyapunov_spectrum,

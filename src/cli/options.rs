@@ -15,6 +15,8 @@ use std::path::PathBuf;
 #[derive(Debug, Clone)]
 pub(crate) struct ModelArgs {
     params: Params,
+    /// The parameters given on the command line (the others are at their defaults).
+    given: Vec<Param>,
 }
 
 impl ModelArgs {
@@ -22,12 +24,18 @@ impl ModelArgs {
     pub(crate) fn params(&self) -> Params {
         self.params
     }
+
+    /// Whether `param` was given on the command line.
+    pub(crate) fn given(&self, param: Param) -> bool {
+        self.given.contains(&param)
+    }
 }
 
 impl clap::FromArgMatches for ModelArgs {
     fn from_arg_matches(matches: &clap::ArgMatches) -> Result<Self, clap::Error> {
         let mut args = Self {
             params: Params::default(),
+            given: Vec::new(),
         };
         args.update_from_arg_matches(matches)?;
         Ok(args)
@@ -37,6 +45,11 @@ impl clap::FromArgMatches for ModelArgs {
         for param in Param::ALL {
             if let Some(value) = matches.get_one::<f64>(param.name()) {
                 self.params.set(param, *value);
+            }
+            if matches.value_source(param.name()) == Some(clap::parser::ValueSource::CommandLine)
+                && !self.given.contains(&param)
+            {
+                self.given.push(param);
             }
         }
         Ok(())

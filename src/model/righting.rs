@@ -303,14 +303,7 @@ impl GzTable {
             });
         }
         for (row, (&heel, &gz)) in heel_deg.iter().zip(gz_m).enumerate() {
-            let bad = |why| {
-                Err(RightingError::Row {
-                    row,
-                    heel,
-                    gz,
-                    why,
-                })
-            };
+            let bad = |why| Err(RightingError::Row { row, heel, gz, why });
             if !heel.is_finite() || !gz.is_finite() {
                 return bad("heel and GZ must be finite numbers");
             }
@@ -419,8 +412,7 @@ impl GzTable {
     /// `G(φ) = ∫₀^φ g`.
     pub fn potential(&self, phi: f64) -> f64 {
         let i = self.interval(phi);
-        self.potentials[i]
-            + interval_integral(&self.knots, &self.values, &self.curvatures, i, phi)
+        self.potentials[i] + interval_integral(&self.knots, &self.values, &self.curvatures, i, phi)
             - self.potential_at_zero
     }
 
@@ -570,7 +562,10 @@ mod tests {
             let g = table.value(f64::to_radians(h)) * table.slope_at_zero();
             assert!((g - gz).abs() < 1e-14, "{h}: {g}");
         }
-        assert!(table.vanishing_angle().is_none(), "GZ stays positive to 70°");
+        assert!(
+            table.vanishing_angle().is_none(),
+            "GZ stays positive to 70°"
+        );
     }
 
     #[test]
@@ -580,13 +575,21 @@ mod tests {
         let line = GzTableData {
             gm: 2.0,
             heel_deg: vec![0.0, 5.0, 15.0, 30.0],
-            gz_m: vec![0.0, 2.0 * 5f64.to_radians(), 2.0 * 15f64.to_radians(), 2.0 * 30f64.to_radians()],
+            gz_m: vec![
+                0.0,
+                2.0 * 5f64.to_radians(),
+                2.0 * 15f64.to_radians(),
+                2.0 * 30f64.to_radians(),
+            ],
         };
         let table = GzTable::new(line).unwrap();
         for phi in [-0.5, -0.1, 0.0, 0.2, 0.45] {
             assert!((table.value(phi) - phi).abs() < 1e-15, "{phi}");
             assert!((table.slope(phi) - 1.0).abs() < 1e-14, "{phi}");
-            assert!((table.potential(phi) - phi * phi / 2.0).abs() < 1e-15, "{phi}");
+            assert!(
+                (table.potential(phi) - phi * phi / 2.0).abs() < 1e-15,
+                "{phi}"
+            );
         }
     }
 
@@ -604,9 +607,14 @@ mod tests {
         // φ − 0.35φ³ vanishes at √(1/0.35).
         let cubic = RightingArm::polynomial(vec![1.0, -0.35]).unwrap();
         let vanishing = cubic.vanishing_angle().unwrap();
-        assert!((vanishing - (1.0f64 / 0.35).sqrt()).abs() < 1e-12, "{vanishing}");
+        assert!(
+            (vanishing - (1.0f64 / 0.35).sqrt()).abs() < 1e-12,
+            "{vanishing}"
+        );
         assert_eq!(
-            RightingArm::polynomial(vec![1.0, 0.1]).unwrap().vanishing_angle(),
+            RightingArm::polynomial(vec![1.0, 0.1])
+                .unwrap()
+                .vanishing_angle(),
             None
         );
         assert_eq!(cubic.to_string(), "φ − 0.35·φ³");
@@ -619,7 +627,10 @@ mod tests {
             assert!(e.contains(needle), "{needle:?} not in {e}");
         };
         refused(RightingArm::polynomial(vec![]), "must start with 1");
-        refused(RightingArm::polynomial(vec![0.9, -0.3]), "must start with 1");
+        refused(
+            RightingArm::polynomial(vec![0.9, -0.3]),
+            "must start with 1",
+        );
         refused(
             RightingArm::polynomial(vec![1.0, f64::NAN]),
             "righting.polynomial[1]",
@@ -652,11 +663,19 @@ mod tests {
             "righting.gm = 0",
         );
         refused(
-            table(1.5, vec![0.0, 10.0, 20.0, 30.0], vec![0.0, 0.17, 0.33, 0.48]),
+            table(
+                1.5,
+                vec![0.0, 10.0, 20.0, 30.0],
+                vec![0.0, 0.17, 0.33, 0.48],
+            ),
             "slope at 0°",
         );
         refused(
-            table(1.0, vec![0.0, 10.0, 20.0, 30.0], vec![0.0, -0.17, -0.3, -0.4]),
+            table(
+                1.0,
+                vec![0.0, 10.0, 20.0, 30.0],
+                vec![0.0, -0.17, -0.3, -0.4],
+            ),
             "unstable",
         );
     }

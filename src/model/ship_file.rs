@@ -57,9 +57,7 @@ pub enum ShipFileError {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ShipError {
     /// The righting curve is given twice or not at all.
-    #[error(
-        "[righting] must give either polynomial or a table (gm, heel_deg, gz_m), not {0}"
-    )]
+    #[error("[righting] must give either polynomial or a table (gm, heel_deg, gz_m), not {0}")]
     RightingForm(&'static str),
     /// A table lacks one of its three keys.
     #[error("[righting] gives a table without {0}: a table needs gm, heel_deg and gz_m")]
@@ -230,7 +228,8 @@ mod tests {
             RightingArm::Polynomial(vec![1.0, -0.35])
         );
         // No [damping]: nothing nonlinear, c2 from the model's parameters.
-        let plain = parsed("name = \"p\"\nsource = \"s\"\n[righting]\npolynomial = [1.0]\n").unwrap();
+        let plain =
+            parsed("name = \"p\"\nsource = \"s\"\n[righting]\npolynomial = [1.0]\n").unwrap();
         assert_eq!(plain.linear_damping, None);
         assert_eq!(
             (plain.ship.quadratic_damping, plain.ship.cubic_damping),
@@ -255,8 +254,14 @@ mod tests {
     fn a_bad_file_is_refused_naming_the_key_or_row() {
         let head = "name = \"x\"\nsource = \"s\"\n";
         for (text, needle) in [
-            (format!("{head}colour = 3\n[righting]\npolynomial = [1.0]\n"), "colour"),
-            (format!("{head}[righting]\npolynomial = [1.0]\nslope = 2\n"), "slope"),
+            (
+                format!("{head}colour = 3\n[righting]\npolynomial = [1.0]\n"),
+                "colour",
+            ),
+            (
+                format!("{head}[righting]\npolynomial = [1.0]\nslope = 2\n"),
+                "slope",
+            ),
             (
                 format!("{head}[righting]\npolynomial = [1.0]\n[damping]\nlinar = 0.1\n"),
                 "linar",
@@ -298,7 +303,10 @@ mod tests {
                 format!("{head}[righting]\npolynomial = [1.0]\n[damping]\nquadratic = -0.1\n"),
                 "damping.quadratic = -0.1",
             ),
-            ("name = \"x\"\n[righting]\npolynomial = [1.0]\n".to_owned(), "source"),
+            (
+                "name = \"x\"\n[righting]\npolynomial = [1.0]\n".to_owned(),
+                "source",
+            ),
         ] {
             let e = parsed(&text).unwrap_err();
             assert!(e.contains(needle), "{needle:?} not in {e:?} for\n{text}");

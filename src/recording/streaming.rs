@@ -27,6 +27,7 @@ use crate::analysis::live::{Event, LiveMonitor};
 use crate::analysis::regime::Classification;
 use crate::analysis::spectrum::Spectra;
 use crate::analysis::{Diagnosis, DiagnosticsOptions};
+use crate::model::ship::{Ship, ShipSpec};
 use crate::model::MAX_PARAMETER_VALUE;
 use crate::model::{ForcedSystem, Params, Ramp, RampedPitchRoll, State};
 use crate::simulation::{Ending, Observer, Run, RunSpec, Section, SpecError, MAX_T_END};
@@ -54,6 +55,9 @@ pub struct StreamSpec {
     /// A parameter drifting linearly over the run, from its `from` at `t = 0` to its `to` at
     /// `t_end`, instead of held at its value in `run.params` (see [`RunSpec::ramped`]).
     pub ramp: Option<Ramp>,
+    /// The ship whose righting curve and roll damping the run integrates (`None`: the
+    /// paper's pendulum).
+    pub ship: Option<&'static ShipSpec>,
     /// Which diagnostics to compute.
     pub diagnostics: DiagnosticsOptions,
     /// Log every Nth step (the initial state is always logged).
@@ -126,6 +130,17 @@ impl StreamSpec {
                 allowed,
             })
         };
+        if let (Some(ship), Some(ramp)) = (self.ship, self.ramp) {
+            return setting(
+                StreamSetting::Ramp,
+                ramp.to_string(),
+                format!(
+                    "is for the paper's pendulum: a run of the ship {:?} holds its parameters \
+                     fixed",
+                    ship.name
+                ),
+            );
+        }
         let (run, ramped) = match self.ramp {
             None => (self.run.validate()?, None),
             Some(ramp) => {
@@ -183,10 +198,12 @@ impl StreamSpec {
                     .into(),
             );
         }
+        let ship = self.ship.map(|ship| self.run.with_ship(ship)).transpose()?;
         Ok(StreamedRun {
             spec: *self,
             run,
             ramped,
+            ship,
         })
     }
 }
@@ -199,6 +216,8 @@ pub struct StreamedRun {
     run: Run,
     /// The run with its parameter drifting, with a ramp.
     ramped: Option<Run<RampedPitchRoll>>,
+    /// The run of a ship, with one.
+    ship: Option<Run<Ship>>,
 }
 
 /// The summary of a run: what `--json` prints and what the recording's `summary` holds.
@@ -315,14 +334,11 @@ impl RunSummary {
     /// The summary of a run of `spec` (at fixed parameters unless `ramped`).
     fn new(
         spec: &RunSpec,
-        ramped: bool,
+        floquet_exponent: Option<f64>,
         log_every: u64,
         diagnosis: &Diagnosis,
         counts: (u64, u64),
     ) -> Self {
-        let floquet_exponent = (!ramped)
-            .then(|| crate::continuation::settled_exponent(&spec.params, spec.dt, diagnosis))
-            .flatten();
         Self {
             a1: diagnosis.a1,
             a2: diagnosis.a2,
@@ -567,6 +583,13 @@ impl StreamedRun {
     /// The name the recording carries in the viewer: its main parameters (and its ramp,
     /// `pitchroll f1:0:0.03, ω₁ = 1, …`).
     pub fn recording_name(&self) -> String {
+        if let Some(ship) = &self.ship {
+            return format!(
+                "pitchroll {}: {}",
+                ship.system().ship().name,
+                self.run.params()
+            );
+        }
         match &self.ramped {
             None => format!("pitchroll {}", self.run.params()),
             Some(ramped) => {
@@ -593,6 +616,9 @@ impl StreamedRun {
         stop: Option<&AtomicBool>,
         warn: &(dyn Fn(String) + Sync),
     ) -> Result<RunSummary, StreamError> {
+        if let Some(ship) = &self.ship {
+            return self.record_run(ship, None, recording, observer, stop, warn);
+        }
         match &self.ramped {
             None => self.record_run(&self.run, None, recording, observer, stop, warn),
             Some(ramped) => self.record_run(
@@ -711,9 +737,16 @@ impl StreamedRun {
             (diagnosis, counts, history, logged)
         });
         let logger = logged?;
+        // The orbit a run at fixed parameters settled on, and its Floquet exponent.
+        let floquet_exponent = ramp
+            .is_none()
+            .then(|| {
+                crate::continuation::settled_exponent_of(run.system(), run.spec().dt, &diagnosis)
+            })
+            .flatten();
         let mut summary = RunSummary::new(
             run.spec(),
-            ramp.is_some(),
+            floquet_exponent,
             self.spec.log_every,
             &diagnosis,
             counts,
