@@ -777,6 +777,70 @@ mod tests {
     }
 
     #[test]
+    fn a_try_whose_error_is_not_a_number_is_rejected_for_a_tenth_of_it() {
+        // ẏ = 1, but the field is not a number past t = 1.5: a try of 4 reaches there in its
+        // stages, is rejected, and the next try is 0.4, inside, and accepted.
+        let field = |t: f64, _y: &nalgebra::Vector1<f64>| {
+            nalgebra::Vector1::new(if t > 1.5 { f64::NAN } else { 1.0 })
+        };
+        let mut solver = Dop853::new(
+            &field,
+            0.0,
+            nalgebra::Vector1::new(0.0),
+            tolerances(1e-8),
+            10.0,
+        );
+        solver.h = 4.0;
+        solver.step(&field).unwrap();
+        let counts = solver.counts();
+        assert_eq!((counts.accepted, counts.rejected), (1, 1), "{counts:?}");
+        assert_eq!(solver.t(), 0.1 * 4.0);
+        assert!((solver.y()[0] - 0.4).abs() < 1e-15, "{}", solver.y());
+    }
+
+    #[test]
+    fn the_step_underflows_at_a_hundred_millionth_of_a_millionth_of_the_time() {
+        // ẏ = y², y(1000) = 1: y = 1/(1001 − t), singular at t = 1001. The steps shrink
+        // towards the singularity until one is below 1e-14·t: there it stops, with a step
+        // between a tenth of that and that (a rejection shortens a step by a factor of 3.003
+        // at most, or of 10 where the stages overflow).
+        let blowup = |_t: f64, y: &nalgebra::Vector1<f64>| nalgebra::Vector1::new(y[0] * y[0]);
+        let mut solver = Dop853::new(
+            &blowup,
+            1000.0,
+            nalgebra::Vector1::new(1.0),
+            tolerances(1e-10),
+            1002.0,
+        );
+        let e = solver.solution_at(&blowup, 1002.0).unwrap_err();
+        assert!(e.t > 1000.99 && e.t < 1001.001, "{e}");
+        let bound = 1e-14 * e.t;
+        assert!(e.h <= bound && e.h > 0.1 * bound, "{e}: against {bound:e}");
+    }
+
+    #[test]
+    fn the_solution_where_it_already_is_takes_no_step() {
+        let mut solver = Dop853::new(
+            &oscillator,
+            0.0,
+            Vector2::new(1.0, 0.0),
+            tolerances(1e-10),
+            2.0,
+        );
+        solver.step(&oscillator).unwrap();
+        let (t, y, counts) = (solver.t(), *solver.y(), solver.counts());
+        assert_eq!(solver.solution_at(&oscillator, t).unwrap(), y);
+        assert_eq!(solver.counts(), counts);
+        // At the bound, and past it: nothing more to step (the last step's dense output).
+        let at_bound = solver.solution_at(&oscillator, 2.0).unwrap();
+        let counts = solver.counts();
+        assert_eq!(solver.t(), 2.0);
+        assert!((at_bound - exact(2.0)).amax() < 1e-9);
+        solver.solution_at(&oscillator, 2.5).unwrap();
+        assert_eq!(solver.counts(), counts);
+    }
+
+    #[test]
     fn a_singular_solution_is_an_error_not_a_hang() {
         // ẏ = y², y(0) = 1: y = 1/(1 − t), singular at t = 1.
         let blowup = |_t: f64, y: &nalgebra::Vector1<f64>| nalgebra::Vector1::new(y[0] * y[0]);
