@@ -408,10 +408,10 @@ impl<const N: usize> Dop853<N> {
             let sk = self.scale(&self.y, &y_new);
             let err5 = combination(&E5, &k).component_mul(&sk).norm_squared();
             let err3 = combination(&E3, &k).component_mul(&sk).norm_squared();
-            let denominator = if err5 + 0.01 * err3 > 0.0 {
-                err5 + 0.01 * err3
-            } else {
-                1.0
+            // Hairer's DENO, 1 where both estimates vanish (the error is then 0, not 0/0).
+            let denominator = match err5 + 0.01 * err3 {
+                positive if positive > 0.0 => positive,
+                _ => 1.0,
             };
             let err = h * err5 * (1.0 / (N as f64 * denominator)).sqrt();
             if !err.is_finite() {
@@ -796,6 +796,27 @@ mod tests {
         assert_eq!((counts.accepted, counts.rejected), (1, 1), "{counts:?}");
         assert_eq!(solver.t(), 0.1 * 4.0);
         assert!((solver.y()[0] - 0.4).abs() < 1e-15, "{}", solver.y());
+    }
+
+    #[test]
+    fn a_field_that_vanishes_is_stepped_over_with_steps_that_grow() {
+        // ẏ = 0: every stage is zero, so both error estimates are exactly zero, the error is
+        // 0 (not 0/0), each step is accepted and the next is the growth bound's 6 times longer.
+        let still = |_t: f64, _y: &Vector2<f64>| Vector2::zeros();
+        let y0 = Vector2::new(0.5, -2.0);
+        let mut solver = Dop853::new(&still, 0.0, y0, tolerances(1e-10), 1e6);
+        let mut last = 0.0;
+        for _ in 0..5 {
+            let before = solver.t();
+            solver.step(&still).unwrap();
+            let h = solver.t() - before;
+            if last > 0.0 {
+                assert!((h / last - 6.0).abs() < 1e-12, "{h} after {last}");
+            }
+            last = h;
+        }
+        assert_eq!(*solver.y(), y0);
+        assert_eq!((solver.counts().accepted, solver.counts().rejected), (5, 0));
     }
 
     #[test]
