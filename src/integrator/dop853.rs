@@ -820,26 +820,6 @@ mod tests {
     }
 
     #[test]
-    fn the_step_underflows_at_a_hundred_millionth_of_a_millionth_of_the_time() {
-        // ẏ = y², y(1000) = 1: y = 1/(1001 − t), singular at t = 1001. The steps shrink
-        // towards the singularity until one is below 1e-14·t: there it stops, with a step
-        // between a tenth of that and that (a rejection shortens a step by a factor of 3.003
-        // at most, or of 10 where the stages overflow).
-        let blowup = |_t: f64, y: &nalgebra::Vector1<f64>| nalgebra::Vector1::new(y[0] * y[0]);
-        let mut solver = Dop853::new(
-            &blowup,
-            1000.0,
-            nalgebra::Vector1::new(1.0),
-            tolerances(1e-10),
-            1002.0,
-        );
-        let e = solver.solution_at(&blowup, 1002.0).unwrap_err();
-        assert!(e.t > 1000.99 && e.t < 1001.001, "{e}");
-        let bound = 1e-14 * e.t;
-        assert!(e.h <= bound && e.h > 0.1 * bound, "{e}: against {bound:e}");
-    }
-
-    #[test]
     fn the_solution_where_it_already_is_takes_no_step() {
         let mut solver = Dop853::new(
             &oscillator,
@@ -862,18 +842,26 @@ mod tests {
     }
 
     #[test]
-    fn a_singular_solution_is_an_error_not_a_hang() {
-        // ẏ = y², y(0) = 1: y = 1/(1 − t), singular at t = 1.
+    fn a_singular_solution_is_an_error_at_the_step_size_bound_not_a_hang() {
+        // ẏ = y², y(t0) = 1: y = 1/(t0 + 1 − t), singular at t0 + 1. The steps shrink
+        // towards the singularity until one is at most 1e-14·max(|t|, 1): there it stops,
+        // with a step between a tenth of that and that (a rejection shortens a step by a
+        // factor of 3.003 at most, or of 10 where the stages overflow). From t0 = 0, where
+        // the bound is 1e-14, and from t0 = 1000, where it is 1e-11.
         let blowup = |_t: f64, y: &nalgebra::Vector1<f64>| nalgebra::Vector1::new(y[0] * y[0]);
-        let mut solver = Dop853::new(
-            &blowup,
-            0.0,
-            nalgebra::Vector1::new(1.0),
-            tolerances(1e-10),
-            2.0,
-        );
-        let e = solver.solution_at(&blowup, 2.0).unwrap_err();
-        assert!(e.t > 0.99 && e.t < 1.001, "{e}");
+        for t0 in [0.0, 1000.0] {
+            let mut solver = Dop853::new(
+                &blowup,
+                t0,
+                nalgebra::Vector1::new(1.0),
+                tolerances(1e-10),
+                t0 + 2.0,
+            );
+            let e = solver.solution_at(&blowup, t0 + 2.0).unwrap_err();
+            assert!(e.t > t0 + 0.99 && e.t < t0 + 1.001, "{e}");
+            let bound = 1e-14 * e.t.max(1.0);
+            assert!(e.h <= bound && e.h > 0.1 * bound, "{e}: against {bound:e}");
+        }
     }
 
     /// What Hairer's `dop853.f` does on one problem (`tests/reference/hairer_dop853.py`
