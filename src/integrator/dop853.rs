@@ -408,10 +408,10 @@ impl<const N: usize> Dop853<N> {
             let sk = self.scale(&self.y, &y_new);
             let err5 = combination(&E5, &k).component_mul(&sk).norm_squared();
             let err3 = combination(&E3, &k).component_mul(&sk).norm_squared();
-            let denominator = if err5 + 0.01 * err3 > 0.0 {
-                err5 + 0.01 * err3
-            } else {
-                1.0
+            // Hairer's DENO, 1 where both estimates vanish (the error is then 0, not 0/0).
+            let denominator = match err5 + 0.01 * err3 {
+                positive if positive > 0.0 => positive,
+                _ => 1.0,
             };
             let err = h * err5 * (1.0 / (N as f64 * denominator)).sqrt();
             if !err.is_finite() {
@@ -777,18 +777,91 @@ mod tests {
     }
 
     #[test]
-    fn a_singular_solution_is_an_error_not_a_hang() {
-        // ẏ = y², y(0) = 1: y = 1/(1 − t), singular at t = 1.
-        let blowup = |_t: f64, y: &nalgebra::Vector1<f64>| nalgebra::Vector1::new(y[0] * y[0]);
+    fn a_try_whose_error_is_not_a_number_is_rejected_for_a_tenth_of_it() {
+        // ẏ = 1, but the field is not a number past t = 1.5: a try of 4 reaches there in its
+        // stages, is rejected, and the next try is 0.4, inside, and accepted.
+        let field = |t: f64, _y: &nalgebra::Vector1<f64>| {
+            nalgebra::Vector1::new(if t > 1.5 { f64::NAN } else { 1.0 })
+        };
         let mut solver = Dop853::new(
-            &blowup,
+            &field,
             0.0,
-            nalgebra::Vector1::new(1.0),
+            nalgebra::Vector1::new(0.0),
+            tolerances(1e-8),
+            10.0,
+        );
+        solver.h = 4.0;
+        solver.step(&field).unwrap();
+        let counts = solver.counts();
+        assert_eq!((counts.accepted, counts.rejected), (1, 1), "{counts:?}");
+        assert_eq!(solver.t(), 0.1 * 4.0);
+        assert!((solver.y()[0] - 0.4).abs() < 1e-15, "{}", solver.y());
+    }
+
+    #[test]
+    fn a_field_that_vanishes_is_stepped_over_with_steps_that_grow() {
+        // ẏ = 0: every stage is zero, so both error estimates are exactly zero, the error is
+        // 0 (not 0/0), each step is accepted and the next is the growth bound's 6 times longer.
+        let still = |_t: f64, _y: &Vector2<f64>| Vector2::zeros();
+        let y0 = Vector2::new(0.5, -2.0);
+        let mut solver = Dop853::new(&still, 0.0, y0, tolerances(1e-10), 1e6);
+        let mut last = 0.0;
+        for _ in 0..5 {
+            let before = solver.t();
+            solver.step(&still).unwrap();
+            let h = solver.t() - before;
+            if last > 0.0 {
+                assert!((h / last - 6.0).abs() < 1e-12, "{h} after {last}");
+            }
+            last = h;
+        }
+        assert_eq!(*solver.y(), y0);
+        assert_eq!((solver.counts().accepted, solver.counts().rejected), (5, 0));
+    }
+
+    #[test]
+    fn the_solution_where_it_already_is_takes_no_step() {
+        let mut solver = Dop853::new(
+            &oscillator,
+            0.0,
+            Vector2::new(1.0, 0.0),
             tolerances(1e-10),
             2.0,
         );
-        let e = solver.solution_at(&blowup, 2.0).unwrap_err();
-        assert!(e.t > 0.99 && e.t < 1.001, "{e}");
+        solver.step(&oscillator).unwrap();
+        let (t, y, counts) = (solver.t(), *solver.y(), solver.counts());
+        assert_eq!(solver.solution_at(&oscillator, t).unwrap(), y);
+        assert_eq!(solver.counts(), counts);
+        // At the bound, and past it: nothing more to step (the last step's dense output).
+        let at_bound = solver.solution_at(&oscillator, 2.0).unwrap();
+        let counts = solver.counts();
+        assert_eq!(solver.t(), 2.0);
+        assert!((at_bound - exact(2.0)).amax() < 1e-9);
+        solver.solution_at(&oscillator, 2.5).unwrap();
+        assert_eq!(solver.counts(), counts);
+    }
+
+    #[test]
+    fn a_singular_solution_is_an_error_at_the_step_size_bound_not_a_hang() {
+        // ẏ = y², y(t0) = 1: y = 1/(t0 + 1 − t), singular at t0 + 1. The steps shrink
+        // towards the singularity until one is at most 1e-14·max(|t|, 1): there it stops,
+        // with a step between a tenth of that and that (a rejection shortens a step by a
+        // factor of 3.003 at most, or of 10 where the stages overflow). From t0 = 0, where
+        // the bound is 1e-14, and from t0 = 1000, where it is 1e-11.
+        let blowup = |_t: f64, y: &nalgebra::Vector1<f64>| nalgebra::Vector1::new(y[0] * y[0]);
+        for t0 in [0.0, 1000.0] {
+            let mut solver = Dop853::new(
+                &blowup,
+                t0,
+                nalgebra::Vector1::new(1.0),
+                tolerances(1e-10),
+                t0 + 2.0,
+            );
+            let e = solver.solution_at(&blowup, t0 + 2.0).unwrap_err();
+            assert!(e.t > t0 + 0.99 && e.t < t0 + 1.001, "{e}");
+            let bound = 1e-14 * e.t.max(1.0);
+            assert!(e.h <= bound && e.h > 0.1 * bound, "{e}: against {bound:e}");
+        }
     }
 
     /// What Hairer's `dop853.f` does on one problem (`tests/reference/hairer_dop853.py`
