@@ -55,6 +55,11 @@ pub use integrator::{
     Dop853, Method, MethodError, Rk4, StepCounts, StepSizeUnderflow, Stepper, Tolerances,
     VectorField, DEFAULT_TOLERANCES, TIGHTEST_RTOL,
 };
+pub use model::righting::{
+    GzTable, GzTableData, RightingArm, RightingError, MIN_ROWS, SLOPE_TOLERANCE_PERCENT,
+};
+pub use model::ship::{Ship, ShipSpec};
+pub use model::ship_file::{ShipDescription, ShipError, ShipFileError};
 pub use model::{
     validate_state, Domain, ForcedSystem, ModelError, Param, Params, PitchRoll, Ramp,
     RampedPitchRoll, State, UnknownParam, IC_A, IC_B, MAX_PARAMETER_VALUE, PHI, PHI_DOT,
