@@ -268,18 +268,6 @@ impl RunSpec {
     }
 }
 
-impl RunSpec {
-    /// The run of `ship` at these parameters, checked as [`RunSpec::validate`] checks a run
-    /// of the paper's model.
-    pub fn with_ship(&self, ship: &'static ShipSpec) -> Result<Run<Ship>, SpecError> {
-        let run = self.validate()?;
-        Ok(Run {
-            spec: run.spec,
-            system: Ship::new(run.spec.params, ship),
-        })
-    }
-}
-
 /// A checked run: what [`RunSpec::validate`] returns (`Run<PitchRoll>`, its parameters
 /// fixed) or [`RunSpec::ramped`] (`Run<RampedPitchRoll>`, one of them drifting). It
 /// integrates itself ([`Run::simulate`]) and diagnoses itself ([`Run::diagnose`]).
@@ -348,6 +336,15 @@ impl<S: Copy> Run<S> {
 }
 
 impl Run {
+    /// The same run of `ship`: its righting curve and roll damping at these parameters (the
+    /// run's checks are the paper model's: the same parameters, state and settings).
+    pub fn with_ship(&self, ship: &'static ShipSpec) -> Run<Ship> {
+        Run {
+            spec: self.spec,
+            system: Ship::new(self.spec.params, ship),
+        }
+    }
+
     /// The same run with `param` set to `value`, a value of a range whose two ends were
     /// checked against this run (each parameter's domain is an interval, so every value
     /// between valid ends is valid).
@@ -936,36 +933,23 @@ mod tests {
         }
     }
 
-    /// Every parameter away from 1 and 0, the two dampings and the two forcings apart.
-    fn away_from_one() -> Params {
-        Params {
-            omega1: 1.13,
-            omega2: 0.47,
-            c1: 0.007,
-            c2: 0.003,
-            f1: 0.02,
-            f2: 0.004,
-            omega: 1.05,
-        }
-    }
-
     #[test]
     fn the_pendulum_as_a_ship_is_the_papers_model_bit_for_bit() {
         let pendulum = ShipSpec::pendulum().interned();
-        for params in [Params::default(), away_from_one()] {
+        for params in [Params::default(), crate::model::OFF_PAPER] {
             for method in [
                 Method::Rk4,
                 Method::Dop853(crate::integrator::DEFAULT_TOLERANCES),
             ] {
-                let base = RunSpec {
+                let paper_run = RunSpec {
                     method,
-                    ..RunSpec {
-                        params,
-                        ..spec(300.0)
-                    }
-                };
-                let (paper_outcome, paper) = everything(&base.validate().unwrap());
-                let (ship_outcome, ship) = everything(&base.with_ship(pendulum).unwrap());
+                    params,
+                    ..spec(300.0)
+                }
+                .validate()
+                .unwrap();
+                let (paper_outcome, paper) = everything(&paper_run);
+                let (ship_outcome, ship) = everything(&paper_run.with_ship(pendulum));
                 assert_eq!(ship_outcome, paper_outcome, "{method} at {params:?}");
                 assert_eq!(ship.steps, paper.steps, "{method} at {params:?}: the steps");
                 assert_eq!(ship.sections, paper.sections, "{method}: the sections");
@@ -987,7 +971,7 @@ mod tests {
             cubic_damping: 0.005,
         }
         .interned();
-        let p = away_from_one();
+        let p = crate::model::OFF_PAPER;
         let field = |t: f64, y: &State| {
             let (x, xd, phi, phid) = (y[0], y[1], y[2], y[3]);
             let r = 1.0 + x;
@@ -1022,8 +1006,9 @@ mod tests {
             dt: 0.001,
             ..RunSpec::paper(p, y0)
         }
-        .with_ship(ship)
-        .unwrap();
+        .validate()
+        .unwrap()
+        .with_ship(ship);
         let (outcome, seen) = everything(&run);
         assert!(
             matches!(outcome.ending, Ending::Completed),

@@ -389,7 +389,7 @@ mod tests {
             cubic_damping: 0.0,
         }
         .interned();
-        let ship_run = spec.with_ship(softening).unwrap();
+        let ship_run = spec.validate().unwrap().with_ship(softening);
         let ship_diagnosis = ship_run.diagnose(&options, &mut (), None);
         let orbit = settled_orbit_of(ship_run.system(), 0.01, &ship_diagnosis).unwrap();
         assert_eq!(orbit.period, 2);

@@ -208,18 +208,6 @@ impl ForcedSystem for Ship {
 mod tests {
     use super::*;
 
-    fn away_from_one() -> Params {
-        Params {
-            omega1: 1.13,
-            omega2: 0.47,
-            c1: 0.007,
-            c2: 0.003,
-            f1: 0.02,
-            f2: 0.004,
-            omega: 1.05,
-        }
-    }
-
     fn cubic_ship() -> &'static ShipSpec {
         ShipSpec {
             name: "cubic".into(),
@@ -240,7 +228,7 @@ mod tests {
 
     #[test]
     fn the_jacobian_is_the_derivatives_derivative_at_every_parameter_away_from_one() {
-        let ship = Ship::new(away_from_one(), cubic_ship());
+        let ship = Ship::new(crate::model::OFF_PAPER, cubic_ship());
         let forcing = (0.013, -0.002);
         for y in states() {
             let jacobian = ship.jacobian_forced(&y, forcing);
@@ -269,7 +257,7 @@ mod tests {
             c2: 0.0,
             f1: 0.0,
             f2: 0.0,
-            ..away_from_one()
+            ..crate::model::OFF_PAPER
         };
         let undamped = ShipSpec {
             quadratic_damping: 0.0,

@@ -198,7 +198,7 @@ impl StreamSpec {
                     .into(),
             );
         }
-        let ship = self.ship.map(|ship| self.run.with_ship(ship)).transpose()?;
+        let ship = self.ship.map(|ship| run.with_ship(ship));
         Ok(StreamedRun {
             spec: *self,
             run,
