@@ -61,7 +61,7 @@ pub use model::righting::{
 pub use model::ship::{Ship, ShipSpec};
 pub use model::ship_file::{ShipDescription, ShipError, ShipFileError};
 pub use model::{
-    validate_state, Domain, ForcedSystem, ModelError, Param, Params, PitchRoll, Ramp,
+    validate_state, Domain, ForcedSystem, Model, ModelError, Param, Params, PitchRoll, Ramp,
     RampedPitchRoll, State, UnknownParam, IC_A, IC_B, MAX_PARAMETER_VALUE, PHI, PHI_DOT,
     STATE_NAMES, X, X_DOT,
 };

@@ -188,7 +188,7 @@ fn the_json_summarys_exponents_and_harmonics_are_the_librarys_and_check_out() {
     // The library's numbers, to the bit.
     let convergence = d.lyapunov_convergence.unwrap();
     let harmonics = d.harmonics.unwrap();
-    let floquet = settled_exponent(&run.spec().params, run.spec().dt, &d).unwrap();
+    let floquet = settled_exponent(run.system(), run.spec().dt, &d).unwrap();
     for (path, library) in [
         (&["a1"][..], d.a1),
         (&["a2"], d.a2),

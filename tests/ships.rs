@@ -4,7 +4,11 @@
 //! file with an unknown key, `--c2` beside the file's linear damping and a ramp are refused
 //! before any work (exit 2, nothing written).
 //!
-//! Cost: six runs of T ≤ 3000; under 5 s.
+//! `pitchroll continue --ship`: the ship's orbits continued, its no-roll orbit flipping where
+//! the pendulum's does and its roll branches its own; every command that has the pendulum
+//! only so far refuses a ship by name.
+//!
+//! Cost: six runs of T ≤ 3000 and two continuations; under 10 s.
 
 mod common;
 
@@ -116,6 +120,128 @@ fn bad_ship_files_and_flags_that_contradict_them_are_refused_before_any_work() {
         assert!(
             !dir.path().join("run.rrd").exists(),
             "{args:?} wrote its recording"
+        );
+    }
+}
+
+/// The JSON of `pitchroll continue ARGS` over fig 1a's ω2 range, with its three files, in
+/// `dir`.
+fn continued(dir: &tempfile::TempDir, stem: &str, args: &[&str]) -> Value {
+    let json = common::path_in(dir, &format!("{stem}.json"));
+    let continue_args = [
+        &[
+            "continue", "--param", "omega2", "--from", "0.40", "--to", "0.60",
+        ][..],
+        &["--json", json.to_str().unwrap()],
+        args,
+    ]
+    .concat();
+    common::ExperimentFiles::new(dir, stem).write(&continue_args);
+    serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap()
+}
+
+fn flips_of_the_no_roll_branch(document: &Value) -> Vec<f64> {
+    document["bifurcations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|b| b["kind"] == "flip" && b["period"] == 1)
+        .map(|b| b["value"].as_f64().unwrap())
+        .collect()
+}
+
+#[test]
+fn a_ships_orbits_are_continued_with_their_flips_and_floquet_multipliers() {
+    // The no-roll orbit (φ ≡ 0 with f2 = 0) sees the curve only through g'(0) = 1: its flips
+    // are the pendulum's. Its period-2 branches are the ship's own (the library's tests check
+    // them against DOP853 on the ship's equations).
+    let dir = common::temp_dir();
+    std::fs::write(
+        dir.path().join("soft.toml"),
+        "name = \"softening\"\nsource = \"test\"\n[righting]\npolynomial = [1.0, -0.2]\n\
+         [damping]\nquadratic = 0.01\n",
+    )
+    .unwrap();
+    let paper = continued(&dir, "paper", &[]);
+    let file = common::path_in(&dir, "soft.toml");
+    let ship = continued(&dir, "ship", &["--ship", file.to_str().unwrap()]);
+    let (ours, theirs) = (
+        flips_of_the_no_roll_branch(&ship),
+        flips_of_the_no_roll_branch(&paper),
+    );
+    assert_eq!(ours.len(), 2, "{ship}");
+    for (a, b) in ours.iter().zip(&theirs) {
+        assert!(
+            (a - b).abs() < 1e-9,
+            "flip at {a} against the pendulum's {b}"
+        );
+    }
+    let largest_roll = |document: &Value| {
+        document["branches"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|b| b["period"] == 2)
+            .flat_map(|b| b["points"].as_array().unwrap())
+            .map(|p| p["a2"].as_f64().unwrap())
+            .fold(0.0, f64::max)
+    };
+    assert!(
+        (largest_roll(&ship) - largest_roll(&paper)).abs() > 1e-3,
+        "the ship's roll branches are the pendulum's: {} against {}",
+        largest_roll(&ship),
+        largest_roll(&paper)
+    );
+    assert_eq!(ship["ship"], "softening");
+    assert!(paper.get("ship").is_none(), "{paper}");
+}
+
+#[test]
+fn a_ship_is_refused_by_name_where_only_the_pendulum_is_modelled_yet() {
+    let dir = common::temp_dir();
+    std::fs::write(
+        dir.path().join("soft.toml"),
+        "name = \"softening\"\nsource = \"test\"\n[righting]\npolynomial = [1.0, -0.2]\n",
+    )
+    .unwrap();
+    let engine = "integrated by the ensemble engine, which has the paper's pendulum only so far";
+    let theory =
+        "is the paper's pendulum's alone: its slow flow is derived for the restoring sin φ";
+    let range = ["--param", "omega2", "--from", "0.44", "--to", "0.52"];
+    let cases: [(Vec<&str>, &str); 9] = [
+        ([&["sweep"][..], &range].concat(), engine),
+        (vec!["basin"], engine),
+        (
+            vec![
+                "atlas",
+                "--x",
+                "omega2:0.44:0.52:3",
+                "--y",
+                "f1:0.002:0.008:2",
+            ],
+            engine,
+        ),
+        ([&["integrity"][..], &range].concat(), engine),
+        ([&["bifurcation"][..], &range].concat(), engine),
+        (vec!["transient"], engine),
+        ([&["theory"][..], &range].concat(), theory),
+        (
+            [&["continue"][..], &range, &["--with-sweep"]].concat(),
+            "has no sweep beside it yet",
+        ),
+        ([&["continue"][..], &range, &["--overlay"]].concat(), theory),
+    ];
+    for (args, needle) in cases {
+        let output = common::output_of(
+            common::pitchroll()
+                .current_dir(dir.path())
+                .args(&args)
+                .args(["--ship", "soft.toml"]),
+        );
+        common::refused(&output, needle);
+        assert!(
+            !dir.path().join("recordings").exists(),
+            "{args:?} wrote its outputs"
         );
     }
 }

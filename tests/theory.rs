@@ -4,7 +4,7 @@
 use pitchroll::continuation::{continue_orbit, BifurcationKind, Settings};
 use pitchroll::experiments::orbits::OrbitContinuationSpec;
 use pitchroll::theory::{roll_free_boundaries, SlowFlow};
-use pitchroll::{Control, Param, Params, RunSpec, State};
+use pitchroll::{Control, Param, Params, PitchRoll, RunSpec, State};
 
 /// The flips of the no-roll (period-1) orbit that `pitchroll continue` finds over `from..to`
 /// (and half the range beyond each end), ascending. Near the pitch resonance at larger forcing
@@ -86,7 +86,7 @@ fn the_pitch_saturates_on_the_coupled_branch() {
     let star = SlowFlow::new(&base).unwrap().saturated_pitch();
     let settings = Settings::new(Param::F1, 0.0002, 0.02);
     let diagram = continue_orbit(
-        &base.with(Param::F1, 0.0002),
+        &PitchRoll::new(base.with(Param::F1, 0.0002)).unwrap(),
         &State::zeros(),
         0.0002,
         1,
@@ -169,7 +169,15 @@ fn a_run_the_ensemble_and_the_orbit_give_the_same_harmonics() {
     let cycle = engine.harmonics.expect("a converged cycle");
     let last = plain.sections.last().unwrap().state;
     let settings = Settings::new(Param::Omega2, 0.51, 0.52);
-    let diagram = continue_orbit(&Params::default(), &last, 0.51, 2, settings, None).unwrap();
+    let diagram = continue_orbit(
+        &PitchRoll::new(Params::default()).unwrap(),
+        &last,
+        0.51,
+        2,
+        settings,
+        None,
+    )
+    .unwrap();
     let orbit = diagram.branches[0]
         .points
         .iter()
@@ -287,11 +295,20 @@ fn a_settled_runs_floquet_exponent_is_the_continuations_and_the_lyapunov_estimat
         };
         let spec = RunSpec::paper(params, State::from(IC_A));
         let d = spec.validate().unwrap().diagnose(&opts, &mut (), None);
-        let orbit = settled_orbit(&params, spec.dt, &d).expect("a periodic run");
+        let orbit =
+            settled_orbit(&PitchRoll::new(params).unwrap(), spec.dt, &d).expect("a periodic run");
         assert_eq!(orbit.period, 2);
         let floquet = orbit.floquet_exponent(params.omega);
         let settings = Settings::new(Param::Omega2, omega2, omega2 + 0.01);
-        let diagram = continue_orbit(&params, &orbit.point, omega2, 2, settings, None).unwrap();
+        let diagram = continue_orbit(
+            &PitchRoll::new(params).unwrap(),
+            &orbit.point,
+            omega2,
+            2,
+            settings,
+            None,
+        )
+        .unwrap();
         let continued = diagram.branches[0]
             .points
             .iter()
@@ -335,7 +352,7 @@ fn fig_1a_along_the_roll_branch() {
     let base = Params::default();
     let settings = Settings::new(Param::Omega2, 0.40, 0.60);
     let diagram = continue_orbit(
-        &base.with(Param::Omega2, 0.40),
+        &PitchRoll::new(base.with(Param::Omega2, 0.40)).unwrap(),
         &State::zeros(),
         0.40,
         1,

@@ -9,7 +9,7 @@
 //! the step otherwise.
 
 use crate::integrator::{Rk4, Stepper};
-use crate::model::{PitchRoll, State, PHI, X};
+use crate::model::{Model, State, PHI, X};
 use crate::simulation::{Observer, Section};
 use nalgebra::Complex;
 
@@ -49,7 +49,7 @@ impl Harmonics {
 /// (θ = 2πk), over `periods` forcing periods, integrated by RK4 at ⌈2π/(Ω·dt)⌉ even steps a
 /// period: those of the periodic orbit through `start` when `periods` is its period (as the
 /// shooting map sums them).
-pub(crate) fn of_cycle(system: &PitchRoll, start: &State, periods: u32, dt: f64) -> Harmonics {
+pub(crate) fn of_cycle<M: Model>(system: &M, start: &State, periods: u32, dt: f64) -> Harmonics {
     let period = system.params().forcing_period();
     let n = ((period / dt).ceil() as usize).max(1);
     let h = period / n as f64;

@@ -2,7 +2,7 @@
 //! equations.
 //!
 //! A [`TangentFlow`] integrates the model state `y` together with `n` tangent vectors `v`
-//! obeying `v̇ = J(t, y)·v`, with `J` the exact Jacobian [`PitchRoll::jacobian`]. The extended
+//! obeying `v̇ = J(t, y)·v`, with `J` the exact Jacobian [`ForcedSystem::derivative_and_jacobian`]. The extended
 //! system is advanced by the same classical RK4 step as the plain model, so the model state
 //! follows exactly (bit for bit) the trajectory of [`crate::simulation::ModelFlow`].
 //!
@@ -30,7 +30,7 @@
 //! as the damping exponent itself).
 
 use crate::integrator::{Integrator, Stepper, VectorField};
-use crate::model::{ForcedSystem, Params, PitchRoll, State};
+use crate::model::{ForcedSystem, Params, State};
 use crate::simulation::{Flow, Run};
 use nalgebra::{SVector, Vector4};
 
@@ -103,10 +103,10 @@ impl std::fmt::Display for ExponentConvergence {
 }
 
 /// The flow that estimates the largest Lyapunov exponent: the model and one tangent vector.
-pub type LargestExponentFlow = TangentFlow<8>;
+pub type LargestExponentFlow<S> = TangentFlow<8, S>;
 
 /// The flow that estimates all four Lyapunov exponents: the model and four tangent vectors.
-pub type ExponentSpectrumFlow = TangentFlow<20>;
+pub type ExponentSpectrumFlow<S> = TangentFlow<20, S>;
 
 /// The model together with `(D − 4)/4` tangent vectors, as one state of dimension `D`:
 /// components `0..4` are the model state, components `4 + 4j .. 8 + 4j` tangent vector `j`.
@@ -115,7 +115,7 @@ pub type ExponentSpectrumFlow = TangentFlow<20>;
 /// [`ExponentSpectrumFlow`]); other multiples of four from 8 to 20 also work. `S` is the
 /// system integrated: the model at fixed parameters, or with one drifting.
 #[derive(Debug, Clone)]
-pub struct TangentFlow<const D: usize, S = PitchRoll> {
+pub struct TangentFlow<const D: usize, S> {
     system: S,
     /// The run's method on the extended state.
     integrator: Integrator<D>,
@@ -141,7 +141,7 @@ pub struct TangentFlow<const D: usize, S = PitchRoll> {
 /// The right-hand side of the extended system: the model and `J·v` for each tangent vector
 /// (with four, whose columns start as the identity, the flow's Jacobian: the monodromy
 /// matrix over a period).
-pub(crate) struct TangentField<'a, S = PitchRoll> {
+pub(crate) struct TangentField<'a, S> {
     system: &'a S,
 }
 
@@ -393,7 +393,7 @@ fn orthonormalise(vectors: &mut [Vector4<f64>]) -> [f64; 4] {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::{Params, IC_A};
+    use crate::model::{Params, PitchRoll, IC_A};
     use crate::simulation::{Observer, RunSpec, SectionCollector};
 
     fn free_decay(c1: f64, c2: f64) -> Run {

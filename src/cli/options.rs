@@ -2,32 +2,92 @@
 //! viewers, and the options every experiment command takes ([`ExperimentOptions`]: where its
 //! outputs go, which shard, which viewers, how its runs end); the parsers of their values.
 
+use super::Failure;
 use crate::experiments::shard::Shard;
 use crate::experiments::ParamRange;
 use crate::integrator::{Method, MethodError};
+use crate::model::ship::ShipSpec;
+use crate::model::ship_file::ShipDescription;
 use crate::model::{Param, Params, State};
 use crate::simulation::RunSpec;
 use clap::Args;
 use std::path::PathBuf;
 
-/// The seven model parameters, by their flag names (`--omega2`), each with the help and the
-/// default of the model's parameter table ([`Param::description`], [`Param::default_value`]).
+/// The model: the seven parameters, by their flag names (`--omega2`), each with the help and
+/// the default of the model's parameter table ([`Param::description`],
+/// [`Param::default_value`]), and `--ship FILE.toml`, a ship's righting curve and roll damping
+/// in place of the pendulum's.
 #[derive(Debug, Clone)]
 pub(crate) struct ModelArgs {
     params: Params,
     /// The parameters given on the command line (the others are at their defaults).
     given: Vec<Param>,
+    /// `--ship`.
+    ship: Option<PathBuf>,
+}
+
+/// The flag of [`ModelArgs`]'s ship file.
+const SHIP: &str = "ship";
+
+/// The model the flags choose.
+#[derive(Debug, Clone)]
+pub(crate) struct ChosenModel {
+    /// The parameters: `c2` from the ship file's `[damping] linear` when it has one.
+    pub params: Params,
+    /// The ship (`None`: the paper's pendulum).
+    pub ship: Option<ShipSpec>,
+    /// The capsize angle, in degrees, unless `--capsize-angle` says otherwise: 90°, or the
+    /// ship's first angle of vanishing stability (180° if its curve has none).
+    pub capsize_degrees: f64,
 }
 
 impl ModelArgs {
-    /// The parameters as the model takes them.
-    pub(crate) fn params(&self) -> Params {
-        self.params
+    /// The model the flags choose, the ship file read and checked; refused: an unreadable or
+    /// invalid file, and `--c2` beside a file that sets c2.
+    pub(crate) fn chosen(&self) -> Result<ChosenModel, Failure> {
+        let mut chosen = ChosenModel {
+            params: self.params,
+            ship: None,
+            capsize_degrees: 90.0,
+        };
+        let Some(path) = &self.ship else {
+            return Ok(chosen);
+        };
+        let description = ShipDescription::read(path).map_err(|e| {
+            Failure::refused(format!(
+                "invalid --ship {}: {}",
+                path.display(),
+                super::failure::chain(&e)
+            ))
+        })?;
+        if let Some(c2) = description.linear_damping {
+            if self.given.contains(&Param::C2) {
+                return Err(Failure::refused(format!(
+                    "--c2 and the ship file's [damping] linear = {c2} both set c2: give one"
+                )));
+            }
+            chosen.params.set(Param::C2, c2);
+        }
+        chosen.capsize_degrees = description
+            .ship
+            .righting
+            .vanishing_angle()
+            .unwrap_or(std::f64::consts::PI)
+            .to_degrees();
+        chosen.ship = Some(description.ship);
+        Ok(chosen)
     }
 
-    /// Whether `param` was given on the command line.
-    pub(crate) fn given(&self, param: Param) -> bool {
-        self.given.contains(&param)
+    /// The parameters, for a command that has the paper's pendulum only: `--ship` is refused
+    /// there, `why` saying why.
+    pub(crate) fn pendulum(&self, why: &str) -> Result<Params, Failure> {
+        match &self.ship {
+            None => Ok(self.params),
+            Some(path) => Err(Failure::refused(format!(
+                "invalid --ship {}: {why}; `run` and `continue` take a ship",
+                path.display()
+            ))),
+        }
     }
 }
 
@@ -36,6 +96,7 @@ impl clap::FromArgMatches for ModelArgs {
         let mut args = Self {
             params: Params::default(),
             given: Vec::new(),
+            ship: None,
         };
         args.update_from_arg_matches(matches)?;
         Ok(args)
@@ -52,13 +113,16 @@ impl clap::FromArgMatches for ModelArgs {
                 self.given.push(param);
             }
         }
+        if let Some(path) = matches.get_one::<PathBuf>(SHIP) {
+            self.ship = Some(path.clone());
+        }
         Ok(())
     }
 }
 
 impl Args for ModelArgs {
     fn augment_args(command: clap::Command) -> clap::Command {
-        Param::ALL.into_iter().fold(command, |command, param| {
+        let command = Param::ALL.into_iter().fold(command, |command, param| {
             command.arg(
                 clap::Arg::new(param.name())
                     .long(param.name())
@@ -68,7 +132,20 @@ impl Args for ModelArgs {
                     .default_value(param.default_value().to_string())
                     .help(param.description()),
             )
-        })
+        });
+        command.arg(
+            clap::Arg::new(SHIP)
+                .long(SHIP)
+                .value_name("FILE.toml")
+                .value_parser(clap::value_parser!(PathBuf))
+                .help(
+                    "A ship described in this TOML file (its righting-arm curve and roll \
+                     damping; see README, \"Your own ship\") in place of the paper's pendulum: \
+                     run and continue take one. Its [damping] linear is c2 (then --c2 is \
+                     refused beside it); capsize is at the curve's first angle of vanishing \
+                     stability unless --capsize-angle says otherwise",
+                ),
+        )
     }
 
     fn augment_args_for_update(command: clap::Command) -> clap::Command {
@@ -412,7 +489,9 @@ mod tests {
         let command = ModelArgs::augment_args(clap::Command::new("pitchroll"));
         let matches = command
             .try_get_matches_from(std::iter::once("pitchroll").chain(flags.iter().copied()))?;
-        Ok(ModelArgs::from_arg_matches(&matches)?.params())
+        Ok(ModelArgs::from_arg_matches(&matches)?
+            .pendulum("test")
+            .unwrap())
     }
 
     #[test]

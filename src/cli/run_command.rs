@@ -6,8 +6,8 @@ use super::failure::{Failure, INTERRUPTED};
 use super::options::{parse_ic, IntegrationArgs, MethodArgs, ModelArgs, ViewerArgs};
 use super::STOP;
 use crate::analysis::DiagnosticsOptions;
-use crate::model::ship_file::ShipDescription;
-use crate::model::{Param, Ramp, State};
+use crate::model::ship::ShipSpec;
+use crate::model::{Ramp, State};
 use crate::output;
 use crate::recording::inspect as inspect_file;
 use crate::recording::scene::SceneScale;
@@ -36,12 +36,6 @@ pub(crate) struct RunCommand {
     /// the forcing is cos θ and the sections are at θ = 2πk.
     #[arg(long, value_name = "PARAM:FROM:TO", allow_hyphen_values = true)]
     ramp: Option<Ramp>,
-    /// Run a ship described in this TOML file (its righting-arm curve and roll damping; see
-    /// README, "Your own ship") instead of the paper's pendulum. Its [damping] linear is c2
-    /// (then --c2 is refused beside it); capsize is at the curve's first angle of vanishing
-    /// stability unless --capsize-angle says otherwise.
-    #[arg(long, value_name = "FILE.toml")]
-    ship: Option<PathBuf>,
     /// Write the recording to this `.rrd` file (default, when no sink and no --csv is named:
     /// recordings/run.rrd).
     #[arg(long)]
@@ -103,33 +97,15 @@ impl Execute for InspectCommand {
 
 /// Runs `pitchroll run`.
 fn run(args: &RunCommand) -> Result<ExitCode, Failure> {
-    let ship = args.ship.as_deref().map(read_ship).transpose()?;
-    let mut params = args.model.params();
-    let mut capsize_degrees = 90.0;
-    if let Some(description) = &ship {
-        if let Some(c2) = description.linear_damping {
-            if args.model.given(Param::C2) {
-                return Err(Failure::refused(format!(
-                    "--c2 and the ship file's [damping] linear = {c2} both set c2: give one"
-                )));
-            }
-            params.set(Param::C2, c2);
-        }
-        capsize_degrees = description
-            .ship
-            .righting
-            .vanishing_angle()
-            .unwrap_or(std::f64::consts::PI)
-            .to_degrees();
-    }
+    let model = args.model.chosen()?;
     let spec = StreamSpec {
         run: args.method.apply(args.integration.spec_capsizing_at(
-            params,
+            model.params,
             State::from(args.ic),
-            capsize_degrees,
+            model.capsize_degrees,
         ))?,
         ramp: args.ramp,
-        ship: ship.map(|description| description.ship.interned()),
+        ship: model.ship.map(ShipSpec::interned),
         diagnostics: DiagnosticsOptions {
             lyapunov: args.lyapunov || args.lyapunov_spectrum,
             lyapunov_spectrum: args.lyapunov_spectrum,
@@ -393,15 +369,4 @@ fn inspect(args: &InspectCommand) -> Result<ExitCode, Failure> {
         .write_all(text.as_bytes())
         .map_err(|e| Failure::failed(&e))?;
     Ok(ExitCode::SUCCESS)
-}
-
-/// The ship file at `path`, or a refusal naming what is wrong in it.
-fn read_ship(path: &Path) -> Result<ShipDescription, Failure> {
-    ShipDescription::read(path).map_err(|e| {
-        Failure::refused(format!(
-            "invalid --ship {}: {}",
-            path.display(),
-            super::failure::chain(&e)
-        ))
-    })
 }

@@ -36,7 +36,7 @@
 //! period-`2k` branch already followed starts no new one.
 
 use super::orbit::{PeriodicOrbit, Shooting};
-use crate::model::{ModelError, Param, Params, PitchRoll, State};
+use crate::model::{Model, ModelError, Param, State};
 use nalgebra::{Complex, Matrix4, SMatrix, SVector};
 use std::fmt;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -105,10 +105,10 @@ impl Settings {
 
     /// The range branches are followed over: the range with its margins, on each side
     /// where the parameters there are valid (no negative f1 below f1 = 0, …).
-    pub fn followed(&self, base: &Params) -> (f64, f64) {
+    pub fn followed<M: Model>(&self, base: &M) -> (f64, f64) {
         let (lo, hi) = (self.from.min(self.to), self.from.max(self.to));
         let extra = self.margin * (hi - lo);
-        let valid = |v: f64| PitchRoll::new(base.with(self.param, v)).is_ok();
+        let valid = |v: f64| base.at(base.params().with(self.param, v)).is_ok();
         (
             if valid(lo - extra) { lo - extra } else { lo },
             if valid(hi + extra) { hi + extra } else { hi },
@@ -260,8 +260,9 @@ impl Corrected {
 }
 
 /// The continuation of one diagram.
-struct Continuer<'a> {
-    base: Params,
+struct Continuer<'a, M> {
+    /// The model, at the parameters the continued one is varied from.
+    base: M,
     settings: Settings,
     /// [`Settings::followed`].
     bounds: (f64, f64),
@@ -300,13 +301,14 @@ fn confirmed(kind: BifurcationKind, orbit: &PeriodicOrbit) -> bool {
     }
 }
 
-impl Continuer<'_> {
+impl<M: Model> Continuer<'_, M> {
     fn contains(&self, value: f64) -> bool {
         (self.bounds.0..=self.bounds.1).contains(&value)
     }
 
-    fn system(&self, value: f64) -> Result<PitchRoll, ModelError> {
-        PitchRoll::new(self.base.with(self.settings.param, value))
+    fn system(&self, value: f64) -> Result<M, ModelError> {
+        self.base
+            .at(self.base.params().with(self.settings.param, value))
     }
 
     /// `F(z)` and its Jacobian, with the orbit integration's measurements.
@@ -592,7 +594,11 @@ impl Continuer<'_> {
 
 /// `P^(k/2)(u) − u` at a point of a branch of even period `k`; `None` for an odd period, or
 /// at an orbit of period `k/2` (the flip a branch starts from), where it has no direction.
-fn half_period_split(continuer: &Continuer<'_>, c: &Corrected, k: u32) -> Option<State> {
+fn half_period_split<M: Model>(
+    continuer: &Continuer<'_, M>,
+    c: &Corrected,
+    k: u32,
+) -> Option<State> {
     if !k.is_multiple_of(2) {
         return None;
     }
@@ -602,12 +608,12 @@ fn half_period_split(continuer: &Continuer<'_>, c: &Corrected, k: u32) -> Option
     (split.amax() > 1e-8).then_some(split)
 }
 
-/// Continues the orbit of period `k` through `point` at the parameter's value `value` (the
-/// orbit converged there first) over the settings' range, both ways, switching onto the
-/// period-doubled branches at its flips. Once `stop` is set, every branch ends where it is
-/// ([`BranchEnd::Interrupted`]).
-pub fn continue_orbit(
-    base: &Params,
+/// Continues the orbit of period `k` of the model `base` through `point` at the parameter's
+/// value `value` (the orbit converged there first) over the settings' range, both ways,
+/// switching onto the period-doubled branches at its flips; the other parameters are
+/// `base`'s. Once `stop` is set, every branch ends where it is ([`BranchEnd::Interrupted`]).
+pub fn continue_orbit<M: Model>(
+    base: &M,
     point: &State,
     value: f64,
     k: u32,
@@ -619,8 +625,8 @@ pub fn continue_orbit(
 
 /// [`continue_orbit`], showing `on_branch` the diagram each time a branch has been followed
 /// to its end (a live view of the diagram growing).
-pub fn continue_orbit_observed(
-    base: &Params,
+pub fn continue_orbit_observed<M: Model>(
+    base: &M,
     point: &State,
     value: f64,
     k: u32,
@@ -671,14 +677,14 @@ pub fn continue_orbit_observed(
 /// through `point` at `value` converged and corrected there, the tangent towards the range's
 /// other end, and the orbit's minimal period (an orbit of a smaller period is continued as
 /// such, so that its flips switch onto the right periods).
-fn start<'a>(
-    base: &Params,
+fn start<'a, M: Model>(
+    base: &M,
     point: &State,
     value: f64,
     k: u32,
     settings: Settings,
     stop: Option<&'a AtomicBool>,
-) -> Result<(Continuer<'a>, Corrected, Point, u32), StartError> {
+) -> Result<(Continuer<'a, M>, Corrected, Point, u32), StartError> {
     let param = settings.param;
     let longest = match param {
         Param::Omega => {
@@ -686,13 +692,13 @@ fn start<'a>(
             let slowest = lo.abs().min(hi.abs()).max(1e-3 * (hi - lo).abs());
             2.0 * std::f64::consts::PI / slowest
         }
-        _ => base.forcing_period(),
+        _ => base.params().forcing_period(),
     };
-    let system = PitchRoll::new(base.with(param, value))?;
+    let system = base.at(base.params().with(param, value))?;
     let mut shooting = Shooting::for_step(&system, settings.dt);
     shooting.steps_per_period = ((longest / settings.dt).ceil() as usize).max(1);
     let continuer = Continuer {
-        base: *base,
+        base: base.clone(),
         settings,
         bounds: settings.followed(base),
         shooting,
@@ -720,19 +726,20 @@ fn start<'a>(
             period: k,
             why: "the augmented Newton did not converge at the start".into(),
         })?;
-    let forward =
-        Continuer::tangent(&start.jacobian, &direction).ok_or_else(|| StartError::NoOrbit {
+    let forward = Continuer::<M>::tangent(&start.jacobian, &direction).ok_or_else(|| {
+        StartError::NoOrbit {
             period: k,
             why: "no tangent at the start".into(),
-        })?;
+        }
+    })?;
     Ok((continuer, start, forward, k))
 }
 
 /// The period-doubled branch switched onto at bifurcation `b` of `diagram`, with the
 /// bifurcations found along it: `None` when `b` is not a flip, the doubled period is beyond
 /// the settings' or already followed from another flip, or nothing could be followed.
-fn switch_at(
-    continuer: &Continuer<'_>,
+fn switch_at<M: Model>(
+    continuer: &Continuer<'_, M>,
     diagram: &Diagram,
     b: usize,
 ) -> Option<(Branch, Vec<(BifurcationKind, Corrected)>)> {
@@ -884,14 +891,126 @@ fn already_followed(diagram: &Diagram, flip: &Bifurcation, doubled: u32) -> bool
 mod tests {
     use super::*;
     use crate::analysis::DiagnosticsOptions;
-    use crate::model::IC_A;
+    use crate::model::{Params, PitchRoll, IC_A};
     use crate::simulation::RunSpec;
 
     /// Fig 1a's no-roll orbit continued over ω2 from 0.40 to 0.60, with its roll branches.
     fn fig1a() -> Diagram {
         let base = Params::default().with(Param::Omega2, 0.40);
         let settings = Settings::new(Param::Omega2, 0.40, 0.60);
-        continue_orbit(&base, &State::zeros(), 0.40, 1, settings, None).unwrap()
+        continue_orbit(
+            &PitchRoll::new(base).unwrap(),
+            &State::zeros(),
+            0.40,
+            1,
+            settings,
+            None,
+        )
+        .unwrap()
+    }
+
+    /// Fig 1a's continuation for the model `base` at fig 1a's parameters.
+    fn fig1a_of<M: Model>(base: &M) -> Diagram {
+        continue_orbit(
+            base,
+            &State::zeros(),
+            0.40,
+            1,
+            Settings::new(Param::Omega2, 0.40, 0.60),
+            None,
+        )
+        .unwrap()
+    }
+
+    /// A softening ship, `g(φ) = φ − 0.2·φ³`, with quadratic roll damping.
+    fn softening_ship() -> crate::model::ship::Ship {
+        let ship = crate::model::ship::ShipSpec {
+            name: "softening".into(),
+            source: "test".into(),
+            righting: crate::model::righting::RightingArm::polynomial(vec![1.0, -0.2]).unwrap(),
+            quadratic_damping: 0.01,
+            cubic_damping: 0.0,
+        }
+        .interned();
+        crate::model::ship::Ship::new(Params::default().with(Param::Omega2, 0.40), ship)
+    }
+
+    #[test]
+    fn the_pendulum_as_a_ship_continues_the_papers_branches_bit_for_bit() {
+        let pendulum = crate::model::ship::Ship::new(
+            Params::default().with(Param::Omega2, 0.40),
+            crate::model::ship::ShipSpec::pendulum().interned(),
+        );
+        assert_eq!(fig1a_of(&pendulum), fig1a());
+    }
+
+    #[test]
+    fn a_ships_no_roll_orbit_flips_where_the_pendulums_does_and_its_roll_branches_are_its_own() {
+        // With f2 = 0 the no-roll orbit has φ ≡ 0, where the ship's curve is the pendulum's to
+        // first order (g(0) = 0, g'(0) = 1) and its nonlinear damping vanishes: the same
+        // orbit, the same monodromy matrix, the same flips. Off it, the period-2 branches are
+        // the ship's: its largest roll is not the pendulum's, and every point of them is an
+        // orbit of the ship's own equations — DOP853 at rtol 1e-12 over two periods brings it
+        // back.
+        let ship = softening_ship();
+        let theirs = fig1a();
+        let ours = fig1a_of(&ship);
+        let (flips, paper_flips) = (
+            flips_on_the_no_roll_branch(&ours),
+            flips_on_the_no_roll_branch(&theirs),
+        );
+        assert_eq!(flips.len(), 2, "{:?}", ours.bifurcations);
+        for (a, b) in flips.iter().zip(&paper_flips) {
+            assert!(
+                (a - b).abs() < 1e-9,
+                "flip at ω2 = {a} against the pendulum's {b}"
+            );
+        }
+        let top = |d: &Diagram| {
+            d.branches
+                .iter()
+                .filter(|b| b.period == 2)
+                .flat_map(|b| &b.points)
+                .map(|p| p.orbit.a2)
+                .fold(0.0, f64::max)
+        };
+        // Measured: 0.4315 against 0.4384 (the quadratic damping outweighs the softening).
+        assert!(
+            (top(&ours) - top(&theirs)).abs() > 1e-3,
+            "the ship's largest roll {} against the pendulum's {}",
+            top(&ours),
+            top(&theirs)
+        );
+        let mut checked = 0;
+        for mine in ours.branches.iter().filter(|b| b.period == 2) {
+            for point in mine.points.iter().step_by(25) {
+                let system = ship
+                    .at(ship.params().with(Param::Omega2, point.value))
+                    .unwrap();
+                let period = system.params().forcing_period();
+                let field = |t: f64, y: &State| crate::integrator::VectorField::eval(&system, t, y);
+                let mut reference = crate::integrator::Dop853::new(
+                    &field,
+                    0.0,
+                    point.orbit.point,
+                    crate::integrator::Tolerances {
+                        rtol: 1e-12,
+                        atol: 1e-14,
+                    },
+                    2.0 * period,
+                );
+                let back = reference.solution_at(&field, 2.0 * period).unwrap();
+                // The shooting's RK4 at h ≤ 0.01 is off the exact flow by its truncation error.
+                assert!(
+                    (back - point.orbit.point).amax() < 1e-6,
+                    "ω2 = {}: {back:?} against {:?}",
+                    point.value,
+                    point.orbit.point
+                );
+                checked += 1;
+            }
+        }
+        assert!(checked >= 6, "{checked} points checked");
     }
 
     fn flips_on_the_no_roll_branch(d: &Diagram) -> Vec<f64> {
@@ -982,7 +1101,15 @@ mod tests {
             ..Params::default()
         };
         let settings = Settings::new(Param::F1, 0.0, 0.03);
-        let d = continue_orbit(&base, &State::zeros(), 0.0, 1, settings, None).unwrap();
+        let d = continue_orbit(
+            &PitchRoll::new(base).unwrap(),
+            &State::zeros(),
+            0.0,
+            1,
+            settings,
+            None,
+        )
+        .unwrap();
         let folds: Vec<&Bifurcation> = d
             .bifurcations
             .iter()
@@ -1023,7 +1150,15 @@ mod tests {
             ..Params::default()
         };
         let settings = Settings::new(Param::Omega2, 0.40, 0.70);
-        let d = continue_orbit(&base, &State::zeros(), 0.40, 1, settings, None).unwrap();
+        let d = continue_orbit(
+            &PitchRoll::new(base).unwrap(),
+            &State::zeros(),
+            0.40,
+            1,
+            settings,
+            None,
+        )
+        .unwrap();
         let ns: Vec<&Bifurcation> = d
             .bifurcations
             .iter()
@@ -1125,7 +1260,15 @@ mod tests {
             ..Settings::new(Param::Omega1, 1.25, 1.4)
         };
         let start = base.with(Param::Omega1, 1.25);
-        let d = continue_orbit(&start, &State::zeros(), 1.25, 1, settings, None).unwrap();
+        let d = continue_orbit(
+            &PitchRoll::new(start).unwrap(),
+            &State::zeros(),
+            1.25,
+            1,
+            settings,
+            None,
+        )
+        .unwrap();
         let branch = &d.branches[0];
         assert_eq!(branch.ends.1, BranchEnd::LeftRange, "{:?}", branch.ends);
         assert!(branch.points.len() > 5);

@@ -16,6 +16,6 @@ pub use branch::{
     BranchPoint, Diagram, Settings, StartError, LOCATION_TOLERANCE,
 };
 pub use orbit::{
-    floquet_multipliers, settled_exponent, settled_exponent_of, settled_orbit, settled_orbit_of,
-    MapImage, PeriodicOrbit, Shooting, ShootingError,
+    floquet_multipliers, settled_exponent, settled_orbit, MapImage, PeriodicOrbit, Shooting,
+    ShootingError,
 };

@@ -17,7 +17,7 @@ use crate::analysis::lyapunov::TangentField;
 use crate::analysis::Harmonics;
 use crate::analysis::{Diagnosis, Regime};
 use crate::integrator::{Rk4, Stepper};
-use crate::model::{validate_state, ForcedSystem, ModelError, Params, PitchRoll, State, PHI, X};
+use crate::model::{validate_state, ForcedSystem, ModelError, State, PHI, X};
 use crate::simulation::Ending;
 use nalgebra::{Complex, Matrix4, SVector};
 
@@ -134,34 +134,25 @@ impl PeriodicOrbit {
     }
 }
 
-/// Beside a diagnosis's Lyapunov exponent, the Floquet exponent of the orbit its run settled
-/// on ([`settled_orbit`], [`PeriodicOrbit::floquet_exponent`]): what the exponent converges
-/// to. `None` for a diagnosis without an exponent, or a run that settled on no orbit.
-pub fn settled_exponent(params: &Params, dt: f64, diagnosis: &Diagnosis) -> Option<f64> {
-    settled_exponent_of(&PitchRoll::new(*params).ok()?, dt, diagnosis)
-}
-
-/// [`settled_exponent`] for any system at fixed parameters (a ship, say).
-pub fn settled_exponent_of<S: ForcedSystem>(
+/// Beside a diagnosis's Lyapunov exponent, the Floquet exponent of the orbit the run of
+/// `system` settled on ([`settled_orbit`], [`PeriodicOrbit::floquet_exponent`]): what the
+/// exponent converges to. `None` for a diagnosis without an exponent, or a run that settled on
+/// no orbit.
+pub fn settled_exponent<S: ForcedSystem>(
     system: &S,
     dt: f64,
     diagnosis: &Diagnosis,
 ) -> Option<f64> {
     diagnosis.lyapunov?;
-    settled_orbit_of(system, dt, diagnosis)
+    settled_orbit(system, dt, diagnosis)
         .map(|orbit| orbit.floquet_exponent(system.params_at(0.0).omega))
 }
 
-/// The periodic orbit a run settled on, converged by Newton from the run's last section with
-/// the period its regime found (a fraction of the run's cost: one orbit, a few iterations), at
-/// the run's `dt`. `None` unless the run completed at fixed parameters `params` and was found
-/// periodic, or when Newton does not converge there.
-pub fn settled_orbit(params: &Params, dt: f64, diagnosis: &Diagnosis) -> Option<PeriodicOrbit> {
-    settled_orbit_of(&PitchRoll::new(*params).ok()?, dt, diagnosis)
-}
-
-/// [`settled_orbit`] for any system at fixed parameters (a ship, say).
-pub fn settled_orbit_of<S: ForcedSystem>(
+/// The periodic orbit the run of `system` (at fixed parameters) settled on, converged by
+/// Newton from the run's last section with the period its regime found (a fraction of the
+/// run's cost: one orbit, a few iterations), at the run's `dt`. `None` unless the run
+/// completed and was found periodic, or when Newton does not converge there.
+pub fn settled_orbit<S: ForcedSystem>(
     system: &S,
     dt: f64,
     diagnosis: &Diagnosis,
@@ -317,7 +308,7 @@ impl Shooting {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::Params;
+    use crate::model::{Params, PitchRoll};
 
     fn fig1a(omega2: f64) -> PitchRoll {
         PitchRoll::new(Params {
@@ -373,13 +364,13 @@ mod tests {
         };
         let diagnosis = spec.validate().unwrap().diagnose(&options, &mut (), None);
         let pendulum = Ship::new(*paper.params(), ShipSpec::pendulum().interned());
-        let theirs = settled_orbit_of(&paper, 0.01, &diagnosis).unwrap();
-        let ours = settled_orbit_of(&pendulum, 0.01, &diagnosis).unwrap();
+        let theirs = settled_orbit(&paper, 0.01, &diagnosis).unwrap();
+        let ours = settled_orbit(&pendulum, 0.01, &diagnosis).unwrap();
         assert_eq!(ours.point, theirs.point);
         assert_eq!(ours.monodromy, theirs.monodromy);
         assert_eq!(
-            settled_exponent_of(&pendulum, 0.01, &diagnosis),
-            settled_exponent(paper.params(), 0.01, &diagnosis)
+            settled_exponent(&pendulum, 0.01, &diagnosis),
+            settled_exponent(&paper, 0.01, &diagnosis)
         );
         let softening = ShipSpec {
             name: "softening".into(),
@@ -391,10 +382,10 @@ mod tests {
         .interned();
         let ship_run = spec.validate().unwrap().with_ship(softening);
         let ship_diagnosis = ship_run.diagnose(&options, &mut (), None);
-        let orbit = settled_orbit_of(ship_run.system(), 0.01, &ship_diagnosis).unwrap();
+        let orbit = settled_orbit(ship_run.system(), 0.01, &ship_diagnosis).unwrap();
         assert_eq!(orbit.period, 2);
         assert!(orbit.a2 > theirs.a2, "{} against {}", orbit.a2, theirs.a2);
-        let exponent = settled_exponent_of(ship_run.system(), 0.01, &ship_diagnosis).unwrap();
+        let exponent = settled_exponent(ship_run.system(), 0.01, &ship_diagnosis).unwrap();
         let lyapunov = ship_diagnosis.lyapunov.unwrap();
         assert!(
             (exponent - lyapunov).abs() < 2e-3,

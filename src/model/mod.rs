@@ -487,6 +487,28 @@ impl ForcedSystem for PitchRoll {
     }
 }
 
+/// A model at fixed parameters that can be set up at others: what a continuation varies, one
+/// parameter at a time, and shoots orbits of. [`PitchRoll`] (the paper's pendulum) and
+/// [`Ship`] (a ship's righting curve and roll damping) are two; a system whose parameters
+/// drift ([`RampedPitchRoll`]) is not one.
+pub trait Model: ForcedSystem + Clone + Send + Sync {
+    /// Its parameters.
+    fn params(&self) -> &Params;
+
+    /// The same model at `params`, or why they lie outside its domain.
+    fn at(&self, params: Params) -> Result<Self, ModelError>;
+}
+
+impl Model for PitchRoll {
+    fn params(&self) -> &Params {
+        &self.params
+    }
+
+    fn at(&self, params: Params) -> Result<Self, ModelError> {
+        PitchRoll::new(params)
+    }
+}
+
 /// One parameter drifting linearly over a run: `from` at `t = 0`, `to` at the run's end.
 /// Written `param:from:to` (`f1:0:0.03`), as `pitchroll run --ramp` takes it.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]

@@ -14,7 +14,7 @@
 //! (the nonlinear terms add zeros: the same numbers but, at most, the sign of a zero).
 
 use super::righting::RightingArm;
-use super::{ForcedSystem, Params, State, PHI, PHI_DOT, X, X_DOT};
+use super::{ForcedSystem, Model, ModelError, Params, State, PHI, PHI_DOT, X, X_DOT};
 use crate::integrator::VectorField;
 use nalgebra::Matrix4;
 use std::sync::{Mutex, OnceLock};
@@ -201,6 +201,18 @@ impl ForcedSystem for Ship {
     /// `k · 2π/Ω`.
     fn section_time(&self, k: u64) -> f64 {
         k as f64 * self.params.forcing_period()
+    }
+}
+
+impl Model for Ship {
+    fn params(&self) -> &Params {
+        &self.params
+    }
+
+    /// The same ship at `params`, after [`Params::validate`].
+    fn at(&self, params: Params) -> Result<Self, ModelError> {
+        params.validate()?;
+        Ok(Ship::new(params, self.ship))
     }
 }
 

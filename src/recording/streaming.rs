@@ -740,9 +740,7 @@ impl StreamedRun {
         // The orbit a run at fixed parameters settled on, and its Floquet exponent.
         let floquet_exponent = ramp
             .is_none()
-            .then(|| {
-                crate::continuation::settled_exponent_of(run.system(), run.spec().dt, &diagnosis)
-            })
+            .then(|| crate::continuation::settled_exponent(run.system(), run.spec().dt, &diagnosis))
             .flatten();
         let mut summary = RunSummary::new(
             run.spec(),

@@ -56,7 +56,9 @@ impl ExperimentCommand for AtlasCommand {
     fn experiment(&self) -> Result<Atlas, Failure> {
         let base = self
             .integration
-            .spec(self.model.params(), State::from(IC_A));
+            .spec(self.model.pendulum(
+                "an atlas's runs are integrated by the ensemble engine, which has the paper's pendulum only so far",
+            )?, State::from(IC_A));
         let mut spec = AtlasSpec::new(base, self.x, self.y);
         if !self.ic.is_empty() {
             spec.ics = NamedIc::labelled(&self.ic);

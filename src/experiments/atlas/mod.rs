@@ -22,6 +22,7 @@ use super::ScanSetting;
 use super::{settings, ExperimentError, ExperimentResult, ExperimentSpec, NamedIc, ParamRange};
 use crate::analysis::regime::Regime;
 use crate::analysis::{Diagnosis, DiagnosticsOptions};
+use crate::model::PitchRoll;
 use crate::simulation::{Run, RunSpec};
 use crate::work::{columns, number, optional, Completeness, Table};
 
@@ -202,7 +203,9 @@ impl AtlasCell {
             .params
             .with(atlas.spec.x.param, atlas.xs[i])
             .with(atlas.spec.y.param, atlas.ys[j]);
-        let floquet_exponent = crate::continuation::settled_exponent(&params, base.dt, d);
+        let floquet_exponent = PitchRoll::new(params)
+            .ok()
+            .and_then(|system| crate::continuation::settled_exponent(&system, base.dt, d));
         Self {
             x: atlas.xs[i],
             y: atlas.ys[j],

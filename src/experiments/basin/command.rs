@@ -57,7 +57,9 @@ impl VerifiedCommand for BasinCommand {
             method,
             ..self
                 .integration
-                .spec(self.model.params(), State::from(IC_A))
+                .spec(self.model.pendulum(
+                "a basin's runs are integrated by the ensemble engine, which has the paper's pendulum only so far",
+            )?, State::from(IC_A))
         };
         let mut spec = self.plane.basin(base)?;
         spec.diagnostics.early_stop = !self.options.engine.full_length;

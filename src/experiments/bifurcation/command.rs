@@ -57,7 +57,9 @@ impl VerifiedCommand for BifurcationCommand {
             method,
             ..self
                 .integration
-                .spec(self.model.params(), State::from(self.ic))
+                .spec(self.model.pendulum(
+                "a bifurcation diagram's runs are integrated by the ensemble engine, which has the paper's pendulum only so far",
+            )?, State::from(self.ic))
         };
         let mut spec = BifurcationSpec::new(base, self.range.range(121));
         spec.ic = NamedIc::new("IC", self.ic);

@@ -37,7 +37,9 @@ impl ExperimentCommand for IntegrityCommand {
 
     fn experiment(&self) -> Result<Integrity, Failure> {
         let base = self.integration.spec_capsizing_at(
-            self.model.params(),
+            self.model.pendulum(
+                "an integrity study's runs are integrated by the ensemble engine, which has the paper's pendulum only so far",
+            )?,
             State::from(IC_A),
             CAPSIZE_ANGLE.to_degrees(),
         );

@@ -52,10 +52,14 @@ pub(crate) struct ContinueCommand {
 
 impl ContinueCommand {
     fn continuation(&self) -> Result<OrbitContinuation, Failure> {
-        let params = self.model.params();
-        let base = self.integration.spec(params, State::zeros());
+        let model = self.model.chosen()?;
+        let params = model.params;
+        let base =
+            self.integration
+                .spec_capsizing_at(params, State::zeros(), model.capsize_degrees);
         let mut spec = OrbitContinuationSpec::new(base, self.param, self.from, self.to);
         spec.overlay = self.overlay;
+        spec.ship = model.ship;
         if let Some(ic) = self.from_ic {
             spec.start = Start::FromIc {
                 state: State::from(ic),

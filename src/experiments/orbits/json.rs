@@ -12,6 +12,7 @@ impl OrbitContinuationResult {
         let pair = |m: &Complex<f64>| [m.re, m.im];
         JsonDiagram {
             param: self.spec.param.name(),
+            ship: self.spec.ship.as_ref().map(|ship| ship.name.clone()),
             from: self.spec.from,
             to: self.spec.to,
             complete: self.completeness.is_complete(),
@@ -62,6 +63,9 @@ impl OrbitContinuationResult {
 pub struct JsonDiagram {
     /// The parameter's name.
     pub param: &'static str,
+    /// The ship's name, for a ship's orbits (absent for the paper's pendulum).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ship: Option<String>,
     /// The start's end of the range.
     pub from: f64,
     /// The other end.

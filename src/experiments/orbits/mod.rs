@@ -33,7 +33,8 @@ use super::{
 };
 use crate::continuation::branch::{self, Bifurcation, Branch, Diagram, Settings};
 use crate::integrator::{Rk4, Stepper};
-use crate::model::{Param, PitchRoll, State};
+use crate::model::ship::{Ship, ShipSpec};
+use crate::model::{Model, Param, PitchRoll, State};
 use crate::simulation::RunSpec;
 use crate::work::{columns, Completeness, Control, Estimate, Table};
 use nalgebra::Complex;
@@ -95,6 +96,10 @@ pub struct OrbitContinuationSpec {
     /// Draw the first-order theory's branches over the continued ones (`--overlay`).
     #[serde(default)]
     pub overlay: bool,
+    /// The ship whose orbits are continued, its righting curve and roll damping in place of
+    /// the pendulum's (`None`: the paper's pendulum). Its linear roll damping is `base`'s `c2`.
+    #[serde(default)]
+    pub ship: Option<ShipSpec>,
 }
 
 /// A checked continuation, ready to run.
@@ -129,6 +134,7 @@ impl OrbitContinuationSpec {
             sweep: None,
             title: None,
             overlay: false,
+            ship: None,
         }
     }
 
@@ -159,6 +165,29 @@ impl OrbitContinuationSpec {
             }
             .validate()?;
         }
+        if let Some(ship) = &self.ship {
+            let refused = |why: &str| {
+                ExperimentError::setting(
+                    ScanSetting::Option("ship"),
+                    format!("{:?}", ship.name),
+                    why,
+                )
+            };
+            if self.sweep.is_some() {
+                return Err(refused(
+                    "a ship's continuation has no sweep beside it yet: a sweep's runs are \
+                     integrated by the ensemble engine, which has the paper's pendulum only so \
+                     far",
+                ));
+            }
+            if self.overlay {
+                return Err(refused(
+                    "the first-order theory it would be drawn over is the paper's pendulum's \
+                     alone: its slow flow is derived for the restoring sin φ and linear roll \
+                     damping",
+                ));
+            }
+        }
         let sweep = self.sweep.as_ref().map(SweepSpec::validate).transpose()?;
         Ok(OrbitContinuation {
             spec: self.clone(),
@@ -177,8 +206,12 @@ impl OrbitContinuationSpec {
                     state[0], state[1], state[2], state[3]
                 ),
             };
+            let of = s
+                .ship
+                .as_ref()
+                .map_or_else(String::new, |ship| format!(" of {}", ship.name));
             format!(
-                "periodic orbits continued in {} over [{}, {}], {start} — {}; {}",
+                "periodic orbits{of} continued in {} over [{}, {}], {start} — {}; {}",
                 s.param.symbol(),
                 s.from,
                 s.to,
@@ -209,13 +242,12 @@ impl OrbitContinuation {
 
     /// The start's guess and period: rest for the no-roll orbit, or the last stroboscopic
     /// section of the run from the initial condition.
-    fn guess(&self) -> (State, u32) {
+    fn guess<M: Model>(&self, system: &M) -> (State, u32) {
         let spec = &self.spec;
         match spec.start {
             Start::NoRoll => (State::zeros(), 1),
             Start::FromIc { state, period } => {
-                let params = spec.start_params();
-                let system = PitchRoll::new(params).expect("validated");
+                let params = system.params();
                 let forcing_period = params.forcing_period();
                 let steps_per_period = ((forcing_period / spec.base.dt).ceil() as usize).max(1);
                 let h = forcing_period / steps_per_period as f64;
@@ -224,7 +256,7 @@ impl OrbitContinuation {
                 let mut stepper = Rk4::new(h);
                 for i in 0..periods * steps_per_period {
                     let t = (i % steps_per_period) as f64 * h;
-                    stepper.step_by(&system, t, &mut y, h);
+                    stepper.step_by(system, t, &mut y, h);
                     if !y.iter().all(|v| v.is_finite()) {
                         break;
                     }
@@ -246,9 +278,25 @@ impl OrbitContinuation {
         ctl: Control,
         on_branch: &mut dyn FnMut(&OrbitContinuationResult),
     ) -> OrbitContinuationResult {
+        let params = self.spec.start_params();
+        match &self.spec.ship {
+            None => self.run_model(&PitchRoll::new(params).expect("validated"), ctl, on_branch),
+            Some(ship) => {
+                self.run_model(&Ship::new(params, ship.clone().interned()), ctl, on_branch)
+            }
+        }
+    }
+
+    /// [`OrbitContinuation::run_observed`] of `model`, the continuation's model at its start.
+    fn run_model<M: Model>(
+        &self,
+        model: &M,
+        ctl: Control,
+        on_branch: &mut dyn FnMut(&OrbitContinuationResult),
+    ) -> OrbitContinuationResult {
         let spec = &self.spec;
         ctl.progress.add_planned(1);
-        let (guess, period) = self.guess();
+        let (guess, period) = self.guess(model);
         let partial = |diagram: &branch::Diagram| OrbitContinuationResult {
             spec: spec.clone(),
             diagram: Ok(diagram.clone()),
@@ -259,7 +307,7 @@ impl OrbitContinuation {
             },
         };
         let mut diagram = branch::continue_orbit_observed(
-            &spec.start_params(),
+            model,
             &guess,
             spec.from,
             period,
@@ -277,8 +325,10 @@ impl OrbitContinuation {
                 .iter()
                 .any(|p| (p.value - spec.to) * towards >= -1e-9 * spec.to.abs().max(1.0));
             if !reached && !d.interrupted() {
-                let at_end = spec.base.params.with(spec.param, spec.to);
                 let first = d.clone();
+                let at_end = model
+                    .at(spec.base.params.with(spec.param, spec.to))
+                    .expect("validated at both ends");
                 if let Ok(other) = branch::continue_orbit_observed(
                     &at_end,
                     &State::zeros(),

@@ -66,7 +66,9 @@ impl VerifiedCommand for SweepCommand {
             method,
             ..self
                 .integration
-                .spec(self.model.params(), State::from(IC_A))
+                .spec(self.model.pendulum(
+                "a sweep's runs are integrated by the ensemble engine, which has the paper's pendulum only so far",
+            )?, State::from(IC_A))
         };
         let mut spec = SweepSpec::new(base, self.range.range(81));
         spec.ics = NamedIc::labelled(&self.ic);

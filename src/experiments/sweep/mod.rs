@@ -28,7 +28,7 @@ use super::ScanSetting;
 use super::{settings, ExperimentError, ExperimentResult, ExperimentSpec, NamedIc, ParamRange};
 use crate::analysis::regime::Regime;
 use crate::analysis::{Diagnosis, DiagnosticsOptions};
-use crate::model::{Params, State};
+use crate::model::{Params, PitchRoll, State};
 use crate::simulation::{Ending, Run, RunSpec};
 use crate::work::{columns, number, optional, Completeness, Table};
 use std::fmt;
@@ -326,7 +326,9 @@ impl SweepRow {
         d: &Diagnosis,
         (params, dt): (&Params, f64),
     ) -> Self {
-        let floquet_exponent = crate::continuation::settled_exponent(params, dt, d);
+        let floquet_exponent = PitchRoll::new(*params)
+            .ok()
+            .and_then(|system| crate::continuation::settled_exponent(&system, dt, d));
         Self {
             value,
             ic: ic.to_string(),

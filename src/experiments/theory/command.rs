@@ -62,7 +62,9 @@ impl Execute for TheoryCommand {
                 "theory has no --shard: it is computed in a moment; run it whole",
             ));
         }
-        let params = self.model.params();
+        let params = self.model.pendulum(
+                "the first-order theory is the paper's pendulum's alone: its slow flow is derived for the restoring sin φ and linear roll damping",
+            )?;
         let mut files = outputs(&self.options.output, "theory");
         files.json = self.json.clone().filter(|p| p.as_os_str() != "-");
         let to_stdout = self.json.as_ref().is_some_and(|p| p.as_os_str() == "-");

@@ -125,7 +125,9 @@ impl ExperimentCommand for TransientCommand {
         }
         let base = self
             .integration
-            .spec(self.model.params(), State::from(IC_A));
+            .spec(self.model.pendulum(
+                "the transient's runs are integrated by the ensemble engine, which has the paper's pendulum only so far",
+            )?, State::from(IC_A));
         let plane = self.plane.basin(base)?;
         let ensemble = if self.grid {
             Ensemble::Plane {
