@@ -35,6 +35,8 @@ mod ensemble;
 pub mod experiments;
 #[cfg(feature = "figures")]
 pub mod figures;
+#[cfg(test)]
+mod heap;
 mod integrator;
 mod model;
 mod output;

@@ -28,9 +28,13 @@ pub const MIN_SAMPLES: usize = 64;
 /// half-overlapping segments of this length.
 pub const SEGMENT: usize = 1 << 15;
 
-/// The most memory a [`SteadySignal`] holds, in bytes: two segment buffers, the transform's
-/// buffer and scratch, and two averaged power spectra.
-pub const MAX_BYTES: usize = 2 * SEGMENT * 8 + 2 * (2 * SEGMENT) * 16 + 2 * (SEGMENT + 1) * 8;
+/// The most memory a [`SteadySignal`] holds, in bytes: two segment buffers, two averaged power
+/// spectra, and the transform of twice a segment (zero-padded): its plan's twiddle factors,
+/// its buffer and its scratch, of a complex number a point, and 4 KiB for the plan's own
+/// structures (measured: 820 bytes). Held at most while a segment is transformed
+/// (`analysis::spectrum::tests::it_holds_at_most_max_bytes_and_a_long_window_comes_near_it`).
+pub const MAX_BYTES: usize =
+    2 * SEGMENT * 8 + 2 * (SEGMENT + 1) * 8 + 3 * (2 * SEGMENT) * 16 + 4096;
 
 /// The dominant angular frequencies of pitch and roll over the steady window.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -172,14 +176,8 @@ impl SteadySignal {
             segments: 0,
             window_sum: 0.0,
         });
-        let (px, window_sum) = power_spectrum(&self.x, padded, averaged.fft.as_ref());
-        let (pphi, _) = power_spectrum(&self.phi, padded, averaged.fft.as_ref());
-        for (acc, p) in averaged.x.iter_mut().zip(px) {
-            *acc += p;
-        }
-        for (acc, p) in averaged.phi.iter_mut().zip(pphi) {
-            *acc += p;
-        }
+        let window_sum = add_power_spectrum(&self.x, averaged.fft.as_ref(), &mut averaged.x);
+        add_power_spectrum(&self.phi, averaged.fft.as_ref(), &mut averaged.phi);
         averaged.segments += 1;
         averaged.window_sum = window_sum;
         self.x.drain(..SEGMENT / 2);
@@ -207,8 +205,12 @@ impl SteadySignal {
                 let padded = (2 * n).next_power_of_two();
                 let fft = FftPlanner::new().plan_fft_forward(padded);
                 let amplitude = |samples: &[f64]| -> Vec<f64> {
-                    let (power, window_sum) = power_spectrum(samples, padded, fft.as_ref());
-                    power.iter().map(|p| 2.0 * p.sqrt() / window_sum).collect()
+                    let mut power = vec![0.0; padded / 2 + 1];
+                    let window_sum = add_power_spectrum(samples, fft.as_ref(), &mut power);
+                    power
+                        .iter_mut()
+                        .for_each(|p| *p = 2.0 * p.sqrt() / window_sum);
+                    power
                 };
                 (padded, n, amplitude(&self.x), amplitude(&self.phi))
             }
@@ -257,10 +259,11 @@ impl Observer for SteadySignal {
     }
 }
 
-/// The power spectrum `|X_k|²` (bins `0 ..= padded/2`) of the mean-removed, Hann-windowed
-/// samples, zero-padded to `padded`, and the window's sum (the amplitude of a sinusoid at bin
-/// `k` is `2·|X_k| / sum`).
-fn power_spectrum(samples: &[f64], padded: usize, fft: &dyn Fft<f64>) -> (Vec<f64>, f64) {
+/// Adds to `power` the power spectrum `|X_k|²` (bins `0 ..= padded/2`) of the mean-removed,
+/// Hann-windowed samples, zero-padded to the transform's length `padded`; the window's sum (the
+/// amplitude of a sinusoid at bin `k` is `2·|X_k| / sum`).
+fn add_power_spectrum(samples: &[f64], fft: &dyn Fft<f64>, power: &mut [f64]) -> f64 {
+    let padded = fft.len();
     let n = samples.len();
     let mean = samples.iter().sum::<f64>() / n as f64;
     let hann = |i: usize| 0.5 - 0.5 * (TAU * i as f64 / (n - 1) as f64).cos();
@@ -272,8 +275,10 @@ fn power_spectrum(samples: &[f64], padded: usize, fft: &dyn Fft<f64>) -> (Vec<f6
         b.re = w * (s - mean);
     }
     fft.process(&mut buffer);
-    let power = buffer[..=padded / 2].iter().map(|c| c.norm_sqr()).collect();
-    (power, window_sum)
+    for (acc, c) in power.iter_mut().zip(&buffer[..=padded / 2]) {
+        *acc += c.norm_sqr();
+    }
+    window_sum
 }
 
 /// The position, in (fractional) bins, of the highest amplitude at or above bin `lowest`,
@@ -383,5 +388,86 @@ mod tests {
     #[test]
     fn too_short_a_window_gives_nothing() {
         assert!(record(|t| (t.cos(), 0.0), 10, 0.01).analyse(3.0).is_none());
+        let signal = |t: f64| (t.cos(), 0.0);
+        assert!(record(signal, MIN_SAMPLES - 1, 0.01).analyse(3.0).is_none());
+        assert!(record(signal, MIN_SAMPLES, 0.01).analyse(3.0).is_some());
+        let empty = SteadySignal::new(0.0, 0.01);
+        assert!(empty.is_empty() && !record(signal, 1, 0.01).is_empty());
+    }
+
+    #[test]
+    fn it_holds_at_most_max_bytes_and_a_long_window_comes_near_it() {
+        let omega = 0.7123;
+        let (rec, held) = crate::heap::peak_of(|| {
+            let rec = record(
+                |t| (0.05 * (omega * t).cos(), 0.2 * (0.5 * omega * t).sin()),
+                3 * SEGMENT,
+                0.01,
+            );
+            rec.analyse(3.0).unwrap();
+            rec
+        });
+        assert_eq!(rec.segments(), 5);
+        assert!(
+            held <= MAX_BYTES,
+            "held {held} bytes against the bound {MAX_BYTES}"
+        );
+        assert!(
+            10 * held >= 9 * MAX_BYTES,
+            "held {held} bytes, the bound {MAX_BYTES} loose"
+        );
+        assert!(rec.phi.len() < SEGMENT && rec.x.len() < SEGMENT);
+    }
+
+    #[test]
+    fn a_still_signal_away_from_zero_is_still_and_the_quiet_bound_is_strict() {
+        // The extent is measured from the mean: an offset is no motion.
+        let rec = record(
+            |t| (0.3 + 1e-5 * t.cos(), -0.2 + 1e-5 * t.sin()),
+            10_000,
+            0.01,
+        );
+        let (freq, _) = rec.analyse(3.0).unwrap();
+        assert_eq!((freq.x, freq.phi), (0.0, 0.0));
+        let moving = record(|t| (0.3 + 0.01 * t.cos(), -0.2), 10_000, 0.01);
+        assert!((moving.analyse(3.0).unwrap().0.x - 1.0).abs() < 1e-3);
+        // A deviation of exactly the bound is motion.
+        let q = QUIET_AMPLITUDE;
+        let square = record(
+            |t| {
+                let even = (t / 0.01).round() as i64 % 2 == 0;
+                (if even { q } else { -q }, 0.0)
+            },
+            1024,
+            0.01,
+        );
+        assert_eq!(square.extent_x.deviation(), q);
+        assert!(square.analyse(3.0).unwrap().0.x > 0.0);
+    }
+
+    #[test]
+    fn the_spectra_reach_the_highest_frequency_asked_for() {
+        let rec = record(|t| (0.05 * t.cos(), 0.0), 30_000, 0.01);
+        for highest in [0.5, 3.0, 7.25] {
+            let (_, spectra) = rec.analyse(highest).unwrap();
+            let bin = spectra.omega[1];
+            let last = *spectra.omega.last().unwrap();
+            assert!(
+                last <= highest && last + bin > highest,
+                "{last} for {highest}"
+            );
+        }
+    }
+
+    #[test]
+    fn steps_off_the_sampling_grid_are_left_out() {
+        // A shortened last step (t_end not a multiple of dt) ends off the grid.
+        let mut rec = record(|t| (t.cos(), 0.0), 100, 0.01);
+        for off in [0.3, 0.7, 1.3] {
+            rec.on_step(100, (99.0 + off) * 0.01, &State::new(0.5, 0.0, 0.0, 0.0));
+            assert_eq!(rec.len(), 100, "a step {off}·dt past the last one");
+        }
+        rec.on_step(100, 100.0 * 0.01, &State::new(0.5, 0.0, 0.0, 0.0));
+        assert_eq!(rec.len(), 101);
     }
 }
