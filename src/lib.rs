@@ -61,7 +61,7 @@ pub use model::righting::{
     GzTable, GzTableData, RightingArm, RightingError, MIN_ROWS, SLOPE_TOLERANCE_PERCENT,
 };
 pub use model::ship::{Ship, ShipSpec};
-pub use model::ship_file::{ShipDescription, ShipError, ShipFileError};
+pub use model::ship_file::{C2SetTwice, ShipDescription, ShipError, ShipFileError, ShipKeysError};
 pub use model::{
     validate_state, Domain, ForcedSystem, Model, ModelError, Param, Params, PitchRoll, Ramp,
     RampedPitchRoll, State, UnknownParam, IC_A, IC_B, MAX_PARAMETER_VALUE, PHI, PHI_DOT,

@@ -18,9 +18,10 @@ raises :class:`InvalidInput` (a ``ValueError``) before any work, naming it.
 
 from __future__ import annotations
 
+import json
 import numbers
 import os
-from typing import Any, Dict, NamedTuple, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, Mapping, NamedTuple, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -295,6 +296,25 @@ def _live(value: Any) -> Optional[str]:
     return _text("live", value)
 
 
+ShipArg = Union[None, str, "os.PathLike[str]", Mapping[str, Any]]
+"""``ship=``: a ship file's path (``--ship FILE.toml``), or a dict of the same keys."""
+
+
+def _ship(value: Any) -> Optional[Dict[str, Optional[str]]]:
+    if value is None:
+        return None
+    if isinstance(value, (str, os.PathLike)):
+        return {"path": os.fspath(value), "json": None}
+    if isinstance(value, Mapping):
+        try:
+            return {"path": None, "json": json.dumps(dict(value))}
+        except (TypeError, ValueError) as e:
+            raise TypeError(f"ship: the dict's values must be numbers, text and lists ({e})") from None
+    raise TypeError(
+        f"ship must be a ship file's path or a dict of its keys, not {type(value).__name__}"
+    )
+
+
 def _path_arg(name: str, value: Any) -> Optional[str]:
     if value is None:
         return None
@@ -315,6 +335,7 @@ def run(
     f1: float = _DEFAULT["f1"],
     f2: float = _DEFAULT["f2"],
     omega: float = _DEFAULT["omega"],
+    ship: ShipArg = None,
     t_end: float = 3000.0,
     dt: float = 0.01,
     steady_fraction: float = 0.1,
@@ -346,12 +367,16 @@ def run(
     ``"f1:0:0.03"``. ``lyapunov`` adds the largest Lyapunov exponent, ``lyapunov_spectrum``
     all four. ``method="dop853"`` integrates by the adaptive DOP853 (``rtol``, ``atol``;
     ``dt`` is then the output step) instead of the paper's RK4, as ``--method`` does, here
-    and in ``sweep``, ``basin`` and ``bifurcation``. The model's parameters and the run's
-    settings are the other keywords."""
+    and in ``sweep``, ``basin`` and ``bifurcation``. ``ship`` runs a ship's righting curve and
+    roll damping in place of the pendulum's (``--ship``: a ship file's path, or a dict of its
+    keys; its ``[damping] linear`` is ``c2``, and a ``c2`` other than the default beside it is
+    refused; capsize at its curve's angle of vanishing stability unless ``capsize_angle``
+    says otherwise). The model's parameters and the run's settings are the other keywords."""
     args = {
         "model": _model(
             omega1=omega1, omega2=omega2, c1=c1, c2=c2, f1=f1, f2=f2, omega=omega
         ),
+        "ship": _ship(ship),
         "integration": _integration(
             t_end, dt, steady_fraction, capsize_angle, method, rtol, atol
         ),
@@ -632,6 +657,7 @@ def continue_orbit(
     f1: float = _DEFAULT["f1"],
     f2: float = _DEFAULT["f2"],
     omega: float = _DEFAULT["omega"],
+    ship: ShipArg = None,
     t_end: float = 3000.0,
     dt: float = 0.01,
     steady_fraction: float = 0.1,
@@ -650,13 +676,15 @@ def continue_orbit(
     switching onto the period-doubled branches. It starts from the no-roll orbit (Newton from
     rest), or with ``from_ic`` from the orbit of ``period`` forcing periods near where the
     run from that initial condition is at ``t_end``. ``with_sweep`` (a number of values, or
-    ``True`` for 81) also runs the paper's sweep over the range, to draw over the branches."""
+    ``True`` for 81) also runs the paper's sweep over the range, to draw over the branches.
+    ``ship`` continues a ship's orbits, as in :func:`run` (not beside ``with_sweep``)."""
     if with_sweep is True:
         with_sweep = 81
     args = {
         "model": _model(
             omega1=omega1, omega2=omega2, c1=c1, c2=c2, f1=f1, f2=f2, omega=omega
         ),
+        "ship": _ship(ship),
         "integration": _integration(t_end, dt, steady_fraction, capsize_angle),
         "param": _text("param", param),
         "start": _real("start", start),

@@ -13,9 +13,10 @@ use pitchroll::experiments::shard::Divisible;
 use pitchroll::experiments::sweep::{SweepSpec, Tracking};
 use pitchroll::experiments::transient::{Ensemble, TransientSpec};
 use pitchroll::experiments::{NamedIc, ParamRange};
-use pitchroll::{Method, Param, Params, RunSpec, State, IC_A};
+use pitchroll::{Method, Param, Params, RunSpec, ShipDescription, ShipSpec, State, IC_A};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use std::path::PathBuf;
 
 /// The library's refusal of a value, as Python's.
 pub fn invalid(e: impl std::fmt::Display) -> PyErr {
@@ -56,6 +57,52 @@ impl Model {
     pub(crate) fn params(&self) -> Params {
         self.0
     }
+
+    /// The model with `ship=` ([`ShipArg`]): the parameters (`c2` the ship's `[damping]
+    /// linear` when it gives one), the ship, and the capsize angle's default in degrees (the
+    /// curve's angle of vanishing stability). Refused: a `c2` other than the default beside a
+    /// ship that sets it.
+    pub(crate) fn with_ship(
+        &self,
+        ship: Option<&ShipArg>,
+    ) -> PyResult<(Params, Option<ShipSpec>, f64)> {
+        let Some(ship) = ship else {
+            return Ok((self.0, None, 90.0));
+        };
+        let description = ship.description()?;
+        let c2_given = self.0.c2 != Param::C2.default_value();
+        let params = description.params(self.0, c2_given).map_err(invalid)?;
+        let degrees = description.ship.capsize_angle().to_degrees();
+        Ok((params, Some(description.ship), degrees))
+    }
+}
+
+/// `ship=`, as the Python layer hands it over: a ship file's path, or a dict of its keys as
+/// JSON.
+#[derive(FromPyObject)]
+#[pyo3(from_item_all)]
+pub struct ShipArg {
+    path: Option<PathBuf>,
+    json: Option<String>,
+}
+
+impl ShipArg {
+    /// The ship described, checked as `--ship` checks its file.
+    fn description(&self) -> PyResult<ShipDescription> {
+        match (&self.path, &self.json) {
+            (Some(path), _) => ShipDescription::read(path).map_err(|e| {
+                invalid(format!(
+                    "ship = {:?}: {}",
+                    path.display(),
+                    pitchroll::error_chain(&e)
+                ))
+            }),
+            (None, Some(json)) => {
+                ShipDescription::from_json(json).map_err(|e| invalid(format!("ship: {e}")))
+            }
+            (None, None) => Err(invalid("ship: neither a path nor keys")),
+        }
+    }
 }
 
 /// How long, how finely and over which window each run is integrated and measured.
@@ -83,14 +130,29 @@ impl Integration {
     /// [`Integration::spec`] integrated by the method named, as `--method`, `--rtol` and
     /// `--atol` name it (for `run`, `sweep`, `basin` and `bifurcation`, which take them).
     pub(crate) fn spec_by_method(&self, params: Params, initial: State) -> PyResult<RunSpec> {
+        self.spec_by_method_capsizing_at(params, initial, 90.0)
+    }
+
+    /// [`Integration::spec_by_method`] with `degrees` as the capsize angle's default.
+    pub(crate) fn spec_by_method_capsizing_at(
+        &self,
+        params: Params,
+        initial: State,
+        degrees: f64,
+    ) -> PyResult<RunSpec> {
         Ok(RunSpec {
             method: Method::from_name(&self.method, self.rtol, self.atol).map_err(invalid)?,
-            ..self.spec(params, initial)
+            ..self.spec_capsizing_at(params, initial, degrees)
         })
     }
 
     /// [`Integration::spec`] with `degrees` as the capsize angle's default.
-    fn spec_capsizing_at(&self, params: Params, initial: State, degrees: f64) -> RunSpec {
+    pub(crate) fn spec_capsizing_at(
+        &self,
+        params: Params,
+        initial: State,
+        degrees: f64,
+    ) -> RunSpec {
         RunSpec {
             params,
             initial,
@@ -325,6 +387,7 @@ impl IntegrityArgs {
 #[pyo3(from_item_all)]
 pub struct ContinueArgs {
     model: Model,
+    ship: Option<ShipArg>,
     integration: Integration,
     param: String,
     start: f64,
@@ -338,10 +401,13 @@ pub struct ContinueArgs {
 impl ContinueArgs {
     /// The continuation, as `pitchroll continue` makes it from the same flags.
     pub fn spec(&self) -> PyResult<OrbitContinuationSpec> {
-        let params = self.model.params();
+        let (params, ship, capsize_degrees) = self.model.with_ship(self.ship.as_ref())?;
         let param = param(&self.param)?;
-        let base = self.integration.spec(params, State::zeros());
+        let base = self
+            .integration
+            .spec_capsizing_at(params, State::zeros(), capsize_degrees);
         let mut spec = OrbitContinuationSpec::new(base, param, self.start, self.stop);
+        spec.ship = ship;
         if let Some(ic) = self.from_ic {
             spec.start = Start::FromIc {
                 state: State::from(ic),

@@ -2,7 +2,7 @@
 //! viewer (`live=`), or to neither — with every logged sample kept for Python, handed over as
 //! arrays that view the memory the run filled.
 
-use crate::arguments::{invalid, Integration, Model};
+use crate::arguments::{invalid, Integration, Model, ShipArg};
 use crate::work::{self, Steering};
 use crate::InvalidInput;
 use numpy::ndarray::ArrayView1;
@@ -12,7 +12,7 @@ use pitchroll::recording::{
     BlockObserver, KeptRun, Recording, RecordingError, RunSummary, SampleBlock, SceneScale, Sinks,
     StreamSpec, StreamedRun,
 };
-use pitchroll::{DiagnosticsOptions, Progress, Ramp, State, STATE_NAMES};
+use pitchroll::{DiagnosticsOptions, Progress, Ramp, ShipSpec, State, STATE_NAMES};
 use pyo3::exceptions::{PyOSError, PyRuntimeWarning};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
@@ -24,6 +24,7 @@ use std::sync::Mutex;
 #[pyo3(from_item_all)]
 pub struct RunArgs {
     model: Model,
+    ship: Option<ShipArg>,
     integration: Integration,
     ic: [f64; 4],
     /// `(param, from, to)`.
@@ -47,12 +48,15 @@ impl RunArgs {
                 to: *to,
             }),
         };
+        let (params, ship, capsize_degrees) = self.model.with_ship(self.ship.as_ref())?;
         StreamSpec {
-            run: self
-                .integration
-                .spec_by_method(self.model.params(), State::from(self.ic))?,
+            run: self.integration.spec_by_method_capsizing_at(
+                params,
+                State::from(self.ic),
+                capsize_degrees,
+            )?,
             ramp,
-            ship: None,
+            ship: ship.map(ShipSpec::interned),
             diagnostics: DiagnosticsOptions {
                 lyapunov: self.lyapunov || self.lyapunov_spectrum,
                 lyapunov_spectrum: self.lyapunov_spectrum,

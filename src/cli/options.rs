@@ -60,20 +60,15 @@ impl ModelArgs {
                 super::failure::chain(&e)
             ))
         })?;
-        if let Some(c2) = description.linear_damping {
-            if self.given.contains(&Param::C2) {
-                return Err(Failure::refused(format!(
-                    "--c2 and the ship file's [damping] linear = {c2} both set c2: give one"
-                )));
-            }
-            chosen.params.set(Param::C2, c2);
-        }
-        chosen.capsize_degrees = description
-            .ship
-            .righting
-            .vanishing_angle()
-            .unwrap_or(std::f64::consts::PI)
-            .to_degrees();
+        chosen.params = description
+            .params(self.params, self.given.contains(&Param::C2))
+            .map_err(|e| {
+                Failure::refused(format!(
+                    "--c2 and the ship file's [damping] linear = {} both set c2: give one",
+                    e.from_ship
+                ))
+            })?;
+        chosen.capsize_degrees = description.ship.capsize_angle().to_degrees();
         chosen.ship = Some(description.ship);
         Ok(chosen)
     }

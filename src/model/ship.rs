@@ -37,6 +37,14 @@ pub struct ShipSpec {
 }
 
 impl ShipSpec {
+    /// The roll angle a run of this ship capsizes at unless told otherwise, in radians: its
+    /// curve's first angle of vanishing stability, or π when the curve has none.
+    pub fn capsize_angle(&self) -> f64 {
+        self.righting
+            .vanishing_angle()
+            .unwrap_or(std::f64::consts::PI)
+    }
+
     /// The paper's pendulum as a ship: `g = sin`, no nonlinear damping.
     pub fn pendulum() -> Self {
         Self {

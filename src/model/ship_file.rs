@@ -21,6 +21,7 @@
 
 use super::righting::{GzTable, GzTableData, RightingArm, RightingError};
 use super::ship::ShipSpec;
+use super::{Param, Params};
 use std::path::{Path, PathBuf};
 
 /// A ship file that cannot be used.
@@ -126,11 +127,11 @@ impl ShipDescription {
             source,
         })?;
         Self::parse(&text).map_err(|e| match e {
-            ParseError::Syntax(message) => ShipFileError::Syntax {
+            ShipKeysError::Syntax(message) => ShipFileError::Syntax {
                 path: path.to_owned(),
                 message,
             },
-            ParseError::Invalid(source) => ShipFileError::Invalid {
+            ShipKeysError::Invalid(source) => ShipFileError::Invalid {
                 path: path.to_owned(),
                 source,
             },
@@ -138,10 +139,36 @@ impl ShipDescription {
     }
 
     /// The ship the TOML `text` describes.
-    fn parse(text: &str) -> Result<Self, ParseError> {
+    fn parse(text: &str) -> Result<Self, ShipKeysError> {
         let file: ShipFile =
-            toml::from_str(text).map_err(|e| ParseError::Syntax(e.to_string().trim().into()))?;
-        let righting = righting(file.righting).map_err(ParseError::Invalid)?;
+            toml::from_str(text).map_err(|e| ShipKeysError::Syntax(e.to_string().trim().into()))?;
+        Ok(Self::of_keys(file)?)
+    }
+
+    /// The ship a JSON object of the ship file's keys describes (what Python's `ship=` makes of
+    /// a dict), checked as a file is.
+    pub fn from_json(text: &str) -> Result<Self, ShipKeysError> {
+        let file: ShipFile =
+            serde_json::from_str(text).map_err(|e| ShipKeysError::Syntax(e.to_string()))?;
+        Ok(Self::of_keys(file)?)
+    }
+
+    /// The parameters of a run of this ship from `params`: `c2` is the ship's `[damping]
+    /// linear` when it gives one, and `c2_given` (c2 set beside the ship too) is then refused.
+    pub fn params(&self, params: Params, c2_given: bool) -> Result<Params, C2SetTwice> {
+        match self.linear_damping {
+            None => Ok(params),
+            Some(from_ship) if c2_given => Err(C2SetTwice {
+                from_ship,
+                given: params.c2,
+            }),
+            Some(c2) => Ok(params.with(Param::C2, c2)),
+        }
+    }
+
+    /// The ship of the keys, checked.
+    fn of_keys(file: ShipFile) -> Result<Self, ShipError> {
+        let righting = righting(file.righting)?;
         let DampingKeys {
             linear,
             quadratic,
@@ -153,7 +180,7 @@ impl ShipDescription {
             ("cubic", cubic),
         ] {
             if !(value.is_finite() && value >= 0.0) {
-                return Err(ParseError::Invalid(ShipError::Damping { key, value }));
+                return Err(ShipError::Damping { key, value });
             }
         }
         Ok(Self {
@@ -169,10 +196,26 @@ impl ShipDescription {
     }
 }
 
-/// Why a text is no ship file.
-enum ParseError {
+/// Why a text (a ship file's TOML, or the same keys as JSON) describes no ship.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ShipKeysError {
+    /// Not the ship file's keys (an unknown key, a missing one, a value of the wrong type), in
+    /// the parser's words.
+    #[error("{0}")]
     Syntax(String),
-    Invalid(ShipError),
+    /// The keys are there, but their values make no ship.
+    #[error(transparent)]
+    Invalid(#[from] ShipError),
+}
+
+/// `c2` set twice: by a ship's `[damping] linear` and beside it.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error("c2 = {given} and the ship's [damping] linear = {from_ship} both set c2: give one")]
+pub struct C2SetTwice {
+    /// The ship's `[damping] linear`.
+    pub from_ship: f64,
+    /// The `c2` given beside it.
+    pub given: f64,
 }
 
 /// The righting curve of the `[righting]` keys.
@@ -206,10 +249,63 @@ mod tests {
     use super::*;
 
     fn parsed(text: &str) -> Result<ShipDescription, String> {
-        ShipDescription::parse(text).map_err(|e| match e {
-            ParseError::Syntax(m) => m,
-            ParseError::Invalid(e) => e.to_string(),
-        })
+        ShipDescription::parse(text).map_err(|e| e.to_string())
+    }
+
+    #[test]
+    fn the_same_keys_as_json_make_the_same_ship_and_are_checked_alike() {
+        let toml = parsed(
+            "name = \"cubic\"\nsource = \"a test\"\n[righting]\npolynomial = [1.0, -0.35]\n\
+             [damping]\nlinear = 0.004\nquadratic = 0.02\n",
+        )
+        .unwrap();
+        let json = ShipDescription::from_json(
+            r#"{"name": "cubic", "source": "a test", "righting": {"polynomial": [1.0, -0.35]},
+                "damping": {"linear": 0.004, "quadratic": 0.02}}"#,
+        )
+        .unwrap();
+        assert_eq!(json, toml);
+        for (text, needle) in [
+            (
+                r#"{"name": "x", "source": "s", "righting": {"polynomial": [1.0]}, "colour": 3}"#,
+                "unknown field `colour`",
+            ),
+            (
+                r#"{"name": "x", "source": "s", "righting": {"polynomial": [2.0]}}"#,
+                "polynomial",
+            ),
+        ] {
+            let e = ShipDescription::from_json(text).unwrap_err().to_string();
+            assert!(e.contains(needle), "{needle:?} not in {e}");
+        }
+    }
+
+    #[test]
+    fn a_ships_linear_damping_is_c2_and_refused_beside_another() {
+        let damped = parsed(
+            "name = \"d\"\nsource = \"s\"\n[righting]\npolynomial = [1.0]\n[damping]\nlinear = 0.004\n",
+        )
+        .unwrap();
+        let p = Params::default();
+        assert_eq!(damped.params(p, false), Ok(p.with(Param::C2, 0.004)));
+        assert_eq!(
+            damped.params(p.with(Param::C2, 0.01), true),
+            Err(C2SetTwice {
+                from_ship: 0.004,
+                given: 0.01
+            })
+        );
+        let plain =
+            parsed("name = \"p\"\nsource = \"s\"\n[righting]\npolynomial = [1.0]\n").unwrap();
+        let given = p.with(Param::C2, 0.01);
+        assert_eq!(plain.params(given, true), Ok(given));
+        // Capsize at the first angle of vanishing stability: g = φ − φ³/3 vanishes at √3.
+        let soft = parsed(
+            "name = \"s\"\nsource = \"s\"\n[righting]\npolynomial = [1.0, -0.3333333333333333]\n",
+        )
+        .unwrap();
+        assert!((soft.ship.capsize_angle() - 3f64.sqrt()).abs() < 1e-9);
+        assert_eq!(plain.ship.capsize_angle(), std::f64::consts::PI);
     }
 
     #[test]
