@@ -430,7 +430,15 @@ mod tests {
         let (freq, _) = rec.analyse(3.0).unwrap();
         assert_eq!((freq.x, freq.phi), (0.0, 0.0));
         let moving = record(|t| (0.3 + 0.01 * t.cos(), -0.2), 10_000, 0.01);
-        assert!((moving.analyse(3.0).unwrap().0.x - 1.0).abs() < 1e-3);
+        let (freq, spectra) = moving.analyse(3.0).unwrap();
+        assert!((freq.x - 1.0).abs() < 1e-3);
+        // The mean is removed before the transform: nothing of the offset at zero frequency.
+        assert!(
+            spectra.x[0] < 1e-3 && spectra.phi[0] < 1e-12,
+            "{} {}",
+            spectra.x[0],
+            spectra.phi[0]
+        );
         // A deviation of exactly the bound is motion.
         let q = QUIET_AMPLITUDE;
         let square = record(
@@ -457,6 +465,39 @@ mod tests {
                 "{last} for {highest}"
             );
         }
+    }
+
+    #[test]
+    fn a_slow_drift_is_not_taken_for_the_frequency_of_the_motion() {
+        // A run still settling: x drifts by 0.01 over the window beneath an oscillation of
+        // 1.2e-4 at 0.5 rad/s. The drift's leakage fills the Hann window's zero-frequency
+        // lobe, above the oscillation's peak up to bin 6 (30 000 samples padded to 65 536: a
+        // bin of the samples is three padded ones, the lobe two of those, bins below 7), and
+        // falls below it past the lobe, where the peak is looked for.
+        let rec = record(
+            |t| (0.01 * t / 300.0 + 0.00012 * (0.5 * t).cos(), 0.0),
+            30_000,
+            0.01,
+        );
+        let (freq, spectra) = rec.analyse(3.0).unwrap();
+        assert!((freq.x / 0.5 - 1.0).abs() < 1e-3, "{}", freq.x);
+        let peak = spectra.x[(0.5 / spectra.omega[1]).round() as usize];
+        assert!(
+            spectra.x[2] > peak && spectra.x[6] > peak,
+            "the drift's lobe is below the peak"
+        );
+    }
+
+    #[test]
+    fn the_peak_is_refined_between_bins_and_a_flat_or_empty_neighbourhood_is_not() {
+        // Anywhere in the spectrum, up to its last bin but one.
+        let rec = record(|t| (0.05 * (250.0 * t).cos(), 0.0), 30_000, 0.01);
+        assert!((rec.analyse(3.0).unwrap().0.x / 250.0 - 1.0).abs() < 1e-3);
+        // A parabola through the logarithms: a peak between two equal bins is half-way.
+        assert_eq!(dominant_bin(&[1.0, 1.0, 4.0, 4.0, 1.0, 1.0], 1), 2.5);
+        // Three equal bins (no curvature), or a neighbour of no amplitude: the bin itself.
+        assert_eq!(dominant_bin(&[2.0; 4], 1), 2.0);
+        assert_eq!(dominant_bin(&[1.0, 0.0, 3.0, 1.0, 1.0], 1), 2.0);
     }
 
     #[test]
