@@ -220,6 +220,83 @@ mod tests {
     }
 
     #[test]
+    fn a_no_roll_orbit_has_the_linear_oscillators_harmonic() {
+        // With f2 = 0 and φ ≡ 0 the pitch equation is the linear oscillator's,
+        // ẍ + c1·ẋ + ω1²·x = f1·cos Ωt, whose periodic solution is Re(A·e^{iΩt}) with
+        // A = f1 / (ω1² − Ω² + i·c1·Ω): its harmonic |A| (to RK4's error at h ≤ 0.01), no roll,
+        // no mean — over one forcing period or three.
+        let params = crate::model::Params {
+            f2: 0.0,
+            ..crate::model::OFF_PAPER
+        };
+        let system = crate::model::PitchRoll::new(params).unwrap();
+        let p = &params;
+        let a = Complex::new(p.f1, 0.0)
+            / Complex::new(p.omega1 * p.omega1 - p.omega * p.omega, p.c1 * p.omega);
+        let start = State::new(a.re, (Complex::new(0.0, p.omega) * a).re, 0.0, 0.0);
+        for periods in [1, 3] {
+            let h = of_cycle(&system, &start, periods, 0.01);
+            assert!(
+                (h.pitch / a.norm() - 1.0).abs() < 1e-8,
+                "{h:?} against |A| = {}",
+                a.norm()
+            );
+            assert_eq!(h.roll, 0.0);
+            assert!(h.pitch_mean.abs() < 1e-9 * a.norm(), "{h:?}");
+            assert_eq!(h.periods, 2 * u64::from(periods));
+        }
+    }
+
+    #[test]
+    fn an_orbits_harmonics_do_not_depend_on_how_many_of_its_periods_are_summed() {
+        // Off the paper's values (f2 ≠ 0: the period-1 orbit rolls at Ω): over one period its
+        // sums are not its roll harmonic at Ω/2, which the orbit lacks; over two they are
+        // that harmonic, 0 to rounding, and the pitch's harmonic and mean are the same.
+        let system = crate::model::PitchRoll::new(crate::model::OFF_PAPER).unwrap();
+        let orbit = crate::continuation::Shooting::for_step(&system, 0.01)
+            .converge(&system, &State::zeros(), 1)
+            .unwrap();
+        assert!(orbit.a2 > 1e-3, "the orbit rolls: {}", orbit.a2);
+        let one = of_cycle(&system, &orbit.point, 1, 0.01);
+        let two = of_cycle(&system, &orbit.point, 2, 0.01);
+        assert_eq!((one.roll, one.periods, two.periods), (0.0, 2, 2));
+        assert!(two.roll < 1e-12, "{two:?}");
+        assert!(
+            (one.pitch - two.pitch).abs() < 1e-12 * one.pitch,
+            "{one:?} {two:?}"
+        );
+        assert!(
+            (one.pitch_mean - two.pitch_mean).abs() < 1e-12,
+            "{one:?} {two:?}"
+        );
+        assert_eq!(one, orbit.harmonics);
+    }
+
+    #[test]
+    fn a_window_fed_whole_to_rounding_has_its_harmonics_and_its_periods_are_whole_roll_cycles() {
+        let period = std::f64::consts::TAU;
+        // The window's ends on sections, to rounding: k·T/T may be k ± an ulp.
+        assert_eq!(
+            HarmonicSums::window_periods(1.0, 10.0 * period, 20.0 * period),
+            Some((10, 10))
+        );
+        assert_eq!(
+            HarmonicSums::window_periods(1.0, 10.5 * period, 19.5 * period),
+            Some((11, 8))
+        );
+        assert_eq!(
+            HarmonicSums::window_periods(2.0, 2700.0, 3000.0),
+            Some((860, 94))
+        );
+        // Fed to within 3·10⁻⁸ of its length (the rounding of a sum of steps): whole.
+        let mut sums = HarmonicSums::new(1.0, 0, 2);
+        let length = 2.0 * period;
+        sums.add(0.0, &State::zeros());
+        sums.add(length * (1.0 - 3e-8), &State::zeros());
+        assert!(sums.harmonics().is_some());
+    }
+
+    #[test]
     fn a_window_not_fed_whole_has_no_harmonics() {
         let mut sums = HarmonicSums::new(1.0, 10, 4);
         sums.add(10.0 * std::f64::consts::TAU, &State::zeros());

@@ -489,7 +489,7 @@ impl ForcedSystem for PitchRoll {
 
 /// A model at fixed parameters that can be set up at others: what a continuation varies, one
 /// parameter at a time, and shoots orbits of. [`PitchRoll`] (the paper's pendulum) and
-/// [`Ship`] (a ship's righting curve and roll damping) are two; a system whose parameters
+/// [`Ship`](ship::Ship) (a ship's righting curve and roll damping) are two; a system whose parameters
 /// drift ([`RampedPitchRoll`]) is not one.
 pub trait Model: ForcedSystem + Clone + Send + Sync {
     /// Its parameters.

@@ -248,17 +248,17 @@ fn righting(keys: RightingKeys) -> Result<RightingArm, ShipError> {
 mod tests {
     use super::*;
 
+    /// A cubic ship with linear and quadratic roll damping.
+    const CUBIC: &str = "name = \"cubic\"\nsource = \"a test\"\n[righting]\n\
+                         polynomial = [1.0, -0.35]\n[damping]\nlinear = 0.004\nquadratic = 0.02\n";
+
     fn parsed(text: &str) -> Result<ShipDescription, String> {
         ShipDescription::parse(text).map_err(|e| e.to_string())
     }
 
     #[test]
     fn the_same_keys_as_json_make_the_same_ship_and_are_checked_alike() {
-        let toml = parsed(
-            "name = \"cubic\"\nsource = \"a test\"\n[righting]\npolynomial = [1.0, -0.35]\n\
-             [damping]\nlinear = 0.004\nquadratic = 0.02\n",
-        )
-        .unwrap();
+        let toml = parsed(CUBIC).unwrap();
         let json = ShipDescription::from_json(
             r#"{"name": "cubic", "source": "a test", "righting": {"polynomial": [1.0, -0.35]},
                 "damping": {"linear": 0.004, "quadratic": 0.02}}"#,
@@ -310,11 +310,7 @@ mod tests {
 
     #[test]
     fn a_polynomial_ship_with_damping_reads_as_written() {
-        let ship = parsed(
-            "name = \"cubic\"\nsource = \"a test\"\n[righting]\npolynomial = [1.0, -0.35]\n\
-             [damping]\nlinear = 0.004\nquadratic = 0.02\n",
-        )
-        .unwrap();
+        let ship = parsed(CUBIC).unwrap();
         assert_eq!(ship.linear_damping, Some(0.004));
         assert_eq!(ship.ship.quadratic_damping, 0.02);
         assert_eq!(ship.ship.cubic_damping, 0.0);
