@@ -400,6 +400,97 @@ mod tests {
     }
 
     #[test]
+    fn a_regime_reads_with_its_period() {
+        assert_eq!(Regime::Periodic.with_period(Some(2)), "periodic, period 2");
+        assert_eq!(Regime::Chaotic.with_period(None), "chaotic");
+    }
+
+    #[test]
+    fn near_returns_that_do_not_shrink_are_no_convergence() {
+        // Turning by a third of a turn and a little more: every third section comes back
+        // within 6 % of the amplitude (inside NEAR_RETURN, outside PERIODIC_TOLERANCE), by
+        // the same distance all along — no drift: a motion on a curve, not one still
+        // converging.
+        let rotation = TAU * (1.0 / 3.0 + 0.005);
+        let s = sections(
+            |k| {
+                let a = rotation * k as f64;
+                State::new(0.1 * a.cos(), 0.1 * a.sin(), 0.0, 0.0)
+            },
+            50,
+        );
+        let m = SectionMeasures::new(&s, 0.1, 0.0);
+        assert_eq!(m.best_return, 3);
+        assert!(m.return_distance > PERIODIC_TOLERANCE && m.return_distance < NEAR_RETURN);
+        assert!(m.drift_rate.abs() < 1e-9, "{m:?}");
+        assert!(!m.converging());
+        let c = classify(&Ending::Completed, &s, 0.1, 0.0, None);
+        assert_eq!(c.regime, Regime::QuasiPeriodic);
+    }
+
+    /// Sections of a motion alternating in roll (period 2), with a spiral in (x, ẋ) of radius
+    /// `r·e^{−λt}` turning by a sixth of a turn a section: sections six apart come back
+    /// close long before sections two apart do.
+    fn period_two_with_a_spiral(r: f64, lambda: f64) -> Vec<Section> {
+        sections(
+            |k| {
+                let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
+                let (a, radius) = (TAU / 6.0 * k as f64, r * (-lambda * 6.0 * k as f64).exp());
+                State::new(radius * a.cos(), radius * a.sin(), 0.2 * sign, 0.0)
+            },
+            50,
+        )
+    }
+
+    #[test]
+    fn a_spiral_into_a_period_two_orbit_is_transient_though_sections_six_apart_repeat() {
+        // Still converging (λ = 0.003 > −DRIFT_RATE) towards period 2, its sections two apart
+        // near (0.087 of the amplitude): transient, not period 6.
+        let s = period_two_with_a_spiral(0.01, 0.003);
+        assert_eq!(SectionMeasures::new(&s, 0.01, 0.2).period, Some(6));
+        let c = classify(&Ending::Completed, &s, 0.01, 0.2, None);
+        assert_eq!((c.regime, c.period), (Regime::Transient, None));
+        // Not shrinking: a period-6 motion.
+        let steady = period_two_with_a_spiral(0.01, 0.0);
+        let c = classify(&Ending::Completed, &steady, 0.01, 0.2, None);
+        assert_eq!((c.regime, c.period), (Regime::Periodic, Some(6)));
+        // Shrinking, but sections two apart not near (0.15 of the amplitude): period 6 too.
+        let far = period_two_with_a_spiral(0.0175, 0.003);
+        let c = classify(&Ending::Completed, &far, 0.0175, 0.2, None);
+        assert_eq!((c.regime, c.period), (Regime::Periodic, Some(6)));
+    }
+
+    #[test]
+    fn the_exponent_decides_between_a_torus_and_a_transient_off_a_curve() {
+        // A cloud of sections: a neutral exponent is a motion on a torus of higher dimension
+        // (quasi-periodic), a negative one a motion still contracting (transient); on a curve
+        // the sections say quasi-periodic whatever the exponent below the chaotic one.
+        let mut u = [0.1, 0.2, 0.3, 0.4];
+        let points: Vec<State> = (0..50)
+            .map(|_| {
+                for v in &mut u {
+                    *v = 4.0 * *v * (1.0 - *v);
+                }
+                State::from(u) * 0.3
+            })
+            .collect();
+        let cloud = sections(|k| points[k], 50);
+        let regime = |s: &[Section], e| classify(&Ending::Completed, s, 0.3, 0.3, Some(e)).regime;
+        assert_eq!(regime(&cloud, 0.0), Regime::QuasiPeriodic);
+        assert_eq!(regime(&cloud, -0.001), Regime::QuasiPeriodic);
+        assert_eq!(regime(&cloud, -0.01), Regime::Transient);
+        let rotation = TAU * (5f64.sqrt() - 1.0) / 2.0;
+        let circle = sections(
+            |k| {
+                let a = rotation * k as f64;
+                State::new(0.1 * a.cos(), 0.1 * a.sin(), 0.2 * a.cos(), 0.0)
+            },
+            50,
+        );
+        assert_eq!(regime(&circle, -0.01), Regime::QuasiPeriodic);
+    }
+
+    #[test]
     fn endings_and_short_windows_decide_first() {
         let s = sections(|_| State::new(0.1, 0.0, 0.0, 0.0), 50);
         let capsized = classify(&Ending::Capsized { t: 5.0 }, &s, 0.1, 1.6, None);
@@ -414,8 +505,12 @@ mod tests {
             Regime::Diverged
         );
         assert_eq!(
-            classify(&Ending::Completed, &s[..10], 0.1, 0.0, None).regime,
+            classify(&Ending::Completed, &s[..MIN_SECTIONS - 1], 0.1, 0.0, None).regime,
             Regime::Transient
+        );
+        assert_eq!(
+            classify(&Ending::Completed, &s[..MIN_SECTIONS], 0.1, 0.0, None).regime,
+            Regime::Periodic
         );
         let rest = classify(&Ending::Completed, &s, 0.1, 0.0, None);
         assert_eq!((rest.regime, rest.period), (Regime::Periodic, Some(1)));
