@@ -8,7 +8,10 @@
 //! the pendulum's does and its roll branches its own; every command that has the pendulum
 //! only so far refuses a ship by name.
 //!
-//! Cost: six runs of T ≤ 3000 and two continuations; under 10 s.
+//! `examples/ships/box_barge.toml` is what its script computes and, up to deck-edge
+//! immersion, the wall-sided formula; it runs.
+//!
+//! Cost: seven runs of T ≤ 3000 and two continuations; under 10 s.
 
 mod common;
 
@@ -244,4 +247,60 @@ fn a_ship_is_refused_by_name_where_only_the_pendulum_is_modelled_yet() {
             "{args:?} wrote its outputs"
         );
     }
+}
+
+#[test]
+fn the_example_barge_is_its_sections_exact_curve_and_runs() {
+    // examples/ships/box_barge.toml is what its script computes, byte for byte …
+    let root = common::repository();
+    let script = root.join("examples/ships/box_barge.py");
+    let output = common::output_of(std::process::Command::new("python3").arg(&script));
+    common::succeeded(&output);
+    let file = root.join("examples/ships/box_barge.toml");
+    let text = std::fs::read_to_string(&file).unwrap();
+    assert_eq!(String::from_utf8(output.stdout).unwrap(), text);
+    // … and up to deck-edge immersion (atan(2·2/10) = 21.8°) the wall-sided formula
+    // GZ = sin φ·(GM + ½·BM·tan²φ) of a 10 m wide box at 3 m draught, KG 3.8 m, to the
+    // table's four decimals.
+    let description = pitchroll::ShipDescription::read(&file).unwrap();
+    let table: toml::Table = text.parse().unwrap();
+    let column = |key: &str| -> Vec<f64> {
+        table["righting"][key]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_float().or(v.as_integer().map(|i| i as f64)).unwrap())
+            .collect()
+    };
+    let (bm, gm) = (100.0 / 36.0, 1.5 + 100.0 / 36.0 - 3.8);
+    let mut checked = 0;
+    for (heel, gz) in column("heel_deg").into_iter().zip(column("gz_m")) {
+        if heel > 21.8 {
+            continue;
+        }
+        let phi = heel.to_radians();
+        let wall_sided = phi.sin() * (gm + 0.5 * bm * phi.tan().powi(2));
+        assert!(
+            (gz - wall_sided).abs() <= 5e-5,
+            "{heel}°: {gz} against {wall_sided}"
+        );
+        checked += 1;
+    }
+    assert_eq!(checked, 11);
+    // Its curve vanishes near 49.6°, where a run of it capsizes unless told otherwise.
+    let vanishing = description.ship.capsize_angle().to_degrees();
+    assert!((vanishing - 49.6).abs() < 0.1, "{vanishing}");
+    let dir = common::temp_dir();
+    let run = summary(
+        dir.path(),
+        &[
+            "--ship",
+            file.to_str().unwrap(),
+            "--omega2",
+            "0.46",
+            "--t-end",
+            "600",
+        ],
+    );
+    assert!(number(&run, "a2") > 0.0 && number(&run, "a2") < vanishing.to_radians());
 }
