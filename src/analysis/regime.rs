@@ -400,6 +400,23 @@ mod tests {
     }
 
     #[test]
+    fn the_drift_rate_is_the_logarithmic_slope_of_the_return_distances() {
+        // Sections closing in exponentially, at λ per unit time: every return distance shrinks
+        // so, whatever the lag; with fewer than three distances there is no slope.
+        let lambda = 0.004;
+        let s = sections(
+            |k| State::new(0.3 * (-lambda * 6.0 * k as f64).exp(), 0.0, 0.1, 0.0),
+            40,
+        );
+        for lag in [1, 2, 5] {
+            let rate = drift_rate(&s, lag);
+            assert!((rate + lambda).abs() < 1e-12, "lag {lag}: {rate}");
+        }
+        assert_eq!(drift_rate(&s[..3], 1), 0.0);
+        assert!((drift_rate(&s[..4], 1) + lambda).abs() < 1e-12);
+    }
+
+    #[test]
     fn a_regime_reads_with_its_period() {
         assert_eq!(Regime::Periodic.with_period(Some(2)), "periodic, period 2");
         assert_eq!(Regime::Chaotic.with_period(None), "chaotic");
