@@ -414,6 +414,49 @@ mod tests {
         }
         assert_eq!(drift_rate(&s[..3], 1), 0.0);
         assert!((drift_rate(&s[..4], 1) + lambda).abs() < 1e-12);
+        // Sections that repeat exactly (a distance of 0 has no logarithm) are left out.
+        let settled_first = sections(
+            |k| {
+                let t = 6.0 * k.saturating_sub(10) as f64;
+                State::new(0.3 * (-lambda * t).exp(), 0.0, 0.1, 0.0)
+            },
+            40,
+        );
+        let rate = drift_rate(&settled_first, 1);
+        assert!((rate + lambda).abs() < 1e-12, "{rate}");
+    }
+
+    #[test]
+    fn the_thickness_is_zero_on_a_line_or_a_point_and_of_order_one_in_a_cloud() {
+        let line = sections(
+            |k| State::new(0.1 + 0.01 * k as f64, 0.2 - 0.02 * k as f64, 0.05, 0.0),
+            30,
+        );
+        assert!(thickness(&line) < 1e-6, "{}", thickness(&line));
+        let point = sections(|_| State::new(0.1, 0.2, 0.3, 0.0), 30);
+        assert_eq!(thickness(&point), 0.0);
+        let grid = sections(
+            |k| State::new((k % 6) as f64 * 0.01, (k / 6) as f64 * 0.01, 0.0, 0.0),
+            36,
+        );
+        assert!(thickness(&grid) > 0.3, "{}", thickness(&grid));
+        // Few sections: three or four (each then a neighbour of every other) have a
+        // thickness, fewer none.
+        let triangle = [
+            State::new(0.0, 0.0, 0.0, 0.0),
+            State::new(1.0, 0.0, 0.0, 0.0),
+            State::new(0.0, 1.0, 0.0, 0.0),
+        ];
+        assert!(thickness(&sections(|k| triangle[k], 3)) > 0.3);
+        let square = [
+            triangle[0],
+            triangle[1],
+            triangle[2],
+            State::new(1.0, 1.0, 0.0, 0.0),
+        ];
+        assert!(thickness(&sections(|k| square[k], 4)) > 0.3);
+        assert_eq!(thickness(&sections(|k| triangle[k], 2)), 0.0);
+        assert_eq!(thickness(&[]), 0.0);
     }
 
     #[test]
