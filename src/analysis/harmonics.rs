@@ -288,6 +288,14 @@ mod tests {
             HarmonicSums::window_periods(2.0, 2700.0, 3000.0),
             Some((860, 94))
         );
+        // Points off the window's edges by their rounding (here half of 10⁻¹² of the end
+        // time) are in it: a window fed from just before its start to just past its end.
+        let mut sums = HarmonicSums::new(1.0, 10, 2);
+        let (from, to) = (10.0 * period, 12.0 * period);
+        let rounding = 0.5e-12 * to;
+        sums.add(from - rounding, &State::zeros());
+        sums.add(to + rounding, &State::zeros());
+        assert!(sums.harmonics().is_some());
         // Fed to within 3·10⁻⁸ of its length (the rounding of a sum of steps): whole.
         let mut sums = HarmonicSums::new(1.0, 0, 2);
         let length = 2.0 * period;
