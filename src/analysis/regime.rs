@@ -324,6 +324,33 @@ mod tests {
             .collect()
     }
 
+    /// Fifty sections turning by the golden angle on a circle: a quasi-periodic motion's.
+    fn turning_on_a_circle() -> Vec<Section> {
+        let rotation = TAU * (5f64.sqrt() - 1.0) / 2.0;
+        sections(
+            |k| {
+                let a = rotation * k as f64;
+                State::new(0.1 * a.cos(), 0.1 * a.sin(), 0.2 * a.cos(), 0.0)
+            },
+            50,
+        )
+    }
+
+    /// Fifty sections scattered deterministically: the logistic map at r = 4 drives each
+    /// component.
+    fn scattered() -> Vec<Section> {
+        let mut u = [0.1, 0.2, 0.3, 0.4];
+        let points: Vec<State> = (0..50)
+            .map(|_| {
+                for v in &mut u {
+                    *v = 4.0 * *v * (1.0 - *v);
+                }
+                State::from(u) * 0.3
+            })
+            .collect();
+        sections(|k| points[k], 50)
+    }
+
     #[test]
     fn regimes_display_in_kebab_case() {
         assert_eq!(Regime::QuasiPeriodic.to_string(), "quasi-periodic");
@@ -351,14 +378,7 @@ mod tests {
 
     #[test]
     fn points_turning_on_a_circle_are_quasi_periodic() {
-        let rotation = TAU * (5f64.sqrt() - 1.0) / 2.0;
-        let s = sections(
-            |k| {
-                let a = rotation * k as f64;
-                State::new(0.1 * a.cos(), 0.1 * a.sin(), 0.2 * a.cos(), 0.0)
-            },
-            50,
-        );
+        let s = turning_on_a_circle();
         for exponent in [Some(0.0003), None] {
             let c = classify(&Ending::Completed, &s, 0.1, 0.2, exponent);
             assert_eq!(c.regime, Regime::QuasiPeriodic, "{exponent:?}");
@@ -384,17 +404,7 @@ mod tests {
 
     #[test]
     fn scattered_sections_without_an_exponent_are_chaotic() {
-        // A deterministic scramble: the logistic map at r = 4 drives each component.
-        let mut u = [0.1, 0.2, 0.3, 0.4];
-        let points: Vec<State> = (0..50)
-            .map(|_| {
-                for v in &mut u {
-                    *v = 4.0 * *v * (1.0 - *v);
-                }
-                State::from(u) * 0.3
-            })
-            .collect();
-        let s = sections(|k| points[k], 50);
+        let s = scattered();
         let c = classify(&Ending::Completed, &s, 0.3, 0.3, None);
         assert_eq!(c.regime, Regime::Chaotic);
     }
@@ -525,28 +535,12 @@ mod tests {
         // A cloud of sections: a neutral exponent is a motion on a torus of higher dimension
         // (quasi-periodic), a negative one a motion still contracting (transient); on a curve
         // the sections say quasi-periodic whatever the exponent below the chaotic one.
-        let mut u = [0.1, 0.2, 0.3, 0.4];
-        let points: Vec<State> = (0..50)
-            .map(|_| {
-                for v in &mut u {
-                    *v = 4.0 * *v * (1.0 - *v);
-                }
-                State::from(u) * 0.3
-            })
-            .collect();
-        let cloud = sections(|k| points[k], 50);
+        let cloud = scattered();
         let regime = |s: &[Section], e| classify(&Ending::Completed, s, 0.3, 0.3, Some(e)).regime;
         assert_eq!(regime(&cloud, 0.0), Regime::QuasiPeriodic);
         assert_eq!(regime(&cloud, -0.001), Regime::QuasiPeriodic);
         assert_eq!(regime(&cloud, -0.01), Regime::Transient);
-        let rotation = TAU * (5f64.sqrt() - 1.0) / 2.0;
-        let circle = sections(
-            |k| {
-                let a = rotation * k as f64;
-                State::new(0.1 * a.cos(), 0.1 * a.sin(), 0.2 * a.cos(), 0.0)
-            },
-            50,
-        );
+        let circle = turning_on_a_circle();
         assert_eq!(regime(&circle, -0.01), Regime::QuasiPeriodic);
     }
 

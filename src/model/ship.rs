@@ -270,6 +270,21 @@ mod tests {
         }
     }
 
+    /// `dE/dt = ∇E·ẏ` of the unforced ship at `y`, by central differences of E along each
+    /// component.
+    fn energy_rate(ship: &Ship, y: &State) -> f64 {
+        let rate = ship.derivative_forced(y, (0.0, 0.0));
+        let h = 1e-6;
+        (0..4)
+            .map(|j| {
+                let (mut up, mut down) = (*y, *y);
+                up[j] += h;
+                down[j] -= h;
+                (ship.energy(&up) - ship.energy(&down)) / (2.0 * h) * rate[j]
+            })
+            .sum()
+    }
+
     #[test]
     fn without_forcing_and_damping_the_energy_is_constant_along_the_flow() {
         let params = Params {
@@ -287,17 +302,7 @@ mod tests {
         .interned();
         let ship = Ship::new(params, undamped);
         for y in states() {
-            // dE/dt = ∇E·ẏ, by central differences of E along each component.
-            let rate = ship.derivative_forced(&y, (0.0, 0.0));
-            let h = 1e-6;
-            let de: f64 = (0..4)
-                .map(|j| {
-                    let (mut up, mut down) = (y, y);
-                    up[j] += h;
-                    down[j] -= h;
-                    (ship.energy(&up) - ship.energy(&down)) / (2.0 * h) * rate[j]
-                })
-                .sum();
+            let de = energy_rate(&ship, &y);
             assert!(de.abs() < 1e-8, "dE/dt = {de} at {y:?}");
         }
         // With damping only, the energy decays at the rate the damping works: φ̇·D(φ̇) + c1·ẋ².
@@ -310,16 +315,7 @@ mod tests {
             cubic_ship(),
         );
         for y in states() {
-            let rate = damped.derivative_forced(&y, (0.0, 0.0));
-            let h = 1e-6;
-            let de: f64 = (0..4)
-                .map(|j| {
-                    let (mut up, mut down) = (y, y);
-                    up[j] += h;
-                    down[j] -= h;
-                    (damped.energy(&up) - damped.energy(&down)) / (2.0 * h) * rate[j]
-                })
-                .sum();
+            let de = energy_rate(&damped, &y);
             let phid = y[PHI_DOT];
             let work = 0.007 * y[X_DOT] * y[X_DOT]
                 + phid * (0.003 * phid + 0.02 * phid * phid.abs() + 0.005 * phid.powi(3));
