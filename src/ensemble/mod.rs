@@ -51,11 +51,11 @@ mod window_harmonics;
 use crate::analysis::{
     harmonics, regime, Diagnosis, DiagnosticsOptions, EarlyStop, ExponentConvergence,
 };
+use crate::model::lanes::{self, LaneModel, LaneStates};
 use crate::model::State;
 use crate::simulation::{Ending, Run, RunOutcome, Section, SectionCollector};
 use crate::work::{Control, Progress};
 use convergence::Convergence;
-use kernel::{LaneParams, LaneStates};
 use pulp::{Scalar, Simd};
 use rayon::prelude::*;
 use recurrence::{KnownAttractors, Recurrence};
@@ -81,8 +81,8 @@ const POLL_EVERY: u64 = 256;
 /// Reports every run to `ctl.progress` when it finishes or is skipped. With the four-exponent
 /// spectrum or the frequency spectrum asked for, every run goes through [`Run::diagnose`]
 /// instead.
-pub fn diagnose_all(
-    runs: &[Run],
+pub fn diagnose_all<M: LaneModel>(
+    runs: &[Run<M>],
     opts: &DiagnosticsOptions,
     ctl: &Control,
 ) -> Vec<Option<Diagnosis>> {
@@ -142,9 +142,11 @@ pub(crate) fn needs_every_step(opts: &DiagnosticsOptions) -> bool {
 /// runs, chains of runs each started from the previous one's result (continuation), runs
 /// continued until they settle (basin cells). The source reports its points' progress.
 pub(crate) trait Jobs {
+    /// The model the runs integrate.
+    type Model: LaneModel;
     /// The next run to start, with a key the engine hands back with its diagnosis; `None`
     /// when no run is ready (for now, or for good once no run is in flight).
-    fn next(&mut self) -> Option<(usize, Run)>;
+    fn next(&mut self) -> Option<(usize, Run<Self::Model>)>;
     /// The diagnosis of the run started under `key`.
     fn finish(&mut self, key: usize, diagnosis: Diagnosis);
     /// The attractors a run is labelled with, and ended, as soon as it reaches one (none by
@@ -172,15 +174,16 @@ impl<J: Jobs> crate::simulation::Observer for SectionsTo<'_, J> {
 }
 
 /// Independent runs, diagnosed in order of the slice.
-struct Queue<'a> {
-    runs: &'a [Run],
+struct Queue<'a, M> {
+    runs: &'a [Run<M>],
     next: usize,
     results: Vec<Option<Diagnosis>>,
     progress: &'a dyn Progress,
 }
 
-impl Jobs for Queue<'_> {
-    fn next(&mut self) -> Option<(usize, Run)> {
+impl<M: LaneModel> Jobs for Queue<'_, M> {
+    type Model = M;
+    fn next(&mut self) -> Option<(usize, Run<M>)> {
         let run = *self.runs.get(self.next)?;
         self.next += 1;
         Some((self.next - 1, run))
@@ -228,7 +231,8 @@ struct AdaptiveApart<'a, J> {
 }
 
 impl<J: Jobs> Jobs for AdaptiveApart<'_, J> {
-    fn next(&mut self) -> Option<(usize, Run)> {
+    type Model = J::Model;
+    fn next(&mut self) -> Option<(usize, Run<J::Model>)> {
         loop {
             let (key, run) = self.jobs.next()?;
             if run.spec().method == crate::Method::Rk4 {
@@ -312,8 +316,8 @@ pub(crate) fn in_lockstep<J: Jobs + Send, P: Send>(
 
 /// The memory a run takes in flight in [`in_lockstep`]: its share of a batch of lanes, the
 /// section it keeps (with `section_limit` 1) and its convergence test's history.
-pub(crate) fn lockstep_bytes_per_run() -> usize {
-    std::mem::size_of::<Batch<pulp::Scalar, LANES, true>>().div_ceil(LANES)
+pub(crate) fn lockstep_bytes_per_run<M: LaneModel>() -> usize {
+    std::mem::size_of::<Batch<pulp::Scalar, LANES, true, M>>().div_ceil(LANES)
         + std::mem::size_of::<Section>()
         + convergence::HISTORY * std::mem::size_of::<State>()
 }
@@ -345,7 +349,7 @@ impl<J: Jobs, P, F: Fn(&J, u64) -> P> pulp::WithSimd for InLockstep<'_, J, F, P>
 impl<J: Jobs, P, F: Fn(&J, u64) -> P> InLockstep<'_, J, F, P> {
     #[inline(always)]
     fn advance<S: Simd, const TANGENT: bool>(self, simd: S) {
-        let mut batches: Vec<Batch<S, LANES, TANGENT>> = self
+        let mut batches: Vec<Batch<S, LANES, TANGENT, J::Model>> = self
             .groups
             .iter_mut()
             .map(|group| {
@@ -386,9 +390,9 @@ impl<J: Jobs> pulp::WithSimd for Lanes<'_, J> {
     #[inline(always)]
     fn with_simd<S: Simd>(self, simd: S) {
         if self.opts.lyapunov {
-            Batch::<S, LANES, true>::new(simd, *self.opts).drive(self.jobs, self.ctl);
+            Batch::<S, LANES, true, J::Model>::new(simd, *self.opts).drive(self.jobs, self.ctl);
         } else {
-            Batch::<S, LANES, false>::new(simd, *self.opts).drive(self.jobs, self.ctl);
+            Batch::<S, LANES, false, J::Model>::new(simd, *self.opts).drive(self.jobs, self.ctl);
         }
     }
 }
@@ -423,9 +427,9 @@ fn shortened_mask<S: Simd>(s: S, h: S::f64s, dt: S::f64s) -> S::m64s {
 }
 
 /// What the engine keeps of the run in one lane, besides its vector state.
-struct LaneRun {
+struct LaneRun<M> {
     key: usize,
-    run: Run,
+    run: Run<M>,
     period: f64,
     /// The index of the next stroboscopic section.
     next_k: u64,
@@ -467,11 +471,13 @@ struct ExponentSums {
 }
 
 /// `L` lanes: the runs in them and their state as vectors, stepped with the instruction set `S`.
-struct Batch<S: Simd, const L: usize, const TANGENT: bool> {
+struct Batch<S: Simd, const L: usize, const TANGENT: bool, M: LaneModel> {
     simd: S,
     opts: DiagnosticsOptions,
-    lanes: [Option<LaneRun>; L],
-    params: LaneParams<L>,
+    lanes: [Option<LaneRun<M>>; L],
+    params: M::Lanes<L>,
+    /// Each lane's forcing frequency Ω.
+    omega: [f64; L],
     y: LaneStates<L>,
     t: [f64; L],
     /// Steps taken, as a float (exact below 2⁵³).
@@ -506,18 +512,19 @@ struct Batch<S: Simd, const L: usize, const TANGENT: bool> {
     window_sums: window_harmonics::WindowSums<L>,
 }
 
-impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
+impl<S: Simd, const L: usize, const TANGENT: bool, M: LaneModel> Batch<S, L, TANGENT, M> {
     fn new(simd: S, opts: DiagnosticsOptions) -> Self {
         Self {
             simd,
             opts,
             lanes: std::array::from_fn(|_| None),
-            params: LaneParams::default(),
+            params: M::Lanes::default(),
+            omega: [crate::model::Params::default().omega; L],
             y: [[0.0; L]; 4],
             t: [0.0; L],
             n: [0.0; L],
             dt: [0.0; L],
-            turns: kernel::Turns::of(simd, &LaneParams::default(), &[0.0; L]),
+            turns: kernel::Turns::of(simd, &[crate::model::Params::default().omega; L], &[0.0; L]),
             forcing_sin: [0.0; L],
             forcing_cos: [1.0; L],
             resync_in: [RESYNC_EVERY; L],
@@ -535,7 +542,7 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
     }
 
     /// Fills free lanes from `jobs`; `false` when every lane is free and nothing is ready.
-    fn fill<J: Jobs>(&mut self, jobs: &mut J, ctl: &Control) -> bool {
+    fn fill<J: Jobs<Model = M>>(&mut self, jobs: &mut J, ctl: &Control) -> bool {
         let mut busy = false;
         for lane in 0..L {
             if self.lanes[lane].is_none() && !ctl.stopped() {
@@ -549,7 +556,7 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
     }
 
     #[inline(always)]
-    fn drive<J: Jobs>(&mut self, jobs: &mut J, ctl: &Control) {
+    fn drive<J: Jobs<Model = M>>(&mut self, jobs: &mut J, ctl: &Control) {
         let mut since_poll = 0;
         while self.fill(jobs, ctl) {
             // Step until some lane finishes.
@@ -572,7 +579,7 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
     /// Steps the lanes (filled once, never refilled) until each run in them has passed its
     /// section `k` or finished; `false` once none is left (all finished, or stopped).
     #[inline(always)]
-    fn advance_past<J: Jobs>(&mut self, k: u64, jobs: &mut J, ctl: &Control) -> bool {
+    fn advance_past<J: Jobs<Model = M>>(&mut self, k: u64, jobs: &mut J, ctl: &Control) -> bool {
         let mut since_poll = 0;
         loop {
             let behind = self.lanes.iter().flatten().any(|lane| lane.next_k <= k);
@@ -592,10 +599,12 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
     }
 
     /// Puts `run` into `lane` at its initial state.
-    fn start<J: Jobs>(&mut self, lane: usize, key: usize, run: Run, jobs: &mut J) {
+    fn start<J: Jobs<Model = M>>(&mut self, lane: usize, key: usize, run: Run<M>, jobs: &mut J) {
         let spec = run.spec();
         let y0 = run.initial();
-        self.params.set(lane, run.params());
+        run.system().set_lane(&mut self.params, lane);
+        let omega = run.params().omega;
+        self.omega[lane] = omega;
         for c in 0..4 {
             self.y[c][lane] = y0[c];
         }
@@ -604,10 +613,9 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
         self.t[lane] = 0.0;
         self.n[lane] = 0.0;
         self.dt[lane] = spec.dt;
-        let one = LaneParams::single(run.params());
         self.turns
-            .set_lane(lane, &kernel::Turns::of(Scalar, &one, &[spec.dt]), 0);
-        let (sin_f, cos_f) = kernel::forcing_phase(Scalar, &one, &[0.0]);
+            .set_lane(lane, &kernel::Turns::of(Scalar, &[omega], &[spec.dt]), 0);
+        let (sin_f, cos_f) = kernel::forcing_phase(Scalar, &[omega], &[0.0]);
         self.forcing_sin[lane] = sin_f[0];
         self.forcing_cos[lane] = cos_f[0];
         self.resync_in[lane] = RESYNC_EVERY;
@@ -690,13 +698,13 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
     /// BENCHMARKS.md "Where the time goes"), and in one body the compiler schedules them
     /// together. The scalar pass at its end runs only when a lane has fired.
     #[inline(always)]
-    fn step<J: Jobs>(&mut self, jobs: &mut J) -> bool {
+    fn step<J: Jobs<Model = M>>(&mut self, jobs: &mut J) -> bool {
         // The lanes' bookkeeping, a register at a time (whole-register loads and stores: the
         // next step's loads then take what this one stored without waiting).
         let s = self.simd;
-        let ld = kernel::load::<S, L>;
-        let st = kernel::store::<S, L>;
-        let registers = kernel::registers::<S, L>();
+        let ld = lanes::load::<S, L>;
+        let st = lanes::store::<S, L>;
+        let registers = lanes::registers::<S, L>();
         let mut t_next = [0.0; L];
         let mut h = [0.0; L];
         let mut section_due = s.splat_u64s(0);
@@ -729,7 +737,7 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
             &self.turns
         } else {
             let mut turns = self.turns;
-            let own = kernel::Turns::of(self.simd, &self.params, &h);
+            let own = kernel::Turns::of(self.simd, &self.omega, &h);
             for i in 0..L {
                 if shortened(h[i], self.dt[i]) {
                     turns.set_lane(i, &own, i);
@@ -739,7 +747,7 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
             &own_turns
         };
         let tangent = if TANGENT { Some(&mut self.v) } else { None };
-        kernel::rk4(
+        kernel::rk4::<S, L, M>(
             self.simd,
             &self.params,
             &mut self.y,
@@ -751,7 +759,7 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
         // The forcing phase at the step's end: turned on, or afresh where due.
         let mut resync_due = s.splat_u64s(0);
         for j in 0..registers {
-            let (sin, cos) = kernel::rotated(
+            let (sin, cos) = lanes::rotated(
                 s,
                 (ld(&self.forcing_sin, j), ld(&self.forcing_cos, j)),
                 (ld(&turns.full.0, j), ld(&turns.full.1, j)),
@@ -764,7 +772,7 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
             resync_due = s.or_u64s(resync_due, mask_bits(s, due));
         }
         if !regular || any_set(s, resync_due) {
-            let (fresh_sin, fresh_cos) = kernel::forcing_phase(self.simd, &self.params, &t_next);
+            let (fresh_sin, fresh_cos) = kernel::forcing_phase(self.simd, &self.omega, &t_next);
             for i in 0..L {
                 if shortened(h[i], self.dt[i]) || self.resync_in[i] <= 0.0 {
                     self.forcing_sin[i] = fresh_sin[i];
@@ -784,7 +792,7 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
                 (&self.forcing_sin, &self.forcing_cos),
                 (&turns.half.0, &turns.half.1),
                 resynced.then_some(&fresh as &dyn Fn(usize) -> bool),
-                &self.params.omega,
+                &self.omega,
             );
         }
         // Branch-free checks of every lane (the scalar pass below runs only when one fires).
@@ -967,7 +975,7 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
     /// Inlined, so that the one-lane kernel is compiled with the batch's target features (a
     /// separate function would compute its fused multiply-adds in software).
     #[inline(always)]
-    fn sections<J: Jobs>(&mut self, t_next: &[f64; L], jobs: &mut J) {
+    fn sections<J: Jobs<Model = M>>(&mut self, t_next: &[f64; L], jobs: &mut J) {
         for lane in 0..L {
             let log_stretch = if TANGENT && self.next_section[lane] <= t_next[lane] {
                 self.log_stretch(lane)
@@ -980,17 +988,19 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
                 };
                 let t_k = self.next_section[lane];
                 let k = lane_run.next_k;
-                let params = LaneParams::single(lane_run.run.params());
+                let mut params = M::Lanes::<1>::default();
+                lane_run.run.system().set_lane(&mut params, 0);
                 let mut y: LaneStates<1> = std::array::from_fn(|c| [self.y[c][lane]]);
                 let h = [t_k - self.t[lane]];
                 let forcing = (&[self.forcing_sin[lane]], &[self.forcing_cos[lane]]);
-                kernel::rk4(
+                let omega = [self.omega[lane]];
+                kernel::rk4::<Scalar, 1, M>(
                     Scalar,
                     &params,
                     &mut y,
                     forcing,
                     &h,
-                    &kernel::Turns::of(Scalar, &params, &h),
+                    &kernel::Turns::of(Scalar, &omega, &h),
                     None,
                 );
                 let state = State::new(y[0][0], y[1][0], y[2][0], y[3][0]);
@@ -1005,7 +1015,7 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
                     continue;
                 }
                 if let Some((first, periods)) = lane_run.harmonic_window {
-                    let omega = self.params.omega[lane];
+                    let omega = self.omega[lane];
                     if k == first {
                         self.window_sums
                             .open(lane, omega, t_k, &state, self.t[lane]);
@@ -1064,7 +1074,7 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
 
     /// Ends the run in `lane`: its diagnosis goes to `jobs`, the lane is free.
     #[cold]
-    fn finish<J: Jobs>(
+    fn finish<J: Jobs<Model = M>>(
         &mut self,
         lane: usize,
         ending: Ending,
@@ -1162,7 +1172,7 @@ impl<S: Simd, const L: usize, const TANGENT: bool> Batch<S, L, TANGENT> {
 /// The steady window of a run that converged on an orbit of period `p`: the sections the
 /// full-length window would hold (its last `limit`), each the state of the converged cycle at
 /// the same phase. `None` if the cycle is not complete.
-fn converged_window(lane_run: &LaneRun, p: usize, limit: usize) -> Option<Vec<Section>> {
+fn converged_window<M>(lane_run: &LaneRun<M>, p: usize, limit: usize) -> Option<Vec<Section>> {
     let run = &lane_run.run;
     let period = lane_run.period;
     let p = p as u64;
@@ -1241,7 +1251,10 @@ mod tests {
 
     /// Runs `runs` through a batch of `L` lanes stepped one lane at a time ([`Scalar`]),
     /// without the run-time dispatch to AVX2.
-    fn scalar<const L: usize>(runs: &[Run], opts: &DiagnosticsOptions) -> Vec<Option<Diagnosis>> {
+    fn scalar<const L: usize, M: LaneModel>(
+        runs: &[Run<M>],
+        opts: &DiagnosticsOptions,
+    ) -> Vec<Option<Diagnosis>> {
         let mut queue = Queue {
             runs,
             next: 0,
@@ -1249,9 +1262,9 @@ mod tests {
             progress: &crate::work::NoProgress,
         };
         if opts.lyapunov {
-            Batch::<Scalar, L, true>::new(Scalar, *opts).drive(&mut queue, &Control::default());
+            Batch::<Scalar, L, true, M>::new(Scalar, *opts).drive(&mut queue, &Control::default());
         } else {
-            Batch::<Scalar, L, false>::new(Scalar, *opts).drive(&mut queue, &Control::default());
+            Batch::<Scalar, L, false, M>::new(Scalar, *opts).drive(&mut queue, &Control::default());
         }
         queue.results
     }
@@ -1297,6 +1310,83 @@ mod tests {
         );
     }
 
+    /// The largest difference, relative to the state's size, between the lanes' and the plain
+    /// path's last states of `runs`, after checking that both took the same steps, ended
+    /// alike, kept as many sections and classified the run alike.
+    fn lanes_against_plain<M: LaneModel>(runs: &[Run<M>], opts: &DiagnosticsOptions) -> f64 {
+        let lanes = diagnose_all(runs, opts, &Control::default());
+        let mut worst: f64 = 0.0;
+        for (run, lane) in runs.iter().zip(&lanes) {
+            let plain = run.diagnose(opts, &mut (), None);
+            let lane = lane.as_ref().unwrap();
+            assert_eq!(lane.outcome.steps, plain.outcome.steps);
+            assert_eq!(lane.outcome.ending, plain.outcome.ending);
+            assert_eq!(lane.sections.len(), plain.sections.len());
+            assert_eq!(lane.classification, plain.classification);
+            let scale = plain.outcome.last_state.amax();
+            worst = worst.max((lane.outcome.last_state - plain.outcome.last_state).amax() / scale);
+            if let (Some(a), Some(b)) = (lane.lyapunov, plain.lyapunov) {
+                assert!((a - b).abs() <= 1e-9, "exponents {a} and {b}");
+            }
+        }
+        worst
+    }
+
+    #[test]
+    fn ships_in_lanes_follow_their_plain_path() {
+        // The four test ships (polynomial and table curves, nonlinear damping) side by side
+        // in the lanes, on periodic runs to T = 600 with and without roll, and with the
+        // exponent (the tangent lanes): the plain path's numbers to rounding.
+        let ships = crate::model::ship::test_ships();
+        let runs: Vec<_> = ships
+            .iter()
+            .flat_map(|&ship| {
+                [
+                    run(0.46, 0.004, IC_A, 600.0).with_ship(ship),
+                    run(0.51, 0.004, IC_B, 600.0).with_ship(ship),
+                ]
+            })
+            .collect();
+        let worst = lanes_against_plain(&runs, &full_length());
+        assert!(
+            worst < 1e-12,
+            "ships' lanes {worst:e} from their plain path"
+        );
+        let with_exponent = DiagnosticsOptions {
+            lyapunov: true,
+            ..full_length()
+        };
+        let worst = lanes_against_plain(&runs, &with_exponent);
+        assert!(
+            worst < 1e-12,
+            "ships' tangent lanes {worst:e} from their plain path"
+        );
+    }
+
+    #[test]
+    fn the_pendulum_as_a_ship_in_lanes_is_the_papers_model_to_rounding() {
+        // g = sin without nonlinear damping: the paper's equations, but the ship's lanes take
+        // sin φ from the C library lane by lane where the pendulum's take the lanes' own sine
+        // (within two ulps of it): the runs agree to rounding, not bit for bit.
+        let pendulum = crate::model::ship::ShipSpec::pendulum().interned();
+        let runs = [
+            run(0.46, 0.004, IC_A, 600.0),
+            run(0.51, 0.004, IC_B, 600.0),
+            run(0.54, 0.008, IC_A, 600.0),
+        ];
+        let ships: Vec<_> = runs.iter().map(|r| r.with_ship(pendulum)).collect();
+        let papers = diagnose_all(&runs, &full_length(), &Control::default());
+        let theirs = diagnose_all(&ships, &full_length(), &Control::default());
+        for (paper, ship) in papers.iter().zip(&theirs) {
+            let (paper, ship) = (paper.as_ref().unwrap(), ship.as_ref().unwrap());
+            assert_eq!(paper.classification, ship.classification);
+            assert!((paper.a1 - ship.a1).abs() <= 1e-12 * paper.a1);
+            assert!((paper.a2 - ship.a2).abs() <= 1e-12 * paper.a2.max(1e-3));
+            let apart = (paper.outcome.last_state - ship.outcome.last_state).amax();
+            assert!(apart <= 1e-12, "last states {apart:e} apart");
+        }
+    }
+
     #[test]
     fn the_lanes_harmonics_are_the_plain_paths_for_runs_taken_to_their_end() {
         // Periodic runs at full length, a chaotic one, the same with the exponent (the
@@ -1314,7 +1404,7 @@ mod tests {
         };
         for opts in [full_length(), with_exponent] {
             let lanes = diagnose_all(&cases, &opts, &Control::default());
-            let one_lane = scalar::<1>(&cases, &opts);
+            let one_lane = scalar::<1, _>(&cases, &opts);
             for ((run, lane), single) in cases.iter().zip(&lanes).zip(&one_lane) {
                 let plain = run.diagnose(&opts, &mut (), None).harmonics.unwrap();
                 for h in [lane, single] {
@@ -1388,12 +1478,12 @@ mod tests {
         };
         let identity: Vec<usize> = (0..runs.len()).collect();
         check(
-            scalar::<LANES>(&runs, &opts),
+            scalar::<LANES, _>(&runs, &opts),
             &identity,
             "scalar instructions",
         );
-        check(scalar::<1>(&runs, &opts), &identity, "one lane");
-        check(scalar::<3>(&runs, &opts), &identity, "three lanes");
+        check(scalar::<1, _>(&runs, &opts), &identity, "one lane");
+        check(scalar::<3, _>(&runs, &opts), &identity, "three lanes");
         let reversed: Vec<usize> = identity.iter().rev().copied().collect();
         let shuffled: Vec<Run> = reversed.iter().map(|&i| runs[i]).collect();
         check(
@@ -1544,6 +1634,7 @@ mod tests {
     }
 
     impl Jobs for Stretches<'_> {
+        type Model = crate::model::PitchRoll;
         fn next(&mut self) -> Option<(usize, Run)> {
             let run = *self.runs.get(self.next)?;
             self.next += 1;

@@ -55,6 +55,7 @@ struct PassProgress<'a> {
 struct Passes<'a>(Vec<PassProgress<'a>>, &'a dyn Progress);
 
 impl crate::ensemble::Jobs for Passes<'_> {
+    type Model = crate::model::PitchRoll;
     fn next(&mut self) -> Option<(usize, Run)> {
         self.0.iter_mut().enumerate().find_map(|(key, p)| {
             let value = *p.pass.values.get(p.points.len())?;

@@ -28,9 +28,13 @@
 //! # Ok::<(), pitchroll::ModelError>(())
 //! ```
 
+pub mod lanes;
+mod pitch_roll;
 pub mod righting;
 pub mod ship;
 pub mod ship_file;
+
+pub use pitch_roll::PitchRoll;
 
 use crate::integrator::VectorField;
 use nalgebra::{Matrix4, Vector4};
@@ -327,131 +331,6 @@ pub fn validate_state(y: &State) -> Result<(), ModelError> {
     Ok(())
 }
 
-/// The pitch–roll system with a validated set of parameters: the right-hand side of
-/// (1a)–(1b), its Jacobian, and its mechanical energy.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PitchRoll {
-    params: Params,
-}
-
-impl PitchRoll {
-    /// The system with these parameters, after [`Params::validate`].
-    pub fn new(params: Params) -> Result<Self, ModelError> {
-        params.validate()?;
-        Ok(Self { params })
-    }
-
-    /// The system with `param` set to `value`, a value known to lie in its domain (between
-    /// two checked ends of a range, say).
-    pub(crate) fn with_checked(&self, param: Param, value: f64) -> Self {
-        debug_assert!(param.domain().contains(value));
-        Self {
-            params: self.params.with(param, value),
-        }
-    }
-
-    /// The system's parameters.
-    pub fn params(&self) -> &Params {
-        &self.params
-    }
-
-    /// The time derivative `ẏ = (ẋ, ẍ, φ̇, φ̈)` of the state at time `t`.
-    #[inline]
-    pub fn derivative(&self, t: f64, y: &State) -> State {
-        self.derivative_at_phase(self.params.omega * t, y)
-    }
-
-    /// The derivative when the forcing's phase is `phase` (`Ω t` at fixed Ω): the forcing
-    /// terms are `f·cos(phase)`.
-    #[inline]
-    fn derivative_at_phase(&self, phase: f64, y: &State) -> State {
-        self.derivative_from(y, phase.cos(), y[PHI].sin_cos())
-    }
-
-    /// The derivative given `cos(Ω t)` and `(sin φ, cos φ)`, shared by
-    /// [`PitchRoll::derivative`] and [`PitchRoll::derivative_and_jacobian`] so that both give
-    /// the same bits.
-    #[inline(always)]
-    fn derivative_from(&self, y: &State, forcing: f64, (sin_phi, cos_phi): (f64, f64)) -> State {
-        let p = &self.params;
-        let (x, xd, phid) = (y[X], y[X_DOT], y[PHI_DOT]);
-        let r = 1.0 + x;
-        let w2sq = p.omega2 * p.omega2;
-        let xdd = p.f1 * forcing - p.c1 * xd - p.omega1 * p.omega1 * x + r * phid * phid
-            - w2sq * (1.0 - cos_phi);
-        let phidd =
-            (p.f2 * forcing - p.c2 * phid - 2.0 * r * xd * phid - w2sq * r * sin_phi) / (r * r);
-        State::new(xd, xdd, phid, phidd)
-    }
-
-    /// The Jacobian `∂ẏ/∂y` of [`PitchRoll::derivative`] at time `t`: the matrix of the
-    /// variational (tangent) equations.
-    pub fn jacobian(&self, t: f64, y: &State) -> Matrix4<f64> {
-        self.derivative_and_jacobian(t, y).1
-    }
-
-    /// The derivative and the Jacobian together, sharing the trigonometry (the costly part):
-    /// what the tangent equations need at every stage. The derivative is bit for bit that of
-    /// [`PitchRoll::derivative`].
-    #[inline]
-    pub fn derivative_and_jacobian(&self, t: f64, y: &State) -> (State, Matrix4<f64>) {
-        self.derivative_and_jacobian_at_phase(self.params.omega * t, y)
-    }
-
-    /// [`PitchRoll::derivative_and_jacobian`] when the forcing's phase is `phase`.
-    #[inline]
-    fn derivative_and_jacobian_at_phase(&self, phase: f64, y: &State) -> (State, Matrix4<f64>) {
-        let p = &self.params;
-        let forcing = phase.cos();
-        let (sin_phi, cos_phi) = y[PHI].sin_cos();
-        let derivative = self.derivative_from(y, forcing, (sin_phi, cos_phi));
-        let (x, xd, phid) = (y[X], y[X_DOT], y[PHI_DOT]);
-        let r = 1.0 + x;
-        let roll_forcing = p.f2 * forcing;
-        let w2sq = p.omega2 * p.omega2;
-        // φ̈ = G/r² − c2·φ̇/r² − 2·ẋ·φ̇/r − ω2²·sin φ/r
-        let dphidd_dx = -2.0 * roll_forcing / (r * r * r)
-            + 2.0 * p.c2 * phid / (r * r * r)
-            + 2.0 * xd * phid / (r * r)
-            + w2sq * sin_phi / (r * r);
-        #[rustfmt::skip]
-        let jacobian = Matrix4::new(
-            0.0,                              1.0,   0.0,                 0.0,
-            -p.omega1 * p.omega1 + phid * phid, -p.c1, -w2sq * sin_phi,     2.0 * r * phid,
-            0.0,                              0.0,   0.0,                 1.0,
-            dphidd_dx,                        -2.0 * phid / r, -w2sq * cos_phi / r, -p.c2 / (r * r) - 2.0 * xd / r,
-        );
-        (derivative, jacobian)
-    }
-
-    /// The mechanical energy `½(ẋ² + (1+x)²φ̇²) + ½ω1²x² + ω2²(1+x)(1 − cos φ)`.
-    ///
-    /// It is conserved when damping and forcing are zero, and decays when only damping acts.
-    pub fn energy(&self, y: &State) -> f64 {
-        let p = &self.params;
-        let (x, xd, phi, phid) = (y[X], y[X_DOT], y[PHI], y[PHI_DOT]);
-        let r = 1.0 + x;
-        0.5 * (xd * xd + r * r * phid * phid)
-            + 0.5 * p.omega1 * p.omega1 * x * x
-            + p.omega2 * p.omega2 * r * (1.0 - phi.cos())
-    }
-
-    /// The first-order (multiple-scales) amplitude of the semi-trivial, roll-free response:
-    /// `a1 = f1 / sqrt((ω1² − Ω²)² + (c1·Ω)²)`.
-    pub fn linear_pitch_amplitude(&self) -> f64 {
-        let p = &self.params;
-        let detuning = p.omega1 * p.omega1 - p.omega * p.omega;
-        p.f1 / (detuning * detuning + (p.c1 * p.omega).powi(2)).sqrt()
-    }
-}
-
-impl VectorField<4> for PitchRoll {
-    #[inline]
-    fn eval(&self, t: f64, y: &State) -> State {
-        self.derivative(t, y)
-    }
-}
-
 /// The model as a run integrates it: the right-hand side and its Jacobian at each time, the
 /// parameters in force then, and the times of the stroboscopic sections, where the forcing's
 /// phase θ passes a whole number of cycles (θ = 2πk).
@@ -471,22 +350,6 @@ pub trait ForcedSystem: VectorField<4> {
     fn section_time(&self, k: u64) -> f64;
 }
 
-impl ForcedSystem for PitchRoll {
-    fn params_at(&self, _t: f64) -> Params {
-        self.params
-    }
-
-    #[inline]
-    fn derivative_and_jacobian(&self, t: f64, y: &State) -> (State, Matrix4<f64>) {
-        PitchRoll::derivative_and_jacobian(self, t, y)
-    }
-
-    /// `k · 2π/Ω`.
-    fn section_time(&self, k: u64) -> f64 {
-        k as f64 * self.params.forcing_period()
-    }
-}
-
 /// A model at fixed parameters that can be set up at others: what a continuation varies, one
 /// parameter at a time, and shoots orbits of. [`PitchRoll`] (the paper's pendulum) and
 /// [`Ship`](ship::Ship) (a ship's righting curve and roll damping) are two; a system whose parameters
@@ -497,16 +360,6 @@ pub trait Model: ForcedSystem + Clone + Send + Sync {
 
     /// The same model at `params`, or why they lie outside its domain.
     fn at(&self, params: Params) -> Result<Self, ModelError>;
-}
-
-impl Model for PitchRoll {
-    fn params(&self) -> &Params {
-        &self.params
-    }
-
-    fn at(&self, params: Params) -> Result<Self, ModelError> {
-        PitchRoll::new(params)
-    }
 }
 
 /// One parameter drifting linearly over a run: `from` at `t = 0`, `to` at the run's end.
@@ -587,9 +440,7 @@ impl RampedPitchRoll {
         debug_assert!(duration > 0.0 && ramp.param.domain().contains(ramp.from));
         debug_assert!(ramp.param.domain().contains(ramp.to));
         Self {
-            start: PitchRoll {
-                params: params.with(ramp.param, ramp.from),
-            },
+            start: PitchRoll::checked(params.with(ramp.param, ramp.from)),
             ramp,
             rate: (ramp.to - ramp.from) / duration,
         }
@@ -620,7 +471,7 @@ impl RampedPitchRoll {
     pub fn forcing_phase(&self, t: f64) -> f64 {
         match self.ramp.param {
             Param::Omega => self.ramp.from * t + 0.5 * self.rate * t * t,
-            _ => self.start.params.omega * t,
+            _ => self.start.params().omega * t,
         }
     }
 

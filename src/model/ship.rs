@@ -13,10 +13,12 @@
 //! With `g = sin` and no nonlinear damping it is the paper's model, operation for operation
 //! (the nonlinear terms add zeros: the same numbers but, at most, the sign of a zero).
 
+use super::lanes::{self, splat, LaneModel, StateVector, V};
 use super::righting::RightingArm;
 use super::{ForcedSystem, Model, ModelError, Params, State, PHI, PHI_DOT, X, X_DOT};
 use crate::integrator::VectorField;
 use nalgebra::Matrix4;
+use pulp::Simd;
 use std::sync::{Mutex, OnceLock};
 
 /// What a ship adds to the spring pendulum's parameters: its name and where its data come
@@ -224,6 +226,320 @@ impl Model for Ship {
     }
 }
 
+/// The widest register of `f64` lanes an instruction set has (AVX-512's eight).
+const WIDEST_REGISTER: usize = 8;
+
+/// The curve of an idle lane.
+static IDLE_CURVE: RightingArm = RightingArm::Sine;
+
+/// The parameters of `L` lanes' ships, as their lane form uses them.
+#[derive(Debug, Clone, Copy)]
+pub struct ShipLanes<const L: usize> {
+    omega1_sq: [f64; L],
+    omega2_sq: [f64; L],
+    c1: [f64; L],
+    c2: [f64; L],
+    quadratic_damping: [f64; L],
+    cubic_damping: [f64; L],
+    f1: [f64; L],
+    f2: [f64; L],
+    righting: [&'static RightingArm; L],
+}
+
+impl<const L: usize> Default for ShipLanes<L> {
+    /// Every lane the paper's pendulum at the default parameters (idle lanes keep it).
+    fn default() -> Self {
+        let p = Params::default();
+        Self {
+            omega1_sq: [p.omega1 * p.omega1; L],
+            omega2_sq: [p.omega2 * p.omega2; L],
+            c1: [p.c1; L],
+            c2: [p.c2; L],
+            quadratic_damping: [0.0; L],
+            cubic_damping: [0.0; L],
+            f1: [p.f1; L],
+            f2: [p.f2; L],
+            righting: [&IDLE_CURVE; L],
+        }
+    }
+}
+
+/// One register of [`ShipLanes`]: the curves of its lanes (the first `S::F64_LANES`) beside
+/// the registers of the numbers.
+#[derive(Clone, Copy)]
+pub struct ShipRegisters<S: Simd> {
+    omega1_sq: V<S>,
+    omega2_sq: V<S>,
+    c1: V<S>,
+    c2: V<S>,
+    quadratic_damping: V<S>,
+    cubic_damping: V<S>,
+    f1: V<S>,
+    f2: V<S>,
+    righting: [&'static RightingArm; WIDEST_REGISTER],
+}
+
+/// A ship's restoring terms on a register: `g(φ)`, `G(φ)` and `g'(φ)`.
+#[derive(Clone, Copy)]
+pub struct ShipRestoring<S: Simd> {
+    value: V<S>,
+    potential: V<S>,
+    slope: V<S>,
+}
+
+/// The ship's arithmetic on lanes: the sums of [`Ship::derivative_forced`] and the Jacobian
+/// of [`Ship::jacobian_forced`] with fused multiply-adds. Each lane's curve is evaluated lane
+/// by lane by [`RightingArm::value`], [`RightingArm::potential`] and [`RightingArm::slope`],
+/// the scalar path's own functions (lanes may hold different ships; the curve is a table or a
+/// polynomial of any degree), the rest on whole registers.
+impl LaneModel for Ship {
+    type Lanes<const L: usize> = ShipLanes<L>;
+    type Registers<S: Simd> = ShipRegisters<S>;
+    type Restoring<S: Simd> = ShipRestoring<S>;
+
+    fn set_lane<const L: usize>(&self, lanes: &mut ShipLanes<L>, lane: usize) {
+        let p = &self.params;
+        // The scalar derivative computes `ω1 · ω1` and `ω2 · ω2` the same way.
+        lanes.omega1_sq[lane] = p.omega1 * p.omega1;
+        lanes.omega2_sq[lane] = p.omega2 * p.omega2;
+        lanes.c1[lane] = p.c1;
+        lanes.c2[lane] = p.c2;
+        lanes.quadratic_damping[lane] = self.ship.quadratic_damping;
+        lanes.cubic_damping[lane] = self.ship.cubic_damping;
+        lanes.f1[lane] = p.f1;
+        lanes.f2[lane] = p.f2;
+        lanes.righting[lane] = &self.ship.righting;
+    }
+
+    #[inline(always)]
+    fn load<S: Simd, const L: usize>(p: &ShipLanes<L>, j: usize) -> ShipRegisters<S> {
+        const { assert!(S::F64_LANES <= WIDEST_REGISTER) };
+        let first = j * S::F64_LANES;
+        let mut righting = [&IDLE_CURVE; WIDEST_REGISTER];
+        righting[..S::F64_LANES].copy_from_slice(&p.righting[first..first + S::F64_LANES]);
+        ShipRegisters {
+            omega1_sq: lanes::load::<S, L>(&p.omega1_sq, j),
+            omega2_sq: lanes::load::<S, L>(&p.omega2_sq, j),
+            c1: lanes::load::<S, L>(&p.c1, j),
+            c2: lanes::load::<S, L>(&p.c2, j),
+            quadratic_damping: lanes::load::<S, L>(&p.quadratic_damping, j),
+            cubic_damping: lanes::load::<S, L>(&p.cubic_damping, j),
+            f1: lanes::load::<S, L>(&p.f1, j),
+            f2: lanes::load::<S, L>(&p.f2, j),
+            righting,
+        }
+    }
+
+    #[inline(always)]
+    fn restoring<S: Simd>(s: S, p: &ShipRegisters<S>, phi: V<S>) -> ShipRestoring<S> {
+        let w = S::F64_LANES;
+        let mut angle = [0.0; WIDEST_REGISTER];
+        s.partial_store_f64s(&mut angle[..w], phi);
+        let mut value = [0.0; WIDEST_REGISTER];
+        let mut potential = [0.0; WIDEST_REGISTER];
+        let mut slope = [0.0; WIDEST_REGISTER];
+        for i in 0..w {
+            let curve = p.righting[i];
+            value[i] = curve.value(angle[i]);
+            potential[i] = curve.potential(angle[i]);
+            slope[i] = curve.slope(angle[i]);
+        }
+        ShipRestoring {
+            value: s.partial_load_f64s(&value[..w]),
+            potential: s.partial_load_f64s(&potential[..w]),
+            slope: s.partial_load_f64s(&slope[..w]),
+        }
+    }
+
+    /// Afresh at the stage's angle (a curve has no cheaper shift).
+    #[inline(always)]
+    fn restoring_near<S: Simd>(
+        s: S,
+        p: &ShipRegisters<S>,
+        _: &ShipRestoring<S>,
+        _: (V<S>, V<S>),
+        phi: V<S>,
+    ) -> ShipRestoring<S> {
+        Self::restoring(s, p, phi)
+    }
+
+    #[inline(always)]
+    fn derivative<S: Simd>(
+        s: S,
+        p: &ShipRegisters<S>,
+        forcing: V<S>,
+        y: &StateVector<S>,
+        restoring: &ShipRestoring<S>,
+    ) -> StateVector<S> {
+        let [x, xd, _, phid] = *y;
+        let one = splat(s, 1.0);
+        let r = s.add_f64s(one, x);
+        let xdd = s.mul_add_f64s(
+            p.f1,
+            forcing,
+            s.negate_mul_add_f64s(
+                p.c1,
+                xd,
+                s.negate_mul_add_f64s(
+                    p.omega1_sq,
+                    x,
+                    s.mul_add_f64s(
+                        s.mul_f64s(r, phid),
+                        phid,
+                        s.neg_f64s(s.mul_f64s(p.omega2_sq, restoring.potential)),
+                    ),
+                ),
+            ),
+        );
+        let inv_r2 = s.div_f64s(one, s.mul_f64s(r, r));
+        // (c2q·|φ̇| + c2c·φ̇²): the nonlinear damping is this times φ̇.
+        let nonlinear = s.mul_add_f64s(
+            p.quadratic_damping,
+            s.abs_f64s(phid),
+            s.mul_f64s(p.cubic_damping, s.mul_f64s(phid, phid)),
+        );
+        let phidd = s.mul_f64s(
+            s.mul_add_f64s(
+                p.f2,
+                forcing,
+                s.negate_mul_add_f64s(
+                    s.add_f64s(p.c2, nonlinear),
+                    phid,
+                    s.mul_add_f64s(
+                        s.mul_f64s(s.mul_f64s(splat(s, -2.0), r), xd),
+                        phid,
+                        s.neg_f64s(s.mul_f64s(s.mul_f64s(p.omega2_sq, r), restoring.value)),
+                    ),
+                ),
+            ),
+            inv_r2,
+        );
+        [xd, xdd, phid, phidd]
+    }
+
+    #[inline(always)]
+    fn tangent<S: Simd>(
+        s: S,
+        p: &ShipRegisters<S>,
+        forcing: V<S>,
+        y: &StateVector<S>,
+        restoring: &ShipRestoring<S>,
+        v: &StateVector<S>,
+    ) -> StateVector<S> {
+        let two = splat(s, 2.0);
+        let [x, xd, _, phid] = *y;
+        let r = s.add_f64s(splat(s, 1.0), x);
+        let inv_r = s.div_f64s(splat(s, 1.0), r);
+        let inv_r2 = s.mul_f64s(inv_r, inv_r);
+        let w2 = p.omega2_sq;
+        let abs_phid = s.abs_f64s(phid);
+        let phid_sq = s.mul_f64s(phid, phid);
+        // The whole roll damping c2·φ̇ + (c2q·|φ̇| + c2c·φ̇²)·φ̇, and its slope in φ̇.
+        let damping = s.mul_f64s(
+            s.mul_add_f64s(
+                p.quadratic_damping,
+                abs_phid,
+                s.mul_add_f64s(p.cubic_damping, phid_sq, p.c2),
+            ),
+            phid,
+        );
+        let damping_slope = s.mul_add_f64s(
+            s.mul_f64s(two, p.quadratic_damping),
+            abs_phid,
+            s.mul_add_f64s(s.mul_f64s(splat(s, 3.0), p.cubic_damping), phid_sq, p.c2),
+        );
+        // ∂φ̈/∂x of φ̈ = (f2·F − D(φ̇))/r² − 2·ẋ·φ̇/r − ω2²·g(φ)/r.
+        let dphidd_dx = s.add_f64s(
+            s.mul_f64s(
+                s.mul_f64s(
+                    s.mul_f64s(two, s.sub_f64s(damping, s.mul_f64s(p.f2, forcing))),
+                    inv_r2,
+                ),
+                inv_r,
+            ),
+            s.mul_f64s(
+                s.add_f64s(
+                    s.mul_f64s(s.mul_f64s(two, xd), phid),
+                    s.mul_f64s(w2, restoring.value),
+                ),
+                inv_r2,
+            ),
+        );
+        let [v0, v1, v2, v3] = *v;
+        let xdd = s.add_f64s(
+            s.sub_f64s(
+                s.sub_f64s(
+                    s.mul_f64s(s.sub_f64s(phid_sq, p.omega1_sq), v0),
+                    s.mul_f64s(p.c1, v1),
+                ),
+                s.mul_f64s(s.mul_f64s(w2, restoring.value), v2),
+            ),
+            s.mul_f64s(s.mul_f64s(s.mul_f64s(two, r), phid), v3),
+        );
+        let phidd = s.add_f64s(
+            s.sub_f64s(
+                s.sub_f64s(
+                    s.mul_f64s(dphidd_dx, v0),
+                    s.mul_f64s(s.mul_f64s(s.mul_f64s(two, phid), inv_r), v1),
+                ),
+                s.mul_f64s(s.mul_f64s(s.mul_f64s(w2, restoring.slope), inv_r), v2),
+            ),
+            s.mul_f64s(
+                s.sub_f64s(
+                    s.mul_f64s(s.neg_f64s(damping_slope), inv_r2),
+                    s.mul_f64s(s.mul_f64s(two, xd), inv_r),
+                ),
+                v3,
+            ),
+        );
+        [v1, xdd, v3, phidd]
+    }
+}
+
+/// Four ships for the tests: a softening cubic with quadratic and cubic roll damping, a GZ
+/// table (a softening curve sampled every 5° to 80°, GM = 1.5 m), the quintic of
+/// `tests/ships.rs` with cubic damping only, and the pendulum's sine with quadratic damping.
+#[cfg(test)]
+pub(crate) fn test_ships() -> [&'static ShipSpec; 4] {
+    use super::righting::{GzTable, GzTableData};
+    let ship = |name: &str, righting, quadratic_damping, cubic_damping| {
+        ShipSpec {
+            name: name.into(),
+            source: "test".into(),
+            righting,
+            quadratic_damping,
+            cubic_damping,
+        }
+        .interned()
+    };
+    let gm = 1.5;
+    let heel_deg: Vec<f64> = (0..=16).map(|i| 5.0 * i as f64).collect();
+    let gz_m = heel_deg
+        .iter()
+        .map(|h: &f64| {
+            let phi = h.to_radians();
+            gm * (phi - 0.3 * phi.powi(3))
+        })
+        .collect();
+    let table = GzTable::new(GzTableData { gm, heel_deg, gz_m }).unwrap();
+    [
+        ship(
+            "cubic",
+            RightingArm::polynomial(vec![1.0, -0.35, 0.01]).unwrap(),
+            0.02,
+            0.005,
+        ),
+        ship("table", RightingArm::Table(table), 0.01, 0.0),
+        ship(
+            "quintic",
+            RightingArm::polynomial(vec![1.0, -0.2, -0.05]).unwrap(),
+            0.0,
+            0.01,
+        ),
+        ship("sine", RightingArm::Sine, 0.03, 0.0),
+    ]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -334,5 +650,44 @@ mod tests {
         }
         .interned();
         assert!(!std::ptr::eq(a, other));
+    }
+
+    #[test]
+    fn the_lane_form_is_the_scalar_form_to_rounding_off_the_papers_values() {
+        // Four ships side by side (polynomial and table curves, with and without nonlinear
+        // damping), none at the paper's special values, at states far from rest.
+        use crate::model::lanes::lane_form_against_scalar;
+        use crate::model::OFF_PAPER;
+        let ships = test_ships();
+        let params = [
+            OFF_PAPER,
+            Params {
+                omega1: 0.8,
+                c1: 0.002,
+                c2: 0.011,
+                f2: 0.02,
+                ..OFF_PAPER
+            },
+            Params {
+                omega2: 0.45,
+                omega: 0.93,
+                ..OFF_PAPER
+            },
+            Params {
+                omega1: 1.5,
+                ..OFF_PAPER
+            },
+        ];
+        let models = std::array::from_fn(|i| Ship::new(params[i], ships[i]));
+        for y in states().take(12) {
+            let four = [y, -y, y * 0.5, State::new(y[0], -y[1], 1.3 * y[2], y[3])];
+            for t in [0.0, 1.7, 250.3] {
+                let (derivative, jacobian) = lane_form_against_scalar(models, four, t);
+                // The same curve values (the scalar functions, lane by lane); the sums with
+                // fused multiply-adds, in another order for the damping.
+                assert!(derivative <= 4e-16, "at {y:?}, t = {t}: {derivative:e}");
+                assert!(jacobian <= 4e-16, "at {y:?}, t = {t}: {jacobian:e}");
+            }
+        }
     }
 }

@@ -71,6 +71,7 @@ struct Cells<'a> {
 }
 
 impl crate::ensemble::Jobs for Cells<'_> {
+    type Model = crate::model::PitchRoll;
     fn next(&mut self) -> Option<(usize, Run)> {
         if let Some(continued) = self.continued.pop() {
             return Some(continued);

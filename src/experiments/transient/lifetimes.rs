@@ -315,7 +315,7 @@ pub(super) fn in_flight_bytes() -> usize {
     std::mem::size_of::<Option<First>>()
         + std::mem::size_of::<Followed>()
         + std::mem::size_of::<Far>()
-        + crate::ensemble::lockstep_bytes_per_run()
+        + crate::ensemble::lockstep_bytes_per_run::<crate::model::PitchRoll>()
 }
 
 /// What a trajectory's first run left: its run, how it ended, the orbit it ends on.
@@ -502,6 +502,7 @@ impl Following<'_> {
 }
 
 impl Jobs for Following<'_> {
+    type Model = crate::model::PitchRoll;
     fn next(&mut self) -> Option<(usize, Run)> {
         let run = self.chunk.get(self.next)?.run;
         self.next += 1;
