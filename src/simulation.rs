@@ -360,6 +360,46 @@ impl Run {
     }
 }
 
+/// The model an experiment's runs integrate, chosen when it is set up (the command line's
+/// `--ship`), its runs described by the paper model's [`Run`]s (parameters, state, settings)
+/// and made runs of the chosen model by [`ModelChoice::dispatch`] — the one place where the
+/// choice becomes a type: below it, the engine is monomorphised for the model. A new model
+/// is a variant here and its arm in `dispatch`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) enum ModelChoice {
+    /// The paper's spring pendulum.
+    #[default]
+    Pendulum,
+    /// A ship's righting curve and roll damping at the runs' parameters.
+    Ship(&'static ShipSpec),
+}
+
+/// Work done with the chosen model as a type (see [`ModelChoice::dispatch`]).
+pub(crate) trait WithModel {
+    /// What the work gives.
+    type Output;
+    /// The work, `model` making the paper model's runs runs of the chosen model.
+    fn with_model<M: crate::model::lanes::LaneModel>(
+        self,
+        model: impl Fn(&Run) -> Run<M> + Copy + Send + Sync,
+    ) -> Self::Output;
+}
+
+impl ModelChoice {
+    /// The choice of `ship` (`None`: the pendulum), interned.
+    pub(crate) fn of(ship: Option<&ShipSpec>) -> Self {
+        ship.map_or(Self::Pendulum, |ship| Self::Ship(ship.clone().interned()))
+    }
+
+    /// `work` with the chosen model.
+    pub(crate) fn dispatch<W: WithModel>(self, work: W) -> W::Output {
+        match self {
+            Self::Pendulum => work.with_model(|run: &Run| *run),
+            Self::Ship(ship) => work.with_model(move |run: &Run| run.with_ship(ship)),
+        }
+    }
+}
+
 impl<S> Run<S> {
     /// The run's method at work on `field` (the model, or the model with tangent vectors)
     /// from `y0` at `t = 0`, with the run's step, never stepping past `t_end`.

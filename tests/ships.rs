@@ -5,8 +5,9 @@
 //! before any work (exit 2, nothing written).
 //!
 //! `pitchroll continue --ship`: the ship's orbits continued, its no-roll orbit flipping where
-//! the pendulum's does and its roll branches its own; every command that has the pendulum
-//! only so far refuses a ship by name.
+//! the pendulum's does and its roll branches its own. `sweep`, `atlas` and `bifurcation
+//! --ship`: a sweep's points (the engine's lanes) are `run --ship`'s (the plain path) to
+//! rounding. Every command that has the pendulum only so far refuses a ship by name.
 //!
 //! `examples/ships/box_barge.toml` is what its script computes and, up to deck-edge
 //! immersion, the wall-sided formula; it runs.
@@ -211,23 +212,15 @@ fn a_ship_is_refused_by_name_where_only_the_pendulum_is_modelled_yet() {
     let theory =
         "is the paper's pendulum's alone: its slow flow is derived for the restoring sin φ";
     let range = ["--param", "omega2", "--from", "0.44", "--to", "0.52"];
-    let cases: [(Vec<&str>, &str); 9] = [
-        ([&["sweep"][..], &range].concat(), engine),
+    let cases: [(Vec<&str>, &str); 7] = [
         (vec!["basin"], engine),
-        (
-            vec![
-                "atlas",
-                "--x",
-                "omega2:0.44:0.52:3",
-                "--y",
-                "f1:0.002:0.008:2",
-            ],
-            engine,
-        ),
         ([&["integrity"][..], &range].concat(), engine),
-        ([&["bifurcation"][..], &range].concat(), engine),
         (vec!["transient"], engine),
         ([&["theory"][..], &range].concat(), theory),
+        (
+            [&["sweep"][..], &range, &["--overlay"]].concat(),
+            "the first-order theory (--overlay) is the paper pendulum's",
+        ),
         (
             [&["continue"][..], &range, &["--with-sweep"]].concat(),
             "has no sweep beside it yet",
@@ -246,6 +239,100 @@ fn a_ship_is_refused_by_name_where_only_the_pendulum_is_modelled_yet() {
             !dir.path().join("recordings").exists(),
             "{args:?} wrote its outputs"
         );
+    }
+}
+
+/// `pitchroll ARGS --csv NAME.csv` in `dir`, the table's rows (header first).
+fn table(dir: &std::path::Path, name: &str, args: &[&str]) -> Vec<Vec<String>> {
+    let csv = format!("{name}.csv");
+    let rrd = format!("{name}.rrd");
+    let output = common::output_of(
+        common::pitchroll()
+            .current_dir(dir)
+            .args(args)
+            .args(["--csv", &csv, "--rrd", &rrd]),
+    );
+    common::succeeded(&output);
+    std::fs::read_to_string(dir.join(&csv))
+        .unwrap()
+        .lines()
+        .map(|line| line.split(',').map(str::to_owned).collect())
+        .collect()
+}
+
+#[test]
+fn a_ships_sweep_is_its_runs_and_its_atlas_and_bifurcation_diagram_are_its_own() {
+    // The sweep's points (in the engine's lanes) against `run --ship` at each value (the
+    // plain path, integrated one run at a time): the same amplitudes to rounding.
+    let dir = common::temp_dir();
+    std::fs::write(
+        dir.path().join("soft.toml"),
+        "name = \"softening\"\nsource = \"test\"\n[righting]\npolynomial = [1.0, -0.2]\n\
+         [damping]\nquadratic = 0.01\n",
+    )
+    .unwrap();
+    let ship = ["--ship", "soft.toml"];
+    let sweep = [
+        "sweep",
+        "--param",
+        "omega2",
+        "--from",
+        "0.44",
+        "--to",
+        "0.52",
+        "--points",
+        "3",
+        "--full-length",
+    ];
+    let rows = table(dir.path(), "ship-sweep", &[&sweep[..], &ship].concat());
+    let header = &rows[0];
+    let column = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let (value, ic, a1, a2) = (column("value"), column("ic"), column("a1"), column("a2"));
+    let mut compared = 0;
+    for row in rows[1..].iter().filter(|row| row[ic] == "A") {
+        let run = summary(
+            dir.path(),
+            &[&["--omega2", &row[value]][..], &ship].concat(),
+        );
+        for (key, at) in [("a1", a1), ("a2", a2)] {
+            let (lanes, plain) = (row[at].parse::<f64>().unwrap(), number(&run, key));
+            assert!(
+                (lanes - plain).abs() <= 1e-9 * plain.abs().max(1e-6),
+                "ω2 = {}: {key} {lanes} in the sweep, {plain} by `run`",
+                row[value]
+            );
+        }
+        compared += 1;
+    }
+    assert_eq!(compared, 3);
+    let paper = table(dir.path(), "paper-sweep", &sweep);
+    assert_ne!(rows, paper, "the ship's sweep is the pendulum's");
+    // The atlas and the bifurcation diagram run on the ship, and differ from the pendulum's.
+    for args in [
+        &[
+            "atlas",
+            "--x",
+            "omega2:0.44:0.52:3",
+            "--y",
+            "f1:0.002:0.008:2",
+        ][..],
+        &[
+            "bifurcation",
+            "--param",
+            "omega2",
+            "--from",
+            "0.44",
+            "--to",
+            "0.52",
+            "--points",
+            "3",
+        ],
+        &[&sweep[..], &["--continuation", "up"]].concat(),
+    ] {
+        let ours = table(dir.path(), "ship", &[args, &ship].concat());
+        let theirs = table(dir.path(), "paper", args);
+        assert_eq!(ours[0], theirs[0], "{args:?}: the same columns");
+        assert_ne!(ours, theirs, "{args:?}: the ship's is the pendulum's");
     }
 }
 

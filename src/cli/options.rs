@@ -173,6 +173,12 @@ impl IntegrationArgs {
         self.spec_capsizing_at(params, initial, 90.0)
     }
 
+    /// The run specification for the chosen model from `initial`: its parameters, capsize at
+    /// its own angle unless `--capsize-angle` says otherwise.
+    pub(crate) fn spec_of(&self, model: &ChosenModel, initial: State) -> RunSpec {
+        self.spec_capsizing_at(model.params, initial, model.capsize_degrees)
+    }
+
     /// [`IntegrationArgs::spec`] with `degrees` as the capsize angle's default.
     pub(crate) fn spec_capsizing_at(
         &self,

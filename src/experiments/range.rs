@@ -193,6 +193,12 @@ pub(crate) fn settings(spec: &RunSpec) -> String {
     }
 }
 
+/// ` of <the ship's name>` for a ship's experiment, nothing for the paper's pendulum: what a
+/// figure title says of the model.
+pub(crate) fn of_ship(ship: Option<&crate::model::ship::ShipSpec>) -> String {
+    ship.map_or_else(String::new, |ship| format!(" of {}", ship.name))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -14,7 +14,7 @@
 use super::tracking::{run_passes, Pass, PassPoint};
 use super::{ExperimentResult, ExperimentSpec};
 use crate::analysis::{Diagnosis, DiagnosticsOptions};
-use crate::simulation::{Run, Section};
+use crate::simulation::{ModelChoice, Run, Section, WithModel};
 use crate::work::{Completeness, Control, Estimate};
 use serde::de::DeserializeOwned;
 use serde::Serialize;
@@ -49,6 +49,8 @@ pub(crate) trait RunPoints: Sync {
     fn schedule(&self) -> Schedule;
     /// What every run's diagnosis computes.
     fn diagnostics(&self) -> DiagnosticsOptions;
+    /// The model the runs integrate (described by the paper model's runs).
+    fn model(&self) -> ModelChoice;
     /// A run at the experiment's base settings, for its cost.
     fn typical_run(&self) -> &Run;
     /// The bytes of one point in the result.
@@ -178,7 +180,7 @@ pub(crate) fn run_units<'a, T: RunPoints>(
     match experiment.schedule() {
         Schedule::Independent { .. } => diagnosed_in_blocks(
             units,
-            opts,
+            (experiment.model(), opts),
             ctl,
             move |u| experiment.run_of(u),
             move |u, run, d| vec![experiment.point_of(u, run, d)],
@@ -190,7 +192,7 @@ pub(crate) fn run_units<'a, T: RunPoints>(
             Box::new(blocks.flat_map(move |start| {
                 let block = &units[start..(start + per_block).min(units.len())];
                 let passes: Vec<Pass> = block.iter().map(|&u| experiment.pass(u)).collect();
-                let done = run_passes(&passes, &opts, ctl);
+                let done = run_passes(&passes, experiment.model(), &opts, ctl);
                 block
                     .iter()
                     .zip(done)
@@ -222,13 +224,13 @@ pub(crate) fn assemble<T: RunPoints>(
     experiment.assemble(points, completeness)
 }
 
-/// The runs of `units` (`run_of` gives each unit's run), diagnosed with `opts` on the ensemble
-/// engine block by block (blocks of [`Control::block`]) as the iterator is consumed, each
+/// The runs of `units` (`run_of` gives each unit's run), runs of `model` diagnosed with `opts`
+/// on the ensemble engine block by block (blocks of [`Control::block`]) as the iterator is consumed, each
 /// reduced by `unit_of` to what its unit keeps as soon as its block is done: the memory in
 /// flight is a block's diagnoses, not every run's. `None` for a run a stop left undone.
 fn diagnosed_in_blocks<'a, U: 'a>(
     units: Vec<usize>,
-    opts: DiagnosticsOptions,
+    (model, opts): (ModelChoice, DiagnosticsOptions),
     ctl: &'a Control<'a>,
     run_of: impl Fn(usize) -> Run + 'a,
     unit_of: impl Fn(usize, &Run, &Diagnosis) -> U + 'a,
@@ -238,12 +240,54 @@ fn diagnosed_in_blocks<'a, U: 'a>(
     Box::new(blocks.flat_map(move |start| {
         let block = &units[start..(start + block).min(units.len())];
         let runs: Vec<Run> = block.iter().map(|&u| run_of(u)).collect();
-        crate::ensemble::diagnose_all(&runs, &opts, ctl)
+        model
+            .dispatch(DiagnoseAll {
+                runs: &runs,
+                opts: &opts,
+                ctl,
+            })
             .into_iter()
             .zip(block.iter().zip(&runs))
             .map(|(d, (&u, run))| d.map(|d| unit_of(u, run, &d)))
             .collect::<Vec<_>>()
     }))
+}
+
+/// Runs diagnosed on the ensemble engine, as runs of the chosen model.
+struct DiagnoseAll<'a> {
+    runs: &'a [Run],
+    opts: &'a DiagnosticsOptions,
+    ctl: &'a Control<'a>,
+}
+
+impl WithModel for DiagnoseAll<'_> {
+    type Output = Vec<Option<Diagnosis>>;
+
+    fn with_model<M: crate::model::lanes::LaneModel>(
+        self,
+        model: impl Fn(&Run) -> Run<M> + Copy + Send + Sync,
+    ) -> Self::Output {
+        let runs: Vec<Run<M>> = self.runs.iter().map(model).collect();
+        crate::ensemble::diagnose_all(&runs, self.opts, self.ctl)
+    }
+}
+
+/// The Floquet exponent of the periodic orbit `d`'s run settled on, `run` a run of `model`
+/// (see [`crate::continuation::settled_exponent`]).
+pub(crate) fn settled_exponent(model: ModelChoice, run: &Run, d: &Diagnosis) -> Option<f64> {
+    /// The exponent with the model as a type.
+    struct Settled<'a>(&'a Run, &'a Diagnosis);
+    impl WithModel for Settled<'_> {
+        type Output = Option<f64>;
+        fn with_model<M: crate::model::lanes::LaneModel>(
+            self,
+            model: impl Fn(&Run) -> Run<M> + Copy + Send + Sync,
+        ) -> Option<f64> {
+            let run = model(self.0);
+            crate::continuation::settled_exponent(run.system(), run.spec().dt, self.1)
+        }
+    }
+    model.dispatch(Settled(run, d))
 }
 
 /// The most stroboscopic sections a diagnosis of `run` keeps.

@@ -16,8 +16,9 @@
 
 use super::{ExperimentError, ScanSetting};
 use crate::analysis::{Diagnosis, DiagnosticsOptions};
+use crate::model::lanes::LaneModel;
 use crate::model::{Param, State, PHI, PHI_DOT};
-use crate::simulation::{Ending, Run};
+use crate::simulation::{Ending, ModelChoice, Run, WithModel};
 use crate::work::{Control, Progress};
 
 /// The roll angle (rad) a tracked state whose roll has died out is given, by default.
@@ -51,27 +52,32 @@ struct PassProgress<'a> {
     points: Vec<PassPoint>,
 }
 
-/// The passes in progress: each offers its next point once its previous one is done.
-struct Passes<'a>(Vec<PassProgress<'a>>, &'a dyn Progress);
+/// The passes in progress: each offers its next point once its previous one is done, a run
+/// of the model `model` makes of the paper model's.
+struct Passes<'a, M, F> {
+    passes: Vec<PassProgress<'a>>,
+    progress: &'a dyn Progress,
+    model: F,
+    _model: std::marker::PhantomData<M>,
+}
 
-impl crate::ensemble::Jobs for Passes<'_> {
-    type Model = crate::model::PitchRoll;
-    fn next(&mut self) -> Option<(usize, Run)> {
-        self.0.iter_mut().enumerate().find_map(|(key, p)| {
+impl<M: LaneModel, F: Fn(&Run) -> Run<M>> crate::ensemble::Jobs for Passes<'_, M, F> {
+    type Model = M;
+    fn next(&mut self) -> Option<(usize, Run<M>)> {
+        let model = &self.model;
+        self.passes.iter_mut().enumerate().find_map(|(key, p)| {
             let value = *p.pass.values.get(p.points.len())?;
             if p.in_flight {
                 return None;
             }
             p.in_flight = true;
-            Some((
-                key,
-                p.pass.first.at(p.pass.param, value).starting_at(p.state),
-            ))
+            let run = p.pass.first.at(p.pass.param, value).starting_at(p.state);
+            Some((key, model(&run)))
         })
     }
 
     fn finish(&mut self, key: usize, diagnosis: Diagnosis) {
-        let p = &mut self.0[key];
+        let p = &mut self.passes[key];
         p.in_flight = false;
         let initial = p.state;
         p.state = tracked_state(&diagnosis, p.pass.first.initial(), p.pass.roll_seed);
@@ -80,25 +86,43 @@ impl crate::ensemble::Jobs for Passes<'_> {
             initial,
             diagnosis,
         });
-        self.1.point_done();
+        self.progress.point_done();
     }
 }
 
-/// Runs passes side by side, in lanes of the ensemble engine (each pass is sequential, the
-/// passes are independent; on the plain path each pass is a rayon task of its own). A pass
-/// ends at its last value, or at a stop: the points before it are kept.
+/// Runs passes side by side, runs of `model`, in lanes of the ensemble engine (each pass is
+/// sequential, the passes are independent; on the plain path each pass is a rayon task of its
+/// own). A pass ends at its last value, or at a stop: the points before it are kept.
 pub(crate) fn run_passes(
     passes: &[Pass],
+    model: ModelChoice,
     opts: &DiagnosticsOptions,
     ctl: &Control,
 ) -> Vec<Vec<PassPoint>> {
-    crate::ensemble::in_chunks(
-        passes,
-        opts,
-        ctl,
-        |chunk| {
-            Passes(
-                chunk
+    model.dispatch(RunPasses { passes, opts, ctl })
+}
+
+/// [`run_passes`] with the model as a type.
+struct RunPasses<'a> {
+    passes: &'a [Pass],
+    opts: &'a DiagnosticsOptions,
+    ctl: &'a Control<'a>,
+}
+
+impl WithModel for RunPasses<'_> {
+    type Output = Vec<Vec<PassPoint>>;
+
+    fn with_model<M: LaneModel>(
+        self,
+        model: impl Fn(&Run) -> Run<M> + Copy + Send + Sync,
+    ) -> Self::Output {
+        let ctl = self.ctl;
+        crate::ensemble::in_chunks(
+            self.passes,
+            self.opts,
+            ctl,
+            |chunk| Passes {
+                passes: chunk
                     .iter()
                     .map(|pass| PassProgress {
                         pass,
@@ -107,11 +131,13 @@ pub(crate) fn run_passes(
                         points: Vec::with_capacity(pass.values.len()),
                     })
                     .collect(),
-                ctl.progress,
-            )
-        },
-        |jobs| jobs.0.into_iter().map(|p| p.points).collect(),
-    )
+                progress: ctl.progress,
+                model,
+                _model: std::marker::PhantomData,
+            },
+            |jobs| jobs.passes.into_iter().map(|p| p.points).collect(),
+        )
+    }
 }
 
 /// The state a pass takes to its next point: the last stroboscopic section of a completed run

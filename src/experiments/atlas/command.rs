@@ -54,12 +54,10 @@ impl ExperimentCommand for AtlasCommand {
     }
 
     fn experiment(&self) -> Result<Atlas, Failure> {
-        let base = self
-            .integration
-            .spec(self.model.pendulum(
-                "an atlas's runs are integrated by the ensemble engine, which has the paper's pendulum only so far",
-            )?, State::from(IC_A));
+        let model = self.model.chosen()?;
+        let base = self.integration.spec_of(&model, State::from(IC_A));
         let mut spec = AtlasSpec::new(base, self.x, self.y);
+        spec.ship = model.ship;
         if !self.ic.is_empty() {
             spec.ics = NamedIc::labelled(&self.ic);
         }

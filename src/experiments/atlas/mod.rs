@@ -16,14 +16,14 @@ mod figure;
 #[cfg(feature = "recording")]
 mod recording;
 
-use super::runs::{run_points, RunPoints, Schedule};
+use super::runs::{run_points, settled_exponent, RunPoints, Schedule};
 use super::tracking::{Pass, PassPoint, ROLL_SEED};
 use super::ScanSetting;
 use super::{settings, ExperimentError, ExperimentResult, ExperimentSpec, NamedIc, ParamRange};
 use crate::analysis::regime::Regime;
 use crate::analysis::{Diagnosis, DiagnosticsOptions};
-use crate::model::PitchRoll;
-use crate::simulation::{Run, RunSpec};
+use crate::model::ship::ShipSpec;
+use crate::simulation::{ModelChoice, Run, RunSpec};
 use crate::work::{columns, number, optional, Completeness, Table};
 
 /// What an atlas computes, unchecked; [`AtlasSpec::validate`] checks it.
@@ -45,6 +45,10 @@ pub struct AtlasSpec {
     pub diagnostics: DiagnosticsOptions,
     /// The figure title, if not the default one.
     pub title: Option<String>,
+    /// The ship whose runs these are, its righting curve and roll damping in place of the
+    /// pendulum's (`None`: the paper's pendulum).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ship: Option<ShipSpec>,
 }
 
 /// A checked atlas, ready to run.
@@ -56,6 +60,8 @@ pub struct Atlas {
     /// The two axes' values.
     xs: Vec<f64>,
     ys: Vec<f64>,
+    /// The model of the runs.
+    model: ModelChoice,
 }
 
 /// One cell of an atlas, from one initial condition.
@@ -115,6 +121,7 @@ impl AtlasSpec {
             tracked_rows: false,
             diagnostics: DiagnosticsOptions::default(),
             title: None,
+            ship: None,
         }
     }
 
@@ -162,6 +169,7 @@ impl AtlasSpec {
             starts,
             xs: self.x.values(),
             ys: self.y.values(),
+            model: ModelChoice::of(self.ship.as_ref()),
         })
     }
 }
@@ -198,14 +206,11 @@ impl AtlasCell {
     }
 
     fn new(atlas: &Atlas, (i, j): (usize, usize), ic: usize, d: &Diagnosis) -> Self {
-        let base = &atlas.spec.base;
-        let params = base
-            .params
-            .with(atlas.spec.x.param, atlas.xs[i])
-            .with(atlas.spec.y.param, atlas.ys[j]);
-        let floquet_exponent = PitchRoll::new(params)
-            .ok()
-            .and_then(|system| crate::continuation::settled_exponent(&system, base.dt, d));
+        let s = &atlas.spec;
+        let run = atlas.starts[ic]
+            .at(s.x.param, atlas.xs[i])
+            .at(s.y.param, atlas.ys[j]);
+        let floquet_exponent = settled_exponent(atlas.model, &run, d);
         Self {
             x: atlas.xs[i],
             y: atlas.ys[j],
@@ -276,6 +281,10 @@ impl RunPoints for Atlas {
         self.spec.diagnostics
     }
 
+    fn model(&self) -> ModelChoice {
+        self.model
+    }
+
     fn typical_run(&self) -> &Run {
         &self.starts[0]
     }
@@ -335,7 +344,8 @@ impl ExperimentResult for AtlasResult {
         let s = &self.spec;
         s.title.clone().unwrap_or_else(|| {
             format!(
-                "atlas of the regimes over ({}, {}){} — {}; {}",
+                "atlas of the regimes{} over ({}, {}){} — {}; {}",
+                super::range::of_ship(s.ship.as_ref()),
                 s.x.param.symbol(),
                 s.y.param.symbol(),
                 if s.tracked_rows {

@@ -53,15 +53,13 @@ impl VerifiedCommand for BifurcationCommand {
     }
 
     fn experiment_by(&self, method: Method) -> Result<Bifurcation, Failure> {
+        let model = self.model.chosen()?;
         let base = RunSpec {
             method,
-            ..self
-                .integration
-                .spec(self.model.pendulum(
-                "a bifurcation diagram's runs are integrated by the ensemble engine, which has the paper's pendulum only so far",
-            )?, State::from(self.ic))
+            ..self.integration.spec_of(&model, State::from(self.ic))
         };
         let mut spec = BifurcationSpec::new(base, self.range.range(121));
+        spec.ship = model.ship;
         spec.ic = NamedIc::new("IC", self.ic);
         spec.tracking = self.tracking;
         spec.early_stop = !self.options.engine.full_length;

@@ -17,8 +17,9 @@ use super::tracking::{check_roll_seed, Pass, PassPoint, ROLL_SEED};
 use super::{settings, ExperimentError, ExperimentResult, ExperimentSpec, NamedIc, ParamRange};
 use crate::analysis::regime::Regime;
 use crate::analysis::{Diagnosis, DiagnosticsOptions};
+use crate::model::ship::ShipSpec;
 use crate::model::{IC_A, PHI, X};
-use crate::simulation::{Run, RunSpec};
+use crate::simulation::{ModelChoice, Run, RunSpec};
 use crate::work::{columns, Completeness, Table};
 
 /// What a bifurcation diagram computes, unchecked; [`BifurcationSpec::validate`] makes it a
@@ -43,6 +44,10 @@ pub struct BifurcationSpec {
     pub early_stop: bool,
     /// The figure title, if not the default one.
     pub title: Option<String>,
+    /// The ship whose runs these are, its righting curve and roll damping in place of the
+    /// pendulum's (`None`: the paper's pendulum).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ship: Option<ShipSpec>,
 }
 
 impl BifurcationSpec {
@@ -56,6 +61,7 @@ impl BifurcationSpec {
             roll_seed: ROLL_SEED,
             early_stop: true,
             title: None,
+            ship: None,
         }
     }
 
@@ -68,6 +74,7 @@ impl BifurcationSpec {
             spec: self.clone(),
             start,
             values: self.range.values(),
+            model: ModelChoice::of(self.ship.as_ref()),
         })
     }
 }
@@ -79,6 +86,8 @@ pub struct Bifurcation {
     start: Run,
     /// The parameter's values, `from` → `to`.
     values: Vec<f64>,
+    /// The model of the runs.
+    model: ModelChoice,
 }
 
 impl Bifurcation {
@@ -117,6 +126,10 @@ impl RunPoints for Bifurcation {
     }
 
     /// Amplitudes and sections, with the early stop or not.
+    fn model(&self) -> ModelChoice {
+        self.model
+    }
+
     fn diagnostics(&self) -> DiagnosticsOptions {
         DiagnosticsOptions {
             early_stop: self.spec.early_stop,
@@ -232,7 +245,8 @@ impl ExperimentResult for BifurcationResult {
         s.title.clone().unwrap_or_else(|| {
             let param = s.range.param;
             format!(
-                "stroboscopic x and φ vs {} (t = k·2π/Ω) — {}; {}; IC {}",
+                "stroboscopic x and φ{} vs {} (t = k·2π/Ω) — {}; {}; IC {}",
+                super::range::of_ship(s.ship.as_ref()),
                 param.symbol(),
                 s.base.params.except(&[param]),
                 settings(&s.base),

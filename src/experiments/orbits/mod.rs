@@ -206,10 +206,7 @@ impl OrbitContinuationSpec {
                     state[0], state[1], state[2], state[3]
                 ),
             };
-            let of = s
-                .ship
-                .as_ref()
-                .map_or_else(String::new, |ship| format!(" of {}", ship.name));
+            let of = super::range::of_ship(s.ship.as_ref());
             format!(
                 "periodic orbits{of} continued in {} over [{}, {}], {start} — {}; {}",
                 s.param.symbol(),

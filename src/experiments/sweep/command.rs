@@ -62,15 +62,13 @@ impl VerifiedCommand for SweepCommand {
     }
 
     fn experiment_by(&self, method: Method) -> Result<Sweep, Failure> {
+        let model = self.model.chosen()?;
         let base = RunSpec {
             method,
-            ..self
-                .integration
-                .spec(self.model.pendulum(
-                "a sweep's runs are integrated by the ensemble engine, which has the paper's pendulum only so far",
-            )?, State::from(IC_A))
+            ..self.integration.spec_of(&model, State::from(IC_A))
         };
         let mut spec = SweepSpec::new(base, self.range.range(81));
+        spec.ship = model.ship;
         spec.ics = NamedIc::labelled(&self.ic);
         spec.tracking = self.tracking;
         spec.diagnostics.lyapunov = self.lyapunov;

@@ -22,14 +22,15 @@ pub(crate) mod recording;
 #[cfg(test)]
 mod tests;
 
-use super::runs::{run_points, RunPoints, Schedule};
+use super::runs::{run_points, settled_exponent, RunPoints, Schedule};
 use super::tracking::{check_roll_seed, Pass, PassPoint, ROLL_SEED};
 use super::ScanSetting;
 use super::{settings, ExperimentError, ExperimentResult, ExperimentSpec, NamedIc, ParamRange};
 use crate::analysis::regime::Regime;
 use crate::analysis::{Diagnosis, DiagnosticsOptions};
-use crate::model::{Params, PitchRoll, State};
-use crate::simulation::{Ending, Run, RunSpec};
+use crate::model::ship::ShipSpec;
+use crate::model::State;
+use crate::simulation::{Ending, ModelChoice, Run, RunSpec};
 use crate::work::{columns, number, optional, Completeness, Table};
 use std::fmt;
 use std::str::FromStr;
@@ -112,6 +113,10 @@ pub struct SweepSpec {
     /// Draw the first-order theory's branches over the points (`--overlay`).
     #[serde(default)]
     pub overlay: bool,
+    /// The ship whose runs these are, its righting curve and roll damping in place of the
+    /// pendulum's (`None`: the paper's pendulum).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ship: Option<ShipSpec>,
 }
 
 impl SweepSpec {
@@ -127,6 +132,7 @@ impl SweepSpec {
             roll_seed: ROLL_SEED,
             title: None,
             overlay: false,
+            ship: None,
         }
     }
 
@@ -141,6 +147,14 @@ impl SweepSpec {
             ));
         }
         check_roll_seed(self.roll_seed)?;
+        if let (Some(ship), true) = (&self.ship, self.overlay) {
+            return Err(ExperimentError::setting(
+                ScanSetting::Option("ship"),
+                format!("{:?}", ship.name),
+                "the first-order theory (--overlay) is the paper pendulum's: its slow flow is \
+                 not derived for a ship's curve",
+            ));
+        }
         let starts = self
             .ics
             .iter()
@@ -150,6 +164,7 @@ impl SweepSpec {
             spec: self.clone(),
             starts,
             values: self.range.values(),
+            model: ModelChoice::of(self.ship.as_ref()),
         })
     }
 }
@@ -162,6 +177,8 @@ pub struct Sweep {
     starts: Vec<Run>,
     /// The parameter's values, `from` → `to`.
     values: Vec<f64>,
+    /// The model of the runs.
+    model: ModelChoice,
 }
 
 impl Sweep {
@@ -211,6 +228,10 @@ impl RunPoints for Sweep {
         self.spec.diagnostics
     }
 
+    fn model(&self) -> ModelChoice {
+        self.model
+    }
+
     fn typical_run(&self) -> &Run {
         &self.starts[0]
     }
@@ -223,13 +244,7 @@ impl RunPoints for Sweep {
     fn point_of(&self, index: usize, run: &Run, diagnosis: &Diagnosis) -> SweepRow {
         let label = &self.spec.ics[index % self.spec.ics.len()].label;
         let value = run.params().get(self.spec.range.param);
-        SweepRow::new(
-            value,
-            label,
-            run.initial(),
-            diagnosis,
-            (run.params(), run.spec().dt),
-        )
+        SweepRow::new(value, label, run.initial(), diagnosis, (self.model, run))
     }
 
     fn pass(&self, pass: usize) -> Pass {
@@ -252,17 +267,12 @@ impl RunPoints for Sweep {
         } else {
             "down"
         };
-        let params = self
-            .spec
-            .base
-            .params
-            .with(self.spec.range.param, point.value);
         SweepRow::new(
             point.value,
             label,
             point.initial,
             &point.diagnosis,
-            (&params, self.spec.base.dt),
+            (self.model, &self.run_at(point.value, 0)),
         )
     }
 
@@ -317,18 +327,16 @@ pub struct SweepRow {
 }
 
 impl SweepRow {
-    /// The row of a run at `params` (step `dt`) from `initial`; with the exponent, the
-    /// settled orbit's Floquet exponent beside it.
+    /// The row of `run` (of `model`, at the point's parameters) from `initial`; with the
+    /// exponent, the settled orbit's Floquet exponent beside it.
     fn new(
         value: f64,
         ic: &str,
         initial: State,
         d: &Diagnosis,
-        (params, dt): (&Params, f64),
+        (model, run): (ModelChoice, &Run),
     ) -> Self {
-        let floquet_exponent = PitchRoll::new(*params)
-            .ok()
-            .and_then(|system| crate::continuation::settled_exponent(&system, dt, d));
+        let floquet_exponent = settled_exponent(model, run, d);
         Self {
             value,
             ic: ic.to_string(),
@@ -387,7 +395,8 @@ impl SweepResult {
     pub fn default_title(spec: &SweepSpec) -> String {
         let param = spec.range.param;
         format!(
-            "a₁, a₂ vs {} — {}; {}",
+            "a₁, a₂{} vs {} — {}; {}",
+            super::range::of_ship(spec.ship.as_ref()),
             param.symbol(),
             spec.base.params.except(&[param]),
             settings(&spec.base)
