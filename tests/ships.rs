@@ -12,7 +12,8 @@
 //! `examples/ships/box_barge.toml` is what its script computes and, up to deck-edge
 //! immersion, the wall-sided formula; it runs.
 //!
-//! Cost: seven runs of T ≤ 3000 and two continuations; under 10 s.
+//! Cost: about 40 runs of T ≤ 3000 (most in the sweeps, atlases and diagrams of the ship and
+//! the pendulum) and three continuations; 8 s one test at a time.
 
 mod common;
 
@@ -208,11 +209,12 @@ fn a_ship_is_refused_by_name_where_only_the_pendulum_is_modelled_yet() {
         "name = \"softening\"\nsource = \"test\"\n[righting]\npolynomial = [1.0, -0.2]\n",
     )
     .unwrap();
-    let engine = "integrated by the ensemble engine, which has the paper's pendulum only so far";
+    let engine = "the paper's pendulum's only so far; run, continue, sweep, atlas and bifurcation \
+                  take a ship";
     let theory =
         "is the paper's pendulum's alone: its slow flow is derived for the restoring sin φ";
     let range = ["--param", "omega2", "--from", "0.44", "--to", "0.52"];
-    let cases: [(Vec<&str>, &str); 7] = [
+    let cases: [(Vec<&str>, &str); 6] = [
         (vec!["basin"], engine),
         ([&["integrity"][..], &range].concat(), engine),
         (vec!["transient"], engine),
@@ -220,10 +222,6 @@ fn a_ship_is_refused_by_name_where_only_the_pendulum_is_modelled_yet() {
         (
             [&["sweep"][..], &range, &["--overlay"]].concat(),
             "the first-order theory (--overlay) is the paper pendulum's",
-        ),
-        (
-            [&["continue"][..], &range, &["--with-sweep"]].concat(),
-            "has no sweep beside it yet",
         ),
         ([&["continue"][..], &range, &["--overlay"]].concat(), theory),
     ];
@@ -328,6 +326,17 @@ fn a_ships_sweep_is_its_runs_and_its_atlas_and_bifurcation_diagram_are_its_own()
             "3",
         ],
         &[&sweep[..], &["--continuation", "up"]].concat(),
+        &[
+            "continue",
+            "--param",
+            "omega2",
+            "--from",
+            "0.44",
+            "--to",
+            "0.52",
+            "--with-sweep",
+            "3",
+        ],
     ] {
         let ours = table(dir.path(), "ship", &[args, &ship].concat());
         let theirs = table(dir.path(), "paper", args);

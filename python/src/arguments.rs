@@ -407,7 +407,7 @@ impl ContinueArgs {
             .integration
             .spec_capsizing_at(params, State::zeros(), capsize_degrees);
         let mut spec = OrbitContinuationSpec::new(base, param, self.start, self.stop);
-        spec.ship = ship;
+        spec.ship = ship.clone();
         if let Some(ic) = self.from_ic {
             spec.start = Start::FromIc {
                 state: State::from(ic),
@@ -423,9 +423,11 @@ impl ContinueArgs {
         if let Some(points) = self.with_sweep {
             spec.sweep = Some(
                 pitchroll::experiments::orbits::beside_sweep(
-                    self.integration.spec(params, State::from(IC_A)),
+                    self.integration
+                        .spec_capsizing_at(params, State::from(IC_A), capsize_degrees),
                     ParamRange::new(param, self.start, self.stop, points),
                     !self.full_length,
+                    ship,
                 )
                 .map_err(invalid)?,
             );

@@ -55,11 +55,11 @@ impl VerifiedCommand for BasinCommand {
     fn experiment_by(&self, method: Method) -> Result<Basin, Failure> {
         let base = RunSpec {
             method,
-            ..self
-                .integration
-                .spec(self.model.pendulum(
-                "a basin's runs are integrated by the ensemble engine, which has the paper's pendulum only so far",
-            )?, State::from(IC_A))
+            ..self.integration.spec(
+                self.model
+                    .pendulum("a basin's cells are the paper's pendulum's only so far")?,
+                State::from(IC_A),
+            )
         };
         let mut spec = self.plane.basin(base)?;
         spec.diagnostics.early_stop = !self.options.engine.full_length;

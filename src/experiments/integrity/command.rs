@@ -37,9 +37,8 @@ impl ExperimentCommand for IntegrityCommand {
 
     fn experiment(&self) -> Result<Integrity, Failure> {
         let base = self.integration.spec_capsizing_at(
-            self.model.pendulum(
-                "an integrity study's runs are integrated by the ensemble engine, which has the paper's pendulum only so far",
-            )?,
+            self.model
+                .pendulum("an integrity study's basins are the paper's pendulum's only so far")?,
             State::from(IC_A),
             CAPSIZE_ANGLE.to_degrees(),
         );

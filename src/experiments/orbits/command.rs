@@ -59,7 +59,7 @@ impl ContinueCommand {
                 .spec_capsizing_at(params, State::zeros(), model.capsize_degrees);
         let mut spec = OrbitContinuationSpec::new(base, self.param, self.from, self.to);
         spec.overlay = self.overlay;
-        spec.ship = model.ship;
+        spec.ship = model.ship.clone();
         if let Some(ic) = self.from_ic {
             spec.start = Start::FromIc {
                 state: State::from(ic),
@@ -69,9 +69,10 @@ impl ContinueCommand {
         if let Some(points) = self.with_sweep {
             spec.sweep = Some(
                 beside_sweep(
-                    self.integration.spec(params, State::from(IC_A)),
+                    self.integration.spec_of(&model, State::from(IC_A)),
                     ParamRange::new(self.param, self.from, self.to, points),
                     !self.options.engine.full_length,
+                    model.ship.clone(),
                 )
                 .map_err(|e| Failure::refused(format!("invalid --with-sweep {e}")))?,
             );

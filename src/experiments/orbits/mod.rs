@@ -43,13 +43,14 @@ use nalgebra::Complex;
 pub const MAX_START_PERIOD: u32 = 64;
 
 /// The paper's sweep over a continuation's range (ICs A and B from `base`, `range.points`
-/// values), to draw over its branches (`--with-sweep`); `early_stop` ends each run once it
-/// has settled. Refused: a number of values outside 1 to [`MAX_POINTS`] (the refusal starts
+/// values), to draw over its branches (`--with-sweep`), of the continuation's ship (`None`:
+/// the pendulum); `early_stop` ends each run once it has settled. Refused: a number of values outside 1 to [`MAX_POINTS`] (the refusal starts
 /// with the number).
 pub fn beside_sweep(
     base: RunSpec,
     range: ParamRange,
     early_stop: bool,
+    ship: Option<ShipSpec>,
 ) -> Result<SweepSpec, String> {
     let points = range.points;
     if !(1..=MAX_POINTS).contains(&points) {
@@ -57,6 +58,7 @@ pub fn beside_sweep(
     }
     let mut sweep = SweepSpec::new(base, range);
     sweep.diagnostics.early_stop = early_stop;
+    sweep.ship = ship;
     Ok(sweep)
 }
 
@@ -165,6 +167,22 @@ impl OrbitContinuationSpec {
             }
             .validate()?;
         }
+        if let Some(sweep) = self.sweep.as_ref().filter(|s| s.ship != self.ship) {
+            let name = |ship: &Option<ShipSpec>| {
+                ship.as_ref().map_or_else(
+                    || "the paper's pendulum".to_owned(),
+                    |s| format!("{:?}", s.name),
+                )
+            };
+            return Err(ExperimentError::setting(
+                ScanSetting::Option("with_sweep"),
+                name(&sweep.ship),
+                format!(
+                    "the sweep beside the orbits must be of their model, {}",
+                    name(&self.ship)
+                ),
+            ));
+        }
         if let Some(ship) = &self.ship {
             let refused = |why: &str| {
                 ExperimentError::setting(
@@ -173,13 +191,6 @@ impl OrbitContinuationSpec {
                     why,
                 )
             };
-            if self.sweep.is_some() {
-                return Err(refused(
-                    "a ship's continuation has no sweep beside it yet: a sweep's runs are \
-                     integrated by the ensemble engine, which has the paper's pendulum only so \
-                     far",
-                ));
-            }
             if self.overlay {
                 return Err(refused(
                     "the first-order theory it would be drawn over is the paper's pendulum's \

@@ -238,3 +238,26 @@ fn stable_orbits_are_the_attractors_the_runs_find() {
         );
     }
 }
+
+#[test]
+fn the_sweep_beside_the_orbits_is_of_their_model() {
+    // A ship's orbits with the pendulum's sweep beside them, and the pendulum's with a
+    // ship's, are refused by name; the same ship's sweep is taken.
+    let ship = crate::model::ship::test_ships()[0].clone();
+    let base = RunSpec::paper(Params::default(), State::zeros());
+    let range = ParamRange::new(Param::Omega2, 0.44, 0.52, 3);
+    let sweep_of = |ship: Option<ShipSpec>| beside_sweep(base, range, true, ship).unwrap();
+    let spec = |orbits: Option<ShipSpec>, sweep: Option<ShipSpec>| OrbitContinuationSpec {
+        ship: orbits,
+        sweep: Some(sweep_of(sweep)),
+        ..OrbitContinuationSpec::new(base, Param::Omega2, 0.44, 0.52)
+    };
+    for (orbits, sweep) in [(Some(ship.clone()), None), (None, Some(ship.clone()))] {
+        let refused = spec(orbits, sweep).validate().unwrap_err().to_string();
+        assert!(
+            refused.contains("with_sweep") && refused.contains("must be of their model"),
+            "{refused}"
+        );
+    }
+    assert!(spec(Some(ship.clone()), Some(ship)).validate().is_ok());
+}

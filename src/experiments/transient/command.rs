@@ -123,11 +123,11 @@ impl ExperimentCommand for TransientCommand {
                 "--cloud streams the whole ensemble as it runs, which a shard does not hold:                  run it without --shard, or shard it without --cloud",
             ));
         }
-        let base = self
-            .integration
-            .spec(self.model.pendulum(
-                "the transient's runs are integrated by the ensemble engine, which has the paper's pendulum only so far",
-            )?, State::from(IC_A));
+        let base = self.integration.spec(
+            self.model
+                .pendulum("a transient study's ensembles are the paper's pendulum's only so far")?,
+            State::from(IC_A),
+        );
         let plane = self.plane.basin(base)?;
         let ensemble = if self.grid {
             Ensemble::Plane {
