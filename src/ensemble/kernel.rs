@@ -432,32 +432,9 @@ mod tests {
 
     #[test]
     fn lanes_of_different_systems_follow_the_scalar_rk4_and_its_tangent_equations() {
-        // Each system off the paper's values (ω1 ≠ 1, c1 ≠ c2, f2 ≠ 0).
-        use crate::model::OFF_PAPER;
-        let systems = [
-            OFF_PAPER,
-            Params {
-                omega1: 0.8,
-                c1: 0.002,
-                c2: 0.011,
-                f2: 0.02,
-                ..OFF_PAPER
-            },
-            Params {
-                omega2: 0.45,
-                omega: 0.93,
-                f1: 0.02,
-                ..OFF_PAPER
-            },
-            Params {
-                omega1: 1.5,
-                omega2: 0.7,
-                f2: 0.0,
-                ..OFF_PAPER
-            },
-        ];
-        let (state, tangent) =
-            lanes_against_the_plain_path(systems.map(|p| PitchRoll::new(p).unwrap()));
+        // Each system off the paper's values (ω1 ≠ 1 and c1 ≠ c2 in each, f2 ≠ 0 in three).
+        let systems = crate::model::OFF_PAPER_LANES.map(|p| PitchRoll::new(p).unwrap());
+        let (state, tangent) = lanes_against_the_plain_path(systems);
         assert!(state <= 1e-12, "states {state:e} apart");
         assert!(tangent <= 1e-11, "tangent vectors {tangent:e} apart");
     }
@@ -467,25 +444,7 @@ mod tests {
         // Four ships side by side — polynomial and table curves, with and without nonlinear
         // damping — each at parameters off the paper's values.
         use crate::model::ship::{test_ships, Ship};
-        use crate::model::OFF_PAPER;
-        let ships = test_ships();
-        let params = [
-            OFF_PAPER,
-            Params {
-                omega1: 0.8,
-                c1: 0.002,
-                c2: 0.011,
-                f2: 0.02,
-                ..OFF_PAPER
-            },
-            Params {
-                omega2: 0.45,
-                omega: 0.93,
-                f1: 0.02,
-                ..OFF_PAPER
-            },
-            OFF_PAPER,
-        ];
+        let (params, ships) = (crate::model::OFF_PAPER_LANES, test_ships());
         let models = std::array::from_fn(|i| Ship::new(params[i], ships[i]));
         let (state, tangent) = lanes_against_the_plain_path(models);
         assert!(state <= 1e-12, "states {state:e} apart");

@@ -540,6 +540,33 @@ pub(crate) const OFF_PAPER: Params = Params {
     omega: 1.22,
 };
 
+/// Four systems off the paper's special values, each its own (ω1 above and below 1, the
+/// dampings swapped, another Ω and ω2, the roll forcing on and off), for the tests of lanes
+/// side by side.
+#[cfg(test)]
+pub(crate) const OFF_PAPER_LANES: [Params; 4] = [
+    OFF_PAPER,
+    Params {
+        omega1: 0.8,
+        c1: 0.002,
+        c2: 0.011,
+        f2: 0.02,
+        ..OFF_PAPER
+    },
+    Params {
+        omega2: 0.45,
+        omega: 0.93,
+        f1: 0.02,
+        ..OFF_PAPER
+    },
+    Params {
+        omega1: 1.5,
+        omega2: 0.7,
+        f2: 0.0,
+        ..OFF_PAPER
+    },
+];
+
 #[cfg(test)]
 mod tests {
     use super::*;

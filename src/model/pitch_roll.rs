@@ -386,34 +386,13 @@ impl LaneModel for PitchRoll {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::OFF_PAPER;
+    use crate::model::OFF_PAPER_LANES;
 
     #[test]
     fn the_lane_form_is_the_scalar_form_to_rounding_off_the_papers_values() {
-        // Four systems, none at the paper's special values (ω1 ≠ 1, c1 ≠ c2, f2 ≠ 0), at
+        // Four systems off the paper's special values (ω1 ≠ 1 and c1 ≠ c2 in each, f2 ≠ 0 in three), at
         // states far from rest and several forcing phases.
-        let models = [
-            OFF_PAPER,
-            Params {
-                omega1: 0.8,
-                c1: 0.002,
-                c2: 0.011,
-                f2: 0.02,
-                ..OFF_PAPER
-            },
-            Params {
-                omega2: 0.45,
-                omega: 0.93,
-                f1: 0.02,
-                ..OFF_PAPER
-            },
-            Params {
-                omega1: 1.5,
-                omega2: 0.7,
-                ..OFF_PAPER
-            },
-        ]
-        .map(|p| PitchRoll::new(p).unwrap());
+        let models = OFF_PAPER_LANES.map(|p| PitchRoll::new(p).unwrap());
         let states = [
             State::new(0.2, 0.04, 0.1, 0.02),
             State::new(-0.3, 0.2, 1.1, -0.3),

@@ -657,27 +657,7 @@ mod tests {
         // Four ships side by side (polynomial and table curves, with and without nonlinear
         // damping), none at the paper's special values, at states far from rest.
         use crate::model::lanes::lane_form_against_scalar;
-        use crate::model::OFF_PAPER;
-        let ships = test_ships();
-        let params = [
-            OFF_PAPER,
-            Params {
-                omega1: 0.8,
-                c1: 0.002,
-                c2: 0.011,
-                f2: 0.02,
-                ..OFF_PAPER
-            },
-            Params {
-                omega2: 0.45,
-                omega: 0.93,
-                ..OFF_PAPER
-            },
-            Params {
-                omega1: 1.5,
-                ..OFF_PAPER
-            },
-        ];
+        let (params, ships) = (crate::model::OFF_PAPER_LANES, test_ships());
         let models = std::array::from_fn(|i| Ship::new(params[i], ships[i]));
         for y in states().take(12) {
             let four = [y, -y, y * 0.5, State::new(y[0], -y[1], 1.3 * y[2], y[3])];
