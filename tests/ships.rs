@@ -5,15 +5,17 @@
 //! before any work (exit 2, nothing written).
 //!
 //! `pitchroll continue --ship`: the ship's orbits continued, its no-roll orbit flipping where
-//! the pendulum's does and its roll branches its own. `sweep`, `atlas` and `bifurcation
-//! --ship`: a sweep's points (the engine's lanes) are `run --ship`'s (the plain path) to
-//! rounding. Every command that has the pendulum only so far refuses a ship by name.
+//! the pendulum's does and its roll branches its own. Every experiment with `--ship`: a
+//! sweep's points (the engine's lanes) are `run --ship`'s (the plain path) to rounding and
+//! DOP853's to 1e-6 (`verify`); an atlas, a bifurcation diagram, a tracked sweep, the orbits
+//! with their sweep, a basin, an integrity study and a transient study are the ship's own.
+//! `theory` and `--overlay`, the pendulum's alone, refuse a ship by name.
 //!
 //! `examples/ships/box_barge.toml` is what its script computes and, up to deck-edge
 //! immersion, the wall-sided formula; it runs.
 //!
-//! Cost: about 40 runs of T ≤ 3000 (most in the sweeps, atlases and diagrams of the ship and
-//! the pendulum) and three continuations; 8 s one test at a time.
+//! Cost: about 200 runs of T ≤ 3000 (most in the experiments of the ship and the pendulum,
+//! at T = 600) and four continuations; 8 s one test at a time.
 
 mod common;
 
@@ -202,22 +204,17 @@ fn a_ships_orbits_are_continued_with_their_flips_and_floquet_multipliers() {
 }
 
 #[test]
-fn a_ship_is_refused_by_name_where_only_the_pendulum_is_modelled_yet() {
+fn the_first_order_theory_refuses_a_ship_by_name() {
     let dir = common::temp_dir();
     std::fs::write(
         dir.path().join("soft.toml"),
         "name = \"softening\"\nsource = \"test\"\n[righting]\npolynomial = [1.0, -0.2]\n",
     )
     .unwrap();
-    let engine = "the paper's pendulum's only so far; run, continue, sweep, atlas and bifurcation \
-                  take a ship";
     let theory =
         "is the paper's pendulum's alone: its slow flow is derived for the restoring sin φ";
     let range = ["--param", "omega2", "--from", "0.44", "--to", "0.52"];
-    let cases: [(Vec<&str>, &str); 6] = [
-        (vec!["basin"], engine),
-        ([&["integrity"][..], &range].concat(), engine),
-        (vec!["transient"], engine),
+    let cases: [(Vec<&str>, &str); 3] = [
         ([&["theory"][..], &range].concat(), theory),
         (
             [&["sweep"][..], &range, &["--overlay"]].concat(),
@@ -259,7 +256,7 @@ fn table(dir: &std::path::Path, name: &str, args: &[&str]) -> Vec<Vec<String>> {
 }
 
 #[test]
-fn a_ships_sweep_is_its_runs_and_its_atlas_and_bifurcation_diagram_are_its_own() {
+fn a_ships_sweep_is_its_runs_and_its_other_experiments_are_its_own() {
     // The sweep's points (in the engine's lanes) against `run --ship` at each value (the
     // plain path, integrated one run at a time): the same amplitudes to rounding.
     let dir = common::temp_dir();
@@ -303,9 +300,35 @@ fn a_ships_sweep_is_its_runs_and_its_atlas_and_bifurcation_diagram_are_its_own()
         compared += 1;
     }
     assert_eq!(compared, 3);
+    // `verify`: the ship's sweep by RK4 in the lanes and by DOP853 on the plain path.
+    let verified = common::output_of(
+        common::pitchroll()
+            .current_dir(dir.path())
+            .args([
+                "verify", "sweep", "--param", "omega2", "--from", "0.44", "--to", "0.52",
+            ])
+            .args(["--points", "3", "--t-end", "600", "--csv", "verify.csv"])
+            .args(ship),
+    );
+    common::succeeded(&verified);
+    let said = String::from_utf8_lossy(&verified.stdout);
+    assert!(said.contains("0 of 6 points change their fate"), "{said}");
+    let largest = |what: &str| -> f64 {
+        let line = said.lines().find(|l| l.starts_with(what)).unwrap();
+        line[what.len()..]
+            .split_whitespace()
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    for what in ["largest |Δa1| = ", "largest |Δa2| = "] {
+        assert!(largest(what) < 1e-6, "{what}{}: {said}", largest(what));
+    }
     let paper = table(dir.path(), "paper-sweep", &sweep);
     assert_ne!(rows, paper, "the ship's sweep is the pendulum's");
-    // The atlas and the bifurcation diagram run on the ship, and differ from the pendulum's.
+    // The atlas, the bifurcation diagram, a tracked sweep, the orbits with their sweep, a basin
+    // and an integrity study run on the ship, and differ from the pendulum's.
     for args in [
         &[
             "atlas",
@@ -337,6 +360,23 @@ fn a_ships_sweep_is_its_runs_and_its_atlas_and_bifurcation_diagram_are_its_own()
             "--with-sweep",
             "3",
         ],
+        &["basin", "--res", "6x5", "--t-end", "600"],
+        &[
+            "integrity",
+            "--param",
+            "f1",
+            "--from",
+            "0.002",
+            "--to",
+            "0.01",
+            "--points",
+            "2",
+            "--res",
+            "5x4",
+            "--t-end",
+            "600",
+        ],
+        &["transient", "--n", "16", "--t-end", "600"],
     ] {
         let ours = table(dir.path(), "ship", &[args, &ship].concat());
         let theirs = table(dir.path(), "paper", args);

@@ -417,6 +417,7 @@ def sweep(
     f1: float = _DEFAULT["f1"],
     f2: float = _DEFAULT["f2"],
     omega: float = _DEFAULT["omega"],
+    ship: ShipArg = None,
     t_end: float = 3000.0,
     dt: float = 0.01,
     steady_fraction: float = 0.1,
@@ -442,7 +443,8 @@ def sweep(
     largest Lyapunov exponent; ``full_length`` runs every point to ``t_end`` as the paper
     does, rather than ending a run once it has settled on a periodic orbit. The model's
     parameters and the run's settings are the other keywords (``capsize_angle`` in degrees,
-    default 90)."""
+    default 90; a ship's, with ``ship`` as in :func:`run`, its curve's angle of vanishing
+    stability)."""
     args = {
         "param": _text("param", param),
         "start": _real("start", start),
@@ -451,6 +453,7 @@ def sweep(
         "model": _model(
             omega1=omega1, omega2=omega2, c1=c1, c2=c2, f1=f1, f2=f2, omega=omega
         ),
+        "ship": _ship(ship),
         "integration": _integration(
             t_end, dt, steady_fraction, capsize_angle, method, rtol, atol
         ),
@@ -471,6 +474,7 @@ def basin(
     f1: float = _DEFAULT["f1"],
     f2: float = _DEFAULT["f2"],
     omega: float = _DEFAULT["omega"],
+    ship: ShipArg = None,
     t_end: float = 3000.0,
     dt: float = 0.01,
     steady_fraction: float = 0.1,
@@ -497,11 +501,13 @@ def basin(
     labels are ``result.labels``, an ``(ny, nx)`` array.
 
     ``recurrence`` labels a cell as soon as it follows an attractor pilot cells found (much
-    faster at low damping); ``full_length`` runs every cell to ``t_end``."""
+    faster at low damping); ``full_length`` runs every cell to ``t_end``. ``ship`` runs a ship,
+    as in :func:`run`."""
     args = {
         "model": _model(
             omega1=omega1, omega2=omega2, c1=c1, c2=c2, f1=f1, f2=f2, omega=omega
         ),
+        "ship": _ship(ship),
         "integration": _integration(
             t_end, dt, steady_fraction, capsize_angle, method, rtol, atol
         ),
@@ -523,6 +529,7 @@ def atlas(
     f1: float = _DEFAULT["f1"],
     f2: float = _DEFAULT["f2"],
     omega: float = _DEFAULT["omega"],
+    ship: ShipArg = None,
     t_end: float = 3000.0,
     dt: float = 0.01,
     steady_fraction: float = 0.1,
@@ -538,11 +545,13 @@ def atlas(
     """A parameter plane's regimes (``pitchroll atlas``): every cell of the grid ``x`` × ``y``
     — each ``(param, start, stop, points)`` or ``"param:start:stop:points"`` — run from each
     initial condition (default: A and B), with its regime, period, a1 and a2.
-    ``continuation="rows"`` starts each cell from its left neighbour's final state."""
+    ``continuation="rows"`` starts each cell from its left neighbour's final state. ``ship``
+    runs a ship, as in :func:`run`."""
     args = {
         "model": _model(
             omega1=omega1, omega2=omega2, c1=c1, c2=c2, f1=f1, f2=f2, omega=omega
         ),
+        "ship": _ship(ship),
         "integration": _integration(t_end, dt, steady_fraction, capsize_angle),
         "x": _range("x", x),
         "y": _range("y", y),
@@ -567,6 +576,7 @@ def bifurcation(
     f1: float = _DEFAULT["f1"],
     f2: float = _DEFAULT["f2"],
     omega: float = _DEFAULT["omega"],
+    ship: ShipArg = None,
     t_end: float = 3000.0,
     dt: float = 0.01,
     steady_fraction: float = 0.1,
@@ -583,11 +593,13 @@ def bifurcation(
 ) -> BifurcationResult:
     """A stroboscopic bifurcation diagram (``pitchroll bifurcation``): the steady sections of
     the run from ``ic`` at each of ``points`` values of ``param``, one row per section.
-    ``continuation`` starts each value from the previous one's final state."""
+    ``continuation`` starts each value from the previous one's final state. ``ship`` runs a
+    ship, as in :func:`run`."""
     args = {
         "model": _model(
             omega1=omega1, omega2=omega2, c1=c1, c2=c2, f1=f1, f2=f2, omega=omega
         ),
+        "ship": _ship(ship),
         "integration": _integration(
             t_end, dt, steady_fraction, capsize_angle, method, rtol, atol
         ),
@@ -614,6 +626,7 @@ def integrity(
     f1: float = _DEFAULT["f1"],
     f2: float = _DEFAULT["f2"],
     omega: float = _DEFAULT["omega"],
+    ship: ShipArg = None,
     t_end: float = 3000.0,
     dt: float = 0.01,
     steady_fraction: float = 0.1,
@@ -630,11 +643,14 @@ def integrity(
 ) -> IntegrityResult:
     """Safe-basin integrity (``pitchroll integrity``): the share of the plane's initial
     conditions that do not capsize (beyond ``capsize_angle``, default 40°) at each of
-    ``points`` values of ``param`` — the basin's integrity curve and its erosion."""
+    ``points`` values of ``param`` — the basin's integrity curve and its erosion. ``ship``
+    runs a ship, as in :func:`run` (capsize at 40° or at its curve's angle of vanishing
+    stability, whichever is smaller)."""
     args = {
         "model": _model(
             omega1=omega1, omega2=omega2, c1=c1, c2=c2, f1=f1, f2=f2, omega=omega
         ),
+        "ship": _ship(ship),
         "integration": _integration(t_end, dt, steady_fraction, capsize_angle),
         "range": _range("range", (param, start, stop, points)),
         "plane": _plane_grid(plane, x_range, y_range, res, ic),
@@ -677,7 +693,8 @@ def continue_orbit(
     rest), or with ``from_ic`` from the orbit of ``period`` forcing periods near where the
     run from that initial condition is at ``t_end``. ``with_sweep`` (a number of values, or
     ``True`` for 81) also runs the paper's sweep over the range, to draw over the branches.
-    ``ship`` continues a ship's orbits, as in :func:`run` (not beside ``with_sweep``)."""
+    ``ship`` continues a ship's orbits, as in :func:`run` (its own sweep beside them with
+    ``with_sweep``)."""
     if with_sweep is True:
         with_sweep = 81
     args = {
@@ -726,6 +743,7 @@ def transient(
     f1: float = _DEFAULT["f1"],
     f2: float = _DEFAULT["f2"],
     omega: float = _DEFAULT["omega"],
+    ship: ShipArg = None,
     t_end: float = 3000.0,
     dt: float = 0.01,
     steady_fraction: float = 0.1,
@@ -757,11 +775,12 @@ def transient(
     section time it was farther than δ from its orbit; the survival of the transients, their
     escape rates with bootstrap intervals (``resamples``; the tail from ``tail_from``, default
     the median lifetime) and the saddle's states (at ``saddle_at``, default ``t_end``/4) are
-    the companion tables."""
+    the companion tables. ``ship`` runs a ship, as in :func:`run`."""
     args = {
         "model": _model(
             omega1=omega1, omega2=omega2, c1=c1, c2=c2, f1=f1, f2=f2, omega=omega
         ),
+        "ship": _ship(ship),
         "integration": _integration(t_end, dt, steady_fraction, capsize_angle),
         "plane": _plane_grid(plane, x_range, y_range, res, ic),
         "n": _count("n", n),

@@ -54,10 +54,6 @@ impl<'a, 'py> FromPyObject<'a, 'py> for Model {
 }
 
 impl Model {
-    pub(crate) fn params(&self) -> Params {
-        self.0
-    }
-
     /// The model with `ship=` ([`ShipArg`]): the parameters (`c2` the ship's `[damping]
     /// linear` when it gives one), the ship, and the capsize angle's default in degrees (the
     /// curve's angle of vanishing stability). Refused: a `c2` other than the default beside a
@@ -121,19 +117,9 @@ pub struct Integration {
 }
 
 impl Integration {
-    /// The run specification for `params` from `initial`, as `--t-end`, `--dt`,
-    /// `--steady-fraction` and `--capsize-angle` make it (capsize at 90° unless told).
-    pub(crate) fn spec(&self, params: Params, initial: State) -> RunSpec {
-        self.spec_capsizing_at(params, initial, 90.0)
-    }
-
-    /// [`Integration::spec`] integrated by the method named, as `--method`, `--rtol` and
-    /// `--atol` name it (for `run`, `sweep`, `basin` and `bifurcation`, which take them).
-    pub(crate) fn spec_by_method(&self, params: Params, initial: State) -> PyResult<RunSpec> {
-        self.spec_by_method_capsizing_at(params, initial, 90.0)
-    }
-
-    /// [`Integration::spec_by_method`] with `degrees` as the capsize angle's default.
+    /// [`Integration::spec_capsizing_at`] integrated by the method named, as `--method`,
+    /// `--rtol` and `--atol` name it (for `run`, `sweep`, `basin` and `bifurcation`, which
+    /// take them).
     pub(crate) fn spec_by_method_capsizing_at(
         &self,
         params: Params,
@@ -146,7 +132,9 @@ impl Integration {
         })
     }
 
-    /// [`Integration::spec`] with `degrees` as the capsize angle's default.
+    /// The run specification for `params` from `initial`, as `--t-end`, `--dt`,
+    /// `--steady-fraction` and `--capsize-angle` make it, `degrees` the capsize angle's
+    /// default (90°, or the model's own).
     pub(crate) fn spec_capsizing_at(
         &self,
         params: Params,
@@ -189,6 +177,7 @@ pub struct SweepArgs {
     stop: f64,
     points: usize,
     model: Model,
+    ship: Option<ShipArg>,
     integration: Integration,
     ics: Vec<[f64; 4]>,
     continuation: String,
@@ -199,11 +188,13 @@ pub struct SweepArgs {
 impl SweepArgs {
     /// The sweep, as `pitchroll sweep` makes it from the same flags.
     pub fn spec(&self) -> PyResult<SweepSpec> {
-        let base = self
-            .integration
-            .spec_by_method(self.model.params(), State::from(IC_A))?;
+        let (params, ship, degrees) = self.model.with_ship(self.ship.as_ref())?;
+        let base =
+            self.integration
+                .spec_by_method_capsizing_at(params, State::from(IC_A), degrees)?;
         let range = ParamRange::new(param(&self.param)?, self.start, self.stop, self.points);
         let mut spec = SweepSpec::new(base, range);
+        spec.ship = ship;
         spec.ics = NamedIc::labelled(&self.ics);
         spec.tracking = tracking(&self.continuation)?;
         spec.diagnostics.lyapunov = self.lyapunov;
@@ -255,6 +246,7 @@ impl Plane {
 #[pyo3(from_item_all)]
 pub struct BasinArgs {
     model: Model,
+    ship: Option<ShipArg>,
     integration: Integration,
     plane: Plane,
     recurrence: bool,
@@ -269,12 +261,14 @@ impl BasinArgs {
                 "recurrence and full_length exclude each other: recurrence ends cells early",
             ));
         }
-        let base = self
-            .integration
-            .spec_by_method(self.model.params(), State::from(IC_A))?;
+        let (params, ship, degrees) = self.model.with_ship(self.ship.as_ref())?;
+        let base =
+            self.integration
+                .spec_by_method_capsizing_at(params, State::from(IC_A), degrees)?;
         let mut spec = self.plane.basin(base)?;
         spec.diagnostics.early_stop = !self.full_length;
         spec.recurrence = self.recurrence;
+        spec.ship = ship;
         Ok(spec)
     }
 }
@@ -294,6 +288,7 @@ impl Range {
 #[pyo3(from_item_all)]
 pub struct AtlasArgs {
     model: Model,
+    ship: Option<ShipArg>,
     integration: Integration,
     x: Range,
     y: Range,
@@ -306,10 +301,12 @@ pub struct AtlasArgs {
 impl AtlasArgs {
     /// The atlas, as `pitchroll atlas` makes it from the same flags.
     pub fn spec(&self) -> PyResult<AtlasSpec> {
+        let (params, ship, degrees) = self.model.with_ship(self.ship.as_ref())?;
         let base = self
             .integration
-            .spec(self.model.params(), State::from(IC_A));
+            .spec_capsizing_at(params, State::from(IC_A), degrees);
         let mut spec = AtlasSpec::new(base, self.x.range()?, self.y.range()?);
+        spec.ship = ship;
         if !self.ics.is_empty() {
             spec.ics = NamedIc::labelled(&self.ics);
         }
@@ -333,6 +330,7 @@ impl AtlasArgs {
 #[pyo3(from_item_all)]
 pub struct BifurcationArgs {
     model: Model,
+    ship: Option<ShipArg>,
     integration: Integration,
     range: Range,
     ic: [f64; 4],
@@ -343,10 +341,12 @@ pub struct BifurcationArgs {
 impl BifurcationArgs {
     /// The diagram, as `pitchroll bifurcation` makes it from the same flags.
     pub fn spec(&self) -> PyResult<BifurcationSpec> {
-        let base = self
-            .integration
-            .spec_by_method(self.model.params(), State::from(self.ic))?;
+        let (params, ship, degrees) = self.model.with_ship(self.ship.as_ref())?;
+        let base =
+            self.integration
+                .spec_by_method_capsizing_at(params, State::from(self.ic), degrees)?;
         let mut spec = BifurcationSpec::new(base, self.range.range()?);
+        spec.ship = ship;
         spec.ic = NamedIc::new("IC", self.ic);
         spec.tracking = self.continuation;
         spec.early_stop = !self.full_length;
@@ -359,6 +359,7 @@ impl BifurcationArgs {
 #[pyo3(from_item_all)]
 pub struct IntegrityArgs {
     model: Model,
+    ship: Option<ShipArg>,
     integration: Integration,
     range: Range,
     plane: Plane,
@@ -369,13 +370,16 @@ impl IntegrityArgs {
     /// The study, as `pitchroll integrity` makes it from the same flags (capsize at 40°
     /// unless told).
     pub fn spec(&self) -> PyResult<IntegritySpec> {
+        let (params, ship, degrees) = self.model.with_ship(self.ship.as_ref())?;
+        // The study's own capsize angle, or a ship's angle of vanishing stability below it.
         let base = self.integration.spec_capsizing_at(
-            self.model.params(),
+            params,
             State::from(IC_A),
-            CAPSIZE_ANGLE.to_degrees(),
+            CAPSIZE_ANGLE.to_degrees().min(degrees),
         );
         let mut basin = self.plane.basin(base)?;
         basin.diagnostics.early_stop = !self.full_length;
+        basin.ship = ship;
         let mut spec = IntegritySpec::new(basin, self.range.range()?);
         spec.basin.base.capsize_angle = base.capsize_angle;
         Ok(spec)
@@ -441,6 +445,7 @@ impl ContinueArgs {
 #[pyo3(from_item_all)]
 pub struct TransientArgs {
     model: Model,
+    ship: Option<ShipArg>,
     integration: Integration,
     plane: Plane,
     n: usize,
@@ -464,9 +469,10 @@ impl TransientArgs {
                  or from the initial conditions given",
             ));
         }
+        let (params, ship, degrees) = self.model.with_ship(self.ship.as_ref())?;
         let base = self
             .integration
-            .spec(self.model.params(), State::from(IC_A));
+            .spec_capsizing_at(params, State::from(IC_A), degrees);
         let plane = self.plane.basin(base)?;
         let ensemble = match (&self.ics, self.grid) {
             (Some(ics), _) => Ensemble::Given(ics.clone()),
@@ -480,6 +486,7 @@ impl TransientArgs {
             },
         };
         let mut spec = TransientSpec::new(plane.base, ensemble);
+        spec.ship = ship;
         spec.deltas = self.delta.clone();
         spec.resamples = self.resamples;
         spec.seed = self.seed;

@@ -1,5 +1,6 @@
 """`ship=`: a ship's righting curve and roll damping, from a file or a dict of its keys, in
-`run` and `continue_orbit` — the command line's `--ship` numbers, bit for bit."""
+`run`, `continue_orbit` and every experiment — the command line's `--ship` numbers, bit for
+bit."""
 
 import json
 
@@ -47,6 +48,44 @@ def test_a_ships_orbits_are_continued_as_the_command_line_continues_them(cli, tm
     assert list(result.bifurcations["kind"]).count("flip") >= 2
 
 
+def test_a_ships_experiments_are_the_command_lines(
+    cli, tmp_path
+):
+    path = tmp_path / "soft.toml"
+    path.write_text(SOFT_TOML)
+    out = tmp_path / "cli"
+    ship = ["--ship", path, "--t-end", "600"]
+    omega2 = ["--param", "omega2", "--from", "0.44", "--to", "0.52"]
+    cli("sweep", *omega2, "--points", "3", *ship, "--csv", out / "s.csv")
+    cli("atlas", "--x", "omega2:0.44:0.52:3", "--y", "f1:0.002:0.008:2", *ship,
+        "--csv", out / "a.csv")
+    cli("bifurcation", *omega2, "--points", "3", *ship, "--csv", out / "b.csv")
+    cli("continue", *omega2, "--with-sweep", "3", *ship, "--csv", out / "c.csv")
+    sweep = pitchroll.sweep("omega2", 0.44, 0.52, 3, ship=SOFT, t_end=600.0)
+    assert_columns_equal(sweep.tables["main"], out / "s.csv")
+    atlas = pitchroll.atlas(("omega2", 0.44, 0.52, 3), ("f1", 0.002, 0.008, 2), ship=path,
+                            t_end=600.0)
+    assert_columns_equal(atlas.tables["main"], out / "a.csv")
+    diagram = pitchroll.bifurcation("omega2", 0.44, 0.52, 3, ship=SOFT, t_end=600.0)
+    assert_columns_equal(diagram.tables["main"], out / "b.csv")
+    orbits = pitchroll.continue_orbit("omega2", 0.44, 0.52, ship=SOFT, with_sweep=3,
+                                      t_end=600.0)
+    assert_columns_equal(orbits.sweep, out / "c.sweep.csv")
+    cli("basin", "--res", "6x5", *ship, "--csv", out / "basin.csv")
+    basin = pitchroll.basin(res=(6, 5), ship=SOFT, t_end=600.0)
+    assert_columns_equal(basin.tables["main"], out / "basin.csv")
+    cli("integrity", "--param", "f1", "--from", "0.002", "--to", "0.01", "--points", "2",
+        "--res", "5x4", *ship, "--csv", out / "i.csv")
+    integrity = pitchroll.integrity("f1", 0.002, 0.01, 2, res=(5, 4), ship=SOFT, t_end=600.0)
+    assert_columns_equal(integrity.tables["main"], out / "i.csv")
+    cli("transient", "--n", "16", *ship, "--csv", out / "t.csv")
+    transient = pitchroll.transient(n=16, ship=path, t_end=600.0)
+    assert_columns_equal(transient.tables["main"], out / "t.csv")
+    # The ship's, not the pendulum's (c2 the file's 0.004 in both).
+    pendulum = pitchroll.sweep("omega2", 0.44, 0.52, 3, t_end=600.0, c2=0.004)
+    assert not np.array_equal(sweep.tables["main"]["a2"], pendulum.tables["main"]["a2"])
+
+
 @pytest.mark.parametrize(
     "call, ship, needle",
     [
@@ -58,8 +97,8 @@ def test_a_ships_orbits_are_continued_as_the_command_line_continues_them(cli, tm
         (lambda ship: pitchroll.run(ship=ship, t_end=10.0), "missing.toml", "missing.toml"),
         (lambda ship: pitchroll.run(ship=ship, t_end=10.0, ramp="f1:0:0.01"), SOFT,
          "holds its parameters fixed"),
-        (lambda ship: pitchroll.continue_orbit("omega2", 0.4, 0.6, ship=ship, with_sweep=5),
-         SOFT, "no sweep beside it"),
+        (lambda ship: pitchroll.sweep("omega2", 0.4, 0.6, 3, ship=ship, c2=0.01), SOFT,
+         "both set c2"),
     ],
 )
 def test_a_bad_ship_or_a_contradicting_keyword_is_refused_before_any_work(call, ship, needle):

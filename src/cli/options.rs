@@ -79,7 +79,7 @@ impl ModelArgs {
         match &self.ship {
             None => Ok(self.params),
             Some(path) => Err(Failure::refused(format!(
-                "invalid --ship {}: {why}; run, continue, sweep, atlas and bifurcation take a ship",
+                "invalid --ship {}: {why}; every other command takes a ship",
                 path.display()
             ))),
         }
@@ -136,9 +136,8 @@ impl Args for ModelArgs {
                 .help(
                     "A ship described in this TOML file (its righting-arm curve and roll \
                      damping; see README, \"Your own ship\") in place of the paper's pendulum: \
-                     run, continue, sweep, atlas and bifurcation take one. Its [damping] linear \
-                     is c2 (then --c2 is \
-                     refused beside it); capsize is at the curve's first angle of vanishing \
+                     every command but theory takes one. Its [damping] linear is c2 (then --c2 \
+                     is refused beside it); capsize is at the curve's first angle of vanishing \
                      stability unless --capsize-angle says otherwise",
                 ),
         )

@@ -6,8 +6,9 @@ use super::attractors::{PilotAttractors, Signature};
 use super::{section_period, Basin, PILOT_CELLS};
 use crate::analysis::regime::Regime;
 use crate::analysis::Diagnosis;
+use crate::model::lanes::LaneModel;
 use crate::model::State;
-use crate::simulation::{Ending, Run};
+use crate::simulation::{Ending, Run, WithModel};
 use crate::work::{Control, Progress};
 
 /// What a basin keeps of one cell's run until it is clustered: its signature (see the module
@@ -53,16 +54,18 @@ fn unsettled(d: &Diagnosis, settle_tol: f64) -> Option<State> {
 }
 
 /// A chunk of cells as the ensemble engine's job source: each cell's run, then the
-/// continuations of those that end unsettled (before any new cell, so that cells finish soon).
-struct Cells<'a> {
+/// continuations of those that end unsettled (before any new cell, so that cells finish soon);
+/// runs of the model `model` makes of the paper model's.
+struct Cells<'a, M, F> {
     basin: &'a Basin,
+    model: F,
     /// Row-major indices of the cells.
     cells: &'a [usize],
     grid: (&'a [f64], &'a [f64]),
     /// Cells started so far.
     next: usize,
     /// Continuations waiting for a lane: the cell's position in the chunk, and its run.
-    continued: Vec<(usize, Run)>,
+    continued: Vec<(usize, Run<M>)>,
     extensions: Vec<u32>,
     results: Vec<Option<CellRun>>,
     progress: &'a dyn Progress,
@@ -70,19 +73,17 @@ struct Cells<'a> {
     known: Option<&'a PilotAttractors>,
 }
 
-impl crate::ensemble::Jobs for Cells<'_> {
-    type Model = crate::model::PitchRoll;
-    fn next(&mut self) -> Option<(usize, Run)> {
+impl<M: LaneModel, F: Fn(&Run) -> Run<M>> crate::ensemble::Jobs for Cells<'_, M, F> {
+    type Model = M;
+    fn next(&mut self) -> Option<(usize, Run<M>)> {
         if let Some(continued) = self.continued.pop() {
             return Some(continued);
         }
         let k = *self.cells.get(self.next)?;
         self.next += 1;
         let (us, vs) = self.grid;
-        Some((
-            self.next - 1,
-            self.basin.run_at(us[k % us.len()], vs[k / us.len()]),
-        ))
+        let run = self.basin.run_at(us[k % us.len()], vs[k / us.len()]);
+        Some((self.next - 1, (self.model)(&run)))
     }
 
     fn finish(&mut self, key: usize, d: Diagnosis) {
@@ -103,7 +104,8 @@ impl crate::ensemble::Jobs for Cells<'_> {
         if self.extensions[key] < spec.max_extensions {
             if let Some(last) = unsettled(&d, spec.tolerance / 10.0) {
                 self.extensions[key] += 1;
-                self.continued.push((key, self.basin.run.starting_at(last)));
+                let run = self.basin.run.starting_at(last);
+                self.continued.push((key, (self.model)(&run)));
                 return;
             }
         }
@@ -127,23 +129,36 @@ impl crate::ensemble::Jobs for Cells<'_> {
     }
 }
 
-impl Basin {
-    /// Runs the cells `block` (row-major indices) on the ensemble engine, a cell whose run
-    /// ends unsettled continued from its last section (see the module documentation) in the
-    /// next free lane, up to `max_extensions` times.
-    fn run_block(
-        &self,
-        indices: &[usize],
-        grid: (&[f64], &[f64]),
-        known: Option<&PilotAttractors>,
-        ctl: &Control,
-    ) -> Vec<Option<CellRun>> {
+/// [`Basin::run_block`] with the model as a type.
+struct RunBlock<'a> {
+    basin: &'a Basin,
+    indices: &'a [usize],
+    grid: (&'a [f64], &'a [f64]),
+    known: Option<&'a PilotAttractors>,
+    ctl: &'a Control<'a>,
+}
+
+impl WithModel for RunBlock<'_> {
+    type Output = Vec<Option<CellRun>>;
+
+    fn with_model<M: LaneModel>(
+        self,
+        model: impl Fn(&Run) -> Run<M> + Copy + Send + Sync,
+    ) -> Self::Output {
+        let RunBlock {
+            basin,
+            indices,
+            grid,
+            known,
+            ctl,
+        } = self;
         crate::ensemble::in_chunks(
             indices,
-            &self.spec.diagnostics,
+            &basin.spec.diagnostics,
             ctl,
             |cells| Cells {
-                basin: self,
+                basin,
+                model,
                 cells,
                 grid,
                 next: 0,
@@ -161,6 +176,27 @@ impl Basin {
                 cells.results
             },
         )
+    }
+}
+
+impl Basin {
+    /// Runs the cells `block` (row-major indices) on the ensemble engine, a cell whose run
+    /// ends unsettled continued from its last section (see the module documentation) in the
+    /// next free lane, up to `max_extensions` times.
+    fn run_block(
+        &self,
+        indices: &[usize],
+        grid: (&[f64], &[f64]),
+        known: Option<&PilotAttractors>,
+        ctl: &Control,
+    ) -> Vec<Option<CellRun>> {
+        self.model.dispatch(RunBlock {
+            basin: self,
+            indices,
+            grid,
+            known,
+            ctl,
+        })
     }
 
     /// Runs the cells `cells` (increasing row-major indices), block by block as the iterator

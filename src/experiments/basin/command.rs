@@ -53,15 +53,13 @@ impl VerifiedCommand for BasinCommand {
     }
 
     fn experiment_by(&self, method: Method) -> Result<Basin, Failure> {
+        let model = self.model.chosen()?;
         let base = RunSpec {
             method,
-            ..self.integration.spec(
-                self.model
-                    .pendulum("a basin's cells are the paper's pendulum's only so far")?,
-                State::from(IC_A),
-            )
+            ..self.integration.spec_of(&model, State::from(IC_A))
         };
         let mut spec = self.plane.basin(base)?;
+        spec.ship = model.ship;
         spec.diagnostics.early_stop = !self.options.engine.full_length;
         spec.recurrence = self.recurrence;
         Ok(spec.validate()?)

@@ -200,6 +200,10 @@ pub struct BasinSpec {
     pub recurrence: bool,
     /// The figure title, if not the default one.
     pub title: Option<String>,
+    /// The ship whose runs these are, its righting curve and roll damping in place of the
+    /// pendulum's (`None`: the paper's pendulum).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ship: Option<crate::model::ship::ShipSpec>,
 }
 
 impl BasinSpec {
@@ -215,6 +219,7 @@ impl BasinSpec {
             max_extensions: 3,
             recurrence: false,
             title: None,
+            ship: None,
         }
     }
 
@@ -277,6 +282,7 @@ impl BasinSpec {
         Ok(Basin {
             spec: self.clone(),
             run,
+            model: crate::simulation::ModelChoice::of(self.ship.as_ref()),
         })
     }
 }
@@ -286,6 +292,8 @@ impl BasinSpec {
 pub struct Basin {
     spec: BasinSpec,
     run: Run,
+    /// The model of the cells' runs.
+    model: crate::simulation::ModelChoice,
 }
 
 /// One cell of the grid.
@@ -585,7 +593,8 @@ impl ExperimentResult for BasinResult {
                 .map(|i| format!("{} = {}", coordinate_symbol(i), y[i]))
                 .collect();
             format!(
-                "basins of attraction in ({}, {}) — {}; {}; {}",
+                "basins of attraction{} in ({}, {}) — {}; {}; {}",
+                super::range::of_ship(s.ship.as_ref()),
                 coordinate_symbol(s.u.coord),
                 coordinate_symbol(s.v.coord),
                 s.base.params,

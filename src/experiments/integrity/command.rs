@@ -36,13 +36,15 @@ impl ExperimentCommand for IntegrityCommand {
     }
 
     fn experiment(&self) -> Result<Integrity, Failure> {
+        let model = self.model.chosen()?;
+        // The study's own capsize angle, or a ship's angle of vanishing stability below it.
         let base = self.integration.spec_capsizing_at(
-            self.model
-                .pendulum("an integrity study's basins are the paper's pendulum's only so far")?,
+            model.params,
             State::from(IC_A),
-            CAPSIZE_ANGLE.to_degrees(),
+            CAPSIZE_ANGLE.to_degrees().min(model.capsize_degrees),
         );
         let mut basin = self.plane.basin(base)?;
+        basin.ship = model.ship;
         basin.diagnostics.early_stop = !self.options.engine.full_length;
         let mut spec = IntegritySpec::new(basin, self.range.range(21));
         spec.basin.base.capsize_angle = base.capsize_angle;

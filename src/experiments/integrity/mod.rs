@@ -256,7 +256,8 @@ impl ExperimentResult for IntegrityResult {
     fn title(&self) -> String {
         let s = &self.spec;
         format!(
-            "safe-basin integrity against {} in ({}, {}), capsize at {:.0}° — {}; {}",
+            "safe-basin integrity{} against {} in ({}, {}), capsize at {:.0}° — {}; {}",
+            super::range::of_ship(s.basin.ship.as_ref()),
             s.range.param.symbol(),
             super::basin::coordinate_symbol(s.basin.u.coord),
             super::basin::coordinate_symbol(s.basin.v.coord),

@@ -123,11 +123,8 @@ impl ExperimentCommand for TransientCommand {
                 "--cloud streams the whole ensemble as it runs, which a shard does not hold:                  run it without --shard, or shard it without --cloud",
             ));
         }
-        let base = self.integration.spec(
-            self.model
-                .pendulum("a transient study's ensembles are the paper's pendulum's only so far")?,
-            State::from(IC_A),
-        );
+        let model = self.model.chosen()?;
+        let base = self.integration.spec_of(&model, State::from(IC_A));
         let plane = self.plane.basin(base)?;
         let ensemble = if self.grid {
             Ensemble::Plane {
@@ -148,6 +145,7 @@ impl ExperimentCommand for TransientCommand {
         spec.seed = self.seed;
         spec.tail_from = self.tail_from;
         spec.saddle_at = self.saddle_at;
+        spec.ship = model.ship;
         Ok(spec.validate()?)
     }
 }

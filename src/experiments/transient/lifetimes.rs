@@ -8,8 +8,9 @@ use crate::analysis::{Diagnosis, DiagnosticsOptions, Regime};
 use crate::continuation::Shooting;
 use crate::ensemble::{diagnose_all, in_chunks, in_lockstep, Jobs, LANES};
 use crate::experiments::basin::section_period;
-use crate::model::{PitchRoll, State};
-use crate::simulation::{Ending, Run, Section};
+use crate::model::lanes::LaneModel;
+use crate::model::{Model, State};
+use crate::simulation::{Ending, ModelChoice, Run, Section, WithModel};
 use crate::work::{Control, Progress};
 use rayon::prelude::*;
 use std::collections::HashMap;
@@ -119,32 +120,11 @@ impl Transient {
 
     /// The first runs of `units` and the orbits they end on (`None`: a run a stop cut short).
     pub(super) fn firsts(&self, units: &[usize], ctl: &Control) -> Vec<Option<First>> {
-        let runs: Vec<Run> = units
-            .iter()
-            .map(|&u| self.run.starting_at(self.initials[u]))
-            .collect();
-        let first = diagnose_all(&runs, &self.diagnostics(), ctl);
-        // A run still on its way at `t_end` ends on the stable orbit it is within the largest
-        // δ of, or on none (see `orbit_of`).
-        let reach = self.spec.deltas[0];
-        // The orbits, by Newton on the plain path, in parallel.
-        first
-            .into_par_iter()
-            .zip(runs)
-            .map(|(d, run)| {
-                let d = d?;
-                let orbit = match d.outcome.ending {
-                    Ending::Completed => orbit_of(&d, &run, reach),
-                    _ => None,
-                };
-                Some(First {
-                    run,
-                    ending: d.outcome.ending,
-                    t_last: d.outcome.t_last,
-                    orbit,
-                })
-            })
-            .collect()
+        self.model.dispatch(Firsts {
+            transient: self,
+            units,
+            ctl,
+        })
     }
 
     /// The second runs of the trajectories present (the others reported done).
@@ -230,13 +210,11 @@ impl Transient {
     /// its distance to the trajectory's orbit, its log stretch, its state at the saddle's
     /// time; by slot.
     fn follow(&self, followed: &[Followed], ctl: &Control) -> HashMap<usize, Far> {
-        let done = in_chunks(
+        let done = self.model.dispatch(Follow {
+            transient: self,
             followed,
-            &self.follow_options(),
             ctl,
-            |chunk| self.following(chunk, ctl),
-            |jobs| jobs.far,
-        );
+        });
         followed
             .iter()
             .zip(done)
@@ -245,16 +223,24 @@ impl Transient {
             .collect()
     }
 
-    /// A chunk of second runs as the engine's job source.
-    fn following<'a>(&'a self, chunk: &'a [Followed<'a>], ctl: &'a Control) -> Following<'a> {
+    /// A chunk of second runs as the engine's job source, runs of the model `model` makes of
+    /// the paper model's.
+    fn following<'a, M, F>(
+        &'a self,
+        chunk: &'a [Followed<'a>],
+        model: F,
+        ctl: &'a Control,
+    ) -> Following<'a, M, F> {
         let deltas = &self.spec.deltas;
         Following {
             chunk,
+            model,
             progress: ctl.progress,
             next: 0,
             deltas,
             saddle_k: self.saddle_k(),
             far: vec![Far::new(deltas.len()); chunk.len()],
+            _model: std::marker::PhantomData,
         }
     }
 
@@ -276,16 +262,140 @@ impl Transient {
             .step_by(every as usize)
             .chain((!last.is_multiple_of(every)).then_some(last))
             .collect();
-        let mut groups: Vec<Following> = followed
-            .chunks(LANES)
-            .map(|chunk| self.following(chunk, ctl))
+        let far = self.model.dispatch(FollowInLockstep {
+            transient: self,
+            followed,
+            attractor_of,
+            sections: &sections,
+            period,
+            ctl,
+            watcher,
+        });
+        followed
+            .iter()
+            .zip(far)
+            .filter(|(_, far)| far.finished)
+            .map(|(f, far)| (f.slot, far))
+            .collect()
+    }
+}
+
+/// [`Transient::firsts`] with the model as a type.
+struct Firsts<'a> {
+    transient: &'a Transient,
+    units: &'a [usize],
+    ctl: &'a Control<'a>,
+}
+
+impl WithModel for Firsts<'_> {
+    type Output = Vec<Option<First>>;
+
+    fn with_model<M: LaneModel>(
+        self,
+        model: impl Fn(&Run) -> Run<M> + Copy + Send + Sync,
+    ) -> Self::Output {
+        let Firsts {
+            transient,
+            units,
+            ctl,
+        } = self;
+        let runs: Vec<Run> = units
+            .iter()
+            .map(|&u| transient.run.starting_at(transient.initials[u]))
             .collect();
-        let largest = self.spec.deltas[0];
+        let of_model: Vec<Run<M>> = runs.iter().map(model).collect();
+        let first = diagnose_all(&of_model, &transient.diagnostics(), ctl);
+        // A run still on its way at `t_end` ends on the stable orbit it is within the largest
+        // δ of, or on none (see `orbit_of`).
+        let reach = transient.spec.deltas[0];
+        // The orbits, by Newton on the plain path, in parallel.
+        first
+            .into_par_iter()
+            .zip(runs.into_par_iter().zip(of_model))
+            .map(|(d, (run, of_model))| {
+                let d = d?;
+                let orbit = match d.outcome.ending {
+                    Ending::Completed => orbit_of(&d, &of_model, reach),
+                    _ => None,
+                };
+                Some(First {
+                    run,
+                    ending: d.outcome.ending,
+                    t_last: d.outcome.t_last,
+                    orbit,
+                })
+            })
+            .collect()
+    }
+}
+
+/// [`Transient::follow`] with the model as a type: what each second run left, in order.
+struct Follow<'a> {
+    transient: &'a Transient,
+    followed: &'a [Followed<'a>],
+    ctl: &'a Control<'a>,
+}
+
+impl WithModel for Follow<'_> {
+    type Output = Vec<Far>;
+
+    fn with_model<M: LaneModel>(
+        self,
+        model: impl Fn(&Run) -> Run<M> + Copy + Send + Sync,
+    ) -> Self::Output {
+        let Follow {
+            transient,
+            followed,
+            ctl,
+        } = self;
+        in_chunks(
+            followed,
+            &transient.follow_options(),
+            ctl,
+            |chunk| transient.following(chunk, model, ctl),
+            |jobs| jobs.far,
+        )
+    }
+}
+
+/// [`Transient::follow_in_lockstep`] with the model as a type: what each second run left, in
+/// order.
+struct FollowInLockstep<'a, 'w> {
+    transient: &'a Transient,
+    followed: &'a [Followed<'a>],
+    attractor_of: &'a [Option<usize>],
+    sections: &'a [u64],
+    period: f64,
+    ctl: &'a Control<'a>,
+    watcher: &'w mut dyn CloudWatcher,
+}
+
+impl WithModel for FollowInLockstep<'_, '_> {
+    type Output = Vec<Far>;
+
+    fn with_model<M: LaneModel>(
+        self,
+        model: impl Fn(&Run) -> Run<M> + Copy + Send + Sync,
+    ) -> Self::Output {
+        let FollowInLockstep {
+            transient,
+            followed,
+            attractor_of,
+            sections,
+            period,
+            ctl,
+            watcher,
+        } = self;
+        let mut groups: Vec<_> = followed
+            .chunks(LANES)
+            .map(|chunk| transient.following(chunk, model, ctl))
+            .collect();
+        let largest = transient.spec.deltas[0];
         in_lockstep(
             &mut groups,
-            &self.follow_options(),
+            &transient.follow_options(),
             ctl,
-            &sections,
+            sections,
             |group, k| group.cloud(k, largest),
             |k, parts| {
                 let points: Vec<CloudPoint> = parts
@@ -300,22 +410,28 @@ impl Transient {
                 watcher.section(k, k as f64 * period, &points, followed.len());
             },
         );
-        followed
-            .iter()
-            .zip(groups.into_iter().flat_map(|g| g.far))
-            .filter(|(_, far)| far.finished)
-            .map(|(f, far)| (f.slot, far))
-            .collect()
+        groups.into_iter().flat_map(|g| g.far).collect()
     }
 }
 
 /// The memory a trajectory takes while the study runs with its cloud: what its first run
-/// left, its second run's record and its lanes.
-pub(super) fn in_flight_bytes() -> usize {
+/// left, its second run's record and its lanes (of `model`'s engine).
+pub(super) fn in_flight_bytes(model: ModelChoice) -> usize {
+    /// A run's share of the lanes, with the model as a type.
+    struct LaneBytes;
+    impl WithModel for LaneBytes {
+        type Output = usize;
+        fn with_model<M: LaneModel>(
+            self,
+            _: impl Fn(&Run) -> Run<M> + Copy + Send + Sync,
+        ) -> usize {
+            crate::ensemble::lockstep_bytes_per_run::<M>()
+        }
+    }
     std::mem::size_of::<Option<First>>()
         + std::mem::size_of::<Followed>()
         + std::mem::size_of::<Far>()
-        + crate::ensemble::lockstep_bytes_per_run::<crate::model::PitchRoll>()
+        + model.dispatch(LaneBytes)
 }
 
 /// What a trajectory's first run left: its run, how it ended, the orbit it ends on.
@@ -358,7 +474,7 @@ const PERIODS_TRIED: [u32; 4] = [1, 2, 3, 4];
 /// classification's, or the repetition of its last sections) or, for a run still on its way,
 /// with each of [`PERIODS_TRIED`], the nearest stable orbit found kept. `None` when Newton
 /// finds no stable orbit, or the last section is farther than `reach` from the one it finds.
-fn orbit_of(d: &Diagnosis, run: &Run, reach: f64) -> Option<Orbit> {
+fn orbit_of<M: Model>(d: &Diagnosis, run: &Run<M>, reach: f64) -> Option<Orbit> {
     let end = d.sections.last()?.state;
     let settled_with = match (d.early_stop, d.classification.regime) {
         (Some(stop), _) => Some(stop.period),
@@ -372,19 +488,19 @@ fn orbit_of(d: &Diagnosis, run: &Run, reach: f64) -> Option<Orbit> {
         Some(p) => vec![p],
         None => PERIODS_TRIED.to_vec(),
     };
-    let system = PitchRoll::new(*run.params()).ok()?;
-    let shooting = Shooting::for_step(&system, run.spec().dt);
+    let system = run.system();
+    let shooting = Shooting::for_step(system, run.spec().dt);
     periods
         .into_iter()
         .filter_map(|period| {
-            let found = shooting.converge(&system, &end, period).ok()?;
-            let period = shooting.minimal_period(&system, &found.point, period);
-            let orbit = shooting.converge(&system, &found.point, period).ok()?;
+            let found = shooting.converge(system, &end, period).ok()?;
+            let period = shooting.minimal_period(system, &found.point, period);
+            let orbit = shooting.converge(system, &found.point, period).ok()?;
             if !orbit.stable() {
                 return None;
             }
             let points: Vec<State> = (0..period)
-                .map(|j| shooting.map(&system, &orbit.point, j, false).state)
+                .map(|j| shooting.map(system, &orbit.point, j, false).state)
                 .collect();
             let orbit = Orbit {
                 period,
@@ -478,9 +594,12 @@ impl Far {
     }
 }
 
-/// A chunk of second runs as the engine's job source, following every section.
-pub(super) struct Following<'a> {
+/// A chunk of second runs as the engine's job source, following every section; runs of the
+/// model `model` makes of the paper model's.
+pub(super) struct Following<'a, M, F> {
     chunk: &'a [Followed<'a>],
+    model: F,
+    _model: std::marker::PhantomData<M>,
     progress: &'a dyn Progress,
     next: usize,
     deltas: &'a [f64],
@@ -488,7 +607,7 @@ pub(super) struct Following<'a> {
     far: Vec<Far>,
 }
 
-impl Following<'_> {
+impl<M, F> Following<'_, M, F> {
     /// The runs of the chunk at their section `k` (those that ended before it have none):
     /// (slot, state, within `largest` of its orbit).
     fn cloud(&self, k: u64, largest: f64) -> Vec<(usize, State, bool)> {
@@ -501,10 +620,10 @@ impl Following<'_> {
     }
 }
 
-impl Jobs for Following<'_> {
-    type Model = crate::model::PitchRoll;
-    fn next(&mut self) -> Option<(usize, Run)> {
-        let run = self.chunk.get(self.next)?.run;
+impl<M: LaneModel, F: Fn(&Run) -> Run<M>> Jobs for Following<'_, M, F> {
+    type Model = M;
+    fn next(&mut self) -> Option<(usize, Run<M>)> {
+        let run = (self.model)(&self.chunk.get(self.next)?.run);
         self.next += 1;
         Some((self.next - 1, run))
     }

@@ -107,6 +107,10 @@ pub struct TransientSpec {
     pub saddle_at: Option<f64>,
     /// The figure title, if not the default one.
     pub title: Option<String>,
+    /// The ship whose runs these are, its righting curve and roll damping in place of the
+    /// pendulum's (`None`: the paper's pendulum).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ship: Option<crate::model::ship::ShipSpec>,
 }
 
 impl TransientSpec {
@@ -121,6 +125,7 @@ impl TransientSpec {
             tail_from: None,
             saddle_at: None,
             title: None,
+            ship: None,
         }
     }
 
@@ -185,6 +190,7 @@ impl TransientSpec {
             spec: self.clone(),
             run,
             initials,
+            model: crate::simulation::ModelChoice::of(self.ship.as_ref()),
         })
     }
 }
@@ -195,6 +201,8 @@ pub struct Transient {
     spec: TransientSpec,
     run: Run,
     initials: Vec<State>,
+    /// The model of the trajectories' runs.
+    model: crate::simulation::ModelChoice,
 }
 
 impl Transient {
@@ -287,7 +295,7 @@ impl Transient {
         let whole = self.estimate();
         let n = self.initials.len() as f64;
         Estimate {
-            bytes: whole.bytes + n * lifetimes::in_flight_bytes() as f64,
+            bytes: whole.bytes + n * lifetimes::in_flight_bytes(self.model) as f64,
             ..whole
         }
     }
@@ -838,8 +846,9 @@ impl ExperimentResult for TransientResult {
         let s = &self.spec;
         s.title.clone().unwrap_or_else(|| {
             format!(
-                "transients of {} trajectories ({}) — {}; {}",
+                "transients of {} trajectories{} ({}) — {}; {}",
                 self.completeness.planned,
+                super::range::of_ship(s.ship.as_ref()),
                 s.ensemble,
                 s.base.params,
                 settings(&s.base)

@@ -347,3 +347,40 @@ fn a_stopped_cloud_run_keeps_no_trajectory_half_done() {
     assert!(r.trajectories.is_empty());
     assert!(shown.sections.is_empty(), "a stopped study shows no cloud");
 }
+
+#[test]
+fn a_ships_trajectories_end_on_the_ships_own_orbits() {
+    // Fig 3's ensemble on a softening ship with quadratic and cubic roll damping: every orbit
+    // Newton found is a periodic orbit of the ship's equations (integrated afresh from its
+    // first section point, one period brings it back to 1e-8), not of the pendulum's.
+    let ship = crate::model::ship::test_ships()[0];
+    let mut spec = fig3(1500.0, 8);
+    spec.ship = Some(ship.clone());
+    let r = spec.validate().unwrap().run(Control::default());
+    assert!(r.completeness.is_complete());
+    assert!(r.title().contains(&ship.name), "{}", r.title());
+    let mut checked = 0;
+    for (_, t) in &r.trajectories {
+        let Some(orbit) = &t.orbit else { continue };
+        let period = f64::from(orbit.period) * r.spec.base.params.forcing_period();
+        let once_round = RunSpec {
+            t_end: period,
+            initial: orbit.points[0],
+            ..r.spec.base
+        }
+        .validate()
+        .unwrap();
+        let back = |end: State| (end - orbit.points[0]).amax();
+        let opts = DiagnosticsOptions::default();
+        let by_ship = once_round.with_ship(ship).diagnose(&opts, &mut (), None);
+        assert!(
+            back(by_ship.outcome.last_state) < 1e-8,
+            "{}",
+            back(by_ship.outcome.last_state)
+        );
+        let by_pendulum = once_round.diagnose(&opts, &mut (), None);
+        assert!(back(by_pendulum.outcome.last_state) > 1e-4);
+        checked += 1;
+    }
+    assert!(checked >= 4, "{}", r.summary());
+}
