@@ -339,9 +339,16 @@ impl Run {
     /// The same run of `ship`: its righting curve and roll damping at these parameters (the
     /// run's checks are the paper model's: the same parameters, state and settings).
     pub fn with_ship(&self, ship: &'static ShipSpec) -> Run<Ship> {
+        self.of_model(Ship::new(self.spec.params, ship))
+    }
+
+    /// The same run of `model`, a model at these parameters (the run's checks are the paper
+    /// model's: the same parameters, state and settings).
+    pub(crate) fn of_model<M: crate::model::Model>(&self, model: M) -> Run<M> {
+        debug_assert_eq!(model.params(), &self.spec.params);
         Run {
             spec: self.spec,
-            system: Ship::new(self.spec.params, ship),
+            system: model,
         }
     }
 

@@ -29,6 +29,8 @@
 //! ```
 
 pub mod lanes;
+#[cfg(test)]
+mod linear_pair;
 mod pitch_roll;
 pub mod righting;
 pub mod ship;
