@@ -9,7 +9,8 @@
 //! - `diagnostics/*`: the standard run without and with the largest Lyapunov exponent.
 //! - `ensemble_64_runs_1_thread/*`: the ensemble engine against the plain path, per run on one
 //!   thread (64 runs of 30 000 steps: divide by 1.92·10⁶ for the time per trajectory-step),
-//!   without and with the largest Lyapunov exponent (the tangent flow).
+//!   without and with the largest Lyapunov exponent (the tangent flow), and the same runs of
+//!   a ship in the lanes.
 //! - `sweep_fig1a_42_runs/*`: a response curve on the engine, and on the plain path on rayon
 //!   and in a serial loop.
 
@@ -224,6 +225,22 @@ fn ensemble(c: &mut Criterion) {
                 .map(|r| r.diagnose(&opts, &mut (), None))
                 .collect();
             black_box(d)
+        })
+    });
+    // The same runs of a softening ship (g(φ) = φ − 0.2·φ³, quadratic roll damping): its
+    // curve evaluated lane by lane, against the pendulum's vectorised sine.
+    let ship = pitchroll::ShipSpec {
+        name: "softening".into(),
+        source: "benchmark".into(),
+        righting: pitchroll::RightingArm::polynomial(vec![1.0, -0.2]).unwrap(),
+        quadratic_damping: 0.01,
+        cubic_damping: 0.0,
+    }
+    .interned();
+    let ship_runs: Vec<_> = runs.iter().map(|r| r.with_ship(ship)).collect();
+    group.bench_function("lanes_ship", |b| {
+        b.iter(|| {
+            one_thread.install(|| black_box(diagnose_all(&ship_runs, &opts, &Control::default())))
         })
     });
     // With the largest Lyapunov exponent: the tangent flow in lanes and on the plain path.
