@@ -225,9 +225,9 @@ pub(crate) fn assemble<T: RunPoints>(
 }
 
 /// The runs of `units` (`run_of` gives each unit's run), runs of `model` diagnosed with `opts`
-/// on the ensemble engine block by block (blocks of [`Control::block`]) as the iterator is consumed, each
-/// reduced by `unit_of` to what its unit keeps as soon as its block is done: the memory in
-/// flight is a block's diagnoses, not every run's. `None` for a run a stop left undone.
+/// on the ensemble engine block by block (blocks of [`Control::block`]) as the iterator is
+/// consumed, each reduced by `unit_of` to what its unit keeps as soon as its block is done:
+/// the memory in flight is a block's diagnoses, not every run's. `None` for a run a stop left undone.
 fn diagnosed_in_blocks<'a, U: 'a>(
     units: Vec<usize>,
     (model, opts): (ModelChoice, DiagnosticsOptions),

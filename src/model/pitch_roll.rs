@@ -390,8 +390,8 @@ mod tests {
 
     #[test]
     fn the_lane_form_is_the_scalar_form_to_rounding_off_the_papers_values() {
-        // Four systems off the paper's special values (ω1 ≠ 1 and c1 ≠ c2 in each, f2 ≠ 0 in three), at
-        // states far from rest and several forcing phases.
+        // Four systems off the paper's special values (ω1 ≠ 1 and c1 ≠ c2 in each, f2 ≠ 0 in
+        // three), at states far from rest and several forcing phases.
         let models = OFF_PAPER_LANES.map(|p| PitchRoll::new(p).unwrap());
         let states = [
             State::new(0.2, 0.04, 0.1, 0.02),

@@ -44,8 +44,8 @@ pub const MAX_START_PERIOD: u32 = 64;
 
 /// The paper's sweep over a continuation's range (ICs A and B from `base`, `range.points`
 /// values), to draw over its branches (`--with-sweep`), of the continuation's ship (`None`:
-/// the pendulum); `early_stop` ends each run once it has settled. Refused: a number of values outside 1 to [`MAX_POINTS`] (the refusal starts
-/// with the number).
+/// the pendulum); `early_stop` ends each run once it has settled. Refused: a number of values
+/// outside 1 to [`MAX_POINTS`] (the refusal starts with the number).
 pub fn beside_sweep(
     base: RunSpec,
     range: ParamRange,
