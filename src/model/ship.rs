@@ -279,12 +279,27 @@ pub struct ShipRegisters<S: Simd> {
     righting: [&'static RightingArm; WIDEST_REGISTER],
 }
 
-/// A ship's restoring terms on a register: `g(φ)`, `G(φ)` and `g'(φ)`.
+impl<S: Simd> ShipRegisters<S> {
+    /// `f(curve, φ)` on each lane, with the lane's own curve.
+    #[inline(always)]
+    fn lane_by_lane(&self, s: S, phi: V<S>, f: impl Fn(&RightingArm, f64) -> f64) -> V<S> {
+        let w = S::F64_LANES;
+        let mut angle = [0.0; WIDEST_REGISTER];
+        s.partial_store_f64s(&mut angle[..w], phi);
+        let mut out = [0.0; WIDEST_REGISTER];
+        for i in 0..w {
+            out[i] = f(self.righting[i], angle[i]);
+        }
+        s.partial_load_f64s(&out[..w])
+    }
+}
+
+/// A ship's restoring terms on a register: `g(φ)` and `G(φ)` (the slope `g'(φ)`, which only
+/// the tangent equations need, is evaluated there).
 #[derive(Clone, Copy)]
 pub struct ShipRestoring<S: Simd> {
     value: V<S>,
     potential: V<S>,
-    slope: V<S>,
 }
 
 /// The ship's arithmetic on lanes: the sums of [`Ship::derivative_forced`] and the Jacobian
@@ -332,22 +347,9 @@ impl LaneModel for Ship {
 
     #[inline(always)]
     fn restoring<S: Simd>(s: S, p: &ShipRegisters<S>, phi: V<S>) -> ShipRestoring<S> {
-        let w = S::F64_LANES;
-        let mut angle = [0.0; WIDEST_REGISTER];
-        s.partial_store_f64s(&mut angle[..w], phi);
-        let mut value = [0.0; WIDEST_REGISTER];
-        let mut potential = [0.0; WIDEST_REGISTER];
-        let mut slope = [0.0; WIDEST_REGISTER];
-        for i in 0..w {
-            let curve = p.righting[i];
-            value[i] = curve.value(angle[i]);
-            potential[i] = curve.potential(angle[i]);
-            slope[i] = curve.slope(angle[i]);
-        }
         ShipRestoring {
-            value: s.partial_load_f64s(&value[..w]),
-            potential: s.partial_load_f64s(&potential[..w]),
-            slope: s.partial_load_f64s(&slope[..w]),
+            value: p.lane_by_lane(s, phi, RightingArm::value),
+            potential: p.lane_by_lane(s, phi, RightingArm::potential),
         }
     }
 
@@ -427,7 +429,8 @@ impl LaneModel for Ship {
         v: &StateVector<S>,
     ) -> StateVector<S> {
         let two = splat(s, 2.0);
-        let [x, xd, _, phid] = *y;
+        let [x, xd, phi, phid] = *y;
+        let slope = p.lane_by_lane(s, phi, RightingArm::slope);
         let r = s.add_f64s(splat(s, 1.0), x);
         let inv_r = s.div_f64s(splat(s, 1.0), r);
         let inv_r2 = s.mul_f64s(inv_r, inv_r);
@@ -482,7 +485,7 @@ impl LaneModel for Ship {
                     s.mul_f64s(dphidd_dx, v0),
                     s.mul_f64s(s.mul_f64s(s.mul_f64s(two, phid), inv_r), v1),
                 ),
-                s.mul_f64s(s.mul_f64s(s.mul_f64s(w2, restoring.slope), inv_r), v2),
+                s.mul_f64s(s.mul_f64s(s.mul_f64s(w2, slope), inv_r), v2),
             ),
             s.mul_f64s(
                 s.sub_f64s(
