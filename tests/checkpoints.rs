@@ -40,13 +40,13 @@ fn start(args: &[String]) -> Child {
 struct Draws(u64);
 
 impl Draws {
-    /// A duration uniform in `[0, most)`.
-    fn up_to(&mut self, most: Duration) -> Duration {
+    /// A duration uniform in `[earliest, latest)`.
+    fn within(&mut self, (earliest, latest): (Duration, Duration)) -> Duration {
         self.0 ^= self.0 >> 12;
         self.0 ^= self.0 << 25;
         self.0 ^= self.0 >> 27;
         let unit = (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64;
-        most.mul_f64(unit)
+        earliest + latest.saturating_sub(earliest).mul_f64(unit)
     }
 }
 
@@ -69,17 +69,18 @@ fn records(path: &Path) -> usize {
 
 /// Starts `args`, waits until its checkpoint `checkpoint` holds more records than the
 /// `records_before` that were there when it started (it has appended units of its own), then
-/// kills it with SIGKILL after a further delay drawn from `draws` below `most`; asserts it was
-/// still running (the kill came mid-work) and that none of `outputs` exists, torn or whole.
-/// The checkpoint's records after the kill.
+/// kills it with SIGKILL at an instant after its start drawn from `draws` in `window` (at once
+/// if that instant has passed); asserts it was still running (the kill came mid-work) and that
+/// none of `outputs` exists, torn or whole. The checkpoint's records after the kill.
 fn kill_mid_work(
     args: &[String],
     checkpoint: &Path,
     records_before: usize,
     outputs: &[PathBuf],
     draws: &mut Draws,
-    most: Duration,
+    window: (Duration, Duration),
 ) -> usize {
+    let started = std::time::Instant::now();
     let mut child = start(args);
     // The header and a batch of units, or a batch more than the last kill left.
     let wanted = records_before.max(1) + 1;
@@ -90,11 +91,11 @@ fn kill_mid_work(
         child.try_wait().unwrap().is_none(),
         "{args:?} ended before its checkpoint held new units"
     );
-    let delay = draws.up_to(most);
-    std::thread::sleep(delay);
+    let delay = draws.within(window);
+    std::thread::sleep(delay.saturating_sub(started.elapsed()));
     assert!(
         child.try_wait().unwrap().is_none(),
-        "{args:?} finished within {delay:?} of its first new units: the kill must come mid-work"
+        "{args:?} finished within {delay:?} of its start: the kill must come mid-work"
     );
     signal("-KILL", child.id());
     let killed = measure(child);
@@ -102,7 +103,7 @@ fn kill_mid_work(
     for output in outputs {
         assert!(
             !output.exists(),
-            "{} exists after a kill {delay:?} after the first new units",
+            "{} exists after a kill {delay:?} after the start",
             output.display()
         );
     }
@@ -133,8 +134,12 @@ fn with_outputs(args: &[&str], dir: &Path, stem: &str) -> Vec<String> {
 /// Runs `args` whole into `dir/whole.*`, and killed mid-work (`kills` times at random instants
 /// drawn from `seed`, each time resumed from what the last kill left) into `dir/cut.*`, then
 /// resumed to the end: the resumed outputs — the main table and the companions `tables`, the
-/// figure, the recording — are the whole run's; the last resume used less CPU than the whole
-/// run; the checkpoint is gone.
+/// figure, the recording — are the whole run's; the checkpoint is gone; and the last resume ran
+/// only what was not done: it took `U` of the `N` units from the checkpoint, and its CPU time is
+/// below the whole run's less half the share `U/N` it took (the other half a margin for a
+/// loaded machine's noise, and for units that differ in cost). The kills come at instants
+/// within the first 35–60 % of the whole run's wall time, spread over the kills, so that a
+/// good part is done before the last resume.
 fn killed_and_resumed_equals_whole(args: &[&str], tables: &[&str], seed: u64, kills: usize) {
     let dir = temp_dir();
     let whole = measure(start(&with_outputs(args, dir.path(), "whole")));
@@ -159,13 +164,14 @@ fn killed_and_resumed_equals_whole(args: &[&str], tables: &[&str], seed: u64, ki
     let mut left = 0;
     for kill in 0..kills {
         let args = if kill == 0 { &cut } else { &resume };
+        let share = |fraction: f64| whole.elapsed.mul_f64(fraction / kills as f64);
         left = kill_mid_work(
             args,
             &checkpoint,
             left,
             &outputs,
             &mut draws,
-            Duration::from_millis(1500),
+            (share(0.35), share(0.6)),
         );
     }
     let resumed = measure(start(&resume));
@@ -195,12 +201,33 @@ fn killed_and_resumed_equals_whole(args: &[&str], tables: &[&str], seed: u64, ki
         "the resumed recording differs"
     );
     assert!(!checkpoint.exists(), "the checkpoint is removed at the end");
+    let (taken, of) = units_resumed(&stderr);
     assert!(
-        resumed.cpu < whole.cpu,
-        "the resumed run used {:?} of CPU, the whole run {:?}",
+        4 * taken >= of,
+        "the kills left {taken} of {of} units done: too few to tell a resume from a rerun"
+    );
+    let bound = whole.cpu.mul_f64(1.0 - taken as f64 / (2 * of) as f64);
+    assert!(
+        resumed.cpu < bound,
+        "the resume, with {taken} of {of} units done, used {:?} of CPU; the whole run {:?} \
+         (bound {bound:?})",
         resumed.cpu,
         whole.cpu
     );
+}
+
+/// The units a resumed run took from its checkpoint, and the units in all, from its line
+/// "resuming: U of N units (P points) done before".
+fn units_resumed(stderr: &str) -> (usize, usize) {
+    let line = stderr
+        .lines()
+        .find_map(|line| line.split_once("resuming: ").map(|(_, rest)| rest))
+        .unwrap_or_else(|| panic!("no resuming line in: {stderr}"));
+    let words: Vec<&str> = line.split_whitespace().collect();
+    match words[..] {
+        [taken, "of", of, "units", ..] => (taken.parse().unwrap(), of.parse().unwrap()),
+        _ => panic!("unexpected resuming line: {line}"),
+    }
 }
 
 #[test]
@@ -322,7 +349,7 @@ fn checkpoints_that_are_not_this_experiments_are_refused_by_name() {
         0,
         &[],
         &mut Draws(1),
-        Duration::ZERO,
+        (Duration::ZERO, Duration::ZERO),
     );
     let left = std::fs::read(&checkpoint).unwrap();
     let stderr = refused(
