@@ -13,6 +13,7 @@
 //! command line and by the experiments, a model would add its variant to
 //! `simulation::ModelChoice` and that variant's arm in `ModelChoice::dispatch`.)
 
+use super::forcing::{Forces, Forcing, Harmonic};
 use super::lanes::{self, LaneModel, StateVector, V};
 use super::{ForcedSystem, Model, ModelError, Params, State, PHI, PHI_DOT, X, X_DOT};
 use crate::integrator::VectorField;
@@ -42,14 +43,7 @@ impl LinearPair {
 
 impl VectorField<4> for LinearPair {
     fn eval(&self, t: f64, y: &State) -> State {
-        let p = &self.params;
-        let forcing = (p.omega * t).cos();
-        State::new(
-            y[X_DOT],
-            p.f1 * forcing - p.c1 * y[X_DOT] - p.omega1 * p.omega1 * y[X],
-            y[PHI_DOT],
-            p.f2 * forcing - p.c2 * y[PHI_DOT] - p.omega2 * p.omega2 * y[PHI],
-        )
+        self.derivative_forced(y, Harmonic::of(&self.params).forces(t))
     }
 }
 
@@ -59,15 +53,7 @@ impl ForcedSystem for LinearPair {
     }
 
     fn derivative_and_jacobian(&self, t: f64, y: &State) -> (State, Matrix4<f64>) {
-        let p = &self.params;
-        #[rustfmt::skip]
-        let jacobian = Matrix4::new(
-            0.0,                  1.0,   0.0,                  0.0,
-            -p.omega1 * p.omega1, -p.c1, 0.0,                  0.0,
-            0.0,                  0.0,   0.0,                  1.0,
-            0.0,                  0.0,   -p.omega2 * p.omega2, -p.c2,
-        );
-        (self.eval(t, y), jacobian)
+        self.derivative_and_jacobian_forced(y, Harmonic::of(&self.params).forces(t))
     }
 
     fn section_time(&self, k: u64) -> f64 {
@@ -82,6 +68,28 @@ impl Model for LinearPair {
 
     fn at(&self, params: Params) -> Result<Self, ModelError> {
         Self::new(params)
+    }
+
+    fn derivative_forced(&self, y: &State, forces: Forces) -> State {
+        let p = &self.params;
+        State::new(
+            y[X_DOT],
+            forces.pitch - p.c1 * y[X_DOT] - p.omega1 * p.omega1 * y[X],
+            y[PHI_DOT],
+            forces.roll - p.c2 * y[PHI_DOT] - p.omega2 * p.omega2 * y[PHI],
+        )
+    }
+
+    fn derivative_and_jacobian_forced(&self, y: &State, forces: Forces) -> (State, Matrix4<f64>) {
+        let p = &self.params;
+        #[rustfmt::skip]
+        let jacobian = Matrix4::new(
+            0.0,                  1.0,   0.0,                  0.0,
+            -p.omega1 * p.omega1, -p.c1, 0.0,                  0.0,
+            0.0,                  0.0,   0.0,                  1.0,
+            0.0,                  0.0,   -p.omega2 * p.omega2, -p.c2,
+        );
+        (self.derivative_forced(y, forces), jacobian)
     }
 }
 

@@ -28,6 +28,7 @@
 //! # Ok::<(), pitchroll::ModelError>(())
 //! ```
 
+pub mod forcing;
 pub mod lanes;
 #[cfg(test)]
 mod linear_pair;
@@ -39,6 +40,7 @@ pub mod ship_file;
 pub use pitch_roll::PitchRoll;
 
 use crate::integrator::VectorField;
+use forcing::Forces;
 use nalgebra::{Matrix4, Vector4};
 use std::f64::consts::TAU;
 use std::fmt;
@@ -362,6 +364,16 @@ pub trait Model: ForcedSystem + Clone + Send + Sync {
 
     /// The same model at `params`, or why they lie outside its domain.
     fn at(&self, params: Params) -> Result<Self, ModelError>;
+
+    /// The time derivative of the state under the forces `forces` — of another forcing than
+    /// its parameters' harmonic one (its f1, f2 and Ω are then unused); under
+    /// [`Harmonic::of`](forcing::Harmonic::of) its parameters' forces, bit for bit its
+    /// [`VectorField::eval`].
+    fn derivative_forced(&self, y: &State, forces: Forces) -> State;
+
+    /// The derivative and the Jacobian under the forces `forces`, as
+    /// [`Model::derivative_forced`] and [`ForcedSystem::derivative_and_jacobian`] give them.
+    fn derivative_and_jacobian_forced(&self, y: &State, forces: Forces) -> (State, Matrix4<f64>);
 }
 
 /// One parameter drifting linearly over a run: `from` at `t = 0`, `to` at the run's end.

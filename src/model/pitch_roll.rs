@@ -2,6 +2,7 @@
 //! Jacobian and energy, and the same equations on SIMD lanes for the ensemble engine
 //! ([`LaneModel`]), tested here against each other.
 
+use super::forcing::{Forces, Harmonic};
 use super::lanes::{self, splat, LaneModel, StateVector, V};
 use super::{ForcedSystem, Model, ModelError, Param, Params, State, PHI, PHI_DOT, X, X_DOT};
 use crate::integrator::VectorField;
@@ -48,26 +49,39 @@ impl PitchRoll {
         self.derivative_at_phase(self.params.omega * t, y)
     }
 
-    /// The derivative when the forcing's phase is `phase` (`Ω t` at fixed Ω): the forcing
-    /// terms are `f·cos(phase)`.
+    /// The derivative when the harmonic forcing's phase is `phase` (`Ω t` at fixed Ω): the
+    /// forcing terms are `f·cos(phase)`.
     #[inline]
     pub(super) fn derivative_at_phase(&self, phase: f64, y: &State) -> State {
-        self.derivative_from(y, phase.cos(), y[PHI].sin_cos())
+        self.derivative_forced(y, self.harmonic().forces_at_phase(phase))
     }
 
-    /// The derivative given `cos(Ω t)` and `(sin φ, cos φ)`, shared by
+    /// The harmonic forcing of its parameters, `f·cos Ωt`.
+    #[inline]
+    fn harmonic(&self) -> Harmonic {
+        Harmonic::of(&self.params)
+    }
+
+    /// The derivative under the forces `forces` (whatever drives it), its f1, f2 and Ω
+    /// unused.
+    #[inline]
+    pub fn derivative_forced(&self, y: &State, forces: Forces) -> State {
+        self.derivative_from(y, forces, y[PHI].sin_cos())
+    }
+
+    /// The derivative given the forces and `(sin φ, cos φ)`, shared by
     /// [`PitchRoll::derivative`] and [`PitchRoll::derivative_and_jacobian`] so that both give
     /// the same bits.
     #[inline(always)]
-    fn derivative_from(&self, y: &State, forcing: f64, (sin_phi, cos_phi): (f64, f64)) -> State {
+    fn derivative_from(&self, y: &State, forces: Forces, (sin_phi, cos_phi): (f64, f64)) -> State {
         let p = &self.params;
         let (x, xd, phid) = (y[X], y[X_DOT], y[PHI_DOT]);
         let r = 1.0 + x;
         let w2sq = p.omega2 * p.omega2;
-        let xdd = p.f1 * forcing - p.c1 * xd - p.omega1 * p.omega1 * x + r * phid * phid
+        let xdd = forces.pitch - p.c1 * xd - p.omega1 * p.omega1 * x + r * phid * phid
             - w2sq * (1.0 - cos_phi);
         let phidd =
-            (p.f2 * forcing - p.c2 * phid - 2.0 * r * xd * phid - w2sq * r * sin_phi) / (r * r);
+            (forces.roll - p.c2 * phid - 2.0 * r * xd * phid - w2sq * r * sin_phi) / (r * r);
         State::new(xd, xdd, phid, phidd)
     }
 
@@ -85,20 +99,29 @@ impl PitchRoll {
         self.derivative_and_jacobian_at_phase(self.params.omega * t, y)
     }
 
-    /// [`PitchRoll::derivative_and_jacobian`] when the forcing's phase is `phase`.
+    /// [`PitchRoll::derivative_and_jacobian`] when the harmonic forcing's phase is `phase`.
     #[inline]
     pub(super) fn derivative_and_jacobian_at_phase(
         &self,
         phase: f64,
         y: &State,
     ) -> (State, Matrix4<f64>) {
+        self.derivative_and_jacobian_forced(y, self.harmonic().forces_at_phase(phase))
+    }
+
+    /// The derivative and the Jacobian under the forces `forces`, its f1, f2 and Ω unused.
+    #[inline]
+    pub fn derivative_and_jacobian_forced(
+        &self,
+        y: &State,
+        forces: Forces,
+    ) -> (State, Matrix4<f64>) {
         let p = &self.params;
-        let forcing = phase.cos();
         let (sin_phi, cos_phi) = y[PHI].sin_cos();
-        let derivative = self.derivative_from(y, forcing, (sin_phi, cos_phi));
+        let derivative = self.derivative_from(y, forces, (sin_phi, cos_phi));
         let (x, xd, phid) = (y[X], y[X_DOT], y[PHI_DOT]);
         let r = 1.0 + x;
-        let roll_forcing = p.f2 * forcing;
+        let roll_forcing = forces.roll;
         let w2sq = p.omega2 * p.omega2;
         // φ̈ = G/r² − c2·φ̇/r² − 2·ẋ·φ̇/r − ω2²·sin φ/r
         let dphidd_dx = -2.0 * roll_forcing / (r * r * r)
@@ -166,6 +189,14 @@ impl Model for PitchRoll {
 
     fn at(&self, params: Params) -> Result<Self, ModelError> {
         PitchRoll::new(params)
+    }
+
+    fn derivative_forced(&self, y: &State, forces: Forces) -> State {
+        PitchRoll::derivative_forced(self, y, forces)
+    }
+
+    fn derivative_and_jacobian_forced(&self, y: &State, forces: Forces) -> (State, Matrix4<f64>) {
+        PitchRoll::derivative_and_jacobian_forced(self, y, forces)
     }
 }
 

@@ -13,6 +13,7 @@
 //! With `g = sin` and no nonlinear damping it is the paper's model, operation for operation
 //! (the nonlinear terms add zeros: the same numbers but, at most, the sign of a zero).
 
+use super::forcing::{Forces, Forcing, Harmonic};
 use super::lanes::{self, splat, LaneModel, StateVector, V};
 use super::righting::RightingArm;
 use super::{ForcedSystem, Model, ModelError, Params, State, PHI, PHI_DOT, X, X_DOT};
@@ -105,10 +106,11 @@ impl Ship {
         (self.ship.quadratic_damping * phid.abs() + self.ship.cubic_damping * phid * phid) * phid
     }
 
-    /// The derivative given the forcing terms `(pitch, roll)` at its time: the paper model's
-    /// sums in the same order, with `G`, `g` and the nonlinear damping in their places.
+    /// The derivative under the forces `forces` (whatever drives it, its f1, f2 and Ω unused):
+    /// the paper model's sums in the same order, with `G`, `g` and the nonlinear damping in
+    /// their places.
     #[inline]
-    pub fn derivative_forced(&self, y: &State, (pitch, roll): (f64, f64)) -> State {
+    pub fn derivative_forced(&self, y: &State, Forces { pitch, roll }: Forces) -> State {
         let p = &self.params;
         let (x, xd, phi, phid) = (y[X], y[X_DOT], y[PHI], y[PHI_DOT]);
         let r = 1.0 + x;
@@ -125,8 +127,8 @@ impl Ship {
         State::new(xd, xdd, phid, phidd)
     }
 
-    /// The Jacobian `∂ẏ/∂y` given the forcing terms at its time.
-    pub fn jacobian_forced(&self, y: &State, (_, roll): (f64, f64)) -> Matrix4<f64> {
+    /// The Jacobian `∂ẏ/∂y` under the forces `forces`.
+    pub fn jacobian_forced(&self, y: &State, Forces { roll, .. }: Forces) -> Matrix4<f64> {
         let p = &self.params;
         let (x, xd, phi, phid) = (y[X], y[X_DOT], y[PHI], y[PHI_DOT]);
         let r = 1.0 + x;
@@ -153,12 +155,10 @@ impl Ship {
         jacobian
     }
 
-    /// The forcing terms `(f1·cos Ωt, f2·cos Ωt)` at time `t`.
+    /// The forces of the harmonic forcing of its parameters at time `t`.
     #[inline]
-    fn forcing_at(&self, t: f64) -> (f64, f64) {
-        let p = &self.params;
-        let forcing = (p.omega * t).cos();
-        (p.f1 * forcing, p.f2 * forcing)
+    fn forcing_at(&self, t: f64) -> Forces {
+        Harmonic::of(&self.params).forces(t)
     }
 
     /// The time derivative of the state at time `t`, under the harmonic forcing of its
@@ -172,11 +172,7 @@ impl Ship {
     /// parameters.
     #[inline]
     pub fn derivative_and_jacobian(&self, t: f64, y: &State) -> (State, Matrix4<f64>) {
-        let forcing = self.forcing_at(t);
-        (
-            self.derivative_forced(y, forcing),
-            self.jacobian_forced(y, forcing),
-        )
+        Model::derivative_and_jacobian_forced(self, y, self.forcing_at(t))
     }
 
     /// The mechanical energy `½(ẋ² + (1+x)²φ̇²) + ½ω1²x² + ω2²(1+x)·G(φ)`: conserved without
@@ -223,6 +219,17 @@ impl Model for Ship {
     fn at(&self, params: Params) -> Result<Self, ModelError> {
         params.validate()?;
         Ok(Ship::new(params, self.ship))
+    }
+
+    fn derivative_forced(&self, y: &State, forces: Forces) -> State {
+        Ship::derivative_forced(self, y, forces)
+    }
+
+    fn derivative_and_jacobian_forced(&self, y: &State, forces: Forces) -> (State, Matrix4<f64>) {
+        (
+            Ship::derivative_forced(self, y, forces),
+            self.jacobian_forced(y, forces),
+        )
     }
 }
 
@@ -568,7 +575,10 @@ mod tests {
     #[test]
     fn the_jacobian_is_the_derivatives_derivative_at_every_parameter_away_from_one() {
         let ship = Ship::new(crate::model::OFF_PAPER, cubic_ship());
-        let forcing = (0.013, -0.002);
+        let forcing = Forces {
+            pitch: 0.013,
+            roll: -0.002,
+        };
         for y in states() {
             let jacobian = ship.jacobian_forced(&y, forcing);
             for j in 0..4 {
@@ -592,7 +602,13 @@ mod tests {
     /// `dE/dt = ∇E·ẏ` of the unforced ship at `y`, by central differences of E along each
     /// component.
     fn energy_rate(ship: &Ship, y: &State) -> f64 {
-        let rate = ship.derivative_forced(y, (0.0, 0.0));
+        let rate = ship.derivative_forced(
+            y,
+            Forces {
+                pitch: 0.0,
+                roll: 0.0,
+            },
+        );
         let h = 1e-6;
         (0..4)
             .map(|j| {
