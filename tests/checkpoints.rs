@@ -40,13 +40,13 @@ fn start(args: &[String]) -> Child {
 struct Draws(u64);
 
 impl Draws {
-    /// A duration uniform in `[earliest, latest)`.
-    fn within(&mut self, (earliest, latest): (Duration, Duration)) -> Duration {
+    /// A duration uniform in `[0, most)`.
+    fn up_to(&mut self, most: Duration) -> Duration {
         self.0 ^= self.0 >> 12;
         self.0 ^= self.0 << 25;
         self.0 ^= self.0 >> 27;
         let unit = (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64;
-        earliest + latest.saturating_sub(earliest).mul_f64(unit)
+        most.mul_f64(unit)
     }
 }
 
@@ -67,35 +67,61 @@ fn records(path: &Path) -> usize {
     whole
 }
 
+/// The size of the file at `path` in bytes (0 if there is none).
+fn size(path: &Path) -> u64 {
+    std::fs::metadata(path).map_or(0, |m| m.len())
+}
+
+/// Runs `args` to its end like [`measure`], watching its checkpoint `checkpoint`: how it ended,
+/// and the largest size the checkpoint reached before it was removed (sampled every 10 ms,
+/// its whole work within a second's batch).
+fn measure_watching(args: &[String], checkpoint: &Path) -> (Ended, u64) {
+    let done = std::sync::atomic::AtomicBool::new(false);
+    std::thread::scope(|scope| {
+        let watcher = scope.spawn(|| {
+            let mut largest = 0;
+            while !done.load(std::sync::atomic::Ordering::Relaxed) {
+                largest = largest.max(size(checkpoint));
+                std::thread::sleep(Duration::from_millis(10));
+            }
+            largest
+        });
+        let ended = measure(start(args));
+        done.store(true, std::sync::atomic::Ordering::Relaxed);
+        (ended, watcher.join().unwrap())
+    })
+}
+
 /// Starts `args`, waits until its checkpoint `checkpoint` holds more records than the
-/// `records_before` that were there when it started (it has appended units of its own), then
-/// kills it with SIGKILL at an instant after its start drawn from `draws` in `window` (at once
-/// if that instant has passed); asserts it was still running (the kill came mid-work) and that
-/// none of `outputs` exists, torn or whole. The checkpoint's records after the kill.
+/// `records_before` that were there when it started (it has appended units of its own) and
+/// at least `bytes` bytes (so much of the work done, however loaded the machine), then kills
+/// it with SIGKILL after a further delay drawn from `draws` below `most`; asserts it was still
+/// running (the kill came mid-work) and that none of `outputs` exists, torn or whole. The
+/// checkpoint's records after the kill.
 fn kill_mid_work(
     args: &[String],
     checkpoint: &Path,
-    records_before: usize,
+    (records_before, bytes): (usize, u64),
     outputs: &[PathBuf],
     draws: &mut Draws,
-    window: (Duration, Duration),
+    most: Duration,
 ) -> usize {
-    let started = std::time::Instant::now();
     let mut child = start(args);
     // The header and a batch of units, or a batch more than the last kill left.
     let wanted = records_before.max(1) + 1;
     common::wait_for(EVENT_DEADLINE, "new units in the checkpoint", || {
-        records(checkpoint) >= wanted || !matches!(child.try_wait(), Ok(None))
+        (records(checkpoint) >= wanted && size(checkpoint) >= bytes)
+            || !matches!(child.try_wait(), Ok(None))
     });
     assert!(
         child.try_wait().unwrap().is_none(),
-        "{args:?} ended before its checkpoint held new units"
+        "{args:?} ended before its checkpoint held new units and {bytes} bytes"
     );
-    let delay = draws.within(window);
-    std::thread::sleep(delay.saturating_sub(started.elapsed()));
+    let delay = draws.up_to(most);
+    std::thread::sleep(delay);
     assert!(
         child.try_wait().unwrap().is_none(),
-        "{args:?} finished within {delay:?} of its start: the kill must come mid-work"
+        "{args:?} finished within {delay:?} of its new units: the kill must come mid-work"
     );
     signal("-KILL", child.id());
     let killed = measure(child);
@@ -103,7 +129,7 @@ fn kill_mid_work(
     for output in outputs {
         assert!(
             !output.exists(),
-            "{} exists after a kill {delay:?} after the start",
+            "{} exists after a kill {delay:?} after the new units",
             output.display()
         );
     }
@@ -137,12 +163,16 @@ fn with_outputs(args: &[&str], dir: &Path, stem: &str) -> Vec<String> {
 /// figure, the recording — are the whole run's; the checkpoint is gone; and the last resume ran
 /// only what was not done: it took `U` of the `N` units from the checkpoint, and its CPU time is
 /// below the whole run's less half the share `U/N` it took (the other half a margin for a
-/// loaded machine's noise, and for units that differ in cost). The kills come at instants
-/// within the first 35–60 % of the whole run's wall time, spread over the kills, so that a
-/// good part is done before the last resume.
+/// loaded machine's noise, and for units that differ in cost). Kill `i` of `k` comes once the
+/// checkpoint holds `i/(2k)` of the bytes the whole run's held at most, and a random delay
+/// below a second after: about half the work is done before the last resume, however loaded
+/// the machine.
 fn killed_and_resumed_equals_whole(args: &[&str], tables: &[&str], seed: u64, kills: usize) {
     let dir = temp_dir();
-    let whole = measure(start(&with_outputs(args, dir.path(), "whole")));
+    let (whole, whole_bytes) = measure_watching(
+        &with_outputs(args, dir.path(), "whole"),
+        &path_in(&dir, "whole.checkpoint"),
+    );
     let stderr = succeeded(&whole.output);
     assert!(
         stderr.contains("checkpoint") && stderr.contains("(a new checkpoint)"),
@@ -164,14 +194,14 @@ fn killed_and_resumed_equals_whole(args: &[&str], tables: &[&str], seed: u64, ki
     let mut left = 0;
     for kill in 0..kills {
         let args = if kill == 0 { &cut } else { &resume };
-        let share = |fraction: f64| whole.elapsed.mul_f64(fraction / kills as f64);
+        let bytes = whole_bytes * (kill as u64 + 1) / (2 * kills as u64);
         left = kill_mid_work(
             args,
             &checkpoint,
-            left,
+            (left, bytes),
             &outputs,
             &mut draws,
-            (share(0.35), share(0.6)),
+            Duration::from_secs(1),
         );
     }
     let resumed = measure(start(&resume));
@@ -346,10 +376,10 @@ fn checkpoints_that_are_not_this_experiments_are_refused_by_name() {
     kill_mid_work(
         &basin("0.004"),
         &checkpoint,
-        0,
+        (0, 0),
         &[],
         &mut Draws(1),
-        (Duration::ZERO, Duration::ZERO),
+        Duration::ZERO,
     );
     let left = std::fs::read(&checkpoint).unwrap();
     let stderr = refused(
