@@ -57,6 +57,7 @@ pub use integrator::{
     Dop853, Method, MethodError, Rk4, StepCounts, StepSizeUnderflow, Stepper, Tolerances,
     VectorField, DEFAULT_TOLERANCES, TIGHTEST_RTOL,
 };
+pub use model::forcing::{Driven, Forces, Forcing, Harmonic};
 pub use model::righting::{
     GzTable, GzTableData, RightingArm, RightingError, MIN_ROWS, SLOPE_TOLERANCE_PERCENT,
 };

@@ -21,12 +21,14 @@
 //! ```
 
 use crate::integrator::{Integrator, Method, Tolerances, TIGHTEST_RTOL};
+use crate::model::forcing::{Driven, Forcing};
 use crate::model::ship::{Ship, ShipSpec};
 use crate::model::{
-    validate_state, ForcedSystem, ModelError, Param, Params, PitchRoll, Ramp, RampedPitchRoll,
-    State, PHI, X,
+    validate_state, ForcedSystem, Model, ModelError, Param, Params, PitchRoll, Ramp,
+    RampedPitchRoll, State, PHI, X,
 };
 use std::collections::VecDeque;
+use std::f64::consts::TAU;
 use std::fmt;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -315,7 +317,7 @@ impl<S> Run<S> {
     }
 }
 
-impl<S: Copy> Run<S> {
+impl<S: Clone> Run<S> {
     /// The same run from another initial state, which is checked.
     pub fn with_initial(&self, initial: State) -> Result<Run<S>, ModelError> {
         validate_state(&initial)?;
@@ -330,8 +332,35 @@ impl<S: Copy> Run<S> {
                 initial,
                 ..self.spec
             },
-            system: self.system,
+            system: self.system.clone(),
         }
+    }
+}
+
+impl<M: Model> Run<M> {
+    /// The same run driven by `forcing` in place of its parameters' harmonic forcing (their
+    /// f1, f2 and Ω unused), checked: the step resolves the forcing's fastest frequency Ωmax
+    /// (at least two steps a period, `Ωmax·dt ≤ π`).
+    pub fn driven_by<F: Forcing>(&self, forcing: F) -> Result<Run<Driven<M, F>>, SpecError> {
+        let fastest = forcing.fastest_frequency();
+        let period = TAU / fastest;
+        if !(2.0 * self.spec.dt <= period) {
+            return Err(SpecError::Setting {
+                setting: RunSetting::Dt,
+                value: self.spec.dt,
+                allowed: format!(
+                    "must be at most half the period 2π/Ωmax = {} of the fastest frequency \
+                     Ωmax = {} of {}, so that the step resolves the forcing",
+                    crate::work::number(period),
+                    crate::work::number(fastest),
+                    forcing.describe()
+                ),
+            });
+        }
+        Ok(Run {
+            spec: self.spec,
+            system: Driven::new(self.system.clone(), forcing),
+        })
     }
 }
 
@@ -426,11 +455,11 @@ impl<S> Run<S> {
     }
 }
 
-impl<S: ForcedSystem + Copy> Run<S> {
+impl<S: ForcedSystem + Clone> Run<S> {
     /// The plain model's flow at the initial state.
     pub(crate) fn model_flow(&self) -> ModelFlow<S> {
         ModelFlow {
-            system: self.system,
+            system: self.system.clone(),
             integrator: self.integrator(&self.system, self.spec.initial),
         }
     }
@@ -807,7 +836,133 @@ impl Observer for SectionCollector {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::forcing::{Forces, Harmonic};
     use crate::model::IC_A;
+
+    /// Two harmonics of incommensurate frequencies on pitch (1 and √2), none on roll: a
+    /// forcing with no period.
+    #[derive(Debug, Clone)]
+    struct TwoTones;
+
+    impl TwoTones {
+        /// Amplitude and frequency of each tone.
+        const TONES: [(f64, f64); 2] = [(0.004, 1.0), (0.003, std::f64::consts::SQRT_2)];
+    }
+
+    impl Forcing for TwoTones {
+        fn forces(&self, t: f64) -> Forces {
+            Forces {
+                pitch: Self::TONES.iter().map(|(a, w)| a * (w * t).cos()).sum(),
+                roll: 0.0,
+            }
+        }
+
+        fn period(&self) -> Option<f64> {
+            None
+        }
+
+        fn describe(&self) -> String {
+            "two tones".into()
+        }
+
+        fn fastest_frequency(&self) -> f64 {
+            std::f64::consts::SQRT_2
+        }
+    }
+
+    #[test]
+    fn a_run_driven_by_its_own_harmonic_forcing_is_the_run_bit_for_bit() {
+        let run = RunSpec {
+            t_end: 300.0,
+            ..RunSpec::paper(crate::model::OFF_PAPER, State::from(IC_A))
+        }
+        .validate()
+        .unwrap();
+        let driven = run.driven_by(Harmonic::of(run.params())).unwrap();
+        let trajectory = |run: &dyn Fn(&mut SectionCollector, &mut Vec<State>)| {
+            let (mut sections, mut states) = (SectionCollector::new(0.0, 10_000), Vec::new());
+            run(&mut sections, &mut states);
+            (sections.into_sections(), states)
+        };
+        let plain = trajectory(&|sections, states| {
+            run.simulate(
+                &mut (sections, &mut |_: u64, _: f64, y: &State| states.push(*y)),
+                None,
+            );
+        });
+        let forced = trajectory(&|sections, states| {
+            driven.simulate(
+                &mut (sections, &mut |_: u64, _: f64, y: &State| states.push(*y)),
+                None,
+            );
+        });
+        assert!(plain.0.len() > 40);
+        assert_eq!(plain, forced);
+    }
+
+    /// On the no-roll plane (φ = φ̇ = 0, invariant) pitch is the linear oscillator
+    /// `ẍ + c1·ẋ + ω1²·x = f(t)`: started on its steady response to two tones, the run stays
+    /// on it, `x(t) = Σ Re(aᵢ·e^{iΩᵢt} / (ω1² − Ωᵢ² + i·c1·Ωᵢ))`, to RK4's error at dt = 0.01.
+    #[test]
+    fn an_aperiodic_forcing_drives_pitch_on_the_no_roll_plane_as_its_linear_response() {
+        use nalgebra::Complex;
+        let params = crate::model::OFF_PAPER;
+        let response = |t: f64| {
+            TwoTones::TONES.iter().fold((0.0, 0.0), |(x, xd), &(a, w)| {
+                let z = Complex::new(0.0, w * t).exp() * a
+                    / Complex::new(params.omega1 * params.omega1 - w * w, params.c1 * w);
+                (x + z.re, xd + (z * Complex::new(0.0, w)).re)
+            })
+        };
+        let (x0, xd0) = response(0.0);
+        let run = RunSpec {
+            t_end: 400.0,
+            ..RunSpec::paper(params, State::new(x0, xd0, 0.0, 0.0))
+        }
+        .validate()
+        .unwrap()
+        .driven_by(TwoTones)
+        .unwrap();
+        let mut sections = SectionCollector::new(0.0, 10_000);
+        let mut largest_error: f64 = 0.0;
+        let outcome = run.simulate(
+            &mut (&mut sections, &mut |_: u64, t: f64, y: &State| {
+                let (x, xd) = response(t);
+                largest_error = largest_error.max((y[X] - x).abs().max((y[1] - xd).abs()));
+                assert_eq!((y[PHI], y[3]), (0.0, 0.0));
+            }),
+            None,
+        );
+        assert!(outcome.ending.is_complete());
+        assert!(largest_error < 1e-9, "{largest_error:e}");
+        let sections = sections.into_sections();
+        assert_eq!(sections.len(), 1, "the section at t = 0 alone");
+        assert_eq!(sections[0].t, 0.0);
+        let diagnosis = run.diagnose(&crate::DiagnosticsOptions::default(), &mut (), None);
+        assert_eq!(
+            diagnosis.harmonics, None,
+            "no harmonic of a forcing with none"
+        );
+    }
+
+    #[test]
+    fn a_step_too_long_for_the_fastest_frequency_of_a_forcing_is_refused_by_name() {
+        let run = RunSpec {
+            dt: 2.3,
+            t_end: 100.0,
+            ..RunSpec::paper(Params::default(), State::from(IC_A))
+        };
+        // Half the period of Ω = 1.04 is 3.02: the step resolves the paper's forcing ...
+        let run = run.validate().unwrap();
+        // ... but not the tone at √2, whose half period is 2.22.
+        let refused = run.driven_by(TwoTones).unwrap_err().to_string();
+        assert!(
+            refused.contains("step dt = 2.3")
+                && refused.contains("Ωmax = 1.414213562")
+                && refused.contains("two tones"),
+            "{refused}"
+        );
+    }
 
     fn spec(t_end: f64) -> RunSpec {
         RunSpec {
@@ -953,7 +1108,7 @@ mod tests {
         }
     }
 
-    fn everything<S: ForcedSystem + Copy>(run: &Run<S>) -> (RunOutcome, Everything) {
+    fn everything<S: ForcedSystem + Clone>(run: &Run<S>) -> (RunOutcome, Everything) {
         let mut seen = Everything::default();
         let outcome = run.simulate(&mut seen, None);
         (outcome, seen)

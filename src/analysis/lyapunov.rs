@@ -168,7 +168,7 @@ impl<const D: usize, S: ForcedSystem> VectorField<D> for TangentField<'_, S> {
     }
 }
 
-impl<const D: usize, S: ForcedSystem + Copy> TangentFlow<D, S> {
+impl<const D: usize, S: ForcedSystem + Clone> TangentFlow<D, S> {
     /// Number of tangent vectors carried.
     const VECTORS: usize = {
         assert!(
@@ -201,7 +201,7 @@ impl<const D: usize, S: ForcedSystem + Copy> TangentFlow<D, S> {
         let period = run.params().forcing_period();
         let window_start = run.steady_start();
         Self {
-            system: *run.system(),
+            system: run.system().clone(),
             integrator: run.integrator(&TangentField::new(run.system()), y),
             t: 0.0,
             weights,
@@ -296,7 +296,7 @@ impl<const D: usize, S: ForcedSystem + Copy> TangentFlow<D, S> {
     }
 }
 
-impl<S: ForcedSystem + Copy> TangentFlow<20, S> {
+impl<S: ForcedSystem + Clone> TangentFlow<20, S> {
     /// The four Lyapunov exponents, largest first, per unit of model time, averaged like
     /// [`TangentFlow::largest_exponent`]. Their sum is the average of the divergence of the
     /// flow (the trace of the Jacobian), `−c1 − c2/(1+x)² − 2ẋ/(1+x)`.
@@ -305,7 +305,7 @@ impl<S: ForcedSystem + Copy> TangentFlow<20, S> {
     }
 }
 
-impl<const D: usize, S: ForcedSystem + Copy> Flow for TangentFlow<D, S> {
+impl<const D: usize, S: ForcedSystem + Clone> Flow for TangentFlow<D, S> {
     fn state(&self) -> State {
         self.integrator.state().fixed_rows::<4>(0).into_owned()
     }
@@ -488,7 +488,7 @@ mod tests {
     /// Benettin exponent.
     fn spectrum_divergence_and_largest(run: &Run) -> ([f64; 4], f64, f64) {
         let mut divergence = DivergenceAverage {
-            system: *run.system(),
+            system: run.system().clone(),
             window_start: run.steady_start(),
             last: None,
             integral: 0.0,

@@ -166,7 +166,7 @@ impl Observer for WindowRecorder {
     }
 }
 
-impl<S: ForcedSystem + Copy> Run<S> {
+impl<S: ForcedSystem + Clone> Run<S> {
     /// Integrates the run with the flow the options need — the plain model, or the model with
     /// one or four tangent vectors — feeding `observer` every step and section as
     /// [`Run::simulate`] does, and returns the diagnosis.
@@ -174,7 +174,8 @@ impl<S: ForcedSystem + Copy> Run<S> {
     /// `stop` is polled as in [`Run::simulate`]; an interrupted run is diagnosed on what exists
     /// of its window. When the run capsized or diverged, the amplitudes and the exponent are
     /// over what exists of the window, or of the run if it ended before the window began.
-    /// The spectra reach up to 3Ω, Ω as at the end of the run (where the window is).
+    /// The spectra reach up to 3Ω, Ω as at the end of the run (where the window is; for a
+    /// forcing of many frequencies, its fastest).
     pub fn diagnose<O: Observer + ?Sized>(
         &self,
         opts: &DiagnosticsOptions,
@@ -224,7 +225,7 @@ impl<S: ForcedSystem + Copy> Run<S> {
             lyapunov,
         );
         let analysed = recorder.signal.and_then(|signal| {
-            signal.analyse(3.0 * self.system().params_at(self.spec().t_end).omega)
+            signal.analyse(3.0 * self.system().forcing_frequency(self.spec().t_end))
         });
         let (frequencies, spectra) = match analysed {
             Some((frequencies, spectra)) => (Some(frequencies), Some(spectra)),
@@ -247,8 +248,12 @@ impl<S: ForcedSystem + Copy> Run<S> {
         }
     }
 
-    /// The sums of the harmonic amplitudes over the steady window, if Ω holds still over it.
+    /// The sums of the harmonic amplitudes over the steady window, if the forcing is one
+    /// harmonic and Ω holds still over the window.
     fn harmonic_sums(&self) -> Option<harmonics::HarmonicSums> {
+        if !self.system().has_sections() {
+            return None;
+        }
         let (start, end) = (self.steady_start(), self.spec().t_end);
         let omega = self.system().params_at(start).omega;
         (self.system().params_at(end).omega == omega)

@@ -35,6 +35,10 @@ pub trait Forcing: Clone + Send + Sync {
 
     /// The forcing in words, for titles and refusals (`f1·cos Ωt (Ω = 1.04)`).
     fn describe(&self) -> String;
+
+    /// The highest angular frequency in the forcing (Ω for one harmonic): what the step must
+    /// resolve, and how far up the spectra of the motion reach.
+    fn fastest_frequency(&self) -> f64;
 }
 
 /// The paper's forcing, one harmonic: `f1·cos Ωt` on pitch, `f2·cos Ωt` on roll.
@@ -87,6 +91,10 @@ impl Forcing for Harmonic {
             crate::work::number(self.omega)
         )
     }
+
+    fn fastest_frequency(&self) -> f64 {
+        self.omega
+    }
 }
 
 /// A model driven by a forcing of its own, in place of the harmonic forcing of its
@@ -132,6 +140,10 @@ impl<M: Model, F: Forcing> ForcedSystem for Driven<M, F> {
     fn derivative_and_jacobian(&self, t: f64, y: &State) -> (State, Matrix4<f64>) {
         self.model
             .derivative_and_jacobian_forced(y, self.forcing.forces(t))
+    }
+
+    fn forcing_frequency(&self, _t: f64) -> f64 {
+        self.forcing.fastest_frequency()
     }
 
     /// `k` whole periods of the forcing; `+∞` for `k > 0` when it has no period.
@@ -218,6 +230,10 @@ mod tests {
 
         fn describe(&self) -> String {
             "a chirp".into()
+        }
+
+        fn fastest_frequency(&self) -> f64 {
+            2.0
         }
     }
 

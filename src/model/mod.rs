@@ -352,6 +352,19 @@ pub trait ForcedSystem: VectorField<4> {
     /// The time of the `k`-th stroboscopic section, where θ = 2πk (`+∞` if θ never gets
     /// there).
     fn section_time(&self, k: u64) -> f64;
+
+    /// The forcing's angular frequency at time `t`, as the spectra of the motion are scaled
+    /// by it: Ω then (drifting with a ramp of Ω), the fastest component's for a forcing of
+    /// many.
+    fn forcing_frequency(&self, t: f64) -> f64 {
+        self.params_at(t).omega
+    }
+
+    /// Whether the forcing has stroboscopic sections after `t = 0` (an irregular sea has
+    /// none): what the section-based diagnostics need.
+    fn has_sections(&self) -> bool {
+        self.section_time(1).is_finite()
+    }
 }
 
 /// A model at fixed parameters that can be set up at others: what a continuation varies, one

@@ -670,7 +670,7 @@ impl StreamedRun {
     }
 
     /// [`StreamedRun::record`] of `run`, whose system is `ramp` when a parameter drifts.
-    fn record_run<S: ForcedSystem + Copy + Sync>(
+    fn record_run<S: ForcedSystem + Clone + Sync>(
         &self,
         run: &Run<S>,
         ramp: Option<&RampedPitchRoll>,
