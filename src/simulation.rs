@@ -344,7 +344,7 @@ impl<M: Model> Run<M> {
     pub fn driven_by<F: Forcing>(&self, forcing: F) -> Result<Run<Driven<M, F>>, SpecError> {
         let fastest = forcing.fastest_frequency();
         let period = TAU / fastest;
-        if !(2.0 * self.spec.dt <= period) {
+        if 2.0 * self.spec.dt > period {
             return Err(SpecError::Setting {
                 setting: RunSetting::Dt,
                 value: self.spec.dt,

@@ -488,7 +488,7 @@ mod tests {
     /// Benettin exponent.
     fn spectrum_divergence_and_largest(run: &Run) -> ([f64; 4], f64, f64) {
         let mut divergence = DivergenceAverage {
-            system: run.system().clone(),
+            system: *run.system(),
             window_start: run.steady_start(),
             last: None,
             integral: 0.0,
