@@ -2,7 +2,8 @@
 //! Rerun and recorded.
 //!
 //! The crate follows the data's path: the model's equations ([`PitchRoll`], [`Params`],
-//! [`State`]), and beside them their first-order theory ([`theory`]: the slow flow of the 2:1
+//! [`State`]) and what drives them, the paper's harmonic forcing or an irregular sea ([`sea`]:
+//! a JONSWAP spectrum of the forcing and its seeded realisations), and beside them their first-order theory ([`theory`]: the slow flow of the 2:1
 //! internal resonance) → time steppers (the paper's [`Rk4`], and [`Dop853`] to check it) → one run and its observers ([`RunSpec`], [`Run`],
 //! [`Observer`]) → its diagnosis ([`analysis`]: amplitudes and harmonics, regime, Lyapunov
 //! exponents, spectra, the live monitor) → many runs side by side in SIMD lanes ([`diagnose_all`], each
@@ -45,6 +46,7 @@ mod palette;
 #[cfg(feature = "recording")]
 pub mod recording;
 mod records;
+pub mod sea;
 mod simulation;
 pub mod theory;
 mod work;
@@ -57,6 +59,7 @@ pub use integrator::{
     Dop853, Method, MethodError, Rk4, StepCounts, StepSizeUnderflow, Stepper, Tolerances,
     VectorField, DEFAULT_TOLERANCES, TIGHTEST_RTOL,
 };
+pub use model::forcing::{Driven, Forces, Forcing, Harmonic};
 pub use model::righting::{
     GzTable, GzTableData, RightingArm, RightingError, MIN_ROWS, SLOPE_TOLERANCE_PERCENT,
 };
@@ -70,6 +73,10 @@ pub use model::{
 pub use output::{
     check_writable, companion_path, ensure_regular_file, partial_path, remove_temporaries,
     table_path, write_annotated_csv, write_csv, write_text, AtomicFile, OutputError,
+};
+pub use sea::{
+    Amplitudes, Component, ComponentsFileError, Jonswap, Sea, SeaError, SeaSpec, SeaState, Spacing,
+    Spectrum,
 };
 pub use simulation::{
     Divergence, Ending, Flow, ModelFlow, Observer, Run, RunOutcome, RunSetting, RunSpec, Section,
