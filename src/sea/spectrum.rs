@@ -189,7 +189,7 @@ impl Spectrum {
 
     /// The spectral density S(Ω) (0 at Ω ≤ 0).
     pub fn density(&self, omega: f64) -> f64 {
-        if !(omega > 0.0) {
+        if omega.is_nan() || omega <= 0.0 {
             return 0.0;
         }
         let x = omega / self.shape.0.peak;

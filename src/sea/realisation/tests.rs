@@ -80,8 +80,8 @@ fn a_realisation_is_its_seed_and_stream_alone() {
     let alone = state.realisation(5);
     let after: Vec<Sea> = (0..=5).map(|r| state.realisation(r)).collect();
     assert_eq!(after[5], alone);
-    for r in 0..5 {
-        assert_ne!(after[r].components(), alone.components(), "{r}");
+    for (r, earlier) in after[..5].iter().enumerate() {
+        assert_ne!(earlier.components(), alone.components(), "{r}");
     }
     let other_seed = spec(40, Spacing::Jitter, Amplitudes::Rayleigh, 12)
         .validate()
@@ -182,15 +182,16 @@ fn mean_variance(state: &SeaState, realisations: u64) -> (f64, f64) {
 fn the_realisations_variance_is_the_bands_on_average() {
     // Each frequency uniform in its bin makes E[S(Ωᵢ)ΔΩᵢ] the bin's variance: unbiased.
     for (spacing, amplitudes, most_error) in [
-        (Spacing::EqualEnergyJitter, Amplitudes::Deterministic, 2e-3),
-        (Spacing::Jitter, Amplitudes::Deterministic, 2e-2),
-        (Spacing::EqualEnergyJitter, Amplitudes::Rayleigh, 2e-2),
+        (Spacing::EqualEnergyJitter, Amplitudes::Deterministic, 3e-3),
+        (Spacing::Jitter, Amplitudes::Deterministic, 5e-3),
+        (Spacing::EqualEnergyJitter, Amplitudes::Rayleigh, 1e-2),
     ] {
         let state = spec(50, spacing, amplitudes, 21).validate().unwrap();
         let (lo, hi) = state.band();
         let m0 = state.spectrum().band_variance(lo, hi);
         let (mean, error) = mean_variance(&state, 400);
-        // The standard error is small against m0 (the check has teeth) ...
+        // The standard error is small against m0 (the check has teeth; measured: 0.15 %, 0.24 %
+        // and 0.69 % of m0 for these three, the means within 1.5, 0.4 and 1.9 of it) ...
         assert!(
             error < most_error * m0,
             "{spacing:?} {amplitudes:?}: {error}"
@@ -240,7 +241,7 @@ fn bins_at_their_centres_repeat_and_jittered_bins_do_not() {
     assert!((envelope - 1.0).abs() < 1e-9);
 
     // Jittered bins: no return at 2π/ΔΩ, for every seed tried (the largest |ρ| of seeds 0 to
-    // 9 is below 0.1).
+    // 9 is 0.04).
     for seed in 0..10 {
         let state = spec(
             200,
@@ -252,7 +253,7 @@ fn bins_at_their_centres_repeat_and_jittered_bins_do_not() {
         .unwrap();
         assert_eq!(state.repetition_period(), None);
         let rho = state.realisation(0).autocorrelation(period);
-        assert!(rho.abs() < 0.2, "seed {seed}: {rho}");
+        assert!(rho.abs() < 0.1, "seed {seed}: {rho}");
     }
 }
 
