@@ -400,6 +400,11 @@ impl Forcing for Sea {
             self.label
         )
     }
+
+    /// The fastest component's frequency.
+    fn fastest_frequency(&self) -> f64 {
+        self.components.iter().map(|c| c.omega).fold(0.0, f64::max)
+    }
 }
 
 #[cfg(test)]

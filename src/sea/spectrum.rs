@@ -20,7 +20,8 @@
 //! form at γ = 1, and against a quadrature on other panels with the tails in closed form.
 
 use super::SeaError;
-use std::f64::consts::PI;
+use gauss_quad::legendre::GaussLegendre;
+use std::num::NonZeroUsize;
 use std::sync::OnceLock;
 
 /// The default peak enhancement γ (the JONSWAP mean).
@@ -323,35 +324,11 @@ impl Shape {
 /// Nodes of the Gauss–Legendre rule.
 const NODES: usize = 20;
 
-/// The `NODES`-point Gauss–Legendre rule on [−1, 1], (node, weight) pairs: the nodes by
-/// Newton's method on the Legendre polynomial from Tricomi's first guess.
-fn legendre_rule() -> &'static [(f64, f64); NODES] {
-    static RULE: OnceLock<[(f64, f64); NODES]> = OnceLock::new();
-    RULE.get_or_init(|| {
-        let n = NODES as f64;
-        // P_n(x) and P_n'(x) by the three-term recurrence.
-        let legendre = |x: f64| {
-            let (mut previous, mut p) = (1.0, x);
-            for k in 2..=NODES {
-                let k = k as f64;
-                (previous, p) = (p, ((2.0 * k - 1.0) * x * p - (k - 1.0) * previous) / k);
-            }
-            (p, n * (x * p - previous) / (x * x - 1.0))
-        };
-        std::array::from_fn(|i| {
-            let mut x = (PI * (i as f64 + 0.75) / (n + 0.5)).cos();
-            for _ in 0..100 {
-                let (p, dp) = legendre(x);
-                let step = p / dp;
-                x -= step;
-                if step.abs() <= 1e-17 {
-                    break;
-                }
-            }
-            let (_, dp) = legendre(x);
-            (x, 2.0 / ((1.0 - x * x) * dp * dp))
-        })
-    })
+/// The `NODES`-point Gauss–Legendre rule (the `gauss-quad` crate's, its nodes by the
+/// Golub–Welsch eigenvalues refined by Newton's method).
+fn legendre_rule() -> &'static GaussLegendre {
+    static RULE: OnceLock<GaussLegendre> = OnceLock::new();
+    RULE.get_or_init(|| GaussLegendre::new(NonZeroUsize::new(NODES).expect("NODES > 0")))
 }
 
 /// `∫_a^b f` by the Gauss–Legendre rule on `panels` equal panels.
@@ -359,12 +336,8 @@ fn gauss_legendre(a: f64, b: f64, panels: usize, f: impl Fn(f64) -> f64) -> f64 
     let width = (b - a) / panels as f64;
     (0..panels)
         .map(|p| {
-            let centre = a + (p as f64 + 0.5) * width;
-            let sum: f64 = legendre_rule()
-                .iter()
-                .map(|&(x, w)| w * f(centre + 0.5 * width * x))
-                .sum();
-            0.5 * width * sum
+            let start = a + p as f64 * width;
+            legendre_rule().integrate(start, start + width, &f)
         })
         .sum()
 }
@@ -379,8 +352,10 @@ mod tests {
 
     #[test]
     fn the_legendre_rule_integrates_polynomials_of_degree_below_twice_its_nodes() {
-        let weights: f64 = legendre_rule().iter().map(|&(_, w)| w).sum();
+        let weights = gauss_legendre(-1.0, 1.0, 1, |_| 1.0);
         assert!(relative(weights, 2.0) < 1e-15, "{weights}");
+        let panels = gauss_legendre(0.0, 3.0, 7, |x| x.powi(5));
+        assert!(relative(panels, 3f64.powi(6) / 6.0) < 1e-14, "{panels}");
         let top = 2 * NODES as i32 - 2;
         let exact = 2.0 / (top + 1) as f64;
         let rule = gauss_legendre(-1.0, 1.0, 1, |x| x.powi(top));

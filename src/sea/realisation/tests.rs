@@ -39,6 +39,52 @@ fn one_component_is_the_harmonic_forcing_bit_for_bit() {
     }
 }
 
+/// A run driven by one component of amplitude f1, frequency Ω and phase 0 is the paper's
+/// regular run bit for bit, state by state (its sections aside: a sea has none), for the
+/// pendulum and a ship, at parameters off the paper's special values.
+#[test]
+fn a_run_in_a_sea_of_one_component_is_the_regular_run_bit_for_bit() {
+    use crate::model::ship::{test_ships, Ship};
+    use crate::{RunSpec, State, IC_A};
+    fn states<S: crate::ForcedSystem + Clone>(run: &crate::Run<S>) -> Vec<State> {
+        let mut states = Vec::new();
+        run.simulate(&mut |_: u64, _: f64, y: &State| states.push(*y), None);
+        states
+    }
+    let params = crate::Params {
+        f2: 0.0,
+        ..crate::model::OFF_PAPER
+    };
+    let run = RunSpec {
+        t_end: 400.0,
+        ..RunSpec::paper(params, State::from(IC_A))
+    }
+    .validate()
+    .unwrap();
+    let sea = Sea::from_components(
+        vec![Component {
+            omega: params.omega,
+            amplitude: params.f1,
+            phase: 0.0,
+        }],
+        0.0,
+    )
+    .unwrap();
+    let regular = states(&run);
+    assert_eq!(regular.len(), 40_001);
+    assert_eq!(states(&run.driven_by(sea.clone()).unwrap()), regular);
+    let ship = run.with_ship(test_ships()[1]);
+    assert_eq!(
+        ship.system().params(),
+        Ship::new(params, test_ships()[1]).params()
+    );
+    assert_eq!(
+        states(&ship.driven_by(sea).unwrap()),
+        states(&ship),
+        "the ship's"
+    );
+}
+
 #[test]
 fn a_sea_is_an_aperiodic_forcing_with_roll_a_share_of_pitch() {
     let state = SeaSpec {
@@ -50,6 +96,14 @@ fn a_sea_is_an_aperiodic_forcing_with_roll_a_share_of_pitch() {
     .unwrap();
     let sea = state.realisation(3);
     assert_eq!(sea.period(), None);
+    let fastest = sea.components().iter().map(|c| c.omega).fold(0.0, f64::max);
+    assert_eq!(sea.fastest_frequency(), fastest);
+    let edges = state.bin_edges();
+    let top_bin = (edges[edges.len() - 2], edges[edges.len() - 1]);
+    assert!(
+        top_bin.0 <= fastest && fastest <= top_bin.1,
+        "{fastest} in {top_bin:?}"
+    );
     assert_eq!(
         sea.describe(),
         "an irregular sea of 200 components (realisation 3 of seed 7)"
