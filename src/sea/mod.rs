@@ -26,6 +26,25 @@
 //!   ([`SeaSpec`] → [`SeaState`]), and each seeded realisation of it, a [`Sea`], which is a
 //!   `Forcing` (of `crate::model::forcing`).
 //! - [`components_file`]: the components as CSV, so that a realisation can be replayed exactly.
+//!
+//! A run in one realisation of a JONSWAP sea (fs = 0.02, peak at Ω = 1.04, γ = 3.3, 200
+//! components), from a small heel (the no-roll plane is invariant):
+//!
+//! ```
+//! use pitchroll::{Forcing, Jonswap, Params, RunSpec, SeaSpec, State};
+//!
+//! let sea_state = SeaSpec { seed: 7, ..SeaSpec::new(Jonswap::standard(0.02, 1.04)?) }.validate()?;
+//! assert!((sea_state.band_share() - 0.99680585).abs() < 1e-8); // of m0, over [0.5, 4]·Ωp
+//! let sea = sea_state.realisation(3); // seed 7's stream 3, made alone
+//! assert_eq!(sea.period(), None);
+//! let run = RunSpec { t_end: 500.0, ..RunSpec::paper(Params::default(), State::new(0.0, 0.0, 0.01, 0.0)) }
+//!     .validate()?
+//!     .driven_by(sea)?;
+//! let mut largest_roll: f64 = 0.0;
+//! run.simulate(&mut |_step, _t, y: &State| largest_roll = largest_roll.max(y[2].abs()), None);
+//! println!("max |φ| = {largest_roll:.4} rad");
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 pub mod components_file;
 pub mod realisation;
