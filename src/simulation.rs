@@ -341,6 +341,10 @@ impl<M: Model> Run<M> {
     /// The same run driven by `forcing` in place of its parameters' harmonic forcing (their
     /// f1, f2 and Ω unused), checked: the step resolves the forcing's fastest frequency Ωmax
     /// (at least two steps a period, `Ωmax·dt ≤ π`).
+    ///
+    /// Under a forcing with no period the run has no stroboscopic section after `t = 0`: its
+    /// [`Run::diagnose`] gives the amplitudes, exponents and spectra, no harmonic amplitudes,
+    /// and a regime by sections that is `transient` (too few sections to tell one).
     pub fn driven_by<F: Forcing>(&self, forcing: F) -> Result<Run<Driven<M, F>>, SpecError> {
         let fastest = forcing.fastest_frequency();
         let period = TAU / fastest;
@@ -836,39 +840,8 @@ impl Observer for SectionCollector {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::forcing::{Forces, Harmonic};
+    use crate::model::forcing::{Harmonic, TwoTones};
     use crate::model::IC_A;
-
-    /// Two harmonics of incommensurate frequencies on pitch (1 and √2), none on roll: a
-    /// forcing with no period.
-    #[derive(Debug, Clone)]
-    struct TwoTones;
-
-    impl TwoTones {
-        /// Amplitude and frequency of each tone.
-        const TONES: [(f64, f64); 2] = [(0.004, 1.0), (0.003, std::f64::consts::SQRT_2)];
-    }
-
-    impl Forcing for TwoTones {
-        fn forces(&self, t: f64) -> Forces {
-            Forces {
-                pitch: Self::TONES.iter().map(|(a, w)| a * (w * t).cos()).sum(),
-                roll: 0.0,
-            }
-        }
-
-        fn period(&self) -> Option<f64> {
-            None
-        }
-
-        fn describe(&self) -> String {
-            "two tones".into()
-        }
-
-        fn fastest_frequency(&self) -> f64 {
-            std::f64::consts::SQRT_2
-        }
-    }
 
     #[test]
     fn a_run_driven_by_its_own_harmonic_forcing_is_the_run_bit_for_bit() {

@@ -156,6 +156,40 @@ impl<M: Model, F: Forcing> ForcedSystem for Driven<M, F> {
     }
 }
 
+/// Two harmonics of incommensurate frequencies on pitch (1 and √2), none on roll: a forcing
+/// with no period, for the tests.
+#[cfg(test)]
+#[derive(Debug, Clone)]
+pub(crate) struct TwoTones;
+
+#[cfg(test)]
+impl TwoTones {
+    /// Amplitude and frequency of each tone.
+    pub(crate) const TONES: [(f64, f64); 2] = [(0.004, 1.0), (0.003, std::f64::consts::SQRT_2)];
+}
+
+#[cfg(test)]
+impl Forcing for TwoTones {
+    fn forces(&self, t: f64) -> Forces {
+        Forces {
+            pitch: Self::TONES.iter().map(|(a, w)| a * (w * t).cos()).sum(),
+            roll: 0.0,
+        }
+    }
+
+    fn period(&self) -> Option<f64> {
+        None
+    }
+
+    fn describe(&self) -> String {
+        "two tones".into()
+    }
+
+    fn fastest_frequency(&self) -> f64 {
+        std::f64::consts::SQRT_2
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -212,45 +246,21 @@ mod tests {
         }
     }
 
-    /// A forcing with no period, for the tests.
-    #[derive(Clone)]
-    struct Chirp;
-
-    impl Forcing for Chirp {
-        fn forces(&self, t: f64) -> Forces {
-            Forces {
-                pitch: 0.01 * (t * t).cos(),
-                roll: 0.0,
-            }
-        }
-
-        fn period(&self) -> Option<f64> {
-            None
-        }
-
-        fn describe(&self) -> String {
-            "a chirp".into()
-        }
-
-        fn fastest_frequency(&self) -> f64 {
-            2.0
-        }
-    }
-
     #[test]
     fn an_aperiodic_forcing_has_the_section_at_the_start_alone() {
         let driven = Driven::new(
             super::super::PitchRoll::new(Params::default()).unwrap(),
-            Chirp,
+            TwoTones,
         );
         assert_eq!(driven.section_time(0), 0.0);
         assert_eq!(driven.section_time(1), f64::INFINITY);
         let y = State::new(0.1, 0.0, 0.2, 0.0);
         let t: f64 = 2.5;
+        let [(a, w), (b, v)] = TwoTones::TONES;
         let forced = driven.model().derivative_forced(
             &y,
             Forces {
-                pitch: 0.01 * (t * t).cos(),
+                pitch: a * (w * t).cos() + b * (v * t).cos(),
                 roll: 0.0,
             },
         );
