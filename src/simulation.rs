@@ -916,6 +916,11 @@ mod tests {
             diagnosis.harmonics, None,
             "no harmonic of a forcing with none"
         );
+        assert_eq!(
+            diagnosis.classification.regime,
+            crate::Regime::Transient,
+            "too few sections to tell a regime"
+        );
     }
 
     #[test]
