@@ -211,6 +211,7 @@ mod tests {
             }
         );
         assert_eq!(forcing.period(), Some(params.forcing_period()));
+        assert_eq!(forcing.fastest_frequency(), params.omega);
         assert!(forcing.describe().contains("Ω = 1.22"));
     }
 
@@ -223,6 +224,8 @@ mod tests {
             let u = |k: u32| ((i * 7 + k * 13) % 31) as f64 / 31.0 - 0.5;
             let y = State::new(0.6 * u(1), u(2), 2.0 * u(3), 1.5 * u(4));
             assert_eq!(driven.eval(t, &y), model.eval(t, &y));
+            assert_eq!(driven.params_at(t), model.params_at(t));
+            assert_eq!(driven.forcing_frequency(t), model.forcing_frequency(t));
             assert_eq!(
                 driven.derivative_and_jacobian(t, &y),
                 model.derivative_and_jacobian(t, &y)
@@ -254,6 +257,8 @@ mod tests {
         );
         assert_eq!(driven.section_time(0), 0.0);
         assert_eq!(driven.section_time(1), f64::INFINITY);
+        assert!(!driven.has_sections());
+        assert_eq!(driven.forcing_frequency(3.0), std::f64::consts::SQRT_2);
         let y = State::new(0.1, 0.0, 0.2, 0.0);
         let t: f64 = 2.5;
         let [(a, w), (b, v)] = TwoTones::TONES;

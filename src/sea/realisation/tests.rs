@@ -86,6 +86,20 @@ fn a_run_in_a_sea_of_one_component_is_the_regular_run_bit_for_bit() {
 }
 
 #[test]
+fn the_default_band_is_half_to_four_times_the_peak_and_the_most_components_are_allowed() {
+    let spec = SeaSpec::new(Jonswap::standard(0.02, 1.3).unwrap());
+    assert_eq!(spec.band(), (0.65, 5.2));
+    let most = SeaSpec {
+        components: MAX_COMPONENTS,
+        ..spec
+    };
+    assert_eq!(
+        most.validate().unwrap().bin_edges().len(),
+        MAX_COMPONENTS + 1
+    );
+}
+
+#[test]
 fn a_sea_is_an_aperiodic_forcing_with_roll_a_share_of_pitch() {
     let state = SeaSpec {
         roll_ratio: 0.25,
