@@ -273,6 +273,30 @@ fn the_realisations_variance_is_the_bands_on_average() {
 }
 
 #[test]
+fn the_autocorrelation_weighs_each_component_by_its_variance() {
+    let sea = Sea::from_components(
+        vec![
+            Component {
+                omega: 1.0,
+                amplitude: 1.0,
+                phase: 0.3,
+            },
+            Component {
+                omega: 2.0,
+                amplitude: 2.0,
+                phase: 1.1,
+            },
+        ],
+        0.0,
+    )
+    .unwrap();
+    for tau in [0.0_f64, 0.7, 2.9] {
+        let exact = (tau.cos() + 4.0 * (2.0 * tau).cos()) / 5.0;
+        assert!((sea.autocorrelation(tau) - exact).abs() < 1e-15, "at {tau}");
+    }
+}
+
+#[test]
 fn bins_at_their_centres_repeat_and_jittered_bins_do_not() {
     // Centres 0.5, 0.6, …, 4.0: whole multiples of ΔΩ = 0.1, the record repeats exactly.
     let whole = SeaSpec {
@@ -366,10 +390,11 @@ fn bad_settings_are_refused_by_name() {
         ),
         (
             SeaSpec {
-                band: Some((2.0, 2.0)),
+                // Empty, though it holds the peak (1).
+                band: Some((1.0, 1.0)),
                 ..good.clone()
             },
-            "sea band = 2:2:",
+            "sea band = 1:1:",
         ),
         (
             SeaSpec {
