@@ -600,3 +600,142 @@ fn integrity_measures_do_not_depend_on_the_resolution_beyond_a_cell() {
         "{coarse:?} {fine:?}"
     );
 }
+
+/// Every experiment built on the forcing's period, asked for an irregular sea, is refused by
+/// the forcing's name before any work: the validation's first check, so that a spec otherwise
+/// valid is refused for the sea alone.
+#[test]
+fn every_experiment_built_on_sections_refuses_an_irregular_sea_by_name() {
+    use pitchroll::experiments::orbits::OrbitContinuationSpec;
+    use pitchroll::experiments::theory::{EnvelopeSpec, TheorySpec};
+    use pitchroll::experiments::transient::{Ensemble, TransientSpec};
+    use pitchroll::experiments::ExperimentError;
+    use pitchroll::{Jonswap, SeaSpec};
+
+    let sea = SeaSpec {
+        components: 20,
+        ..SeaSpec::new(Jonswap::standard(0.02, 1.0).unwrap())
+    }
+    .validate()
+    .unwrap()
+    .realisation(2);
+    let base = RunSpec::paper(fig1a_params(), State::from(IC_A));
+    let range = ParamRange::new(Param::Omega2, 0.45, 0.55, 5);
+    let refusal = |result: Result<(), ExperimentError>| result.unwrap_err();
+    let with_sea = Some(sea.clone());
+    let sweep = SweepSpec {
+        sea: with_sea.clone(),
+        ..SweepSpec::new(base, range)
+    };
+    let basin = BasinSpec {
+        sea: with_sea.clone(),
+        ..fig2b_plane(300.0, 8, 8)
+    };
+    let cases: Vec<(&str, ExperimentError)> = vec![
+        ("sweep", refusal(sweep.validate().map(drop))),
+        ("basin", refusal(basin.validate().map(drop))),
+        (
+            "atlas",
+            refusal(
+                AtlasSpec {
+                    sea: with_sea.clone(),
+                    ..AtlasSpec::new(base, range, ParamRange::new(Param::F1, 0.002, 0.004, 3))
+                }
+                .validate()
+                .map(drop),
+            ),
+        ),
+        (
+            "integrity",
+            refusal(
+                IntegritySpec::new(basin.clone(), ParamRange::new(Param::F1, 0.002, 0.004, 3))
+                    .validate()
+                    .map(drop),
+            ),
+        ),
+        (
+            "bifurcation",
+            refusal(
+                BifurcationSpec {
+                    sea: with_sea.clone(),
+                    ..BifurcationSpec::new(base, range)
+                }
+                .validate()
+                .map(drop),
+            ),
+        ),
+        (
+            "continue",
+            refusal(
+                OrbitContinuationSpec {
+                    sea: with_sea.clone(),
+                    ..OrbitContinuationSpec::new(base, Param::Omega2, 0.45, 0.55)
+                }
+                .validate()
+                .map(drop),
+            ),
+        ),
+        (
+            "transient",
+            refusal(
+                TransientSpec {
+                    sea: with_sea.clone(),
+                    ..TransientSpec::new(
+                        base,
+                        Ensemble::Box {
+                            n: 8,
+                            spread: [0.01; 4],
+                        },
+                    )
+                }
+                .validate()
+                .map(drop),
+            ),
+        ),
+        (
+            "theory",
+            refusal(
+                TheorySpec {
+                    sea: with_sea.clone(),
+                    ..TheorySpec::new(fig1a_params(), range)
+                }
+                .validate()
+                .map(drop),
+            ),
+        ),
+        (
+            "theory --simulate",
+            refusal(
+                EnvelopeSpec {
+                    sea: with_sea.clone(),
+                    ..EnvelopeSpec::new(base)
+                }
+                .validate()
+                .map(drop),
+            ),
+        ),
+    ];
+    for (experiment, error) in cases {
+        let ExperimentError::AperiodicForcing {
+            experiment: named, ..
+        } = &error
+        else {
+            panic!("{experiment}: refused for another reason: {error}");
+        };
+        assert_eq!(*named, experiment);
+        let message = error.to_string();
+        assert!(
+            message.starts_with(&format!("{experiment} needs ")),
+            "{message}"
+        );
+        assert!(
+            message.contains(
+                "an irregular sea of 20 components (realisation 2 of seed 0) has no period"
+            ),
+            "{message}"
+        );
+    }
+    // The same specs without the sea are valid: the sea alone was refused.
+    assert!(SweepSpec { sea: None, ..sweep }.validate().is_ok());
+    assert!(BasinSpec { sea: None, ..basin }.validate().is_ok());
+}

@@ -162,6 +162,7 @@ impl From<ExperimentError> for Failure {
                 value,
                 allowed,
             } => format!("invalid {} {value}: {allowed}", scan_flag(*setting)),
+            ExperimentError::AperiodicForcing { .. } => format!("invalid --sea: {e}"),
             ExperimentError::UnknownPreset(_) | ExperimentError::NoContinuation(_) => e.to_string(),
         })
     }

@@ -1,6 +1,7 @@
 //! What can make an experiment's specification unusable, in the library's words (the command
 //! line turns each [`ScanSetting`] into the flag that sets it).
 
+use crate::model::forcing::Forcing;
 use crate::model::ModelError;
 use crate::simulation::SpecError;
 use std::fmt;
@@ -91,6 +92,19 @@ pub enum ExperimentError {
     /// The preset has no continuation variant.
     #[error("{0} has no continuation: only fig1a–d and fig6a–d, the response curves, do")]
     NoContinuation(String),
+    /// The experiment is built on the forcing's period, and its forcing has none.
+    #[error(
+        "{experiment} needs {needs}; {forcing} has no period: `pitchroll run --sea` runs one \
+         realisation of it"
+    )]
+    AperiodicForcing {
+        /// The experiment, as its command names it (`sweep`).
+        experiment: &'static str,
+        /// What it needs the period for, in words.
+        needs: &'static str,
+        /// The forcing, in its own words ([`Forcing::describe`]).
+        forcing: String,
+    },
 }
 
 impl From<ModelError> for ExperimentError {
@@ -110,6 +124,23 @@ impl ExperimentError {
                 method.name(),
                 format!("must be rk4: {what}"),
             )),
+        }
+    }
+
+    /// Refuses a forcing with no period for `experiment`, which needs one for `needs`: what
+    /// every experiment built on stroboscopic sections checks first.
+    pub(crate) fn periodic_only(
+        experiment: &'static str,
+        needs: &'static str,
+        forcing: Option<&impl Forcing>,
+    ) -> Result<(), Self> {
+        match forcing {
+            Some(forcing) if forcing.period().is_none() => Err(Self::AperiodicForcing {
+                experiment,
+                needs,
+                forcing: forcing.describe(),
+            }),
+            _ => Ok(()),
         }
     }
 

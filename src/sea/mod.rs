@@ -91,6 +91,23 @@ pub enum SeaError {
     /// No components were given.
     #[error("a sea needs at least one component")]
     NoComponents,
+    /// A record of bins at their centres would repeat itself within the run.
+    #[error(
+        "a sea of {components} components at the centres of equal bins repeats itself after \
+         2π/ΔΩ = {}, and the run lasts {}: its record would be the same stretch of sea again \
+         (statistics over it count that stretch twice); use a jittered spacing or more \
+         components, or allow the repetition",
+        number(*period),
+        number(*t_end)
+    )]
+    Repeats {
+        /// The number of components.
+        components: usize,
+        /// The repetition period `2π/ΔΩ`.
+        period: f64,
+        /// The run's length.
+        t_end: f64,
+    },
 }
 
 impl SeaError {

@@ -45,6 +45,7 @@ pub const DEFAULT_BAND: (f64, f64) = (0.5, 4.0);
 
 /// How the band is cut into bins and where in its bin each component's frequency lies.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "kebab-case")]
 pub enum Spacing {
     /// Bins of equal variance (`∫S` the same over each), the frequency uniform inside its
@@ -60,6 +61,7 @@ pub enum Spacing {
 
 /// How each component's amplitude is made.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum Amplitudes {
     /// `aᵢ = √(2 S(Ωᵢ) ΔΩᵢ)`.
@@ -225,6 +227,19 @@ impl SeaState {
         }
     }
 
+    /// Refuses a run of length `t_end` in a record that repeats itself before it ends
+    /// ([`SeaState::repetition_period`]) unless `allow_repetition`.
+    pub fn check_duration(&self, t_end: f64, allow_repetition: bool) -> Result<(), SeaError> {
+        match self.repetition_period() {
+            Some(period) if t_end > period && !allow_repetition => Err(SeaError::Repeats {
+                components: self.spec.components,
+                period,
+                t_end,
+            }),
+            _ => Ok(()),
+        }
+    }
+
     /// Realisation `r`: drawn on stream r of the seed, in the order the module documents.
     pub fn realisation(&self, r: u64) -> Sea {
         let mut rng = ChaCha8Rng::seed_from_u64(self.spec.seed);
@@ -274,8 +289,10 @@ pub struct Component {
 }
 
 /// An irregular sea: one realisation, the forcing `f(t) = Σᵢ aᵢ·cos(Ωᵢ t + εᵢ)` on pitch and
-/// `κ·f(t)` on roll. It has no period.
-#[derive(Debug, Clone, PartialEq)]
+/// `κ·f(t)` on roll. It has no period. As data (an experiment's specification) it is its
+/// components, roll ratio and label, checked again when read ([`Sea::from_components`]).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(into = "SeaData", try_from = "SeaData")]
 pub struct Sea {
     components: Arc<[Component]>,
     roll_ratio: f64,
@@ -374,6 +391,32 @@ impl Sea {
             (c + power * (k.omega * tau).cos(), s + power)
         });
         correlated / total
+    }
+}
+
+/// A [`Sea`] as plain data, unchecked.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct SeaData {
+    components: Vec<Component>,
+    roll_ratio: f64,
+    label: String,
+}
+
+impl From<Sea> for SeaData {
+    fn from(sea: Sea) -> Self {
+        Self {
+            components: sea.components.to_vec(),
+            roll_ratio: sea.roll_ratio,
+            label: sea.label,
+        }
+    }
+}
+
+impl TryFrom<SeaData> for Sea {
+    type Error = SeaError;
+
+    fn try_from(data: SeaData) -> Result<Self, SeaError> {
+        Ok(Sea::from_components(data.components, data.roll_ratio)?.with_label(data.label))
     }
 }
 

@@ -49,6 +49,10 @@ pub struct AtlasSpec {
     /// pendulum's (`None`: the paper's pendulum).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ship: Option<ShipSpec>,
+    /// The forcing, when it is an irregular sea in place of the harmonic forcing of the
+    /// parameters: refused, since the atlas classifies its cells by their stroboscopic sections (`None`: the paper's forcing).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sea: Option<crate::sea::Sea>,
 }
 
 /// A checked atlas, ready to run.
@@ -122,12 +126,18 @@ impl AtlasSpec {
             diagnostics: DiagnosticsOptions::default(),
             title: None,
             ship: None,
+            sea: None,
         }
     }
 
     /// Checks the axes (two different parameters, valid runs at the four corners) and the
     /// initial conditions.
     pub fn validate(&self) -> Result<Atlas, ExperimentError> {
+        ExperimentError::periodic_only(
+            "atlas",
+            "stroboscopic sections for each cell's early stop and regime by period",
+            self.sea.as_ref(),
+        )?;
         if self.x.param == self.y.param {
             return Err(ExperimentError::setting(
                 ScanSetting::Axes,

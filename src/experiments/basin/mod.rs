@@ -204,6 +204,10 @@ pub struct BasinSpec {
     /// pendulum's (`None`: the paper's pendulum).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ship: Option<crate::model::ship::ShipSpec>,
+    /// The forcing, when it is an irregular sea in place of the harmonic forcing of the
+    /// parameters: refused, since the basin tells attractors apart by their stroboscopic sections (`None`: the paper's forcing).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sea: Option<crate::sea::Sea>,
 }
 
 impl BasinSpec {
@@ -220,6 +224,7 @@ impl BasinSpec {
             recurrence: false,
             title: None,
             ship: None,
+            sea: None,
         }
     }
 
@@ -251,6 +256,11 @@ impl BasinSpec {
     /// valid initial states, finite with `1 + x > 0`, form a convex set, so the whole grid is
     /// valid when its corners are), and returns the basin.
     pub fn validate(&self) -> Result<Basin, ExperimentError> {
+        ExperimentError::periodic_only(
+            "basin",
+            "stroboscopic sections for each cell's attractor signature",
+            self.sea.as_ref(),
+        )?;
         if self.u.coord >= 4 || self.v.coord >= 4 || self.u.coord == self.v.coord {
             return Err(ExperimentError::setting(
                 ScanSetting::Plane,

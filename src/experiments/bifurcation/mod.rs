@@ -48,6 +48,10 @@ pub struct BifurcationSpec {
     /// pendulum's (`None`: the paper's pendulum).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ship: Option<ShipSpec>,
+    /// The forcing, when it is an irregular sea in place of the harmonic forcing of the
+    /// parameters: refused, since the diagram plots the stroboscopic sections (`None`: the paper's forcing).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sea: Option<crate::sea::Sea>,
 }
 
 impl BifurcationSpec {
@@ -62,11 +66,17 @@ impl BifurcationSpec {
             early_stop: true,
             title: None,
             ship: None,
+            sea: None,
         }
     }
 
     /// Checks the range and the runs, and returns the diagram.
     pub fn validate(&self) -> Result<Bifurcation, ExperimentError> {
+        ExperimentError::periodic_only(
+            "bifurcation",
+            "stroboscopic sections: its diagram plots them",
+            self.sea.as_ref(),
+        )?;
         let base = self.range.check(&self.base)?;
         check_roll_seed(self.roll_seed)?;
         let start = base.with_initial(self.ic.state)?;

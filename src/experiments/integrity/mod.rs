@@ -115,6 +115,11 @@ impl IntegritySpec {
 
     /// Checks the range and the basin at both ends of it.
     pub fn validate(&self) -> Result<Integrity, ExperimentError> {
+        ExperimentError::periodic_only(
+            "integrity",
+            "stroboscopic sections for its basins' attractor signatures",
+            self.basin.sea.as_ref(),
+        )?;
         self.range.check(&self.basin.base)?;
         let basins = self
             .range

@@ -102,6 +102,10 @@ pub struct OrbitContinuationSpec {
     /// the pendulum's (`None`: the paper's pendulum). Its linear roll damping is `base`'s `c2`.
     #[serde(default)]
     pub ship: Option<ShipSpec>,
+    /// The forcing, when it is an irregular sea in place of the harmonic forcing of the
+    /// parameters: refused, since its orbits are fixed points of the period map (`None`: the paper's forcing).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sea: Option<crate::sea::Sea>,
 }
 
 /// A checked continuation, ready to run.
@@ -137,11 +141,17 @@ impl OrbitContinuationSpec {
             title: None,
             overlay: false,
             ship: None,
+            sea: None,
         }
     }
 
     /// Checks the range, the start and the parameters at both ends.
     pub fn validate(&self) -> Result<OrbitContinuation, ExperimentError> {
+        ExperimentError::periodic_only(
+            "continue",
+            "a forcing period: its orbits are fixed points of the period map",
+            self.sea.as_ref(),
+        )?;
         ExperimentError::rk4_only(&self.base, "the shooting map integrates by RK4 at dt")?;
         if self.from == self.to {
             return Err(ExperimentError::setting(

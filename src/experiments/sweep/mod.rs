@@ -117,6 +117,10 @@ pub struct SweepSpec {
     /// pendulum's (`None`: the paper's pendulum).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ship: Option<ShipSpec>,
+    /// The forcing, when it is an irregular sea in place of the harmonic forcing of the
+    /// parameters: refused, since the sweep diagnoses its runs at whole forcing periods (`None`: the paper's forcing).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sea: Option<crate::sea::Sea>,
 }
 
 impl SweepSpec {
@@ -133,11 +137,17 @@ impl SweepSpec {
             title: None,
             overlay: false,
             ship: None,
+            sea: None,
         }
     }
 
     /// Checks the range, the initial conditions and the runs, and returns the sweep.
     pub fn validate(&self) -> Result<Sweep, ExperimentError> {
+        ExperimentError::periodic_only(
+            "sweep",
+            "stroboscopic sections for its early stop, its regime by period and its Lyapunov renormalisation",
+            self.sea.as_ref(),
+        )?;
         let base = self.range.check(&self.base)?;
         if self.ics.is_empty() {
             return Err(ExperimentError::setting(

@@ -21,16 +21,30 @@ pub struct EnvelopeSpec {
     pub run: RunSpec,
     /// The figure title, if not the default one.
     pub title: Option<String>,
+    /// The forcing, when it is an irregular sea in place of the harmonic forcing of the
+    /// parameters: refused, since the slow flow averages over the forcing's period (`None`:
+    /// the paper's forcing).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sea: Option<crate::sea::Sea>,
 }
 
 impl EnvelopeSpec {
     /// The slow flow beside the run `run`.
     pub fn new(run: RunSpec) -> Self {
-        Self { run, title: None }
+        Self {
+            run,
+            title: None,
+            sea: None,
+        }
     }
 
     /// Checks the run.
     pub fn validate(&self) -> Result<Envelope, ExperimentError> {
+        ExperimentError::periodic_only(
+            "theory --simulate",
+            "a harmonic forcing: the slow flow averages over its period",
+            self.sea.as_ref(),
+        )?;
         let run = self.run.validate()?;
         ExperimentError::rk4_only(&self.run, "the model's envelope is integrated by RK4 at dt")?;
         let flow = SlowFlow::new(&self.run.params)?;

@@ -47,6 +47,11 @@ pub struct TheorySpec {
     pub range: ParamRange,
     /// The figure title, if not the default one.
     pub title: Option<String>,
+    /// The forcing, when it is an irregular sea in place of the harmonic forcing of the
+    /// parameters: refused, since the slow flow averages over the forcing's period (`None`:
+    /// the paper's forcing).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sea: Option<crate::sea::Sea>,
 }
 
 impl TheorySpec {
@@ -56,11 +61,17 @@ impl TheorySpec {
             params,
             range,
             title: None,
+            sea: None,
         }
     }
 
     /// Checks the range and the parameters at both ends.
     pub fn validate(&self) -> Result<Theory, ExperimentError> {
+        ExperimentError::periodic_only(
+            "theory",
+            "a harmonic forcing: the slow flow averages over its period",
+            self.sea.as_ref(),
+        )?;
         self.range
             .check(&RunSpec::paper(self.params, State::zeros()))?;
         Ok(Theory { spec: self.clone() })

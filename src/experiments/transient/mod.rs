@@ -111,6 +111,10 @@ pub struct TransientSpec {
     /// pendulum's (`None`: the paper's pendulum).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ship: Option<crate::model::ship::ShipSpec>,
+    /// The forcing, when it is an irregular sea in place of the harmonic forcing of the
+    /// parameters: refused, since each lifetime ends on an attractor told by its stroboscopic sections (`None`: the paper's forcing).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sea: Option<crate::sea::Sea>,
 }
 
 impl TransientSpec {
@@ -126,12 +130,18 @@ impl TransientSpec {
             saddle_at: None,
             title: None,
             ship: None,
+            sea: None,
         }
     }
 
     /// Checks the run, the ensemble (every initial state valid), the distances and the tail's
     /// start, and returns the study with its initial conditions drawn.
     pub fn validate(&self) -> Result<Transient, ExperimentError> {
+        ExperimentError::periodic_only(
+            "transient",
+            "stroboscopic sections for the attractor signatures that end each lifetime",
+            self.sea.as_ref(),
+        )?;
         let run = self.base.validate()?;
         ExperimentError::rk4_only(&self.base, "the trajectories go in lockstep in RK4's lanes")?;
         let initials = self.ensemble.initials(&self.base, self.seed)?;

@@ -531,3 +531,48 @@ fn a_spec_survives_json() {
     let default = serde_json::to_string(&standard()).unwrap();
     assert!(default.contains("\"equal-energy-jitter\""), "{default}");
 }
+
+#[test]
+fn a_sea_survives_json_and_is_checked_when_read() {
+    let sea = standard().validate().unwrap().realisation(4);
+    let json = serde_json::to_string(&sea).unwrap();
+    assert!(
+        json.contains("\"label\":\"realisation 4 of seed 0\""),
+        "{json}"
+    );
+    assert_eq!(serde_json::from_str::<Sea>(&json).unwrap(), sea);
+    // A sea read from data is checked as given components are.
+    let bad = r#"{"components":[{"omega":-1.0,"amplitude":0.1,"phase":0.0}],"roll_ratio":0.0,"label":"x"}"#;
+    let err = serde_json::from_str::<Sea>(bad).unwrap_err().to_string();
+    assert!(err.starts_with("sea component 0: omega = -1:"), "{err}");
+}
+
+#[test]
+fn a_run_longer_than_a_record_that_repeats_is_refused_unless_allowed() {
+    let equal = SeaSpec {
+        band: Some((0.45, 4.05)),
+        ..spec(36, Spacing::Equal, Amplitudes::Deterministic, 0)
+    }
+    .validate()
+    .unwrap();
+    let period = 20.0 * std::f64::consts::PI;
+    assert_eq!(equal.check_duration(period, false), Ok(()));
+    let err = equal.check_duration(period + 0.01, false).unwrap_err();
+    assert_eq!(
+        err,
+        SeaError::Repeats {
+            components: 36,
+            period: equal.repetition_period().unwrap(),
+            t_end: period + 0.01
+        }
+    );
+    assert!(err
+        .to_string()
+        .starts_with("a sea of 36 components at the centres of equal bins repeats itself after 2π/ΔΩ = 62.83185307179"));
+    assert_eq!(equal.check_duration(1e6, true), Ok(()));
+    // Jittered bins never repeat: any length is allowed.
+    let jittered = spec(36, Spacing::Jitter, Amplitudes::Deterministic, 0)
+        .validate()
+        .unwrap();
+    assert_eq!(jittered.check_duration(1e6, false), Ok(()));
+}
