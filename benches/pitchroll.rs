@@ -117,6 +117,7 @@ fn standard_run(c: &mut Criterion) {
         run: spec,
         ramp: None,
         ship: None,
+        sea: None,
         diagnostics: DiagnosticsOptions {
             spectrum: true,
             ..DiagnosticsOptions::default()

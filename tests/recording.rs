@@ -31,6 +31,7 @@ fn options(t_end: f64, log_every: u64) -> StreamSpec {
         },
         ramp: None,
         ship: None,
+        sea: None,
         diagnostics: DiagnosticsOptions::default(),
         log_every,
         realtime: None,

@@ -57,6 +57,7 @@ impl RunArgs {
             )?,
             ramp,
             ship: ship.map(ShipSpec::interned),
+            sea: None,
             diagnostics: DiagnosticsOptions {
                 lyapunov: self.lyapunov || self.lyapunov_spectrum,
                 lyapunov_spectrum: self.lyapunov_spectrum,

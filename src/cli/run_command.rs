@@ -3,15 +3,16 @@
 
 use super::execute::Execute;
 use super::failure::{Failure, INTERRUPTED};
-use super::options::{parse_ic, IntegrationArgs, MethodArgs, ModelArgs, ViewerArgs};
+use super::options::{parse_ic, IntegrationArgs, MethodArgs, ModelArgs, SeaArgs, ViewerArgs};
 use super::STOP;
 use crate::analysis::DiagnosticsOptions;
 use crate::model::ship::ShipSpec;
-use crate::model::{Ramp, State};
+use crate::model::{Param, Ramp, State};
 use crate::output;
 use crate::recording::inspect as inspect_file;
 use crate::recording::scene::SceneScale;
 use crate::recording::{BlockObserver, RunCsv, RunSummary, Sinks, StreamSpec, SECTIONS_TABLE};
+use crate::sea::save_components;
 use crate::simulation::Ending;
 use clap::Args;
 use std::io::Write;
@@ -23,6 +24,8 @@ use std::process::ExitCode;
 pub(crate) struct RunCommand {
     #[command(flatten)]
     model: ModelArgs,
+    #[command(flatten)]
+    sea: SeaArgs,
     #[command(flatten)]
     integration: IntegrationArgs,
     #[command(flatten)]
@@ -98,6 +101,9 @@ impl Execute for InspectCommand {
 /// Runs `pitchroll run`.
 fn run(args: &RunCommand) -> Result<ExitCode, Failure> {
     let model = args.model.chosen()?;
+    let sea = args
+        .sea
+        .chosen(model.params.omega, args.integration.t_end)?;
     let spec = StreamSpec {
         run: args.method.apply(args.integration.spec_capsizing_at(
             model.params,
@@ -106,6 +112,7 @@ fn run(args: &RunCommand) -> Result<ExitCode, Failure> {
         ))?,
         ramp: args.ramp,
         ship: model.ship.map(ShipSpec::interned),
+        sea: sea.as_ref().map(|chosen| chosen.sea.clone()),
         diagnostics: DiagnosticsOptions {
             lyapunov: args.lyapunov || args.lyapunov_spectrum,
             lyapunov_spectrum: args.lyapunov_spectrum,
@@ -128,6 +135,14 @@ fn run(args: &RunCommand) -> Result<ExitCode, Failure> {
             .or_else(|| (!named).then(|| PathBuf::from("recordings/run.rrd"))),
     );
     check_outputs(args, &sinks)?;
+    if let (Some(path), Some(chosen)) = (&args.sea.save_components, &sea) {
+        save_components(path, [(args.sea.realisation, chosen.sea.components())]).map_err(|e| {
+            Failure::refused(format!(
+                "invalid --save-components: {}",
+                super::failure::chain(&e)
+            ))
+        })?;
+    }
     let recording = (!sinks.is_empty())
         .then(|| super::open_recording(&sinks, &streamed.recording_name()))
         .transpose()?;
@@ -170,7 +185,8 @@ fn run(args: &RunCommand) -> Result<ExitCode, Failure> {
             }
         }
     }
-    report(&summary, args.json.as_deref())?;
+    let sea_state = sea.as_ref().and_then(|chosen| chosen.describe_state());
+    report(&summary, sea_state.as_deref(), args.json.as_deref())?;
     if let Some(failure) = failure {
         return Err(failure);
     }
@@ -191,6 +207,12 @@ fn check_outputs(args: &RunCommand, sinks: &Sinks) -> Result<(), Failure> {
     named.extend(sinks.rrd.as_deref().map(|p| ("--rrd", p)));
     named.extend(json_file.map(|p| ("--json", p.as_path())));
     named.extend(csv_files.iter().flatten().map(|p| ("--csv", p.as_path())));
+    named.extend(
+        args.sea
+            .save_components
+            .as_deref()
+            .map(|p| ("--save-components", p)),
+    );
     for (i, (flag, path)) in named.iter().enumerate() {
         if let Some((other, _)) = named[..i].iter().find(|(_, p)| p == path) {
             return Err(Failure::refused(format!(
@@ -206,7 +228,12 @@ fn check_outputs(args: &RunCommand, sinks: &Sinks) -> Result<(), Failure> {
     }
     Ok(())
 }
-fn report(summary: &RunSummary, json: Option<&Path>) -> Result<(), Failure> {
+/// Prints the summary (and the sea state the run's sea was drawn from), or writes it as JSON.
+fn report(
+    summary: &RunSummary,
+    sea_state: Option<&str>,
+    json: Option<&Path>,
+) -> Result<(), Failure> {
     let text = serde_json::to_string_pretty(summary).map_err(|e| Failure::failed(&e))?;
     let mut out = std::io::stdout().lock();
     match json {
@@ -219,17 +246,34 @@ fn report(summary: &RunSummary, json: Option<&Path>) -> Result<(), Failure> {
         }
         None => {}
     }
-    let lines = summary_lines(summary);
+    let lines = summary_lines(summary, sea_state);
     out.write_all(lines.as_bytes())
         .map_err(|e| Failure::failed(&e))
 }
 
-fn summary_lines(summary: &RunSummary) -> String {
+fn summary_lines(summary: &RunSummary, sea_state: Option<&str>) -> String {
     let [x, xd, phi, phid] = summary.ic;
+    let params = match &summary.sea {
+        None => summary.params.to_string(),
+        Some(_) => summary
+            .params
+            .except(&[Param::F1, Param::F2, Param::Omega])
+            .to_string(),
+    };
     let mut text = format!(
-        "{}  ic=({x}, {xd}, {phi}, {phid})\na1 = {:.6}   a2 = {:.6} rad\n",
-        summary.params, summary.a1, summary.a2
+        "{params}  ic=({x}, {xd}, {phi}, {phid})\na1 = {:.6}   a2 = {:.6} rad\n",
+        summary.a1, summary.a2
     );
+    if let Some(sea) = &summary.sea {
+        text.push_str(&format!(
+            "forcing: {}, significant amplitude 4√(Σa²/2) = {:.6}, fastest component Ω = \
+             {:.6}, κ = {} on roll (no period: no sections after t = 0, no regime by period)\n",
+            sea.forcing, sea.significant, sea.fastest_frequency, sea.roll_ratio
+        ));
+    }
+    if let Some(sea_state) = sea_state {
+        text.push_str(&format!("{sea_state}\n"));
+    }
     if summary.method != crate::Method::Rk4 {
         text.push_str(&format!(
             "integrated by {}, sampled every dt = {}\n",

@@ -105,8 +105,9 @@ fn container(kind: ContainerKind, children: Vec<Node>, shares: &[f32]) -> Node {
 /// the recent history the phase portraits show behind the time cursor; `exponent` says whether
 /// the run computes the running Lyapunov exponent (its tab then comes first); with a `ramp`,
 /// the dynamic bifurcation diagram heads the right-hand column and the drifting parameter has
-/// a tab of its own.
-fn run_layout(trail: f64, exponent: bool, ramp: Option<&RampedPitchRoll>) -> Node {
+/// a tab of its own; in a `sea`, which has no sections, its forcing takes the Poincaré
+/// sections' place.
+fn run_layout(trail: f64, exponent: bool, ramp: Option<&RampedPitchRoll>, sea: bool) -> Node {
     use ContainerKind::{Horizontal, Vertical};
     let param = ramp.map(|r| r.ramp().param);
     // Where the sections are: the forcing's phase θ = 2πk, which a drifting Ω drifts.
@@ -122,12 +123,25 @@ fn run_layout(trail: f64, exponent: bool, ramp: Option<&RampedPitchRoll>) -> Nod
                 "Roll φ(t), φ̇(t) [rad]",
                 &[paths::SERIES_PHI, paths::SERIES_PHI_DOT],
             ),
-            diagnostics(exponent, param),
+            diagnostics(exponent, param, sea),
         ],
         &[1.0, 1.0, 0.8],
     );
     let (phase, poincare, bottom) = (phase_portraits(trail), poincare(sections), scene_and_text());
     let right = match param {
+        // An irregular sea has no period, so no sections to show: its forcing in their place.
+        None if sea => container(
+            Vertical,
+            vec![
+                phase,
+                series(
+                    "Forcing f(t) on pitch (the irregular sea)",
+                    &[paths::SERIES_FORCING],
+                ),
+                bottom,
+            ],
+            &[1.0, 1.0, 1.2],
+        ),
         None => container(Vertical, vec![phase, poincare, bottom], &[1.0, 1.0, 1.2]),
         Some(param) => {
             let drift = container(
@@ -161,8 +175,9 @@ fn run_layout(trail: f64, exponent: bool, ramp: Option<&RampedPitchRoll>) -> Nod
 }
 
 /// The tabs of a run's diagnostics: the running exponent first (when computed), the section
-/// step and recent amplitudes, the spectra, and a drifting parameter against time.
-fn diagnostics(exponent: bool, param: Option<Param>) -> Node {
+/// step and recent amplitudes (not in a sea, which has no sections), the spectra, and a
+/// drifting parameter against time.
+fn diagnostics(exponent: bool, param: Option<Param>, sea: bool) -> Node {
     let mut tabs = Vec::with_capacity(5);
     if exponent {
         tabs.push(series(
@@ -170,15 +185,17 @@ fn diagnostics(exponent: bool, param: Option<Param>) -> Node {
             &[paths::LYAPUNOV, paths::LYAPUNOV_RECENT],
         ));
     }
-    tabs.extend([
-        series(
+    if !sea {
+        tabs.push(series(
             "Section step, recent amplitudes",
             &[
                 paths::SECTION_STEP,
                 paths::ROLL_AMPLITUDE,
                 paths::PITCH_AMPLITUDE,
             ],
-        ),
+        ));
+    }
+    tabs.extend([
         view(
             "BarChart",
             "Spectrum of x",
@@ -412,7 +429,7 @@ fn log_node(
 
 /// Sends the layout of a `pitchroll run` recording to `rec`, made active and default.
 /// `exponent`: whether the run computes the running Lyapunov exponent; `ramp`: the run's
-/// system when a parameter drifts.
+/// system when a parameter drifts; `sea`: whether an irregular sea drives it.
 ///
 /// The time panel shows `t`, or, when a ramped parameter rises, the parameter's timeline, so
 /// that the time series and the dynamic bifurcation diagram are drawn against it as the
@@ -424,6 +441,7 @@ pub fn send_run_layout(
     trail: f64,
     exponent: bool,
     ramp: Option<&RampedPitchRoll>,
+    sea: bool,
 ) -> RecordingStreamResult<()> {
     let time = Clock {
         timeline: super::logger::TIME,
@@ -440,7 +458,7 @@ pub fn send_run_layout(
         Some(parameter) if parameter.ticks_per_unit > 0.0 => parameter.timeline,
         _ => time.timeline,
     };
-    send_layout(rec, &run_layout(trail, exponent, ramp), &clocks, shown)
+    send_layout(rec, &run_layout(trail, exponent, ramp, sea), &clocks, shown)
 }
 
 /// A view of an experiment's recording.

@@ -18,6 +18,7 @@ use crate::analysis::live::{Event, Snapshot};
 use crate::analysis::regime::Classification;
 use crate::analysis::spectrum::Spectra;
 use crate::model::{RampedPitchRoll, State, PHI, PHI_DOT, X, X_DOT};
+use crate::sea::Sea;
 use crate::simulation::Section;
 use rerun::{RecordingStream, RecordingStreamResult, TimeColumn};
 
@@ -83,6 +84,7 @@ pub struct Logger {
     rec: RecordingStream,
     scale: SceneScale,
     ramp: Option<RampedPitchRoll>,
+    sea: Option<Sea>,
 }
 
 impl Logger {
@@ -92,6 +94,16 @@ impl Logger {
             rec,
             scale,
             ramp: None,
+            sea: None,
+        }
+    }
+
+    /// The logger of a run in the irregular sea `sea`: its force on pitch is logged beside
+    /// the state, at every logged sample (computed here, on the logger's thread).
+    pub fn with_sea(self, sea: Sea) -> Self {
+        Self {
+            sea: Some(sea),
+            ..self
         }
     }
 
@@ -124,12 +136,15 @@ impl Logger {
     pub fn log_static_scene(&self) -> RecordingStreamResult<()> {
         self.log_geometry()?;
         let rec = &self.rec;
-        let styles: [(&str, &str, [u8; 3]); 4] = [
+        let mut styles: Vec<(&str, &str, [u8; 3])> = vec![
             (paths::SERIES_X, "x (pitch)", [31, 119, 180]),
             (paths::SERIES_X_DOT, "ẋ", [120, 170, 220]),
             (paths::SERIES_PHI, "φ (roll, rad)", [214, 39, 40]),
             (paths::SERIES_PHI_DOT, "φ̇", [240, 140, 130]),
         ];
+        if self.sea.is_some() {
+            styles.push((paths::SERIES_FORCING, "f(t), force on pitch", [90, 160, 90]));
+        }
         for (path, name, [r, g, b]) in styles {
             rec.log_static(
                 path,
@@ -413,6 +428,14 @@ impl Logger {
                 paths::parameter_series(ramp.ramp().param),
                 timelines.clone(),
                 rerun::Scalars::new(block.times.iter().map(|&t| ramp.value_at(t)))
+                    .columns_of_unit_batches()?,
+            )?;
+        }
+        if let Some(sea) = &self.sea {
+            rec.send_columns(
+                paths::SERIES_FORCING,
+                timelines.clone(),
+                rerun::Scalars::new(block.times.iter().map(|&t| sea.pitch(t)))
                     .columns_of_unit_batches()?,
             )?;
         }

@@ -35,8 +35,8 @@ pub use samples::{BlockObserver, KeptRun, RunCsv, SECTIONS_TABLE};
 pub use scene::SceneScale;
 pub use served::ServedHistory;
 pub use streaming::{
-    RampEvent, RampReport, RunSummary, StreamError, StreamSetting, StreamSpec, StreamedRun,
-    BLOCK_SAMPLES, BLOCK_SECTIONS, CHANNEL_BLOCKS, MIN_REALTIME,
+    RampEvent, RampReport, RunSummary, SeaReport, StreamError, StreamSetting, StreamSpec,
+    StreamedRun, BLOCK_SAMPLES, BLOCK_SECTIONS, CHANNEL_BLOCKS, MIN_REALTIME,
 };
 pub use viewer::{ViewerHealth, ViewerReport, CONNECT_TIMEOUT, FLUSH_TIMEOUT, STALL_TIMEOUT};
 
@@ -60,6 +60,9 @@ pub mod paths {
     pub const SERIES_PHI: &str = "series/phi";
     /// Roll rate φ̇ (scalar, every logged step).
     pub const SERIES_PHI_DOT: &str = "series/phi_dot";
+    /// The force on pitch of an irregular sea, f(t) (scalar, every logged step of a run in a
+    /// sea).
+    pub const SERIES_FORCING: &str = "series/forcing";
     /// Pitch phase portrait: the point (x, ẋ) at every logged step.
     pub const PHASE_PITCH: &str = "phase/pitch";
     /// Roll phase portrait: the point (φ, φ̇) at every logged step.

@@ -17,6 +17,11 @@
 //! ([`crate::model::RampedPitchRoll`]); the recording has it on a timeline of its own with
 //! the dynamic bifurcation diagram (see [`super::logger`]), and the summary gives the live
 //! monitor's events with the parameter's value at each.
+//!
+//! In an irregular sea ([`StreamSpec::sea`]) the run is driven by the sea's forcing in place
+//! of the harmonic one ([`crate::Driven`]); the recording has the forcing as a series of its
+//! own (`series/forcing`), and, the forcing having no period, no sections after `t = 0`: no
+//! regime by period, no Floquet exponent, no live regime guesses.
 
 use super::logger::{Logger, SampleBlock};
 use super::samples::{BlockObserver, KeptRun};
@@ -27,9 +32,11 @@ use crate::analysis::live::{Event, LiveMonitor};
 use crate::analysis::regime::Classification;
 use crate::analysis::spectrum::Spectra;
 use crate::analysis::{Diagnosis, DiagnosticsOptions};
+use crate::model::forcing::{Driven, Forcing};
 use crate::model::ship::{Ship, ShipSpec};
 use crate::model::MAX_PARAMETER_VALUE;
-use crate::model::{ForcedSystem, Params, Ramp, RampedPitchRoll, State};
+use crate::model::{ForcedSystem, Params, PitchRoll, Ramp, RampedPitchRoll, State};
+use crate::sea::Sea;
 use crate::simulation::{Ending, Observer, Run, RunSpec, Section, SpecError, MAX_T_END};
 use crossbeam_channel::{bounded, Sender};
 use std::fmt;
@@ -48,7 +55,7 @@ pub const MIN_REALTIME: f64 = 1e-6;
 
 /// Everything a streamed run does, apart from where the data goes; unchecked.
 /// [`StreamSpec::validate`] makes it a [`StreamedRun`].
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct StreamSpec {
     /// The run itself.
     pub run: RunSpec,
@@ -58,6 +65,9 @@ pub struct StreamSpec {
     /// The ship whose righting curve and roll damping the run integrates (`None`: the
     /// paper's pendulum).
     pub ship: Option<&'static ShipSpec>,
+    /// The irregular sea that drives the run in place of the harmonic forcing of
+    /// `run.params` (whose f1, f2 and Ω it then leaves unused); `None`: the paper's forcing.
+    pub sea: Option<Sea>,
     /// Which diagnostics to compute.
     pub diagnostics: DiagnosticsOptions,
     /// Log every Nth step (the initial state is always logged).
@@ -130,6 +140,17 @@ impl StreamSpec {
                 allowed,
             })
         };
+        if let (Some(sea), Some(ramp)) = (&self.sea, self.ramp) {
+            return setting(
+                StreamSetting::Ramp,
+                ramp.to_string(),
+                format!(
+                    "drifts a parameter of a run in the harmonic forcing: a run in {} holds \
+                     its parameters fixed",
+                    sea.describe()
+                ),
+            );
+        }
         if let (Some(ship), Some(ramp)) = (self.ship, self.ramp) {
             return setting(
                 StreamSetting::Ramp,
@@ -198,27 +219,54 @@ impl StreamSpec {
                     .into(),
             );
         }
-        let ship = self.ship.map(|ship| run.with_ship(ship));
+        let integrated = match (ramped, self.ship, &self.sea) {
+            (Some(ramped), _, _) => Integrated::Ramped(ramped),
+            (None, None, None) => Integrated::Pendulum,
+            (None, Some(ship), None) => Integrated::Ship(run.with_ship(ship)),
+            (None, None, Some(sea)) => Integrated::PendulumInSea(run.driven_by(sea.clone())?),
+            (None, Some(ship), Some(sea)) => {
+                Integrated::ShipInSea(run.with_ship(ship).driven_by(sea.clone())?)
+            }
+        };
         Ok(StreamedRun {
-            spec: *self,
+            spec: self.clone(),
             run,
-            ramped,
-            ship,
+            integrated,
         })
     }
 }
 
 /// A checked streamed run.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct StreamedRun {
     spec: StreamSpec,
     /// The run at fixed parameters (with a ramp: held at the ramp's start).
     run: Run,
-    /// The run with its parameter drifting, with a ramp.
-    ramped: Option<Run<RampedPitchRoll>>,
-    /// The run of a ship, with one.
-    ship: Option<Run<Ship>>,
+    /// What it integrates.
+    integrated: Integrated,
 }
+
+/// The system a streamed run integrates: the model, and what drives it.
+#[derive(Debug, Clone, PartialEq)]
+enum Integrated {
+    /// The paper's pendulum in its harmonic forcing: [`StreamedRun::run`].
+    Pendulum,
+    /// The pendulum with one parameter drifting.
+    Ramped(Run<RampedPitchRoll>),
+    /// A ship in the harmonic forcing.
+    Ship(Run<Ship>),
+    /// The pendulum in an irregular sea.
+    PendulumInSea(Run<Driven<PitchRoll, Sea>>),
+    /// A ship in an irregular sea.
+    ShipInSea(Run<Driven<Ship, Sea>>),
+}
+
+/// The harmonic forcing's parameters, which a run in an irregular sea leaves unused.
+const UNUSED_IN_A_SEA: [crate::model::Param; 3] = [
+    crate::model::Param::F1,
+    crate::model::Param::F2,
+    crate::model::Param::Omega,
+];
 
 /// The summary of a run: what `--json` prints and what the recording's `summary` holds.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -275,6 +323,10 @@ pub struct RunSummary {
     /// the parameter's value at each (absent without one).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub ramp: Option<RampReport>,
+    /// In an irregular sea: what the sea is (absent in the harmonic forcing, whose f1, f2
+    /// and Ω are in `params`; in a sea they are unused).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sea: Option<SeaReport>,
     /// The initial condition (x, ẋ, φ, φ̇).
     pub ic: [f64; 4],
     /// The `.rrd` file written, if any.
@@ -291,6 +343,35 @@ pub struct RunSummary {
     /// Why the CSV tables could not be written whole, if they could not (`tables` is then
     /// empty).
     pub tables_error: Option<String>,
+}
+
+/// What a run in an irregular sea reports about the sea: `{"forcing": "an irregular sea of
+/// 200 components (realisation 0 of seed 7)", "components": 200, …}`.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct SeaReport {
+    /// The forcing in words ([`Forcing::describe`]).
+    pub forcing: String,
+    /// The number of components.
+    pub components: usize,
+    /// The realisation's significant forcing amplitude, `4·√(Σᵢ aᵢ²/2)` (near the sea
+    /// state's fs times the square root of the share of m0 its band keeps).
+    pub significant: f64,
+    /// The moment on roll as a multiple of the force on pitch, κ.
+    pub roll_ratio: f64,
+    /// The fastest component's frequency.
+    pub fastest_frequency: f64,
+}
+
+impl SeaReport {
+    fn new(sea: &Sea) -> Self {
+        Self {
+            forcing: sea.describe(),
+            components: sea.components().len(),
+            significant: 4.0 * sea.variance().sqrt(),
+            roll_ratio: sea.roll_ratio(),
+            fastest_frequency: sea.fastest_frequency(),
+        }
+    }
 }
 
 /// What a run with a ramp reports about it: `{"param": "f1", "from": 0, "to": 0.03,
@@ -363,6 +444,7 @@ impl RunSummary {
             steady_fraction: spec.steady_fraction,
             params: spec.params,
             ramp: None,
+            sea: None,
             ic: spec.initial.into(),
             recording: None,
             served_url: None,
@@ -415,6 +497,15 @@ impl RunSummary {
             self.samples_logged,
             self.log_every,
         );
+        if let Some(sea) = &self.sea {
+            text.push_str(&format!(
+                "\n**Forcing:** {}, significant amplitude 4√(Σa²/2) = {:.6}, fastest \
+                 component at Ω = {:.6}, moment on roll κ = {} times the force on pitch; f₁, \
+                 f₂ and Ω above are unused. With no period there are no sections after t = 0: \
+                 no regime by period, no Floquet exponent.\n",
+                sea.forcing, sea.significant, sea.fastest_frequency, sea.roll_ratio
+            ));
+        }
         if let Some(report) = &self.ramp {
             let Ramp { param, from, to } = report.ramp;
             text.push_str(&format!(
@@ -572,7 +663,10 @@ impl StreamedRun {
 
     /// The run with its parameter drifting, with a ramp.
     pub fn ramped(&self) -> Option<&Run<RampedPitchRoll>> {
-        self.ramped.as_ref()
+        match &self.integrated {
+            Integrated::Ramped(ramped) => Some(ramped),
+            _ => None,
+        }
     }
 
     /// The specification.
@@ -581,25 +675,39 @@ impl StreamedRun {
     }
 
     /// The name the recording carries in the viewer: its main parameters (and its ramp,
-    /// `pitchroll f1:0:0.03, ω₁ = 1, …`).
+    /// `pitchroll f1:0:0.03, ω₁ = 1, …`; its ship; its sea, without the harmonic forcing's
+    /// parameters, which a sea leaves unused).
     pub fn recording_name(&self) -> String {
-        if let Some(ship) = &self.ship {
-            return format!(
-                "pitchroll {}: {}",
-                ship.system().ship().name,
-                self.run.params()
-            );
-        }
-        match &self.ramped {
-            None => format!("pitchroll {}", self.run.params()),
-            Some(ramped) => {
+        let params = self.run.params();
+        match &self.integrated {
+            Integrated::Pendulum => format!("pitchroll {params}"),
+            Integrated::Ramped(ramped) => {
                 let ramp = ramped.system().ramp();
                 format!(
                     "pitchroll {ramp}, {}",
                     ramped.params().except(&[ramp.param])
                 )
             }
+            Integrated::Ship(ship) => {
+                format!("pitchroll {}: {params}", ship.system().ship().name)
+            }
+            Integrated::PendulumInSea(driven) => format!(
+                "pitchroll in {}: {}",
+                driven.system().forcing().describe(),
+                params.except(&UNUSED_IN_A_SEA)
+            ),
+            Integrated::ShipInSea(driven) => format!(
+                "pitchroll {} in {}: {}",
+                driven.system().model().ship().name,
+                driven.system().forcing().describe(),
+                params.except(&UNUSED_IN_A_SEA)
+            ),
         }
+    }
+
+    /// The sea that drives the run, if any.
+    pub fn sea(&self) -> Option<&Sea> {
+        self.spec.sea.as_ref()
     }
 
     /// Integrates, diagnoses and records the run into `recording` (if any), handing every
@@ -616,12 +724,11 @@ impl StreamedRun {
         stop: Option<&AtomicBool>,
         warn: &(dyn Fn(String) + Sync),
     ) -> Result<RunSummary, StreamError> {
-        if let Some(ship) = &self.ship {
-            return self.record_run(ship, None, recording, observer, stop, warn);
-        }
-        match &self.ramped {
-            None => self.record_run(&self.run, None, recording, observer, stop, warn),
-            Some(ramped) => self.record_run(
+        match &self.integrated {
+            Integrated::Pendulum => {
+                self.record_run(&self.run, None, recording, observer, stop, warn)
+            }
+            Integrated::Ramped(ramped) => self.record_run(
                 ramped,
                 Some(ramped.system()),
                 recording,
@@ -629,6 +736,13 @@ impl StreamedRun {
                 stop,
                 warn,
             ),
+            Integrated::Ship(ship) => self.record_run(ship, None, recording, observer, stop, warn),
+            Integrated::PendulumInSea(driven) => {
+                self.record_run(driven, None, recording, observer, stop, warn)
+            }
+            Integrated::ShipInSea(driven) => {
+                self.record_run(driven, None, recording, observer, stop, warn)
+            }
         }
     }
 
@@ -644,16 +758,20 @@ impl StreamedRun {
 
     /// A logger on `recording`, with the viewer's layout and the static scene sent.
     fn logger(&self, recording: &Recording) -> Result<Logger, StreamError> {
-        let ramp = self.ramped.as_ref().map(|r| r.system());
+        let ramp = self.ramped().map(|r| r.system());
         let mut logger = Logger::new(recording.stream.clone(), self.spec.scene);
         if let Some(ramp) = ramp {
             logger = logger.with_ramp(*ramp);
+        }
+        if let Some(sea) = self.sea() {
+            logger = logger.with_sea(sea.clone());
         }
         blueprint::send_run_layout(
             logger.stream(),
             self.spec.trail,
             self.spec.diagnostics.lyapunov,
             ramp,
+            self.sea().is_some(),
         )
         .map_err(RecordingError::from)?;
         logger.log_static_scene().map_err(RecordingError::from)?;
@@ -738,8 +856,7 @@ impl StreamedRun {
         });
         let logger = logged?;
         // The orbit a run at fixed parameters settled on, and its Floquet exponent.
-        let floquet_exponent = ramp
-            .is_none()
+        let floquet_exponent = (ramp.is_none() && run.system().has_sections())
             .then(|| crate::continuation::settled_exponent(run.system(), run.spec().dt, &diagnosis))
             .flatten();
         let mut summary = RunSummary::new(
@@ -752,6 +869,7 @@ impl StreamedRun {
         if let (Some(ramp), Some(history)) = (ramp, history) {
             summary.ramp = Some(RampReport::new(ramp, &history));
         }
+        summary.sea = self.sea().map(SeaReport::new);
         summary.recording = recording.and_then(|r| r.file_path()).map(PathBuf::from);
         summary.served_url = recording.and_then(|r| r.served_url.clone());
         observer.on_end(&summary, diagnosis.spectra.as_ref());

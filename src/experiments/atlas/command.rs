@@ -2,7 +2,7 @@
 
 use super::{Atlas, AtlasSpec};
 use crate::cli::execute::ExperimentCommand;
-use crate::cli::options::{parse_ic, ExperimentOptions, IntegrationArgs, ModelArgs};
+use crate::cli::options::{parse_ic, ExperimentOptions, IntegrationArgs, ModelArgs, SeaArgs};
 use crate::cli::Failure;
 use crate::experiments::{NamedIc, ParamRange};
 use crate::model::{State, IC_A};
@@ -13,6 +13,8 @@ use clap::Args;
 pub(crate) struct AtlasCommand {
     #[command(flatten)]
     model: ModelArgs,
+    #[command(flatten)]
+    sea: SeaArgs,
     #[command(flatten)]
     integration: IntegrationArgs,
     /// The horizontal axis, param:from:to:points (e.g. omega2:0.40:0.60:81).
@@ -58,6 +60,7 @@ impl ExperimentCommand for AtlasCommand {
         let base = self.integration.spec_of(&model, State::from(IC_A));
         let mut spec = AtlasSpec::new(base, self.x, self.y);
         spec.ship = model.ship;
+        spec.sea = self.sea.sea(model.params.omega, self.integration.t_end)?;
         if !self.ic.is_empty() {
             spec.ics = NamedIc::labelled(&self.ic);
         }

@@ -5,7 +5,7 @@ use super::{Axis, Basin, BasinSpec};
 use crate::cli::execute::ExperimentCommand;
 use crate::cli::options::{
     parse_ic, parse_range, parse_resolution, ExperimentOptions, IntegrationArgs, MethodArgs,
-    ModelArgs,
+    ModelArgs, SeaArgs,
 };
 use crate::cli::verify::VerifiedCommand;
 use crate::cli::Failure;
@@ -19,6 +19,8 @@ use clap::Args;
 pub(crate) struct BasinCommand {
     #[command(flatten)]
     model: ModelArgs,
+    #[command(flatten)]
+    sea: SeaArgs,
     #[command(flatten)]
     integration: IntegrationArgs,
     #[command(flatten)]
@@ -60,6 +62,7 @@ impl VerifiedCommand for BasinCommand {
         };
         let mut spec = self.plane.basin(base)?;
         spec.ship = model.ship;
+        spec.sea = self.sea.sea(model.params.omega, self.integration.t_end)?;
         spec.diagnostics.early_stop = !self.options.engine.full_length;
         spec.recurrence = self.recurrence;
         Ok(spec.validate()?)

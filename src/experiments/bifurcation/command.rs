@@ -3,7 +3,7 @@
 use super::{Bifurcation, BifurcationSpec};
 use crate::cli::execute::ExperimentCommand;
 use crate::cli::options::{
-    parse_ic, ExperimentOptions, IntegrationArgs, MethodArgs, ModelArgs, RangeArgs,
+    parse_ic, ExperimentOptions, IntegrationArgs, MethodArgs, ModelArgs, RangeArgs, SeaArgs,
 };
 use crate::cli::verify::VerifiedCommand;
 use crate::cli::Failure;
@@ -18,6 +18,8 @@ use clap::Args;
 pub(crate) struct BifurcationCommand {
     #[command(flatten)]
     model: ModelArgs,
+    #[command(flatten)]
+    sea: SeaArgs,
     #[command(flatten)]
     integration: IntegrationArgs,
     #[command(flatten)]
@@ -60,6 +62,7 @@ impl VerifiedCommand for BifurcationCommand {
         };
         let mut spec = BifurcationSpec::new(base, self.range.range(121));
         spec.ship = model.ship;
+        spec.sea = self.sea.sea(model.params.omega, self.integration.t_end)?;
         spec.ic = NamedIc::new("IC", self.ic);
         spec.tracking = self.tracking;
         spec.early_stop = !self.options.engine.full_length;

@@ -2,7 +2,7 @@
 
 use super::{Integrity, IntegritySpec, CAPSIZE_ANGLE};
 use crate::cli::execute::ExperimentCommand;
-use crate::cli::options::{ExperimentOptions, IntegrationArgs, ModelArgs, RangeArgs};
+use crate::cli::options::{ExperimentOptions, IntegrationArgs, ModelArgs, RangeArgs, SeaArgs};
 use crate::cli::Failure;
 use crate::experiments::basin::command::PlaneArgs;
 use crate::model::{State, IC_A};
@@ -17,6 +17,8 @@ use clap::Args;
 pub(crate) struct IntegrityCommand {
     #[command(flatten)]
     model: ModelArgs,
+    #[command(flatten)]
+    sea: SeaArgs,
     #[command(flatten)]
     integration: IntegrationArgs,
     #[command(flatten)]
@@ -45,6 +47,7 @@ impl ExperimentCommand for IntegrityCommand {
         );
         let mut basin = self.plane.basin(base)?;
         basin.ship = model.ship;
+        basin.sea = self.sea.sea(model.params.omega, self.integration.t_end)?;
         basin.diagnostics.early_stop = !self.options.engine.full_length;
         let mut spec = IntegritySpec::new(basin, self.range.range(21));
         spec.basin.base.capsize_angle = base.capsize_angle;

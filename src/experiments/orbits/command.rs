@@ -3,7 +3,7 @@
 use super::{beside_sweep, OrbitContinuation, OrbitContinuationSpec, Start};
 use crate::cli::execute::{run, Execute};
 use crate::cli::files::outputs;
-use crate::cli::options::{parse_ic, ExperimentOptions, IntegrationArgs, ModelArgs};
+use crate::cli::options::{parse_ic, ExperimentOptions, IntegrationArgs, ModelArgs, SeaArgs};
 use crate::cli::Failure;
 use crate::experiments::ParamRange;
 use crate::model::{Param, State, IC_A};
@@ -17,6 +17,8 @@ use std::process::ExitCode;
 pub(crate) struct ContinueCommand {
     #[command(flatten)]
     model: ModelArgs,
+    #[command(flatten)]
+    sea: SeaArgs,
     #[command(flatten)]
     integration: IntegrationArgs,
     /// The parameter to continue in.
@@ -60,6 +62,7 @@ impl ContinueCommand {
         let mut spec = OrbitContinuationSpec::new(base, self.param, self.from, self.to);
         spec.overlay = self.overlay;
         spec.ship = model.ship.clone();
+        spec.sea = self.sea.sea(model.params.omega, self.integration.t_end)?;
         if let Some(ic) = self.from_ic {
             spec.start = Start::FromIc {
                 state: State::from(ic),

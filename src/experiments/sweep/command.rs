@@ -3,7 +3,7 @@
 use super::{Sweep, SweepSpec, Tracking};
 use crate::cli::execute::ExperimentCommand;
 use crate::cli::options::{
-    parse_ic, ExperimentOptions, IntegrationArgs, MethodArgs, ModelArgs, RangeArgs,
+    parse_ic, ExperimentOptions, IntegrationArgs, MethodArgs, ModelArgs, RangeArgs, SeaArgs,
 };
 use crate::cli::verify::VerifiedCommand;
 use crate::cli::Failure;
@@ -18,6 +18,8 @@ use clap::Args;
 pub(crate) struct SweepCommand {
     #[command(flatten)]
     model: ModelArgs,
+    #[command(flatten)]
+    sea: SeaArgs,
     #[command(flatten)]
     integration: IntegrationArgs,
     #[command(flatten)]
@@ -69,6 +71,7 @@ impl VerifiedCommand for SweepCommand {
         };
         let mut spec = SweepSpec::new(base, self.range.range(81));
         spec.ship = model.ship;
+        spec.sea = self.sea.sea(model.params.omega, self.integration.t_end)?;
         spec.ics = NamedIc::labelled(&self.ic);
         spec.tracking = self.tracking;
         spec.diagnostics.lyapunov = self.lyapunov;

@@ -3,7 +3,7 @@
 use super::{EnvelopeSpec, TheorySpec, THEORY_POINTS};
 use crate::cli::execute::{run, Execute};
 use crate::cli::files::outputs;
-use crate::cli::options::{parse_ic, ExperimentOptions, IntegrationArgs, ModelArgs};
+use crate::cli::options::{parse_ic, ExperimentOptions, IntegrationArgs, ModelArgs, SeaArgs};
 use crate::cli::Failure;
 use crate::experiments::ParamRange;
 use crate::model::{Param, State, IC_A};
@@ -18,6 +18,8 @@ use std::process::ExitCode;
 pub(crate) struct TheoryCommand {
     #[command(flatten)]
     model: ModelArgs,
+    #[command(flatten)]
+    sea: SeaArgs,
     #[command(flatten)]
     integration: IntegrationArgs,
     /// The parameter the branches are computed over.
@@ -69,9 +71,13 @@ impl Execute for TheoryCommand {
         files.json = self.json.clone().filter(|p| p.as_os_str() != "-");
         let to_stdout = self.json.as_ref().is_some_and(|p| p.as_os_str() == "-");
         let viewer = &self.options.viewer;
+        let sea = self.sea.sea(params.omega, self.integration.t_end)?;
         if self.simulate {
             let initial = State::from(self.ic.unwrap_or(IC_A));
-            let spec = EnvelopeSpec::new(self.integration.spec(params, initial));
+            let spec = EnvelopeSpec {
+                sea,
+                ..EnvelopeSpec::new(self.integration.spec(params, initial))
+            };
             return run("theory", &spec.validate()?, &files, to_stdout, viewer);
         }
         let (Some(param), Some(from), Some(to)) = (self.param, self.from, self.to) else {
@@ -79,7 +85,10 @@ impl Execute for TheoryCommand {
                 "theory needs --param, --from and --to, or --simulate",
             ));
         };
-        let spec = TheorySpec::new(params, ParamRange::new(param, from, to, self.points));
+        let spec = TheorySpec {
+            sea,
+            ..TheorySpec::new(params, ParamRange::new(param, from, to, self.points))
+        };
         run("theory", &spec.validate()?, &files, to_stdout, viewer)
     }
 }

@@ -3,7 +3,7 @@
 use super::stream_with_cloud;
 use super::{Ensemble, Transient, TransientSpec, DELTAS};
 use crate::cli::execute::{run_recorded, ExperimentCommand};
-use crate::cli::options::{ExperimentOptions, IntegrationArgs, ModelArgs};
+use crate::cli::options::{ExperimentOptions, IntegrationArgs, ModelArgs, SeaArgs};
 use crate::cli::Failure;
 use crate::experiments::basin::command::PlaneArgs;
 use crate::experiments::Outputs;
@@ -23,6 +23,8 @@ use std::process::ExitCode;
 pub(crate) struct TransientCommand {
     #[command(flatten)]
     model: ModelArgs,
+    #[command(flatten)]
+    sea: SeaArgs,
     #[command(flatten)]
     integration: IntegrationArgs,
     #[command(flatten)]
@@ -120,7 +122,8 @@ impl ExperimentCommand for TransientCommand {
     fn experiment(&self) -> Result<Transient, Failure> {
         if self.cloud && self.options.shard.shard.is_some() {
             return Err(Failure::refused(
-                "--cloud streams the whole ensemble as it runs, which a shard does not hold:                  run it without --shard, or shard it without --cloud",
+                "--cloud streams the whole ensemble as it runs, which a shard does not hold: \
+                 run it without --shard, or shard it without --cloud",
             ));
         }
         let model = self.model.chosen()?;
@@ -146,6 +149,7 @@ impl ExperimentCommand for TransientCommand {
         spec.tail_from = self.tail_from;
         spec.saddle_at = self.saddle_at;
         spec.ship = model.ship;
+        spec.sea = self.sea.sea(model.params.omega, self.integration.t_end)?;
         Ok(spec.validate()?)
     }
 }
