@@ -229,6 +229,25 @@ impl RunSpec {
         })
     }
 
+    /// Refuses a step that does not resolve the angular frequency `fastest`, the fastest of
+    /// `what` (at least two steps a period, `fastest·dt ≤ π`).
+    pub fn check_step_resolves(&self, fastest: f64, what: &str) -> Result<(), SpecError> {
+        let period = TAU / fastest;
+        if 2.0 * self.dt > period {
+            return Err(SpecError::Setting {
+                setting: RunSetting::Dt,
+                value: self.dt,
+                allowed: format!(
+                    "must be at most half the period 2π/Ωmax = {} of the fastest frequency \
+                     Ωmax = {} of {what}, so that the step resolves the forcing",
+                    crate::work::number(period),
+                    crate::work::number(fastest),
+                ),
+            });
+        }
+        Ok(())
+    }
+
     /// The run with `ramp.param` drifting linearly from `ramp.from` at `t = 0` to `ramp.to`
     /// at `t_end` instead of held at its value in `params`, checked like
     /// [`RunSpec::validate`] at both ends of the ramp: every value between two valid ends is
@@ -346,21 +365,8 @@ impl<M: Model> Run<M> {
     /// [`Run::diagnose`] gives the amplitudes, exponents and spectra, no harmonic amplitudes,
     /// and a regime by sections that is `transient` (too few sections to tell one).
     pub fn driven_by<F: Forcing>(&self, forcing: F) -> Result<Run<Driven<M, F>>, SpecError> {
-        let fastest = forcing.fastest_frequency();
-        let period = TAU / fastest;
-        if 2.0 * self.spec.dt > period {
-            return Err(SpecError::Setting {
-                setting: RunSetting::Dt,
-                value: self.spec.dt,
-                allowed: format!(
-                    "must be at most half the period 2π/Ωmax = {} of the fastest frequency \
-                     Ωmax = {} of {}, so that the step resolves the forcing",
-                    crate::work::number(period),
-                    crate::work::number(fastest),
-                    forcing.describe()
-                ),
-            });
-        }
+        self.spec
+            .check_step_resolves(forcing.fastest_frequency(), &forcing.describe())?;
         Ok(Run {
             spec: self.spec,
             system: Driven::new(self.system.clone(), forcing),

@@ -325,37 +325,66 @@ fn a_sweep_an_atlas_and_an_integrity_study_killed_resume_to_their_uninterrupted_
 
 #[test]
 fn ctrl_c_prints_the_command_that_resumes_and_that_command_finishes_the_work() {
-    let dir = temp_dir();
-    let args = ["basin", "--res", "48x48", "--t-end", "2000"];
-    let whole = with_outputs(&args, dir.path(), "whole");
-    succeeded(&output_of(pitchroll().args(&whole)));
-    let cut = with_outputs(&args, dir.path(), "cut");
-    let checkpoint = path_in(&dir, "cut.checkpoint");
-    let mut child = start(&cut);
-    common::wait_for(EVENT_DEADLINE, "units in the checkpoint", || {
-        records(&checkpoint) >= 2 || !matches!(child.try_wait(), Ok(None))
-    });
-    signal("-INT", child.id());
-    let stopped = measure(child);
-    let stderr = stopped.stderr();
-    assert_eq!(stopped.output.status.code(), Some(130), "{stderr}");
-    let (_, command) = stderr
-        .split_once("continue with:\n  ")
-        .unwrap_or_else(|| panic!("no resume command in: {stderr}"));
-    let command = command.lines().next().unwrap();
-    assert!(command.ends_with(" --resume"), "{command}");
-    // The command, as a user pastes it into a shell.
-    let resumed = output_of(std::process::Command::new("sh").args(["-c", command]));
-    let stderr = succeeded(&resumed);
-    assert!(stderr.contains("resuming: "), "{stderr}");
-    for file in ["csv", "attractors.csv", "png"] {
-        assert!(
-            std::fs::read(path_in(&dir, &format!("whole.{file}"))).unwrap()
-                == std::fs::read(path_in(&dir, &format!("cut.{file}"))).unwrap(),
-            "the resumed {file} differs"
+    // A basin (units: cells, thousands to a block) and a seaway study (units: realisations,
+    // each a plain run in an irregular sea, a few to a block).
+    let cases: [(&[&str], &[&str]); 2] = [
+        (
+            &["basin", "--res", "48x48", "--t-end", "2000"],
+            &["csv", "attractors.csv", "png"],
+        ),
+        (
+            &[
+                "seaway",
+                "--fs",
+                "0.03",
+                "--peak",
+                "1.02",
+                "--components",
+                "100",
+                "--realisations",
+                "96",
+                "--t-end",
+                "1000",
+            ],
+            &["csv", "exposure.csv", "survival.csv", "png"],
+        ),
+    ];
+    for (args, files) in cases {
+        let dir = temp_dir();
+        let whole = with_outputs(args, dir.path(), "whole");
+        succeeded(&output_of(pitchroll().args(&whole)));
+        let cut = with_outputs(args, dir.path(), "cut");
+        let checkpoint = path_in(&dir, "cut.checkpoint");
+        let mut child = start(&cut);
+        common::wait_for(EVENT_DEADLINE, "units in the checkpoint", || {
+            records(&checkpoint) >= 2 || !matches!(child.try_wait(), Ok(None))
+        });
+        signal("-INT", child.id());
+        let stopped = measure(child);
+        let stderr = stopped.stderr();
+        assert_eq!(
+            stopped.output.status.code(),
+            Some(130),
+            "{args:?}: {stderr}"
         );
+        let (_, command) = stderr
+            .split_once("continue with:\n  ")
+            .unwrap_or_else(|| panic!("no resume command in: {stderr}"));
+        let command = command.lines().next().unwrap();
+        assert!(command.ends_with(" --resume"), "{command}");
+        // The command, as a user pastes it into a shell.
+        let resumed = output_of(std::process::Command::new("sh").args(["-c", command]));
+        let stderr = succeeded(&resumed);
+        assert!(stderr.contains("resuming: "), "{stderr}");
+        for file in files {
+            assert!(
+                std::fs::read(path_in(&dir, &format!("whole.{file}"))).unwrap()
+                    == std::fs::read(path_in(&dir, &format!("cut.{file}"))).unwrap(),
+                "{args:?}: the resumed {file} differs"
+            );
+        }
+        assert!(!checkpoint.exists());
     }
-    assert!(!checkpoint.exists());
 }
 
 #[test]

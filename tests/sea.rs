@@ -261,8 +261,11 @@ fn bad_sea_flags_are_refused_by_name_before_any_work() {
     let (not_components, one) = (not_components.to_str().unwrap(), one.to_str().unwrap());
     let cases: [(&[&str], &str); 14] = [
         // A sea's flag without --sea (clap's refusal, naming what is missing).
-        (&["--fs", "0.02"], "--sea"),
-        (&["--sea"], "--sea needs --fs"),
+        (
+            &["--fs", "0.02"],
+            "--fs is a setting of an irregular sea: give it with --sea",
+        ),
+        (&["--sea"], "an irregular sea needs --fs"),
         (&["--sea", "--fs", "0"], "invalid --fs: sea significant = 0"),
         (&["--sea", "--fs", "0.02", "--peak", "-1"], "invalid --peak"),
         (
@@ -345,4 +348,115 @@ fn bad_sea_flags_are_refused_by_name_before_any_work() {
         ]),
         "invalid --ramp = f1:0:0.03: drifts a parameter of a run in the harmonic forcing",
     );
+}
+
+#[test]
+fn a_seaway_study_counts_its_failures_into_its_probabilities() {
+    let dir = temp_dir();
+    let csv = path_in(&dir, "seaway.csv");
+    let out = run(&[
+        "seaway",
+        "--fs",
+        "0.03",
+        "--peak",
+        "1.02",
+        "--components",
+        "40",
+        "--realisations",
+        "16",
+        "--t-end",
+        "400",
+        "--threshold",
+        "30",
+        "--exposure",
+        "100,400",
+        "--confidence",
+        "0.9",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--png",
+        path_in(&dir, "seaway.png").to_str().unwrap(),
+        "--rrd",
+        path_in(&dir, "seaway.rrd").to_str().unwrap(),
+    ]);
+    succeeded(&out);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("16 of 16 realisations, each to t = 400 or its first |φ| > 30°"),
+        "{stdout}"
+    );
+    let rows = |name: &str| -> Vec<Vec<String>> {
+        std::fs::read_to_string(dir.path().join(name))
+            .unwrap()
+            .lines()
+            .filter(|l| !l.starts_with('#'))
+            .skip(1)
+            .map(|l| l.split(',').map(str::to_owned).collect())
+            .collect()
+    };
+    let realisations = rows("seaway.csv");
+    assert_eq!(realisations.len(), 16);
+    let failures: Vec<f64> = realisations
+        .iter()
+        .filter(|r| !r[1].is_empty())
+        .map(|r| r[1].parse().unwrap())
+        .collect();
+    for row in rows("seaway.exposure.csv") {
+        let (t, k, n): (f64, usize, usize) = (
+            row[0].parse().unwrap(),
+            row[1].parse().unwrap(),
+            row[2].parse().unwrap(),
+        );
+        assert_eq!(k, failures.iter().filter(|&&f| f <= t).count(), "{row:?}");
+        assert_eq!(n, 16);
+        let p: f64 = row[3].parse().unwrap();
+        assert_eq!(p, k as f64 / 16.0);
+        // Wilson's and Clopper–Pearson's ends hold k/n.
+        let ends: Vec<f64> = row[4..8].iter().map(|v| v.parse().unwrap()).collect();
+        assert!(
+            ends[0] <= p && p <= ends[1] && ends[2] <= p && p <= ends[3],
+            "{row:?}"
+        );
+        assert!(
+            stdout.contains(&format!("P(failure by t = {t}) = {k}/16")),
+            "{stdout}"
+        );
+    }
+    assert!(stdout.contains("90 % Wilson"), "{stdout}");
+    common::assert_rerun_verifies(&dir.path().join("seaway.rrd"));
+    // Refused before any work, naming what is wrong.
+    let cases: [(&[&str], &str); 6] = [
+        (&[], "an irregular sea needs --fs"),
+        (
+            &["--fs", "0.03", "--exposure", "500"],
+            "invalid --exposure 500",
+        ),
+        (
+            &["--fs", "0.03", "--realisations", "0"],
+            "invalid --realisations 0",
+        ),
+        (
+            &["--fs", "0.03", "--full-length"],
+            "seaway has no early stop",
+        ),
+        (
+            &["--fs", "0.03", "--capsize-angle", "30"],
+            "its --threshold",
+        ),
+        (&["--fs", "0.03", "--sea"], "--sea"),
+    ];
+    for (flags, needle) in cases {
+        let out_dir = temp_dir();
+        let output = common::output_of(
+            pitchroll()
+                .current_dir(out_dir.path())
+                .args(["seaway", "--t-end", "400"])
+                .args(flags),
+        );
+        refused(&output, needle);
+        assert!(
+            std::fs::read_dir(out_dir.path()).unwrap().next().is_none(),
+            "{flags:?} wrote a file"
+        );
+    }
 }

@@ -169,3 +169,28 @@ fn merge_refuses_parts_that_do_not_make_a_whole() {
     assert_eq!(output.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&output.stderr).contains("is not a whole pitchroll part"));
 }
+
+#[test]
+fn a_sharded_seaway_study_merges_into_the_single_process_outputs() {
+    let dir = temp_dir();
+    sharded_equals_single(
+        dir.path(),
+        &[
+            "seaway",
+            "--fs",
+            "0.03",
+            "--peak",
+            "1.02",
+            "--components",
+            "40",
+            "--realisations",
+            "12",
+            "--t-end",
+            "300",
+            "--exposure",
+            "150,300",
+        ],
+        3,
+        &["", ".exposure", ".survival"],
+    );
+}

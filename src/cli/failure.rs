@@ -7,6 +7,7 @@
 
 use crate::experiments::{ExperimentError, ScanSetting};
 use crate::model::{ModelError, STATE_NAMES};
+use crate::sea::SeaError;
 use crate::simulation::{RunSetting, SpecError};
 use std::error::Error;
 
@@ -153,6 +154,34 @@ impl From<SpecError> for Failure {
     }
 }
 
+/// A sea refused, naming the flag of the bad setting.
+pub(crate) fn sea_message(e: &SeaError) -> String {
+    let flag = match e {
+        SeaError::Setting { field, .. } => match *field {
+            "significant" => "--fs",
+            "peak" => "--peak",
+            "gamma" => "--gamma",
+            "sigma_below" => "--sigma-a",
+            "sigma_above" => "--sigma-b",
+            "components" => "--components",
+            "band" => "--band",
+            "roll_ratio" => "--f2-ratio",
+            _ => "--sea",
+        },
+        SeaError::Component { .. } | SeaError::NoComponents => "--components-file",
+        SeaError::Repeats { .. } => {
+            return format!("invalid --spacing equal: {e} (--allow-repetition)")
+        }
+    };
+    format!("invalid {flag}: {e}")
+}
+
+impl From<SeaError> for Failure {
+    fn from(e: SeaError) -> Self {
+        Self::refused(sea_message(&e))
+    }
+}
+
 impl From<ExperimentError> for Failure {
     fn from(e: ExperimentError) -> Self {
         Self::refused(match &e {
@@ -163,6 +192,7 @@ impl From<ExperimentError> for Failure {
                 allowed,
             } => format!("invalid {} {value}: {allowed}", scan_flag(*setting)),
             ExperimentError::AperiodicForcing { .. } => format!("invalid --sea: {e}"),
+            ExperimentError::Sea(sea) => sea_message(sea),
             ExperimentError::UnknownPreset(_) | ExperimentError::NoContinuation(_) => e.to_string(),
         })
     }

@@ -74,6 +74,7 @@ commands! {
     Continue(experiments::orbits::command::ContinueCommand),
     Theory(experiments::theory::command::TheoryCommand),
     Transient(experiments::transient::command::TransientCommand),
+    Seaway(experiments::seaway::command::SeawayCommand),
     Verify(verify::VerifyCommand),
     Merge(merge::MergeCommand),
     View(view::ViewCommand),

@@ -11,8 +11,7 @@ use crate::model::ship_file::ShipDescription;
 use crate::model::{Param, Params, State};
 use crate::sea::spectrum::{DEFAULT_GAMMA, DEFAULT_SIGMA_ABOVE, DEFAULT_SIGMA_BELOW};
 use crate::sea::{
-    load_realisation, Amplitudes, Jonswap, Sea, SeaError, SeaSpec, SeaState, Spacing,
-    DEFAULT_COMPONENTS,
+    load_realisation, Amplitudes, Jonswap, Sea, SeaSpec, SeaState, Spacing, DEFAULT_COMPONENTS,
 };
 use crate::simulation::RunSpec;
 use crate::work::number;
@@ -155,7 +154,7 @@ impl Args for ModelArgs {
 }
 
 /// The forcing, when it is an irregular sea in place of the paper's `f1·cos Ωt`: `--sea` and
-/// the spectrum, discretisation and draw that make it, or `--components-file`.
+/// the sea state it is a realisation of, or `--components-file`.
 #[derive(Debug, Clone, Args)]
 #[command(next_help_heading = "Irregular sea")]
 pub(crate) struct SeaArgs {
@@ -164,74 +163,127 @@ pub(crate) struct SeaArgs {
     /// and --omega then do not enter the model): a JONSWAP spectrum of the forcing (--fs,
     /// --peak, --gamma) cut into --components harmonics, or the components of
     /// --components-file. `run` takes one; the experiments built on stroboscopic sections,
-    /// which need the forcing's period, refuse it.
+    /// which need the forcing's period, refuse it (`seaway` runs many realisations).
     #[arg(long)]
     pub sea: bool,
-    /// The significant forcing amplitude fs = 4√m0 (the analogue of the significant wave
-    /// height, for the force on pitch), > 0.
-    #[arg(long, requires = "sea", allow_negative_numbers = true)]
-    pub fs: Option<f64>,
-    /// The spectrum's peak (encounter) frequency Ωp, > 0 (default: --omega's value).
-    #[arg(long, requires = "sea", allow_negative_numbers = true)]
-    pub peak: Option<f64>,
-    /// The peak enhancement γ, in [1, 20] (1: Pierson–Moskowitz; 3.3: the JONSWAP mean).
-    #[arg(long, requires = "sea", allow_negative_numbers = true)]
-    pub gamma: Option<f64>,
-    /// The peak's relative width σ below Ωp, in (0, 1) (default 0.07).
-    #[arg(long, requires = "sea", allow_negative_numbers = true)]
-    pub sigma_a: Option<f64>,
-    /// The peak's relative width σ above Ωp, in (0, 1) (default 0.09).
-    #[arg(long, requires = "sea", allow_negative_numbers = true)]
-    pub sigma_b: Option<f64>,
-    /// The number of harmonics, 1 to 100000 (default 200).
-    #[arg(long, requires = "sea")]
-    pub components: Option<usize>,
-    /// The band LO:HI of frequencies the components lie in; it must hold the peak (default
-    /// 0.5·Ωp:4·Ωp). A run's summary says which share of m0 it keeps.
-    #[arg(long, value_name = "LO:HI", value_parser = parse_range, requires = "sea")]
-    pub band: Option<(f64, f64)>,
-    /// How the band is cut into bins: equal-energy-jitter (bins of equal variance, each
-    /// frequency uniform in its bin; the default), jitter (bins of equal width, each frequency
-    /// uniform in its bin) or equal (the bins' centres: the record then repeats itself after
-    /// 2π/ΔΩ, and a run longer than that is refused unless --allow-repetition).
-    #[arg(long, value_enum, requires = "sea", hide_possible_values = true)]
-    pub spacing: Option<Spacing>,
-    /// The components' amplitudes: deterministic, aᵢ = √(2 S(Ωᵢ) ΔΩᵢ) (the default), or
-    /// rayleigh, Rayleigh distributed with that mean square (only random amplitudes make the
-    /// sum a Gaussian process: Tucker, Challenor & Carter 1984).
-    #[arg(long, value_enum, requires = "sea", hide_possible_values = true)]
-    pub amplitudes: Option<Amplitudes>,
-    /// The seed of the sea's draws (ChaCha8; realisation r draws on the seed's stream r).
-    #[arg(long, requires = "sea")]
-    pub sea_seed: Option<u64>,
-    /// Which realisation of the sea state (or of --components-file) drives the run.
-    #[arg(long, default_value_t = 0, requires = "sea")]
-    pub realisation: u64,
-    /// The moment on roll as this multiple κ ≥ 0 of the force on pitch, κ·f(t): a crude
-    /// stand-in for oblique seas, not a model of them (default 0: head or following seas).
-    #[arg(
-        long,
-        default_value_t = 0.0,
-        requires = "sea",
-        allow_negative_numbers = true
-    )]
-    pub f2_ratio: f64,
+    #[command(flatten)]
+    pub state: SeaStateArgs,
+    /// Which realisation of the sea state (or of --components-file) drives the run (default
+    /// 0).
+    #[arg(long)]
+    pub realisation: Option<u64>,
     /// Run exactly the components of this CSV file (realisation,i,omega,amplitude,phase, as
     /// --save-components writes it): its --realisation.
     #[arg(
         long,
         value_name = "FILE.csv",
-        requires = "sea",
         conflicts_with_all = ["fs", "peak", "gamma", "sigma_a", "sigma_b", "components", "band", "spacing", "amplitudes", "sea_seed", "allow_repetition"]
     )]
     pub components_file: Option<PathBuf>,
     /// Write the components of the sea that drives the run to this CSV file, to replay it
     /// exactly (--components-file).
-    #[arg(long, value_name = "FILE.csv", requires = "sea")]
+    #[arg(long, value_name = "FILE.csv")]
     pub save_components: Option<PathBuf>,
+}
+
+/// A sea state: its spectrum of the forcing, how it is cut into components and drawn, and
+/// the moment on roll.
+#[derive(Debug, Clone, Args)]
+pub(crate) struct SeaStateArgs {
+    /// The significant forcing amplitude fs = 4√m0 (the analogue of the significant wave
+    /// height, for the force on pitch), > 0.
+    #[arg(long, allow_negative_numbers = true)]
+    pub fs: Option<f64>,
+    /// The spectrum's peak (encounter) frequency Ωp, > 0 (default: --omega's value).
+    #[arg(long, allow_negative_numbers = true)]
+    pub peak: Option<f64>,
+    /// The peak enhancement γ, in [1, 20] (1: Pierson–Moskowitz; default 3.3, the JONSWAP
+    /// mean).
+    #[arg(long, allow_negative_numbers = true)]
+    pub gamma: Option<f64>,
+    /// The peak's relative width σ below Ωp, in (0, 1) (default 0.07).
+    #[arg(long, allow_negative_numbers = true)]
+    pub sigma_a: Option<f64>,
+    /// The peak's relative width σ above Ωp, in (0, 1) (default 0.09).
+    #[arg(long, allow_negative_numbers = true)]
+    pub sigma_b: Option<f64>,
+    /// The number of harmonics, 1 to 100000 (default 200).
+    #[arg(long)]
+    pub components: Option<usize>,
+    /// The band LO:HI of frequencies the components lie in; it must hold the peak (default
+    /// 0.5·Ωp:4·Ωp). The summary says which share of m0 it keeps.
+    #[arg(long, value_name = "LO:HI", value_parser = parse_range)]
+    pub band: Option<(f64, f64)>,
+    /// How the band is cut into bins: equal-energy-jitter (bins of equal variance, each
+    /// frequency uniform in its bin; the default), jitter (bins of equal width, each frequency
+    /// uniform in its bin) or equal (the bins' centres: the record then repeats itself after
+    /// 2π/ΔΩ, and a run longer than that is refused unless --allow-repetition).
+    #[arg(long, value_enum, hide_possible_values = true)]
+    pub spacing: Option<Spacing>,
+    /// The components' amplitudes: deterministic, aᵢ = √(2 S(Ωᵢ) ΔΩᵢ) (the default), or
+    /// rayleigh, Rayleigh distributed with that mean square (only random amplitudes make the
+    /// sum a Gaussian process: Tucker, Challenor & Carter 1984).
+    #[arg(long, value_enum, hide_possible_values = true)]
+    pub amplitudes: Option<Amplitudes>,
+    /// The seed of the sea's draws (ChaCha8; realisation r draws on the seed's stream r;
+    /// default 0).
+    #[arg(long)]
+    pub sea_seed: Option<u64>,
+    /// The moment on roll as this multiple κ ≥ 0 of the force on pitch, κ·f(t): a crude
+    /// stand-in for oblique seas, not a model of them (default 0: head or following seas).
+    #[arg(long, allow_negative_numbers = true)]
+    pub f2_ratio: Option<f64>,
     /// Allow a run longer than the repetition period of --spacing equal's record.
-    #[arg(long, requires = "sea")]
+    #[arg(long)]
     pub allow_repetition: bool,
+}
+
+impl SeaStateArgs {
+    /// The flag of the first setting given, if any.
+    fn first_given(&self) -> Option<&'static str> {
+        [
+            (self.fs.is_some(), "--fs"),
+            (self.peak.is_some(), "--peak"),
+            (self.gamma.is_some(), "--gamma"),
+            (self.sigma_a.is_some(), "--sigma-a"),
+            (self.sigma_b.is_some(), "--sigma-b"),
+            (self.components.is_some(), "--components"),
+            (self.band.is_some(), "--band"),
+            (self.spacing.is_some(), "--spacing"),
+            (self.amplitudes.is_some(), "--amplitudes"),
+            (self.sea_seed.is_some(), "--sea-seed"),
+            (self.f2_ratio.is_some(), "--f2-ratio"),
+            (self.allow_repetition, "--allow-repetition"),
+        ]
+        .into_iter()
+        .find_map(|(given, flag)| given.then_some(flag))
+    }
+
+    /// The sea state the flags set, unchecked, its peak at `omega` unless `--peak` says
+    /// otherwise; refused without `--fs`.
+    pub(crate) fn spec(&self, omega: f64) -> Result<SeaSpec, Failure> {
+        let Some(significant) = self.fs else {
+            return Err(Failure::refused(
+                "an irregular sea needs --fs, the significant forcing amplitude 4√m0 (or, for \
+                 run --sea, --components-file, the components of a sea)",
+            ));
+        };
+        Ok(SeaSpec {
+            spectrum: Jonswap {
+                significant,
+                peak: self.peak.unwrap_or(omega),
+                gamma: self.gamma.unwrap_or(DEFAULT_GAMMA),
+                sigma_below: self.sigma_a.unwrap_or(DEFAULT_SIGMA_BELOW),
+                sigma_above: self.sigma_b.unwrap_or(DEFAULT_SIGMA_ABOVE),
+            },
+            components: self.components.unwrap_or(DEFAULT_COMPONENTS),
+            band: self.band,
+            spacing: self.spacing.unwrap_or_default(),
+            amplitudes: self.amplitudes.unwrap_or_default(),
+            seed: self.sea_seed.unwrap_or(0),
+            roll_ratio: self.f2_ratio.unwrap_or(0.0),
+        })
+    }
 }
 
 impl SeaArgs {
@@ -246,55 +298,43 @@ impl SeaArgs {
     /// [`SeaArgs::sea`], with the sea state it was drawn from (none for given components).
     pub(crate) fn chosen(&self, omega: f64, t_end: f64) -> Result<Option<ChosenSea>, Failure> {
         if !self.sea {
-            return Ok(None);
+            let given = self.state.first_given().or_else(|| {
+                [
+                    (self.realisation.is_some(), "--realisation"),
+                    (self.components_file.is_some(), "--components-file"),
+                    (self.save_components.is_some(), "--save-components"),
+                ]
+                .into_iter()
+                .find_map(|(given, flag)| given.then_some(flag))
+            });
+            return match given {
+                Some(flag) => Err(Failure::refused(format!(
+                    "{flag} is a setting of an irregular sea: give it with --sea"
+                ))),
+                None => Ok(None),
+            };
         }
+        let realisation = self.realisation.unwrap_or(0);
+        let roll_ratio = self.state.f2_ratio.unwrap_or(0.0);
         if let Some(path) = &self.components_file {
-            let components = load_realisation(path, self.realisation).map_err(|e| {
+            let components = load_realisation(path, realisation).map_err(|e| {
                 Failure::refused(format!(
                     "invalid --components-file: {}",
                     super::failure::chain(&e)
                 ))
             })?;
-            let sea = Sea::from_components(components, self.f2_ratio).map_err(sea_refusal)?;
+            let sea = Sea::from_components(components, roll_ratio).map_err(Failure::from)?;
             return Ok(Some(ChosenSea {
-                sea: sea.with_label(format!(
-                    "realisation {} of {}",
-                    self.realisation,
-                    path.display()
-                )),
+                sea: sea.with_label(format!("realisation {realisation} of {}", path.display())),
                 state: None,
             }));
         }
-        let Some(significant) = self.fs else {
-            return Err(Failure::refused(
-                "--sea needs --fs, the significant forcing amplitude 4√m0 (or \
-                 --components-file, the components of a sea)",
-            ));
-        };
-        let spectrum = Jonswap::new(
-            significant,
-            self.peak.unwrap_or(omega),
-            self.gamma.unwrap_or(DEFAULT_GAMMA),
-            self.sigma_a.unwrap_or(DEFAULT_SIGMA_BELOW),
-            self.sigma_b.unwrap_or(DEFAULT_SIGMA_ABOVE),
-        )
-        .map_err(sea_refusal)?;
-        let state = SeaSpec {
-            spectrum,
-            components: self.components.unwrap_or(DEFAULT_COMPONENTS),
-            band: self.band,
-            spacing: self.spacing.unwrap_or_default(),
-            amplitudes: self.amplitudes.unwrap_or_default(),
-            seed: self.sea_seed.unwrap_or(0),
-            roll_ratio: self.f2_ratio,
-        }
-        .validate()
-        .map_err(sea_refusal)?;
+        let state = self.state.spec(omega)?.validate().map_err(Failure::from)?;
         state
-            .check_duration(t_end, self.allow_repetition)
-            .map_err(sea_refusal)?;
+            .check_duration(t_end, self.state.allow_repetition)
+            .map_err(Failure::from)?;
         Ok(Some(ChosenSea {
-            sea: state.realisation(self.realisation),
+            sea: state.realisation(realisation),
             state: Some(state),
         }))
     }
@@ -329,28 +369,6 @@ impl ChosenSea {
             state.band_share()
         ))
     }
-}
-
-/// A sea refused, naming the flag of the bad setting.
-fn sea_refusal(e: SeaError) -> Failure {
-    let flag = match &e {
-        SeaError::Setting { field, .. } => match *field {
-            "significant" => "--fs",
-            "peak" => "--peak",
-            "gamma" => "--gamma",
-            "sigma_below" => "--sigma-a",
-            "sigma_above" => "--sigma-b",
-            "components" => "--components",
-            "band" => "--band",
-            "roll_ratio" => "--f2-ratio",
-            _ => "--sea",
-        },
-        SeaError::Component { .. } | SeaError::NoComponents => "--components-file",
-        SeaError::Repeats { .. } => {
-            return Failure::refused(format!("invalid --spacing equal: {e} (--allow-repetition)"))
-        }
-    };
-    Failure::refused(format!("invalid {flag}: {e}"))
 }
 
 /// How long, how finely, and over which window a run is integrated and measured.

@@ -136,7 +136,11 @@ fn run(args: &RunCommand) -> Result<ExitCode, Failure> {
     );
     check_outputs(args, &sinks)?;
     if let (Some(path), Some(chosen)) = (&args.sea.save_components, &sea) {
-        save_components(path, [(args.sea.realisation, chosen.sea.components())]).map_err(|e| {
+        save_components(
+            path,
+            [(args.sea.realisation.unwrap_or(0), chosen.sea.components())],
+        )
+        .map_err(|e| {
             Failure::refused(format!(
                 "invalid --save-components: {}",
                 super::failure::chain(&e)

@@ -92,6 +92,9 @@ pub enum ExperimentError {
     /// The preset has no continuation variant.
     #[error("{0} has no continuation: only fig1a–d and fig6a–d, the response curves, do")]
     NoContinuation(String),
+    /// The sea state is not one a sea can be made of.
+    #[error(transparent)]
+    Sea(#[from] crate::sea::SeaError),
     /// The experiment is built on the forcing's period, and its forcing has none.
     #[error(
         "{experiment} needs {needs}; {forcing} has no period: `pitchroll run --sea` runs one \

@@ -64,6 +64,7 @@ pub mod family;
 pub mod integrity;
 pub mod orbits;
 pub mod paper;
+pub mod seaway;
 pub mod sweep;
 pub mod theory;
 pub mod timeseries;
@@ -219,4 +220,6 @@ divisible_kinds! {
     Integrity(integrity::IntegritySpec) = "integrity",
     /// `pitchroll transient`.
     Transient(transient::TransientSpec) = "transient",
+    /// `pitchroll seaway`.
+    Seaway(seaway::SeawaySpec) = "seaway",
 }

@@ -1,0 +1,111 @@
+//! The figure of a seaway study: above, the survival function P(no failure by t) with its
+//! band of ±1.96 Greenwood standard errors; below, the probability of a failure by each
+//! exposure time, with Wilson's interval (solid) and Clopper–Pearson's (dashed, beside it).
+
+use super::SeawayResult;
+use crate::experiments::ExperimentResult;
+use crate::figures::plot::{incomplete_note, legend, padded, panel, two_panels, Line, Shape};
+use crate::figures::{render, Area, Draw, DrawResult, Figure, FigureError, WIDTH};
+use plotters::prelude::*;
+
+const SURVIVAL: RGBColor = RGBColor(31, 119, 180);
+const BAND: RGBColor = RGBColor(150, 190, 225);
+const WILSON: RGBColor = RGBColor(214, 39, 40);
+const EXACT: RGBColor = RGBColor(120, 120, 120);
+
+impl Draw for SeawayResult {
+    fn figure(&self) -> Result<Figure, FigureError> {
+        let title = self.title();
+        render(WIDTH, 1000, |root| draw_on(root, self, &title))
+    }
+}
+
+fn draw_on(root: &Area, r: &SeawayResult, title_text: &str) -> DrawResult {
+    let note = incomplete_note(&r.completeness);
+    let (panels, leg) = two_panels(root, title_text, note.as_deref())?;
+    let t_end = r.spec.base.t_end;
+    let xr = padded(0.0, t_end, 0.02);
+    // The survival, a staircase from (0, 1), and its band.
+    let staircase = |value: &dyn Fn(&super::SurvivalPoint) -> Option<f64>| {
+        let mut points = vec![(0.0, 1.0)];
+        for p in &r.survival {
+            let Some(v) = value(p) else { break };
+            let before = points.last().map_or(1.0, |&(_, v)| v);
+            points.push((p.step.time, before));
+            points.push((p.step.time, v));
+        }
+        if let Some(&(_, last)) = points.last() {
+            points.push((t_end, last));
+        }
+        points
+    };
+    let mut lines: Vec<Line> = [-1.0, 1.0]
+        .into_iter()
+        .map(|sign: f64| {
+            let band = staircase(&|p| {
+                p.standard_error
+                    .map(|se| (p.step.survival + sign * 1.96 * se).clamp(0.0, 1.0))
+            });
+            (band, BAND, true)
+        })
+        .collect();
+    lines.push((staircase(&|p| Some(p.step.survival)), SURVIVAL, false));
+    let lowest = lines
+        .iter()
+        .flat_map(|(points, ..)| points.iter().map(|p| p.1))
+        .fold(1.0_f64, f64::min);
+    panel(
+        &panels[0],
+        xr.clone(),
+        padded(lowest.min(0.9), 1.0, 0.04),
+        "t",
+        "P(no failure by t)",
+        &[],
+        &lines,
+    )?;
+    // The probability at each exposure, with its two intervals side by side.
+    let offset = 0.006 * t_end;
+    let mut points = Vec::new();
+    let mut bars: Vec<Line> = Vec::new();
+    let mut highest: f64 = 0.0;
+    for e in &r.exposures {
+        let Some(p) = e.probability else { continue };
+        points.push(((e.time, p), Shape::Dot, WILSON, 5));
+        for (interval, colour, dashed, dx) in [
+            (e.wilson, WILSON, false, -offset),
+            (e.clopper_pearson, EXACT, true, offset),
+        ] {
+            if let Some(i) = interval {
+                bars.push((
+                    vec![(e.time + dx, i.lo), (e.time + dx, i.hi)],
+                    colour,
+                    dashed,
+                ));
+                highest = highest.max(i.hi);
+            }
+        }
+    }
+    panel(
+        &panels[1],
+        xr,
+        padded(0.0, highest.max(0.01), 0.05),
+        "exposure time T",
+        &format!("P(failure by T), {} %", r.spec.confidence * 100.0),
+        &points,
+        &bars,
+    )?;
+    let threshold = crate::work::number(r.spec.threshold_degrees());
+    legend(
+        &leg,
+        &[
+            (
+                Shape::Block,
+                SURVIVAL,
+                format!("no |φ| > {threshold}° by t (Kaplan–Meier)"),
+            ),
+            (Shape::Block, BAND, "±1.96 Greenwood SE".to_owned()),
+            (Shape::Dot, WILSON, "k/n, Wilson's interval".to_owned()),
+            (Shape::Block, EXACT, "Clopper–Pearson's (exact)".to_owned()),
+        ],
+    )
+}

@@ -1,0 +1,106 @@
+//! The recording of a seaway study: `seaway/survival`, P(no failure by t) on `t` (model time,
+//! as a run's), its Greenwood band `seaway/survival_lo` and `seaway/survival_hi`, and
+//! `seaway/table`, a markdown table of the probability of a failure by each exposure time with
+//! its intervals (each realisation's numbers are in the CSV).
+
+use super::SeawayResult;
+use crate::experiments::ExperimentResult;
+use crate::recording::blueprint::{ExperimentLayout, ExperimentView};
+use crate::recording::logger::TIME;
+use crate::recording::results::{series_view, time_series};
+use crate::recording::Record;
+use crate::work::number;
+use rerun::{RecordingStream, RecordingStreamResult};
+
+/// The survival function, P(no failure by t).
+pub const SURVIVAL: &str = "seaway/survival";
+/// The survival's band of ±1.96 Greenwood standard errors, below and above.
+pub const SURVIVAL_BAND: [&str; 2] = ["seaway/survival_lo", "seaway/survival_hi"];
+
+impl Record for SeawayResult {
+    fn record(&self, rec: &RecordingStream) -> RecordingStreamResult<()> {
+        let steps: Vec<(f64, f64)> = survival_steps(self, |p| Some(p.step.survival));
+        rec.log_static(
+            SURVIVAL,
+            &rerun::SeriesLines::new().with_names(["P(no failure by t)"]),
+        )?;
+        time_series(rec, SURVIVAL, &steps)?;
+        for (path, sign) in SURVIVAL_BAND.into_iter().zip([-1.0, 1.0]) {
+            let band = survival_steps(self, |p| {
+                p.standard_error
+                    .map(|se| (p.step.survival + sign * 1.96 * se).clamp(0.0, 1.0))
+            });
+            rec.log_static(
+                path,
+                &rerun::SeriesLines::new()
+                    .with_names([if sign < 0.0 { "−1.96 SE" } else { "+1.96 SE" }])
+                    .with_widths([0.5]),
+            )?;
+            time_series(rec, path, &band)?;
+        }
+        rec.log_static(
+            "seaway/table",
+            &rerun::TextDocument::new(table(self)).with_media_type(rerun::MediaType::markdown()),
+        )
+    }
+
+    fn layout(&self) -> ExperimentLayout {
+        let mut survival = vec![SURVIVAL.to_owned()];
+        survival.extend(SURVIVAL_BAND.map(str::to_owned));
+        ExperimentLayout {
+            timeline: TIME.to_owned(),
+            views: vec![
+                series_view("P(no failure by t), with ±1.96 Greenwood SE", &survival),
+                ExperimentView::Document {
+                    name: "the probability of a failure".to_owned(),
+                    origin: "seaway/table".to_owned(),
+                },
+            ],
+        }
+    }
+}
+
+/// The survival function as a staircase of `(t, value)`, from `(0, 1)`: each step drawn at
+/// its time, the value before it and after it; `value` of a step, `None` to end there.
+fn survival_steps(
+    r: &SeawayResult,
+    value: impl Fn(&super::SurvivalPoint) -> Option<f64>,
+) -> Vec<(f64, f64)> {
+    let mut points = vec![(0.0, 1.0)];
+    for p in &r.survival {
+        let Some(v) = value(p) else { break };
+        let before = points.last().map_or(1.0, |&(_, v)| v);
+        points.push((p.step.time, before));
+        points.push((p.step.time, v));
+    }
+    points
+}
+
+/// The exposures as a markdown table, under the title.
+fn table(r: &SeawayResult) -> String {
+    let c = number(r.spec.confidence * 100.0);
+    let mut text = format!(
+        "# {}\n\nThe band keeps {:.6} of the sea state's m0; {} of {} realisations.\n\n\
+         | exposure T | failures k | observed n | k/n | Wilson {c} % | Clopper–Pearson {c} % |\n\
+         |---|---|---|---|---|---|\n",
+        r.title(),
+        r.band_share,
+        r.completeness.present,
+        r.completeness.planned,
+    );
+    for e in &r.exposures {
+        let interval = |i: Option<super::Interval>| {
+            i.map_or("–".to_owned(), |i| format!("[{:.4}, {:.4}]", i.lo, i.hi))
+        };
+        text.push_str(&format!(
+            "| {} | {} | {} | {} | {} | {} |\n",
+            number(e.time),
+            e.failures,
+            e.observed,
+            e.probability.map_or("–".to_owned(), |p| format!("{p:.4}")),
+            interval(e.wilson),
+            interval(e.clopper_pearson)
+        ));
+    }
+    text
+}

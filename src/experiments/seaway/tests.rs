@@ -1,0 +1,293 @@
+use super::statistics::{clopper_pearson, wilson};
+use super::*;
+use crate::model::{Params, State};
+use crate::sea::{Jonswap, SeaSpec};
+use crate::work::Completeness;
+
+/// A short study at fig 3's resonance: T = 400, 60 components.
+fn study(realisations: u64, fs: f64) -> SeawaySpec {
+    let base = RunSpec {
+        t_end: 400.0,
+        capsize_angle: 30f64.to_radians(),
+        ..RunSpec::paper(Params::default(), State::new(0.0, 0.0, 0.01, 0.0))
+    };
+    let sea = SeaSpec {
+        components: 60,
+        seed: 11,
+        ..SeaSpec::new(Jonswap::standard(fs, 1.02).unwrap())
+    };
+    SeawaySpec {
+        exposures: vec![100.0, 200.0, 400.0],
+        ..SeawaySpec::new(base, sea, realisations)
+    }
+}
+
+/// k, n, the confidence, and SciPy's Wilson and exact intervals.
+type Reference = (u64, u64, f64, [f64; 2], [f64; 2]);
+
+#[test]
+fn the_intervals_are_scipys() {
+    // scipy 1.17.1: binomtest(k, n).proportion_ci(c, "wilson") and (c, "exact"). They agree to
+    // 1e-10 relative (to 5e-12 in these cases: statrs's inverse beta against boost's).
+    let scipy: [Reference; 7] = [
+        (
+            5,
+            64,
+            0.95,
+            [0.03383117690855046, 0.17019537354162906],
+            [0.02585384016785052, 0.17297832900422086],
+        ),
+        (
+            10,
+            64,
+            0.95,
+            [0.08714842338206585, 0.2642806177254878],
+            [0.07755733180012322, 0.2686342442662729],
+        ),
+        (
+            18,
+            64,
+            0.95,
+            [0.18593372333727837, 0.40133930282207403],
+            [0.17596632311607094, 0.407600296322024],
+        ),
+        (
+            0,
+            1000,
+            0.95,
+            [0.0, 0.0038267584855551234],
+            [0.0, 0.003682083896639526],
+        ),
+        (
+            1,
+            10,
+            0.9,
+            [0.02263490873086718, 0.34771866733585843],
+            [0.005116196892304593, 0.394163302436974],
+        ),
+        (
+            999,
+            1000,
+            0.99,
+            [0.9915394337800183, 0.9998825836463816],
+            [0.9925937130616469, 0.9999949874707392],
+        ),
+        (
+            37,
+            250,
+            0.95,
+            [0.10931982398325645, 0.1973340188615365],
+            [0.10639523150790915, 0.19818203635915346],
+        ),
+    ];
+    for (k, n, c, [wl, wh], [el, eh]) in scipy {
+        let w = wilson(k, n, c).unwrap();
+        let e = clopper_pearson(k, n, c).unwrap();
+        for (ours, theirs) in [(w.lo, wl), (w.hi, wh), (e.lo, el), (e.hi, eh)] {
+            assert!(
+                (ours - theirs).abs() <= 1e-10 * theirs.abs().max(1e-3),
+                "{k}/{n} at {c}: {ours} against scipy's {theirs}"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_realisations_failure_is_its_first_roll_beyond_the_threshold() {
+    let seaway = study(6, 0.03).validate().unwrap();
+    let ctl = Control::default();
+    let threshold = seaway.spec().base.capsize_angle;
+    let mut failures = 0;
+    for r in 0..6 {
+        let done = seaway.realisation(r, &ctl).unwrap();
+        // The same sea, run independently with no capsize: its first |φ| beyond the threshold
+        // and its largest |φ| up to then.
+        let free = RunSpec {
+            capsize_angle: std::f64::consts::PI,
+            ..seaway.spec().base
+        }
+        .validate()
+        .unwrap()
+        .driven_by(seaway.sea_state().realisation(r))
+        .unwrap();
+        let (mut first, mut largest) = (None, 0.0_f64);
+        free.simulate(
+            &mut |_step, t: f64, y: &State| {
+                if first.is_none() {
+                    largest = largest.max(y[2].abs());
+                    if y[2].abs() > threshold {
+                        first = Some(t);
+                    }
+                }
+            },
+            None,
+        );
+        assert_eq!(done.exceedance, first, "realisation {r}");
+        assert_eq!(done.max_roll, largest, "realisation {r}");
+        assert_eq!(done.left_domain, None);
+        let variance = seaway.sea_state().realisation(r).variance();
+        assert_eq!(done.significant, 4.0 * variance.sqrt());
+        failures += usize::from(first.is_some());
+    }
+    // At fs = 0.03 the resonance fails some realisations within T = 400 and not others.
+    assert!((1..6).contains(&failures), "{failures} of 6 failed");
+}
+
+#[test]
+fn the_probabilities_and_the_survival_count_the_failures() {
+    let seaway = study(24, 0.03).validate().unwrap();
+    let result = seaway.run(Control::default());
+    assert_eq!(
+        result.completeness,
+        Completeness {
+            planned: 24,
+            present: 24
+        }
+    );
+    let times: Vec<f64> = result
+        .realisations
+        .iter()
+        .filter_map(|r| r.exceedance)
+        .collect();
+    assert!(
+        !times.is_empty() && times.len() < 24,
+        "{} failures",
+        times.len()
+    );
+    for e in &result.exposures {
+        let k = times.iter().filter(|&&t| t <= e.time).count() as u64;
+        assert_eq!((e.failures, e.observed), (k, 24));
+        assert_eq!(e.probability, Some(k as f64 / 24.0));
+        assert_eq!(e.wilson, wilson(k, 24, 0.95));
+        assert_eq!(e.clopper_pearson, clopper_pearson(k, 24, 0.95));
+    }
+    // With every realisation observed to t_end, the survival at each failure time is the
+    // share not failed by it, and Greenwood's error is the binomial one, √(S(1 − S)/n).
+    for p in &result.survival {
+        let failed = times.iter().filter(|&&t| t <= p.step.time).count() as f64;
+        let s = 1.0 - failed / 24.0;
+        assert!((p.step.survival - s).abs() < 1e-12, "{p:?}");
+        if let Some(se) = p.standard_error {
+            assert!((se - (s * (1.0 - s) / 24.0).sqrt()).abs() < 1e-12, "{p:?}");
+        }
+    }
+    let last = result.survival.last().unwrap();
+    assert_eq!(last.step.time, 400.0);
+    assert_eq!(last.step.censored, 24 - times.len());
+    // The same study from two blocks of 5, in any order of units, is the same result.
+    let ctl = Control {
+        block: 5,
+        ..Control::default()
+    };
+    assert_eq!(seaway.run(ctl), result);
+}
+
+#[test]
+fn a_calm_sea_fails_no_realisation() {
+    // fs = 0.002: below the threshold of the parametric resonance, the roll decays.
+    let result = study(8, 0.002).validate().unwrap().run(Control::default());
+    assert!(result
+        .realisations
+        .iter()
+        .all(|r| r.exceedance.is_none() && r.max_roll < 0.02));
+    let e = result.exposures.last().unwrap();
+    assert_eq!((e.failures, e.observed, e.probability), (0, 8, Some(0.0)));
+    let z2 = 1.959963984540054_f64.powi(2);
+    assert!((e.wilson.unwrap().hi - z2 / (8.0 + z2)).abs() < 1e-12);
+    assert_eq!(result.survival.len(), 1);
+    assert_eq!(result.survival[0].step.survival, 1.0);
+}
+
+#[test]
+fn bad_settings_are_refused_by_name() {
+    let good = study(4, 0.03);
+    let refused = |spec: SeawaySpec| spec.validate().unwrap_err().to_string();
+    let cases = [
+        (
+            SeawaySpec {
+                realisations: 0,
+                ..good.clone()
+            },
+            "realisations 0: must be 1 to 10000000",
+        ),
+        (
+            SeawaySpec {
+                exposures: vec![],
+                ..good.clone()
+            },
+            "exposure : must be one or more increasing times in (0, t_end = 400]",
+        ),
+        (
+            SeawaySpec {
+                exposures: vec![200.0, 100.0],
+                ..good.clone()
+            },
+            "exposure 200,100: must be one or more increasing",
+        ),
+        (
+            SeawaySpec {
+                exposures: vec![401.0],
+                ..good.clone()
+            },
+            "exposure 401:",
+        ),
+        (
+            SeawaySpec {
+                exposures: vec![0.0],
+                ..good.clone()
+            },
+            "exposure 0:",
+        ),
+        (
+            SeawaySpec {
+                confidence: 0.3,
+                ..good.clone()
+            },
+            "confidence 0.3: must be a number in [0.5, 0.9999]",
+        ),
+        (
+            SeawaySpec {
+                sea: SeaSpec {
+                    components: 0,
+                    ..good.sea.clone()
+                },
+                ..good.clone()
+            },
+            "sea components = 0",
+        ),
+        (
+            SeawaySpec {
+                sea: SeaSpec {
+                    band: Some((0.5, 400.0)),
+                    ..good.sea.clone()
+                },
+                ..good.clone()
+            },
+            "of the sea state, whose components lie in its band [0.5, 400]",
+        ),
+        (
+            SeawaySpec {
+                sea: SeaSpec {
+                    spacing: crate::sea::Spacing::Equal,
+                    ..good.sea.clone()
+                },
+                ..good.clone()
+            },
+            "a sea of 60 components at the centres of equal bins repeats itself",
+        ),
+    ];
+    for (spec, message) in cases {
+        let err = refused(spec);
+        assert!(err.contains(message), "{message:?} not in {err:?}");
+    }
+    assert!(SeawaySpec {
+        allow_repetition: true,
+        sea: SeaSpec {
+            spacing: crate::sea::Spacing::Equal,
+            ..good.sea.clone()
+        },
+        ..good.clone()
+    }
+    .validate()
+    .is_ok());
+}
