@@ -36,6 +36,7 @@ from ._results import (
     IntegrityResult,
     Result,
     RunResult,
+    SeawayResult,
     SweepResult,
     TransientResult,
 )
@@ -50,6 +51,7 @@ __all__ = [
     "RunResult",
     "SweepResult",
     "TransientResult",
+    "SeawayResult",
     "BasinResult",
     "AtlasResult",
     "BifurcationResult",
@@ -63,6 +65,7 @@ __all__ = [
     "integrity",
     "continue_orbit",
     "transient",
+    "seaway",
     "paper",
     "presets",
     "__version__",
@@ -795,6 +798,93 @@ def transient(
     }
     return TransientResult(
         _call(_pitchroll.transient, args, "transient", progress, threads, partial), args
+    )
+
+
+_SEA = _pitchroll.defaults()
+
+
+def seaway(
+    *,
+    fs: float,
+    peak: Optional[float] = None,
+    gamma: float = _SEA["sea_gamma"],
+    sigma_a: float = _SEA["sea_sigma_a"],
+    sigma_b: float = _SEA["sea_sigma_b"],
+    components: int = _SEA["sea_components"],
+    band: Optional[Tuple[float, float]] = None,
+    spacing: str = "equal-energy-jitter",
+    amplitudes: str = "deterministic",
+    sea_seed: int = 0,
+    f2_ratio: float = 0.0,
+    allow_repetition: bool = False,
+    realisations: int = 1000,
+    ic: State = (0.0, 0.0, 0.01, 0.0),
+    threshold: float = _SEA["seaway_threshold"],
+    exposure: Union[None, float, Sequence[float]] = None,
+    confidence: float = _SEA["seaway_confidence"],
+    omega1: float = _DEFAULT["omega1"],
+    omega2: float = _DEFAULT["omega2"],
+    c1: float = _DEFAULT["c1"],
+    c2: float = _DEFAULT["c2"],
+    omega: float = _DEFAULT["omega"],
+    ship: ShipArg = None,
+    t_end: float = 3000.0,
+    dt: float = 0.01,
+    method: str = "rk4",
+    rtol: Optional[float] = None,
+    atol: Optional[float] = None,
+    progress: ProgressArg = False,
+    threads: Optional[int] = None,
+    partial: bool = False,
+) -> SeawayResult:
+    """The probability of dangerous roll in an irregular sea (``pitchroll seaway``): the
+    sea state — a JONSWAP spectrum of the forcing of significant amplitude ``fs`` (4√m0),
+    peak ``peak`` (default ``omega``), ``gamma``, cut into ``components`` harmonics over
+    ``band`` (default 0.5·peak to 4·peak) — drawn ``realisations`` times (realisation r from
+    stream r of ``sea_seed``), each run from ``ic`` to ``t_end`` or to its first |φ| beyond
+    ``threshold`` degrees (a failure). ``result.exposure`` holds the probability of a failure
+    by each ``exposure`` time (default ``t_end``) with Wilson's and Clopper–Pearson's
+    intervals at ``confidence``, ``result.survival`` the survival function. The sea replaces
+    f1·cos Ωt (so ``f1`` and ``f2`` are not keywords here); ``f2_ratio`` puts that multiple of
+    the force on pitch on roll. The same numbers as the command line, bit for bit."""
+    real = _real("omega", omega)
+    sea = {
+        "spectrum": {
+            "significant": _real("fs", fs),
+            "peak": real if peak is None else _real("peak", peak),
+            "gamma": _real("gamma", gamma),
+            "sigma_below": _real("sigma_a", sigma_a),
+            "sigma_above": _real("sigma_b", sigma_b),
+        },
+        "components": _count("components", components),
+        "band": None if band is None else _pair("band", band),
+        "spacing": _text("spacing", spacing),
+        "amplitudes": _text("amplitudes", amplitudes),
+        "seed": _count("sea_seed", sea_seed),
+        "roll_ratio": _real("f2_ratio", f2_ratio),
+    }
+    if exposure is not None and isinstance(exposure, numbers.Real):
+        exposure = [exposure]
+    args = {
+        "model": _model(
+            omega1=omega1, omega2=omega2, c1=c1, c2=c2, f1=_DEFAULT["f1"], f2=_DEFAULT["f2"],
+            omega=omega,
+        ),
+        "ship": _ship(ship),
+        "integration": _integration(t_end, dt, 0.1, None, method, rtol, atol),
+        "sea": json.dumps(sea),
+        "realisations": _count("realisations", realisations),
+        "ic": _state("ic", ic),
+        "threshold": _real("threshold", threshold),
+        "exposure": None
+        if exposure is None
+        else [_real(f"exposure[{i}]", t) for i, t in enumerate(exposure)],
+        "confidence": _real("confidence", confidence),
+        "allow_repetition": _flag("allow_repetition", allow_repetition),
+    }
+    return SeawayResult(
+        _call(_pitchroll.seaway, args, "seaway", progress, threads, partial), args
     )
 
 

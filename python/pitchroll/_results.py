@@ -398,5 +398,24 @@ class TransientResult(Result):
         return json.loads(self._native.json())
 
 
+class SeawayResult(Result):
+    """The probability of dangerous roll in an irregular sea (``pitchroll seaway``): the main
+    table holds a row per realisation (its failure time, ``nan`` when it did not fail, the
+    time it left the model's domain, its largest |φ| and its forcing's significant
+    amplitude); ``exposure`` (the probability of a failure by each exposure time, with its
+    Wilson and Clopper–Pearson intervals) and ``survival`` (P(no failure by t), Kaplan–Meier,
+    with Greenwood's standard error) are the companion tables."""
+
+    @property
+    def exposure(self) -> Dict[str, np.ndarray]:
+        """The probability of a failure by each exposure time, with its intervals."""
+        return self.tables["exposure"]
+
+    @property
+    def survival(self) -> Dict[str, np.ndarray]:
+        """The survival function, P(no failure by t), with Greenwood's standard error."""
+        return self.tables["survival"]
+
+
 def _restore_run(args: Dict[str, Any], state: bytes) -> RunResult:
     return RunResult(NativeRun.restore(args, state), args)

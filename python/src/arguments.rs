@@ -9,6 +9,7 @@ use pitchroll::experiments::basin::{Axis, BasinSpec};
 use pitchroll::experiments::bifurcation::BifurcationSpec;
 use pitchroll::experiments::integrity::{IntegritySpec, CAPSIZE_ANGLE};
 use pitchroll::experiments::orbits::{OrbitContinuationSpec, Start};
+use pitchroll::experiments::seaway::SeawaySpec;
 use pitchroll::experiments::shard::Divisible;
 use pitchroll::experiments::sweep::{SweepSpec, Tracking};
 use pitchroll::experiments::transient::{Ensemble, TransientSpec};
@@ -436,6 +437,47 @@ impl ContinueArgs {
                 .map_err(invalid)?,
             );
         }
+        Ok(spec)
+    }
+}
+
+/// `pitchroll.seaway`'s arguments.
+#[derive(FromPyObject)]
+#[pyo3(from_item_all)]
+pub struct SeawayArgs {
+    model: Model,
+    ship: Option<ShipArg>,
+    integration: Integration,
+    /// The sea state as the JSON of the library's `SeaSpec`, every default filled in by the
+    /// Python layer.
+    sea: String,
+    realisations: u64,
+    ic: [f64; 4],
+    /// Degrees.
+    threshold: f64,
+    /// `None`: `t_end` alone.
+    exposure: Option<Vec<f64>>,
+    confidence: f64,
+    allow_repetition: bool,
+}
+
+impl SeawayArgs {
+    /// The study, as `pitchroll seaway` makes it from the same flags.
+    pub fn spec(&self) -> PyResult<SeawaySpec> {
+        let (params, ship, _) = self.model.with_ship(self.ship.as_ref())?;
+        let base = self.integration.spec_by_method_capsizing_at(
+            params,
+            State::from(self.ic),
+            self.threshold,
+        )?;
+        let sea = serde_json::from_str(&self.sea).map_err(|e| invalid(format!("sea: {e}")))?;
+        let mut spec = SeawaySpec::new(base, sea, self.realisations);
+        if let Some(exposure) = &self.exposure {
+            spec.exposures = exposure.clone();
+        }
+        spec.confidence = self.confidence;
+        spec.allow_repetition = self.allow_repetition;
+        spec.ship = ship;
         Ok(spec)
     }
 }

@@ -10,8 +10,8 @@ mod run;
 mod work;
 
 use arguments::{
-    AtlasArgs, BasinArgs, BifurcationArgs, ContinueArgs, Integration, IntegrityArgs, SweepArgs,
-    TransientArgs,
+    AtlasArgs, BasinArgs, BifurcationArgs, ContinueArgs, Integration, IntegrityArgs, SeawayArgs,
+    SweepArgs, TransientArgs,
 };
 use pitchroll::experiments::paper::PresetOptions;
 use pitchroll::experiments::{AnyExperiment, Experiment, ExperimentResult};
@@ -110,6 +110,11 @@ experiment_function!(
     transient,
     TransientArgs,
     "Transients toward the attractors over an ensemble (`pitchroll transient`)."
+);
+experiment_function!(
+    seaway,
+    SeawayArgs,
+    "The probability of dangerous roll in an irregular sea (`pitchroll seaway`)."
 );
 
 /// Periodic orbits continued through a parameter (`pitchroll continue`).
@@ -216,6 +221,7 @@ fn restore(kind: &str, args: &Bound<'_, PyAny>, state: &[u8]) -> PyResult<Native
         "bifurcation" => divisible!("bifurcation", BifurcationArgs),
         "integrity" => divisible!("integrity", IntegrityArgs),
         "transient" => divisible!("transient", TransientArgs),
+        "seaway" => divisible!("seaway", SeawayArgs),
         "continue" => {
             let e = args
                 .extract::<ContinueArgs>()?
@@ -249,6 +255,18 @@ fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     d.set_item("ic_a", pitchroll::IC_A)?;
     d.set_item("deltas", pitchroll::experiments::transient::DELTAS)?;
     d.set_item("ic_b", pitchroll::IC_B)?;
+    // A sea state's and a seaway study's.
+    d.set_item("sea_gamma", pitchroll::sea::spectrum::DEFAULT_GAMMA)?;
+    d.set_item("sea_sigma_a", pitchroll::sea::spectrum::DEFAULT_SIGMA_BELOW)?;
+    d.set_item("sea_sigma_b", pitchroll::sea::spectrum::DEFAULT_SIGMA_ABOVE)?;
+    d.set_item("sea_components", pitchroll::sea::DEFAULT_COMPONENTS)?;
+    d.set_item("sea_band", pitchroll::sea::DEFAULT_BAND)?;
+    let seaway = pitchroll::experiments::seaway::DEFAULT_THRESHOLD_DEGREES;
+    d.set_item("seaway_threshold", seaway)?;
+    d.set_item(
+        "seaway_confidence",
+        pitchroll::experiments::seaway::DEFAULT_CONFIDENCE,
+    )?;
     Ok(d)
 }
 
@@ -286,6 +304,7 @@ fn _pitchroll(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(bifurcation, m)?)?;
     m.add_function(wrap_pyfunction!(integrity, m)?)?;
     m.add_function(wrap_pyfunction!(transient, m)?)?;
+    m.add_function(wrap_pyfunction!(seaway, m)?)?;
     m.add_function(wrap_pyfunction!(continue_orbit, m)?)?;
     m.add_function(wrap_pyfunction!(paper, m)?)?;
     m.add_function(wrap_pyfunction!(presets, m)?)?;

@@ -216,6 +216,44 @@ def test_atlas_bifurcation_and_integrity_are_the_command_lines(cli, tmp_path, co
     assert (tmp_path / "py.png").read_bytes() == (out / f"{command}.png").read_bytes()
 
 
+SEAWAY = dict(fs=0.03, peak=1.02, components=40, realisations=16, t_end=400.0,
+              threshold=30.0, exposure=[100.0, 400.0], confidence=0.9, sea_seed=3)
+SEAWAY_FLAGS = ["--fs", "0.03", "--peak", "1.02", "--components", "40", "--realisations", "16",
+                "--t-end", "400", "--threshold", "30", "--exposure", "100,400",
+                "--confidence", "0.9", "--sea-seed", "3"]
+
+
+def test_a_seaway_study_is_the_command_lines_and_its_intervals_are_scipys(cli, tmp_path):
+    from scipy.stats import binomtest
+
+    out = cli_outputs(cli, tmp_path, "seaway", "seaway", SEAWAY_FLAGS)
+    result = pitchroll.seaway(**SEAWAY)
+    assert result.kind == "seaway" and result.complete and result.planned == 16
+    for table in ["main", "exposure", "survival"]:
+        name = "seaway.csv" if table == "main" else f"seaway.{table}.csv"
+        assert_columns_equal(result.tables[table], out / name)
+    result.write(csv=tmp_path / "py.csv", png=tmp_path / "py.png")
+    for name in ["csv", "exposure.csv", "survival.csv", "png"]:
+        assert (tmp_path / f"py.{name}").read_bytes() == (out / f"seaway.{name}").read_bytes(), name
+    # The failures by each exposure time, and their intervals as SciPy computes them.
+    failed = result.exceedance_t[~np.isnan(result.exceedance_t)]
+    assert 0 < len(failed) < 16
+    e = result.exposure
+    for i, t in enumerate([100.0, 400.0]):
+        k, n = int(e["failures"][i]), int(e["observed"][i])
+        assert (e["exposure_t"][i], k, n) == (t, int((failed <= t).sum()), 16)
+        test = binomtest(k, n)
+        for method, lo, hi in [("wilson", "wilson_lo", "wilson_hi"), ("exact", "cp_lo", "cp_hi")]:
+            ci = test.proportion_ci(0.9, method)
+            assert e[lo][i] == pytest.approx(ci.low, rel=1e-10, abs=1e-14), (method, t)
+            assert e[hi][i] == pytest.approx(ci.high, rel=1e-10, abs=1e-14), (method, t)
+    # Refused by the library before any work, naming what is wrong.
+    with pytest.raises(pitchroll.InvalidInput, match="exposure 500"):
+        pitchroll.seaway(fs=0.03, t_end=400.0, exposure=500.0)
+    with pytest.raises(pitchroll.InvalidInput, match="sea gamma = 30"):
+        pitchroll.seaway(fs=0.03, gamma=30.0)
+
+
 PICKLED = [
     lambda: pitchroll.sweep(**SWEEP, lyapunov=True),
     lambda: pitchroll.basin(**BASIN),
@@ -225,6 +263,7 @@ PICKLED = [
     lambda: pitchroll.continue_orbit("omega2", 0.44, 0.56, with_sweep=3, t_end=300.0),
     lambda: pitchroll.paper("fig3"),
     lambda: pitchroll.transient(omega2=0.46, f1=0.008, n=10, t_end=1000.0, resamples=20),
+    lambda: pitchroll.seaway(fs=0.03, peak=1.02, components=30, realisations=6, t_end=300.0),
 ]
 
 
