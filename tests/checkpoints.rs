@@ -346,7 +346,13 @@ fn ctrl_c_prints_the_command_that_resumes_and_that_command_finishes_the_work() {
                 "--t-end",
                 "1000",
             ],
-            &["csv", "exposure.csv", "survival.csv", "png"],
+            &[
+                "csv",
+                "exposure.csv",
+                "survival.csv",
+                "upcrossings.csv",
+                "png",
+            ],
         ),
     ];
     for (args, files) in cases {

@@ -425,8 +425,16 @@ fn a_seaway_study_counts_its_failures_into_its_probabilities() {
     assert!(stdout.contains("90 % Wilson"), "{stdout}");
     common::assert_rerun_verifies(&dir.path().join("seaway.rrd"));
     // Refused before any work, naming what is wrong.
-    let cases: [(&[&str], &str); 6] = [
+    let cases: [(&[&str], &str); 8] = [
         (&[], "an irregular sea needs --fs"),
+        (
+            &["--fs", "0.03", "--levels", "20,10"],
+            "invalid --levels 20,10",
+        ),
+        (
+            &["--fs", "0.03", "--spin-up", "400"],
+            "invalid --spin-up 400",
+        ),
         (
             &["--fs", "0.03", "--exposure", "500"],
             "invalid --exposure 500",

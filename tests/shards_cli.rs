@@ -191,6 +191,6 @@ fn a_sharded_seaway_study_merges_into_the_single_process_outputs() {
             "150,300",
         ],
         3,
-        &["", ".exposure", ".survival"],
+        &["", ".exposure", ".survival", ".upcrossings"],
     );
 }

@@ -823,6 +823,8 @@ def seaway(
     threshold: float = _SEA["seaway_threshold"],
     exposure: Union[None, float, Sequence[float]] = None,
     confidence: float = _SEA["seaway_confidence"],
+    levels: Sequence[float] = tuple(_SEA["seaway_levels"]),
+    spin_up: float = 0.0,
     omega1: float = _DEFAULT["omega1"],
     omega2: float = _DEFAULT["omega2"],
     c1: float = _DEFAULT["c1"],
@@ -845,7 +847,9 @@ def seaway(
     stream r of ``sea_seed``), each run from ``ic`` to ``t_end`` or to its first |φ| beyond
     ``threshold`` degrees (a failure). ``result.exposure`` holds the probability of a failure
     by each ``exposure`` time (default ``t_end``) with Wilson's and Clopper–Pearson's
-    intervals at ``confidence``, ``result.survival`` the survival function. The sea replaces
+    intervals at ``confidence``, ``result.survival`` the survival function,
+    ``result.upcrossings`` the rate of upcrossings of |φ| through each of ``levels``
+    (degrees), counted from ``spin_up``. The sea replaces
     f1·cos Ωt (so ``f1`` and ``f2`` are not keywords here); ``f2_ratio`` puts that multiple of
     the force on pitch on roll. The same numbers as the command line, bit for bit."""
     real = _real("omega", omega)
@@ -881,6 +885,8 @@ def seaway(
         if exposure is None
         else [_real(f"exposure[{i}]", t) for i, t in enumerate(exposure)],
         "confidence": _real("confidence", confidence),
+        "levels": [_real(f"levels[{i}]", level) for i, level in enumerate(levels)],
+        "spin_up": _real("spin_up", spin_up),
         "allow_repetition": _flag("allow_repetition", allow_repetition),
     }
     return SeawayResult(

@@ -404,7 +404,8 @@ class SeawayResult(Result):
     time it left the model's domain, its largest |φ| and its forcing's significant
     amplitude); ``exposure`` (the probability of a failure by each exposure time, with its
     Wilson and Clopper–Pearson intervals) and ``survival`` (P(no failure by t), Kaplan–Meier,
-    with Greenwood's standard error) are the companion tables."""
+    with Greenwood's standard error) and ``upcrossings`` (the rate of upcrossings of |φ|
+    through each level) are the companion tables."""
 
     @property
     def exposure(self) -> Dict[str, np.ndarray]:
@@ -415,6 +416,12 @@ class SeawayResult(Result):
     def survival(self) -> Dict[str, np.ndarray]:
         """The survival function, P(no failure by t), with Greenwood's standard error."""
         return self.tables["survival"]
+
+    @property
+    def upcrossings(self) -> Dict[str, np.ndarray]:
+        """The rate of upcrossings of |φ| through each level, pooled over the realisations,
+        with its standard error."""
+        return self.tables["upcrossings"]
 
 
 def _restore_run(args: Dict[str, Any], state: bytes) -> RunResult:

@@ -458,6 +458,9 @@ pub struct SeawayArgs {
     /// `None`: `t_end` alone.
     exposure: Option<Vec<f64>>,
     confidence: f64,
+    /// Degrees.
+    levels: Vec<f64>,
+    spin_up: f64,
     allow_repetition: bool,
 }
 
@@ -476,6 +479,8 @@ impl SeawayArgs {
             spec.exposures = exposure.clone();
         }
         spec.confidence = self.confidence;
+        spec.levels_degrees = self.levels.clone();
+        spec.spin_up = self.spin_up;
         spec.allow_repetition = self.allow_repetition;
         spec.ship = ship;
         Ok(spec)

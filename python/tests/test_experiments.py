@@ -217,10 +217,11 @@ def test_atlas_bifurcation_and_integrity_are_the_command_lines(cli, tmp_path, co
 
 
 SEAWAY = dict(fs=0.03, peak=1.02, components=40, realisations=16, t_end=400.0,
-              threshold=30.0, exposure=[100.0, 400.0], confidence=0.9, sea_seed=3)
+              threshold=30.0, exposure=[100.0, 400.0], confidence=0.9, sea_seed=3,
+              levels=[5.0, 20.0], spin_up=50.0)
 SEAWAY_FLAGS = ["--fs", "0.03", "--peak", "1.02", "--components", "40", "--realisations", "16",
                 "--t-end", "400", "--threshold", "30", "--exposure", "100,400",
-                "--confidence", "0.9", "--sea-seed", "3"]
+                "--confidence", "0.9", "--sea-seed", "3", "--levels", "5,20", "--spin-up", "50"]
 
 
 def test_a_seaway_study_is_the_command_lines_and_its_intervals_are_scipys(cli, tmp_path):
@@ -229,11 +230,11 @@ def test_a_seaway_study_is_the_command_lines_and_its_intervals_are_scipys(cli, t
     out = cli_outputs(cli, tmp_path, "seaway", "seaway", SEAWAY_FLAGS)
     result = pitchroll.seaway(**SEAWAY)
     assert result.kind == "seaway" and result.complete and result.planned == 16
-    for table in ["main", "exposure", "survival"]:
+    for table in ["main", "exposure", "survival", "upcrossings"]:
         name = "seaway.csv" if table == "main" else f"seaway.{table}.csv"
         assert_columns_equal(result.tables[table], out / name)
     result.write(csv=tmp_path / "py.csv", png=tmp_path / "py.png")
-    for name in ["csv", "exposure.csv", "survival.csv", "png"]:
+    for name in ["csv", "exposure.csv", "survival.csv", "upcrossings.csv", "png"]:
         assert (tmp_path / f"py.{name}").read_bytes() == (out / f"seaway.{name}").read_bytes(), name
     # The failures by each exposure time, and their intervals as SciPy computes them.
     failed = result.exceedance_t[~np.isnan(result.exceedance_t)]

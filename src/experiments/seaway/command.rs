@@ -42,6 +42,14 @@ pub(crate) struct SeawayCommand {
     /// The confidence of the intervals, in [0.5, 0.9999].
     #[arg(long, default_value_t = DEFAULT_CONFIDENCE)]
     confidence: f64,
+    /// The levels of |φ|, in degrees, whose upcrossing rates are estimated: comma-separated,
+    /// increasing, each in (0, 180] (default 10,15,20,25,30).
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    levels: Vec<f64>,
+    /// The time from which upcrossings are counted (the transient from the initial heel left
+    /// out), in [0, --t-end).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    spin_up: f64,
     #[command(flatten)]
     options: ExperimentOptions,
 }
@@ -79,6 +87,10 @@ impl ExperimentCommand for SeawayCommand {
             spec.exposures = self.exposure.clone();
         }
         spec.confidence = self.confidence;
+        if !self.levels.is_empty() {
+            spec.levels_degrees = self.levels.clone();
+        }
+        spec.spin_up = self.spin_up;
         spec.allow_repetition = self.sea.allow_repetition;
         spec.ship = model.ship;
         Ok(spec.validate()?)

@@ -12,7 +12,12 @@
 //!   Clopper–Pearson's intervals ([`statistics`]), n the realisations observed to T;
 //! - **the survival function** P(no exceedance by t), Kaplan–Meier's, a realisation that left
 //!   the domain without failing censored at its time, the others that did not fail censored at
-//!   `t_end`; with Greenwood's standard error.
+//!   `t_end`; with Greenwood's standard error;
+//! - **the upcrossing rates** of |φ| through each of the `levels` (an upcrossing: |φ| passes
+//!   the level from below, at φ = +level going up or φ = −level going down), counted from
+//!   `spin_up` to each realisation's end or failure: the rate pooled over the realisations,
+//!   ν = Σ cᵢ / Σ Tᵢ, with the ratio estimator's standard error
+//!   `√(n/(n−1) · Σ (cᵢ − ν Tᵢ)²) / Σ Tᵢ` (Cochran, *Sampling Techniques*, §6.3).
 //!
 //! A sea has no period, so nothing here is read at stroboscopic sections: no early stop, and
 //! every realisation is run to its end or its failure. The units of checkpoints and shards are
@@ -47,6 +52,8 @@ pub const MAX_REALISATIONS: u64 = 10_000_000;
 pub const DEFAULT_THRESHOLD_DEGREES: f64 = 40.0;
 /// The realisations a block holds per thread, at most (see [`Divisible::run_units`]).
 const REALISATIONS_PER_THREAD: usize = 8;
+/// The default levels of the upcrossing rates, in degrees.
+pub const DEFAULT_LEVELS_DEGREES: [f64; 5] = [10.0, 15.0, 20.0, 25.0, 30.0];
 /// The default confidence of the intervals.
 pub const DEFAULT_CONFIDENCE: f64 = 0.95;
 
@@ -67,6 +74,11 @@ pub struct SeawaySpec {
     pub exposures: Vec<f64>,
     /// The confidence of the intervals, in [0.5, 0.9999].
     pub confidence: f64,
+    /// The levels of |φ| whose upcrossings are counted, in degrees: increasing, each in
+    /// (0, 180].
+    pub levels_degrees: Vec<f64>,
+    /// The time from which upcrossings are counted, in [0, `t_end`).
+    pub spin_up: f64,
     /// Allow a run longer than the repetition period of a record of bins at their centres.
     pub allow_repetition: bool,
     /// The ship whose runs these are (`None`: the paper's pendulum).
@@ -86,6 +98,8 @@ impl SeawaySpec {
             sea,
             realisations,
             confidence: DEFAULT_CONFIDENCE,
+            levels_degrees: DEFAULT_LEVELS_DEGREES.to_vec(),
+            spin_up: 0.0,
             allow_repetition: false,
             ship: None,
             title: None,
@@ -136,6 +150,30 @@ impl SeawaySpec {
                     "must be one or more increasing times in (0, t_end = {}]",
                     number(t_end)
                 ),
+            ));
+        }
+        let levels_increasing = self.levels_degrees.windows(2).all(|w| w[0] < w[1]);
+        if !levels_increasing
+            || !self
+                .levels_degrees
+                .iter()
+                .all(|&l| l.is_finite() && l > 0.0 && l <= 180.0)
+        {
+            return Err(ExperimentError::setting(
+                ScanSetting::Option("levels"),
+                self.levels_degrees
+                    .iter()
+                    .map(|&l| number(l))
+                    .collect::<Vec<_>>()
+                    .join(","),
+                "must be increasing angles in degrees, each in (0, 180] (none: no rates)",
+            ));
+        }
+        if !(self.spin_up.is_finite() && self.spin_up >= 0.0 && self.spin_up < t_end) {
+            return Err(ExperimentError::setting(
+                ScanSetting::Option("spin-up"),
+                number(self.spin_up),
+                format!("must be a time in [0, t_end = {})", number(t_end)),
             ));
         }
         if !(self.confidence.is_finite() && (0.5..=0.9999).contains(&self.confidence)) {
@@ -210,9 +248,24 @@ impl WithModel for Realise<'_> {
         let run = model(&self.seaway.run)
             .driven_by(sea)
             .expect("the step was checked against the band's top at validation");
+        let spec = &self.seaway.spec;
+        let levels: Vec<f64> = spec.levels_degrees.iter().map(|l| l.to_radians()).collect();
+        let mut upcrossings = vec![0_u64; levels.len()];
         let mut max_roll: f64 = 0.0;
+        let mut before: Option<f64> = None;
         let outcome = run.simulate(
-            &mut |_step, _t, y: &crate::model::State| max_roll = max_roll.max(y[2].abs()),
+            &mut |_step, t: f64, y: &crate::model::State| {
+                let roll = y[crate::model::PHI].abs();
+                max_roll = max_roll.max(roll);
+                if t >= spec.spin_up {
+                    if let Some(before) = before {
+                        for (count, &level) in upcrossings.iter_mut().zip(&levels) {
+                            *count += u64::from(before <= level && roll > level);
+                        }
+                    }
+                    before = Some(roll);
+                }
+            },
             self.ctl.stop,
         );
         let (exceedance, left_domain) = match outcome.ending {
@@ -221,18 +274,21 @@ impl WithModel for Realise<'_> {
             Ending::Diverged { t, .. } => (None, Some(t)),
             Ending::Completed => (None, None),
         };
+        let end = exceedance.or(left_domain).unwrap_or(spec.base.t_end);
         Some(Realisation {
             realisation: self.r,
             exceedance,
             left_domain,
             max_roll,
             significant,
+            upcrossings,
+            counted_for: (end - spec.spin_up).max(0.0),
         })
     }
 }
 
 /// What one realisation did.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Realisation {
     /// Its number r.
     pub realisation: u64,
@@ -245,6 +301,10 @@ pub struct Realisation {
     pub max_roll: f64,
     /// Its forcing's significant amplitude, `4·√(Σᵢ aᵢ²/2)`.
     pub significant: f64,
+    /// Its upcrossings of |φ| through each level, from the spin-up on.
+    pub upcrossings: Vec<u64>,
+    /// The time over which they were counted: from the spin-up to its end or failure.
+    pub counted_for: f64,
 }
 
 impl Plan for Seaway {
@@ -267,7 +327,7 @@ impl Plan for Seaway {
     }
 
     fn companion_tables(&self) -> &'static [&'static str] {
-        &["exposure", "survival"]
+        &["exposure", "survival", "upcrossings"]
     }
 }
 
@@ -341,6 +401,21 @@ pub struct Exposure {
     pub clopper_pearson: Option<Interval>,
 }
 
+/// The upcrossing rate of |φ| through one level, pooled over the realisations.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Upcrossings {
+    /// The level, in degrees.
+    pub level_degrees: f64,
+    /// The upcrossings counted, all realisations together.
+    pub count: u64,
+    /// The time they were counted over, all realisations together.
+    pub time: f64,
+    /// The rate ν = count/time (`None` when no time was counted).
+    pub rate: Option<f64>,
+    /// The ratio estimator's standard error of ν (`None` with fewer than two realisations).
+    pub standard_error: Option<f64>,
+}
+
 /// A step of the survival function with Greenwood's standard error.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SurvivalPoint {
@@ -365,6 +440,8 @@ pub struct SeawayResult {
     pub exposures: Vec<Exposure>,
     /// The survival function, P(no failure by t).
     pub survival: Vec<SurvivalPoint>,
+    /// The upcrossing rate through each level.
+    pub upcrossings: Vec<Upcrossings>,
     /// Planned and present realisations.
     pub completeness: Completeness,
 }
@@ -430,9 +507,16 @@ impl SeawayResult {
                 }
             })
             .collect();
+        let upcrossings = spec
+            .levels_degrees
+            .iter()
+            .enumerate()
+            .map(|(i, &level_degrees)| upcrossing_rate(level_degrees, i, &realisations))
+            .collect();
         Self {
             spec: spec.clone(),
             band_share: seaway.state.band_share(),
+            upcrossings,
             completeness: Completeness {
                 planned: spec.realisations as usize,
                 present: realisations.len(),
@@ -441,6 +525,28 @@ impl SeawayResult {
             exposures,
             survival,
         }
+    }
+}
+
+/// The pooled upcrossing rate through level number `i` (`level_degrees`) of `realisations`.
+fn upcrossing_rate(level_degrees: f64, i: usize, realisations: &[Realisation]) -> Upcrossings {
+    let count: u64 = realisations.iter().map(|r| r.upcrossings[i]).sum();
+    let time: f64 = realisations.iter().map(|r| r.counted_for).sum();
+    let rate = (time > 0.0).then(|| count as f64 / time);
+    let n = realisations.len() as f64;
+    let standard_error = rate.filter(|_| realisations.len() >= 2).map(|rate| {
+        let squares: f64 = realisations
+            .iter()
+            .map(|r| (r.upcrossings[i] as f64 - rate * r.counted_for).powi(2))
+            .sum();
+        (n / (n - 1.0) * squares).sqrt() / time
+    });
+    Upcrossings {
+        level_degrees,
+        count,
+        time,
+        rate,
+        standard_error,
     }
 }
 
@@ -477,24 +583,35 @@ impl ExperimentResult for SeawayResult {
             Some(i) => [number(i.lo), number(i.hi)],
             None => [String::new(), String::new()],
         };
+        let mut header = columns(&[
+            "realisation",
+            "exceedance_t",
+            "left_domain_t",
+            "max_abs_phi",
+            "significant",
+            "counted_for",
+        ]);
+        header.extend(
+            self.spec
+                .levels_degrees
+                .iter()
+                .map(|&l| format!("upcrossings_{}", number(l)).into()),
+        );
         vec![
             Table {
                 companion: None,
-                header: columns(&[
-                    "realisation",
-                    "exceedance_t",
-                    "left_domain_t",
-                    "max_abs_phi",
-                    "significant",
-                ]),
+                header,
                 rows: Box::new(self.realisations.iter().map(|r| {
-                    vec![
+                    let mut row = vec![
                         r.realisation.to_string(),
                         optional(r.exceedance),
                         optional(r.left_domain),
                         number(r.max_roll),
                         number(r.significant),
-                    ]
+                        number(r.counted_for),
+                    ];
+                    row.extend(r.upcrossings.iter().map(u64::to_string));
+                    row
                 })),
             },
             Table {
@@ -545,6 +662,19 @@ impl ExperimentResult for SeawayResult {
                     ]
                 })),
             },
+            Table {
+                companion: Some("upcrossings"),
+                header: columns(&["level_deg", "count", "time", "rate", "standard_error"]),
+                rows: Box::new(self.upcrossings.iter().map(|u| {
+                    vec![
+                        number(u.level_degrees),
+                        u.count.to_string(),
+                        number(u.time),
+                        optional(u.rate),
+                        optional(u.standard_error),
+                    ]
+                })),
+            },
         ]
     }
 
@@ -578,6 +708,18 @@ impl ExperimentResult for SeawayResult {
                 cp.lo,
                 cp.hi
             ));
+        }
+        for u in &self.upcrossings {
+            if let (Some(rate), se) = (u.rate, u.standard_error) {
+                text.push_str(&format!(
+                    "upcrossings of |φ| through {}°: {} over t = {}, rate {rate:.4e}{} per unit \
+                     time\n",
+                    number(u.level_degrees),
+                    u.count,
+                    number(u.time),
+                    se.map_or(String::new(), |se| format!(" ± {se:.1e}"))
+                ));
+            }
         }
         Some(text)
     }

@@ -1,7 +1,7 @@
 //! The recording of a seaway study: `seaway/survival`, P(no failure by t) on `t` (model time,
 //! as a run's), its Greenwood band `seaway/survival_lo` and `seaway/survival_hi`, and
 //! `seaway/table`, a markdown table of the probability of a failure by each exposure time with
-//! its intervals (each realisation's numbers are in the CSV).
+//! its intervals and of the upcrossing rates (each realisation's numbers are in the CSV).
 
 use super::SeawayResult;
 use crate::experiments::ExperimentResult;
@@ -101,6 +101,24 @@ fn table(r: &SeawayResult) -> String {
             interval(e.wilson),
             interval(e.clopper_pearson)
         ));
+    }
+    if !r.upcrossings.is_empty() {
+        text.push_str(&format!(
+            "\nUpcrossings of |φ| from t = {}, all realisations together:\n\n\
+             | level | upcrossings | over time | rate | standard error |\n|---|---|---|---|---|\n",
+            number(r.spec.spin_up)
+        ));
+        for u in &r.upcrossings {
+            text.push_str(&format!(
+                "| {}° | {} | {} | {} | {} |\n",
+                number(u.level_degrees),
+                u.count,
+                number(u.time),
+                u.rate.map_or("–".to_owned(), |v| format!("{v:.4e}")),
+                u.standard_error
+                    .map_or("–".to_owned(), |v| format!("{v:.2e}"))
+            ));
+        }
     }
     text
 }

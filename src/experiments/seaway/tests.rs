@@ -18,6 +18,7 @@ fn study(realisations: u64, fs: f64) -> SeawaySpec {
     };
     SeawaySpec {
         exposures: vec![100.0, 200.0, 400.0],
+        spin_up: 50.0,
         ..SeawaySpec::new(base, sea, realisations)
     }
 }
@@ -111,10 +112,13 @@ fn a_realisations_failure_is_its_first_roll_beyond_the_threshold() {
         .driven_by(seaway.sea_state().realisation(r))
         .unwrap();
         let (mut first, mut largest) = (None, 0.0_f64);
+        // φ at every step to the failure, for the upcrossings counted below.
+        let mut roll: Vec<(f64, f64)> = Vec::new();
         free.simulate(
             &mut |_step, t: f64, y: &State| {
                 if first.is_none() {
                     largest = largest.max(y[2].abs());
+                    roll.push((t, y[2]));
                     if y[2].abs() > threshold {
                         first = Some(t);
                     }
@@ -124,6 +128,21 @@ fn a_realisations_failure_is_its_first_roll_beyond_the_threshold() {
         );
         assert_eq!(done.exceedance, first, "realisation {r}");
         assert_eq!(done.max_roll, largest, "realisation {r}");
+        // Upcrossings of |φ| from the spin-up on: φ up through +level, or down through −level.
+        let counted: Vec<&(f64, f64)> = roll.iter().filter(|(t, _)| *t >= 50.0).collect();
+        for (i, level) in seaway.spec().levels_degrees.iter().enumerate() {
+            let a = level.to_radians();
+            let crossings = counted
+                .windows(2)
+                .filter(|w| {
+                    let (p, q) = (w[0].1, w[1].1);
+                    (p <= a && q > a) || (p >= -a && q < -a)
+                })
+                .count() as u64;
+            assert_eq!(done.upcrossings[i], crossings, "realisation {r}, {level}°");
+        }
+        let end = first.unwrap_or(400.0);
+        assert_eq!(done.counted_for, end - 50.0);
         assert_eq!(done.left_domain, None);
         let variance = seaway.sea_state().realisation(r).variance();
         assert_eq!(done.significant, 4.0 * variance.sqrt());
@@ -171,6 +190,27 @@ fn the_probabilities_and_the_survival_count_the_failures() {
             assert!((se - (s * (1.0 - s) / 24.0).sqrt()).abs() < 1e-12, "{p:?}");
         }
     }
+    // The pooled upcrossing rates and the ratio estimator's error, from the realisations.
+    let time: f64 = result.realisations.iter().map(|r| r.counted_for).sum();
+    for (i, u) in result.upcrossings.iter().enumerate() {
+        let count: u64 = result.realisations.iter().map(|r| r.upcrossings[i]).sum();
+        let rate = count as f64 / time;
+        let squares: f64 = result
+            .realisations
+            .iter()
+            .map(|r| (r.upcrossings[i] as f64 - rate * r.counted_for).powi(2))
+            .sum();
+        assert_eq!((u.count, u.time, u.rate), (count, time, Some(rate)));
+        let se = (24.0 / 23.0 * squares).sqrt() / time;
+        assert!(
+            (u.standard_error.unwrap() - se).abs() <= 1e-15 * se,
+            "{u:?}"
+        );
+    }
+    // Rarer at higher levels.
+    let rates: Vec<f64> = result.upcrossings.iter().map(|u| u.rate.unwrap()).collect();
+    assert!(rates.windows(2).all(|w| w[0] >= w[1]), "{rates:?}");
+    assert!(rates[0] > 0.0);
     let last = result.survival.last().unwrap();
     assert_eq!(last.step.time, 400.0);
     assert_eq!(last.step.censored, 24 - times.len());
@@ -244,6 +284,27 @@ fn bad_settings_are_refused_by_name() {
                 ..good.clone()
             },
             "confidence 0.3: must be a number in [0.5, 0.9999]",
+        ),
+        (
+            SeawaySpec {
+                levels_degrees: vec![20.0, 10.0],
+                ..good.clone()
+            },
+            "levels 20,10: must be increasing angles in degrees, each in (0, 180]",
+        ),
+        (
+            SeawaySpec {
+                levels_degrees: vec![0.0],
+                ..good.clone()
+            },
+            "levels 0:",
+        ),
+        (
+            SeawaySpec {
+                spin_up: 400.0,
+                ..good.clone()
+            },
+            "spin-up 400: must be a time in [0, t_end = 400)",
         ),
         (
             SeawaySpec {
