@@ -26,30 +26,15 @@ fn draw_on(root: &Area, r: &SeawayResult, title_text: &str) -> DrawResult {
     let t_end = r.spec.base.t_end;
     let xr = padded(0.0, t_end, 0.02);
     // The survival, a staircase from (0, 1), and its band.
-    let staircase = |value: &dyn Fn(&super::SurvivalPoint) -> Option<f64>| {
-        let mut points = vec![(0.0, 1.0)];
-        for p in &r.survival {
-            let Some(v) = value(p) else { break };
-            let before = points.last().map_or(1.0, |&(_, v)| v);
-            points.push((p.step.time, before));
-            points.push((p.step.time, v));
-        }
-        if let Some(&(_, last)) = points.last() {
-            points.push((t_end, last));
-        }
-        points
-    };
     let mut lines: Vec<Line> = [-1.0, 1.0]
         .into_iter()
-        .map(|sign: f64| {
-            let band = staircase(&|p| {
-                p.standard_error
-                    .map(|se| (p.step.survival + sign * 1.96 * se).clamp(0.0, 1.0))
-            });
-            (band, BAND, true)
-        })
+        .map(|side| (r.survival_band(side), BAND, true))
         .collect();
-    lines.push((staircase(&|p| Some(p.step.survival)), SURVIVAL, false));
+    lines.push((
+        r.survival_staircase(|p| Some(p.step.survival)),
+        SURVIVAL,
+        false,
+    ));
     let lowest = lines
         .iter()
         .flat_map(|(points, ..)| points.iter().map(|p| p.1))

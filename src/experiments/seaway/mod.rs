@@ -528,6 +528,41 @@ impl SeawayResult {
     }
 }
 
+/// The band the figure and the recording draw about the survival: this many Greenwood
+/// standard errors each side (a pointwise 95 % band).
+pub const SURVIVAL_BAND_ERRORS: f64 = 1.96;
+
+impl SeawayResult {
+    /// The survival function as a staircase of `(t, value)` from `(0, 1)` to `t_end`: each
+    /// step drawn at its time, from the value before it to `value` of it; the staircase ends
+    /// at the first step that has no value.
+    pub fn survival_staircase(
+        &self,
+        value: impl Fn(&SurvivalPoint) -> Option<f64>,
+    ) -> Vec<(f64, f64)> {
+        let mut points = vec![(0.0, 1.0)];
+        for p in &self.survival {
+            let Some(v) = value(p) else { break };
+            let before = points.last().map_or(1.0, |&(_, v)| v);
+            points.push((p.step.time, before));
+            points.push((p.step.time, v));
+        }
+        if let Some(&(_, last)) = points.last() {
+            points.push((self.spec.base.t_end, last));
+        }
+        points
+    }
+
+    /// The staircase of the survival's band, [`SURVIVAL_BAND_ERRORS`] Greenwood standard
+    /// errors below it (`side` −1) or above it (`side` +1), within [0, 1].
+    pub fn survival_band(&self, side: f64) -> Vec<(f64, f64)> {
+        self.survival_staircase(|p| {
+            p.standard_error
+                .map(|se| (p.step.survival + side * SURVIVAL_BAND_ERRORS * se).clamp(0.0, 1.0))
+        })
+    }
+}
+
 /// The pooled upcrossing rate through level number `i` (`level_degrees`) of `realisations`.
 fn upcrossing_rate(level_degrees: f64, i: usize, realisations: &[Realisation]) -> Upcrossings {
     let count: u64 = realisations.iter().map(|r| r.upcrossings[i]).sum();

@@ -19,24 +19,23 @@ pub const SURVIVAL_BAND: [&str; 2] = ["seaway/survival_lo", "seaway/survival_hi"
 
 impl Record for SeawayResult {
     fn record(&self, rec: &RecordingStream) -> RecordingStreamResult<()> {
-        let steps: Vec<(f64, f64)> = survival_steps(self, |p| Some(p.step.survival));
         rec.log_static(
             SURVIVAL,
             &rerun::SeriesLines::new().with_names(["P(no failure by t)"]),
         )?;
-        time_series(rec, SURVIVAL, &steps)?;
-        for (path, sign) in SURVIVAL_BAND.into_iter().zip([-1.0, 1.0]) {
-            let band = survival_steps(self, |p| {
-                p.standard_error
-                    .map(|se| (p.step.survival + sign * 1.96 * se).clamp(0.0, 1.0))
-            });
+        time_series(
+            rec,
+            SURVIVAL,
+            &self.survival_staircase(|p| Some(p.step.survival)),
+        )?;
+        for (path, side) in SURVIVAL_BAND.into_iter().zip([-1.0, 1.0]) {
             rec.log_static(
                 path,
                 &rerun::SeriesLines::new()
-                    .with_names([if sign < 0.0 { "−1.96 SE" } else { "+1.96 SE" }])
+                    .with_names([if side < 0.0 { "−1.96 SE" } else { "+1.96 SE" }])
                     .with_widths([0.5]),
             )?;
-            time_series(rec, path, &band)?;
+            time_series(rec, path, &self.survival_band(side))?;
         }
         rec.log_static(
             "seaway/table",
@@ -58,22 +57,6 @@ impl Record for SeawayResult {
             ],
         }
     }
-}
-
-/// The survival function as a staircase of `(t, value)`, from `(0, 1)`: each step drawn at
-/// its time, the value before it and after it; `value` of a step, `None` to end there.
-fn survival_steps(
-    r: &SeawayResult,
-    value: impl Fn(&super::SurvivalPoint) -> Option<f64>,
-) -> Vec<(f64, f64)> {
-    let mut points = vec![(0.0, 1.0)];
-    for p in &r.survival {
-        let Some(v) = value(p) else { break };
-        let before = points.last().map_or(1.0, |&(_, v)| v);
-        points.push((p.step.time, before));
-        points.push((p.step.time, v));
-    }
-    points
 }
 
 /// The exposures as a markdown table, under the title.
