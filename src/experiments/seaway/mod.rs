@@ -251,19 +251,27 @@ impl WithModel for Realise<'_> {
         let spec = &self.seaway.spec;
         let levels: Vec<f64> = spec.levels_degrees.iter().map(|l| l.to_radians()).collect();
         let mut upcrossings = vec![0_u64; levels.len()];
-        let mut max_roll: f64 = 0.0;
-        let mut before: Option<f64> = None;
+        let mut time_above = vec![0.0_f64; levels.len()];
+        let (mut max_roll, mut max_pitch) = (0.0_f64, 0.0_f64);
+        // The previous sample from the spin-up on: its time and |φ|.
+        let mut before: Option<(f64, f64)> = None;
         let outcome = run.simulate(
             &mut |_step, t: f64, y: &crate::model::State| {
                 let roll = y[crate::model::PHI].abs();
                 max_roll = max_roll.max(roll);
+                max_pitch = max_pitch.max(y[crate::model::X].abs());
                 if t >= spec.spin_up {
-                    if let Some(before) = before {
-                        for (count, &level) in upcrossings.iter_mut().zip(&levels) {
-                            *count += u64::from(before <= level && roll > level);
+                    if let Some((t_before, roll_before)) = before {
+                        for ((count, above), &level) in
+                            upcrossings.iter_mut().zip(&mut time_above).zip(&levels)
+                        {
+                            *count += u64::from(roll_before <= level && roll > level);
+                            if roll > level {
+                                *above += t - t_before;
+                            }
                         }
                     }
-                    before = Some(roll);
+                    before = Some((t, roll));
                 }
             },
             self.ctl.stop,
@@ -280,8 +288,10 @@ impl WithModel for Realise<'_> {
             exceedance,
             left_domain,
             max_roll,
+            max_pitch,
             significant,
             upcrossings,
+            time_above,
             counted_for: (end - spec.spin_up).max(0.0),
         })
     }
@@ -299,10 +309,15 @@ pub struct Realisation {
     pub left_domain: Option<f64>,
     /// Its largest |φ| (radians), to its end or failure.
     pub max_roll: f64,
+    /// Its largest |x|, to its end or failure.
+    pub max_pitch: f64,
     /// Its forcing's significant amplitude, `4·√(Σᵢ aᵢ²/2)`.
     pub significant: f64,
     /// Its upcrossings of |φ| through each level, from the spin-up on.
     pub upcrossings: Vec<u64>,
+    /// The time |φ| spent above each level, from the spin-up on: the steps that end above it,
+    /// each for its length.
+    pub time_above: Vec<f64>,
     /// The time over which they were counted: from the spin-up to its end or failure.
     pub counted_for: f64,
 }
@@ -414,6 +429,9 @@ pub struct Upcrossings {
     pub rate: Option<f64>,
     /// The ratio estimator's standard error of ν (`None` with fewer than two realisations).
     pub standard_error: Option<f64>,
+    /// The share of the time |φ| spent above the level, all realisations together (`None`
+    /// when no time was counted).
+    pub time_fraction_above: Option<f64>,
 }
 
 /// A step of the survival function with Greenwood's standard error.
@@ -567,6 +585,7 @@ impl SeawayResult {
 fn upcrossing_rate(level_degrees: f64, i: usize, realisations: &[Realisation]) -> Upcrossings {
     let count: u64 = realisations.iter().map(|r| r.upcrossings[i]).sum();
     let time: f64 = realisations.iter().map(|r| r.counted_for).sum();
+    let above: f64 = realisations.iter().map(|r| r.time_above[i]).sum();
     let rate = (time > 0.0).then(|| count as f64 / time);
     let n = realisations.len() as f64;
     let standard_error = rate.filter(|_| realisations.len() >= 2).map(|rate| {
@@ -582,6 +601,7 @@ fn upcrossing_rate(level_degrees: f64, i: usize, realisations: &[Realisation]) -
         time,
         rate,
         standard_error,
+        time_fraction_above: (time > 0.0).then(|| above / time),
     }
 }
 
@@ -623,15 +643,18 @@ impl ExperimentResult for SeawayResult {
             "exceedance_t",
             "left_domain_t",
             "max_abs_phi",
+            "max_abs_x",
             "significant",
             "counted_for",
         ]);
-        header.extend(
-            self.spec
-                .levels_degrees
-                .iter()
-                .map(|&l| format!("upcrossings_{}", number(l)).into()),
-        );
+        for prefix in ["upcrossings", "time_above"] {
+            header.extend(
+                self.spec
+                    .levels_degrees
+                    .iter()
+                    .map(|&l| format!("{prefix}_{}", number(l)).into()),
+            );
+        }
         vec![
             Table {
                 companion: None,
@@ -642,10 +665,12 @@ impl ExperimentResult for SeawayResult {
                         optional(r.exceedance),
                         optional(r.left_domain),
                         number(r.max_roll),
+                        number(r.max_pitch),
                         number(r.significant),
                         number(r.counted_for),
                     ];
                     row.extend(r.upcrossings.iter().map(u64::to_string));
+                    row.extend(r.time_above.iter().map(|&t| number(t)));
                     row
                 })),
             },
@@ -699,7 +724,14 @@ impl ExperimentResult for SeawayResult {
             },
             Table {
                 companion: Some("upcrossings"),
-                header: columns(&["level_deg", "count", "time", "rate", "standard_error"]),
+                header: columns(&[
+                    "level_deg",
+                    "count",
+                    "time",
+                    "rate",
+                    "standard_error",
+                    "time_fraction_above",
+                ]),
                 rows: Box::new(self.upcrossings.iter().map(|u| {
                     vec![
                         number(u.level_degrees),
@@ -707,6 +739,7 @@ impl ExperimentResult for SeawayResult {
                         number(u.time),
                         optional(u.rate),
                         optional(u.standard_error),
+                        optional(u.time_fraction_above),
                     ]
                 })),
             },

@@ -111,13 +111,14 @@ fn a_realisations_failure_is_its_first_roll_beyond_the_threshold() {
         .unwrap()
         .driven_by(seaway.sea_state().realisation(r))
         .unwrap();
-        let (mut first, mut largest) = (None, 0.0_f64);
+        let (mut first, mut largest, mut pitch) = (None, 0.0_f64, 0.0_f64);
         // φ at every step to the failure, for the upcrossings counted below.
         let mut roll: Vec<(f64, f64)> = Vec::new();
         free.simulate(
             &mut |_step, t: f64, y: &State| {
                 if first.is_none() {
                     largest = largest.max(y[2].abs());
+                    pitch = pitch.max(y[0].abs());
                     roll.push((t, y[2]));
                     if y[2].abs() > threshold {
                         first = Some(t);
@@ -128,6 +129,7 @@ fn a_realisations_failure_is_its_first_roll_beyond_the_threshold() {
         );
         assert_eq!(done.exceedance, first, "realisation {r}");
         assert_eq!(done.max_roll, largest, "realisation {r}");
+        assert_eq!(done.max_pitch, pitch, "realisation {r}");
         // Upcrossings of |φ| from the spin-up on: φ up through +level, or down through −level.
         let counted: Vec<&(f64, f64)> = roll.iter().filter(|(t, _)| *t >= 50.0).collect();
         for (i, level) in seaway.spec().levels_degrees.iter().enumerate() {
@@ -140,6 +142,17 @@ fn a_realisations_failure_is_its_first_roll_beyond_the_threshold() {
                 })
                 .count() as u64;
             assert_eq!(done.upcrossings[i], crossings, "realisation {r}, {level}°");
+            // The time above it: the steps that end above it, each for its length.
+            let above: f64 = counted
+                .windows(2)
+                .filter(|w| w[1].1.abs() > a)
+                .map(|w| w[1].0 - w[0].0)
+                .sum();
+            assert!(
+                (done.time_above[i] - above).abs() < 1e-9,
+                "realisation {r}, {level}°"
+            );
+            assert!(done.time_above[i] <= done.counted_for);
         }
         let end = first.unwrap_or(400.0);
         assert_eq!(done.counted_for, end - 50.0);
@@ -201,6 +214,8 @@ fn the_probabilities_and_the_survival_count_the_failures() {
             .map(|r| (r.upcrossings[i] as f64 - rate * r.counted_for).powi(2))
             .sum();
         assert_eq!((u.count, u.time, u.rate), (count, time, Some(rate)));
+        let above: f64 = result.realisations.iter().map(|r| r.time_above[i]).sum();
+        assert_eq!(u.time_fraction_above, Some(above / time));
         let se = (24.0 / 23.0 * squares).sqrt() / time;
         assert!(
             (u.standard_error.unwrap() - se).abs() <= 1e-15 * se,
