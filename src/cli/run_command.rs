@@ -6,8 +6,9 @@ use super::failure::{Failure, INTERRUPTED};
 use super::options::{parse_ic, IntegrationArgs, MethodArgs, ModelArgs, SeaArgs, ViewerArgs};
 use super::STOP;
 use crate::analysis::DiagnosticsOptions;
+use crate::model::forcing::Harmonic;
 use crate::model::ship::ShipSpec;
-use crate::model::{Param, Ramp, State};
+use crate::model::{Ramp, State};
 use crate::output;
 use crate::recording::inspect as inspect_file;
 use crate::recording::scene::SceneScale;
@@ -259,10 +260,7 @@ fn summary_lines(summary: &RunSummary, sea_state: Option<&str>) -> String {
     let [x, xd, phi, phid] = summary.ic;
     let params = match &summary.sea {
         None => summary.params.to_string(),
-        Some(_) => summary
-            .params
-            .except(&[Param::F1, Param::F2, Param::Omega])
-            .to_string(),
+        Some(_) => summary.params.except(&Harmonic::PARAMS).to_string(),
     };
     let mut text = format!(
         "{params}  ic=({x}, {xd}, {phi}, {phid})\na1 = {:.6}   a2 = {:.6} rad\n",

@@ -9,7 +9,7 @@
 //! [`Forcing::period`] to be `Some`; an experiment that needs it says so in its validation and
 //! refuses an aperiodic forcing by its [`Forcing::describe`].
 
-use super::{ForcedSystem, Model, Params, State};
+use super::{ForcedSystem, Model, Param, Params, State};
 use crate::integrator::VectorField;
 use nalgebra::Matrix4;
 use std::f64::consts::TAU;
@@ -53,6 +53,9 @@ pub struct Harmonic {
 }
 
 impl Harmonic {
+    /// The parameters it is made of, f1, f2 and Ω: those another forcing leaves unused.
+    pub const PARAMS: [Param; 3] = [Param::F1, Param::F2, Param::Omega];
+
     /// The harmonic forcing of a parameter set: its f1, f2 and Ω.
     pub fn of(params: &Params) -> Self {
         Self {
@@ -213,6 +216,15 @@ mod tests {
         assert_eq!(forcing.period(), Some(params.forcing_period()));
         assert_eq!(forcing.fastest_frequency(), params.omega);
         assert!(forcing.describe().contains("Ω = 1.22"));
+        // It is made of its PARAMS and of no other parameter.
+        for param in Param::ALL {
+            let moved = Harmonic::of(&params.with(param, 0.5 * params.get(param) + 0.1));
+            assert_eq!(
+                moved != forcing,
+                Harmonic::PARAMS.contains(&param),
+                "{param}"
+            );
+        }
     }
 
     /// Every model driven by the harmonic forcing of its own parameters is that model, bit for

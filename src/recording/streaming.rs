@@ -32,7 +32,7 @@ use crate::analysis::live::{Event, LiveMonitor};
 use crate::analysis::regime::Classification;
 use crate::analysis::spectrum::Spectra;
 use crate::analysis::{Diagnosis, DiagnosticsOptions};
-use crate::model::forcing::{Driven, Forcing};
+use crate::model::forcing::{Driven, Forcing, Harmonic};
 use crate::model::ship::{Ship, ShipSpec};
 use crate::model::MAX_PARAMETER_VALUE;
 use crate::model::{ForcedSystem, Params, PitchRoll, Ramp, RampedPitchRoll, State};
@@ -261,13 +261,6 @@ enum Integrated {
     ShipInSea(Run<Driven<Ship, Sea>>),
 }
 
-/// The harmonic forcing's parameters, which a run in an irregular sea leaves unused.
-const UNUSED_IN_A_SEA: [crate::model::Param; 3] = [
-    crate::model::Param::F1,
-    crate::model::Param::F2,
-    crate::model::Param::Omega,
-];
-
 /// The summary of a run: what `--json` prints and what the recording's `summary` holds.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct RunSummary {
@@ -367,7 +360,7 @@ impl SeaReport {
         Self {
             forcing: sea.describe(),
             components: sea.components().len(),
-            significant: 4.0 * sea.variance().sqrt(),
+            significant: sea.significant(),
             roll_ratio: sea.roll_ratio(),
             fastest_frequency: sea.fastest_frequency(),
         }
@@ -694,13 +687,13 @@ impl StreamedRun {
             Integrated::PendulumInSea(driven) => format!(
                 "pitchroll in {}: {}",
                 driven.system().forcing().describe(),
-                params.except(&UNUSED_IN_A_SEA)
+                params.except(&Harmonic::PARAMS)
             ),
             Integrated::ShipInSea(driven) => format!(
                 "pitchroll {} in {}: {}",
                 driven.system().model().ship().name,
                 driven.system().forcing().describe(),
-                params.except(&UNUSED_IN_A_SEA)
+                params.except(&Harmonic::PARAMS)
             ),
         }
     }

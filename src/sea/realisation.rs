@@ -383,6 +383,12 @@ impl Sea {
             .sum()
     }
 
+    /// The realisation's significant forcing amplitude, `4·√(Σᵢ aᵢ²/2)`: its own fs (near the
+    /// sea state's times the square root of the share of m0 its band keeps).
+    pub fn significant(&self) -> f64 {
+        4.0 * self.variance().sqrt()
+    }
+
     /// The autocorrelation of the forcing at lag τ, `ρ(τ) = Σᵢ aᵢ² cos(Ωᵢ τ) / Σᵢ aᵢ²`: 1 at
     /// τ = 0; back to 1 at the repetition period of a record that repeats itself.
     pub fn autocorrelation(&self, tau: f64) -> f64 {

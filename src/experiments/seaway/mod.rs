@@ -38,6 +38,7 @@ use super::shard::{run_whole, Divisible};
 use super::transient::statistics::{kaplan_meier, Lifetime, SurvivalStep};
 use super::ExperimentSpec;
 use super::{Experiment, ExperimentResult, Plan};
+use crate::model::forcing::Harmonic;
 use crate::model::lanes::LaneModel;
 use crate::model::ship::ShipSpec;
 use crate::sea::{Component, SeaSpec, SeaState};
@@ -131,41 +132,20 @@ impl SeawaySpec {
             ));
         }
         let t_end = self.base.t_end;
-        let increasing = self.exposures.windows(2).all(|w| w[0] < w[1]);
-        if self.exposures.is_empty()
-            || !increasing
-            || !self
-                .exposures
-                .iter()
-                .all(|&t| t.is_finite() && t > 0.0 && t <= t_end)
-        {
+        if self.exposures.is_empty() || !increasing_in(&self.exposures, t_end) {
             return Err(ExperimentError::setting(
                 ScanSetting::Option("exposure"),
-                self.exposures
-                    .iter()
-                    .map(|&t| number(t))
-                    .collect::<Vec<_>>()
-                    .join(","),
+                listed(&self.exposures),
                 format!(
                     "must be one or more increasing times in (0, t_end = {}]",
                     number(t_end)
                 ),
             ));
         }
-        let levels_increasing = self.levels_degrees.windows(2).all(|w| w[0] < w[1]);
-        if !levels_increasing
-            || !self
-                .levels_degrees
-                .iter()
-                .all(|&l| l.is_finite() && l > 0.0 && l <= 180.0)
-        {
+        if !increasing_in(&self.levels_degrees, 180.0) {
             return Err(ExperimentError::setting(
                 ScanSetting::Option("levels"),
-                self.levels_degrees
-                    .iter()
-                    .map(|&l| number(l))
-                    .collect::<Vec<_>>()
-                    .join(","),
+                listed(&self.levels_degrees),
                 "must be increasing angles in degrees, each in (0, 180] (none: no rates)",
             ));
         }
@@ -196,6 +176,23 @@ impl SeawaySpec {
     pub fn threshold_degrees(&self) -> f64 {
         (self.base.capsize_angle.to_degrees() * 1e9).round() / 1e9
     }
+}
+
+/// Whether `values` increase, each finite in (0, `most`].
+fn increasing_in(values: &[f64], most: f64) -> bool {
+    values.windows(2).all(|w| w[0] < w[1])
+        && values
+            .iter()
+            .all(|&v| v.is_finite() && v > 0.0 && v <= most)
+}
+
+/// `values` as the command line lists them, `a,b,c`.
+fn listed(values: &[f64]) -> String {
+    values
+        .iter()
+        .map(|&v| number(v))
+        .collect::<Vec<_>>()
+        .join(",")
 }
 
 /// A checked seaway study, ready to run.
@@ -244,7 +241,7 @@ impl WithModel for Realise<'_> {
         model: impl Fn(&Run) -> Run<M> + Copy + Send + Sync,
     ) -> Option<Realisation> {
         let sea = self.seaway.state.realisation(self.r);
-        let significant = 4.0 * sea.variance().sqrt();
+        let significant = sea.significant();
         let run = model(&self.seaway.run)
             .driven_by(sea)
             .expect("the step was checked against the band's top at validation");
@@ -625,7 +622,7 @@ impl ExperimentResult for SeawayResult {
                 number(j.gamma),
                 s.sea.components,
                 s.sea.seed,
-                s.base.params.except(&UNUSED_IN_A_SEA),
+                s.base.params.except(&Harmonic::PARAMS),
                 super::settings(&s.base)
             )
         })
@@ -792,10 +789,3 @@ impl ExperimentResult for SeawayResult {
         Some(text)
     }
 }
-
-/// The harmonic forcing's parameters, which a sea leaves unused.
-const UNUSED_IN_A_SEA: [crate::model::Param; 3] = [
-    crate::model::Param::F1,
-    crate::model::Param::F2,
-    crate::model::Param::Omega,
-];
