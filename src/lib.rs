@@ -75,8 +75,8 @@ pub use output::{
     table_path, write_annotated_csv, write_csv, write_text, AtomicFile, OutputError,
 };
 pub use sea::{
-    Amplitudes, Component, ComponentsFileError, Jonswap, Sea, SeaError, SeaSpec, SeaState, Spacing,
-    Spectrum,
+    Amplitudes, Component, ComponentsFileError, Jonswap, PitchResponse, ResponseMoments, Sea,
+    SeaError, SeaSpec, SeaState, Spacing, Spectrum,
 };
 pub use simulation::{
     Divergence, Ending, Flow, ModelFlow, Observer, Run, RunOutcome, RunSetting, RunSpec, Section,

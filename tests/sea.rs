@@ -423,10 +423,30 @@ fn a_seaway_study_counts_its_failures_into_its_probabilities() {
         );
     }
     assert!(stdout.contains("90 % Wilson"), "{stdout}");
+    // Its self-check (every realisation: 16 of the default 100) and its tail rate.
+    let check = rows("seaway.selfcheck.csv");
+    assert_eq!(check.len(), 3);
+    for row in &check {
+        let z: f64 = row[4].parse().unwrap();
+        assert!(z.abs() < 4.0 && row[6] == "16", "{row:?}");
+    }
+    assert!(
+        stdout.contains("self-check on the no-roll plane (16 realisations")
+            && stdout.contains(&format!("failures past t0 = 0: {} over", failures.len())),
+        "{stdout}"
+    );
     common::assert_rerun_verifies(&dir.path().join("seaway.rrd"));
     // Refused before any work, naming what is wrong.
-    let cases: [(&[&str], &str); 8] = [
+    let cases: [(&[&str], &str); 10] = [
         (&[], "an irregular sea needs --fs"),
+        (
+            &["--fs", "0.03", "--tail-from", "400"],
+            "invalid --tail-from 400",
+        ),
+        (
+            &["--fs", "0.03", "--self-check", "-1"],
+            "invalid value '-1' for '--self-check",
+        ),
         (
             &["--fs", "0.03", "--levels", "20,10"],
             "invalid --levels 20,10",

@@ -189,8 +189,10 @@ fn a_sharded_seaway_study_merges_into_the_single_process_outputs() {
             "300",
             "--exposure",
             "150,300",
+            "--self-check",
+            "5",
         ],
         3,
-        &["", ".exposure", ".survival", ".upcrossings"],
+        &["", ".exposure", ".survival", ".upcrossings", ".selfcheck"],
     );
 }

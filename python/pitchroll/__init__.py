@@ -825,6 +825,8 @@ def seaway(
     confidence: float = _SEA["seaway_confidence"],
     levels: Sequence[float] = tuple(_SEA["seaway_levels"]),
     spin_up: float = 0.0,
+    tail_from: Optional[float] = None,
+    self_check: int = _SEA["seaway_self_check"],
     omega1: float = _DEFAULT["omega1"],
     omega2: float = _DEFAULT["omega2"],
     c1: float = _DEFAULT["c1"],
@@ -849,7 +851,12 @@ def seaway(
     by each ``exposure`` time (default ``t_end``) with Wilson's and Clopper–Pearson's
     intervals at ``confidence``, ``result.survival`` the survival function,
     ``result.upcrossings`` the rate of upcrossings of |φ| through each of ``levels``
-    (degrees), counted from ``spin_up``. The sea replaces
+    (degrees), counted from ``spin_up``; ``result.summary["tail"]`` the failures' rate past
+    ``tail_from`` (default ``spin_up``) with Garwood's interval and a Kolmogorov–Smirnov test
+    of a constant rate. The first ``self_check`` realisations also run on the no-roll plane
+    from pitch's stationary linear response: ``result.selfcheck`` (and
+    ``result.summary["self_check"]``) holds their σ_x, σ_ẋ and rate of zero upcrossings
+    against the closed forms ∫|H|²S, ∫Ω²|H|²S and Rice's, with z-scores. The sea replaces
     f1·cos Ωt (so ``f1`` and ``f2`` are not keywords here); ``f2_ratio`` puts that multiple of
     the force on pitch on roll. The same numbers as the command line, bit for bit."""
     real = _real("omega", omega)
@@ -887,6 +894,8 @@ def seaway(
         "confidence": _real("confidence", confidence),
         "levels": [_real(f"levels[{i}]", level) for i, level in enumerate(levels)],
         "spin_up": _real("spin_up", spin_up),
+        "tail_from": None if tail_from is None else _real("tail_from", tail_from),
+        "self_check": _count("self_check", self_check),
         "allow_repetition": _flag("allow_repetition", allow_repetition),
     }
     return SeawayResult(

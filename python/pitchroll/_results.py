@@ -404,8 +404,10 @@ class SeawayResult(Result):
     time it left the model's domain, its largest |φ| and its forcing's significant
     amplitude); ``exposure`` (the probability of a failure by each exposure time, with its
     Wilson and Clopper–Pearson intervals) and ``survival`` (P(no failure by t), Kaplan–Meier,
-    with Greenwood's standard error) and ``upcrossings`` (the rate of upcrossings of |φ|
-    through each level) are the companion tables."""
+    with Greenwood's standard error), ``upcrossings`` (the rate of upcrossings of |φ|
+    through each level) and ``selfcheck`` (the no-roll plane's σ_x, σ_ẋ and zeros' rate
+    against their closed forms) are the companion tables; ``summary`` holds them with the
+    tail rate."""
 
     @property
     def exposure(self) -> Dict[str, np.ndarray]:
@@ -422,6 +424,13 @@ class SeawayResult(Result):
         """The rate of upcrossings of |φ| through each level, pooled over the realisations,
         with its standard error."""
         return self.tables["upcrossings"]
+
+    @property
+    def selfcheck(self) -> Dict[str, np.ndarray]:
+        """The self-check on the no-roll plane: σ_x, σ_ẋ and the rate of zero upcrossings of
+        x, each with its standard error, its closed form, its z-score and its relative
+        difference."""
+        return self.tables["selfcheck"]
 
 
 def _restore_run(args: Dict[str, Any], state: bytes) -> RunResult:

@@ -461,6 +461,8 @@ pub struct SeawayArgs {
     /// Degrees.
     levels: Vec<f64>,
     spin_up: f64,
+    tail_from: Option<f64>,
+    self_check: u64,
     allow_repetition: bool,
 }
 
@@ -481,6 +483,8 @@ impl SeawayArgs {
         spec.confidence = self.confidence;
         spec.levels_degrees = self.levels.clone();
         spec.spin_up = self.spin_up;
+        spec.tail_from = self.tail_from;
+        spec.self_check = self.self_check;
         spec.allow_repetition = self.allow_repetition;
         spec.ship = ship;
         Ok(spec)

@@ -264,6 +264,10 @@ fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let seaway = pitchroll::experiments::seaway::DEFAULT_THRESHOLD_DEGREES;
     d.set_item("seaway_threshold", seaway)?;
     d.set_item(
+        "seaway_self_check",
+        pitchroll::experiments::seaway::DEFAULT_SELF_CHECK,
+    )?;
+    d.set_item(
         "seaway_levels",
         pitchroll::experiments::seaway::DEFAULT_LEVELS_DEGREES,
     )?;

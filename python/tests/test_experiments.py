@@ -2,6 +2,7 @@
 
 import csv
 import inspect
+import json
 import math
 
 import numpy as np
@@ -218,24 +219,43 @@ def test_atlas_bifurcation_and_integrity_are_the_command_lines(cli, tmp_path, co
 
 SEAWAY = dict(fs=0.03, peak=1.02, components=40, realisations=16, t_end=400.0,
               threshold=30.0, exposure=[100.0, 400.0], confidence=0.9, sea_seed=3,
-              levels=[5.0, 20.0], spin_up=50.0)
+              levels=[5.0, 20.0], spin_up=50.0, tail_from=20.0, self_check=8)
 SEAWAY_FLAGS = ["--fs", "0.03", "--peak", "1.02", "--components", "40", "--realisations", "16",
                 "--t-end", "400", "--threshold", "30", "--exposure", "100,400",
-                "--confidence", "0.9", "--sea-seed", "3", "--levels", "5,20", "--spin-up", "50"]
+                "--confidence", "0.9", "--sea-seed", "3", "--levels", "5,20", "--spin-up", "50",
+                "--tail-from", "20", "--self-check", "8"]
 
 
 def test_a_seaway_study_is_the_command_lines_and_its_intervals_are_scipys(cli, tmp_path):
-    from scipy.stats import binomtest
+    from scipy.stats import binomtest, chi2
 
-    out = cli_outputs(cli, tmp_path, "seaway", "seaway", SEAWAY_FLAGS)
+    out = cli_outputs(cli, tmp_path, "seaway", "seaway",
+                      SEAWAY_FLAGS + ["--json", str(tmp_path / "seaway.json")])
     result = pitchroll.seaway(**SEAWAY)
     assert result.kind == "seaway" and result.complete and result.planned == 16
-    for table in ["main", "exposure", "survival", "upcrossings"]:
+    for table in ["main", "exposure", "survival", "upcrossings", "selfcheck"]:
         name = "seaway.csv" if table == "main" else f"seaway.{table}.csv"
         assert_columns_equal(result.tables[table], out / name)
-    result.write(csv=tmp_path / "py.csv", png=tmp_path / "py.png")
-    for name in ["csv", "exposure.csv", "survival.csv", "upcrossings.csv", "png"]:
+    result.write(csv=tmp_path / "py.csv", png=tmp_path / "py.png", json=tmp_path / "py.json")
+    for name in ["csv", "exposure.csv", "survival.csv", "upcrossings.csv", "selfcheck.csv", "png"]:
         assert (tmp_path / f"py.{name}").read_bytes() == (out / f"seaway.{name}").read_bytes(), name
+    assert (tmp_path / "py.json").read_bytes() == (tmp_path / "seaway.json").read_bytes()
+    # The summary is the JSON document; its tail rate's Garwood interval is SciPy's χ²'s.
+    summary = result.summary
+    assert summary == json.loads((tmp_path / "seaway.json").read_text())
+    tail = summary["tail"]
+    failed_after = result.exceedance_t[result.exceedance_t > 20.0]
+    assert tail["tail_from"] == 20.0 and tail["failures"] == len(failed_after) > 0
+    d, exposure = tail["failures"], tail["exposure"]
+    assert tail["garwood"] == pytest.approx(
+        [chi2.ppf(0.05, 2 * d) / (2 * exposure), chi2.ppf(0.95, 2 * d + 2) / (2 * exposure)],
+        rel=1e-10)
+    # The self-check's eight realisations, against the closed forms within a few errors.
+    check = summary["self_check"]
+    assert check["realisations"] == 8 and check["passed"]
+    assert list(result.selfcheck["quantity"]) == ["sigma_x", "sigma_xdot", "zero_upcrossing_rate"]
+    assert all(abs(z) < 4 for z in result.selfcheck["z"])
+    assert np.count_nonzero(~np.isnan(result.check_mean_square_x)) == 8
     # The failures by each exposure time, and their intervals as SciPy computes them.
     failed = result.exceedance_t[~np.isnan(result.exceedance_t)]
     assert 0 < len(failed) < 16

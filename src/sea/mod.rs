@@ -26,6 +26,8 @@
 //!   ([`SeaSpec`] → [`SeaState`]), and each seeded realisation of it, a [`Sea`], which is a
 //!   `Forcing` (of `crate::model::forcing`).
 //! - [`components_file`]: the components as CSV, so that a realisation can be replayed exactly.
+//! - [`response`]: pitch's linear response on the no-roll plane, `H(Ω)`, its variances in a
+//!   sea state and Rice's rate: what a study checks its realisations against.
 //!
 //! A run in one realisation of a JONSWAP sea (fs = 0.02, peak at Ω = 1.04, γ = 3.3, 200
 //! components), from a small heel (the no-roll plane is invariant):
@@ -48,6 +50,7 @@
 
 pub mod components_file;
 pub mod realisation;
+pub mod response;
 pub mod spectrum;
 
 pub use components_file::{
@@ -58,6 +61,7 @@ pub use realisation::{
     Amplitudes, Component, Sea, SeaSpec, SeaState, Spacing, DEFAULT_BAND, DEFAULT_COMPONENTS,
     MAX_COMPONENTS,
 };
+pub use response::{PitchResponse, ResponseMoments};
 pub use spectrum::{Jonswap, Spectrum, MAX_GAMMA};
 
 use crate::work::number;

@@ -350,6 +350,14 @@ impl Sea {
         }
     }
 
+    /// The same sea on pitch alone (κ = 0): it leaves the no-roll plane invariant.
+    pub fn on_pitch_only(&self) -> Sea {
+        Sea {
+            roll_ratio: 0.0,
+            ..self.clone()
+        }
+    }
+
     /// Its components, in order.
     pub fn components(&self) -> &[Component] {
         &self.components

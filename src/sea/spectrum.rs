@@ -332,7 +332,7 @@ fn legendre_rule() -> &'static GaussLegendre {
 }
 
 /// `∫_a^b f` by the Gauss–Legendre rule on `panels` equal panels.
-fn gauss_legendre(a: f64, b: f64, panels: usize, f: impl Fn(f64) -> f64) -> f64 {
+pub(super) fn gauss_legendre(a: f64, b: f64, panels: usize, f: impl Fn(f64) -> f64) -> f64 {
     let width = (b - a) / panels as f64;
     (0..panels)
         .map(|p| {

@@ -1,6 +1,8 @@
 //! `pitchroll seaway`: its flags, and the study they make.
 
-use super::{Seaway, SeawaySpec, DEFAULT_CONFIDENCE, DEFAULT_THRESHOLD_DEGREES};
+use super::{
+    Seaway, SeawaySpec, DEFAULT_CONFIDENCE, DEFAULT_SELF_CHECK, DEFAULT_THRESHOLD_DEGREES,
+};
 use crate::cli::execute::ExperimentCommand;
 use crate::cli::options::{
     parse_ic, ExperimentOptions, IntegrationArgs, MethodArgs, ModelArgs, SeaStateArgs,
@@ -50,6 +52,21 @@ pub(crate) struct SeawayCommand {
     /// out), in [0, --t-end).
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     spin_up: f64,
+    /// How many realisations (the first ones) also run on the no-roll plane, from pitch's
+    /// stationary linear response, so that the study checks its sea against the closed forms:
+    /// σ_x and σ_ẋ against √∫|H|²S and √∫Ω²|H|²S, the zero upcrossings of x against Rice's
+    /// rate, each with its z-score (0: no self-check; each costs a run).
+    #[arg(long, default_value_t = DEFAULT_SELF_CHECK, allow_negative_numbers = true)]
+    self_check: u64,
+    /// Where the tail rate's tail starts: the failures past it per unit of time at risk, with
+    /// Garwood's interval and a Kolmogorov–Smirnov test of a constant rate (default:
+    /// --spin-up), in [0, --t-end).
+    #[arg(long, allow_negative_numbers = true)]
+    tail_from: Option<f64>,
+    /// The probabilities, the survival, the rates, the tail rate and the self-check as JSON,
+    /// to this file or `-` for standard output.
+    #[arg(long)]
+    json: Option<std::path::PathBuf>,
     #[command(flatten)]
     options: ExperimentOptions,
 }
@@ -60,6 +77,10 @@ impl ExperimentCommand for SeawayCommand {
 
     fn options(&self) -> &ExperimentOptions {
         &self.options
+    }
+
+    fn json(&self) -> Option<&std::path::Path> {
+        self.json.as_deref()
     }
 
     fn experiment(&self) -> Result<Seaway, Failure> {
@@ -91,6 +112,8 @@ impl ExperimentCommand for SeawayCommand {
             spec.levels_degrees = self.levels.clone();
         }
         spec.spin_up = self.spin_up;
+        spec.self_check = self.self_check;
+        spec.tail_from = self.tail_from;
         spec.allow_repetition = self.sea.allow_repetition;
         spec.ship = model.ship;
         Ok(spec.validate()?)

@@ -19,6 +19,25 @@
 //!   ν = Σ cᵢ / Σ Tᵢ, with the ratio estimator's standard error
 //!   `√(n/(n−1) · Σ (cᵢ − ν Tᵢ)²) / Σ Tᵢ` (Cochran, *Sampling Techniques*, §6.3).
 //!
+//! - **the tail rate**: the failures past `tail_from` (the spin-up by default) per unit of
+//!   time at risk past it, `λ = d / Σ (tᵢ − t0)⁺`, with Garwood's exact Poisson interval, and,
+//!   with at least ten failures there, the Kolmogorov–Smirnov distance between the survival
+//!   past t0 (Kaplan–Meier's, conditional on reaching t0) and `e^{−λ(t − t0)}`, with its
+//!   p-value by the parametric bootstrap (exponential lifetimes censored as these are, λ
+//!   refitted: the transient study's test). A small p-value says the failures do not come
+//!   at a constant rate, and the probability at a longer exposure than was run should not be
+//!   extrapolated as `1 − e^{−λT}`.
+//!
+//! **A self-check in every study.** The first [`SeawaySpec::self_check`] realisations also
+//! drive a second run, on the no-roll plane (the sea on pitch alone, so that the plane is
+//! invariant), started on pitch's stationary linear response ([`PitchResponse`]): pitch is
+//! then the linear oscillator, and the realisations' mean squares of x and ẋ estimate the
+//! closed forms `∫|H|²S dΩ` and `∫Ω²|H|²S dΩ` over the band, their zero upcrossings Rice's
+//! rate `√(m2x/m0x)/2π`. The study reports each against its closed form with its standard
+//! error (over the realisations: their spread holds both the random frequencies and the
+//! finite record) and z-score; a sea normalised wrongly (by 2 or 2π: the mistakes users of
+//! wave tools report most) is many standard errors off.
+//!
 //! A sea has no period, so nothing here is read at stroboscopic sections: no early stop, and
 //! every realisation is run to its end or its failure. The units of checkpoints and shards are
 //! the realisations, each made from its stream alone, so any shard computes any of them.
@@ -35,17 +54,19 @@ mod tests;
 
 use super::error::{ExperimentError, ScanSetting};
 use super::shard::{run_whole, Divisible};
-use super::transient::statistics::{kaplan_meier, Lifetime, SurvivalStep};
+use super::transient::statistics::{
+    escape, kaplan_meier, EscapeFit, Lifetime, SurvivalStep, MIN_TAIL_EVENTS,
+};
 use super::ExperimentSpec;
 use super::{Experiment, ExperimentResult, Plan};
 use crate::model::forcing::Harmonic;
 use crate::model::lanes::LaneModel;
 use crate::model::ship::ShipSpec;
-use crate::sea::{Component, SeaSpec, SeaState};
+use crate::sea::{Component, PitchResponse, ResponseMoments, SeaSpec, SeaState};
 use crate::simulation::{Ending, ModelChoice, Run, RunSpec, WithModel};
 use crate::work::{columns, number, optional, Completeness, Control, Estimate, Table};
 use rayon::prelude::*;
-use statistics::{clopper_pearson, wilson, Interval};
+use statistics::{clopper_pearson, garwood, wilson, Interval};
 
 /// The most realisations a study may have.
 pub const MAX_REALISATIONS: u64 = 10_000_000;
@@ -57,6 +78,13 @@ const REALISATIONS_PER_THREAD: usize = 8;
 pub const DEFAULT_LEVELS_DEGREES: [f64; 5] = [10.0, 15.0, 20.0, 25.0, 30.0];
 /// The default confidence of the intervals.
 pub const DEFAULT_CONFIDENCE: f64 = 0.95;
+/// The realisations checked on the no-roll plane by default (see [`SeawaySpec::self_check`]).
+pub const DEFAULT_SELF_CHECK: u64 = 100;
+/// The z-score of σ_x or σ_ẋ beyond which the report says the self-check failed.
+pub const SELF_CHECK_ALARM: f64 = 4.0;
+/// The relative difference from Rice's rate beyond which the report says the self-check
+/// failed (see [`SelfCheck::zero_upcrossing_rate`]).
+pub const RICE_TOLERANCE: f64 = 0.01;
 
 /// A Monte Carlo study of roll in an irregular sea, unchecked; [`SeawaySpec::validate`]
 /// checks it.
@@ -82,6 +110,13 @@ pub struct SeawaySpec {
     pub spin_up: f64,
     /// Allow a run longer than the repetition period of a record of bins at their centres.
     pub allow_repetition: bool,
+    /// Where the tail rate's tail starts (`None`: at the spin-up), in [0, `t_end`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tail_from: Option<f64>,
+    /// How many realisations (the first ones, at most all) also run on the no-roll plane from
+    /// pitch's stationary linear response, to check the sea against its closed forms (0:
+    /// none). It costs a run each.
+    pub self_check: u64,
     /// The ship whose runs these are (`None`: the paper's pendulum).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ship: Option<ShipSpec>,
@@ -102,6 +137,8 @@ impl SeawaySpec {
             levels_degrees: DEFAULT_LEVELS_DEGREES.to_vec(),
             spin_up: 0.0,
             allow_repetition: false,
+            tail_from: None,
+            self_check: DEFAULT_SELF_CHECK,
             ship: None,
             title: None,
         }
@@ -156,6 +193,15 @@ impl SeawaySpec {
                 format!("must be a time in [0, t_end = {})", number(t_end)),
             ));
         }
+        if let Some(t0) = self.tail_from {
+            if !(t0.is_finite() && t0 >= 0.0 && t0 < t_end) {
+                return Err(ExperimentError::setting(
+                    ScanSetting::Option("tail-from"),
+                    number(t0),
+                    format!("must be a time in [0, t_end = {})", number(t_end)),
+                ));
+            }
+        }
         if !(self.confidence.is_finite() && (0.5..=0.9999).contains(&self.confidence)) {
             return Err(ExperimentError::setting(
                 ScanSetting::Option("confidence"),
@@ -169,6 +215,11 @@ impl SeawaySpec {
             run,
             model: ModelChoice::of(self.ship.as_ref()),
         })
+    }
+
+    /// Where the tail rate's tail starts: `tail_from`, or the spin-up.
+    pub fn tail_start(&self) -> f64 {
+        self.tail_from.unwrap_or(self.spin_up)
     }
 
     /// The threshold of roll, in degrees (rounded to 1e-9°, so that the 40° given reads back
@@ -280,6 +331,11 @@ impl WithModel for Realise<'_> {
             Ending::Completed => (None, None),
         };
         let end = exceedance.or(left_domain).unwrap_or(spec.base.t_end);
+        let self_check = if self.r < spec.self_check {
+            Some(self.on_the_no_roll_plane(model)?)
+        } else {
+            None
+        };
         Some(Realisation {
             realisation: self.r,
             exceedance,
@@ -290,8 +346,76 @@ impl WithModel for Realise<'_> {
             upcrossings,
             time_above,
             counted_for: (end - spec.spin_up).max(0.0),
+            self_check,
         })
     }
+}
+
+impl Realise<'_> {
+    /// The realisation's self-check: its sea on pitch alone from pitch's stationary linear
+    /// response on the no-roll plane, to `t_end` (`None` when interrupted).
+    fn on_the_no_roll_plane<M: LaneModel>(
+        &self,
+        model: impl Fn(&Run) -> Run<M>,
+    ) -> Option<PitchCheck> {
+        let sea = self.seaway.state.realisation(self.r).on_pitch_only();
+        let run = model(&self.seaway.run);
+        let (x, xd) = PitchResponse::of(run.params()).stationary_state(&sea);
+        let run = run
+            .with_initial(crate::model::State::new(x, xd, 0.0, 0.0))
+            .ok()?
+            .driven_by(sea)
+            .expect("the step was checked against the band's top at validation");
+        let (mut square, mut rate_square, mut upcrossings) = (0.0, 0.0, 0_u64);
+        let mut before: Option<(f64, f64)> = None;
+        let outcome = run.simulate(
+            &mut |_step, t: f64, y: &crate::model::State| {
+                let (x, xd) = (y[crate::model::X], y[crate::model::X_DOT]);
+                if let Some((t_before, x_before)) = before {
+                    square += x * x * (t - t_before);
+                    rate_square += xd * xd * (t - t_before);
+                    upcrossings += u64::from(x_before <= 0.0 && x > 0.0);
+                }
+                before = Some((t, x));
+            },
+            self.ctl.stop,
+        );
+        let time = before.map_or(0.0, |(t, _)| t);
+        match outcome.ending {
+            Ending::Interrupted { .. } => None,
+            Ending::Completed => Some(PitchCheck {
+                mean_square: square / time,
+                rate_mean_square: rate_square / time,
+                zero_upcrossings: upcrossings,
+                time,
+                left_domain: None,
+            }),
+            Ending::Capsized { t } | Ending::Diverged { t, .. } => Some(PitchCheck {
+                mean_square: f64::NAN,
+                rate_mean_square: f64::NAN,
+                zero_upcrossings: upcrossings,
+                time,
+                left_domain: Some(t),
+            }),
+        }
+    }
+}
+
+/// What a realisation's self-check on the no-roll plane measured, from t = 0 (the run starts
+/// stationary) to `t_end`.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PitchCheck {
+    /// The time average of x², each step's end weighted by its length.
+    pub mean_square: f64,
+    /// The time average of ẋ², the same way.
+    pub rate_mean_square: f64,
+    /// The upcrossings of x through 0.
+    pub zero_upcrossings: u64,
+    /// The time they were taken over.
+    pub time: f64,
+    /// The time the run left the model's domain (the spring collapsed in a sea too violent
+    /// for the model): its averages are then not numbers, and it is left out.
+    pub left_domain: Option<f64>,
 }
 
 /// What one realisation did.
@@ -317,6 +441,8 @@ pub struct Realisation {
     pub time_above: Vec<f64>,
     /// The time over which they were counted: from the spin-up to its end or failure.
     pub counted_for: f64,
+    /// Its self-check on the no-roll plane (`None`: not one of those checked).
+    pub self_check: Option<PitchCheck>,
 }
 
 impl Plan for Seaway {
@@ -324,10 +450,10 @@ impl Plan for Seaway {
         self.spec.realisations as usize
     }
 
-    /// Every realisation to its end (a failure ends one early); each step sums one cosine
-    /// per component, four times.
+    /// Every realisation to its end (a failure ends one early), and those checked once more;
+    /// each step sums one cosine per component, four times.
     fn estimate(&self) -> Estimate {
-        let runs = self.spec.realisations;
+        let runs = self.spec.realisations + self.spec.self_check.min(self.spec.realisations);
         Estimate {
             runs,
             steps: runs as f64 * self.run.steps() as f64,
@@ -339,7 +465,7 @@ impl Plan for Seaway {
     }
 
     fn companion_tables(&self) -> &'static [&'static str] {
-        &["exposure", "survival", "upcrossings"]
+        &["exposure", "survival", "upcrossings", "selfcheck"]
     }
 }
 
@@ -457,6 +583,12 @@ pub struct SeawayResult {
     pub survival: Vec<SurvivalPoint>,
     /// The upcrossing rate through each level.
     pub upcrossings: Vec<Upcrossings>,
+    /// The failures' rate past the tail's start.
+    pub tail: TailRate,
+    /// The self-check against pitch's linear response (`None` when no realisation present was
+    /// checked, or when the response has no finite variance: undamped pitch resonant in the
+    /// band).
+    pub self_check: Option<SelfCheck>,
     /// Planned and present realisations.
     pub completeness: Completeness,
 }
@@ -508,6 +640,7 @@ impl SeawayResult {
                 },
             })
             .collect();
+        let tail = TailRate::of(&lifetimes, spec);
         let mut greenwood = 0.0;
         let survival = kaplan_meier(&lifetimes)
             .into_iter()
@@ -528,10 +661,13 @@ impl SeawayResult {
             .enumerate()
             .map(|(i, &level_degrees)| upcrossing_rate(level_degrees, i, &realisations))
             .collect();
+        let self_check = SelfCheck::of(seaway, &realisations);
         Self {
             spec: spec.clone(),
             band_share: seaway.state.band_share(),
             upcrossings,
+            tail,
+            self_check,
             completeness: Completeness {
                 planned: spec.realisations as usize,
                 present: realisations.len(),
@@ -540,6 +676,191 @@ impl SeawayResult {
             exposures,
             survival,
         }
+    }
+}
+
+/// The failures' rate past the tail's start, with its interval and a test of the constant
+/// rate it assumes (see the module's documentation).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct TailRate {
+    /// Where the tail starts, t0.
+    pub tail_from: f64,
+    /// The failures past t0, d.
+    pub failures: u64,
+    /// The time at risk past t0, `Σ (tᵢ − t0)⁺` over the realisations' failure or censoring
+    /// times.
+    pub exposure: f64,
+    /// λ = d / exposure (`None` with no time at risk).
+    pub rate: Option<f64>,
+    /// Garwood's interval of λ at the study's confidence.
+    pub garwood: Option<Interval>,
+    /// The Kolmogorov–Smirnov distance between the survival past t0 and `e^{−λ(t − t0)}`
+    /// (`None` with fewer than ten failures past t0).
+    pub ks_distance: Option<f64>,
+    /// Its p-value by the parametric bootstrap (`None` with it).
+    pub ks_p_value: Option<f64>,
+}
+
+/// The bootstrap's resamples of the tail's Kolmogorov–Smirnov test.
+const TAIL_RESAMPLES: usize = 200;
+
+impl TailRate {
+    /// The tail rate of `lifetimes` (failures, and times censored at) as `spec` asks.
+    fn of(lifetimes: &[Lifetime], spec: &SeawaySpec) -> Self {
+        let t0 = spec.tail_start();
+        let (mut failures, mut exposure) = (0_u64, 0.0);
+        for l in lifetimes.iter().filter(|l| l.time > t0) {
+            exposure += l.time - t0;
+            failures += u64::from(!l.censored);
+        }
+        let test = (failures as usize >= MIN_TAIL_EVENTS)
+            .then(|| {
+                escape(
+                    lifetimes,
+                    &EscapeFit {
+                        tail_from: Some(t0),
+                        lattice: None,
+                        resamples: TAIL_RESAMPLES,
+                        seed: spec.sea.seed,
+                    },
+                )
+            })
+            .flatten();
+        TailRate {
+            tail_from: t0,
+            failures,
+            exposure,
+            rate: (exposure > 0.0).then(|| failures as f64 / exposure),
+            garwood: garwood(failures, exposure, spec.confidence),
+            ks_distance: test.map(|e| e.ks_distance),
+            ks_p_value: test.map(|e| e.ks_p_value),
+        }
+    }
+}
+
+/// One quantity of the self-check: the realisations' estimate with its standard error, and
+/// the closed form it estimates.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Checked {
+    /// The realisations' estimate.
+    pub ensemble: f64,
+    /// Its standard error (`None` with fewer than two realisations).
+    pub standard_error: Option<f64>,
+    /// The closed form.
+    pub expected: f64,
+}
+
+impl Checked {
+    /// `(ensemble − expected) / standard_error`.
+    pub fn z(&self) -> Option<f64> {
+        self.standard_error
+            .filter(|&se| se > 0.0)
+            .map(|se| (self.ensemble - self.expected) / se)
+    }
+
+    /// `ensemble / expected − 1`.
+    pub fn relative_difference(&self) -> f64 {
+        self.ensemble / self.expected - 1.0
+    }
+}
+
+/// The self-check on the no-roll plane (see the module's documentation): the realisations'
+/// σ_x, σ_ẋ and rate of zero upcrossings of x against pitch's linear response to the sea
+/// state, `√∫|H|²S`, `√∫Ω²|H|²S` and Rice's rate.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SelfCheck {
+    /// The realisations checked whose run stayed in the model's domain.
+    pub realisations: u64,
+    /// Those whose run left it (a sea too violent for the model), left out.
+    pub left_domain: u64,
+    /// The response's closed-form variances.
+    pub expected: ResponseMoments,
+    /// σ_x: the square root of the realisations' mean of their mean squares; its standard
+    /// error by the delta method, `SE(mean)/(2σ)`.
+    pub sigma_x: Checked,
+    /// σ_ẋ, the same way.
+    pub sigma_x_rate: Checked,
+    /// The rate of zero upcrossings of x, pooled (count over time) with the ratio
+    /// estimator's standard error, against Rice's rate. Rice's formula is exact for a
+    /// Gaussian x; a record whose variance is carried by the few components inside pitch's
+    /// narrow resonance is not Gaussian, and its zeros follow its dominant component: at the
+    /// default sea near ω1 its rate is below Rice's by 6·10⁻⁴ relative, many of its small
+    /// standard errors. So the check of this one is its relative difference, within
+    /// [`RICE_TOLERANCE`]: a frequency in the wrong unit (a factor 2π) or the wrong moment
+    /// moves it much further.
+    pub zero_upcrossing_rate: Checked,
+}
+
+impl SelfCheck {
+    /// The self-check of `realisations` (`None` when none of them was checked, or the
+    /// response has no finite variance).
+    fn of(seaway: &Seaway, realisations: &[Realisation]) -> Option<Self> {
+        let checks: Vec<&PitchCheck> = realisations
+            .iter()
+            .filter_map(|r| r.self_check.as_ref())
+            .collect();
+        let expected = PitchResponse::of(&seaway.spec.base.params).expected(&seaway.state)?;
+        let inside: Vec<&PitchCheck> = checks
+            .iter()
+            .copied()
+            .filter(|c| c.left_domain.is_none())
+            .collect();
+        if inside.is_empty() {
+            return None;
+        }
+        let n = inside.len() as f64;
+        let sigma = |square: &dyn Fn(&PitchCheck) -> f64, expected: f64| {
+            let mean = inside.iter().map(|c| square(c)).sum::<f64>() / n;
+            let spread = inside
+                .iter()
+                .map(|c| (square(c) - mean).powi(2))
+                .sum::<f64>();
+            let sigma = mean.sqrt();
+            Checked {
+                ensemble: sigma,
+                standard_error: (inside.len() >= 2)
+                    .then(|| (spread / (n - 1.0) / n).sqrt() / (2.0 * sigma)),
+                expected: expected.sqrt(),
+            }
+        };
+        let count: u64 = inside.iter().map(|c| c.zero_upcrossings).sum();
+        let time: f64 = inside.iter().map(|c| c.time).sum();
+        let rate = count as f64 / time;
+        let squares: f64 = inside
+            .iter()
+            .map(|c| (c.zero_upcrossings as f64 - rate * c.time).powi(2))
+            .sum();
+        Some(SelfCheck {
+            realisations: inside.len() as u64,
+            left_domain: (checks.len() - inside.len()) as u64,
+            expected,
+            sigma_x: sigma(&|c| c.mean_square, expected.variance),
+            sigma_x_rate: sigma(&|c| c.rate_mean_square, expected.rate_variance),
+            zero_upcrossing_rate: Checked {
+                ensemble: rate,
+                standard_error: (inside.len() >= 2)
+                    .then(|| (n / (n - 1.0) * squares).sqrt() / time),
+                expected: expected.rice_rate(),
+            },
+        })
+    }
+
+    /// Its quantities, named as its table names them.
+    pub fn quantities(&self) -> [(&'static str, Checked); 3] {
+        [
+            ("sigma_x", self.sigma_x),
+            ("sigma_xdot", self.sigma_x_rate),
+            ("zero_upcrossing_rate", self.zero_upcrossing_rate),
+        ]
+    }
+
+    /// Whether σ_x's and σ_ẋ's z-scores are within [`SELF_CHECK_ALARM`] and the rate of zero
+    /// upcrossings within [`RICE_TOLERANCE`] of Rice's.
+    pub fn passed(&self) -> bool {
+        [self.sigma_x, self.sigma_x_rate]
+            .iter()
+            .all(|q| q.z().is_none_or(|z| z.abs() <= SELF_CHECK_ALARM))
+            && self.zero_upcrossing_rate.relative_difference().abs() <= RICE_TOLERANCE
     }
 }
 
@@ -575,6 +896,92 @@ impl SeawayResult {
             p.standard_error
                 .map(|se| (p.step.survival + side * SURVIVAL_BAND_ERRORS * se).clamp(0.0, 1.0))
         })
+    }
+}
+
+impl SeawayResult {
+    /// The tail rate's line of the report.
+    pub(super) fn tail_report(&self) -> String {
+        let t = &self.tail;
+        let (Some(rate), Some(g)) = (t.rate, t.garwood) else {
+            return format!("no time at risk past t = {}\n", number(t.tail_from));
+        };
+        let c = (self.spec.confidence * 100.0).to_string();
+        let ks = match (t.ks_distance, t.ks_p_value) {
+            (Some(d), Some(p)) => format!(
+                "; Kolmogorov–Smirnov against e^(−λ(t − t0)): D = {d:.4}, p = {p:.3}{}",
+                if p < 0.05 {
+                    " (not a constant rate: do not extrapolate 1 − e^(−λT))"
+                } else {
+                    ""
+                }
+            ),
+            _ => format!("; no test of a constant rate with fewer than {MIN_TAIL_EVENTS} failures"),
+        };
+        format!(
+            "failures past t0 = {}: {} over {} of time at risk, rate λ = {rate:.4e}, {c} % \
+             Garwood [{:.4e}, {:.4e}]{ks}\n",
+            number(t.tail_from),
+            t.failures,
+            number(t.exposure),
+            g.lo,
+            g.hi
+        )
+    }
+
+    /// The self-check's lines of the report.
+    fn self_check_report(&self) -> String {
+        let Some(check) = &self.self_check else {
+            return if self.spec.self_check == 0 {
+                "no self-check (--self-check 0)\n".into()
+            } else {
+                "no self-check: no checked realisation stayed in the model's domain, or pitch \
+                 is undamped (c1 = 0) at a resonance in the band\n"
+                    .into()
+            };
+        };
+        let z = |q: &Checked| q.z().map_or("no z".into(), |z| format!("z = {z:+.2}"));
+        let se = |q: &Checked| {
+            q.standard_error
+                .map_or(String::new(), |se| format!(" ± {se:.2e}"))
+        };
+        let mut text = format!(
+            "self-check on the no-roll plane ({} realisations{}, the sea on pitch from its \
+             stationary linear response):\n",
+            check.realisations,
+            if check.left_domain > 0 {
+                format!(", {} more left the domain", check.left_domain)
+            } else {
+                String::new()
+            }
+        );
+        for (what, q, closed_form) in [
+            ("σ_x", &check.sigma_x, "√∫|H|²S dΩ"),
+            ("σ_ẋ", &check.sigma_x_rate, "√∫Ω²|H|²S dΩ"),
+            (
+                "zero upcrossings of x",
+                &check.zero_upcrossing_rate,
+                "Rice's √(m2/m0)/2π",
+            ),
+        ] {
+            text.push_str(&format!(
+                "  {what} = {:.5e}{} against {closed_form} = {:.5e} ({}, {:+.3} %)\n",
+                q.ensemble,
+                se(q),
+                q.expected,
+                z(q),
+                100.0 * q.relative_difference()
+            ));
+        }
+        if !check.passed() {
+            text.push_str(&format!(
+                "  the self-check FAILED (σ's z-score beyond ±{SELF_CHECK_ALARM}, or the \
+                 zeros' rate more than {} % from Rice's): the sea's normalisation, the step or \
+                 the model is not what the closed forms assume\n",
+                100.0 * RICE_TOLERANCE
+            ));
+        }
+        text
     }
 }
 
@@ -652,6 +1059,12 @@ impl ExperimentResult for SeawayResult {
                     .map(|&l| format!("{prefix}_{}", number(l)).into()),
             );
         }
+        header.extend(columns(&[
+            "check_mean_square_x",
+            "check_mean_square_xdot",
+            "check_zero_upcrossings",
+            "check_left_domain_t",
+        ]));
         vec![
             Table {
                 companion: None,
@@ -668,6 +1081,15 @@ impl ExperimentResult for SeawayResult {
                     ];
                     row.extend(r.upcrossings.iter().map(u64::to_string));
                     row.extend(r.time_above.iter().map(|&t| number(t)));
+                    row.extend(match &r.self_check {
+                        Some(c) => [
+                            optional(c.left_domain.is_none().then_some(c.mean_square)),
+                            optional(c.left_domain.is_none().then_some(c.rate_mean_square)),
+                            c.zero_upcrossings.to_string(),
+                            optional(c.left_domain),
+                        ],
+                        None => Default::default(),
+                    });
                     row
                 })),
             },
@@ -740,6 +1162,31 @@ impl ExperimentResult for SeawayResult {
                     ]
                 })),
             },
+            Table {
+                companion: Some("selfcheck"),
+                header: columns(&[
+                    "quantity",
+                    "ensemble",
+                    "standard_error",
+                    "expected",
+                    "z",
+                    "relative_difference",
+                    "realisations",
+                ]),
+                rows: Box::new(self.self_check.iter().flat_map(|check| {
+                    check.quantities().into_iter().map(move |(name, q)| {
+                        vec![
+                            name.to_string(),
+                            number(q.ensemble),
+                            optional(q.standard_error),
+                            number(q.expected),
+                            optional(q.z()),
+                            number(q.relative_difference()),
+                            check.realisations.to_string(),
+                        ]
+                    })
+                })),
+            },
         ]
     }
 
@@ -786,6 +1233,54 @@ impl ExperimentResult for SeawayResult {
                 ));
             }
         }
+        text.push_str(&self.tail_report());
+        text.push_str(&self.self_check_report());
         Some(text)
+    }
+
+    /// The probabilities, the survival, the upcrossing rates, the tail rate and the
+    /// self-check, with the study's size.
+    fn json(&self) -> Option<serde_json::Value> {
+        Some(serde_json::json!({
+            "realisations": self.completeness.planned,
+            "present": self.completeness.present,
+            "complete": self.completeness.is_complete(),
+            "t_end": self.spec.base.t_end,
+            "threshold_degrees": self.spec.threshold_degrees(),
+            "confidence": self.spec.confidence,
+            "band_share": self.band_share,
+            "exposures": self.exposures.iter().map(|e| serde_json::json!({
+                "exposure": e.time,
+                "k": e.failures,
+                "n": e.observed,
+                "p": e.probability,
+                "wilson": e.wilson.map(|i| [i.lo, i.hi]),
+                "clopper_pearson": e.clopper_pearson.map(|i| [i.lo, i.hi]),
+            })).collect::<Vec<_>>(),
+            "survival": self.survival,
+            "upcrossings": self.upcrossings,
+            "tail": serde_json::json!({
+                "tail_from": self.tail.tail_from,
+                "failures": self.tail.failures,
+                "exposure": self.tail.exposure,
+                "rate": self.tail.rate,
+                "garwood": self.tail.garwood.map(|i| [i.lo, i.hi]),
+                "ks_distance": self.tail.ks_distance,
+                "ks_p_value": self.tail.ks_p_value,
+            }),
+            "self_check": self.self_check.map(|c| serde_json::json!({
+                "realisations": c.realisations,
+                "left_domain": c.left_domain,
+                "passed": c.passed(),
+                "quantities": c.quantities().iter().map(|(name, q)| serde_json::json!({
+                    "quantity": name,
+                    "ensemble": q.ensemble,
+                    "standard_error": q.standard_error,
+                    "expected": q.expected,
+                    "z": q.z(),
+                    "relative_difference": q.relative_difference(),
+                })).collect::<Vec<_>>(),
+            })),
+        }))
     }
 }

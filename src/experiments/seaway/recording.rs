@@ -1,7 +1,8 @@
 //! The recording of a seaway study: `seaway/survival`, P(no failure by t) on `t` (model time,
 //! as a run's), its Greenwood band `seaway/survival_lo` and `seaway/survival_hi`, and
 //! `seaway/table`, a markdown table of the probability of a failure by each exposure time with
-//! its intervals and of the upcrossing rates (each realisation's numbers are in the CSV).
+//! its intervals, of the upcrossing rates, the tail rate and the self-check (each realisation's
+//! numbers are in the CSV).
 
 use super::SeawayResult;
 use crate::experiments::ExperimentResult;
@@ -17,11 +18,15 @@ pub const SURVIVAL: &str = "seaway/survival";
 /// The survival's band of ±1.96 Greenwood standard errors, below and above.
 pub const SURVIVAL_BAND: [&str; 2] = ["seaway/survival_lo", "seaway/survival_hi"];
 
+/// The survival and its band are staircases: logged without the viewer's aggregation of the
+/// points under one pixel, which would average the two sides of a step into a saw.
 impl Record for SeawayResult {
     fn record(&self, rec: &RecordingStream) -> RecordingStreamResult<()> {
         rec.log_static(
             SURVIVAL,
-            &rerun::SeriesLines::new().with_names(["P(no failure by t)"]),
+            &rerun::SeriesLines::new()
+                .with_names(["P(no failure by t)"])
+                .with_aggregation_policy(rerun::components::AggregationPolicy::Off),
         )?;
         time_series(
             rec,
@@ -33,7 +38,8 @@ impl Record for SeawayResult {
                 path,
                 &rerun::SeriesLines::new()
                     .with_names([if side < 0.0 { "−1.96 SE" } else { "+1.96 SE" }])
-                    .with_widths([0.5]),
+                    .with_widths([0.5])
+                    .with_aggregation_policy(rerun::components::AggregationPolicy::Off),
             )?;
             time_series(rec, path, &self.survival_band(side))?;
         }
@@ -100,6 +106,32 @@ fn table(r: &SeawayResult) -> String {
                 u.rate.map_or("–".to_owned(), |v| format!("{v:.4e}")),
                 u.standard_error
                     .map_or("–".to_owned(), |v| format!("{v:.2e}"))
+            ));
+        }
+    }
+    text.push('\n');
+    text.push_str(&r.tail_report());
+    if let Some(check) = &r.self_check {
+        text.push_str(&format!(
+            "\nSelf-check on the no-roll plane, {} realisations{}:\n\n\
+             | quantity | ensemble | standard error | closed form | z | relative difference |\n\
+             |---|---|---|---|---|---|\n",
+            check.realisations,
+            if check.passed() {
+                ""
+            } else {
+                " — **FAILED**"
+            }
+        ));
+        for (name, q) in check.quantities() {
+            text.push_str(&format!(
+                "| {name} | {:.5e} | {} | {:.5e} | {} | {:+.3} % |\n",
+                q.ensemble,
+                q.standard_error
+                    .map_or("–".to_owned(), |v| format!("{v:.2e}")),
+                q.expected,
+                q.z().map_or("–".to_owned(), |z| format!("{z:+.2}")),
+                100.0 * q.relative_difference()
             ));
         }
     }

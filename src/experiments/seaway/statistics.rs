@@ -16,8 +16,14 @@
 //!
 //! Both are what `scipy.stats.binomtest(k, n).proportion_ci(confidence, method)` gives with
 //! `method="wilson"` and `"exact"` (the Python tests check them against it).
+//!
+//! A **rate** of events (failures per unit of time at risk, past the tail's start) has
+//! **Garwood's** exact Poisson interval (1936): d events over an exposure E give
+//! `[χ²(α/2; 2d) / 2E, χ²(1 − α/2; 2d + 2) / 2E]`, `χ²(q; ν)` the q-quantile of the χ²
+//! distribution of ν degrees of freedom (the lower end 0 at d = 0): what
+//! `scipy.stats.chi2.ppf` gives.
 
-use statrs::distribution::{Beta, ContinuousCDF, Normal};
+use statrs::distribution::{Beta, ChiSquared, ContinuousCDF, Normal};
 
 /// A confidence interval [lo, hi] of a probability.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -49,6 +55,29 @@ pub fn wilson(k: u64, n: u64, confidence: f64) -> Option<Interval> {
     Some(Interval {
         lo: if k == 0.0 { 0.0 } else { centre - half },
         hi: if k == n { 1.0 } else { centre + half },
+    })
+}
+
+/// Garwood's exact interval of the rate of `events` Poisson events over `exposure` at
+/// `confidence`; `None` when the exposure is not positive.
+pub fn garwood(events: u64, exposure: f64, confidence: f64) -> Option<Interval> {
+    if exposure.is_nan() || exposure <= 0.0 {
+        return None;
+    }
+    let alpha = 1.0 - confidence;
+    let quantile = |q: f64, freedom: f64| {
+        ChiSquared::new(freedom)
+            .expect("the degrees of freedom are positive")
+            .inverse_cdf(q)
+    };
+    let d = events as f64;
+    Some(Interval {
+        lo: if events == 0 {
+            0.0
+        } else {
+            quantile(0.5 * alpha, 2.0 * d) / (2.0 * exposure)
+        },
+        hi: quantile(1.0 - 0.5 * alpha, 2.0 * d + 2.0) / (2.0 * exposure),
     })
 }
 
@@ -148,6 +177,49 @@ mod tests {
         assert!((binomial_cdf(k, n, cp.hi) - 0.025).abs() < 1e-10);
         // At lo, P(K ≥ k) = α/2.
         assert!((1.0 - binomial_cdf(k - 1, n, cp.lo) - 0.025).abs() < 1e-10);
+    }
+
+    /// Garwood's intervals against SciPy 1.17.1's `chi2.ppf(α/2, 2d)/2E` and
+    /// `chi2.ppf(1 − α/2, 2d + 2)/2E`, to 1e-10 relative.
+    #[test]
+    fn garwoods_interval_is_scipys() {
+        let scipy: [(u64, f64, f64, [f64; 2]); 5] = [
+            (0, 1000.0, 0.95, [0.0, 0.003688879454113935]),
+            (1, 250.0, 0.95, [0.0001012712319371596, 0.02228657356375559]),
+            (
+                7,
+                3000.0,
+                0.95,
+                [0.000938121017173289, 0.004807558453900792],
+            ),
+            (
+                40,
+                12345.6,
+                0.9,
+                [0.0024458705283133043, 0.004217645891259796],
+            ),
+            (
+                250,
+                1e5,
+                0.99,
+                [0.002111516824311639, 0.0029368468832742987],
+            ),
+        ];
+        for (d, exposure, c, [lo, hi]) in scipy {
+            let g = garwood(d, exposure, c).unwrap();
+            for (ours, theirs) in [(g.lo, lo), (g.hi, hi)] {
+                assert!(
+                    (ours - theirs).abs() <= 1e-10 * theirs.max(1e-6),
+                    "{d} over {exposure}: {ours} against scipy's {theirs}"
+                );
+            }
+            assert!(g.lo <= d as f64 / exposure && d as f64 / exposure < g.hi);
+        }
+        // At d = 0 the upper end is −ln(α/2)/E (χ² of 2 degrees of freedom is exponential).
+        let g = garwood(0, 500.0, 0.95).unwrap();
+        let exact = -(0.025_f64.ln()) / 500.0;
+        assert!((g.hi / exact - 1.0).abs() < 1e-10, "{g:?}");
+        assert_eq!(garwood(3, 0.0, 0.95), None);
     }
 
     /// P(K ≤ k) for K binomial(n, p), summed term by term.

@@ -367,3 +367,192 @@ fn bad_settings_are_refused_by_name() {
     .validate()
     .is_ok());
 }
+
+/// The first realisations' self-check: each is its sea on pitch alone from pitch's stationary
+/// response, so its mean square of x is the closed-form response's, sampled at the same steps,
+/// to RK4's error; pooled, the σ's meet their closed forms within their standard errors, and
+/// a sea of the wrong size is many standard errors off.
+#[test]
+fn the_self_check_meets_the_closed_forms_and_catches_a_sea_of_the_wrong_size() {
+    let spec = SeawaySpec {
+        self_check: 20,
+        ..study(24, 0.03)
+    };
+    let seaway = spec.validate().unwrap();
+    let result = seaway.run(Control::default());
+    let checked: Vec<&Realisation> = result
+        .realisations
+        .iter()
+        .filter(|r| r.self_check.is_some())
+        .collect();
+    assert_eq!(checked.len(), 20);
+    assert!(checked
+        .iter()
+        .enumerate()
+        .all(|(i, r)| r.realisation == i as u64));
+    let response = PitchResponse::of(&spec.base.params);
+    let dt = spec.base.dt;
+    for r in &checked[..3] {
+        let sea = seaway.sea_state().realisation(r.realisation);
+        let steps = (spec.base.t_end / dt).round() as u64;
+        let (mut square, mut crossings, mut before) = (0.0, 0, 0.0);
+        for k in 0..=steps {
+            let t = k as f64 * dt;
+            let x: f64 = sea
+                .components()
+                .iter()
+                .map(|c| {
+                    (response.transfer(c.omega)
+                        * nalgebra::Complex::from_polar(c.amplitude, c.omega * t + c.phase))
+                    .re
+                })
+                .sum();
+            if k > 0 {
+                square += x * x * dt;
+                crossings += u64::from(before <= 0.0 && x > 0.0);
+            }
+            before = x;
+        }
+        let check = r.self_check.unwrap();
+        let closed_form = square / spec.base.t_end;
+        assert!(
+            (check.mean_square / closed_form - 1.0).abs() < 1e-6,
+            "{} against {closed_form}",
+            check.mean_square
+        );
+        assert_eq!(check.zero_upcrossings, crossings);
+        assert_eq!((check.time, check.left_domain), (spec.base.t_end, None));
+    }
+    let check = result.self_check.unwrap();
+    assert_eq!((check.realisations, check.left_domain), (20, 0));
+    assert_eq!(
+        check.expected,
+        response.expected(seaway.sea_state()).unwrap()
+    );
+    // The pooled σ_x and its delta-method error, from the realisations.
+    let squares: Vec<f64> = checked
+        .iter()
+        .map(|r| r.self_check.unwrap().mean_square)
+        .collect();
+    let mean = squares.iter().sum::<f64>() / 20.0;
+    let spread = squares.iter().map(|s| (s - mean).powi(2)).sum::<f64>() / 19.0;
+    assert!((check.sigma_x.ensemble - mean.sqrt()).abs() < 1e-15);
+    let se = (spread / 20.0).sqrt() / (2.0 * mean.sqrt());
+    assert!((check.sigma_x.standard_error.unwrap() - se).abs() < 1e-15 * se.max(1.0));
+    // (Rice's rate by its z-score too: 20 records of T = 400 count too few zeros for the
+    // few parts in 10⁴ by which these non-Gaussian records miss it to show.)
+    for (name, q) in check.quantities() {
+        let z = q.z().unwrap();
+        assert!(z.abs() < 3.0, "{name}: {q:?}, z = {z}");
+    }
+    let rice = check.zero_upcrossing_rate;
+    assert!(rice.relative_difference().abs() < 5e-3, "{rice:?}");
+    assert!(check.passed(), "{check:?}");
+    // The same realisations judged as if the sea state were twice as strong (a variance off
+    // by 4, as a one-sided spectrum taken for a two-sided one is off by 2): failed.
+    let doubled = SeawaySpec {
+        sea: SeaSpec {
+            spectrum: Jonswap::standard(0.06, 1.02).unwrap(),
+            ..spec.sea
+        },
+        ..spec.clone()
+    }
+    .validate()
+    .unwrap();
+    let wrong = SelfCheck::of(&doubled, &result.realisations).unwrap();
+    assert!(wrong.sigma_x.z().unwrap() < -8.0, "{wrong:?}");
+    assert!(!wrong.passed());
+    // And as if the model's pitch frequency were 2π times its own (Hz taken for rad/s):
+    // Rice's rate is off, and so is the check.
+    let mut hertz = spec.clone();
+    hertz.base.params.omega1 *= std::f64::consts::TAU;
+    let wrong = SelfCheck::of(&hertz.validate().unwrap(), &result.realisations).unwrap();
+    assert!(
+        wrong.zero_upcrossing_rate.relative_difference() < -0.2,
+        "{wrong:?}"
+    );
+    assert!(!wrong.passed());
+    // Each part is in the table and the report.
+    let text = result.report().unwrap();
+    assert!(
+        text.contains("self-check on the no-roll plane (20 realisations")
+            && text.contains("z = ")
+            && !text.contains("FAILED"),
+        "{text}"
+    );
+    // None checked: no self-check, and the report says why.
+    let unchecked = SeawaySpec {
+        self_check: 0,
+        ..study(2, 0.03)
+    }
+    .validate()
+    .unwrap()
+    .run(Control::default());
+    assert_eq!(unchecked.self_check, None);
+    assert!(unchecked
+        .report()
+        .unwrap()
+        .contains("no self-check (--self-check 0)"));
+}
+
+/// The tail rate from lifetimes of known law: exponential ones (rate 0.004 past t0 = 100,
+/// censored at 1000) give a rate whose Garwood interval holds 0.004 and a Kolmogorov–Smirnov
+/// test that does not reject; failures bunched at one time are rejected.
+#[test]
+fn the_tail_rate_is_the_failures_over_the_time_at_risk_and_its_test_sees_a_bunch() {
+    use rand::{Rng, SeedableRng};
+    let spec = SeawaySpec {
+        tail_from: Some(100.0),
+        ..study(400, 0.03)
+    };
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+    let exponential: Vec<Lifetime> = (0..400)
+        .map(|i| {
+            // A quarter fail early, before t0: they are not in the tail.
+            let time = if i % 4 == 0 {
+                50.0
+            } else {
+                100.0 - (1.0 - rng.random::<f64>()).ln() / 0.004
+            };
+            Lifetime {
+                time: time.min(1000.0),
+                censored: time >= 1000.0,
+            }
+        })
+        .collect();
+    let tail = TailRate::of(&exponential, &spec);
+    let past: Vec<&Lifetime> = exponential.iter().filter(|l| l.time > 100.0).collect();
+    let failures = past.iter().filter(|l| !l.censored).count() as u64;
+    let exposure: f64 = past.iter().map(|l| l.time - 100.0).sum();
+    assert_eq!(
+        (tail.tail_from, tail.failures, tail.exposure),
+        (100.0, failures, exposure)
+    );
+    assert_eq!(tail.rate, Some(failures as f64 / exposure));
+    assert_eq!(tail.garwood, garwood(failures, exposure, 0.95));
+    let g = tail.garwood.unwrap();
+    assert!(g.lo < 0.004 && 0.004 < g.hi, "{tail:?}");
+    assert!(tail.ks_p_value.unwrap() > 0.05, "{tail:?}");
+    // The same number of failures, all in [500, 510]: not a constant rate.
+    let bunched: Vec<Lifetime> = (0..300)
+        .map(|i| Lifetime {
+            time: 500.0 + (i % 10) as f64,
+            censored: false,
+        })
+        .chain((0..100).map(|_| Lifetime {
+            time: 1000.0,
+            censored: true,
+        }))
+        .collect();
+    let tail = TailRate::of(&bunched, &spec);
+    assert!(tail.ks_p_value.unwrap() < 0.01, "{tail:?}");
+    assert!(tail.ks_distance.unwrap() > 0.3, "{tail:?}");
+    // Too few failures for the test: the rate and its interval alone.
+    let few: Vec<Lifetime> = bunched[295..].to_vec();
+    let tail = TailRate::of(&few, &spec);
+    assert_eq!(
+        (tail.failures, tail.ks_distance, tail.ks_p_value),
+        (5, None, None)
+    );
+    assert!(tail.garwood.is_some());
+}
