@@ -354,6 +354,7 @@ fn ctrl_c_prints_the_command_that_resumes_and_that_command_finishes_the_work() {
                 "survival.csv",
                 "upcrossings.csv",
                 "selfcheck.csv",
+                "spectra.csv",
                 "png",
             ],
         ),

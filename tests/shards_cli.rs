@@ -193,6 +193,13 @@ fn a_sharded_seaway_study_merges_into_the_single_process_outputs() {
             "5",
         ],
         3,
-        &["", ".exposure", ".survival", ".upcrossings", ".selfcheck"],
+        &[
+            "",
+            ".exposure",
+            ".survival",
+            ".upcrossings",
+            ".selfcheck",
+            ".spectra",
+        ],
     );
 }

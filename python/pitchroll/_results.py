@@ -405,8 +405,9 @@ class SeawayResult(Result):
     amplitude); ``exposure`` (the probability of a failure by each exposure time, with its
     Wilson and Clopper–Pearson intervals) and ``survival`` (P(no failure by t), Kaplan–Meier,
     with Greenwood's standard error), ``upcrossings`` (the rate of upcrossings of |φ|
-    through each level) and ``selfcheck`` (the no-roll plane's σ_x, σ_ẋ and zeros' rate
-    against their closed forms) are the companion tables; ``summary`` holds them with the
+    through each level), ``selfcheck`` (the no-roll plane's σ_x, σ_ẋ and zeros' rate
+    against their closed forms) and ``spectra`` (Welch's spectra of x and φ beside the
+    forcing's and pitch's linear response) are the companion tables; ``summary`` holds them with the
     tail rate."""
 
     @property
@@ -424,6 +425,14 @@ class SeawayResult(Result):
         """The rate of upcrossings of |φ| through each level, pooled over the realisations,
         with its standard error."""
         return self.tables["upcrossings"]
+
+    @property
+    def spectra(self) -> Dict[str, np.ndarray]:
+        """The spectra at the bins ``omega``: the forcing's ``forcing_S``, pitch's linear
+        response ``linear_pitch_H2S`` and the same seen through the estimates' window
+        (``linear_pitch_windowed``), and Welch's estimates pooled over the realisations of x
+        (``pitch``), φ (``roll``) and the self-check's x (``check_pitch``)."""
+        return self.tables["spectra"]
 
     @property
     def selfcheck(self) -> Dict[str, np.ndarray]:

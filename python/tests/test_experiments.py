@@ -233,11 +233,12 @@ def test_a_seaway_study_is_the_command_lines_and_its_intervals_are_scipys(cli, t
                       SEAWAY_FLAGS + ["--json", str(tmp_path / "seaway.json")])
     result = pitchroll.seaway(**SEAWAY)
     assert result.kind == "seaway" and result.complete and result.planned == 16
-    for table in ["main", "exposure", "survival", "upcrossings", "selfcheck"]:
+    for table in ["main", "exposure", "survival", "upcrossings", "selfcheck", "spectra"]:
         name = "seaway.csv" if table == "main" else f"seaway.{table}.csv"
         assert_columns_equal(result.tables[table], out / name)
     result.write(csv=tmp_path / "py.csv", png=tmp_path / "py.png", json=tmp_path / "py.json")
-    for name in ["csv", "exposure.csv", "survival.csv", "upcrossings.csv", "selfcheck.csv", "png"]:
+    for name in ["csv", "exposure.csv", "survival.csv", "upcrossings.csv", "selfcheck.csv",
+                 "spectra.csv", "png"]:
         assert (tmp_path / f"py.{name}").read_bytes() == (out / f"seaway.{name}").read_bytes(), name
     assert (tmp_path / "py.json").read_bytes() == (tmp_path / "seaway.json").read_bytes()
     # The summary is the JSON document; its tail rate's Garwood interval is SciPy's χ²'s.
@@ -256,6 +257,11 @@ def test_a_seaway_study_is_the_command_lines_and_its_intervals_are_scipys(cli, t
     assert list(result.selfcheck["quantity"]) == ["sigma_x", "sigma_xdot", "zero_upcrossing_rate"]
     assert all(abs(z) < 4 for z in result.selfcheck["z"])
     assert np.count_nonzero(~np.isnan(result.check_mean_square_x)) == 8
+    # The spectra: the forcing's integrates to the band's share of m0 = (fs/4)².
+    spectra = result.spectra
+    bin_width = spectra["omega"][1]
+    assert spectra["forcing_S"].sum() * bin_width == pytest.approx(
+        summary["band_share"] * (0.03 / 4) ** 2, rel=0.02)
     # The failures by each exposure time, and their intervals as SciPy computes them.
     failed = result.exceedance_t[~np.isnan(result.exceedance_t)]
     assert 0 < len(failed) < 16

@@ -20,12 +20,14 @@
 //! # Ok::<(), pitchroll::SpecError>(())
 //! ```
 
+pub(crate) mod density;
 pub(crate) mod harmonics;
 pub(crate) mod live;
 pub(crate) mod lyapunov;
 pub(crate) mod regime;
 pub(crate) mod spectrum;
 
+pub use density::{window_kernel, Density, Welch};
 pub use harmonics::Harmonics;
 pub use live::{Event, LiveMonitor, Snapshot, CONFIRM_SECTIONS, WINDOW_SECTIONS};
 pub use lyapunov::{ExponentConvergence, ExponentSpectrumFlow, LargestExponentFlow, TangentFlow};

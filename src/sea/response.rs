@@ -115,6 +115,45 @@ impl PitchResponse {
         })
     }
 
+    /// The expected `∫ |H|² S(Ω) k(Ω) dΩ` over the realisations of `state`, as
+    /// [`PitchResponse::expected`] makes the variance (a quadrature over the band, on panels
+    /// at most `panel` wide, or the sum over the bins' centres): the response's density seen
+    /// through a kernel `k` — a window's, for what a Welch estimate of pitch should read.
+    /// `None` as for [`PitchResponse::expected`].
+    pub fn expected_through(
+        &self,
+        state: &SeaState,
+        panel: f64,
+        kernel: &dyn Fn(f64) -> f64,
+    ) -> Option<f64> {
+        let (lo, hi) = state.band();
+        if !(self.c1 > 0.0 || self.omega1 < lo || self.omega1 > hi) {
+            return None;
+        }
+        let spectrum = state.spectrum();
+        Some(match state.spec().spacing {
+            Spacing::Equal => state
+                .bin_edges()
+                .windows(2)
+                .map(|bin| {
+                    let omega = 0.5 * (bin[0] + bin[1]);
+                    self.gain(omega) * spectrum.density(omega) * (bin[1] - bin[0]) * kernel(omega)
+                })
+                .sum(),
+            Spacing::EqualEnergyJitter | Spacing::Jitter => {
+                let peak = spectrum.jonswap().peak;
+                self.integral(
+                    &|omega| spectrum.density(omega) * kernel(omega),
+                    0,
+                    lo,
+                    hi,
+                    panel.min(PANEL * peak),
+                    &[peak],
+                )
+            }
+        })
+    }
+
     /// `∫ |H|² S dΩ` and `∫ Ω²|H|² S dΩ` over the band [lo, hi].
     pub fn band_moments(&self, spectrum: &Spectrum, lo: f64, hi: f64) -> ResponseMoments {
         let panel = PANEL * spectrum.jonswap().peak;
@@ -259,6 +298,41 @@ mod tests {
                     expected.variance
                 );
             }
+        }
+    }
+
+    /// Through a kernel of 1, the variance; through a window's kernel (summed over its
+    /// bins), the variance again: the window keeps the area.
+    #[test]
+    fn a_density_seen_through_a_kernel_keeps_its_variance() {
+        for spacing in [Spacing::EqualEnergyJitter, Spacing::Equal] {
+            let state = SeaSpec {
+                spacing,
+                ..SeaSpec::new(Jonswap::standard(0.02, 1.02).unwrap())
+            }
+            .validate()
+            .unwrap();
+            let variance = PAPER.expected(&state).unwrap().variance;
+            let flat = PAPER.expected_through(&state, 1.0, &|_| 1.0).unwrap();
+            assert!((flat / variance - 1.0).abs() < 1e-13, "{spacing:?}");
+            let (segment, interval) = (512, 0.38);
+            let bin = TAU / (segment as f64 * interval);
+            let seen: f64 = (0..=segment / 2)
+                .map(|k| {
+                    let at = k as f64 * bin;
+                    PAPER
+                        .expected_through(&state, bin / 8.0, &|w| {
+                            crate::analysis::window_kernel(segment, interval, at - w)
+                                + crate::analysis::window_kernel(segment, interval, at + w)
+                        })
+                        .unwrap()
+                })
+                .sum::<f64>()
+                * bin;
+            assert!(
+                (seen / variance - 1.0).abs() < 1e-3,
+                "{spacing:?}: {seen} against {variance}"
+            );
         }
     }
 

@@ -1,10 +1,13 @@
-//! The figure of a seaway study: above, the survival function P(no failure by t) with its
-//! band of ±1.96 Greenwood standard errors; below, the probability of a failure by each
-//! exposure time, with Wilson's interval (solid) and Clopper–Pearson's (dashed, beside it).
+//! The figure of a seaway study: at the top, the survival function P(no failure by t) with
+//! its band of ±1.96 Greenwood standard errors; then the probability of a failure by each
+//! exposure time, with Wilson's interval (solid) and Clopper–Pearson's (dashed, beside it);
+//! at the bottom, the spectra on a logarithmic scale: the forcing's S(Ω), pitch's linear
+//! response |H|²S seen through the estimates' window, the self-check's estimate of it, and
+//! the realisations' pitch and roll.
 
 use super::SeawayResult;
 use crate::experiments::ExperimentResult;
-use crate::figures::plot::{incomplete_note, legend, padded, panel, two_panels, Line, Shape};
+use crate::figures::plot::{incomplete_note, legend, padded, panel, title, Line, Shape};
 use crate::figures::{render, Area, Draw, DrawResult, Figure, FigureError, WIDTH};
 use plotters::prelude::*;
 
@@ -12,17 +15,27 @@ const SURVIVAL: RGBColor = RGBColor(31, 119, 180);
 const BAND: RGBColor = RGBColor(150, 190, 225);
 const WILSON: RGBColor = RGBColor(214, 39, 40);
 const EXACT: RGBColor = RGBColor(120, 120, 120);
+const FORCING: RGBColor = RGBColor(120, 120, 120);
+const LINEAR: RGBColor = RGBColor(44, 160, 44);
+const PITCH: RGBColor = RGBColor(31, 119, 180);
+const ROLL: RGBColor = RGBColor(214, 39, 40);
+/// The spectra panel's depth: this many decades below the highest density.
+const DECADES: f64 = 8.0;
 
 impl Draw for SeawayResult {
     fn figure(&self) -> Result<Figure, FigureError> {
         let title = self.title();
-        render(WIDTH, 1000, |root| draw_on(root, self, &title))
+        render(WIDTH, 1400, |root| draw_on(root, self, &title))
     }
 }
 
 fn draw_on(root: &Area, r: &SeawayResult, title_text: &str) -> DrawResult {
     let note = incomplete_note(&r.completeness);
-    let (panels, leg) = two_panels(root, title_text, note.as_deref())?;
+    root.fill(&WHITE)?;
+    let rest = title(root, title_text, note.as_deref())?;
+    let (_, h) = rest.dim_in_pixel();
+    let (panels, leg) = rest.split_vertically(h - 100);
+    let panels = panels.split_evenly((3, 1));
     let t_end = r.spec.base.t_end;
     let xr = padded(0.0, t_end, 0.02);
     // The survival, a staircase from (0, 1), and its band.
@@ -79,6 +92,7 @@ fn draw_on(root: &Area, r: &SeawayResult, title_text: &str) -> DrawResult {
         &points,
         &bars,
     )?;
+    spectra_panel(&panels[2], r)?;
     let threshold = crate::work::number(r.spec.threshold_degrees());
     legend(
         &leg,
@@ -91,6 +105,59 @@ fn draw_on(root: &Area, r: &SeawayResult, title_text: &str) -> DrawResult {
             (Shape::Block, BAND, "±1.96 Greenwood SE".to_owned()),
             (Shape::Dot, WILSON, "k/n, Wilson's interval".to_owned()),
             (Shape::Block, EXACT, "Clopper–Pearson's (exact)".to_owned()),
+            (Shape::Block, FORCING, "forcing S(Ω) (dashed)".to_owned()),
+            (
+                Shape::Block,
+                LINEAR,
+                "|H|²S seen through the window".to_owned(),
+            ),
+            (Shape::Block, LINEAR, "self-check's x (dashed)".to_owned()),
+            (Shape::Block, PITCH, "x".to_owned()),
+            (Shape::Block, ROLL, "φ".to_owned()),
         ],
+    )
+}
+
+/// The spectra, as log₁₀ of the densities, up to the band's top.
+fn spectra_panel(area: &Area, r: &SeawayResult) -> DrawResult {
+    let s = &r.spectra;
+    let (_, top) = r.spec.sea.band();
+    let curves: Vec<(&[f64], RGBColor, bool)> = [
+        (Some(&s.forcing), FORCING, true),
+        (s.linear_pitch_windowed.as_ref(), LINEAR, false),
+        (s.check_pitch.as_ref(), LINEAR, true),
+        (s.pitch.as_ref(), PITCH, false),
+        (s.roll.as_ref(), ROLL, false),
+    ]
+    .into_iter()
+    .filter_map(|(v, colour, dashed)| v.map(|v| (v.as_slice(), colour, dashed)))
+    .collect();
+    let highest = curves
+        .iter()
+        .flat_map(|(v, ..)| v.iter().copied())
+        .fold(f64::MIN_POSITIVE, f64::max)
+        .log10();
+    let floor = highest - DECADES;
+    let lines: Vec<Line> = curves
+        .iter()
+        .map(|(v, colour, dashed)| {
+            let points = s
+                .omega
+                .iter()
+                .zip(v.iter())
+                .filter(|(w, _)| **w <= 1.05 * top)
+                .map(|(&w, &d)| (w, if d > 0.0 { d.log10().max(floor) } else { floor }))
+                .collect();
+            (points, *colour, *dashed)
+        })
+        .collect();
+    panel(
+        area,
+        padded(0.0, 1.05 * top, 0.01),
+        padded(floor, highest, 0.04),
+        "Ω",
+        "log₁₀ spectral density",
+        &[],
+        &lines,
     )
 }

@@ -28,6 +28,13 @@
 //!   at a constant rate, and the probability at a longer exposure than was run should not be
 //!   extrapolated as `1 − e^{−λT}`.
 //!
+//! - **the spectra of x and φ**, Welch's estimates ([`crate::analysis::density`]: Hann
+//!   windows of [`SPECTRUM_SEGMENT`] samples overlapping by half, x and φ sampled at an
+//!   interval whose Nyquist frequency is twice the band's top) pooled over the realisations'
+//!   segments (those completed before a failure), beside the forcing's spectrum S(Ω) and
+//!   pitch's linear response to it, `|H|²S`; and, from the self-check's runs, that of pitch on
+//!   the no-roll plane, the linear response itself seen through the window.
+//!
 //! **A self-check in every study.** The first [`SeawaySpec::self_check`] realisations also
 //! drive a second run, on the no-roll plane (the sea on pitch alone, so that the plane is
 //! invariant), started on pitch's stationary linear response ([`PitchResponse`]): pitch is
@@ -59,6 +66,7 @@ use super::transient::statistics::{
 };
 use super::ExperimentSpec;
 use super::{Experiment, ExperimentResult, Plan};
+use crate::analysis::{density, Density, Welch};
 use crate::model::forcing::Harmonic;
 use crate::model::lanes::LaneModel;
 use crate::model::ship::ShipSpec;
@@ -78,6 +86,8 @@ const REALISATIONS_PER_THREAD: usize = 8;
 pub const DEFAULT_LEVELS_DEGREES: [f64; 5] = [10.0, 15.0, 20.0, 25.0, 30.0];
 /// The default confidence of the intervals.
 pub const DEFAULT_CONFIDENCE: f64 = 0.95;
+/// The samples in a segment of the spectra's estimates.
+pub const SPECTRUM_SEGMENT: usize = 512;
 /// The realisations checked on the no-roll plane by default (see [`SeawaySpec::self_check`]).
 pub const DEFAULT_SELF_CHECK: u64 = 100;
 /// The z-score of σ_x or σ_ẋ beyond which the report says the self-check failed.
@@ -212,6 +222,7 @@ impl SeawaySpec {
         Ok(Seaway {
             spec: self.clone(),
             state,
+            sampling: Sampling::of(hi, self.base.dt),
             run,
             model: ModelChoice::of(self.ship.as_ref()),
         })
@@ -246,11 +257,35 @@ fn listed(values: &[f64]) -> String {
         .join(",")
 }
 
+/// How x and φ are sampled for their spectra: every `stride` steps, at an interval whose
+/// Nyquist frequency is at least twice the band's top.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Sampling {
+    stride: u64,
+    interval: f64,
+}
+
+impl Sampling {
+    fn of(band_top: f64, dt: f64) -> Self {
+        let stride = ((std::f64::consts::PI / (2.0 * band_top * dt)).floor() as u64).max(1);
+        Self {
+            stride,
+            interval: stride as f64 * dt,
+        }
+    }
+
+    /// An estimator fed at this sampling.
+    fn welch(&self) -> Welch {
+        Welch::new(SPECTRUM_SEGMENT, self.interval)
+    }
+}
+
 /// A checked seaway study, ready to run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Seaway {
     spec: SeawaySpec,
     state: SeaState,
+    sampling: Sampling,
     /// The run every realisation drives (the pendulum's; the ship's through `model`).
     run: Run,
     model: ModelChoice,
@@ -303,8 +338,14 @@ impl WithModel for Realise<'_> {
         let (mut max_roll, mut max_pitch) = (0.0_f64, 0.0_f64);
         // The previous sample from the spin-up on: its time and |φ|.
         let mut before: Option<(f64, f64)> = None;
+        let sampling = self.seaway.sampling;
+        let (mut pitch_welch, mut roll_welch) = (sampling.welch(), sampling.welch());
         let outcome = run.simulate(
-            &mut |_step, t: f64, y: &crate::model::State| {
+            &mut |step, t: f64, y: &crate::model::State| {
+                if step % sampling.stride == 0 {
+                    pitch_welch.push(y[crate::model::X]);
+                    roll_welch.push(y[crate::model::PHI]);
+                }
                 let roll = y[crate::model::PHI].abs();
                 max_roll = max_roll.max(roll);
                 max_pitch = max_pitch.max(y[crate::model::X].abs());
@@ -347,6 +388,10 @@ impl WithModel for Realise<'_> {
             time_above,
             counted_for: (end - spec.spin_up).max(0.0),
             self_check,
+            spectra: Some(Spectra {
+                pitch: pitch_welch.finish(),
+                roll: roll_welch.finish(),
+            }),
         })
     }
 }
@@ -368,9 +413,14 @@ impl Realise<'_> {
             .expect("the step was checked against the band's top at validation");
         let (mut square, mut rate_square, mut upcrossings) = (0.0, 0.0, 0_u64);
         let mut before: Option<(f64, f64)> = None;
+        let sampling = self.seaway.sampling;
+        let mut welch = sampling.welch();
         let outcome = run.simulate(
-            &mut |_step, t: f64, y: &crate::model::State| {
+            &mut |step, t: f64, y: &crate::model::State| {
                 let (x, xd) = (y[crate::model::X], y[crate::model::X_DOT]);
+                if step % sampling.stride == 0 {
+                    welch.push(x);
+                }
                 if let Some((t_before, x_before)) = before {
                     square += x * x * (t - t_before);
                     rate_square += xd * xd * (t - t_before);
@@ -389,6 +439,7 @@ impl Realise<'_> {
                 zero_upcrossings: upcrossings,
                 time,
                 left_domain: None,
+                pitch_spectrum: Some(welch.finish()),
             }),
             Ending::Capsized { t } | Ending::Diverged { t, .. } => Some(PitchCheck {
                 mean_square: f64::NAN,
@@ -396,6 +447,7 @@ impl Realise<'_> {
                 zero_upcrossings: upcrossings,
                 time,
                 left_domain: Some(t),
+                pitch_spectrum: None,
             }),
         }
     }
@@ -403,7 +455,7 @@ impl Realise<'_> {
 
 /// What a realisation's self-check on the no-roll plane measured, from t = 0 (the run starts
 /// stationary) to `t_end`.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PitchCheck {
     /// The time average of x², each step's end weighted by its length.
     pub mean_square: f64,
@@ -416,6 +468,18 @@ pub struct PitchCheck {
     /// The time the run left the model's domain (the spring collapsed in a sea too violent
     /// for the model): its averages are then not numbers, and it is left out.
     pub left_domain: Option<f64>,
+    /// The periodograms of x (`None` once pooled into the result's spectra, or when the run
+    /// left the domain).
+    pub pitch_spectrum: Option<Density>,
+}
+
+/// A realisation's periodograms of x and φ, to its end or failure.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Spectra {
+    /// Of x.
+    pub pitch: Density,
+    /// Of φ.
+    pub roll: Density,
 }
 
 /// What one realisation did.
@@ -443,6 +507,9 @@ pub struct Realisation {
     pub counted_for: f64,
     /// Its self-check on the no-roll plane (`None`: not one of those checked).
     pub self_check: Option<PitchCheck>,
+    /// Its periodograms (`None` once pooled into the result's spectra: a result keeps the
+    /// pooled ones alone, so that its memory does not grow by a spectrum a realisation).
+    pub spectra: Option<Spectra>,
 }
 
 impl Plan for Seaway {
@@ -465,7 +532,13 @@ impl Plan for Seaway {
     }
 
     fn companion_tables(&self) -> &'static [&'static str] {
-        &["exposure", "survival", "upcrossings", "selfcheck"]
+        &[
+            "exposure",
+            "survival",
+            "upcrossings",
+            "selfcheck",
+            "spectra",
+        ]
     }
 }
 
@@ -585,6 +658,8 @@ pub struct SeawayResult {
     pub upcrossings: Vec<Upcrossings>,
     /// The failures' rate past the tail's start.
     pub tail: TailRate,
+    /// The pooled spectra of x and φ, beside the forcing's and pitch's linear response.
+    pub spectra: PooledSpectra,
     /// The self-check against pitch's linear response (`None` when no realisation present was
     /// checked, or when the response has no finite variance: undamped pitch resonant in the
     /// band).
@@ -595,7 +670,8 @@ pub struct SeawayResult {
 
 impl SeawayResult {
     /// The result of `seaway` from the realisations present.
-    fn of(seaway: &Seaway, realisations: Vec<Realisation>) -> Self {
+    fn of(seaway: &Seaway, mut realisations: Vec<Realisation>) -> Self {
+        let spectra = PooledSpectra::of(seaway, &mut realisations);
         let spec = &seaway.spec;
         let t_end = spec.base.t_end;
         let exposures = spec
@@ -667,6 +743,7 @@ impl SeawayResult {
             band_share: seaway.state.band_share(),
             upcrossings,
             tail,
+            spectra,
             self_check,
             completeness: Completeness {
                 planned: spec.realisations as usize,
@@ -675,6 +752,97 @@ impl SeawayResult {
             realisations,
             exposures,
             survival,
+        }
+    }
+}
+
+/// The spectra of x and φ pooled over the realisations (Welch's estimates, see the module's
+/// documentation), at the bins `omega`, beside the forcing's and pitch's linear response.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PooledSpectra {
+    /// The bins' angular frequencies, 0 to the Nyquist frequency.
+    pub omega: Vec<f64>,
+    /// The sampling interval of x and φ.
+    pub interval: f64,
+    /// The forcing's spectrum S(Ω) (0 outside the band, where the sea has no component).
+    pub forcing: Vec<f64>,
+    /// Pitch's linear response to it on the no-roll plane, `|H(Ω)|² S(Ω)`.
+    pub linear_pitch: Vec<f64>,
+    /// The same seen through the estimates' window: what the self-check's estimate of pitch
+    /// should read, the resonance narrower than a bin spread over the window's lobe (`None`:
+    /// undamped pitch resonant in the band).
+    pub linear_pitch_windowed: Option<Vec<f64>>,
+    /// The segments of the realisations' spectra.
+    pub segments: u32,
+    /// Their pooled spectrum of x (`None` with no segment: runs shorter than a segment).
+    pub pitch: Option<Vec<f64>>,
+    /// Of φ.
+    pub roll: Option<Vec<f64>>,
+    /// The segments of the self-check's runs.
+    pub check_segments: u32,
+    /// Their pooled spectrum of x, on the no-roll plane.
+    pub check_pitch: Option<Vec<f64>>,
+}
+
+impl PooledSpectra {
+    /// The realisations' spectra pooled, and taken out of them.
+    fn of(seaway: &Seaway, realisations: &mut [Realisation]) -> Self {
+        let bins = SPECTRUM_SEGMENT / 2 + 1;
+        let (mut pitch, mut roll, mut check) = (
+            Density::empty(bins),
+            Density::empty(bins),
+            Density::empty(bins),
+        );
+        for r in realisations.iter_mut() {
+            if let Some(s) = r.spectra.take() {
+                pitch.add(&s.pitch);
+                roll.add(&s.roll);
+            }
+            if let Some(c) = r.self_check.as_mut().and_then(|c| c.pitch_spectrum.take()) {
+                check.add(&c);
+            }
+        }
+        let interval = seaway.sampling.interval;
+        let omega = density::frequencies(SPECTRUM_SEGMENT, interval);
+        let (lo, hi) = seaway.state.band();
+        let spectrum = seaway.state.spectrum();
+        let forcing: Vec<f64> = omega
+            .iter()
+            .map(|&w| {
+                if (lo..=hi).contains(&w) {
+                    spectrum.density(w)
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let response = PitchResponse::of(&seaway.spec.base.params);
+        let bin = omega[1];
+        let windowed = omega
+            .iter()
+            .map(|&at| {
+                let kernel = |w: f64| {
+                    density::window_kernel(SPECTRUM_SEGMENT, interval, at - w)
+                        + density::window_kernel(SPECTRUM_SEGMENT, interval, at + w)
+                };
+                response.expected_through(&seaway.state, bin / 8.0, &kernel)
+            })
+            .collect();
+        Self {
+            linear_pitch_windowed: windowed,
+            linear_pitch: omega
+                .iter()
+                .zip(&forcing)
+                .map(|(&w, s)| response.gain(w) * s)
+                .collect(),
+            omega,
+            interval,
+            forcing,
+            segments: pitch.segments,
+            pitch: pitch.mean(),
+            roll: roll.mean(),
+            check_segments: check.segments,
+            check_pitch: check.mean(),
         }
     }
 }
@@ -823,13 +991,8 @@ impl SelfCheck {
                 expected: expected.sqrt(),
             }
         };
-        let count: u64 = inside.iter().map(|c| c.zero_upcrossings).sum();
-        let time: f64 = inside.iter().map(|c| c.time).sum();
-        let rate = count as f64 / time;
-        let squares: f64 = inside
-            .iter()
-            .map(|c| (c.zero_upcrossings as f64 - rate * c.time).powi(2))
-            .sum();
+        let (_, _, rate, standard_error) =
+            pooled_rate(inside.iter().map(|c| (c.zero_upcrossings, c.time)));
         Some(SelfCheck {
             realisations: inside.len() as u64,
             left_domain: (checks.len() - inside.len()) as u64,
@@ -837,9 +1000,8 @@ impl SelfCheck {
             sigma_x: sigma(&|c| c.mean_square, expected.variance),
             sigma_x_rate: sigma(&|c| c.rate_mean_square, expected.rate_variance),
             zero_upcrossing_rate: Checked {
-                ensemble: rate,
-                standard_error: (inside.len() >= 2)
-                    .then(|| (n / (n - 1.0) * squares).sqrt() / time),
+                ensemble: rate?,
+                standard_error,
                 expected: expected.rice_rate(),
             },
         })
@@ -987,18 +1149,12 @@ impl SeawayResult {
 
 /// The pooled upcrossing rate through level number `i` (`level_degrees`) of `realisations`.
 fn upcrossing_rate(level_degrees: f64, i: usize, realisations: &[Realisation]) -> Upcrossings {
-    let count: u64 = realisations.iter().map(|r| r.upcrossings[i]).sum();
-    let time: f64 = realisations.iter().map(|r| r.counted_for).sum();
-    let above: f64 = realisations.iter().map(|r| r.time_above[i]).sum();
-    let rate = (time > 0.0).then(|| count as f64 / time);
-    let n = realisations.len() as f64;
-    let standard_error = rate.filter(|_| realisations.len() >= 2).map(|rate| {
-        let squares: f64 = realisations
+    let (count, time, rate, standard_error) = pooled_rate(
+        realisations
             .iter()
-            .map(|r| (r.upcrossings[i] as f64 - rate * r.counted_for).powi(2))
-            .sum();
-        (n / (n - 1.0) * squares).sqrt() / time
-    });
+            .map(|r| (r.upcrossings[i], r.counted_for)),
+    );
+    let above: f64 = realisations.iter().map(|r| r.time_above[i]).sum();
     Upcrossings {
         level_degrees,
         count,
@@ -1007,6 +1163,26 @@ fn upcrossing_rate(level_degrees: f64, i: usize, realisations: &[Realisation]) -
         standard_error,
         time_fraction_above: (time > 0.0).then(|| above / time),
     }
+}
+
+/// The rate of events pooled over records of (count cᵢ, time Tᵢ): Σcᵢ, ΣTᵢ, ν = Σcᵢ/ΣTᵢ
+/// (`None` with no time) and the ratio estimator's standard error
+/// `√(n/(n−1) · Σ (cᵢ − ν Tᵢ)²) / ΣTᵢ` (`None` with fewer than two records).
+fn pooled_rate(
+    records: impl Iterator<Item = (u64, f64)> + Clone,
+) -> (u64, f64, Option<f64>, Option<f64>) {
+    let (count, time, n) = records
+        .clone()
+        .fold((0_u64, 0.0, 0_usize), |(c, t, n), (ci, ti)| {
+            (c + ci, t + ti, n + 1)
+        });
+    let rate = (time > 0.0).then(|| count as f64 / time);
+    let standard_error = rate.filter(|_| n >= 2).map(|rate| {
+        let squares: f64 = records.map(|(c, t)| (c as f64 - rate * t).powi(2)).sum();
+        let n = n as f64;
+        (n / (n - 1.0) * squares).sqrt() / time
+    });
+    (count, time, rate, standard_error)
 }
 
 impl ExperimentResult for SeawayResult {
@@ -1159,6 +1335,31 @@ impl ExperimentResult for SeawayResult {
                         optional(u.rate),
                         optional(u.standard_error),
                         optional(u.time_fraction_above),
+                    ]
+                })),
+            },
+            Table {
+                companion: Some("spectra"),
+                header: columns(&[
+                    "omega",
+                    "forcing_S",
+                    "linear_pitch_H2S",
+                    "linear_pitch_windowed",
+                    "pitch",
+                    "roll",
+                    "check_pitch",
+                ]),
+                rows: Box::new(self.spectra.omega.iter().enumerate().map(|(k, &w)| {
+                    let s = &self.spectra;
+                    let bin = |v: &Option<Vec<f64>>| optional(v.as_ref().map(|v| v[k]));
+                    vec![
+                        number(w),
+                        number(s.forcing[k]),
+                        number(s.linear_pitch[k]),
+                        bin(&s.linear_pitch_windowed),
+                        bin(&s.pitch),
+                        bin(&s.roll),
+                        bin(&s.check_pitch),
                     ]
                 })),
             },

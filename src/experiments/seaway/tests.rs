@@ -1,5 +1,6 @@
 use super::statistics::{clopper_pearson, wilson};
 use super::*;
+use crate::analysis::Density;
 use crate::model::{Params, State};
 use crate::sea::{Jonswap, SeaSpec};
 use crate::work::Completeness;
@@ -413,7 +414,7 @@ fn the_self_check_meets_the_closed_forms_and_catches_a_sea_of_the_wrong_size() {
             }
             before = x;
         }
-        let check = r.self_check.unwrap();
+        let check = r.self_check.as_ref().unwrap();
         let closed_form = square / spec.base.t_end;
         assert!(
             (check.mean_square / closed_form - 1.0).abs() < 1e-6,
@@ -432,7 +433,7 @@ fn the_self_check_meets_the_closed_forms_and_catches_a_sea_of_the_wrong_size() {
     // The pooled σ_x and its delta-method error, from the realisations.
     let squares: Vec<f64> = checked
         .iter()
-        .map(|r| r.self_check.unwrap().mean_square)
+        .map(|r| r.self_check.as_ref().unwrap().mean_square)
         .collect();
     let mean = squares.iter().sum::<f64>() / 20.0;
     let spread = squares.iter().map(|s| (s - mean).powi(2)).sum::<f64>() / 19.0;
@@ -472,6 +473,51 @@ fn the_self_check_meets_the_closed_forms_and_catches_a_sea_of_the_wrong_size() {
         "{wrong:?}"
     );
     assert!(!wrong.passed());
+    // The check runs' spectrum of x is the linear response seen through the window: its
+    // power over [0.9, 1.1] (the resonance) and over [1.2, 2] against the closed form's, within
+    // four standard errors of the realisations' spread.
+    let spectra = &result.spectra;
+    let windowed = spectra.linear_pitch_windowed.as_ref().unwrap();
+    let bin = spectra.omega[1];
+    let band_power = |density: &[f64], (lo, hi): (f64, f64)| -> f64 {
+        spectra
+            .omega
+            .iter()
+            .zip(density)
+            .filter(|(w, _)| (lo..=hi).contains(*w))
+            .map(|(_, s)| s * bin)
+            .sum()
+    };
+    let ctl = Control::default();
+    let per_realisation: Vec<Density> = (0..20)
+        .map(|r| {
+            let done = seaway.realisation(r, &ctl).unwrap();
+            done.self_check.unwrap().pitch_spectrum.unwrap()
+        })
+        .collect();
+    let mut pooled = Density::empty(windowed.len());
+    per_realisation.iter().for_each(|d| pooled.add(d));
+    assert_eq!(spectra.check_pitch, pooled.mean(), "pooled in order");
+    assert_eq!(spectra.check_segments, pooled.segments);
+    for band in [(0.9, 1.1), (1.2, 2.0)] {
+        let powers: Vec<f64> = per_realisation
+            .iter()
+            .map(|d| band_power(&d.mean().unwrap(), band))
+            .collect();
+        let mean = powers.iter().sum::<f64>() / 20.0;
+        let se = (powers.iter().map(|p| (p - mean).powi(2)).sum::<f64>() / 19.0 / 20.0).sqrt();
+        let expected = band_power(windowed, band);
+        assert!(
+            (mean - expected).abs() < 4.0 * se,
+            "{band:?}: {mean} ± {se} against {expected}"
+        );
+    }
+    // Its whole area is pitch's variance (the window keeps the area, to the band's edges).
+    let area: f64 = windowed.iter().sum::<f64>() * bin;
+    assert!(
+        (area / check.expected.variance - 1.0).abs() < 2e-3,
+        "{area}"
+    );
     // Each part is in the table and the report.
     let text = result.report().unwrap();
     assert!(
