@@ -85,7 +85,11 @@ pub fn window_kernel(segment: usize, interval: f64, nu: f64) -> f64 {
     interval * w.norm_sqr() / (TAU * 0.375 * l)
 }
 
-/// Welch's estimator at work on one signal: the samples of the segment being filled.
+/// Welch's estimator at work on one signal: the samples of the segment being filled. Its
+/// segments overlap by half, are Hann-windowed with their mean removed, and give one-sided
+/// densities in angular frequency, `|X_k|²·Δ / (π Σw²)` at `Ω_k = 2πk/(LΔ)` (halved at
+/// k = 0 and L/2), whose sum times the bin width is the segment's windowed mean square; what
+/// they estimate is the density seen through [`window_kernel`].
 pub struct Welch {
     fft: Arc<dyn Fft<f64>>,
     window: Arc<[f64]>,

@@ -28,7 +28,7 @@
 //!   at a constant rate, and the probability at a longer exposure than was run should not be
 //!   extrapolated as `1 − e^{−λT}`.
 //!
-//! - **the spectra of x and φ**, Welch's estimates ([`crate::analysis::density`]: Hann
+//! - **the spectra of x and φ**, Welch's estimates ([`Welch`]: Hann
 //!   windows of [`SPECTRUM_SEGMENT`] samples overlapping by half, x and φ sampled at an
 //!   interval whose Nyquist frequency is twice the band's top) pooled over the realisations'
 //!   segments (those completed before a failure), beside the forcing's spectrum S(Ω) and
