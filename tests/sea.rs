@@ -1,7 +1,8 @@
 //! An irregular sea on the command line: `run --sea` drives one run by a realisation, which a
 //! components file replays exactly; one component of the harmonic forcing's amplitude,
 //! frequency and phase 0 is the regular run; every experiment built on the forcing's period
-//! refuses a sea by name and writes nothing; bad sea flags are refused by name.
+//! refuses a sea by name and writes nothing; bad sea flags are refused by name; a seaway
+//! study counts its failures, and studies a ship.
 
 mod common;
 
@@ -486,5 +487,50 @@ fn a_seaway_study_counts_its_failures_into_its_probabilities() {
             std::fs::read_dir(out_dir.path()).unwrap().next().is_none(),
             "{flags:?} wrote a file"
         );
+    }
+}
+
+/// `seaway --ship`: the box barge's runs, its title naming the ship; its self-check holds,
+/// the barge's pitch on the no-roll plane being the same linear oscillator.
+#[test]
+fn a_seaway_study_of_a_ship_runs_the_ship_and_checks_itself() {
+    let dir = temp_dir();
+    let ship = common::repository().join("examples/ships/box_barge.toml");
+    let out = run(&[
+        "seaway",
+        "--ship",
+        ship.to_str().unwrap(),
+        "--fs",
+        "0.03",
+        "--components",
+        "60",
+        "--realisations",
+        "8",
+        "--t-end",
+        "400",
+        "--csv",
+        path_in(&dir, "ship.csv").to_str().unwrap(),
+        "--png",
+        path_in(&dir, "ship.png").to_str().unwrap(),
+        "--rrd",
+        path_in(&dir, "ship.rrd").to_str().unwrap(),
+    ]);
+    succeeded(&out);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("8 of 8 realisations")
+            && stdout.contains("self-check on the no-roll plane (8 realisations")
+            && !stdout.contains("FAILED"),
+        "{stdout}"
+    );
+    let recording = std::fs::read(dir.path().join("ship.rrd")).unwrap();
+    assert!(
+        recording.windows(9).any(|w| w == b"box barge"),
+        "the recording's title names the ship"
+    );
+    let check = std::fs::read_to_string(dir.path().join("ship.selfcheck.csv")).unwrap();
+    for row in check.lines().filter(|l| !l.starts_with('#')).skip(1) {
+        let z: f64 = row.split(',').nth(4).unwrap().parse().unwrap();
+        assert!(z.abs() < 4.0, "{row}");
     }
 }
