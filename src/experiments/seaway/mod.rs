@@ -519,15 +519,23 @@ impl Plan for Seaway {
 
     /// Every realisation to its end (a failure ends one early), and those checked once more;
     /// each step sums one cosine per component, four times.
+    ///
+    /// Memory: the realisations kept, and on each thread a sea's components, a block's
+    /// periodograms (three of them a realisation, until pooled) and the estimators at work (a
+    /// segment's samples and its transform, three of them).
     fn estimate(&self) -> Estimate {
         let runs = self.spec.realisations + self.spec.self_check.min(self.spec.realisations);
+        let threads = rayon::current_num_threads() as f64;
+        let spectra = 3 * (SPECTRUM_SEGMENT / 2 + 1) * std::mem::size_of::<f64>();
+        let welch = 3 * SPECTRUM_SEGMENT * (std::mem::size_of::<f64>() + 16);
         Estimate {
             runs,
             steps: runs as f64 * self.run.steps() as f64,
-            bytes: runs as f64 * std::mem::size_of::<Realisation>() as f64
-                + rayon::current_num_threads() as f64
-                    * self.spec.sea.components as f64
-                    * std::mem::size_of::<Component>() as f64,
+            bytes: self.spec.realisations as f64 * std::mem::size_of::<Realisation>() as f64
+                + threads
+                    * (self.spec.sea.components * std::mem::size_of::<Component>()
+                        + REALISATIONS_PER_THREAD * spectra
+                        + welch) as f64,
         }
     }
 
@@ -588,9 +596,18 @@ impl Divisible for Seaway {
         }))
     }
 
+    /// The realisations' spectra are pooled as they come and taken out of them, so that what
+    /// is kept of a realisation does not hold a spectrum.
     fn assemble(&self, units: &mut dyn Iterator<Item = Option<Realisation>>) -> SeawayResult {
-        let realisations: Vec<Realisation> = units.flatten().collect();
-        SeawayResult::of(self, realisations)
+        let mut pool = SpectraPool::new();
+        let realisations: Vec<Realisation> = units
+            .flatten()
+            .map(|mut r| {
+                pool.take(&mut r);
+                r
+            })
+            .collect();
+        SeawayResult::of(self, realisations, &pool)
     }
 }
 
@@ -670,8 +687,8 @@ pub struct SeawayResult {
 
 impl SeawayResult {
     /// The result of `seaway` from the realisations present.
-    fn of(seaway: &Seaway, mut realisations: Vec<Realisation>) -> Self {
-        let spectra = PooledSpectra::of(seaway, &mut realisations);
+    fn of(seaway: &Seaway, realisations: Vec<Realisation>, pool: &SpectraPool) -> Self {
+        let spectra = PooledSpectra::of(seaway, pool);
         let spec = &seaway.spec;
         let t_end = spec.base.t_end;
         let exposures = spec
@@ -756,6 +773,35 @@ impl SeawayResult {
     }
 }
 
+/// The realisations' periodograms summed, in their order.
+struct SpectraPool {
+    pitch: Density,
+    roll: Density,
+    check: Density,
+}
+
+impl SpectraPool {
+    fn new() -> Self {
+        let bins = SPECTRUM_SEGMENT / 2 + 1;
+        Self {
+            pitch: Density::empty(bins),
+            roll: Density::empty(bins),
+            check: Density::empty(bins),
+        }
+    }
+
+    /// Adds `r`'s periodograms, and takes them out of it.
+    fn take(&mut self, r: &mut Realisation) {
+        if let Some(s) = r.spectra.take() {
+            self.pitch.add(&s.pitch);
+            self.roll.add(&s.roll);
+        }
+        if let Some(c) = r.self_check.as_mut().and_then(|c| c.pitch_spectrum.take()) {
+            self.check.add(&c);
+        }
+    }
+}
+
 /// The spectra of x and φ pooled over the realisations (Welch's estimates, see the module's
 /// documentation), at the bins `omega`, beside the forcing's and pitch's linear response.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -785,23 +831,9 @@ pub struct PooledSpectra {
 }
 
 impl PooledSpectra {
-    /// The realisations' spectra pooled, and taken out of them.
-    fn of(seaway: &Seaway, realisations: &mut [Realisation]) -> Self {
-        let bins = SPECTRUM_SEGMENT / 2 + 1;
-        let (mut pitch, mut roll, mut check) = (
-            Density::empty(bins),
-            Density::empty(bins),
-            Density::empty(bins),
-        );
-        for r in realisations.iter_mut() {
-            if let Some(s) = r.spectra.take() {
-                pitch.add(&s.pitch);
-                roll.add(&s.roll);
-            }
-            if let Some(c) = r.self_check.as_mut().and_then(|c| c.pitch_spectrum.take()) {
-                check.add(&c);
-            }
-        }
+    /// The pooled spectra, beside the forcing's and pitch's linear response.
+    fn of(seaway: &Seaway, pool: &SpectraPool) -> Self {
+        let SpectraPool { pitch, roll, check } = pool;
         let interval = seaway.sampling.interval;
         let omega = density::frequencies(SPECTRUM_SEGMENT, interval);
         let (lo, hi) = seaway.state.band();
