@@ -328,10 +328,11 @@ impl WithModel for Realise<'_> {
     ) -> Option<Realisation> {
         let sea = self.seaway.state.realisation(self.r);
         let significant = sea.significant();
+        let spec = &self.seaway.spec;
+        let checked_sea = (self.r < spec.self_check).then(|| sea.on_pitch_only());
         let run = model(&self.seaway.run)
             .driven_by(sea)
             .expect("the step was checked against the band's top at validation");
-        let spec = &self.seaway.spec;
         let levels: Vec<f64> = spec.levels_degrees.iter().map(|l| l.to_radians()).collect();
         let mut upcrossings = vec![0_u64; levels.len()];
         let mut time_above = vec![0.0_f64; levels.len()];
@@ -372,10 +373,9 @@ impl WithModel for Realise<'_> {
             Ending::Completed => (None, None),
         };
         let end = exceedance.or(left_domain).unwrap_or(spec.base.t_end);
-        let self_check = if self.r < spec.self_check {
-            Some(self.on_the_no_roll_plane(model)?)
-        } else {
-            None
+        let self_check = match checked_sea {
+            Some(sea) => Some(self.on_the_no_roll_plane(model, sea)?),
+            None => None,
         };
         Some(Realisation {
             realisation: self.r,
@@ -397,18 +397,29 @@ impl WithModel for Realise<'_> {
 }
 
 impl Realise<'_> {
-    /// The realisation's self-check: its sea on pitch alone from pitch's stationary linear
-    /// response on the no-roll plane, to `t_end` (`None` when interrupted).
+    /// The realisation's self-check: its sea on pitch alone, `sea`, from pitch's stationary
+    /// linear response on the no-roll plane, to `t_end` (`None` when interrupted).
     fn on_the_no_roll_plane<M: LaneModel>(
         &self,
         model: impl Fn(&Run) -> Run<M>,
+        sea: crate::sea::Sea,
     ) -> Option<PitchCheck> {
-        let sea = self.seaway.state.realisation(self.r).on_pitch_only();
         let run = model(&self.seaway.run);
         let (x, xd) = PitchResponse::of(run.params()).stationary_state(&sea);
+        let left_at = |t: f64, upcrossings: u64, time: f64| PitchCheck {
+            mean_square: f64::NAN,
+            rate_mean_square: f64::NAN,
+            zero_upcrossings: upcrossings,
+            time,
+            left_domain: Some(t),
+            pitch_spectrum: None,
+        };
+        // A sea so violent that its stationary pitch starts outside the model's domain
+        // (1 + x ≤ 0) leaves it at t = 0.
+        let Ok(run) = run.with_initial(crate::model::State::new(x, xd, 0.0, 0.0)) else {
+            return Some(left_at(0.0, 0, 0.0));
+        };
         let run = run
-            .with_initial(crate::model::State::new(x, xd, 0.0, 0.0))
-            .ok()?
             .driven_by(sea)
             .expect("the step was checked against the band's top at validation");
         let (mut square, mut rate_square, mut upcrossings) = (0.0, 0.0, 0_u64);
@@ -441,14 +452,9 @@ impl Realise<'_> {
                 left_domain: None,
                 pitch_spectrum: Some(welch.finish()),
             }),
-            Ending::Capsized { t } | Ending::Diverged { t, .. } => Some(PitchCheck {
-                mean_square: f64::NAN,
-                rate_mean_square: f64::NAN,
-                zero_upcrossings: upcrossings,
-                time,
-                left_domain: Some(t),
-                pitch_spectrum: None,
-            }),
+            Ending::Capsized { t } | Ending::Diverged { t, .. } => {
+                Some(left_at(t, upcrossings, time))
+            }
         }
     }
 }

@@ -602,3 +602,36 @@ fn the_tail_rate_is_the_failures_over_the_time_at_risk_and_its_test_sees_a_bunch
     );
     assert!(tail.garwood.is_some());
 }
+
+/// A sea so violent that pitch's stationary response starts some realisations outside the
+/// model's domain (1 + x ≤ 0): their self-check left the domain at t = 0, and the study
+/// still has every realisation.
+#[test]
+fn a_self_check_that_starts_outside_the_domain_left_it_at_once() {
+    let mut spec = SeawaySpec {
+        self_check: 8,
+        ..study(8, 0.6)
+    };
+    spec.base.t_end = 50.0;
+    spec.exposures = vec![50.0];
+    spec.spin_up = 0.0;
+    let seaway = spec.validate().unwrap();
+    let result = seaway.run(Control::default());
+    assert_eq!(result.realisations.len(), 8);
+    let response = PitchResponse::of(&spec.base.params);
+    let mut outside = 0;
+    for r in &result.realisations {
+        let sea = seaway.sea_state().realisation(r.realisation);
+        let (x, _) = response.stationary_state(&sea);
+        let check = r.self_check.as_ref().unwrap();
+        if 1.0 + x <= 0.0 {
+            outside += 1;
+            assert_eq!(
+                (check.left_domain, check.time),
+                (Some(0.0), 0.0),
+                "{check:?}"
+            );
+        }
+    }
+    assert!(outside > 0, "no realisation starts outside at fs = 0.6");
+}
