@@ -223,6 +223,7 @@ impl SeawaySpec {
             spec: self.clone(),
             state,
             sampling: Sampling::of(hi, self.base.dt),
+            reference: std::sync::OnceLock::new(),
             run,
             model: ModelChoice::of(self.ship.as_ref()),
         })
@@ -281,14 +282,24 @@ impl Sampling {
 }
 
 /// A checked seaway study, ready to run.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct Seaway {
     spec: SeawaySpec,
     state: SeaState,
     sampling: Sampling,
+    /// Made once, at the first result assembled (a live study assembles one a block).
+    reference: std::sync::OnceLock<ReferenceSpectra>,
     /// The run every realisation drives (the pendulum's; the ship's through `model`).
     run: Run,
     model: ModelChoice,
+}
+
+/// A checked study is its specification: the rest is made from it (the reference spectra
+/// too, once made).
+impl PartialEq for Seaway {
+    fn eq(&self, other: &Self) -> bool {
+        self.spec == other.spec
+    }
 }
 
 impl Seaway {
@@ -300,6 +311,11 @@ impl Seaway {
     /// The sea state.
     pub fn sea_state(&self) -> &SeaState {
         &self.state
+    }
+
+    /// What its spectra are drawn against, made at the first call.
+    fn reference_spectra(&self) -> &ReferenceSpectra {
+        self.reference.get_or_init(|| ReferenceSpectra::of(self))
     }
 
     /// Realisation `r` run, as [`Divisible::run_units`] runs it.
@@ -840,6 +856,35 @@ impl PooledSpectra {
     /// The pooled spectra, beside the forcing's and pitch's linear response.
     fn of(seaway: &Seaway, pool: &SpectraPool) -> Self {
         let SpectraPool { pitch, roll, check } = pool;
+        let reference = seaway.reference_spectra();
+        Self {
+            omega: reference.omega.clone(),
+            interval: seaway.sampling.interval,
+            forcing: reference.forcing.clone(),
+            linear_pitch: reference.linear_pitch.clone(),
+            linear_pitch_windowed: reference.linear_pitch_windowed.clone(),
+            segments: pitch.segments,
+            pitch: pitch.mean(),
+            roll: roll.mean(),
+            check_segments: check.segments,
+            check_pitch: check.mean(),
+        }
+    }
+}
+
+/// What a study's spectra are drawn against, made from its specification alone: the bins,
+/// the forcing's S(Ω), pitch's linear response |H|²S and the same seen through the window.
+#[derive(Debug, Clone, PartialEq)]
+struct ReferenceSpectra {
+    omega: Vec<f64>,
+    forcing: Vec<f64>,
+    linear_pitch: Vec<f64>,
+    linear_pitch_windowed: Option<Vec<f64>>,
+}
+
+impl ReferenceSpectra {
+    /// The reference of `seaway` (a quadrature a bin: a second or so of work).
+    fn of(seaway: &Seaway) -> Self {
         let interval = seaway.sampling.interval;
         let omega = density::frequencies(SPECTRUM_SEGMENT, interval);
         let (lo, hi) = seaway.state.band();
@@ -856,7 +901,7 @@ impl PooledSpectra {
             .collect();
         let response = PitchResponse::of(&seaway.spec.base.params);
         let bin = omega[1];
-        let windowed = omega
+        let linear_pitch_windowed = omega
             .iter()
             .map(|&at| {
                 let kernel = |w: f64| {
@@ -867,20 +912,14 @@ impl PooledSpectra {
             })
             .collect();
         Self {
-            linear_pitch_windowed: windowed,
             linear_pitch: omega
                 .iter()
                 .zip(&forcing)
                 .map(|(&w, s)| response.gain(w) * s)
                 .collect(),
+            linear_pitch_windowed,
             omega,
-            interval,
             forcing,
-            segments: pitch.segments,
-            pitch: pitch.mean(),
-            roll: roll.mean(),
-            check_segments: check.segments,
-            check_pitch: check.mean(),
         }
     }
 }
