@@ -92,26 +92,10 @@ impl PitchResponse {
     /// the bins' centres when they are fixed there. `None` when they are infinite: undamped
     /// pitch (c1 = 0) with ω1 in the band.
     pub fn expected(&self, state: &SeaState) -> Option<ResponseMoments> {
-        let (lo, hi) = state.band();
-        if !(self.c1 > 0.0 || self.omega1 < lo || self.omega1 > hi) {
-            return None;
-        }
-        let spectrum = state.spectrum();
-        Some(match state.spec().spacing {
-            Spacing::Equal => {
-                let (mut variance, mut rate_variance) = (0.0, 0.0);
-                for bin in state.bin_edges().windows(2) {
-                    let omega = 0.5 * (bin[0] + bin[1]);
-                    let power = self.gain(omega) * spectrum.density(omega) * (bin[1] - bin[0]);
-                    variance += power;
-                    rate_variance += omega * omega * power;
-                }
-                ResponseMoments {
-                    variance,
-                    rate_variance,
-                }
-            }
-            Spacing::EqualEnergyJitter | Spacing::Jitter => self.band_moments(spectrum, lo, hi),
+        let flat = |_: f64| 1.0;
+        Some(ResponseMoments {
+            variance: self.expected_moment(state, 0, f64::INFINITY, &flat)?,
+            rate_variance: self.expected_moment(state, 2, f64::INFINITY, &flat)?,
         })
     }
 
@@ -126,6 +110,19 @@ impl PitchResponse {
         panel: f64,
         kernel: &dyn Fn(f64) -> f64,
     ) -> Option<f64> {
+        self.expected_moment(state, 0, panel, kernel)
+    }
+
+    /// The expected `∫ Ω^order |H|² S(Ω) k(Ω) dΩ` over the realisations of `state`, on panels
+    /// at most `panel` wide (and a hundredth of the peak frequency), or summed over the bins'
+    /// centres; `None` when infinite.
+    fn expected_moment(
+        &self,
+        state: &SeaState,
+        order: i32,
+        panel: f64,
+        kernel: &dyn Fn(f64) -> f64,
+    ) -> Option<f64> {
         let (lo, hi) = state.band();
         if !(self.c1 > 0.0 || self.omega1 < lo || self.omega1 > hi) {
             return None;
@@ -137,14 +134,18 @@ impl PitchResponse {
                 .windows(2)
                 .map(|bin| {
                     let omega = 0.5 * (bin[0] + bin[1]);
-                    self.gain(omega) * spectrum.density(omega) * (bin[1] - bin[0]) * kernel(omega)
+                    omega.powi(order)
+                        * (self.gain(omega)
+                            * spectrum.density(omega)
+                            * (bin[1] - bin[0])
+                            * kernel(omega))
                 })
                 .sum(),
             Spacing::EqualEnergyJitter | Spacing::Jitter => {
                 let peak = spectrum.jonswap().peak;
                 self.integral(
                     &|omega| spectrum.density(omega) * kernel(omega),
-                    0,
+                    order,
                     lo,
                     hi,
                     panel.min(PANEL * peak),
