@@ -62,7 +62,7 @@ mod tests;
 use super::error::{ExperimentError, ScanSetting};
 use super::shard::{run_whole, Divisible};
 use super::transient::statistics::{
-    escape, kaplan_meier, EscapeFit, Lifetime, SurvivalStep, MIN_TAIL_EVENTS,
+    at_risk_past, escape, kaplan_meier, EscapeFit, Lifetime, SurvivalStep, MIN_TAIL_EVENTS,
 };
 use super::ExperimentSpec;
 use super::{Experiment, ExperimentResult, Plan};
@@ -953,12 +953,9 @@ impl TailRate {
     /// The tail rate of `lifetimes` (failures, and times censored at) as `spec` asks.
     fn of(lifetimes: &[Lifetime], spec: &SeawaySpec) -> Self {
         let t0 = spec.tail_start();
-        let (mut failures, mut exposure) = (0_u64, 0.0);
-        for l in lifetimes.iter().filter(|l| l.time > t0) {
-            exposure += l.time - t0;
-            failures += u64::from(!l.censored);
-        }
-        let test = (failures as usize >= MIN_TAIL_EVENTS)
+        let (events, exposure) = at_risk_past(lifetimes, t0);
+        let failures = events as u64;
+        let test = (events >= MIN_TAIL_EVENTS)
             .then(|| {
                 escape(
                     lifetimes,

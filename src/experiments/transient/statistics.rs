@@ -93,6 +93,16 @@ pub fn median(steps: &[SurvivalStep]) -> Option<f64> {
     steps.iter().find(|s| s.survival <= 0.5).map(|s| s.time)
 }
 
+/// The events past `t0` among `lifetimes` and the time at risk past it, `Σ (tᵢ − t0)⁺`.
+pub fn at_risk_past(lifetimes: &[Lifetime], t0: f64) -> (usize, f64) {
+    let (mut events, mut exposure) = (0usize, 0.0);
+    for l in lifetimes.iter().filter(|l| l.time > t0) {
+        exposure += l.time - t0;
+        events += usize::from(!l.censored);
+    }
+    (events, exposure)
+}
+
 /// How an escape rate is fitted to a set of lifetimes.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EscapeFit {
@@ -118,11 +128,7 @@ impl EscapeFit {
     /// estimate d/exposure would be biased low by about κΔ/2, a sixth at the tent map's
     /// κΔ = ln 1.5).
     pub fn rate(&self, lifetimes: &[Lifetime], t0: f64) -> Option<(f64, usize)> {
-        let (mut events, mut exposure) = (0usize, 0.0);
-        for l in lifetimes.iter().filter(|l| l.time > t0) {
-            exposure += l.time - t0;
-            events += usize::from(!l.censored);
-        }
+        let (events, exposure) = at_risk_past(lifetimes, t0);
         if events == 0 || exposure <= 0.0 {
             return None;
         }
