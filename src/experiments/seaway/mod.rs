@@ -196,21 +196,20 @@ impl SeawaySpec {
                 "must be increasing angles in degrees, each in (0, 180] (none: no rates)",
             ));
         }
-        if !(self.spin_up.is_finite() && self.spin_up >= 0.0 && self.spin_up < t_end) {
-            return Err(ExperimentError::setting(
-                ScanSetting::Option("spin-up"),
-                number(self.spin_up),
-                format!("must be a time in [0, t_end = {})", number(t_end)),
-            ));
-        }
-        if let Some(t0) = self.tail_from {
-            if !(t0.is_finite() && t0 >= 0.0 && t0 < t_end) {
-                return Err(ExperimentError::setting(
-                    ScanSetting::Option("tail-from"),
-                    number(t0),
+        let before_the_end = |name: &'static str, t: f64| {
+            if t.is_finite() && t >= 0.0 && t < t_end {
+                Ok(())
+            } else {
+                Err(ExperimentError::setting(
+                    ScanSetting::Option(name),
+                    number(t),
                     format!("must be a time in [0, t_end = {})", number(t_end)),
-                ));
+                ))
             }
+        };
+        before_the_end("spin-up", self.spin_up)?;
+        if let Some(t0) = self.tail_from {
+            before_the_end("tail-from", t0)?;
         }
         if !(self.confidence.is_finite() && (0.5..=0.9999).contains(&self.confidence)) {
             return Err(ExperimentError::setting(
